@@ -1,0 +1,201 @@
+//! The command line (clap derive), turned into the library's plain config structs.
+//! No clap type leaves this file.
+
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use rpl::config::{
+    CompareConfig, PlanConfig, PlannerChoice, PlotConfig, PlotFormat, SimulateConfig, SweepConfig,
+    VarySpec, Verbosity,
+};
+use rpl::scenario::Override;
+
+#[derive(Parser, Debug)]
+#[command(name = "rpl", version, about = "Reactionless, energy-optimal path planning for free-floating multi-arm space robots")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum PlannerArg {
+    Nominal,
+    Local,
+    Optimal,
+    All,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum FormatArg {
+    Svg,
+    Png,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Plan reactionless capture trajectories and write trajectory.csv and summary.csv
+    Plan {
+        /// scenario file (TOML)
+        scenario: PathBuf,
+        /// which planner to run
+        #[arg(long, value_enum, default_value = "all")]
+        planner: PlannerArg,
+        /// output folder (default out/<scenario name>[/<planner>])
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// override one scenario value before validation, e.g. --set plan.horizon=25
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// re-simulate each written plan with the full free-floating dynamics
+        #[arg(long)]
+        verify: bool,
+        /// no progress and no summary on stdout
+        #[arg(long, conflicts_with = "verbose")]
+        quiet: bool,
+        /// print solver iterations
+        #[arg(long)]
+        verbose: bool,
+        /// write an optimal plan that did not converge, with its status, and exit 0
+        #[arg(long)]
+        accept_unconverged: bool,
+    },
+    /// Re-simulate a written plan with the free-floating forward dynamics driven by its torques
+    Simulate {
+        scenario: PathBuf,
+        /// the plan's trajectory.csv
+        #[arg(long)]
+        trajectory: PathBuf,
+        /// output folder (default: the trajectory's folder)
+        #[arg(long)]
+        out: Option<PathBuf>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        #[arg(long, conflicts_with = "verbose")]
+        quiet: bool,
+        #[arg(long)]
+        verbose: bool,
+    },
+    /// Compare two summary.csv / trajectory.csv files (or folders) within tolerances
+    Compare {
+        golden: PathBuf,
+        new: PathBuf,
+        /// relative tolerance
+        #[arg(long, default_value_t = 1e-9)]
+        rtol: f64,
+        /// absolute tolerance
+        #[arg(long, default_value_t = 1e-12)]
+        atol: f64,
+        /// compare only these columns (comma separated)
+        #[arg(long, value_delimiter = ',')]
+        columns: Option<Vec<String>>,
+        #[arg(long, conflicts_with = "verbose")]
+        quiet: bool,
+        #[arg(long)]
+        verbose: bool,
+    },
+    /// Run one planner over a grid of scenario values, in parallel
+    Sweep {
+        scenario: PathBuf,
+        #[arg(long, value_enum)]
+        planner: PlannerArg,
+        /// KEY=START:STOP:STEP or KEY=V1,V2,… (repeatable; the first is the outermost loop)
+        #[arg(long, value_name = "KEY=RANGE", required = true)]
+        vary: Vec<String>,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// parallel jobs (default: all cores)
+        #[arg(long)]
+        jobs: Option<usize>,
+        #[arg(long, conflicts_with = "verbose")]
+        quiet: bool,
+        #[arg(long)]
+        verbose: bool,
+    },
+    /// Draw the paper's figures from the CSVs found under DIR
+    Plot {
+        dir: PathBuf,
+        #[arg(long, value_enum, default_value = "svg")]
+        format: FormatArg,
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+fn verbosity(quiet: bool, verbose: bool) -> Verbosity {
+    if quiet {
+        Verbosity::Quiet
+    } else if verbose {
+        Verbosity::Verbose
+    } else {
+        Verbosity::Normal
+    }
+}
+
+fn planner(p: PlannerArg) -> PlannerChoice {
+    match p {
+        PlannerArg::Nominal => PlannerChoice::Nominal,
+        PlannerArg::Local => PlannerChoice::Local,
+        PlannerArg::Optimal => PlannerChoice::Optimal,
+        PlannerArg::All => PlannerChoice::All,
+    }
+}
+
+fn overrides(set: &[String]) -> rpl::Result<Vec<Override>> {
+    set.iter().map(|s| Override::parse(s)).collect()
+}
+
+/// A parsed command, as the library's plain config.
+pub enum Config {
+    Plan(PlanConfig),
+    Simulate(SimulateConfig),
+    Compare(CompareConfig),
+    Sweep(SweepConfig),
+    Plot(PlotConfig),
+}
+
+impl Command {
+    pub fn into_config(self) -> rpl::Result<Config> {
+        Ok(match self {
+            Command::Plan { scenario, planner: p, out, set, verify, quiet, verbose, accept_unconverged } => {
+                Config::Plan(PlanConfig {
+                    scenario,
+                    planner: planner(p),
+                    out,
+                    overrides: overrides(&set)?,
+                    verify,
+                    verbosity: verbosity(quiet, verbose),
+                    accept_unconverged,
+                })
+            }
+            Command::Simulate { scenario, trajectory, out, set, quiet, verbose } => Config::Simulate(SimulateConfig {
+                scenario,
+                trajectory,
+                out,
+                overrides: overrides(&set)?,
+                verbosity: verbosity(quiet, verbose),
+            }),
+            Command::Compare { golden, new, rtol, atol, columns, quiet, verbose } => {
+                Config::Compare(CompareConfig { golden, new, rtol, atol, columns, verbosity: verbosity(quiet, verbose) })
+            }
+            Command::Sweep { scenario, planner: p, vary, set, out, jobs, quiet, verbose } => Config::Sweep(SweepConfig {
+                scenario,
+                planner: planner(p),
+                vary: vary.into_iter().map(|text| VarySpec { text }).collect(),
+                overrides: overrides(&set)?,
+                out,
+                jobs,
+                verbosity: verbosity(quiet, verbose),
+            }),
+            Command::Plot { dir, format, quiet } => Config::Plot(PlotConfig {
+                dir,
+                format: match format {
+                    FormatArg::Svg => PlotFormat::Svg,
+                    FormatArg::Png => PlotFormat::Png,
+                },
+                verbosity: verbosity(quiet, false),
+            }),
+        })
+    }
+}

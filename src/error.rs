@@ -1,0 +1,105 @@
+//! The library's one error type.
+//!
+//! Two families, which the binary maps to exit codes (interface.md "Exit status"):
+//! * bad input (file, TOML, schema, value, arguments): exit 2 — [`Error::is_bad_input`];
+//! * failed work (a singularity, no convergence, a limit that cannot be met, a failed verification): exit 1.
+//!
+//! Every bad-input variant names the offending key in the dotted form of interface.md
+//! (`arms.1.links.2.mass`), so a user can find it in the file.
+
+use std::path::PathBuf;
+
+/// The kind of singularity met while planning (physics.md §4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SingularKind {
+    /// σ_min(J_g)/σ_max(J_g) fell below its threshold: an arm is stretched or folded.
+    Jacobian,
+    /// |Ĩ^d|/|Ĩ_be| fell below its threshold: the end-effector angular velocities can no longer
+    /// absorb the momentum.
+    Dependent,
+}
+
+impl SingularKind {
+    /// The status word written to `summary.csv`.
+    pub fn status(self) -> &'static str {
+        match self {
+            SingularKind::Jacobian => "singular_jacobian",
+            SingularKind::Dependent => "singular_dependent",
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A file is not valid UTF-8 or not valid TOML / CSV syntax.
+    #[error("{}: {message}", path.display())]
+    Syntax { path: PathBuf, message: String },
+    /// A scenario value (or a missing / unknown key) is invalid. Displays as `KEY MESSAGE`,
+    /// e.g. `arms.1.links.2.mass must be > 0`.
+    #[error("{key} {message}")]
+    Invalid { key: String, message: String },
+    /// A command-line argument is malformed (e.g. a `--set` without `=`).
+    #[error("{0}")]
+    Argument(String),
+    /// The planner met a singularity (physics.md §4) at time `t`.
+    #[error("{} at t = {t:.4} s: {measure_name} = {measure:.3e} is below the threshold {threshold:.1e}", kind.status())]
+    Singular {
+        kind: SingularKind,
+        t: f64,
+        measure_name: &'static str,
+        measure: f64,
+        threshold: f64,
+    },
+    /// Planning failed for another reason (no convergence, an impossible bound set, a
+    /// numerical breakdown). `status` is the summary.csv status word.
+    #[error("{status}: {message}")]
+    Failed { status: String, message: String },
+    /// An output file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Write {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::Invalid`].
+    pub fn invalid(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Invalid {
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+
+    /// True for bad input (exit status 2); false for failed work (exit status 1).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            Error::Read { .. } | Error::Syntax { .. } | Error::Invalid { .. } | Error::Argument(_)
+        )
+    }
+
+    /// The process exit status interface.md assigns to this error.
+    pub fn exit_code(&self) -> i32 {
+        if self.is_bad_input() { 2 } else { 1 }
+    }
+
+    /// The summary.csv status word for a failed plan, when there is one.
+    pub fn status(&self) -> Option<&str> {
+        match self {
+            Error::Singular { kind, .. } => Some(kind.status()),
+            Error::Failed { status, .. } => Some(status),
+            _ => None,
+        }
+    }
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

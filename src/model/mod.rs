@@ -1,0 +1,87 @@
+//! The robot: an immutable [`Model`] of bodies, arms and links (physics.md §1), and the
+//! per-configuration algorithms that read it. Each algorithm lives in its own file and is a pure
+//! function of the model and a configuration.
+
+/// One rigid link of an arm (physics.md §1). SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    /// kg
+    pub mass: f64,
+    /// m, joint to next joint
+    pub length: f64,
+    /// kg·m², about the link CoM
+    pub inertia: f64,
+    /// m, distance of the CoM from the proximal joint along the link (default length/2)
+    pub com: f64,
+}
+
+/// A serial chain of revolute joints mounted on the base.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arm {
+    pub name: String,
+    /// m, joint 1 in the base frame
+    pub mount: [f64; 2],
+    /// rad, β_k of physics.md §1
+    pub mount_angle: f64,
+    pub links: Vec<Link>,
+}
+
+/// The base satellite.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Base {
+    /// kg
+    pub mass: f64,
+    /// kg·m², about the base CoM
+    pub inertia: f64,
+}
+
+/// The whole free-floating robot. Built once, never changed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    pub base: Base,
+    pub arms: Vec<Arm>,
+    /// index in θ of each arm's first joint
+    offsets: Vec<usize>,
+    n_joints: usize,
+    total_mass: f64,
+}
+
+impl Model {
+    pub fn new(base: Base, arms: Vec<Arm>) -> Model {
+        let mut offsets = Vec::with_capacity(arms.len());
+        let mut n = 0;
+        let mut total_mass = base.mass;
+        for arm in &arms {
+            offsets.push(n);
+            n += arm.links.len();
+            total_mass += arm.links.iter().map(|l| l.mass).sum::<f64>();
+        }
+        Model {
+            base,
+            arms,
+            offsets,
+            n_joints: n,
+            total_mass,
+        }
+    }
+
+    /// n = Σ n_k, the length of θ.
+    pub fn n_joints(&self) -> usize {
+        self.n_joints
+    }
+
+    /// A, the number of arms.
+    pub fn n_arms(&self) -> usize {
+        self.arms.len()
+    }
+
+    /// M, the total mass (kg).
+    pub fn total_mass(&self) -> f64 {
+        self.total_mass
+    }
+
+    /// Index in θ of arm `k`'s first joint.
+    pub fn offset(&self, k: usize) -> usize {
+        self.offsets[k]
+    }
+}
