@@ -8,6 +8,7 @@
 pub mod commands;
 pub mod config;
 pub mod error;
+pub mod linalg;
 pub mod model;
 pub mod output;
 pub mod plan;

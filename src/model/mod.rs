@@ -85,3 +85,15 @@ impl Model {
         self.offsets[k]
     }
 }
+
+pub mod dynamics;
+pub mod jacobian;
+pub mod kinematics;
+pub mod momentum;
+pub mod scalar;
+
+pub use dynamics::{InverseDynamics, inverse_dynamics};
+pub use jacobian::generalized_jacobian;
+pub use kinematics::Kinematics;
+pub use momentum::Inertia;
+pub use scalar::Scalar;

@@ -1,0 +1,144 @@
+//! The reactionless core shared by every planner (physics.md §3–5): the task reference of
+//! eqs. (10)–(11), coordinate partitioning (eqs. 7–9, 14), the singularity measures, and the
+//! drift-free integration that turns a ζ̇ law into a sampled plan.
+
+pub mod integrate;
+pub mod partition;
+pub mod reference;
+pub mod sample;
+
+use crate::error::{Error, Result};
+use crate::model::{Kinematics, Model, Scalar};
+use crate::scenario::Scenario;
+
+pub use integrate::integrate;
+pub use partition::{Affine, PartitionFailure, affine_rates, jacobian_ratio};
+pub use reference::Quintic;
+pub use sample::sample_plan;
+
+/// How a planner chooses ζ̇ at each instant. Generic in the scalar so the same law yields exact
+/// time derivatives (θ̈) when evaluated on dual numbers.
+pub trait ZetaLaw {
+    /// ζ̇ at time `t` for the configuration whose affine rate map is `affine`.
+    fn zeta<D: Scalar>(&self, problem: &Problem, affine: &Affine<D>, t: D) -> Vec<D>;
+}
+
+/// A scenario prepared for planning: the model, the fixed base attitude, the fixed system CoM
+/// and the task reference of every end-effector coordinate.
+#[derive(Debug, Clone)]
+pub struct Problem<'a> {
+    pub scenario: &'a Scenario,
+    pub model: &'a Model,
+    /// rad, the base attitude, constant along a reactionless motion
+    pub phi0: f64,
+    /// m, the system CoM (inertial), fixed for all time
+    pub r_c: [f64; 2],
+    /// eq. (10) per coordinate: [arm 1 x, arm 1 y, arm 2 x, …]
+    pub reference: Vec<Quintic>,
+    /// 1/s, K of the drift-free tracking law
+    pub gain: f64,
+    /// s
+    pub horizon: f64,
+    /// output rows
+    pub samples: usize,
+}
+
+impl<'a> Problem<'a> {
+    pub fn new(scenario: &'a Scenario) -> Problem<'a> {
+        let model = &scenario.model;
+        let phi0 = scenario.initial.base_attitude;
+        let kin = Kinematics::<f64>::new(model, phi0, &scenario.initial.joint_angles);
+        let p0 = scenario.initial.base_position;
+        let r_c = [p0[0] + kin.rho_c[0], p0[1] + kin.rho_c[1]];
+        let horizon = scenario.plan.horizon;
+        let mut reference = Vec::with_capacity(2 * model.n_arms());
+        for k in 0..model.n_arms() {
+            for axis in 0..2 {
+                reference.push(Quintic::new(
+                    p0[axis] + kin.ee[k][axis],
+                    scenario.target.grapple[k][axis],
+                    0.0,
+                    scenario.target.capture_velocity[k][axis],
+                    horizon,
+                ));
+            }
+        }
+        Problem {
+            scenario,
+            model,
+            phi0,
+            r_c,
+            reference,
+            gain: scenario.plan.feedback_gain,
+            horizon,
+            samples: scenario.plan.samples,
+        }
+    }
+
+    /// Output sample times t_i = i·T/(samples − 1).
+    pub fn sample_time(&self, i: usize) -> f64 {
+        if i + 1 == self.samples { self.horizon } else { self.horizon * i as f64 / (self.samples - 1) as f64 }
+    }
+
+    /// Independent velocities ṫ^i = ẋ_ref(t) + K (x_ref(t) − x_e(θ)) (physics.md §5).
+    pub fn independent<D: Scalar>(&self, kin: &Kinematics<D>, t: D) -> Vec<D> {
+        let mut v = Vec::with_capacity(self.reference.len());
+        for (j, q) in self.reference.iter().enumerate() {
+            let (k, axis) = (j / 2, j % 2);
+            let x_e = kin.ee[k][axis] - kin.rho_c[axis] + self.r_c[axis];
+            v.push(q.velocity(t) + (q.position(t) - x_e) * self.gain);
+        }
+        v
+    }
+
+    /// The affine rate map at (θ, t).
+    pub fn affine<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Affine<D>, PartitionFailure> {
+        affine_rates(self.model, D::c(self.phi0), theta, |kin| self.independent(kin, t))
+    }
+
+    /// θ̇ and ζ̇ under a law at (θ, t).
+    pub fn rates<D: Scalar, L: ZetaLaw>(
+        &self,
+        law: &L,
+        theta: &[D],
+        t: D,
+    ) -> std::result::Result<(Affine<D>, Vec<D>, Vec<D>), PartitionFailure> {
+        let affine = self.affine(theta, t)?;
+        let zeta = law.zeta(self, &affine, t);
+        let dq = affine.rates(&zeta);
+        Ok((affine, zeta, dq))
+    }
+
+    /// Checks both singularity measures of physics.md §4 at time `t`.
+    pub fn check_singularity(&self, affine: &Affine<f64>, t: f64) -> Result<()> {
+        let plan = &self.scenario.plan;
+        let n = self.model.n_joints();
+        let ratio = jacobian_ratio(&affine.jg, 3 * self.model.n_arms(), n);
+        if ratio < plan.jacobian_threshold {
+            return Err(singular(crate::SingularKind::Jacobian, t, ratio, plan.jacobian_threshold));
+        }
+        if affine.dependent_ratio < plan.dependent_threshold {
+            return Err(singular(crate::SingularKind::Dependent, t, affine.dependent_ratio, plan.dependent_threshold));
+        }
+        Ok(())
+    }
+}
+
+/// The error for a singularity of `kind` met at time `t`.
+pub fn singular(kind: crate::SingularKind, t: f64, measure: f64, threshold: f64) -> Error {
+    let measure_name = match kind {
+        crate::SingularKind::Jacobian => "sigma_min(J_g)/sigma_max(J_g)",
+        crate::SingularKind::Dependent => "|I_d|/|I_be|",
+    };
+    Error::Singular { kind, t, measure_name, measure, threshold }
+}
+
+/// The error for a partitioning that could not be formed at all at time `t` (an exactly
+/// singular J_g or a vanished Ĩ^d): the measure is then 0.
+pub fn partition_error(problem: &Problem, failure: PartitionFailure, t: f64) -> Error {
+    let plan = &problem.scenario.plan;
+    match failure {
+        PartitionFailure::Jacobian => singular(crate::SingularKind::Jacobian, t, 0.0, plan.jacobian_threshold),
+        PartitionFailure::Dependent => singular(crate::SingularKind::Dependent, t, 0.0, plan.dependent_threshold),
+    }
+}

@@ -1,0 +1,37 @@
+//! The generalized Jacobian J_g of eq. (5): ṫ_e = J_g θ̇ with the base motion that momentum
+//! conservation imposes (r_c fixed, L = 0) already substituted (physics.md §3).
+//!
+//! End-effector k at s_e = e_k − r_c moves with ė = ẑ×s_e·ω0 + (J_e − J_c)θ̇ and
+//! ω_e = ω0 + a_e θ̇; substituting ω0 = −Ĩ_bm θ̇ / Ĩ_b gives the rows
+//! `[(J_e − J_c) − ẑ×s_e Ĩ_bm/Ĩ_b ; a_e − Ĩ_bm/Ĩ_b]`.
+
+use super::Model;
+use super::kinematics::Kinematics;
+use super::momentum::Inertia;
+use super::scalar::{Scalar, perp};
+
+/// J_g, 3A × n row-major; rows per arm: v_x, v_y, ω.
+pub fn generalized_jacobian<D: Scalar>(model: &Model, kin: &Kinematics<D>, inertia: &Inertia<D>) -> Vec<D> {
+    let n = model.n_joints();
+    let zero = D::c(0.0);
+    let mut jg = vec![zero; 3 * model.n_arms() * n];
+    for (k, arm) in model.arms.iter().enumerate() {
+        let e = kin.ee[k];
+        let se = perp([e[0] - kin.rho_c[0], e[1] - kin.rho_c[1]]);
+        let (r0, r1, r2) = (3 * k * n, (3 * k + 1) * n, (3 * k + 2) * n);
+        for m in 0..n {
+            let w = inertia.ibm[m] / inertia.ib;
+            jg[r0 + m] = -inertia.jc[m][0] - se[0] * w;
+            jg[r1 + m] = -inertia.jc[m][1] - se[1] * w;
+            jg[r2 + m] = -w;
+        }
+        let first = model.offset(k);
+        for m in first..first + arm.links.len() {
+            let col = kin.column(e, m);
+            jg[r0 + m] += col[0];
+            jg[r1 + m] += col[1];
+            jg[r2 + m] += D::c(1.0);
+        }
+    }
+    jg
+}

@@ -1,0 +1,84 @@
+//! Forward kinematics (physics.md §1): body CoM positions relative to the base CoM, absolute
+//! angles, joint positions, end-effector poses, and the body Jacobians they imply.
+
+use super::Model;
+use super::scalar::{Scalar, perp};
+
+/// Positions are relative to the base CoM, in inertial axes; angles are absolute.
+/// Bodies are numbered 0 = base, then every link of arm 1 base to tip, then arm 2, …
+/// (so link body `b ≥ 1` drives joint column `b − 1` of θ).
+#[derive(Debug, Clone)]
+pub struct Kinematics<D> {
+    /// ρ_i: CoM of body i relative to the base CoM
+    pub rho: Vec<[D; 2]>,
+    /// φ_i: absolute angle of body i
+    pub angle: Vec<D>,
+    /// proximal joint of each link (index = joint index in θ), relative to the base CoM
+    pub joint: Vec<[D; 2]>,
+    /// end-effector (tip of the last link) of each arm, relative to the base CoM
+    pub ee: Vec<[D; 2]>,
+    /// end-effector angle of each arm
+    pub ee_angle: Vec<D>,
+    /// ρ_c = Σ m_i ρ_i / M: system CoM relative to the base CoM
+    pub rho_c: [D; 2],
+}
+
+impl<D: Scalar> Kinematics<D> {
+    /// Forward kinematics at base attitude `phi0` and joint angles `theta` (length n).
+    pub fn new(model: &Model, phi0: D, theta: &[D]) -> Kinematics<D> {
+        let n = model.n_joints();
+        debug_assert_eq!(theta.len(), n);
+        let zero = D::c(0.0);
+        let mut rho = Vec::with_capacity(n + 1);
+        let mut angle = Vec::with_capacity(n + 1);
+        let mut joint = Vec::with_capacity(n);
+        let mut ee = Vec::with_capacity(model.n_arms());
+        let mut ee_angle = Vec::with_capacity(model.n_arms());
+        rho.push([zero, zero]);
+        angle.push(phi0);
+        let (s0, c0) = phi0.sin_cos();
+        let m_total = model.total_mass();
+        let mut mc = [zero, zero];
+        let mut i = 0;
+        for arm in &model.arms {
+            let [mx, my] = arm.mount;
+            let mut p = [c0 * mx - s0 * my, s0 * mx + c0 * my];
+            let mut phi = phi0 + arm.mount_angle;
+            for link in &arm.links {
+                phi += theta[i];
+                let (s, c) = phi.sin_cos();
+                joint.push(p);
+                let r = [p[0] + c * link.com, p[1] + s * link.com];
+                mc[0] += r[0] * link.mass;
+                mc[1] += r[1] * link.mass;
+                rho.push(r);
+                angle.push(phi);
+                p = [p[0] + c * link.length, p[1] + s * link.length];
+                i += 1;
+            }
+            ee.push(p);
+            ee_angle.push(phi);
+        }
+        let rho_c = [mc[0] / m_total, mc[1] / m_total];
+        Kinematics { rho, angle, joint, ee, ee_angle, rho_c }
+    }
+
+    /// Column `m` (a joint of the same arm, at or before the body's own joint) of the Jacobian of
+    /// point `point` on the chain: ∂point/∂θ_m = ẑ × (point − p_m). The caller guarantees that
+    /// joint m moves the point.
+    #[inline]
+    pub fn column(&self, point: [D; 2], m: usize) -> [D; 2] {
+        let p = self.joint[m];
+        perp([point[0] - p[0], point[1] - p[1]])
+    }
+}
+
+/// The range of θ indices of each arm, and for link body `b` (≥ 1) the joints that move it:
+/// `arm_start(b) ..= b − 1`.
+pub(crate) fn arm_starts(model: &Model) -> Vec<usize> {
+    let mut start = Vec::with_capacity(model.n_joints());
+    for (k, arm) in model.arms.iter().enumerate() {
+        start.extend(std::iter::repeat_n(model.offset(k), arm.links.len()));
+    }
+    start
+}

@@ -1,0 +1,117 @@
+//! Momentum and inertia of the CoM-fixed system (physics.md §2): Ĩ_b, Ĩ_bm (eq. 2), the joint
+//! inertia matrix H of the attitude-fixed system, and the CoM Jacobian J_c.
+//!
+//! With s_i = ρ_i − ρ_c (body CoM relative to the system CoM), body velocities are
+//! ṡ_i = ẑ×s_i·ω0 + (J_i − J_c)·θ̇ and φ̇_i = ω0 + a_i·θ̇, so
+//! L = Σ I_i φ̇_i + m_i s_i × ṡ_i = Ĩ_b ω0 + Ĩ_bm θ̇ with
+//! Ĩ_b = Σ I_i + m_i |s_i|²,  Ĩ_bm = Σ I_i a_i + m_i s_i × J_i   (Σ m_i s_i = 0 removes J_c),
+//! and KE = ½ [ω0 θ̇ᵀ] [[Ĩ_b, Ĩ_bm], [Ĩ_bmᵀ, H]] [ω0; θ̇] with
+//! H = Σ m_i J_iᵀ J_i + I_i a_iᵀ a_i − M J_cᵀ J_c.
+
+use super::Model;
+use super::kinematics::{Kinematics, arm_starts};
+use super::scalar::{Scalar, cross};
+
+/// Inertial quantities at one configuration.
+#[derive(Debug, Clone)]
+pub struct Inertia<D> {
+    pub n: usize,
+    /// Ĩ_b (kg·m²)
+    pub ib: D,
+    /// Ĩ_bm, length n
+    pub ibm: Vec<D>,
+    /// H, n×n row-major
+    pub h: Vec<D>,
+    /// J_c = ∂ρ_c/∂θ, one 2-vector per joint
+    pub jc: Vec<[D; 2]>,
+}
+
+impl<D: Scalar> Inertia<D> {
+    pub fn new(model: &Model, kin: &Kinematics<D>) -> Inertia<D> {
+        let n = model.n_joints();
+        let zero = D::c(0.0);
+        let start = arm_starts(model);
+        let m_total = model.total_mass();
+        let s = |i: usize| [kin.rho[i][0] - kin.rho_c[0], kin.rho[i][1] - kin.rho_c[1]];
+
+        // base: at ρ_0 = 0
+        let s0 = s(0);
+        let mut ib = D::c(model.base.inertia) + (s0[0] * s0[0] + s0[1] * s0[1]) * model.base.mass;
+        let mut ibm = vec![zero; n];
+        let mut h = vec![zero; n * n];
+        let mut jc = vec![[zero, zero]; n];
+        let mut cols: Vec<[D; 2]> = Vec::with_capacity(n);
+        let mut b = 0;
+        for arm in &model.arms {
+            for link in &arm.links {
+                let body = b + 1;
+                let (m, inertia) = (link.mass, link.inertia);
+                let si = s(body);
+                ib += D::c(inertia) + (si[0] * si[0] + si[1] * si[1]) * m;
+                let first = start[b];
+                cols.clear();
+                for col in first..=b {
+                    cols.push(kin.column(kin.rho[body], col));
+                }
+                for (x, col) in (first..=b).enumerate() {
+                    let jx = cols[x];
+                    ibm[col] += cross(si, jx) * m + inertia;
+                    jc[col][0] += jx[0] * (m / m_total);
+                    jc[col][1] += jx[1] * (m / m_total);
+                    for (y, row) in (first..=b).enumerate() {
+                        let jy = cols[y];
+                        h[row * n + col] += (jx[0] * jy[0] + jx[1] * jy[1]) * m + inertia;
+                    }
+                }
+                b += 1;
+            }
+        }
+        for row in 0..n {
+            for col in 0..n {
+                h[row * n + col] -= (jc[row][0] * jc[col][0] + jc[row][1] * jc[col][1]) * m_total;
+            }
+        }
+        Inertia { n, ib, ibm, h, jc }
+    }
+
+    /// Base rate from L = 0: ω0 = −Ĩ_bm·θ̇ / Ĩ_b.
+    pub fn base_rate(&self, theta_dot: &[D]) -> D {
+        -dot(&self.ibm, theta_dot) / self.ib
+    }
+
+    /// Angular momentum about the system CoM: Ĩ_b ω0 + Ĩ_bm θ̇.
+    pub fn angular_momentum(&self, omega0: D, theta_dot: &[D]) -> D {
+        self.ib * omega0 + dot(&self.ibm, theta_dot)
+    }
+
+    /// ½ θ̇ᵀ H θ̇ (ω0 = 0).
+    pub fn joint_ke(&self, theta_dot: &[D]) -> D {
+        let n = self.n;
+        let mut e = D::c(0.0);
+        for r in 0..n {
+            let mut row = D::c(0.0);
+            for c in 0..n {
+                row += self.h[r * n + c] * theta_dot[c];
+            }
+            e += row * theta_dot[r];
+        }
+        e * 0.5
+    }
+
+    /// System kinetic energy with base rate ω0: ½(Ĩ_b ω0² + 2 ω0 Ĩ_bm θ̇ + θ̇ᵀHθ̇).
+    pub fn kinetic_energy(&self, omega0: D, theta_dot: &[D]) -> D {
+        self.joint_ke(theta_dot) + omega0 * (self.ib * omega0 * 0.5 + dot(&self.ibm, theta_dot))
+    }
+
+    /// H θ̇.
+    pub fn h_times(&self, v: &[D]) -> Vec<D> {
+        let n = self.n;
+        (0..n).map(|r| (0..n).fold(D::c(0.0), |acc, c| acc + self.h[r * n + c] * v[c])).collect()
+    }
+}
+
+/// a · b
+#[inline]
+pub fn dot<D: Scalar>(a: &[D], b: &[D]) -> D {
+    a.iter().zip(b).fold(D::c(0.0), |acc, (&x, &y)| acc + x * y)
+}

@@ -1,0 +1,37 @@
+//! The nominal planner (Section III): ζ̇(t) = `plan.zeta`, constant.
+
+use std::time::Instant;
+
+use super::metrics::{self, Objective};
+use super::{PlanOptions, PlanOutput, Planner};
+use crate::error::Result;
+use crate::model::Scalar;
+use crate::reactionless::{Affine, Problem, ZetaLaw, integrate, sample_plan};
+
+/// ζ̇ = `plan.zeta` at every instant.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Nominal;
+
+struct Constant<'a>(&'a [f64]);
+
+impl ZetaLaw for Constant<'_> {
+    fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, _: D) -> Vec<D> {
+        self.0.iter().map(|&z| D::c(z)).collect()
+    }
+}
+
+impl Planner for Nominal {
+    fn name(&self) -> &'static str {
+        "nominal"
+    }
+
+    fn plan(&self, problem: &Problem, _options: &PlanOptions) -> Result<PlanOutput> {
+        let start = Instant::now();
+        let law = Constant(&problem.scenario.plan.zeta);
+        let thetas = integrate(problem, &law)?;
+        let trajectory = sample_plan(problem, &law, &thetas)?;
+        let seconds = start.elapsed().as_secs_f64();
+        let summary = metrics::summarize(problem, self.name(), "ok", &trajectory, Objective::KeIntegral, 0, seconds);
+        Ok(PlanOutput { trajectory, summary })
+    }
+}

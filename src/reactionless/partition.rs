@@ -1,0 +1,162 @@
+//! Coordinate partitioning (eqs. 6–9, 14; physics.md §3–4).
+//!
+//! Ĩ_be = Ĩ_bm J_g⁺ (eq. 6; J_g⁺ = J_g⁻¹ when square, J_gᵀ(J_gJ_gᵀ)⁻¹ when wide) is split into
+//! the independent part Ĩ^i (the 2A end-effector linear velocities) and the dependent part
+//! Ĩ^d (the A angular velocities). Eq. (9):
+//! ṫ^d = −Ĩ^d⁺ Ĩ^i ṫ^i + (E − Ĩ^d⁺ Ĩ^d) ζ̇, and eq. (14): θ̇ = J_g⁺ ṫ_e.
+//! θ̇ is affine in ζ̇: θ̇ = b + G ζ̇, which is what every planner works with.
+
+use crate::linalg::{Lu, gram_rows, mat_t_vec, mat_vec};
+use crate::model::{Inertia, Kinematics, Model, Scalar, generalized_jacobian};
+
+/// The affine joint-rate map θ̇ = b + G ζ̇ at one configuration, and what it was built from.
+#[derive(Debug, Clone)]
+pub struct Affine<D> {
+    pub kin: Kinematics<D>,
+    pub inertia: Inertia<D>,
+    /// J_g, 3A × n row-major
+    pub jg: Vec<D>,
+    /// b = θ̇ for ζ̇ = 0 (length n)
+    pub b: Vec<D>,
+    /// columns of G = ∂θ̇/∂ζ̇, one n-vector per component of ζ̇
+    pub g: Vec<Vec<D>>,
+    /// Ĩ^d / |Ĩ^d| (length A): the direction of ζ̇ that P removes
+    pub d_hat: Vec<D>,
+    /// |Ĩ^d| / |Ĩ_be|, the scale-free measure of the dependent singularity
+    pub dependent_ratio: f64,
+}
+
+/// Why the partitioning could not be formed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PartitionFailure {
+    /// J_g (or J_g J_gᵀ) has an exactly zero pivot.
+    Jacobian,
+    /// Ĩ^d vanished.
+    Dependent,
+}
+
+/// Builds θ̇ = b + G ζ̇ for the independent velocities [v1x, v1y, v2x, v2y, …] that
+/// `independent` returns from the configuration's kinematics.
+pub fn affine_rates<D: Scalar>(
+    model: &Model,
+    phi0: D,
+    theta: &[D],
+    independent: impl FnOnce(&Kinematics<D>) -> Vec<D>,
+) -> Result<Affine<D>, PartitionFailure> {
+    let n = model.n_joints();
+    let a = model.n_arms();
+    let m = 3 * a;
+    let kin = Kinematics::new(model, phi0, theta);
+    let t_i = independent(&kin);
+    let inertia = Inertia::new(model, &kin);
+    let jg = generalized_jacobian(model, &kin, &inertia);
+
+    // J_g⁺ applied to task vectors, and Ĩ_be.
+    let (lu, wide) = if n == m {
+        (Lu::new(jg.clone(), n), false)
+    } else {
+        (Lu::new(gram_rows(&jg, m, n), m), true)
+    };
+    let lu = lu.ok_or(PartitionFailure::Jacobian)?;
+    let pinv = |v: &[D]| -> Vec<D> {
+        if wide { mat_t_vec(&jg, m, n, &lu.solve(v)) } else { lu.solve(v) }
+    };
+    let ibe = if wide { lu.solve(&mat_vec(&jg, m, n, &inertia.ibm)) } else { lu.solve_transpose(&inertia.ibm) };
+
+    let zero = D::c(0.0);
+    let d: Vec<D> = (0..a).map(|k| ibe[3 * k + 2]).collect();
+    let dd = d.iter().fold(zero, |s, &x| s + x * x);
+    let be2 = ibe.iter().fold(0.0, |s, x| s + x.val() * x.val());
+    let dependent_ratio = if be2 > 0.0 { (dd.val() / be2).sqrt() } else { 0.0 };
+    if dd.val() == 0.0 || !dd.val().is_finite() {
+        return Err(PartitionFailure::Dependent);
+    }
+    let mut ii = zero;
+    for k in 0..a {
+        ii += ibe[3 * k] * t_i[2 * k] + ibe[3 * k + 1] * t_i[2 * k + 1];
+    }
+    // ṫ_e for ζ̇ = 0
+    let mut te = vec![zero; m];
+    for k in 0..a {
+        te[3 * k] = t_i[2 * k];
+        te[3 * k + 1] = t_i[2 * k + 1];
+        te[3 * k + 2] = -d[k] * ii / dd;
+    }
+    let b = pinv(&te);
+    // G: column c has angular slots P[:, c] = e_c − d d_c / |d|², linear slots zero
+    let mut g = Vec::with_capacity(a);
+    for c in 0..a {
+        let mut col = vec![zero; m];
+        for k in 0..a {
+            let e = if k == c { D::c(1.0) } else { zero };
+            col[3 * k + 2] = e - d[k] * d[c] / dd;
+        }
+        g.push(pinv(&col));
+    }
+    let norm = dd.sqrt();
+    let d_hat = d.iter().map(|&x| x / norm).collect();
+    Ok(Affine { kin, inertia, jg, b, g, d_hat, dependent_ratio })
+}
+
+impl<D: Scalar> Affine<D> {
+    /// θ̇ = b + G ζ̇.
+    pub fn rates(&self, zeta: &[D]) -> Vec<D> {
+        let mut r = self.b.clone();
+        for (col, &z) in self.g.iter().zip(zeta) {
+            for (ri, &gi) in r.iter_mut().zip(col) {
+                *ri += gi * z;
+            }
+        }
+        r
+    }
+
+    /// The minimum-norm ζ̇ that minimizes KE = ½ θ̇ᵀ H θ̇ (Section IV-A, eq. 13):
+    /// (GᵀHG + s·d̂d̂ᵀ) ζ̇ = −GᵀH b. GᵀHG is singular exactly along d̂ (G d̂ = 0), so adding
+    /// s·d̂d̂ᵀ (s = tr(GᵀHG)/A) makes the system regular without changing its solution in
+    /// range(P), and forces d̂ᵀζ̇ = 0: the minimum-norm minimizer.
+    pub fn local_minimizer(&self) -> Vec<D> {
+        let a = self.g.len();
+        let hg: Vec<Vec<D>> = self.g.iter().map(|c| self.inertia.h_times(c)).collect();
+        let hb = self.inertia.h_times(&self.b);
+        let dotv = |x: &[D], y: &[D]| x.iter().zip(y).fold(D::c(0.0), |s, (&p, &q)| s + p * q);
+        let mut mm = vec![D::c(0.0); a * a];
+        let mut rhs = vec![D::c(0.0); a];
+        let mut trace = 0.0;
+        for r in 0..a {
+            for c in 0..a {
+                mm[r * a + c] = dotv(&self.g[r], &hg[c]);
+            }
+            trace += mm[r * a + r].val();
+            rhs[r] = -dotv(&self.g[r], &hb);
+        }
+        let s = if trace > 0.0 { trace / a as f64 } else { 1.0 };
+        for r in 0..a {
+            for c in 0..a {
+                mm[r * a + c] += self.d_hat[r] * self.d_hat[c] * s;
+            }
+        }
+        match Lu::new(mm, a) {
+            Some(lu) => lu.solve(&rhs),
+            None => vec![D::c(0.0); a],
+        }
+    }
+
+    /// End-effector positions relative to the system CoM, [x1, y1, x2, y2, …].
+    pub fn ee_relative(&self) -> Vec<D> {
+        let mut out = Vec::with_capacity(2 * self.kin.ee.len());
+        for e in &self.kin.ee {
+            out.push(e[0] - self.kin.rho_c[0]);
+            out.push(e[1] - self.kin.rho_c[1]);
+        }
+        out
+    }
+}
+
+/// σ_min(J_g)/σ_max(J_g), the scale-free measure of the Jacobian singularity.
+pub fn jacobian_ratio(jg: &[f64], rows: usize, cols: usize) -> f64 {
+    let m = nalgebra::DMatrix::from_row_slice(rows, cols, jg);
+    let sv = m.singular_values();
+    let max = sv.max();
+    let min = sv.min();
+    if max > 0.0 && min.is_finite() { min / max } else { 0.0 }
+}

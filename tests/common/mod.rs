@@ -1,0 +1,67 @@
+//! Shared test fixtures: the paper scenario of physics.md §8 built in code (independent of the
+//! TOML loader), and small numeric helpers.
+#![allow(dead_code)]
+
+use rpl::model::{Arm, Base, Link, Model};
+use rpl::scenario::{Initial, OptimalSettings, PlanSettings, Scenario, Target};
+
+pub fn link() -> Link {
+    Link { mass: 10.0, length: 1.0, inertia: 1.05, com: 0.5 }
+}
+
+/// Builds a scenario from arms given as (mount, initial joint angles in degrees, links).
+pub fn scenario_with(arms: Vec<([f64; 2], Vec<f64>, Vec<Link>)>, grapple: Vec<[f64; 2]>, center: [f64; 2], tumble: f64) -> Scenario {
+    let mut angles = Vec::new();
+    let mut model_arms = Vec::new();
+    for (k, (mount, deg, links)) in arms.into_iter().enumerate() {
+        angles.extend(deg.iter().map(|d| d.to_radians()));
+        model_arms.push(Arm { name: format!("arm{}", k + 1), mount, mount_angle: 0.0, links });
+    }
+    let model = Model::new(Base { mass: 500.0, inertia: 83.61 }, model_arms);
+    let n = model.n_joints();
+    let a = model.n_arms();
+    let capture_velocity =
+        grapple.iter().map(|g| [-tumble * (g[1] - center[1]), tumble * (g[0] - center[0])]).collect();
+    Scenario {
+        name: "test".into(),
+        description: None,
+        model,
+        initial: Initial { base_position: [0.0, 0.0], base_attitude: 0.0, joint_angles: angles },
+        joint_limits: vec![None; n],
+        target: Target { center, tumble_rate: tumble, grapple, capture_velocity },
+        plan: PlanSettings {
+            horizon: 30.0,
+            samples: 3001,
+            zeta: vec![0.0; a],
+            feedback_gain: 2.0,
+            jacobian_threshold: 1e-4,
+            dependent_threshold: 1e-6,
+        },
+        optimal: OptimalSettings {
+            smoothing: 10.0,
+            zeta_bound: None,
+            joint_rate_limit: None,
+            intervals: 30,
+            degree: 3,
+            max_iterations: 100,
+            tolerance: 1e-8,
+        },
+    }
+}
+
+/// The paper's scenario (physics.md §8).
+pub fn paper() -> Scenario {
+    scenario_with(
+        vec![
+            ([0.5, 0.5], vec![80.0, -30.0, -30.0], vec![link(), link(), link()]),
+            ([0.5, -0.5], vec![-100.0, 60.0, 100.0], vec![link(), link(), link()]),
+        ],
+        vec![[2.0, 1.5], [2.0, 0.5]],
+        [2.0, 1.0],
+        0.02,
+    )
+}
+
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(1e-300)
+}
