@@ -12,6 +12,7 @@ pub mod linalg;
 pub mod model;
 pub mod output;
 pub mod plan;
+pub mod qp;
 pub mod reactionless;
 pub mod scenario;
 pub mod simulate;
