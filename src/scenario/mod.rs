@@ -3,10 +3,27 @@
 //!
 //! Every error names the offending key in dotted form (`arms.1.links.2.mass must be > 0`).
 //! All angles in the typed scenario are radians; only the TOML keys ending in `_deg` hold degrees.
+//!
+//! Pipeline: read bytes ([`Error::Read`]) → UTF-8 ([`Error::Syntax`]) → TOML table
+//! ([`Error::Syntax`], with the parser's line and column) → `--set` overrides on the value tree
+//! → validation ([`Error::Invalid`]).
+//!
+//! Keys beyond interface.md's listing, with their defaults:
+//! * `plan.jacobian_threshold` (1e-4) and `plan.dependent_threshold` (1e-6), both in (0, 1);
+//! * `optimal.intervals` (30, ≥ 1), `optimal.degree` (3, 1..=8), `optimal.max_iterations`
+//!   (100, ≥ 1), `optimal.tolerance` (1e-8, > 0).
+//!
+//! Sanity caps, so no input can ask for an absurd allocation: `plan.samples` (given or defaulted)
+//! ≤ 10 000 000, `optimal.intervals` ≤ 100 000, `optimal.max_iterations` ≤ 1 000 000. Integer
+//! keys also accept a float with an integral value (`samples = 3001.0`). `name` must be a plain
+//! file name (it names the output folder).
+
+mod overrides;
+mod validate;
 
 use std::path::Path;
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::model::Model;
 
 /// The state at t = 0 (the system starts at rest).
@@ -76,38 +93,86 @@ pub struct OptimalSettings {
 pub struct Scenario {
     /// `name`, defaulting to the file stem
     pub name: String,
+    /// `description`, when given
     pub description: Option<String>,
+    /// the robot: base and arms in scenario order
     pub model: Model,
+    /// the configuration at t = 0 (at rest)
     pub initial: Initial,
     /// rad, per joint in θ order: `Some((lower, upper))` where `joint_limits_deg` is given
     pub joint_limits: Vec<Option<(f64, f64)>>,
+    /// `[target]`
     pub target: Target,
+    /// `[plan]`
     pub plan: PlanSettings,
+    /// `[optimal]`, all defaults when the table is absent
     pub optimal: OptimalSettings,
+    /// The effective TOML text: the file after the overrides were applied, with `name` filled in
+    /// when it was defaulted. [`from_str`] of it with no overrides gives this same scenario back,
+    /// so a run can be reproduced.
+    pub source: String,
 }
 
 /// One `--set KEY=VALUE` override.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Override {
+    /// dotted path of table keys and 0-based array indices, e.g. `arms.0.links.2.mass`
     pub key: String,
+    /// read as a TOML value (`25`, `[-100, 60, 100]`, `"x"`); otherwise a bare string
     pub value: String,
 }
 
 impl Override {
     /// Parses `KEY=VALUE` (split at the first `=`). A missing `=` or an empty key is an
     /// [`crate::Error::Argument`].
+    ///
+    /// The key is trimmed and must not have empty segments (`a..b`); the value is kept as written.
     pub fn parse(text: &str) -> Result<Override> {
-        todo!("scenario layer: {text}")
+        overrides::parse(text)
     }
 }
 
 /// Reads, overrides and validates a scenario file. The name defaults to the file stem.
+///
+/// Errors: [`Error::Read`] when the file cannot be read, [`Error::Syntax`] when it is not UTF-8
+/// or not TOML, [`Error::Argument`] for a malformed override key, [`Error::Invalid`] naming the
+/// dotted key otherwise.
 pub fn load(path: &Path, overrides: &[Override]) -> Result<Scenario> {
-    todo!("scenario layer: {} {}", path.display(), overrides.len())
+    let bytes = std::fs::read(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let text = String::from_utf8(bytes).map_err(|e| Error::Syntax {
+        path: path.to_path_buf(),
+        message: format!("not valid UTF-8 ({})", e.utf8_error()),
+    })?;
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "scenario".to_string());
+    from_str(&text, &stem, path, overrides)
 }
 
 /// Same as [`load`] from TOML text; `default_name` stands in for the file stem and `origin` names
 /// the source in syntax errors.
+///
+/// Overrides are applied in order, so a later one wins.
 pub fn from_str(text: &str, default_name: &str, origin: &Path, overrides: &[Override]) -> Result<Scenario> {
-    todo!("scenario layer: {} {} {} {}", text.len(), default_name, origin.display(), overrides.len())
+    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Syntax {
+        path: origin.to_path_buf(),
+        message: e.to_string().trim_end().to_string(),
+    })?;
+    for ov in overrides {
+        overrides::apply(&mut table, ov)?;
+    }
+    let mut scenario = validate::scenario(&table, default_name)?;
+    if !table.contains_key("name") {
+        table.insert("name".to_string(), toml::Value::String(scenario.name.clone()));
+    }
+    scenario.source = toml::to_string(&table).map_err(|e| Error::Syntax {
+        path: origin.to_path_buf(),
+        message: format!("cannot write the effective scenario back as TOML: {e}"),
+    })?;
+    Ok(scenario)
 }

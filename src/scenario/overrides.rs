@@ -1,0 +1,163 @@
+//! `--set KEY=VALUE`: parsing one override and applying it to the raw TOML value tree, before
+//! validation (interface.md "--set").
+
+use toml::{Table, Value};
+
+use super::Override;
+use crate::error::{Error, Result};
+
+/// Splits `KEY=VALUE` at the first `=`; the key is trimmed, the value kept as written.
+pub(super) fn parse(text: &str) -> Result<Override> {
+    let Some((key, value)) = text.split_once('=') else {
+        return Err(Error::Argument(format!(
+            "--set {text:?}: expected KEY=VALUE (e.g. plan.horizon=25)"
+        )));
+    };
+    let key = key.trim();
+    check_key(key)?;
+    Ok(Override {
+        key: key.to_string(),
+        value: value.to_string(),
+    })
+}
+
+/// A key must be non-empty and made of non-empty dot-separated segments.
+fn check_key(key: &str) -> Result<()> {
+    if key.is_empty() {
+        return Err(Error::Argument(
+            "--set: empty KEY in KEY=VALUE (e.g. plan.horizon=25)".to_string(),
+        ));
+    }
+    if key.split('.').any(|segment| segment.trim().is_empty()) {
+        return Err(Error::Argument(format!(
+            "--set {key}: KEY has an empty segment (use e.g. arms.0.links.2.mass)"
+        )));
+    }
+    Ok(())
+}
+
+/// Reads VALUE as a TOML value (`25`, `[-100, 60, 100]`, `"x"`, `inf`); anything that does not
+/// parse as exactly one TOML value is taken as a bare string.
+pub(super) fn parse_value(text: &str) -> Value {
+    let document = format!("v = {text}");
+    if let Ok(mut table) = document.parse::<Table>()
+        && table.len() == 1
+        && let Some(value) = table.remove("v")
+    {
+        return value;
+    }
+    Value::String(text.to_string())
+}
+
+/// A short description of a TOML value's type, for messages (`a string`, `an array`, …).
+pub(super) fn type_name(value: &Value) -> &'static str {
+    match value {
+        Value::String(_) => "a string",
+        Value::Integer(_) => "an integer",
+        Value::Float(_) => "a float",
+        Value::Boolean(_) => "a boolean",
+        Value::Datetime(_) => "a date-time",
+        Value::Array(_) => "an array",
+        Value::Table(_) => "a table",
+    }
+}
+
+/// Applies one override to the value tree. The path walks table keys and 0-based array indices;
+/// a missing table on the path is created, an index past the end of an array is an
+/// [`Error::Invalid`] naming the override's key.
+pub(super) fn apply(root: &mut Table, ov: &Override) -> Result<()> {
+    let key = ov.key.trim();
+    check_key(key)?;
+    let segments: Vec<&str> = key.split('.').map(str::trim).collect();
+    let Some((last, path)) = segments.split_last() else {
+        return Err(Error::Argument("--set: empty KEY".to_string()));
+    };
+    let value = parse_value(&ov.value);
+
+    // `node` is the container reached so far; `walked` is its dotted key.
+    let mut node = Node::Table(root);
+    let mut walked = String::new();
+    for segment in path {
+        node = node.child(segment, key, &walked)?;
+        if !walked.is_empty() {
+            walked.push('.');
+        }
+        walked.push_str(segment);
+    }
+    node.set(last, value, key, &walked)
+}
+
+/// A container on the override path.
+enum Node<'a> {
+    Table(&'a mut Table),
+    Array(&'a mut Vec<Value>),
+}
+
+impl<'a> Node<'a> {
+    /// Steps into `segment`, creating a missing table.
+    fn child(self, segment: &str, key: &str, walked: &str) -> Result<Node<'a>> {
+        let next: &'a mut Value = match self {
+            Node::Table(table) => table
+                .entry(segment.to_string())
+                .or_insert_with(|| Value::Table(Table::new())),
+            Node::Array(array) => {
+                let index = index(segment, key, walked)?;
+                let len = array.len();
+                array.get_mut(index).ok_or_else(|| past_end(key, index, len))?
+            }
+        };
+        match next {
+            Value::Table(table) => Ok(Node::Table(table)),
+            Value::Array(array) => Ok(Node::Array(array)),
+            other => Err(Error::invalid(
+                key,
+                format!(
+                    "cannot be set: {} is {}, not a table or an array",
+                    join(walked, segment),
+                    type_name(other)
+                ),
+            )),
+        }
+    }
+
+    /// Sets `segment` of this container to `value`.
+    fn set(self, segment: &str, value: Value, key: &str, walked: &str) -> Result<()> {
+        match self {
+            Node::Table(table) => {
+                table.insert(segment.to_string(), value);
+                Ok(())
+            }
+            Node::Array(array) => {
+                let index = index(segment, key, walked)?;
+                let len = array.len();
+                let slot = array.get_mut(index).ok_or_else(|| past_end(key, index, len))?;
+                *slot = value;
+                Ok(())
+            }
+        }
+    }
+}
+
+fn index(segment: &str, key: &str, walked: &str) -> Result<usize> {
+    segment.parse::<usize>().map_err(|_| {
+        Error::invalid(
+            key,
+            format!("cannot be set: {walked} is an array and `{segment}` is not a 0-based index"),
+        )
+    })
+}
+
+fn past_end(key: &str, index: usize, len: usize) -> Error {
+    Error::invalid(
+        key,
+        format!("index {index} is past the end of the array (length {len})"),
+    )
+}
+
+fn join(prefix: &str, segment: &str) -> String {
+    if prefix.is_empty() {
+        segment.to_string()
+    } else {
+        format!("{prefix}.{segment}")
+    }
+}
