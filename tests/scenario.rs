@@ -95,8 +95,14 @@ fn paper_scenario_has_the_exact_values() {
     assert_eq!(s.target.grapple, vec![[2.0, 1.5], [2.0, 0.5]]);
     let v = &s.target.capture_velocity;
     assert_eq!(v.len(), 2);
-    assert!((v[0][0] + 0.01).abs() < 1e-15 && v[0][1].abs() < 1e-15, "{v:?}");
-    assert!((v[1][0] - 0.01).abs() < 1e-15 && v[1][1].abs() < 1e-15, "{v:?}");
+    assert!(
+        (v[0][0] + 0.01).abs() < 1e-15 && v[0][1].abs() < 1e-15,
+        "{v:?}"
+    );
+    assert!(
+        (v[1][0] - 0.01).abs() < 1e-15 && v[1][1].abs() < 1e-15,
+        "{v:?}"
+    );
     assert_eq!(s.plan.horizon, 30.0);
     assert_eq!(s.plan.samples, 3001);
     assert_eq!(s.plan.zeta, vec![0.0, 0.0]);
@@ -243,8 +249,14 @@ fn override_parse_splits_at_the_first_equals_sign() {
         }
     );
     for (text, message) in [
-        ("plan.horizon", "--set \"plan.horizon\": expected KEY=VALUE (e.g. plan.horizon=25)"),
-        ("=25", "--set: empty KEY in KEY=VALUE (e.g. plan.horizon=25)"),
+        (
+            "plan.horizon",
+            "--set \"plan.horizon\": expected KEY=VALUE (e.g. plan.horizon=25)",
+        ),
+        (
+            "=25",
+            "--set: empty KEY in KEY=VALUE (e.g. plan.horizon=25)",
+        ),
         (
             "plan..horizon=25",
             "--set plan..horizon: KEY has an empty segment (use e.g. arms.0.links.2.mass)",
@@ -300,7 +312,11 @@ fn set_creates_a_missing_table() {
 #[test]
 fn set_takes_an_unparsable_value_as_a_bare_string() {
     let text = paper_text();
-    let s = parse(&text, &sets(&["name=my_run", "description=not TOML, just words"])).expect("valid");
+    let s = parse(
+        &text,
+        &sets(&["name=my_run", "description=not TOML, just words"]),
+    )
+    .expect("valid");
     assert_eq!(s.name, "my_run");
     assert_eq!(s.description.as_deref(), Some("not TOML, just words"));
     // a quoted value is a TOML string
@@ -308,7 +324,10 @@ fn set_takes_an_unparsable_value_as_a_bare_string() {
     assert_eq!(s.model.arms[0].name, "left arm");
     // a bare string where a number is expected is a type error
     let err = parse(&text, &sets(&["plan.horizon=long"])).expect_err("invalid");
-    assert_eq!(err.to_string(), "plan.horizon must be a number, got a string");
+    assert_eq!(
+        err.to_string(),
+        "plan.horizon must be a number, got a string"
+    );
     // VALUE holding more than one TOML value stays one bare string
     let s = parse(&text, &sets(&["description=1\nplan.horizon = 5"])).expect("valid");
     assert_eq!(s.plan.horizon, 30.0);
@@ -349,14 +368,19 @@ fn set_errors_name_the_key() {
 
 #[test]
 fn source_reproduces_the_effective_scenario() {
-    let overrides = sets(&["plan.horizon=25", "arms.0.links.2.mass=12", "optimal.degree=4"]);
+    let overrides = sets(&[
+        "plan.horizon=25",
+        "arms.0.links.2.mass=12",
+        "optimal.degree=4",
+    ]);
     let s = scenario::load(&scenario_path("paper"), &overrides).expect("valid");
     let again = parse(&s.source, &[]).expect("the source re-reads");
     assert_eq!(again, s);
 
     // a defaulted name is written into the source
     let s = scenario::from_str(MINIMAL, "stem", Path::new("stem.toml"), &[]).expect("valid");
-    let again = scenario::from_str(&s.source, "other", Path::new("other.toml"), &[]).expect("valid");
+    let again =
+        scenario::from_str(&s.source, "other", Path::new("other.toml"), &[]).expect("valid");
     assert_eq!(again.name, "stem");
     assert_eq!(again, s);
 }
@@ -369,7 +393,10 @@ fn read_and_encoding_errors() {
     let err = scenario::load(&missing, &[]).expect_err("missing file");
     assert!(matches!(err, Error::Read { .. }), "{err:?}");
     assert!(err.is_bad_input());
-    assert!(err.to_string().starts_with(&format!("cannot read {}: ", missing.display())));
+    assert!(
+        err.to_string()
+            .starts_with(&format!("cannot read {}: ", missing.display()))
+    );
 
     let latin1 = dir.path().join("latin1.toml");
     let mut bytes = paper_text().into_bytes();
@@ -390,7 +417,10 @@ fn read_and_encoding_errors() {
     // the file stem is the default name
     let renamed = dir.path().join("renamed.toml");
     std::fs::write(&renamed, MINIMAL).expect("write");
-    assert_eq!(scenario::load(&renamed, &[]).expect("valid").name, "renamed");
+    assert_eq!(
+        scenario::load(&renamed, &[]).expect("valid").name,
+        "renamed"
+    );
 }
 
 /// How one malformed case is made from a valid scenario.
@@ -432,7 +462,13 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         ),
         (
             "unknown nested key",
-            Text(|t| replace(t, "joint_angles_deg = [80.0", "linkz = 1\njoint_angles_deg = [80.0")),
+            Text(|t| {
+                replace(
+                    t,
+                    "joint_angles_deg = [80.0",
+                    "linkz = 1\njoint_angles_deg = [80.0",
+                )
+            }),
             "arms.0.linkz is not a known key (expected one of: name, mount, mount_angle_deg, joint_angles_deg, joint_limits_deg, links)",
         ),
         (
@@ -452,7 +488,13 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         ),
         (
             "missing link inertia",
-            Text(|t| replace(t, "{ mass = 10.0, length = 1.0, inertia = 1.05 },\n]", "{ mass = 10.0, length = 1.0 },\n]")),
+            Text(|t| {
+                replace(
+                    t,
+                    "{ mass = 10.0, length = 1.0, inertia = 1.05 },\n]",
+                    "{ mass = 10.0, length = 1.0 },\n]",
+                )
+            }),
             "arms.0.links.2.inertia is missing",
         ),
         (
@@ -469,23 +511,67 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             Text(|t| t.replace("[[arms]]", "[[robots]]")),
             "robots is not a known key (expected one of: name, description, base, arms, target, plan, optimal)",
         ),
-        ("zero mass", Set(&["arms.1.links.2.mass=0"]), "arms.1.links.2.mass must be > 0"),
-        ("negative base mass", Set(&["base.mass=-500"]), "base.mass must be > 0"),
-        ("negative length", Set(&["arms.0.links.1.length=-1"]), "arms.0.links.1.length must be > 0"),
-        ("zero inertia", Set(&["base.inertia=0"]), "base.inertia must be > 0"),
-        ("zero link inertia", Set(&["arms.0.links.0.inertia=0.0"]), "arms.0.links.0.inertia must be > 0"),
-        ("zero horizon", Set(&["plan.horizon=0"]), "plan.horizon must be > 0"),
-        ("negative smoothing", Set(&["optimal.smoothing=-1"]), "optimal.smoothing must be > 0"),
-        ("zero zeta_bound", Set(&["optimal.zeta_bound=0"]), "optimal.zeta_bound must be > 0"),
+        (
+            "zero mass",
+            Set(&["arms.1.links.2.mass=0"]),
+            "arms.1.links.2.mass must be > 0",
+        ),
+        (
+            "negative base mass",
+            Set(&["base.mass=-500"]),
+            "base.mass must be > 0",
+        ),
+        (
+            "negative length",
+            Set(&["arms.0.links.1.length=-1"]),
+            "arms.0.links.1.length must be > 0",
+        ),
+        (
+            "zero inertia",
+            Set(&["base.inertia=0"]),
+            "base.inertia must be > 0",
+        ),
+        (
+            "zero link inertia",
+            Set(&["arms.0.links.0.inertia=0.0"]),
+            "arms.0.links.0.inertia must be > 0",
+        ),
+        (
+            "zero horizon",
+            Set(&["plan.horizon=0"]),
+            "plan.horizon must be > 0",
+        ),
+        (
+            "negative smoothing",
+            Set(&["optimal.smoothing=-1"]),
+            "optimal.smoothing must be > 0",
+        ),
+        (
+            "zero zeta_bound",
+            Set(&["optimal.zeta_bound=0"]),
+            "optimal.zeta_bound must be > 0",
+        ),
         (
             "negative joint_rate_limit",
             Set(&["optimal.joint_rate_limit=-0.5"]),
             "optimal.joint_rate_limit must be > 0",
         ),
-        ("negative feedback_gain", Set(&["plan.feedback_gain=-2"]), "plan.feedback_gain must be ≥ 0"),
-        ("NaN", Set(&["arms.0.links.1.length=nan"]), "arms.0.links.1.length must be finite"),
+        (
+            "negative feedback_gain",
+            Set(&["plan.feedback_gain=-2"]),
+            "plan.feedback_gain must be ≥ 0",
+        ),
+        (
+            "NaN",
+            Set(&["arms.0.links.1.length=nan"]),
+            "arms.0.links.1.length must be finite",
+        ),
         ("inf", Set(&["base.mass=inf"]), "base.mass must be finite"),
-        ("-inf in a point", Set(&["target.center.1=-inf"]), "target.center.1 must be finite"),
+        (
+            "-inf in a point",
+            Set(&["target.center.1=-inf"]),
+            "target.center.1 must be finite",
+        ),
         (
             "joint count differs from link count",
             Set(&["arms.1.joint_angles_deg=[-100, 60]"]),
@@ -506,8 +592,16 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             Set(&["plan.zeta=[0, 0, 0]"]),
             "plan.zeta has 3 values but there are 2 arms",
         ),
-        ("samples = 1", Set(&["plan.samples=1"]), "plan.samples must be an integer ≥ 2, got 1"),
-        ("samples = 2.5", Set(&["plan.samples=2.5"]), "plan.samples must be an integer ≥ 2, got 2.5"),
+        (
+            "samples = 1",
+            Set(&["plan.samples=1"]),
+            "plan.samples must be an integer ≥ 2, got 1",
+        ),
+        (
+            "samples = 2.5",
+            Set(&["plan.samples=2.5"]),
+            "plan.samples must be an integer ≥ 2, got 2.5",
+        ),
         (
             "samples a string",
             Set(&["plan.samples=many"]),
@@ -523,7 +617,11 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             Set(&["optimal.degree=9"]),
             "optimal.degree must be an integer from 1 to 8, got 9",
         ),
-        ("zero intervals", Set(&["optimal.intervals=0"]), "optimal.intervals must be an integer ≥ 1, got 0"),
+        (
+            "zero intervals",
+            Set(&["optimal.intervals=0"]),
+            "optimal.intervals must be an integer ≥ 1, got 0",
+        ),
         (
             "threshold not below 1",
             Set(&["plan.jacobian_threshold=1"]),
@@ -564,7 +662,13 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         ),
         (
             "an arm with 2 links",
-            Text(|t| replace(t, "    { mass = 10.0, length = 1.0, inertia = 1.05 },\n]", "]")),
+            Text(|t| {
+                replace(
+                    t,
+                    "    { mass = 10.0, length = 1.0, inertia = 1.05 },\n]",
+                    "]",
+                )
+            }),
             "arms.0.links has 2 links but an arm needs at least 3",
         ),
         (
@@ -616,9 +720,15 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         };
         assert!(err.is_bad_input(), "{description}: {err:?}");
         if description == "TOML syntax" {
-            assert!(matches!(err, Error::Syntax { .. }), "{description}: {err:?}");
+            assert!(
+                matches!(err, Error::Syntax { .. }),
+                "{description}: {err:?}"
+            );
         } else {
-            assert!(matches!(err, Error::Invalid { .. }), "{description}: {err:?}");
+            assert!(
+                matches!(err, Error::Invalid { .. }),
+                "{description}: {err:?}"
+            );
         }
         assert_eq!(err.to_string(), expected, "{description}");
     }

@@ -158,7 +158,12 @@ pub fn load(path: &Path, overrides: &[Override]) -> Result<Scenario> {
 /// the source in syntax errors.
 ///
 /// Overrides are applied in order, so a later one wins.
-pub fn from_str(text: &str, default_name: &str, origin: &Path, overrides: &[Override]) -> Result<Scenario> {
+pub fn from_str(
+    text: &str,
+    default_name: &str,
+    origin: &Path,
+    overrides: &[Override],
+) -> Result<Scenario> {
     let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Syntax {
         path: origin.to_path_buf(),
         message: e.to_string().trim_end().to_string(),
@@ -168,7 +173,10 @@ pub fn from_str(text: &str, default_name: &str, origin: &Path, overrides: &[Over
     }
     let mut scenario = validate::scenario(&table, default_name)?;
     if !table.contains_key("name") {
-        table.insert("name".to_string(), toml::Value::String(scenario.name.clone()));
+        table.insert(
+            "name".to_string(),
+            toml::Value::String(scenario.name.clone()),
+        );
     }
     scenario.source = toml::to_string(&table).map_err(|e| Error::Syntax {
         path: origin.to_path_buf(),

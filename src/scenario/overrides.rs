@@ -103,7 +103,9 @@ impl<'a> Node<'a> {
             Node::Array(array) => {
                 let index = index(segment, key, walked)?;
                 let len = array.len();
-                array.get_mut(index).ok_or_else(|| past_end(key, index, len))?
+                array
+                    .get_mut(index)
+                    .ok_or_else(|| past_end(key, index, len))?
             }
         };
         match next {
@@ -130,7 +132,9 @@ impl<'a> Node<'a> {
             Node::Array(array) => {
                 let index = index(segment, key, walked)?;
                 let len = array.len();
-                let slot = array.get_mut(index).ok_or_else(|| past_end(key, index, len))?;
+                let slot = array
+                    .get_mut(index)
+                    .ok_or_else(|| past_end(key, index, len))?;
                 *slot = value;
                 Ok(())
             }

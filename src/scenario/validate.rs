@@ -10,7 +10,15 @@ use crate::error::{Error, Result};
 use crate::model::{Arm, Base, Link, Model};
 
 /// Keys allowed at each level, in the order they are validated.
-const TOP_KEYS: &[&str] = &["name", "description", "base", "arms", "target", "plan", "optimal"];
+const TOP_KEYS: &[&str] = &[
+    "name",
+    "description",
+    "base",
+    "arms",
+    "target",
+    "plan",
+    "optimal",
+];
 const BASE_KEYS: &[&str] = &["mass", "inertia", "position", "attitude_deg"];
 const ARM_KEYS: &[&str] = &[
     "name",
@@ -81,7 +89,10 @@ pub(super) fn scenario(root: &Table, default_name: &str) -> Result<Scenario> {
         other => {
             return Err(Error::invalid(
                 "arms",
-                format!("must be an array of tables ([[arms]]), got {}", type_name(other)),
+                format!(
+                    "must be an array of tables ([[arms]]), got {}",
+                    type_name(other)
+                ),
             ));
         }
     };
@@ -117,7 +128,12 @@ pub(super) fn scenario(root: &Table, default_name: &str) -> Result<Scenario> {
         }
         None => grapple
             .iter()
-            .map(|g| [-tumble_rate * (g[1] - center[1]), tumble_rate * (g[0] - center[0])])
+            .map(|g| {
+                [
+                    -tumble_rate * (g[1] - center[1]),
+                    tumble_rate * (g[0] - center[0]),
+                ]
+            })
             .collect(),
     };
     check_reach(&arms, &grapple, base_position, base_attitude, &grapple_key)?;
@@ -243,15 +259,16 @@ fn arm(value: &Value, k: usize) -> Result<ParsedArm> {
                     ));
                 }
             }
-            for (j, (angle, [lower, upper])) in
-                angles_deg.iter().copied().zip(limits_deg.iter().copied()).enumerate()
+            for (j, (angle, [lower, upper])) in angles_deg
+                .iter()
+                .copied()
+                .zip(limits_deg.iter().copied())
+                .enumerate()
             {
                 if angle < lower || angle > upper {
                     return Err(Error::invalid(
                         format!("{angles_key}.{j}"),
-                        format!(
-                            "= {angle}° is outside joint_limits_deg.{j} [{lower}°, {upper}°]"
-                        ),
+                        format!("= {angle}° is outside joint_limits_deg.{j} [{lower}°, {upper}°]"),
                     ));
                 }
             }
@@ -450,7 +467,10 @@ impl<'a> Fields<'a> {
         if let Some(unknown) = table.keys().find(|k| !allowed.contains(&k.as_str())) {
             return Err(Error::invalid(
                 fields.key(unknown),
-                format!("is not a known key (expected one of: {})", allowed.join(", ")),
+                format!(
+                    "is not a known key (expected one of: {})",
+                    allowed.join(", ")
+                ),
             ));
         }
         Ok(fields)
@@ -526,7 +546,10 @@ fn integer(value: &Value, key: &str, min: usize, cap: usize) -> Result<usize> {
         ));
     }
     if x > cap as f64 {
-        return Err(Error::invalid(key, format!("must be at most {cap}, got {shown}")));
+        return Err(Error::invalid(
+            key,
+            format!("must be at most {cap}, got {shown}"),
+        ));
     }
     // Integral and within [min, cap], so the conversion is exact.
     Ok(x as usize)
@@ -603,10 +626,16 @@ fn numbers(value: &Value, key: &str) -> Result<Vec<f64>> {
 fn pair(value: &Value, key: &str) -> Result<[f64; 2]> {
     match value {
         Value::Array(list) => match list.as_slice() {
-            [x, y] => Ok([number(x, &format!("{key}.0"))?, number(y, &format!("{key}.1"))?]),
+            [x, y] => Ok([
+                number(x, &format!("{key}.0"))?,
+                number(y, &format!("{key}.1"))?,
+            ]),
             other => Err(Error::invalid(
                 key,
-                format!("must be a pair [x, y], got {}", plural(other.len(), "value")),
+                format!(
+                    "must be a pair [x, y], got {}",
+                    plural(other.len(), "value")
+                ),
             )),
         },
         other => Err(Error::invalid(
@@ -626,7 +655,10 @@ fn pairs(value: &Value, key: &str) -> Result<Vec<[f64; 2]>> {
             .collect(),
         other => Err(Error::invalid(
             key,
-            format!("must be an array of pairs [[x, y], …], got {}", type_name(other)),
+            format!(
+                "must be an array of pairs [[x, y], …], got {}",
+                type_name(other)
+            ),
         )),
     }
 }
