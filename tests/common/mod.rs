@@ -24,6 +24,7 @@ pub fn scenario_with(arms: Vec<([f64; 2], Vec<f64>, Vec<Link>)>, grapple: Vec<[f
         grapple.iter().map(|g| [-tumble * (g[1] - center[1]), tumble * (g[0] - center[0])]).collect();
     Scenario {
         name: "test".into(),
+        source: String::new(),
         description: None,
         model,
         initial: Initial { base_position: [0.0, 0.0], base_attitude: 0.0, joint_angles: angles },
