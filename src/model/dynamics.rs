@@ -23,6 +23,11 @@ pub struct InverseDynamics {
 }
 
 /// Joint torques for joint accelerations `theta_ddot` at (θ, θ̇) and base rate `omega0`.
+///
+/// One dual evaluation along the motion q̇ = (ω0, θ̇) yields every time derivative needed:
+/// Ṁ (the dual part of M), the body velocities ṡ_i and the rates of the Jacobian columns
+/// d/dt ∂s_i/∂θ_j, whence ∂T/∂θ_j = Σ_i m_i ṡ_i · d/dt(∂s_i/∂θ_j) (the J_c terms cancel since
+/// Σ m_i ṡ_i = 0, and φ̇_i does not depend on θ).
 pub fn inverse_dynamics(
     model: &Model,
     phi0: f64,
@@ -32,38 +37,44 @@ pub fn inverse_dynamics(
     theta_ddot: &[f64],
 ) -> InverseDynamics {
     let n = model.n_joints();
-    let inertia = Inertia::new(model, &Kinematics::new(model, phi0, theta));
-    // Ṁq̇ and ∂T/∂θ from the n partial derivatives ∂M/∂θ_j.
-    let mut mdot_q0 = 0.0; // (Ṁ q̇)_0
-    let mut mdot_q = vec![0.0; n]; // (Ṁ q̇)_θ
+    let th: Vec<Dual64> = theta.iter().zip(theta_dot).map(|(&q, &v)| Dual64::new(q, v)).collect();
+    let kin = Kinematics::new(model, Dual64::new(phi0, omega0), &th);
+    let dm = Inertia::new(model, &kin);
+    let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
+    let eps = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.eps).collect() };
+    let (ibm, dibm) = (re(&dm.ibm), eps(&dm.ibm));
+    let (ib, dib) = (dm.ib.re, dm.ib.eps);
+
+    // ∂T/∂θ_j
     let mut grad_t = vec![0.0; n];
-    let phi0_d = Dual64::from_re(phi0);
-    let mut th: Vec<Dual64> = theta.iter().map(|&v| Dual64::from_re(v)).collect();
-    let qd: Vec<Dual64> = theta_dot.iter().map(|&v| Dual64::from_re(v)).collect();
-    let w0 = Dual64::from_re(omega0);
-    for j in 0..n {
-        th[j].eps = 1.0;
-        let dm = Inertia::new(model, &Kinematics::new(model, phi0_d, &th));
-        th[j].eps = 0.0;
-        grad_t[j] = dm.kinetic_energy(w0, &qd).eps;
-        let v = theta_dot[j];
-        if v != 0.0 {
-            // Ṁ = Σ_j θ̇_j ∂M/∂θ_j
-            let dibm: Vec<f64> = dm.ibm.iter().map(|x| x.eps).collect();
-            mdot_q0 += v * (dm.ib.eps * omega0 + dot(&dibm, theta_dot));
-            for r in 0..n {
-                let mut row = dibm[r] * omega0;
-                for c in 0..n {
-                    row += dm.h[r * n + c].eps * theta_dot[c];
-                }
-                mdot_q[r] += v * row;
+    let vc = [kin.rho_c[0].eps, kin.rho_c[1].eps];
+    let mut body = 1;
+    let mut joint = 0;
+    for arm in &model.arms {
+        let first = joint;
+        for link in &arm.links {
+            let r = kin.rho[body];
+            let v = [r[0].eps - vc[0], r[1].eps - vc[1]];
+            for (j, g) in grad_t.iter_mut().enumerate().take(joint + 1).skip(first) {
+                let col = kin.column(r, j);
+                *g += link.mass * (v[0] * col[0].eps + v[1] * col[1].eps);
             }
+            body += 1;
+            joint += 1;
         }
     }
-    let base_accel = -(dot(&inertia.ibm, theta_ddot) + mdot_q0) / inertia.ib;
-    let h_ddot = inertia.h_times(theta_ddot);
+    // Ṁ q̇
+    let mdot_q0 = dib * omega0 + dot(&dibm, theta_dot);
+    let mut mdot_q = vec![0.0; n];
+    for (r, m) in mdot_q.iter_mut().enumerate() {
+        *m = dibm[r] * omega0 + (0..n).map(|c| dm.h[r * n + c].eps * theta_dot[c]).sum::<f64>();
+    }
+    let base_accel = -(dot(&ibm, theta_ddot) + mdot_q0) / ib;
     let tau = (0..n)
-        .map(|r| inertia.ibm[r] * base_accel + h_ddot[r] + mdot_q[r] - grad_t[r])
+        .map(|r| {
+            let h_ddot: f64 = (0..n).map(|c| dm.h[r * n + c].re * theta_ddot[c]).sum();
+            ibm[r] * base_accel + h_ddot + mdot_q[r] - grad_t[r]
+        })
         .collect();
     InverseDynamics { tau, base_accel }
 }
