@@ -1,8 +1,41 @@
-//! `rpl simulate`.
+//! `rpl simulate SCENARIO.toml --trajectory FILE [--out DIR] [--set KEY=VALUE]…`: re-simulate a
+//! written plan with the full free-floating dynamics driven by its torques, write
+//! `DIR/simulation.csv` and `DIR/verification.csv` (DIR defaults to the trajectory's folder), and
+//! fail (exit 1, `verification_failed`) when a figure is outside its tolerance, naming each.
 
-use crate::config::SimulateConfig;
+use std::path::PathBuf;
+
+use crate::config::{SimulateConfig, Verbosity};
 use crate::error::Result;
+use crate::output::{csv_io, simulation};
+use crate::scenario;
+use crate::simulate::{self, SimulationSettings};
 
 pub fn run(config: &SimulateConfig) -> Result<()> {
-    todo!("rpl simulate: {config:?}")
+    let scenario = scenario::load(&config.scenario, &config.overrides)?;
+    let plan = csv_io::read_trajectory(&config.trajectory)?;
+    let start = std::time::Instant::now();
+    let report = simulate::simulate(&scenario, &plan, &SimulationSettings::default())?;
+    let seconds = start.elapsed().as_secs_f64();
+    let dir = config.out.clone().unwrap_or_else(|| match config.trajectory.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    });
+    simulation::write_simulation(&dir, &report)?;
+    if config.verbosity != Verbosity::Quiet {
+        let st = report.simulation.stats;
+        println!(
+            "simulate {}: {} samples in {seconds:.3} s ({} steps, {} rejected, {} evaluations)",
+            scenario.name,
+            plan.samples.len(),
+            st.accepted,
+            st.rejected,
+            st.evaluations
+        );
+        for c in &report.checks {
+            println!("  {} {c}", if c.passed { "ok  " } else { "FAIL" });
+        }
+        println!("  {}: {}", if report.passed { "passed" } else { "failed" }, dir.display());
+    }
+    report.to_result()
 }
