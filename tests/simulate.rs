@@ -511,3 +511,80 @@ fn a_plan_that_does_not_fit_the_robot_is_bad_input() {
     plan6.samples[1].tau[3] = f64::NAN;
     assert_eq!(simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected").exit_code(), 2);
 }
+
+// ---------------------------------------------------------------- files
+
+/// Writes a plan as trajectory.csv (interface.md columns) for the reader under test.
+fn write_trajectory_csv(plan: &Trajectory, path: &std::path::Path) {
+    let cols = rpl::trajectory::trajectory_columns(plan.n_joints, plan.n_arms);
+    let mut text = cols.join(",") + "\n";
+    for s in &plan.samples {
+        let mut row = vec![s.t];
+        for v in [&s.q, &s.dq, &s.ddq, &s.tau, &s.zeta] {
+            row.extend(v.iter());
+        }
+        row.extend(s.base);
+        row.extend(s.ee.iter().flatten());
+        row.extend([s.ke, s.power, s.energy]);
+        text += &row.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(",");
+        text += "\n";
+    }
+    std::fs::write(path, text).expect("write trajectory");
+}
+
+#[test]
+fn outputs_have_the_documented_columns_and_round_trip() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let init = paper_initial();
+    let model = paper_model();
+    let (plan, tips) = reactionless_plan(&model, &init, &U0, 10.0, 100);
+    let sc = scenario(model, init, tips);
+    let path = dir.path().join("trajectory.csv");
+    write_trajectory_csv(&plan, &path);
+    let read = rpl::output::csv_io::read_trajectory(&path).expect("reads");
+    assert_eq!(read, plan, "trajectory.csv must round-trip");
+
+    for (scale, passed) in [(1.0, "true"), (1.01, "false")] {
+        let report = simulate_scaled(&sc, &read, scale, &SimulationSettings::default()).expect("simulates");
+        let out = dir.path().join(format!("out{scale}"));
+        rpl::output::simulation::write_simulation(&out, &report).expect("writes");
+        let ver = std::fs::read_to_string(out.join("verification.csv")).expect("verification.csv");
+        let mut lines = ver.lines();
+        assert_eq!(
+            lines.next(),
+            Some("attitude_drift,max_base_rate,angular_momentum_drift,linear_momentum_drift,energy_balance_err,capture_pos_err,max_joint_deviation,passed")
+        );
+        let row: Vec<&str> = lines.next().expect("one row").split(',').collect();
+        assert_eq!(row.len(), 8);
+        assert_eq!(row[7], passed);
+        for (field, (_, value)) in row.iter().zip(report.figures.named()) {
+            assert_eq!(field.parse::<f64>().expect("number"), value, "figures round-trip");
+        }
+        assert!(lines.next().is_none());
+        let sim = std::fs::read_to_string(out.join("simulation.csv")).expect("simulation.csv");
+        let header = sim.lines().next().expect("header");
+        assert!(header.starts_with("t,q1,q2,q3,q4,q5,q6,dq1,"), "{header}");
+        assert!(header.contains(",base_x,base_y,base_angle,base_vx,base_vy,base_rate,ee1_x,ee1_y,ee1_angle,ee2_x,ee2_y,ee2_angle,"));
+        assert!(header.ends_with(",angular_momentum,linear_momentum_x,linear_momentum_y,ke,work"), "{header}");
+        assert_eq!(sim.lines().count(), plan.samples.len() + 1);
+        let leftovers: Vec<_> = std::fs::read_dir(&out).expect("dir").filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+        assert_eq!(leftovers.len(), 2, "no temporaries left: {leftovers:?}");
+    }
+}
+
+#[test]
+fn reading_a_broken_trajectory_is_bad_input() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let missing = rpl::output::csv_io::read_trajectory(&dir.path().join("none.csv")).expect_err("missing file");
+    assert_eq!(missing.exit_code(), 2);
+    let path = dir.path().join("t.csv");
+    std::fs::write(&path, "t,q1\n0,1\n").expect("write");
+    assert_eq!(rpl::output::csv_io::read_trajectory(&path).expect_err("columns missing").exit_code(), 2);
+    let plan = Trajectory { n_joints: 1, n_arms: 1, samples: vec![sample(0.0, vec![0.0], vec![0.0], vec![0.0], vec![0.0], 1)] };
+    write_trajectory_csv(&plan, &path);
+    let text = std::fs::read_to_string(&path).expect("read").replace("0e0\n", "x\n");
+    std::fs::write(&path, text).expect("write");
+    let err = rpl::output::csv_io::read_trajectory(&path).expect_err("not a number");
+    assert_eq!(err.exit_code(), 2);
+    assert!(err.to_string().contains("energy"), "{err}");
+}

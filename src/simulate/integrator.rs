@@ -11,6 +11,8 @@
 //!
 //! The 12 stages (13 with FSAL, not used here) and the coefficients are those of DOP853.
 
+#![allow(clippy::excessive_precision)] // the published coefficients, digit for digit
+
 use crate::error::{Error, Result};
 
 // Nodes c_i.

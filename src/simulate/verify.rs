@@ -29,9 +29,22 @@
 //!    same law as the capture error scaled to 1e-4 rad at 100 Hz and 5e-6 rad at 1 kHz (a joint
 //!    error reaches the tip through lever arms of up to the arm's length, ≈ 3 m for the paper).
 //!
-//! A plan that is 1 % wrong (torques × 1.01, or a link mass changed by 1 % after planning) moves
-//! the arms by millimetres to centimetres and the base by ≳ 1e-6 rad/s, two to four orders of
-//! magnitude beyond these tolerances at both 100 Hz and 1 kHz (see tests/simulate.rs).
+//! # Calibration (tests/simulate.rs, a reactionless rest-to-rest plan of the paper robot, 30 s)
+//! | figure | 100 Hz correct | tolerance | 1 kHz correct | tolerance | torques ×1.01 | link mass +1 % |
+//! |---|---|---|---|---|---|---|
+//! | attitude_drift (rad) | 6.8e-9 | 5.0e-7 | 6.8e-11 | 1.0e-8 | 9.5e-5 | 9.7e-5 |
+//! | max_base_rate (rad/s) | 1.7e-9 | 5.0e-8 | 1.7e-11 | 1.0e-9 | 3.5e-5 | 9.7e-6 |
+//! | angular_momentum_drift (N·m·s) | 6e-15 | 1e-10 | 5e-14 | 1e-10 | 9e-15 | 1e-14 |
+//! | linear_momentum_drift (N·s) | 9e-15 | 1e-10 | 4e-14 | 1e-10 | 7e-15 | 1e-14 |
+//! | energy_balance_err | 2e-15 | 1e-8 | 6e-15 | 1e-8 | 2e-15 | 4e-15 |
+//! | capture_pos_err (m) | 5.1e-7 | 2.0e-5 | 5.1e-9 | 1.0e-6 | 1.2e-2 | 2.8e-3 |
+//! | max_joint_deviation (rad) | 4.9e-7 | 1.0e-4 | 4.9e-9 | 5.0e-6 | 1.1e-2 | 5.2e-3 |
+//!
+//! The interpolation figures fall exactly as h² (×100 from 100 Hz to 1 kHz). A correct plan sits
+//! 30–200× inside its tolerance; a 1 %-wrong plan (torques × 1.01, or a link mass changed by 1 %
+//! after planning) lands 140–35 000× outside on the base-rate, attitude, capture and joint figures,
+//! at both rates. The floors (1 kHz values) keep margin for plans whose torques vary faster than
+//! this test's, and for the planner's own integration error.
 
 /// The seven verification figures (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
