@@ -122,12 +122,26 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     if config.verbosity != Verbosity::Quiet {
         print_summary(&scenario, &rows, &dir);
     }
-    let failures: Vec<String> = runs.iter().filter_map(|r| r.failure.clone()).collect();
+    let mut failures: Vec<String> = runs.iter().filter_map(|r| r.failure.clone()).collect();
+    let mut status = runs.iter().find(|r| r.failure.is_some()).map(|r| r.summary.status.clone());
+    if config.verify {
+        for run in &runs {
+            if let Some(out) = &run.output {
+                let sub = if single { dir.clone() } else { dir.join(&run.summary.planner) };
+                if let Err(e) = super::simulate::verify(&scenario, &out.trajectory, &sub, config.verbosity) {
+                    if e.is_bad_input() {
+                        return Err(e);
+                    }
+                    status.get_or_insert_with(|| e.status().unwrap_or("verification_failed").to_string());
+                    failures.push(format!("{}: {e}", run.summary.planner));
+                }
+            }
+        }
+    }
     if failures.is_empty() {
         Ok(())
     } else {
-        let status = runs.iter().find(|r| r.failure.is_some()).map_or("failed".to_string(), |r| r.summary.status.clone());
-        Err(Error::Failed { status, message: failures.join("; ") })
+        Err(Error::Failed { status: status.unwrap_or_else(|| "failed".to_string()), message: failures.join("; ") })
     }
 }
 

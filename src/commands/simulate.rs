@@ -3,26 +3,33 @@
 //! `DIR/simulation.csv` and `DIR/verification.csv` (DIR defaults to the trajectory's folder), and
 //! fail (exit 1, `verification_failed`) when a figure is outside its tolerance, naming each.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::config::{SimulateConfig, Verbosity};
 use crate::error::Result;
 use crate::output::{csv_io, simulation};
-use crate::scenario;
+use crate::scenario::{self, Scenario};
+use crate::trajectory::Trajectory;
 use crate::simulate::{self, SimulationSettings};
 
 pub fn run(config: &SimulateConfig) -> Result<()> {
     let scenario = scenario::load(&config.scenario, &config.overrides)?;
     let plan = csv_io::read_trajectory(&config.trajectory)?;
-    let start = std::time::Instant::now();
-    let report = simulate::simulate(&scenario, &plan, &SimulationSettings::default())?;
-    let seconds = start.elapsed().as_secs_f64();
     let dir = config.out.clone().unwrap_or_else(|| match config.trajectory.parent() {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     });
-    simulation::write_simulation(&dir, &report)?;
-    if config.verbosity != Verbosity::Quiet {
+    verify(&scenario, &plan, &dir, config.verbosity)
+}
+
+/// Simulates `plan`, writes `dir/simulation.csv` and `dir/verification.csv`, prints the checks
+/// (unless quiet) and fails when one does not pass. `rpl plan --verify` calls this on each plan.
+pub fn verify(scenario: &Scenario, plan: &Trajectory, dir: &Path, verbosity: Verbosity) -> Result<()> {
+    let start = std::time::Instant::now();
+    let report = simulate::simulate(scenario, plan, &SimulationSettings::default())?;
+    let seconds = start.elapsed().as_secs_f64();
+    simulation::write_simulation(dir, &report)?;
+    if verbosity != Verbosity::Quiet {
         let st = report.simulation.stats;
         println!(
             "simulate {}: {} samples in {seconds:.3} s ({} steps, {} rejected, {} evaluations)",
