@@ -1,0 +1,353 @@
+//! `trajectory.csv` and `summary.csv` (interface.md): writing them, reading them back typed, and
+//! reading any CSV as a plain [`Table`] of strings for `compare` and `plot`.
+//!
+//! This module and the simulation output are the only users of the `csv` crate.
+//!
+//! Numbers are written with [`format_f64`]: the shortest text that parses back to the same f64
+//! bits (Rust's `Display`, switching to exponent notation outside 1e-5 ≤ |x| < 1e16 so that tiny
+//! values such as a 1e-13 rad/s base rate stay short). NaN and infinities are never written: the
+//! writers return an [`Error::Failed`] with status `numerical_error` that names the column (and,
+//! for trajectories, the time) instead.
+//!
+//! Reading errors are bad input ([`Error::Read`] for I/O, [`Error::Syntax`] for the rest) and name
+//! the file, the line (the header is line 1) and the column.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::trajectory::{Sample, Summary, Trajectory, trajectory_columns};
+
+/// A CSV file as text: its header and its data rows, every row as long as the header.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Table {
+    pub headers: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    /// Index of the column named `name`, if any.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.headers.iter().position(|h| h == name)
+    }
+}
+
+/// The shortest decimal text that parses back to exactly `x` (including the sign of `-0`).
+/// Plain decimal for 1e-5 ≤ |x| < 1e16 (and zero), exponent notation (`1.5e-13`) otherwise.
+/// Non-finite values format as Rust does (`NaN`, `inf`); the writers below refuse them.
+pub fn format_f64(x: f64) -> String {
+    let a = x.abs();
+    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+fn numerical(message: String) -> Error {
+    Error::Failed {
+        status: "numerical_error".into(),
+        message,
+    }
+}
+
+fn in_memory(e: csv::Error) -> Error {
+    Error::Write {
+        path: PathBuf::from("<memory>"),
+        source: std::io::Error::other(e.to_string()),
+    }
+}
+
+fn finish(w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
+    w.into_inner().map_err(|e| Error::Write {
+        path: PathBuf::from("<memory>"),
+        source: std::io::Error::other(e.to_string()),
+    })
+}
+
+/// The values of one sample in [`trajectory_columns`] order.
+fn sample_values(s: &Sample) -> Vec<f64> {
+    let mut v = Vec::with_capacity(1 + 4 * s.q.len() + s.zeta.len() + 6 + 6 * s.ee.len() + 3);
+    v.push(s.t);
+    v.extend_from_slice(&s.q);
+    v.extend_from_slice(&s.dq);
+    v.extend_from_slice(&s.ddq);
+    v.extend_from_slice(&s.tau);
+    v.extend_from_slice(&s.zeta);
+    v.extend_from_slice(&s.base);
+    for e in &s.ee {
+        v.extend_from_slice(e);
+    }
+    v.extend([s.ke, s.power, s.energy]);
+    v
+}
+
+/// The bytes of `trajectory.csv` for `t`: the header of [`trajectory_columns`], then one row per
+/// sample. Fails with status `numerical_error` on a NaN or infinite value (naming the column and
+/// the time), and on a sample whose vectors do not have the trajectory's n joints and A arms.
+pub fn trajectory_bytes(t: &Trajectory) -> Result<Vec<u8>> {
+    let (n, a) = (t.n_joints, t.n_arms);
+    let columns = trajectory_columns(n, a);
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+    w.write_record(&columns).map_err(in_memory)?;
+    for (i, s) in t.samples.iter().enumerate() {
+        let lens = [s.q.len(), s.dq.len(), s.ddq.len(), s.tau.len()];
+        if lens.iter().any(|&l| l != n) || s.zeta.len() != a || s.ee.len() != a {
+            return Err(numerical(format!(
+                "trajectory sample {i} (t = {}) has q/dq/ddq/tau lengths {lens:?}, {} zeta and {} end-effectors; \
+                 expected {n} joints and {a} arms",
+                s.t,
+                s.zeta.len(),
+                s.ee.len()
+            )));
+        }
+        let values = sample_values(s);
+        let mut record = Vec::with_capacity(values.len());
+        for (col, &x) in columns.iter().zip(&values) {
+            if !x.is_finite() {
+                return Err(numerical(format!("trajectory column {col} is {x} at t = {} (row {})", s.t, i + 1)));
+            }
+            record.push(format_f64(x));
+        }
+        w.write_record(&record).map_err(in_memory)?;
+    }
+    finish(w)
+}
+
+/// The bytes of `summary.csv` for `rows`, columns [`Summary::COLUMNS`]. `None` is an empty field.
+/// Fails with status `numerical_error` on a NaN or infinite value, naming the planner and column.
+pub fn summary_bytes(rows: &[Summary]) -> Result<Vec<u8>> {
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+    w.write_record(Summary::COLUMNS).map_err(in_memory)?;
+    for r in rows {
+        w.write_record(summary_record(r)?).map_err(in_memory)?;
+    }
+    finish(w)
+}
+
+/// One summary row as the text fields of [`Summary::COLUMNS`] (used by `summary_bytes`, and by a
+/// sweep that prepends its varied keys).
+pub fn summary_record(r: &Summary) -> Result<Vec<String>> {
+    let num = |col: &str, x: f64| -> Result<String> {
+        if x.is_finite() {
+            Ok(format_f64(x))
+        } else {
+            Err(numerical(format!("summary column {col} of planner {} is {x}", r.planner)))
+        }
+    };
+    let opt = |col: &str, x: Option<f64>| -> Result<String> { x.map_or(Ok(String::new()), |x| num(col, x)) };
+    Ok(vec![
+        r.scenario.clone(),
+        r.planner.clone(),
+        r.status.clone(),
+        num("horizon", r.horizon)?,
+        opt("objective", r.objective)?,
+        opt("ke_integral", r.ke_integral)?,
+        opt("actuator_energy", r.actuator_energy)?,
+        opt("peak_power", r.peak_power)?,
+        opt("final_ke", r.final_ke)?,
+        opt("max_base_rate", r.max_base_rate)?,
+        opt("capture_pos_err", r.capture_pos_err)?,
+        opt("capture_vel_err", r.capture_vel_err)?,
+        opt("peak_joint_rate", r.peak_joint_rate)?,
+        num("solve_seconds", r.solve_seconds)?,
+        r.iterations.to_string(),
+    ])
+}
+
+fn syntax(path: &Path, message: String) -> Error {
+    Error::Syntax {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// Maps a csv error while reading `path` to a bad-input error that names the line.
+fn read_error(path: &Path, e: csv::Error) -> Error {
+    let line = e.position().map(|p| p.line());
+    match e.into_kind() {
+        csv::ErrorKind::Io(source) => Error::Read {
+            path: path.to_path_buf(),
+            source,
+        },
+        csv::ErrorKind::Utf8 { pos, err } => syntax(
+            path,
+            format!(
+                "line {}: field {} is not valid UTF-8",
+                pos.map_or(0, |p| p.line()),
+                err.field() + 1
+            ),
+        ),
+        csv::ErrorKind::UnequalLengths { pos, expected_len, len } => syntax(
+            path,
+            format!(
+                "line {}: {len} fields, but the header has {expected_len}",
+                pos.map_or(0, |p| p.line())
+            ),
+        ),
+        other => syntax(
+            path,
+            match line {
+                Some(l) => format!("line {l}: {other:?}"),
+                None => format!("{other:?}"),
+            },
+        ),
+    }
+}
+
+/// Reads any CSV file with a header row as text. Every row must have as many fields as the header;
+/// the header must not be empty. Surrounding whitespace is kept (compare sees fields as written).
+pub fn read_table(path: &Path) -> Result<Table> {
+    let file = std::fs::File::open(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let mut r = csv::ReaderBuilder::new().has_headers(true).from_reader(file);
+    let headers: Vec<String> = r
+        .headers()
+        .map_err(|e| read_error(path, e))?
+        .iter()
+        .map(String::from)
+        .collect();
+    if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
+        return Err(syntax(path, "has no header row".into()));
+    }
+    let mut rows = Vec::new();
+    for rec in r.records() {
+        let rec = rec.map_err(|e| read_error(path, e))?;
+        rows.push(rec.iter().map(String::from).collect());
+    }
+    Ok(Table { headers, rows })
+}
+
+/// Counts the columns `prefix1`, `prefix2`, … (consecutive from 1) in `headers`.
+fn count_numbered(headers: &[String], prefix: &str) -> usize {
+    let mut k = 0;
+    while headers.iter().any(|h| *h == format!("{prefix}{}", k + 1)) {
+        k += 1;
+    }
+    k
+}
+
+/// Parses one numeric field of `path` (line `line`, column `col`); it must be a finite number.
+fn parse_field(path: &Path, line: usize, col: &str, text: &str) -> Result<f64> {
+    match text.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() => Ok(x),
+        Ok(_) => Err(syntax(path, format!("line {line}, column {col}: `{text}` is not a finite number"))),
+        Err(_) => Err(syntax(path, format!("line {line}, column {col}: `{text}` is not a number"))),
+    }
+}
+
+/// Reads a `trajectory.csv` back into a [`Trajectory`]. n and A are inferred from the header
+/// (the `q1…` and `zeta1…` columns), which must then be exactly [`trajectory_columns`]`(n, A)`.
+/// Every value must be a finite number, and there must be at least one data row.
+pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
+    let table = read_table(path)?;
+    let n = count_numbered(&table.headers, "q");
+    let a = count_numbered(&table.headers, "zeta");
+    let expected = trajectory_columns(n, a);
+    if table.headers != expected {
+        let at = table
+            .headers
+            .iter()
+            .zip(&expected)
+            .position(|(h, e)| h != e)
+            .unwrap_or(table.headers.len().min(expected.len()));
+        let found = table.headers.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
+        let wanted = expected.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
+        return Err(syntax(
+            path,
+            format!(
+                "not a trajectory.csv header for {n} joints and {a} arms: column {} is {found}, expected {wanted}",
+                at + 1
+            ),
+        ));
+    }
+    if table.rows.is_empty() {
+        return Err(syntax(path, "has no data rows".into()));
+    }
+    let mut samples = Vec::with_capacity(table.rows.len());
+    for (i, row) in table.rows.iter().enumerate() {
+        let line = i + 2;
+        let mut v = Vec::with_capacity(row.len());
+        for (col, text) in expected.iter().zip(row) {
+            v.push(parse_field(path, line, col, text)?);
+        }
+        let mut it = v.into_iter();
+        let mut take = |k: usize| -> Vec<f64> { it.by_ref().take(k).collect() };
+        let t = take(1)[0];
+        let q = take(n);
+        let dq = take(n);
+        let ddq = take(n);
+        let tau = take(n);
+        let zeta = take(a);
+        let six = |v: Vec<f64>| -> [f64; 6] {
+            let mut out = [0.0; 6];
+            out.copy_from_slice(&v);
+            out
+        };
+        let base = six(take(6));
+        let ee = (0..a).map(|_| six(take(6))).collect();
+        let tail = take(3);
+        samples.push(Sample {
+            t,
+            q,
+            dq,
+            ddq,
+            tau,
+            zeta,
+            base,
+            ee,
+            ke: tail[0],
+            power: tail[1],
+            energy: tail[2],
+        });
+    }
+    Ok(Trajectory {
+        n_joints: n,
+        n_arms: a,
+        samples,
+    })
+}
+
+/// Reads a `summary.csv` (or a sweep's, whose leading varied-key columns are skipped) into
+/// [`Summary`] rows. Every column of [`Summary::COLUMNS`] must be present; other columns are
+/// ignored. Empty optional fields are `None`.
+pub fn read_summary(path: &Path) -> Result<Vec<Summary>> {
+    let table = read_table(path)?;
+    let mut idx = [0usize; 15];
+    for (slot, name) in idx.iter_mut().zip(Summary::COLUMNS) {
+        *slot = table
+            .column(name)
+            .ok_or_else(|| syntax(path, format!("column {name} is missing")))?;
+    }
+    let mut out = Vec::with_capacity(table.rows.len());
+    for (i, row) in table.rows.iter().enumerate() {
+        let line = i + 2;
+        let field = |k: usize| row[idx[k]].as_str();
+        let num = |k: usize| parse_field(path, line, Summary::COLUMNS[k], field(k));
+        let opt = |k: usize| -> Result<Option<f64>> {
+            if field(k).trim().is_empty() { Ok(None) } else { num(k).map(Some) }
+        };
+        let iterations = field(14).trim().parse::<usize>().map_err(|_| {
+            syntax(path, format!("line {line}, column iterations: `{}` is not a non-negative integer", field(14)))
+        })?;
+        out.push(Summary {
+            scenario: field(0).to_string(),
+            planner: field(1).to_string(),
+            status: field(2).to_string(),
+            horizon: num(3)?,
+            objective: opt(4)?,
+            ke_integral: opt(5)?,
+            actuator_energy: opt(6)?,
+            peak_power: opt(7)?,
+            final_ke: opt(8)?,
+            max_base_rate: opt(9)?,
+            capture_pos_err: opt(10)?,
+            capture_vel_err: opt(11)?,
+            peak_joint_rate: opt(12)?,
+            solve_seconds: num(13)?,
+            iterations,
+        });
+    }
+    Ok(out)
+}
