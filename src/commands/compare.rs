@@ -1,8 +1,33 @@
-//! `rpl compare`.
+//! `rpl compare GOLDEN NEW [--rtol R] [--atol A] [--columns C,…]` (interface.md): the rules are
+//! those of [`crate::output::compare`]. Prints a table of the differing columns on stdout, and
+//! returns `Failed { status: "differ" }` (exit 1) when any value differs; bad input exits 2.
 
-use crate::config::CompareConfig;
-use crate::error::Result;
+use crate::config::{CompareConfig, Verbosity};
+use crate::error::{Error, Result};
+use crate::output::compare::{CompareOptions, compare_paths};
 
+/// Runs the comparison and prints its report (the pass note is silenced by `--quiet`; the table
+/// of differences is always printed).
 pub fn run(config: &CompareConfig) -> Result<()> {
-    todo!("rpl compare: {config:?}")
+    let opts = CompareOptions {
+        rtol: config.rtol,
+        atol: config.atol,
+        columns: config.columns.clone(),
+    };
+    let cmp = compare_paths(&config.golden, &config.new, &opts)?;
+    match cmp.failure_message() {
+        None => {
+            if config.verbosity != Verbosity::Quiet {
+                print!("{}", cmp.report());
+            }
+            Ok(())
+        }
+        Some(message) => {
+            print!("{}", cmp.report());
+            Err(Error::Failed {
+                status: "differ".into(),
+                message,
+            })
+        }
+    }
 }

@@ -1,0 +1,391 @@
+//! `rpl compare`: the tolerance rule, row alignment, column selection, bad input, folders, and the
+//! binary's exit codes and report.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use rpl::Error;
+use rpl::config::{CompareConfig, Verbosity};
+use rpl::output::compare::{Alignment, CompareOptions, compare_paths};
+use rpl::output::csv_io::{summary_bytes, trajectory_bytes};
+use rpl::trajectory::{Sample, Summary, Trajectory};
+
+fn trajectory(rows: usize) -> Trajectory {
+    let (n, a) = (6, 2);
+    let samples = (0..rows)
+        .map(|i| {
+            let t = i as f64 * 0.3;
+            let f = |k: usize| (0.1 * t + k as f64).sin();
+            Sample {
+                t,
+                q: (0..n).map(f).collect(),
+                dq: (0..n).map(|k| f(k + 10)).collect(),
+                ddq: (0..n).map(|k| f(k + 20)).collect(),
+                tau: (0..n).map(|k| f(k + 30)).collect(),
+                zeta: (0..a).map(|k| f(k + 40)).collect(),
+                base: [f(50), f(51), 0.0, f(53), f(54), 1e-14 * f(55)],
+                ee: (0..a).map(|k| [f(60 + k), f(62 + k), f(64 + k), f(66 + k), f(68 + k), f(70 + k)]).collect(),
+                ke: 0.1 + 0.01 * f(80),
+                power: 0.01 * f(81),
+                energy: 0.05 * t,
+            }
+        })
+        .collect();
+    Trajectory {
+        n_joints: n,
+        n_arms: a,
+        samples,
+    }
+}
+
+fn summary_rows() -> Vec<Summary> {
+    ["nominal", "local", "optimal"]
+        .iter()
+        .enumerate()
+        .map(|(i, p)| Summary {
+            scenario: "paper".into(),
+            planner: p.to_string(),
+            status: if i == 2 { "converged" } else { "ok" }.into(),
+            horizon: 30.0,
+            objective: Some(2.7 + i as f64 * 0.1),
+            ke_integral: Some(2.7 + i as f64 * 0.1),
+            actuator_energy: Some(0.9 - i as f64 * 0.1),
+            peak_power: Some(0.045),
+            final_ke: Some(0.0),
+            max_base_rate: Some(3e-14),
+            capture_pos_err: Some(1e-12),
+            capture_vel_err: Some(2e-12),
+            peak_joint_rate: Some(0.3),
+            solve_seconds: 0.01 * (i + 1) as f64,
+            iterations: if i == 2 { 12 } else { 0 },
+        })
+        .collect()
+}
+
+fn write(path: &Path, bytes: &[u8]) -> PathBuf {
+    if let Some(d) = path.parent() {
+        std::fs::create_dir_all(d).unwrap();
+    }
+    std::fs::write(path, bytes).unwrap();
+    path.to_path_buf()
+}
+
+fn opts() -> CompareOptions {
+    CompareOptions::default()
+}
+
+/// Rewrites field (`row`, `col`) of a CSV text (row 0 is the header).
+fn edit(text: &str, row: usize, col: &str, f: impl Fn(&str) -> String) -> String {
+    let mut lines: Vec<Vec<String>> = text.lines().map(|l| l.split(',').map(String::from).collect()).collect();
+    let c = lines[0].iter().position(|h| h == col).unwrap();
+    lines[row][c] = f(&lines[row][c]);
+    lines.iter().map(|l| l.join(",")).collect::<Vec<_>>().join("\n") + "\n"
+}
+
+fn traj_text() -> String {
+    String::from_utf8(trajectory_bytes(&trajectory(101)).unwrap()).unwrap()
+}
+
+fn summary_text() -> String {
+    String::from_utf8(summary_bytes(&summary_rows()).unwrap()).unwrap()
+}
+
+#[test]
+fn a_file_against_itself_passes() {
+    let d = tempfile::tempdir().unwrap();
+    let t = write(&d.path().join("trajectory.csv"), traj_text().as_bytes());
+    let s = write(&d.path().join("summary.csv"), summary_text().as_bytes());
+    let c = compare_paths(&t, &t, &opts()).unwrap();
+    assert!(c.passed());
+    assert_eq!(c.files[0].alignment, Alignment::Time);
+    assert_eq!(c.files[0].rows, 101);
+    assert_eq!(c.files[0].compared.len(), 1 + 24 + 2 + 6 + 12 + 3);
+    assert!(c.failure_message().is_none());
+    assert!(c.report().contains("all within"));
+    let c = compare_paths(&s, &s, &opts()).unwrap();
+    assert!(c.passed());
+    assert_eq!(c.files[0].alignment, Alignment::Key);
+    assert!(!c.files[0].compared.contains(&"solve_seconds".to_string()));
+}
+
+#[test]
+fn a_relative_change_of_1e_6_in_energy_fails_naming_column_and_row() {
+    let d = tempfile::tempdir().unwrap();
+    let text = traj_text();
+    let g = write(&d.path().join("g/trajectory.csv"), text.as_bytes());
+    // data row 41 is line 42 (header is line 1): t = 40 * 0.3 = 12
+    let changed = edit(&text, 41, "energy", |v| {
+        let x: f64 = v.parse().unwrap();
+        format!("{}", x * (1.0 + 1e-6))
+    });
+    let n = write(&d.path().join("n/trajectory.csv"), changed.as_bytes());
+    let c = compare_paths(&g, &n, &CompareOptions { rtol: 1e-9, ..opts() }).unwrap();
+    assert!(!c.passed());
+    assert_eq!(c.differing_values(), 1);
+    assert_eq!(c.differing_columns(), 1);
+    let diff = c.diff(None, "energy").unwrap();
+    assert_eq!(diff.count, 1);
+    assert_eq!(diff.first.row, format!("t={}", 40.0 * 0.3));
+    assert!((diff.max_rel - 1e-6).abs() < 1e-9, "{}", diff.max_rel);
+    let msg = c.failure_message().unwrap();
+    assert!(msg.contains("1 values in 1 columns") && msg.contains("energy") && msg.contains("t=12"), "{msg}");
+    assert!(msg.contains(&diff.first.golden) && msg.contains(&diff.first.new), "{msg}");
+    let report = c.report();
+    assert!(report.lines().count() == 2 && report.contains("energy") && report.contains("t=12"), "{report}");
+    // within a looser tolerance it passes
+    assert!(compare_paths(&g, &n, &CompareOptions { rtol: 1e-5, ..opts() }).unwrap().passed());
+    // and a change below the default rtol passes
+    let tiny = edit(&text, 41, "energy", |v| format!("{}", v.parse::<f64>().unwrap() * (1.0 + 1e-11)));
+    let n2 = write(&d.path().join("n2/trajectory.csv"), tiny.as_bytes());
+    assert!(compare_paths(&g, &n2, &opts()).unwrap().passed());
+}
+
+#[test]
+fn atol_covers_values_near_zero() {
+    let d = tempfile::tempdir().unwrap();
+    let text = traj_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let n = write(&d.path().join("n.csv"), edit(&text, 1, "base_angle", |_| "5e-13".into()).as_bytes());
+    assert!(compare_paths(&g, &n, &opts()).unwrap().passed()); // 5e-13 ≤ atol 1e-12
+    let n = write(&d.path().join("n3.csv"), edit(&text, 1, "base_angle", |_| "2e-12".into()).as_bytes());
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert_eq!(c.diff(None, "base_angle").unwrap().max_rel, f64::INFINITY);
+}
+
+#[test]
+fn a_missing_column_is_bad_input_naming_it() {
+    let d = tempfile::tempdir().unwrap();
+    let text = summary_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let n = write(&d.path().join("n.csv"), text.replacen("peak_power", "peak_powr", 1).as_bytes());
+    let e = compare_paths(&g, &n, &opts()).unwrap_err();
+    assert!(e.is_bad_input());
+    let m = e.to_string();
+    assert!(m.contains("peak_power") && m.contains("n.csv"), "{m}");
+    // an extra column in NEW is ignored
+    let extra: String = text.lines().map(|l| format!("{l},x\n")).collect();
+    let n = write(&d.path().join("extra.csv"), extra.as_bytes());
+    assert!(compare_paths(&g, &n, &opts()).unwrap().passed());
+}
+
+#[test]
+fn different_row_counts_are_bad_input() {
+    let d = tempfile::tempdir().unwrap();
+    let g = write(&d.path().join("g.csv"), traj_text().as_bytes());
+    let n = write(&d.path().join("n.csv"), trajectory_bytes(&trajectory(100)).unwrap().as_slice());
+    let e = compare_paths(&g, &n, &opts()).unwrap_err();
+    assert!(e.is_bad_input());
+    assert!(e.to_string().contains("100 data rows") && e.to_string().contains("101"), "{e}");
+    // an unparsable file is bad input too
+    let bad = write(&d.path().join("bad.csv"), b"t,a\n1,2\n3\n");
+    assert!(compare_paths(&g, &bad, &opts()).unwrap_err().is_bad_input());
+    let missing = d.path().join("nope.csv");
+    assert!(matches!(compare_paths(&g, &missing, &opts()).unwrap_err(), Error::Read { .. }));
+}
+
+#[test]
+fn a_status_text_mismatch_fails() {
+    let d = tempfile::tempdir().unwrap();
+    let text = summary_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let n = write(&d.path().join("n.csv"), edit(&text, 3, "status", |_| "max_iterations".into()).as_bytes());
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert!(!c.passed());
+    let diff = c.diff(None, "status").unwrap();
+    assert_eq!(diff.first.row, "planner=optimal");
+    assert_eq!((diff.first.golden.as_str(), diff.first.new.as_str()), ("converged", "max_iterations"));
+    assert!(diff.first.abs_diff.is_nan());
+    assert!(c.failure_message().unwrap().contains("golden converged, new max_iterations"));
+}
+
+#[test]
+fn empty_fields_must_match_empty_and_inf_nan_match_textually() {
+    let d = tempfile::tempdir().unwrap();
+    let text = summary_text();
+    let failed = edit(&text, 2, "objective", |_| String::new());
+    let g = write(&d.path().join("g.csv"), failed.as_bytes());
+    assert!(compare_paths(&g, &g, &opts()).unwrap().passed());
+    let n = write(&d.path().join("n.csv"), text.as_bytes());
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    let diff = c.diff(None, "objective").unwrap();
+    assert_eq!((diff.first.row.as_str(), diff.first.golden.as_str()), ("planner=local", ""));
+    let special = edit(&edit(&text, 1, "final_ke", |_| "NaN".into()), 2, "final_ke", |_| "inf".into());
+    let g = write(&d.path().join("special.csv"), special.as_bytes());
+    assert!(compare_paths(&g, &g, &opts()).unwrap().passed());
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert_eq!(c.diff(None, "final_ke").unwrap().count, 2, "{c:#?}");
+    assert_eq!(c.diff(None, "final_ke").unwrap().first.abs_diff, f64::INFINITY);
+}
+
+#[test]
+fn columns_restricts_the_comparison() {
+    let d = tempfile::tempdir().unwrap();
+    let text = traj_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let n = write(&d.path().join("n.csv"), edit(&text, 10, "ke", |v| format!("{}", v.parse::<f64>().unwrap() + 1.0)).as_bytes());
+    assert!(!compare_paths(&g, &n, &opts()).unwrap().passed());
+    let only = |cols: &[&str]| CompareOptions {
+        columns: Some(cols.iter().map(|c| c.to_string()).collect()),
+        ..opts()
+    };
+    let c = compare_paths(&g, &n, &only(&["energy", "power"])).unwrap();
+    assert!(c.passed());
+    assert_eq!(c.files[0].compared, ["t", "power", "energy"]); // t always, for alignment
+    let c = compare_paths(&g, &n, &only(&["ke"])).unwrap();
+    assert!(!c.passed() && c.diff(None, "ke").is_some());
+    // a named column that GOLDEN does not have is bad input
+    let e = compare_paths(&g, &n, &only(&["kee"])).unwrap_err();
+    assert!(e.is_bad_input() && e.to_string().contains("kee"), "{e}");
+}
+
+#[test]
+fn solve_seconds_is_ignored_unless_named() {
+    let d = tempfile::tempdir().unwrap();
+    let text = summary_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let n = write(&d.path().join("n.csv"), edit(&text, 1, "solve_seconds", |_| "99.5".into()).as_bytes());
+    assert!(compare_paths(&g, &n, &opts()).unwrap().passed());
+    let c = compare_paths(
+        &g,
+        &n,
+        &CompareOptions {
+            columns: Some(vec!["solve_seconds".into()]),
+            ..opts()
+        },
+    )
+    .unwrap();
+    assert_eq!(c.diff(None, "solve_seconds").unwrap().first.row, "planner=nominal");
+}
+
+#[test]
+fn summary_rows_align_by_sweep_keys_and_planner() {
+    let d = tempfile::tempdir().unwrap();
+    let g = write(
+        &d.path().join("g.csv"),
+        b"plan.horizon,scenario,planner,status,objective\n25,paper,local,ok,1.5\n30,paper,local,ok,2.5\n",
+    );
+    // reordered rows and 30.0 spelled differently: still aligned
+    let n = write(
+        &d.path().join("n.csv"),
+        b"plan.horizon,scenario,planner,status,objective\n30.0,paper,local,ok,2.5\n25,paper,local,ok,1.5\n",
+    );
+    assert!(compare_paths(&g, &n, &opts()).unwrap().passed());
+    let n = write(
+        &d.path().join("n2.csv"),
+        b"plan.horizon,scenario,planner,status,objective\n30,paper,local,ok,2.6\n25,paper,local,ok,1.5\n",
+    );
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert_eq!(c.diff(None, "objective").unwrap().first.row, "plan.horizon=30,planner=local");
+    // a key with no partner cannot be aligned: bad input
+    let n = write(
+        &d.path().join("n3.csv"),
+        b"plan.horizon,scenario,planner,status,objective\n35,paper,local,ok,2.5\n25,paper,local,ok,1.5\n",
+    );
+    let e = compare_paths(&g, &n, &opts()).unwrap_err();
+    assert!(e.is_bad_input() && e.to_string().contains("plan.horizon=30"), "{e}");
+}
+
+fn plan_folder(root: &Path) {
+    write(&root.join("summary.csv"), summary_text().as_bytes());
+    for p in ["nominal", "local", "optimal"] {
+        write(&root.join(p).join("trajectory.csv"), traj_text().as_bytes());
+        write(&root.join(p).join("notes.txt"), b"not compared");
+    }
+}
+
+#[test]
+fn folders_compare_file_by_file() {
+    let d = tempfile::tempdir().unwrap();
+    let (g, n) = (d.path().join("golden"), d.path().join("new"));
+    plan_folder(&g);
+    plan_folder(&n);
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert!(c.passed());
+    assert_eq!(c.files.len(), 4);
+    // one changed value in local/trajectory.csv
+    let changed = edit(&traj_text(), 5, "tau3", |v| format!("{}", v.parse::<f64>().unwrap() + 1e-3));
+    write(&n.join("local/trajectory.csv"), changed.as_bytes());
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert!(!c.passed());
+    assert!(c.diff(Some("local/trajectory.csv"), "tau3").is_some());
+    assert!(c.diff(Some("nominal/trajectory.csv"), "tau3").is_none());
+    let msg = c.failure_message().unwrap();
+    assert!(msg.contains("local/trajectory.csv") && msg.contains("tau3"), "{msg}");
+    // --columns in folder mode: a name found in some file is fine
+    let only = CompareOptions {
+        columns: Some(vec!["objective".into()]),
+        ..opts()
+    };
+    assert!(compare_paths(&g, &n, &only).unwrap().passed());
+    // a file missing in NEW is bad input naming it
+    std::fs::remove_file(n.join("optimal/trajectory.csv")).unwrap();
+    let e = compare_paths(&g, &n, &opts()).unwrap_err();
+    assert!(e.is_bad_input() && e.to_string().contains("optimal/trajectory.csv"), "{e}");
+    // folder against file
+    let e = compare_paths(&g, &n.join("summary.csv"), &opts()).unwrap_err();
+    assert!(e.is_bad_input());
+    // an empty GOLDEN folder
+    std::fs::create_dir_all(d.path().join("empty")).unwrap();
+    assert!(compare_paths(&d.path().join("empty"), &n, &opts()).unwrap_err().is_bad_input());
+}
+
+#[test]
+fn bad_tolerances_are_bad_input() {
+    let d = tempfile::tempdir().unwrap();
+    let g = write(&d.path().join("g.csv"), traj_text().as_bytes());
+    for (rtol, atol) in [(-1.0, 0.0), (f64::NAN, 0.0), (0.0, f64::INFINITY)] {
+        let e = compare_paths(&g, &g, &CompareOptions { rtol, atol, columns: None }).unwrap_err();
+        assert!(matches!(e, Error::Argument(_)), "{e}");
+    }
+}
+
+#[test]
+fn the_command_returns_differ_as_failed_work() {
+    let d = tempfile::tempdir().unwrap();
+    let text = traj_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let n = write(&d.path().join("n.csv"), edit(&text, 7, "ke", |_| "1".into()).as_bytes());
+    let cfg = |new: &Path| CompareConfig {
+        golden: g.clone(),
+        new: new.to_path_buf(),
+        rtol: 1e-9,
+        atol: 1e-12,
+        columns: None,
+        verbosity: Verbosity::Quiet,
+    };
+    assert!(rpl::commands::compare::run(&cfg(&g)).is_ok());
+    let e = rpl::commands::compare::run(&cfg(&n)).unwrap_err();
+    assert_eq!(e.status(), Some("differ"));
+    assert_eq!(e.exit_code(), 1);
+}
+
+#[test]
+fn the_binary_exits_0_1_2() {
+    let bin = env!("CARGO_BIN_EXE_rpl");
+    let d = tempfile::tempdir().unwrap();
+    let text = traj_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let n = write(&d.path().join("n.csv"), edit(&text, 7, "ke", |_| "1".into()).as_bytes());
+    let short = write(&d.path().join("s.csv"), trajectory_bytes(&trajectory(3)).unwrap().as_slice());
+    let run = |args: &[&Path], extra: &[&str]| {
+        Command::new(bin)
+            .arg("compare")
+            .args(args)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let ok = run(&[&g, &g], &[]);
+    assert_eq!(ok.status.code(), Some(0));
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("all within"));
+    let differ = run(&[&g, &n], &[]);
+    assert_eq!(differ.status.code(), Some(1));
+    let out = String::from_utf8_lossy(&differ.stdout);
+    assert!(out.contains("column") && out.contains("ke") && out.contains("t=1.79"), "{out}");
+    let err = String::from_utf8_lossy(&differ.stderr);
+    assert!(err.contains("differ") && err.contains("column ke"), "{err}");
+    assert_eq!(run(&[&g, &n], &["--columns", "energy,power"]).status.code(), Some(0));
+    let bad = run(&[&g, &short], &[]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(!String::from_utf8_lossy(&bad.stderr).contains("panicked"));
+}
