@@ -1,8 +1,22 @@
-//! `rpl plot`.
+//! `rpl plot DIR [--format svg|png]` (interface.md): draws the figures of every plan found under
+//! DIR next to its CSVs (see [`crate::output::plot`] for the list). Lists the files written on
+//! stdout (silenced by `--quiet`) and notes skipped figures on stderr. DIR without any
+//! `trajectory.csv` is bad input (exit 2).
 
-use crate::config::PlotConfig;
+use crate::config::{PlotConfig, Verbosity};
 use crate::error::Result;
+use crate::output::plot::plot_dir;
 
+/// Runs `rpl plot`.
 pub fn run(config: &PlotConfig) -> Result<()> {
-    todo!("rpl plot: {config:?}")
+    let report = plot_dir(&config.dir, config.format)?;
+    for note in &report.notes {
+        eprintln!("note: {note}");
+    }
+    if config.verbosity != Verbosity::Quiet {
+        for p in &report.written {
+            println!("wrote {}", p.display());
+        }
+    }
+    Ok(())
 }

@@ -270,15 +270,13 @@ pub fn compare_paths(golden: &Path, new: &Path, opts: &CompareOptions) -> Result
         found.extend(present);
         files.push(fc);
     }
-    if let Some(cols) = &opts.columns {
-        if let Some(c) = cols.iter().find(|c| !found.contains(c)) {
-            let where_ = if pairs.len() == 1 {
-                golden.display().to_string()
-            } else {
-                format!("any compared file under {}", golden.display())
-            };
-            return Err(Error::invalid(c.as_str(), format!("(named in --columns) is not a column of {where_}")));
-        }
+    if let Some(c) = opts.columns.iter().flatten().find(|c| !found.contains(c)) {
+        let where_ = if pairs.len() == 1 {
+            golden.display().to_string()
+        } else {
+            format!("any compared file under {}", golden.display())
+        };
+        return Err(Error::invalid(c.as_str(), format!("(named in --columns) is not a column of {where_}")));
     }
     Ok(Comparison {
         rtol: opts.rtol,
@@ -504,13 +502,14 @@ fn compare_tables(
         for (grow, (j, label)) in g.rows.iter().zip(&matched) {
             let (gv, nv) = (&grow[gi], &n.rows[*j][ni]);
             // Column-wide maxima over every numeric pair.
-            if let (Some(x), Some(y)) = (number(gv), number(nv)) {
-                if x.is_finite() && y.is_finite() {
-                    let a = (y - x).abs();
-                    let r = if a == 0.0 { 0.0 } else if x == 0.0 { f64::INFINITY } else { a / x.abs() };
-                    max_abs = if max_abs.is_nan() { a } else { max_abs.max(a) };
-                    max_rel = if max_rel.is_nan() { r } else { max_rel.max(r) };
-                }
+            if let (Some(x), Some(y)) = (number(gv), number(nv))
+                && x.is_finite()
+                && y.is_finite()
+            {
+                let a = (y - x).abs();
+                let r = if a == 0.0 { 0.0 } else if x == 0.0 { f64::INFINITY } else { a / x.abs() };
+                max_abs = if max_abs.is_nan() { a } else { max_abs.max(a) };
+                max_rel = if max_rel.is_nan() { r } else { max_rel.max(r) };
             }
             let Some((abs_diff, rel_diff)) = field_diff(gv, nv, opts) else {
                 continue;

@@ -1,0 +1,735 @@
+//! `rpl plot DIR`: the paper's figures, drawn from the `trajectory.csv` files found under DIR.
+//!
+//! Next to every `trajectory.csv`:
+//! * `velocities` — the independent end-effector linear velocities `ee{k}_vx`, `ee{k}_vy` (Fig. 2);
+//! * `zeta` — the ζ̇ (dζ/dt) columns and the dependent end-effector angular velocities `ee{k}_rate`;
+//! * `base_rate` — ω0 (scientific tick labels: it is at round-off, ~1e-13 rad/s);
+//! * `energy` — `ke` and the cumulative actuator `energy`;
+//! * `power` — Σ τ_i θ̇_i;
+//! * `joints` — two panels, q and dq;
+//! * `robot` (Fig. 1) — when a `scenario.toml` is found in the CSV's folder or a folder above it up
+//!   to DIR: the base square, each arm at t = 0 and t = T, the end-effector paths, the target
+//!   centre and the grapple points. Without one it is skipped with a note.
+//!
+//! In every folder with two or more subfolders holding a `trajectory.csv` (the planners of a
+//! `plan --planner all` run): `compare_ke`, `compare_power`, `compare_energy`, one curve per planner.
+//!
+//! Files are `.svg` or `.png` (`--format`). Everything is read and drawn in memory first and then
+//! written as one atomic batch. Rendering is pure Rust: plotters' SVG and bitmap backends, text
+//! through ab_glyph with the DejaVu Sans font compiled in (no fontconfig / freetype), PNG encoded by
+//! the `png` crate.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::config::PlotFormat;
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::output::atomic::{Batch, write};
+use crate::output::csv_io::read_trajectory;
+use crate::scenario::Scenario;
+use crate::trajectory::{Sample, Trajectory};
+
+const FONT: &str = "sans-serif";
+
+/// Ten distinguishable colours (matplotlib's tab10).
+const COLORS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+fn color(i: usize) -> RGBColor {
+    COLORS[i % COLORS.len()]
+}
+
+/// Registers the bundled DejaVu Sans as plotters' `sans-serif` (once per process).
+fn ensure_font() -> Result<()> {
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let ok = *REGISTERED.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular()).is_ok()
+            && plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold()).is_ok()
+    });
+    if ok { Ok(()) } else { Err(plot_error("the bundled DejaVu Sans font could not be loaded")) }
+}
+
+fn plot_error(message: impl Into<String>) -> Error {
+    Error::Failed {
+        status: "plot_error".into(),
+        message: message.into(),
+    }
+}
+
+fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
+    plot_error(format!("drawing failed: {e}"))
+}
+
+impl PlotFormat {
+    /// The file extension, `svg` or `png`.
+    pub fn extension(self) -> &'static str {
+        match self {
+            PlotFormat::Svg => "svg",
+            PlotFormat::Png => "png",
+        }
+    }
+}
+
+/// One curve of a chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// the legend entry (the CSV column, or the planner)
+    pub name: String,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// One chart: a caption, axis labels with units, and its curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    pub caption: String,
+    pub x_label: String,
+    pub y_label: String,
+    pub series: Vec<Series>,
+}
+
+/// A figure ready to be written: where, the legend names of its curves, and the encoded bytes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    pub path: PathBuf,
+    pub series: Vec<String>,
+    pub bytes: Vec<u8>,
+}
+
+/// What `plot_dir` wrote, and the notes it has for stderr (skipped figures).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PlotReport {
+    pub written: Vec<PathBuf>,
+    pub notes: Vec<String>,
+}
+
+/// Something that draws itself on a canvas of any backend.
+trait Painter {
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static;
+}
+
+/// Stacked chart panels.
+struct Panels<'a>(&'a [Panel]);
+
+impl Painter for Panels<'_> {
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_panels(root, self.0)
+    }
+}
+
+/// The robot picture with its title.
+struct Robot<'a>(&'a str, &'a RobotDrawing);
+
+impl Painter for Robot<'_> {
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_robot(root, self.0, self.1)
+    }
+}
+
+/// Renders `painter` on a white canvas of `size` pixels and encodes it as SVG text or PNG.
+fn render(fmt: PlotFormat, size: (u32, u32), painter: &impl Painter) -> Result<Vec<u8>> {
+    ensure_font()?;
+    match fmt {
+        PlotFormat::Svg => {
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+                root.fill(&WHITE).map_err(draw_err)?;
+                painter.paint(&root)?;
+                root.present().map_err(draw_err)?;
+            }
+            Ok(text.into_bytes())
+        }
+        PlotFormat::Png => {
+            let (w, h) = size;
+            let mut buf = vec![255u8; (w as usize) * (h as usize) * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+                root.fill(&WHITE).map_err(draw_err)?;
+                painter.paint(&root)?;
+                root.present().map_err(draw_err)?;
+            }
+            let mut out = Vec::new();
+            {
+                let mut enc = png::Encoder::new(&mut out, w, h);
+                enc.set_color(png::ColorType::Rgb);
+                enc.set_depth(png::BitDepth::Eight);
+                let mut wr = enc.write_header().map_err(|e| plot_error(format!("PNG encoding failed: {e}")))?;
+                wr.write_image_data(&buf)
+                    .map_err(|e| plot_error(format!("PNG encoding failed: {e}")))?;
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// The finite extent of `values`, padded by 5 %; a degenerate extent is widened.
+fn extent(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if lo > hi {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    if span <= 1e-300 * lo.abs().max(hi.abs()).max(1e-300) || span == 0.0 {
+        let pad = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        return (lo - pad, hi + pad);
+    }
+    (lo - 0.05 * span, hi + 0.05 * span)
+}
+
+/// The finite extent of `values` without margin (widened only when degenerate).
+fn tight(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for v in values.filter(|v| v.is_finite()) {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if lo < hi { (lo, hi) } else { extent([lo, hi].into_iter()) }
+}
+
+/// A tick formatter for an axis spanning `lo..hi`: scientific when the values are tiny or huge,
+/// otherwise as many decimals as the span needs.
+fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let mag = lo.abs().max(hi.abs());
+    let span = (hi - lo).abs().max(f64::MIN_POSITIVE);
+    let sci = !(1e-3..1e5).contains(&mag);
+    let decimals = (2.0 - span.log10().floor()).clamp(0.0, 8.0) as usize;
+    move |v: &f64| {
+        if v.abs() <= 1e-9 * span {
+            "0".to_string()
+        } else if sci {
+            format!("{v:.2e}")
+        } else {
+            let s = format!("{v:.decimals$}");
+            if s.contains('.') {
+                s.trim_end_matches('0').trim_end_matches('.').to_string()
+            } else {
+                s
+            }
+        }
+    }
+}
+
+/// Draws one panel (caption, labelled axes, curves, legend) on `area`.
+fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    // Time axes run exactly over the samples; values get a 5 % margin.
+    let (x0, x1) = tight(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0)));
+    let (y0, y1) = extent(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1)));
+    let (fx, fy) = (ticks(x0, x1), ticks(y0, y1));
+    let mut chart = ChartBuilder::on(area)
+        .caption(&p.caption, (FONT, 22))
+        .margin(12)
+        .x_label_area_size(48)
+        .y_label_area_size(90)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(p.x_label.as_str())
+        .y_desc(p.y_label.as_str())
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .light_line_style(RGBColor(235, 235, 235))
+        .draw()
+        .map_err(draw_err)?;
+    for (i, s) in p.series.iter().enumerate() {
+        let style = color(i).stroke_width(2);
+        chart
+            .draw_series(LineSeries::new(
+                s.points.iter().copied().filter(|q| q.0.is_finite() && q.1.is_finite()),
+                style,
+            ))
+            .map_err(draw_err)?
+            .label(s.name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+fn draw_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let areas = root.split_evenly((panels.len().max(1), 1));
+    for (area, p) in areas.iter().zip(panels) {
+        draw_panel(area, p)?;
+    }
+    Ok(())
+}
+
+/// Renders `panels` stacked vertically as one figure at `path`.
+pub fn chart_figure(path: PathBuf, panels: Vec<Panel>, fmt: PlotFormat) -> Result<Figure> {
+    let size = (1000, 520 * panels.len().max(1) as u32);
+    let bytes = render(fmt, size, &Panels(&panels))?;
+    let series = panels.iter().flat_map(|p| p.series.iter().map(|s| s.name.clone())).collect();
+    Ok(Figure { path, series, bytes })
+}
+
+fn series(t: &Trajectory, name: String, f: impl Fn(&Sample) -> f64) -> Series {
+    Series {
+        name,
+        points: t.samples.iter().map(|s| (s.t, f(s))).collect(),
+    }
+}
+
+fn panel(caption: &str, y_label: &str, series: Vec<Series>) -> Panel {
+    Panel {
+        caption: caption.into(),
+        x_label: "t (s)".into(),
+        y_label: y_label.into(),
+        series,
+    }
+}
+
+/// The panels of the per-trajectory figures, by file stem, in the order they are written.
+pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
+    let (n, a) = (t.n_joints, t.n_arms);
+    let ee = |k: usize, j: usize, name: String| series(t, name, move |s| s.ee.get(k).map_or(f64::NAN, |e| e[j]));
+    let mut vel = Vec::new();
+    for k in 0..a {
+        vel.push(ee(k, 3, format!("ee{}_vx", k + 1)));
+        vel.push(ee(k, 4, format!("ee{}_vy", k + 1)));
+    }
+    let mut zeta: Vec<Series> = (0..a)
+        .map(|k| series(t, format!("zeta{}", k + 1), move |s| s.zeta.get(k).copied().unwrap_or(f64::NAN)))
+        .collect();
+    zeta.extend((0..a).map(|k| ee(k, 5, format!("ee{}_rate", k + 1))));
+    let joint = |prefix: &str, f: fn(&Sample) -> &Vec<f64>| -> Vec<Series> {
+        (0..n)
+            .map(|i| series(t, format!("{prefix}{}", i + 1), move |s| f(s).get(i).copied().unwrap_or(f64::NAN)))
+            .collect()
+    };
+    vec![
+        (
+            "velocities",
+            vec![panel("End-effector linear velocities (independent)", "velocity (m/s)", vel)],
+        ),
+        (
+            "zeta",
+            vec![panel(
+                "dζ/dt and end-effector angular velocities (dependent)",
+                "rate (rad/s)",
+                zeta,
+            )],
+        ),
+        (
+            "base_rate",
+            vec![panel(
+                "Base angular velocity ω0",
+                "base rate (rad/s)",
+                vec![series(t, "base_rate".into(), |s| s.base[5])],
+            )],
+        ),
+        (
+            "energy",
+            vec![panel(
+                "Kinetic energy and cumulative actuator energy",
+                "energy (J)",
+                vec![series(t, "ke".into(), |s| s.ke), series(t, "energy".into(), |s| s.energy)],
+            )],
+        ),
+        (
+            "power",
+            vec![panel(
+                "Joint power P = Σ τ_i·dθ_i/dt",
+                "power (W)",
+                vec![series(t, "power".into(), |s| s.power)],
+            )],
+        ),
+        (
+            "joints",
+            vec![
+                panel("Joint angles", "joint angle (rad)", joint("q", |s| &s.q)),
+                panel("Joint rates", "joint rate (rad/s)", joint("dq", |s| &s.dq)),
+            ],
+        ),
+    ]
+}
+
+/// The per-trajectory figures of `t`, to be written in `dir`.
+pub fn trajectory_figures(t: &Trajectory, dir: &Path, fmt: PlotFormat) -> Result<Vec<Figure>> {
+    trajectory_panels(t)
+        .into_iter()
+        .map(|(stem, panels)| chart_figure(dir.join(format!("{stem}.{}", fmt.extension())), panels, fmt))
+        .collect()
+}
+
+/// `compare_ke`, `compare_power` and `compare_energy` in `dir`, one curve per named run.
+pub fn comparison_figures(runs: &[(String, &Trajectory)], dir: &Path, fmt: PlotFormat) -> Result<Vec<Figure>> {
+    type Spec = (&'static str, &'static str, &'static str, fn(&Sample) -> f64);
+    let figs: [Spec; 3] = [
+        ("compare_ke", "Kinetic energy by planner", "kinetic energy (J)", |s| s.ke),
+        ("compare_power", "Joint power by planner", "power (W)", |s| s.power),
+        (
+            "compare_energy",
+            "Cumulative actuator energy by planner",
+            "actuator energy (J)",
+            |s| s.energy,
+        ),
+    ];
+    figs.iter()
+        .map(|(stem, caption, y, f)| {
+            let series = runs.iter().map(|(name, t)| series(t, name.clone(), f)).collect();
+            chart_figure(
+                dir.join(format!("{stem}.{}", fmt.extension())),
+                vec![panel(caption, y, series)],
+                fmt,
+            )
+        })
+        .collect()
+}
+
+fn rot(a: f64, p: [f64; 2]) -> [f64; 2] {
+    let (s, c) = a.sin_cos();
+    [c * p[0] - s * p[1], s * p[0] + c * p[1]]
+}
+
+/// The joint chain of every arm at one sample (physics.md §1): joint 1 at r0 + R(φ0)·mount, then
+/// each link's tip, the absolute link angle being φ0 + β + θ1 + … + θj. Arm k's list has
+/// `links + 1` points, the last one the end-effector. `sample.q` must have the model's n joints.
+pub fn joint_positions(model: &Model, sample: &Sample) -> Vec<Vec<[f64; 2]>> {
+    let (r0, phi0) = ([sample.base[0], sample.base[1]], sample.base[2]);
+    model
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(k, arm)| {
+            let m = rot(phi0, arm.mount);
+            let mut p = [r0[0] + m[0], r0[1] + m[1]];
+            let mut phi = phi0 + arm.mount_angle;
+            let mut pts = vec![p];
+            for (j, link) in arm.links.iter().enumerate() {
+                phi += sample.q.get(model.offset(k) + j).copied().unwrap_or(0.0);
+                p = [p[0] + link.length * phi.cos(), p[1] + link.length * phi.sin()];
+                pts.push(p);
+            }
+            pts
+        })
+        .collect()
+}
+
+/// The corners of the 1 m base square at one sample, closed (5 points).
+fn base_square(sample: &Sample) -> Vec<(f64, f64)> {
+    [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]]
+        .iter()
+        .map(|c| {
+            let r = rot(sample.base[2], *c);
+            (sample.base[0] + r[0], sample.base[1] + r[1])
+        })
+        .collect()
+}
+
+/// A polyline of the robot figure: legend name, points, colour, stroke width.
+type Line = (String, Vec<(f64, f64)>, RGBColor, u32);
+/// A marker set of the robot figure: legend name, points, colour, cross (else dot).
+type Markers = (String, Vec<(f64, f64)>, RGBColor, bool);
+
+/// What the robot figure draws: polylines and marker sets, each with its legend name.
+struct RobotDrawing {
+    lines: Vec<Line>,
+    markers: Vec<Markers>,
+}
+
+fn robot_drawing(scenario: &Scenario, traj: &Trajectory) -> Result<RobotDrawing> {
+    let model = &scenario.model;
+    if traj.n_joints != model.n_joints() || traj.n_arms != model.n_arms() {
+        return Err(Error::invalid(
+            "scenario.toml",
+            format!(
+                "describes {} joints on {} arms, but the trajectory has {} joints and {} arms",
+                model.n_joints(),
+                model.n_arms(),
+                traj.n_joints,
+                traj.n_arms
+            ),
+        ));
+    }
+    let (Some(first), Some(last)) = (traj.samples.first(), traj.samples.last()) else {
+        return Err(Error::invalid("trajectory", "has no samples"));
+    };
+    let tuples = |v: Vec<[f64; 2]>| v.into_iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
+    let light = |c: RGBColor| RGBColor(c.0 / 2 + 128, c.1 / 2 + 128, c.2 / 2 + 128);
+    let mut lines = vec![
+        ("base t=0".to_string(), base_square(first), RGBColor(160, 160, 160), 2),
+        (format!("base t={}", last.t), base_square(last), RGBColor(60, 60, 60), 2),
+    ];
+    let mut markers = Vec::new();
+    let (start, end) = (joint_positions(model, first), joint_positions(model, last));
+    for (k, (a, b)) in start.into_iter().zip(end).enumerate() {
+        let name = &model.arms[k].name;
+        let c = color(k);
+        let (a, b) = (tuples(a), tuples(b));
+        markers.push((format!("{name} joints"), a.iter().chain(&b).copied().collect(), c, false));
+        lines.push((format!("{name} t=0"), a, light(c), 3));
+        lines.push((format!("{name} t={}", last.t), b, c, 3));
+    }
+    for k in 0..traj.n_arms {
+        let path = traj.samples.iter().map(|s| (s.ee[k][0], s.ee[k][1])).collect();
+        lines.push((format!("ee{} path", k + 1), path, color(k + 2), 1));
+    }
+    let target = &scenario.target;
+    markers.push((
+        "target centre".into(),
+        vec![(target.center[0], target.center[1])],
+        RGBColor(0, 0, 0),
+        true,
+    ));
+    markers.push((
+        "grapple points".into(),
+        target.grapple.iter().map(|g| (g[0], g[1])).collect(),
+        RGBColor(214, 39, 40),
+        true,
+    ));
+    Ok(RobotDrawing { lines, markers })
+}
+
+fn draw_robot<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, d: &RobotDrawing) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let area = root.titled(title, (FONT, 22)).map_err(draw_err)?;
+    let all = || {
+        d.lines
+            .iter()
+            .flat_map(|l| l.1.iter())
+            .chain(d.markers.iter().flat_map(|m| m.1.iter()))
+    };
+    let (x0, x1) = extent(all().map(|p| p.0));
+    let (y0, y1) = extent(all().map(|p| p.1));
+    let build = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
+        ChartBuilder::on(&area)
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(xr, yr)
+            .map_err(draw_err)
+    };
+    // Equal scale on both axes: measure the plotting area, then widen the shorter span.
+    let (w, h) = build(x0..x1, y0..y1)?.plotting_area().dim_in_pixel();
+    let scale = ((x1 - x0) / w.max(1) as f64).max((y1 - y0) / h.max(1) as f64);
+    let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+    let (hx, hy) = (scale * w as f64 / 2.0, scale * h as f64 / 2.0);
+    let (xr, yr) = ((cx - hx)..(cx + hx), (cy - hy)..(cy + hy));
+    let (fx, fy) = (ticks(xr.start, xr.end), ticks(yr.start, yr.end));
+    let mut chart = build(xr, yr)?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_label_formatter(&fx)
+        .y_label_formatter(&fy)
+        .label_style((FONT, 14))
+        .axis_desc_style((FONT, 16))
+        .light_line_style(RGBColor(240, 240, 240))
+        .draw()
+        .map_err(draw_err)?;
+    for (name, pts, c, width) in &d.lines {
+        let style = c.stroke_width(*width);
+        chart
+            .draw_series(LineSeries::new(pts.iter().copied(), style))
+            .map_err(draw_err)?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
+    }
+    for (name, pts, c, cross) in &d.markers {
+        let c = *c;
+        if *cross {
+            chart
+                .draw_series(pts.iter().map(|p| Cross::new(*p, 7, c.stroke_width(3))))
+                .map_err(draw_err)?
+                .label(name.as_str())
+                .legend(move |(x, y)| Cross::new((x + 12, y), 6, c.stroke_width(3)));
+        } else {
+            chart
+                .draw_series(pts.iter().map(|p| Circle::new(*p, 4, c.filled())))
+                .map_err(draw_err)?
+                .label(name.as_str())
+                .legend(move |(x, y)| Circle::new((x + 12, y), 4, c.filled()));
+        }
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 13))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
+        .map_err(draw_err)?;
+    Ok(())
+}
+
+/// The robot figure (the paper's Fig. 1) as a [`Figure`] to be written at `path`.
+pub fn robot_figure_bytes(scenario: &Scenario, traj: &Trajectory, path: PathBuf, fmt: PlotFormat) -> Result<Figure> {
+    let d = robot_drawing(scenario, traj)?;
+    let title = format!("Robot and target: {}", scenario.name);
+    let bytes = render(fmt, (900, 900), &Robot(&title, &d))?;
+    let series = d.lines.iter().map(|l| l.0.clone()).chain(d.markers.iter().map(|m| m.0.clone())).collect();
+    Ok(Figure { path, series, bytes })
+}
+
+/// Draws the robot figure (Fig. 1) at `path`: the base square (1 m side, centred on base_x/base_y,
+/// rotated by base_angle) and each arm's links at t = 0 and t = T (joint chain of physics.md §1
+/// from `scenario.model` and the trajectory's base pose and q), the end-effector paths, the target
+/// centre and the grapple points. A scenario whose joints or arms do not match the trajectory is
+/// bad input.
+pub fn robot_figure(scenario: &Scenario, traj: &Trajectory, path: &Path, fmt: PlotFormat) -> Result<()> {
+    let fig = robot_figure_bytes(scenario, traj, path.to_path_buf(), fmt)?;
+    write(&fig.path, fig.bytes)
+}
+
+fn read_dir_sorted(dir: &Path) -> Result<Vec<PathBuf>> {
+    let err = |source| Error::Read {
+        path: dir.to_path_buf(),
+        source,
+    };
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(dir).map_err(err)? {
+        v.push(e.map_err(err)?.path());
+    }
+    v.sort();
+    Ok(v)
+}
+
+/// Every `trajectory.csv` under `dir` (itself included), recursively, sorted.
+pub fn find_trajectories(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for p in read_dir_sorted(&d)? {
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.file_name().is_some_and(|n| n == "trajectory.csv") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// The planners' usual order first, then the other names alphabetically.
+fn planner_rank(name: &str) -> (usize, String) {
+    let known = ["nominal", "local", "optimal"];
+    (known.iter().position(|k| *k == name).unwrap_or(known.len()), name.to_string())
+}
+
+/// The `scenario.toml` for a trajectory in `folder`: in that folder or one above it, up to `root`.
+fn find_scenario(folder: &Path, root: &Path) -> Option<PathBuf> {
+    let mut d = Some(folder);
+    while let Some(f) = d {
+        let p = f.join("scenario.toml");
+        if p.is_file() {
+            return Some(p);
+        }
+        if f == root {
+            break;
+        }
+        d = f.parent();
+    }
+    None
+}
+
+fn load_scenario(path: &Path) -> Result<Scenario> {
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    crate::scenario::from_str(&text, &stem, path, &[])
+}
+
+/// Draws every figure of the plans under `dir` (module docs) and writes them all at once.
+/// No `trajectory.csv` under `dir`, or an unreadable CSV or scenario, is bad input.
+pub fn plot_dir(dir: &Path, fmt: PlotFormat) -> Result<PlotReport> {
+    if !dir.is_dir() {
+        return Err(Error::Argument(format!("{} is not a folder", dir.display())));
+    }
+    let csvs = find_trajectories(dir)?;
+    if csvs.is_empty() {
+        return Err(Error::Argument(format!("{} holds no trajectory.csv", dir.display())));
+    }
+    let mut runs = Vec::with_capacity(csvs.len());
+    for p in &csvs {
+        runs.push((p.parent().unwrap_or(dir).to_path_buf(), read_trajectory(p)?));
+    }
+    let mut report = PlotReport::default();
+    let mut figures = Vec::new();
+    for (folder, t) in &runs {
+        figures.extend(trajectory_figures(t, folder, fmt)?);
+        match find_scenario(folder, dir) {
+            Some(sp) => {
+                let sc = load_scenario(&sp)?;
+                let path = folder.join(format!("robot.{}", fmt.extension()));
+                figures.push(robot_figure_bytes(&sc, t, path, fmt)?);
+            }
+            None => report.notes.push(format!(
+                "no scenario.toml in {} or above it: robot.{} skipped",
+                folder.display(),
+                fmt.extension()
+            )),
+        }
+    }
+    // Comparison figures in every folder with two or more planner subfolders.
+    let mut parents: Vec<PathBuf> = runs.iter().filter_map(|(f, _)| f.parent().map(Path::to_path_buf)).collect();
+    parents.sort();
+    parents.dedup();
+    for parent in parents {
+        if !parent.starts_with(dir) {
+            continue;
+        }
+        let mut group: Vec<(String, &Trajectory)> = runs
+            .iter()
+            .filter(|(f, _)| f.parent() == Some(parent.as_path()))
+            .map(|(f, t)| (f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), t))
+            .collect();
+        if group.len() >= 2 {
+            group.sort_by_key(|(name, _)| planner_rank(name));
+            figures.extend(comparison_figures(&group, &parent, fmt)?);
+        }
+    }
+    let mut batch = Batch::new();
+    for f in figures {
+        report.written.push(f.path.clone());
+        batch.add(f.path, f.bytes);
+    }
+    batch.commit()?;
+    Ok(report)
+}

@@ -1,0 +1,310 @@
+//! `rpl plot`: every expected figure is written, is SVG with one polyline per drawn curve (plus
+//! its legend sample), carries its axis labels and legend names; PNG output is a PNG; the robot
+//! figure's joint chain follows physics.md §1.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use rpl::config::{PlotConfig, PlotFormat, Verbosity};
+use rpl::model::{Arm, Base, Link, Model};
+use rpl::output::csv_io::trajectory_bytes;
+use rpl::output::plot::{joint_positions, plot_dir, robot_figure, trajectory_panels};
+use rpl::scenario::{Initial, OptimalSettings, PlanSettings, Scenario, Target};
+use rpl::trajectory::{Sample, Trajectory};
+
+/// 2 arms, 3 joints each, 101 samples over 30 s of smooth sines; `phase` tells planners apart.
+fn synthetic(phase: f64) -> Trajectory {
+    let (n, a, rows, horizon) = (6, 2, 101, 30.0);
+    let samples = (0..rows)
+        .map(|i| {
+            let t = horizon * i as f64 / (rows - 1) as f64;
+            let w = std::f64::consts::PI / horizon;
+            let f = |k: usize, amp: f64| amp * (w * t * (1.0 + 0.2 * k as f64) + phase + k as f64).sin();
+            let q: Vec<f64> = (0..n).map(|k| 0.5 + f(k, 0.8)).collect();
+            let dq: Vec<f64> = (0..n).map(|k| f(k + 1, 0.05)).collect();
+            let power: f64 = (0..n).map(|k| f(k, 0.2) * dq[k]).sum();
+            Sample {
+                t,
+                q,
+                dq,
+                ddq: (0..n).map(|k| f(k + 2, 0.01)).collect(),
+                tau: (0..n).map(|k| f(k + 3, 0.2)).collect(),
+                zeta: (0..a).map(|k| f(k + 4, 0.03)).collect(),
+                base: [0.01 * f(0, 1.0), 0.01 * f(1, 1.0), 0.0, 1e-3 * f(2, 1.0), 1e-3 * f(3, 1.0), 1e-13 * f(4, 1.0)],
+                ee: (0..a)
+                    .map(|k| {
+                        let sgn = if k == 0 { 1.0 } else { -1.0 };
+                        [
+                            1.2 + 0.8 * t / horizon,
+                            sgn * (0.9 - 0.4 * t / horizon),
+                            f(k, 1.0),
+                            f(k + 5, 0.04),
+                            f(k + 6, 0.03),
+                            f(k + 7, 0.02),
+                        ]
+                    })
+                    .collect(),
+                ke: 0.1 * (w * t).sin().powi(2) + 0.01 * phase,
+                power,
+                energy: 0.03 * t * (1.0 + phase),
+            }
+        })
+        .collect();
+    Trajectory {
+        n_joints: n,
+        n_arms: a,
+        samples,
+    }
+}
+
+fn write_traj(dir: &Path, t: &Trajectory) {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(dir.join("trajectory.csv"), trajectory_bytes(t).unwrap()).unwrap();
+}
+
+/// A folder under the test target dir (kept after the run, for looking at the figures).
+fn fresh(name: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("plot-tests").join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn read(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+/// The text contents of an SVG written by plotters (each `<text …>` element's content, trimmed).
+fn svg_texts(s: &str) -> Vec<String> {
+    s.split("<text").skip(1).filter_map(|t| {
+        let body = &t[t.find('>')? + 1..];
+        Some(body[..body.find("</text>")?].trim().to_string())
+    }).collect()
+}
+
+/// Coloured polylines: the drawn curves and their legend samples (axis ticks are black).
+fn curves(s: &str) -> usize {
+    s.split("<polyline").skip(1).filter(|p| !p[..p.find('>').unwrap_or(p.len())].contains("stroke=\"#000000\"")).count()
+}
+
+/// Checks an SVG figure: well-formed enough, one coloured `<polyline` per curve and one per legend
+/// sample, and each expected text (axis labels, legend names) present as a text element.
+fn check_svg(p: &Path, n_curves: usize, texts: &[&str]) {
+    let s = read(p);
+    assert!(s.starts_with("<svg"), "{} does not start with <svg", p.display());
+    assert!(s.trim_end().ends_with("</svg>"), "{} is not closed", p.display());
+    assert_eq!(s.matches("<text").count(), s.matches("</text>").count());
+    assert_eq!(curves(&s), 2 * n_curves, "{}: coloured polylines", p.display());
+    let found = svg_texts(&s);
+    for t in texts {
+        assert!(found.iter().any(|f| f == t), "{}: no text {t:?} in {found:?}", p.display());
+    }
+}
+
+fn expect_trajectory_figures(dir: &Path) {
+    check_svg(&dir.join("velocities.svg"), 4, &["t (s)", "velocity (m/s)", "ee1_vx", "ee1_vy", "ee2_vx", "ee2_vy"]);
+    check_svg(&dir.join("zeta.svg"), 4, &["t (s)", "rate (rad/s)", "zeta1", "zeta2", "ee1_rate", "ee2_rate"]);
+    check_svg(&dir.join("base_rate.svg"), 1, &["t (s)", "base rate (rad/s)", "base_rate", "1.00e-13", "0"]);
+    check_svg(&dir.join("energy.svg"), 2, &["t (s)", "energy (J)", "ke", "energy"]);
+    check_svg(&dir.join("power.svg"), 1, &["t (s)", "power (W)", "power"]);
+    check_svg(&dir.join("joints.svg"), 12, &["t (s)", "joint angle (rad)", "joint rate (rad/s)", "q1", "q6", "dq1", "dq6"]);
+}
+
+#[test]
+fn plots_one_trajectory_folder() {
+    let d = fresh("single");
+    write_traj(&d, &synthetic(0.0));
+    let report = plot_dir(&d, PlotFormat::Svg).unwrap();
+    assert_eq!(report.written.len(), 6);
+    expect_trajectory_figures(&d);
+    // no scenario.toml: robot skipped with a note, no comparison figures
+    assert!(report.notes.iter().any(|n| n.contains("robot.svg skipped")), "{:?}", report.notes);
+    assert!(!d.join("robot.svg").exists() && !d.join("compare_ke.svg").exists());
+    // the panels list names what the figures hold
+    let panels = trajectory_panels(&synthetic(0.0));
+    let stems: Vec<&str> = panels.iter().map(|p| p.0).collect();
+    assert_eq!(stems, ["velocities", "zeta", "base_rate", "energy", "power", "joints"]);
+}
+
+#[test]
+fn plots_several_planners_with_comparison_figures() {
+    let d = fresh("all");
+    for (i, p) in ["optimal", "nominal", "local"].iter().enumerate() {
+        write_traj(&d.join(p), &synthetic(i as f64 * 0.7));
+    }
+    std::fs::write(d.join("summary.csv"), "not read by plot\n").unwrap();
+    let report = plot_dir(&d, PlotFormat::Svg).unwrap();
+    assert_eq!(report.written.len(), 3 * 6 + 3);
+    for p in ["nominal", "local", "optimal"] {
+        expect_trajectory_figures(&d.join(p));
+    }
+    check_svg(&d.join("compare_ke.svg"), 3, &["kinetic energy (J)", "t (s)", "nominal", "local", "optimal"]);
+    check_svg(&d.join("compare_power.svg"), 3, &["t (s)", "power (W)", "nominal", "local", "optimal"]);
+    check_svg(&d.join("compare_energy.svg"), 3, &["t (s)", "actuator energy (J)", "nominal", "local", "optimal"]);
+    // planners in their usual order in the legend
+    let texts = svg_texts(&read(&d.join("compare_ke.svg")));
+    let at = |name: &str| texts.iter().position(|t| t == name).unwrap();
+    assert!(at("nominal") < at("local") && at("local") < at("optimal"));
+}
+
+#[test]
+fn png_output_is_png() {
+    let d = fresh("png");
+    write_traj(&d.join("nominal"), &synthetic(0.0));
+    write_traj(&d.join("local"), &synthetic(1.0));
+    let report = plot_dir(&d, PlotFormat::Png).unwrap();
+    assert_eq!(report.written.len(), 2 * 6 + 3);
+    for p in &report.written {
+        assert_eq!(p.extension().unwrap(), "png");
+        let bytes = std::fs::read(p).unwrap();
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", p.display());
+        assert!(bytes.len() > 5000, "{} looks empty", p.display());
+    }
+    assert!(d.join("compare_energy.png").exists());
+    // leftover temporaries: none
+    for e in std::fs::read_dir(&d).unwrap() {
+        assert!(!e.unwrap().file_name().to_string_lossy().starts_with('.'));
+    }
+}
+
+#[test]
+fn a_folder_without_trajectories_is_bad_input() {
+    let d = fresh("empty");
+    std::fs::write(d.join("summary.csv"), "a\n1\n").unwrap();
+    let e = plot_dir(&d, PlotFormat::Svg).unwrap_err();
+    assert!(e.is_bad_input() && e.to_string().contains("no trajectory.csv"), "{e}");
+    assert!(plot_dir(&d.join("missing"), PlotFormat::Svg).unwrap_err().is_bad_input());
+    // an unreadable trajectory is bad input and nothing is written
+    std::fs::write(d.join("trajectory.csv"), "t,q1\n0,1\n").unwrap();
+    assert!(plot_dir(&d, PlotFormat::Svg).unwrap_err().is_bad_input());
+    assert!(!d.join("velocities.svg").exists());
+    // through the binary: exit 2, no panic
+    let out = Command::new(env!("CARGO_BIN_EXE_rpl")).arg("plot").arg(&d).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("panicked"));
+}
+
+#[test]
+fn the_command_and_binary_plot() {
+    let d = fresh("cmd");
+    write_traj(&d, &synthetic(0.0));
+    let cfg = PlotConfig {
+        dir: d.clone(),
+        format: PlotFormat::Svg,
+        verbosity: Verbosity::Quiet,
+    };
+    rpl::commands::plot::run(&cfg).unwrap();
+    assert!(d.join("joints.svg").exists());
+    let out = Command::new(env!("CARGO_BIN_EXE_rpl")).args(["plot", "--format", "png"]).arg(&d).output().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("velocities.png"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("robot.png skipped"));
+}
+
+fn scenario() -> Scenario {
+    let link = Link {
+        mass: 10.0,
+        length: 1.0,
+        inertia: 1.05,
+        com: 0.5,
+    };
+    let arm = |name: &str, mount: [f64; 2]| Arm {
+        name: name.into(),
+        mount,
+        mount_angle: 0.0,
+        links: vec![link.clone(), link.clone(), link.clone()],
+    };
+    let deg = std::f64::consts::PI / 180.0;
+    Scenario {
+        name: "paper".into(),
+        description: None,
+        model: Model::new(
+            Base {
+                mass: 500.0,
+                inertia: 83.61,
+            },
+            vec![arm("arm1", [0.5, 0.5]), arm("arm2", [0.5, -0.5])],
+        ),
+        initial: Initial {
+            base_position: [0.0, 0.0],
+            base_attitude: 0.0,
+            joint_angles: [80.0, -30.0, -30.0, -100.0, 60.0, 100.0].iter().map(|d| d * deg).collect(),
+        },
+        joint_limits: vec![None; 6],
+        target: Target {
+            center: [2.0, 1.0],
+            tumble_rate: 0.02,
+            grapple: vec![[2.0, 1.5], [2.0, 0.5]],
+            capture_velocity: vec![[-0.01, 0.0], [-0.01, 0.0]],
+        },
+        plan: PlanSettings {
+            horizon: 30.0,
+            samples: 101,
+            zeta: vec![0.0, 0.0],
+            feedback_gain: 2.0,
+            jacobian_threshold: 1e-4,
+            dependent_threshold: 1e-6,
+        },
+        optimal: OptimalSettings {
+            smoothing: 10.0,
+            zeta_bound: None,
+            joint_rate_limit: None,
+            intervals: 30,
+            degree: 3,
+            max_iterations: 100,
+            tolerance: 1e-8,
+        },
+    }
+}
+
+#[test]
+fn joint_chain_follows_physics_section_1() {
+    let sc = scenario();
+    let mut s = synthetic(0.0).samples[0].clone();
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    // base at (1, 2) turned by 90°: mount (0.5, 0.5) lands at (0.5, 2.5)
+    s.base[0] = 1.0;
+    s.base[1] = 2.0;
+    s.base[2] = half_pi;
+    s.q = vec![0.0, half_pi, 0.0, 0.0, 0.0, 0.0];
+    let j = joint_positions(&sc.model, &s);
+    assert_eq!(j.len(), 2);
+    assert_eq!(j[0].len(), 4);
+    let close = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12;
+    assert!(close(j[0][0], [0.5, 2.5]), "{:?}", j[0]);
+    assert!(close(j[0][1], [0.5, 3.5]), "{:?}", j[0]); // link 1 along φ0 = 90°
+    assert!(close(j[0][2], [-0.5, 3.5]), "{:?}", j[0]); // link 2 at 180°
+    assert!(close(j[0][3], [-1.5, 3.5]), "{:?}", j[0]);
+    // arm 2 uses its own joints (offset 3): mount (0.5, -0.5) → (1.5, 2.5), straight up
+    assert!(close(j[1][0], [1.5, 2.5]) && close(j[1][3], [1.5, 5.5]), "{:?}", j[1]);
+    // a mount angle adds to every link of that arm
+    let mut sc2 = sc.clone();
+    sc2.model.arms[1].mount_angle = -half_pi;
+    let j = joint_positions(&sc2.model, &s);
+    assert!(close(j[1][3], [4.5, 2.5]), "{:?}", j[1]);
+}
+
+#[test]
+fn robot_figure_draws_base_arms_paths_and_target() {
+    let d = fresh("robot");
+    let sc = scenario();
+    let mut t = synthetic(0.0);
+    for s in &mut t.samples {
+        s.q = sc.initial.joint_angles.clone();
+    }
+    let path = d.join("robot.svg");
+    robot_figure(&sc, &t, &path, PlotFormat::Svg).unwrap();
+    // 2 base squares + 2 arms × 2 poses + 2 end-effector paths = 8 curves
+    check_svg(&path, 8, &["x (m)", "y (m)", "base t=0", "base t=30", "arm1 t=0", "arm2 t=30", "ee1 path", "ee2 path", "arm1 joints", "target centre", "grapple points"]);
+    let s = read(&path);
+    // joint markers: 2 arms × 4 joints × 2 poses + 2 legend samples
+    assert_eq!(s.matches("<circle").count(), 2 * 4 * 2 + 2);
+    robot_figure(&sc, &t, &d.join("robot.png"), PlotFormat::Png).unwrap();
+    assert_eq!(&std::fs::read(d.join("robot.png")).unwrap()[..4], b"\x89PNG");
+    // a scenario that does not fit the trajectory is bad input
+    let mut t3 = t.clone();
+    t3.n_joints = 5;
+    let e = robot_figure(&sc, &t3, &d.join("bad.svg"), PlotFormat::Svg).unwrap_err();
+    assert!(e.is_bad_input() && e.to_string().contains("6 joints"), "{e}");
+    assert!(!d.join("bad.svg").exists());
+}
