@@ -128,6 +128,7 @@ fn a_relative_change_of_1e_6_in_energy_fails_naming_column_and_row() {
     assert_eq!(diff.first.row, format!("t={}", 40.0 * 0.3));
     assert!((diff.max_rel - 1e-6).abs() < 1e-9, "{}", diff.max_rel);
     let msg = c.failure_message().unwrap();
+    assert!(msg.contains("rtol=1e-9, atol=1e-12"), "{msg}");
     assert!(msg.contains("1 values in 1 columns") && msg.contains("energy") && msg.contains("t=12"), "{msg}");
     assert!(msg.contains(&diff.first.golden) && msg.contains(&diff.first.new), "{msg}");
     let report = c.report();

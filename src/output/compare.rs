@@ -32,7 +32,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::output::csv_io::{Table, read_table};
+use crate::output::csv_io::{Table, format_f64, read_table};
 
 /// Columns ignored unless named in `--columns`.
 pub const TIMING_COLUMNS: [&str; 1] = ["solve_seconds"];
@@ -164,8 +164,8 @@ impl Comparison {
             return format!(
                 "{} file(s), {values} values compared: all within rtol={}, atol={}\n",
                 self.files.len(),
-                self.rtol,
-                self.atol
+                format_f64(self.rtol),
+                format_f64(self.atol)
             );
         }
         let header = ["file", "column", "differ", "max_abs_diff", "max_rel_diff", "where", "golden", "new"];
@@ -218,8 +218,8 @@ impl Comparison {
             "{} values in {} columns differ beyond rtol={}, atol={}: first {}: column {}, {}: golden {}, new {}",
             self.differing_values(),
             self.differing_columns(),
-            self.rtol,
-            self.atol,
+            format_f64(self.rtol),
+            format_f64(self.atol),
             file.new.display(),
             d.column,
             d.first.row,
