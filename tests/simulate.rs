@@ -58,6 +58,7 @@ fn scenario(model: Model, initial: Initial, grapple: Vec<[f64; 2]>) -> Scenario 
     Scenario {
         name: "test".into(),
         description: None,
+        source: String::new(),
         joint_limits: vec![None; model.n_joints()],
         model,
         initial,
