@@ -49,14 +49,8 @@ pub enum Error {
     #[error("{0}")]
     Argument(String),
     /// The planner met a singularity (physics.md §4) at time `t`.
-    #[error("{} at t = {t:.4} s: {measure_name} = {measure:.3e} is below the threshold {threshold:.1e}", kind.status())]
-    Singular {
-        kind: SingularKind,
-        t: f64,
-        measure_name: &'static str,
-        measure: f64,
-        threshold: f64,
-    },
+    #[error("{} at t = {t:.4} s: {detail}", kind.status())]
+    Singular { kind: SingularKind, t: f64, detail: String },
     /// Planning failed for another reason (no convergence, an impossible bound set, a
     /// numerical breakdown). `status` is the summary.csv status word.
     #[error("{status}: {message}")]

@@ -48,6 +48,30 @@ impl<D: Scalar> Lu<D> {
         Some(Lu { n, a, perm })
     }
 
+    /// The determinant.
+    pub fn det(&self) -> D {
+        let n = self.n;
+        let mut d = D::c(1.0);
+        for k in 0..n {
+            d *= self.a[k * n + k];
+        }
+        // parity of the row permutation
+        let mut seen = vec![false; n];
+        let mut odd = false;
+        for start in 0..n {
+            let (mut i, mut len) = (start, 0);
+            while !seen[i] {
+                seen[i] = true;
+                i = self.perm[i];
+                len += 1;
+            }
+            if len > 0 && len % 2 == 0 {
+                odd = !odd;
+            }
+        }
+        if odd { -d } else { d }
+    }
+
     /// Solves A x = b.
     pub fn solve(&self, b: &[D]) -> Vec<D> {
         let n = self.n;

@@ -3,7 +3,7 @@
 //! integration error does not accumulate. The step is the output spacing divided into the fewest
 //! equal substeps of at most [`MAX_STEP`]. Both singularity measures are checked at every step.
 
-use super::{Problem, ZetaLaw, partition_error};
+use super::{Problem, SingularityMonitor, ZetaLaw, partition_error};
 use crate::error::Result;
 
 /// s, the largest integration step whatever `samples` asks for (physics.md §5).
@@ -19,9 +19,10 @@ pub fn integrate<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Vec<Vec<f64>>
     out.push(theta.clone());
     let n = theta.len();
     let rate = |th: &[f64], t: f64| -> Result<Vec<f64>> {
-        problem.rates(law, th, t).map(|(_, _, dq)| dq).map_err(|f| partition_error(problem, f, t))
+        problem.rates(law, th, t).map(|(_, _, dq)| dq).map_err(|f| partition_error(f, t))
     };
     let mut tmp = vec![0.0; n];
+    let mut monitor = SingularityMonitor::new();
     for i in 0..samples - 1 {
         let t0 = problem.sample_time(i);
         let t1 = problem.sample_time(i + 1);
@@ -29,8 +30,8 @@ pub fn integrate<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Vec<Vec<f64>>
         for s in 0..substeps {
             let t = t0 + h * s as f64;
             let (affine, _, k1) =
-                problem.rates(law, &theta, t).map_err(|f| partition_error(problem, f, t))?;
-            problem.check_singularity(&affine, t)?;
+                problem.rates(law, &theta, t).map_err(|f| partition_error(f, t))?;
+            monitor.check(problem, &affine, t)?;
             for j in 0..n {
                 tmp[j] = theta[j] + 0.5 * h * k1[j];
             }
@@ -50,7 +51,7 @@ pub fn integrate<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Vec<Vec<f64>>
         out.push(theta.clone());
     }
     let t_end = problem.horizon;
-    let (affine, _, _) = problem.rates(law, &theta, t_end).map_err(|f| partition_error(problem, f, t_end))?;
-    problem.check_singularity(&affine, t_end)?;
+    let (affine, _, _) = problem.rates(law, &theta, t_end).map_err(|f| partition_error(f, t_end))?;
+    monitor.check(problem, &affine, t_end)?;
     Ok(out)
 }

@@ -109,36 +109,69 @@ impl<'a> Problem<'a> {
         Ok((affine, zeta, dq))
     }
 
-    /// Checks both singularity measures of physics.md §4 at time `t`.
-    pub fn check_singularity(&self, affine: &Affine<f64>, t: f64) -> Result<()> {
-        let plan = &self.scenario.plan;
-        let n = self.model.n_joints();
-        let ratio = jacobian_ratio(&affine.jg, 3 * self.model.n_arms(), n);
+}
+
+/// Watches both singularities of physics.md §4 along an integration: the scale-free measures
+/// σ_min(J_g)/σ_max(J_g) and |Ĩ^d|/|Ĩ_be| against `plan.jacobian_threshold` and
+/// `plan.dependent_threshold` at every step, and — because a path can cross a singularity
+/// between two steps while both measures stay well above any threshold at the steps — a change
+/// of sign of det J_g (square J_g) or of the scalar Ĩ^d (one arm) between consecutive steps.
+#[derive(Debug, Clone, Default)]
+pub struct SingularityMonitor {
+    det_sign: Option<f64>,
+    dep_sign: Option<f64>,
+}
+
+impl SingularityMonitor {
+    pub fn new() -> SingularityMonitor {
+        SingularityMonitor::default()
+    }
+
+    /// Checks the configuration of `affine`, reached at time `t`.
+    pub fn check(&mut self, problem: &Problem, affine: &Affine<f64>, t: f64) -> Result<()> {
+        use crate::SingularKind::{Dependent, Jacobian};
+        let plan = &problem.scenario.plan;
+        let n = problem.model.n_joints();
+        let ratio = jacobian_ratio(&affine.jg, 3 * problem.model.n_arms(), n);
         if ratio < plan.jacobian_threshold {
-            return Err(singular(crate::SingularKind::Jacobian, t, ratio, plan.jacobian_threshold));
+            let detail = format!(
+                "sigma_min(J_g)/sigma_max(J_g) = {ratio:.3e} is below plan.jacobian_threshold = {:.1e}",
+                plan.jacobian_threshold
+            );
+            return Err(Error::Singular { kind: Jacobian, t, detail });
         }
         if affine.dependent_ratio < plan.dependent_threshold {
-            return Err(singular(crate::SingularKind::Dependent, t, affine.dependent_ratio, plan.dependent_threshold));
+            let detail = format!(
+                "|I_d|/|I_be| = {:.3e} is below plan.dependent_threshold = {:.1e}",
+                affine.dependent_ratio, plan.dependent_threshold
+            );
+            return Err(Error::Singular { kind: Dependent, t, detail });
         }
+        if let (Some(prev), Some(now)) = (self.det_sign, affine.det_sign)
+            && prev != now
+        {
+            let detail = "det(J_g) changed sign within the step ending here: the path crossed a singular configuration".to_string();
+            return Err(Error::Singular { kind: Jacobian, t, detail });
+        }
+        let dep_sign = (affine.d_hat.len() == 1).then(|| affine.d_hat[0].signum());
+        if let (Some(prev), Some(now)) = (self.dep_sign, dep_sign)
+            && prev != now
+        {
+            let detail = "I_d changed sign within the step ending here: the path crossed a dependent singularity".to_string();
+            return Err(Error::Singular { kind: Dependent, t, detail });
+        }
+        self.det_sign = affine.det_sign;
+        self.dep_sign = dep_sign;
         Ok(())
     }
 }
 
-/// The error for a singularity of `kind` met at time `t`.
-pub fn singular(kind: crate::SingularKind, t: f64, measure: f64, threshold: f64) -> Error {
-    let measure_name = match kind {
-        crate::SingularKind::Jacobian => "sigma_min(J_g)/sigma_max(J_g)",
-        crate::SingularKind::Dependent => "|I_d|/|I_be|",
-    };
-    Error::Singular { kind, t, measure_name, measure, threshold }
-}
-
 /// The error for a partitioning that could not be formed at all at time `t` (an exactly
-/// singular J_g or a vanished Ĩ^d): the measure is then 0.
-pub fn partition_error(problem: &Problem, failure: PartitionFailure, t: f64) -> Error {
-    let plan = &problem.scenario.plan;
-    match failure {
-        PartitionFailure::Jacobian => singular(crate::SingularKind::Jacobian, t, 0.0, plan.jacobian_threshold),
-        PartitionFailure::Dependent => singular(crate::SingularKind::Dependent, t, 0.0, plan.dependent_threshold),
-    }
+/// singular J_g or a vanished Ĩ^d).
+pub fn partition_error(failure: PartitionFailure, t: f64) -> Error {
+    let (kind, detail) = match failure {
+        PartitionFailure::Jacobian => (crate::SingularKind::Jacobian, "J_g is exactly singular"),
+        PartitionFailure::Dependent => (crate::SingularKind::Dependent, "I_d vanished"),
+    };
+    Error::Singular { kind, t, detail: detail.to_string() }
 }

@@ -24,6 +24,9 @@ pub struct Affine<D> {
     pub d_hat: Vec<D>,
     /// |Ĩ^d| / |Ĩ_be|, the scale-free measure of the dependent singularity
     pub dependent_ratio: f64,
+    /// sign of det J_g when J_g is square (a change of sign between two steps means the path
+    /// crossed a Jacobian singularity between them); None when J_g is wide
+    pub det_sign: Option<f64>,
 }
 
 /// Why the partitioning could not be formed.
@@ -58,6 +61,7 @@ pub fn affine_rates<D: Scalar>(
         (Lu::new(gram_rows(&jg, m, n), m), true)
     };
     let lu = lu.ok_or(PartitionFailure::Jacobian)?;
+    let det_sign = (!wide).then(|| lu.det().val().signum());
     let pinv = |v: &[D]| -> Vec<D> {
         if wide { mat_t_vec(&jg, m, n, &lu.solve(v)) } else { lu.solve(v) }
     };
@@ -85,7 +89,11 @@ pub fn affine_rates<D: Scalar>(
     let b = pinv(&te);
     // G: column c has angular slots P[:, c] = e_c − d d_c / |d|², linear slots zero
     let mut g = Vec::with_capacity(a);
-    for c in 0..a {
+    if a == 1 {
+        // P = 1 − d d/|d|² = 0 exactly: one arm has no free degree of freedom
+        g.push(vec![zero; n]);
+    }
+    for c in (0..a).filter(|_| a > 1) {
         let mut col = vec![zero; m];
         for k in 0..a {
             let e = if k == c { D::c(1.0) } else { zero };
@@ -95,7 +103,7 @@ pub fn affine_rates<D: Scalar>(
     }
     let norm = dd.sqrt();
     let d_hat = d.iter().map(|&x| x / norm).collect();
-    Ok(Affine { kin, inertia, jg, b, g, d_hat, dependent_ratio })
+    Ok(Affine { kin, inertia, jg, b, g, d_hat, dependent_ratio, det_sign })
 }
 
 impl<D: Scalar> Affine<D> {
@@ -116,6 +124,9 @@ impl<D: Scalar> Affine<D> {
     /// range(P), and forces d̂ᵀζ̇ = 0: the minimum-norm minimizer.
     pub fn local_minimizer(&self) -> Vec<D> {
         let a = self.g.len();
+        if a == 1 {
+            return vec![D::c(0.0)];
+        }
         let hg: Vec<Vec<D>> = self.g.iter().map(|c| self.inertia.h_times(c)).collect();
         let hb = self.inertia.h_times(&self.b);
         let dotv = |x: &[D], y: &[D]| x.iter().zip(y).fold(D::c(0.0), |s, (&p, &q)| s + p * q);

@@ -24,12 +24,12 @@ pub fn sample_plan<L: ZetaLaw>(problem: &Problem, law: &L, thetas: &[Vec<f64>]) 
     let mut prev_abs_power: Option<(f64, f64)> = None;
     for (i, theta) in thetas.iter().enumerate() {
         let t = problem.sample_time(i);
-        let (affine, zeta, dq) = problem.rates(law, theta, t).map_err(|f| partition_error(problem, f, t))?;
+        let (affine, zeta, dq) = problem.rates(law, theta, t).map_err(|f| partition_error(f, t))?;
         // exact θ̈ along (θ̇, 1)
         let th_d: Vec<Dual64> = theta.iter().zip(&dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
         let (_, _, dq_d) = problem
             .rates(law, &th_d, Dual64::new(t, 1.0))
-            .map_err(|f| partition_error(problem, f, t))?;
+            .map_err(|f| partition_error(f, t))?;
         let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
         let inertia = &affine.inertia;
         let kin = &affine.kin;
