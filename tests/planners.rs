@@ -1,0 +1,224 @@
+//! Nominal and local plans (physics.md §4–8): reactionless to round-off, capture met, outputs
+//! consistent with one another, and the paper's figures.
+mod common;
+
+use std::path::Path;
+
+use rpl::model::Kinematics;
+use rpl::plan::{PlanOptions, PlanOutput, by_name};
+use rpl::reactionless::{Problem, Quintic};
+use rpl::scenario::{Override, Scenario, load};
+
+fn scenario(file: &str, sets: &[&str]) -> Scenario {
+    let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
+    load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file), &overrides).unwrap()
+}
+
+fn plan(sc: &Scenario, planner: &str) -> PlanOutput {
+    by_name(planner).unwrap().plan(&Problem::new(sc), &PlanOptions::default()).unwrap()
+}
+
+/// Checks every physics identity a written plan must satisfy.
+fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
+    let traj = &out.trajectory;
+    let s = &out.summary;
+    assert_eq!(traj.samples.len(), sc.plan.samples);
+    assert!(s.max_base_rate.unwrap() <= 1e-12, "max |ω0| = {:e}", s.max_base_rate.unwrap());
+    assert!(s.capture_pos_err.unwrap() <= 1e-9, "capture position error {:e}", s.capture_pos_err.unwrap());
+    assert!(s.capture_vel_err.unwrap() <= 1e-8, "capture velocity error {:e}", s.capture_vel_err.unwrap());
+    // θ̇(0) = 0 (start at rest, ζ̇ = 0)
+    assert!(traj.samples[0].dq.iter().all(|v| v.abs() < 1e-14));
+
+    let model = &sc.model;
+    let mut masses = vec![model.base.mass];
+    for arm in &model.arms {
+        masses.extend(arm.links.iter().map(|l| l.mass));
+    }
+    let h = traj.samples[1].t - traj.samples[0].t;
+    let peak_power = s.peak_power.unwrap();
+    let mut max_ddq_err: f64 = 0.0;
+    let peak_ddq = traj.samples.iter().flat_map(|x| x.ddq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+    for (i, x) in traj.samples.iter().enumerate() {
+        // linear momentum summed from the body velocities: ṙ_i = ṙ0 + d/ds ρ_i(φ0 + s ω0, θ + s θ̇)
+        let eps = 1e-6;
+        let fwd: Vec<f64> = x.q.iter().zip(&x.dq).map(|(q, v)| q + eps * v).collect();
+        let bwd: Vec<f64> = x.q.iter().zip(&x.dq).map(|(q, v)| q - eps * v).collect();
+        let ku = Kinematics::<f64>::new(model, x.base[2] + eps * x.base[5], &fwd);
+        let kd = Kinematics::<f64>::new(model, x.base[2] - eps * x.base[5], &bwd);
+        let (mut px, mut py) = (0.0, 0.0);
+        for (b, m) in masses.iter().enumerate() {
+            px += m * (x.base[3] + (ku.rho[b][0] - kd.rho[b][0]) / (2.0 * eps));
+            py += m * (x.base[4] + (ku.rho[b][1] - kd.rho[b][1]) / (2.0 * eps));
+        }
+        // finite differences in ε carry ~1e-10 m/s round-off per body; the momentum itself is exact
+        assert!(px.hypot(py) <= 1e-12 + 1e-7, "linear momentum {px:e}, {py:e} at t = {}", x.t);
+        // the base position follows from the fixed CoM
+        let k0 = Kinematics::<f64>::new(model, x.base[2], &x.q);
+        let r_c = Problem::new(sc).r_c;
+        assert!((x.base[0] + k0.rho_c[0] - r_c[0]).abs() < 1e-12 && (x.base[1] + k0.rho_c[1] - r_c[1]).abs() < 1e-12);
+
+        if i > 0 && i + 1 < traj.samples.len() {
+            let (a, b) = (&traj.samples[i - 1], &traj.samples[i + 1]);
+            // power = dKE/dt (central differences of ke, O(h²))
+            let dke = (b.ke - a.ke) / (2.0 * h);
+            assert!((dke - x.power).abs() <= 1e-4 * peak_power, "power {} vs dKE/dt {dke} at t = {}", x.power, x.t);
+            // ddq = d(dq)/dt
+            for j in 0..x.dq.len() {
+                max_ddq_err = max_ddq_err.max(((b.dq[j] - a.dq[j]) / (2.0 * h) - x.ddq[j]).abs());
+            }
+        }
+    }
+    assert!(max_ddq_err <= 1e-3 * peak_ddq, "ddq vs finite differences of dq: {max_ddq_err:e} (peak {peak_ddq:e})");
+}
+
+#[test]
+fn paper_nominal_and_local_are_reactionless_and_consistent() {
+    let sc = scenario("paper.toml", &[]);
+    for p in ["nominal", "local"] {
+        assert_reactionless_plan(&sc, &plan(&sc, p));
+    }
+}
+
+#[test]
+fn ddq_matches_finite_differences_of_dq_to_second_order() {
+    // halving the sample step divides the central-difference error by about 4
+    let err = |samples: usize| {
+        let sc = scenario("paper.toml", &[&format!("plan.samples={samples}")]);
+        let out = plan(&sc, "local");
+        let t = &out.trajectory.samples;
+        let h = t[1].t - t[0].t;
+        let mut e: f64 = 0.0;
+        for i in 1..t.len() - 1 {
+            for j in 0..6 {
+                e = e.max(((t[i + 1].dq[j] - t[i - 1].dq[j]) / (2.0 * h) - t[i].ddq[j]).abs());
+            }
+        }
+        e
+    };
+    let (e1, e2) = (err(1501), err(3001));
+    let ratio = e1 / e2;
+    assert!((3.0..5.0).contains(&ratio), "error {e1:e} → {e2:e}, ratio {ratio} (expected ≈ 4)");
+}
+
+#[test]
+fn paper_figures_match_physics_md_section_8() {
+    let sc = scenario("paper.toml", &[]);
+    let nominal = plan(&sc, "nominal").summary;
+    let local = plan(&sc, "local").summary;
+    let check = |name: &str, got: Option<f64>, want: f64, tol: f64| {
+        let got = got.unwrap();
+        assert!(common::rel(got, want) <= tol, "{name}: {got} vs {want} (rel {:e})", common::rel(got, want));
+    };
+    check("nominal ke_integral", nominal.ke_integral, 2.775835, 2e-3);
+    check("nominal objective", nominal.objective, 2.775835, 2e-3);
+    check("nominal actuator_energy", nominal.actuator_energy, 0.933035, 1e-2);
+    check("nominal peak_power", nominal.peak_power, 0.0453533, 1e-2);
+    check("local ke_integral", local.ke_integral, 2.986320, 2e-3);
+    check("local actuator_energy", local.actuator_energy, 1.108908, 1e-2);
+    check("local peak_power", local.peak_power, 0.0530890, 1e-2);
+    // the paper's finding: the local optimum uses more energy than the nominal plan
+    assert!(local.ke_integral.unwrap() > nominal.ke_integral.unwrap());
+    assert!(local.actuator_energy.unwrap() > nominal.actuator_energy.unwrap());
+    assert_eq!((nominal.status.as_str(), local.status.as_str()), ("ok", "ok"));
+    assert_eq!((nominal.iterations, local.iterations), (0, 0));
+}
+
+#[test]
+fn local_minimizes_kinetic_energy_at_every_instant() {
+    // at sampled states of the local plan, no other ζ̇ gives a lower KE
+    let sc = scenario("paper.toml", &[]);
+    let problem = Problem::new(&sc);
+    let out = plan(&sc, "local");
+    for x in out.trajectory.samples.iter().step_by(250) {
+        let affine = problem.affine(&x.q, x.t).unwrap();
+        let ke = |z: &[f64]| affine.inertia.joint_ke(&affine.rates(z));
+        let best = ke(&x.zeta);
+        for dz in [[1e-3, 0.0], [0.0, 1e-3], [-1e-3, 2e-3], [5e-4, -5e-4]] {
+            let z = [x.zeta[0] + dz[0], x.zeta[1] + dz[1]];
+            assert!(ke(&z) >= best - 1e-15, "KE lower off the local minimizer at t = {}", x.t);
+        }
+        // minimum norm: ζ̇ ⟂ d̂ (the direction P removes)
+        let along: f64 = x.zeta.iter().zip(&affine.d_hat).map(|(a, b)| a * b).sum();
+        assert!(along.abs() < 1e-12, "ζ̇·d̂ = {along:e}");
+    }
+}
+
+#[test]
+fn nominal_with_nonzero_zeta_is_reactionless_too() {
+    let sc = scenario("paper.toml", &["plan.zeta=[0.01, -0.02]"]);
+    let out = plan(&sc, "nominal");
+    assert!(out.summary.max_base_rate.unwrap() <= 1e-12);
+    assert!(out.summary.capture_pos_err.unwrap() <= 1e-9);
+    assert!(out.trajectory.samples.iter().all(|s| s.zeta == vec![0.01, -0.02]));
+    // ζ̇ ≠ 0 starts the arms with a velocity step
+    assert!(out.trajectory.samples[0].dq.iter().any(|v| v.abs() > 1e-6));
+}
+
+#[test]
+fn eq_10_11_reference_end_conditions() {
+    let q = Quintic::new(1.3, 2.0, 0.0, -0.01, 30.0);
+    assert!((q.position(0.0f64) - 1.3).abs() < 1e-15);
+    assert!((q.position(30.0f64) - 2.0).abs() < 1e-14);
+    assert!(q.velocity(0.0f64).abs() < 1e-16);
+    assert!((q.velocity(30.0f64) + 0.01).abs() < 1e-15);
+    assert!(q.acceleration(0.0f64).abs() < 1e-16);
+    assert!(q.acceleration(30.0f64).abs() < 1e-15);
+    // velocity is the derivative of position, acceleration of velocity
+    for t in [3.0f64, 11.0, 26.5] {
+        let h = 1e-4;
+        assert!(((q.position(t + h) - q.position(t - h)) / (2.0 * h) - q.velocity(t)).abs() < 1e-9);
+        assert!(((q.velocity(t + h) - q.velocity(t - h)) / (2.0 * h) - q.acceleration(t)).abs() < 1e-9);
+    }
+    // tumble-derived capture velocities of the paper scenario, and the reference ends on them
+    let sc = scenario("paper.toml", &[]);
+    assert_eq!(sc.target.capture_velocity, vec![[-0.01, 0.0], [0.01, 0.0]]);
+    let p = Problem::new(&sc);
+    let ends: Vec<(f64, f64)> = p.reference.iter().map(|r| (r.position(30.0f64), r.velocity(30.0f64))).collect();
+    assert_eq!(ends.len(), 4);
+    let want = [(2.0, -0.01), (1.5, 0.0), (2.0, 0.01), (0.5, 0.0)];
+    for (got, want) in ends.iter().zip(want) {
+        assert!((got.0 - want.0).abs() < 1e-14 && (got.1 - want.1).abs() < 1e-15, "{got:?} vs {want:?}");
+    }
+}
+
+#[test]
+fn one_arm_three_arms_and_four_links_plan_reactionless() {
+    for file in ["one_arm.toml", "three_arms.toml", "four_links.toml"] {
+        let sc = scenario(file, &[]);
+        for p in ["nominal", "local"] {
+            let out = plan(&sc, p);
+            assert_eq!(out.summary.status, "ok", "{file} {p}");
+            assert_reactionless_plan(&sc, &out);
+        }
+    }
+}
+
+#[test]
+fn one_arm_has_no_free_degree_of_freedom() {
+    // P = 0 for A = 1: local and nominal give the same motion
+    let sc = scenario("one_arm.toml", &[]);
+    let (n, l) = (plan(&sc, "nominal"), plan(&sc, "local"));
+    for (a, b) in n.trajectory.samples.iter().zip(&l.trajectory.samples) {
+        for j in 0..3 {
+            assert!((a.q[j] - b.q[j]).abs() < 1e-13 && (a.tau[j] - b.tau[j]).abs() < 1e-12);
+        }
+    }
+}
+
+#[test]
+fn four_link_arm_uses_the_minimum_norm_pseudo_inverse() {
+    // J_g is 6 × 7: θ̇ = J_g⁺ ṫ_e is the minimum-norm solution, so it has no component in null(J_g)
+    let sc = scenario("four_links.toml", &[]);
+    assert_eq!(sc.model.n_joints(), 7);
+    let problem = Problem::new(&sc);
+    let out = plan(&sc, "local");
+    for x in out.trajectory.samples.iter().step_by(500).skip(1) {
+        let affine = problem.affine(&x.q, x.t).unwrap();
+        let jg = nalgebra::DMatrix::from_row_slice(6, 7, &affine.jg);
+        let dq = nalgebra::DVector::from_column_slice(&x.dq);
+        // θ̇ in the row space of J_g: θ̇ = J_gᵀ y for some y
+        let y = (&jg * jg.transpose()).lu().solve(&(&jg * &dq)).unwrap();
+        let back = jg.transpose() * y;
+        assert!((back - &dq).norm() < 1e-10 * dq.norm().max(1e-12), "θ̇ has a null-space component at t = {}", x.t);
+    }
+}
