@@ -57,7 +57,14 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
         let r_c = Problem::new(sc).r_c;
         assert!((x.base[0] + k0.rho_c[0] - r_c[0]).abs() < 1e-12 && (x.base[1] + k0.rho_c[1] - r_c[1]).abs() < 1e-12);
 
-        if i > 0 && i + 1 < traj.samples.len() {
+        // an active bound switching on or off is a kink of ζ̇ (ζ̈ jumps): central differences
+        // across it are not O(h²), so skip those samples
+        let at_bound = |k: usize| -> Vec<i8> {
+            let b = sc.optimal.zeta_bound.unwrap_or(f64::INFINITY);
+            traj.samples[k].zeta.iter().map(|&z| if z > b - 1e-6 { 1 } else if z < -b + 1e-6 { -1 } else { 0 }).collect()
+        };
+        let kink = i > 0 && i + 1 < traj.samples.len() && (at_bound(i - 1) != at_bound(i) || at_bound(i) != at_bound(i + 1));
+        if i > 0 && i + 1 < traj.samples.len() && !kink {
             let (a, b) = (&traj.samples[i - 1], &traj.samples[i + 1]);
             // power = dKE/dt (central differences of ke, O(h²))
             let dke = (b.ke - a.ke) / (2.0 * h);
@@ -221,4 +228,29 @@ fn four_link_arm_uses_the_minimum_norm_pseudo_inverse() {
         let back = jg.transpose() * y;
         assert!((back - &dq).norm() < 1e-10 * dq.norm().max(1e-12), "θ̇ has a null-space component at t = {}", x.t);
     }
+}
+
+#[test]
+fn bounded_local_keeps_zeta_within_its_bound_and_stays_consistent() {
+    let sc = scenario("paper.toml", &["optimal.zeta_bound=0.02"]);
+    let out = plan(&sc, "local");
+    assert_eq!(out.summary.status, "ok");
+    let worst = out.trajectory.samples.iter().flat_map(|s| s.zeta.iter()).fold(0.0f64, |m, z| m.max(z.abs()));
+    assert!(worst <= 0.02 + 1e-9 + 1e-6 * 0.02, "max |ζ̇| = {worst}");
+    // the bound is active (the unbounded local plan reaches 0.055 rad/s)
+    assert!(worst > 0.02 - 1e-9);
+    // ddq from the active-set KKT map is exact: power = dKE/dt and ddq = d(dq)/dt still hold
+    assert_reactionless_plan(&sc, &out);
+}
+
+#[test]
+fn unmeetable_joint_rate_limit_is_reported_as_limit_violated() {
+    let sc = scenario("paper.toml", &["optimal.joint_rate_limit=0.05"]);
+    let out = plan(&sc, "local");
+    assert_eq!(out.summary.status, "limit_violated");
+    let problem = Problem::new(&sc);
+    let why = rpl::plan::metrics::bound_violation(&problem, &out.trajectory).unwrap();
+    assert!(why.contains("optimal.joint_rate_limit = 0.05"), "{why}");
+    // the nominal planner ignores the bound but reports it
+    assert_eq!(plan(&sc, "nominal").summary.status, "limit_violated");
 }

@@ -118,35 +118,52 @@ impl<D: Scalar> Affine<D> {
         r
     }
 
+    /// KE as a quadratic in ζ̇: KE = ½ ζ̇ᵀ M ζ̇ + cᵀ ζ̇ + const with M = GᵀHG (A×A, row-major)
+    /// and c = GᵀHb.
+    pub fn ke_quadratic(&self) -> (Vec<D>, Vec<D>) {
+        let a = self.g.len();
+        let hg: Vec<Vec<D>> = self.g.iter().map(|c| self.inertia.h_times(c)).collect();
+        let hb = self.inertia.h_times(&self.b);
+        let dotv = |x: &[D], y: &[D]| x.iter().zip(y).fold(D::c(0.0), |s, (&p, &q)| s + p * q);
+        let mut mm = vec![D::c(0.0); a * a];
+        let mut c = vec![D::c(0.0); a];
+        for r in 0..a {
+            for k in 0..a {
+                mm[r * a + k] = dotv(&self.g[r], &hg[k]);
+            }
+            c[r] = dotv(&self.g[r], &hb);
+        }
+        (mm, c)
+    }
+
+    /// M + s·d̂d̂ᵀ with s = tr(M)/A: regular, and equal to M on range(P). Minimizing with it in
+    /// place of M picks, among the minimizers of KE, the one with d̂ᵀζ̇ = 0 where the
+    /// constraints allow, which is the minimum-norm one (|ζ*+αd̂|² = |ζ*|² + 2α d̂ᵀζ* + α²).
+    pub fn regularized(&self, mm: &[D]) -> Vec<D> {
+        let a = self.g.len();
+        let trace: f64 = (0..a).map(|r| mm[r * a + r].val()).sum();
+        let s = if trace > 0.0 { trace / a as f64 } else { 1.0 };
+        let mut out = mm.to_vec();
+        for r in 0..a {
+            for k in 0..a {
+                out[r * a + k] += self.d_hat[r] * self.d_hat[k] * s;
+            }
+        }
+        out
+    }
+
     /// The minimum-norm ζ̇ that minimizes KE = ½ θ̇ᵀ H θ̇ (Section IV-A, eq. 13):
     /// (GᵀHG + s·d̂d̂ᵀ) ζ̇ = −GᵀH b. GᵀHG is singular exactly along d̂ (G d̂ = 0), so adding
-    /// s·d̂d̂ᵀ (s = tr(GᵀHG)/A) makes the system regular without changing its solution in
-    /// range(P), and forces d̂ᵀζ̇ = 0: the minimum-norm minimizer.
+    /// s·d̂d̂ᵀ makes the system regular without changing its solution in range(P), and forces
+    /// d̂ᵀζ̇ = 0: the minimum-norm minimizer.
     pub fn local_minimizer(&self) -> Vec<D> {
         let a = self.g.len();
         if a == 1 {
             return vec![D::c(0.0)];
         }
-        let hg: Vec<Vec<D>> = self.g.iter().map(|c| self.inertia.h_times(c)).collect();
-        let hb = self.inertia.h_times(&self.b);
-        let dotv = |x: &[D], y: &[D]| x.iter().zip(y).fold(D::c(0.0), |s, (&p, &q)| s + p * q);
-        let mut mm = vec![D::c(0.0); a * a];
-        let mut rhs = vec![D::c(0.0); a];
-        let mut trace = 0.0;
-        for r in 0..a {
-            for c in 0..a {
-                mm[r * a + c] = dotv(&self.g[r], &hg[c]);
-            }
-            trace += mm[r * a + r].val();
-            rhs[r] = -dotv(&self.g[r], &hb);
-        }
-        let s = if trace > 0.0 { trace / a as f64 } else { 1.0 };
-        for r in 0..a {
-            for c in 0..a {
-                mm[r * a + c] += self.d_hat[r] * self.d_hat[c] * s;
-            }
-        }
-        match Lu::new(mm, a) {
+        let (mm, c) = self.ke_quadratic();
+        let rhs: Vec<D> = c.iter().map(|&x| -x).collect();
+        match Lu::new(self.regularized(&mm), a) {
             Some(lu) => lu.solve(&rhs),
             None => vec![D::c(0.0); a],
         }
