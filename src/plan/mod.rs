@@ -5,6 +5,7 @@
 pub mod local;
 pub mod metrics;
 pub mod nominal;
+pub mod optimal;
 
 use crate::config::Verbosity;
 use crate::error::Result;
@@ -38,6 +39,7 @@ pub fn by_name(name: &str) -> Option<Box<dyn Planner + Send + Sync>> {
     match name {
         "nominal" => Some(Box::new(nominal::Nominal)),
         "local" => Some(Box::new(local::Local)),
+        "optimal" => Some(Box::new(optimal::Optimal)),
         _ => None,
     }
 }

@@ -1,0 +1,285 @@
+//! The optimal-control planner (Section IV-B, physics.md §6): ζ̇(t) minimizes
+//! J = ∫₀ᵀ KE dt + w ∫₀ᵀ ‖ζ̈‖² dt subject to the reactionless kinematics (eqs. 9, 14), θ(0) = θ0,
+//! ζ̇(0) = 0, joint limits, ‖ζ̇‖∞ ≤ `zeta_bound` and |θ̇_i| ≤ `joint_rate_limit`.
+//!
+//! * [`collocation`]: LGR nodes, weights and differentiation matrices;
+//! * [`spline`]: the C¹ control (cubic Hermite ζ̇, exact ∫‖ζ̈‖², Bernstein bounds);
+//! * [`transcription`]: hp-LGR direct collocation of the problem as a sparse NLP;
+//! * [`sqp`]: Gauss–Newton SQP with an ℓ1 merit line search and an elastic mode, QPs by clarabel.
+//!
+//! The plan written is not the collocation polynomial: θ is re-integrated with the drift-free
+//! reactionless kinematics (`integrate` + `sample_plan`) under the optimal spline ζ̇(t), so it is
+//! reactionless by construction, and `objective` is J of that written plan (trapezoid ∫KE over the
+//! samples + w∫‖ζ̈‖², exact for the spline). When the written plan breaks a joint-angle or
+//! joint-rate bound between collocation points, the bound is tightened by the excess and the
+//! SQP is resumed (at most [`REFINEMENTS`] times).
+//!
+//! Settings (`[optimal]`): `intervals` (N, default 30), `degree` (LGR points per interval,
+//! default 3), `max_iterations` (default 100), `tolerance` (unscaled KKT tolerance, default 1e-8).
+
+pub mod collocation;
+pub mod spline;
+pub mod sqp;
+pub mod transcription;
+
+use std::io::IsTerminal;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use num_dual::Dual64;
+
+use super::local::LocalMin;
+use super::metrics::{self, Objective};
+use super::{PlanOptions, PlanOutput, Planner};
+use crate::config::Verbosity;
+use crate::error::{Error, Result};
+use crate::reactionless::{Problem, ZetaLaw, integrate, partition_error, sample_plan};
+use crate::trajectory::Trajectory;
+use spline::{Spline, SplineLaw};
+use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus};
+use transcription::{Margins, Transcription};
+
+/// How often the bounds are tightened and the SQP resumed when the written plan breaks one.
+pub const REFINEMENTS: usize = 4;
+
+/// Optimal control of ζ̇(t).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Optimal;
+
+/// Everything one optimal solve produced.
+#[derive(Debug, Clone)]
+pub struct OptimalSolution {
+    pub status: SqpStatus,
+    /// why the solve did not converge
+    pub reason: Option<String>,
+    pub spline: Spline,
+    /// the written plan (None when the solve failed before one could be integrated)
+    pub trajectory: Trajectory,
+    /// J of the written plan: trapezoid ∫KE + w ∫‖ζ̈‖²
+    pub objective: f64,
+    /// J of the collocation solution (LGR quadrature)
+    pub collocation_objective: f64,
+    /// total SQP iterations (all refinements)
+    pub iterations: usize,
+    pub kkt: Kkt,
+    /// the final NLP variables and transcription size
+    pub x: Vec<f64>,
+    pub intervals: usize,
+    pub degree: usize,
+}
+
+/// s, the largest RK4 step of the helper integrations (as physics.md §5).
+const MAX_STEP: f64 = 0.01;
+
+/// θ at each of `times` (increasing, times[0] = 0) under `law`, by RK4 with steps ≤ 0.01 s.
+pub fn integrate_at<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64]) -> Result<Vec<Vec<f64>>> {
+    integrate_with_step(problem, law, times, MAX_STEP)
+}
+
+/// As [`integrate_at`] with steps of at most `max_step`.
+pub fn integrate_with_step<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], max_step: f64) -> Result<Vec<Vec<f64>>> {
+    let mut theta = problem.scenario.initial.joint_angles.clone();
+    let n = theta.len();
+    let mut out = Vec::with_capacity(times.len());
+    out.push(theta.clone());
+    let rate = |th: &[f64], t: f64| -> Result<Vec<f64>> {
+        problem.rates(law, th, t).map(|(_, _, dq)| dq).map_err(|f| partition_error(problem, f, t))
+    };
+    let mut tmp = vec![0.0; n];
+    for w in times.windows(2) {
+        let (t0, t1) = (w[0], w[1]);
+        let steps = ((t1 - t0) / max_step - 1e-9).ceil().max(1.0) as usize;
+        let h = (t1 - t0) / steps as f64;
+        for s in 0..steps {
+            let t = t0 + h * s as f64;
+            let k1 = rate(&theta, t)?;
+            for j in 0..n {
+                tmp[j] = theta[j] + 0.5 * h * k1[j];
+            }
+            let k2 = rate(&tmp, t + 0.5 * h)?;
+            for j in 0..n {
+                tmp[j] = theta[j] + 0.5 * h * k2[j];
+            }
+            let k3 = rate(&tmp, t + 0.5 * h)?;
+            for j in 0..n {
+                tmp[j] = theta[j] + h * k3[j];
+            }
+            let k4 = rate(&tmp, t + h)?;
+            for j in 0..n {
+                theta[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+            }
+        }
+        out.push(theta.clone());
+    }
+    Ok(out)
+}
+
+/// The local plan's ζ̇ as a Hermite spline on `mesh`: node values ζ̇_local(t_k) and slopes
+/// dζ̇_local/dt along the motion (one dual evaluation along (θ̇, 1)); z_0 = 0 (start at rest).
+pub fn local_spline(problem: &Problem, mesh: &[f64]) -> Result<Spline> {
+    let thetas = integrate_at(problem, &LocalMin, mesh)?;
+    let mut z = Vec::with_capacity(mesh.len());
+    let mut u = Vec::with_capacity(mesh.len());
+    for (k, (th, &t)) in thetas.iter().zip(mesh).enumerate() {
+        let (_, zeta, dq) = problem.rates(&LocalMin, th, t).map_err(|f| partition_error(problem, f, t))?;
+        let thd: Vec<Dual64> = th.iter().zip(&dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
+        let (_, zd, _) = problem.rates(&LocalMin, &thd, Dual64::new(t, 1.0)).map_err(|f| partition_error(problem, f, t))?;
+        z.push(if k == 0 { vec![0.0; zeta.len()] } else { zeta });
+        u.push(zd.iter().map(|v| v.eps).collect());
+    }
+    Ok(Spline { mesh: mesh.to_vec(), z, u })
+}
+
+/// The written plan of a spline control: re-integrated, sampled, and its J.
+pub fn written_plan(problem: &Problem, spline: &Spline) -> Result<(Trajectory, f64)> {
+    let law = SplineLaw(spline);
+    let thetas = integrate(problem, &law)?;
+    let traj = sample_plan(problem, &law, &thetas)?;
+    let j = metrics::trapezoid(&traj, |s| s.ke) + problem.scenario.optimal.smoothing * spline.slope_energy();
+    Ok((traj, j))
+}
+
+/// How far the written plan exceeds the joint-angle and joint-rate bounds (0 when within).
+fn excess(problem: &Problem, traj: &Trajectory) -> (f64, f64) {
+    let sc = problem.scenario;
+    let (mut angle, mut rate) = (0.0f64, 0.0f64);
+    for s in &traj.samples {
+        for (j, lim) in sc.joint_limits.iter().enumerate() {
+            if let Some((lo, hi)) = *lim {
+                angle = angle.max(s.q[j] - hi).max(lo - s.q[j]);
+            }
+        }
+        if let Some(l) = sc.optimal.joint_rate_limit {
+            for v in &s.dq {
+                rate = rate.max(v.abs() - l);
+            }
+        }
+    }
+    (angle, rate)
+}
+
+/// Solves the problem with `intervals` × `degree` collocation; `report` sees every SQP iteration.
+pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: impl FnMut(&IterInfo)) -> Result<OptimalSolution> {
+    let opt = &problem.scenario.optimal;
+    let settings = SqpSettings { max_iterations: opt.max_iterations.max(1), tolerance: opt.tolerance };
+    let mut margins = Margins::default();
+    let mut tr = Transcription::new(problem, intervals, degree, margins);
+    let guess = local_spline(problem, &tr.mesh)?;
+    let thetas = integrate_at(problem, &SplineLaw(&guess), &tr.times())?;
+    let mut x = tr.pack(&guess, &thetas);
+    let mut iterations = 0;
+    let mut round = 0;
+    loop {
+        let res = sqp::solve(&tr, x, settings, &mut report);
+        iterations += res.iterations;
+        x = res.x;
+        let spline = tr.spline(&x);
+        if res.status == SqpStatus::Infeasible {
+            return Err(Error::Failed {
+                status: "infeasible".into(),
+                message: res.reason.unwrap_or_else(|| "the bounds cannot all be met".into()),
+            });
+        }
+        let (trajectory, objective) = match written_plan(problem, &spline) {
+            Ok(p) => p,
+            Err(e) if res.status != SqpStatus::Converged => {
+                return Err(Error::Failed {
+                    status: res.status.word().into(),
+                    message: format!("{}; its plan cannot be integrated: {e}", res.reason.unwrap_or_default()),
+                });
+            }
+            Err(e) => return Err(e),
+        };
+        let (angle, rate) = excess(problem, &trajectory);
+        let tight = |b: f64| b > metrics::bound_slack(0.0);
+        if res.status == SqpStatus::Converged && round < REFINEMENTS && (tight(angle) || tight(rate)) {
+            if tight(angle) {
+                margins.angle += 2.0 * angle;
+            }
+            if tight(rate) {
+                margins.rate += 2.0 * rate;
+            }
+            round += 1;
+            tr = Transcription::new(problem, intervals, degree, margins);
+            continue;
+        }
+        return Ok(OptimalSolution {
+            status: res.status,
+            reason: res.reason,
+            spline,
+            trajectory,
+            objective,
+            collocation_objective: res.values.f,
+            iterations,
+            kkt: res.kkt,
+            x,
+            intervals: tr.intervals,
+            degree: tr.d,
+        });
+    }
+}
+
+impl Planner for Optimal {
+    fn name(&self) -> &'static str {
+        "optimal"
+    }
+
+    fn plan(&self, problem: &Problem, options: &PlanOptions) -> Result<PlanOutput> {
+        let start = Instant::now();
+        let opt = &problem.scenario.optimal;
+        let verbosity = options.verbosity;
+        let bar = if verbosity == Verbosity::Normal && std::io::stderr().is_terminal() {
+            let b = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
+            if let Ok(style) = ProgressStyle::with_template("{spinner} optimal: {msg} [{elapsed}]") {
+                b.set_style(style);
+            }
+            b
+        } else {
+            ProgressBar::hidden()
+        };
+        if verbosity == Verbosity::Verbose {
+            eprintln!(
+                "optimal: {} intervals x {} LGR points, tolerance {:.1e}",
+                opt.intervals, opt.degree, opt.tolerance
+            );
+            eprintln!("{:>5} {:>16} {:>11} {:>11} {:>11} {:>8} {:>16}", "iter", "objective", "primal", "dual", "compl", "step", "merit");
+        }
+        let report = |info: &IterInfo| {
+            if verbosity == Verbosity::Verbose {
+                eprintln!(
+                    "{:>5} {:>16.10} {:>11.3e} {:>11.3e} {:>11.3e} {:>8.4} {:>16.10}{}",
+                    info.iter,
+                    info.objective,
+                    info.kkt.primal,
+                    info.kkt.stationarity,
+                    info.kkt.complementarity,
+                    info.step,
+                    info.merit,
+                    if info.elastic { " elastic" } else { "" }
+                );
+            }
+            bar.set_message(format!("SQP iteration {}  J = {:.8}  KKT = {:.2e}", info.iter, info.objective, info.kkt.max()));
+            bar.tick();
+        };
+        let result = solve(problem, opt.intervals, opt.degree, report);
+        bar.finish_and_clear();
+        let sol = result?;
+        if let Some(reason) = &sol.reason
+            && verbosity != Verbosity::Quiet
+        {
+            eprintln!("optimal: {}: {reason}", sol.status.word());
+        }
+        let seconds = start.elapsed().as_secs_f64();
+        let extra = opt.smoothing * sol.spline.slope_energy();
+        let summary = metrics::summarize(
+            problem,
+            self.name(),
+            sol.status.word(),
+            &sol.trajectory,
+            Objective::Plus(extra),
+            sol.iterations,
+            seconds,
+        );
+        Ok(PlanOutput { trajectory: sol.trajectory, summary })
+    }
+}

@@ -1,0 +1,434 @@
+//! Sequential quadratic programming for the transcribed problem ([`Nlp`]).
+//!
+//! Each iteration linearizes the constraints and models the objective with the Gauss–Newton
+//! Hessian JᵣᵀJᵣ (J = ½‖r‖², so the model is convex), and clarabel solves the QP subproblem
+//! min ½ pᵀBp + ∇fᵀp s.t. c_eq + A_eq p = 0, c_in + A_in p ≤ 0
+//! on a [`QpSolver`] whose sparsity pattern is fixed for all iterations. The step is globalized
+//! by a backtracking (Armijo) line search on the ℓ1 merit φ = f + ν(‖c_eq‖₁ + ‖max(0, c_in)‖₁),
+//! ν ≥ 1.5·max|multiplier|. When a linearization is infeasible the iteration switches to the
+//! elastic QP (nonnegative slacks v on every inequality, ρ Σ v added to the model,
+//! ρ = the merit weight): its step decreases the ℓ1 infeasibility. If the elastic problem
+//! becomes stationary while a constraint is still violated, the bounds cannot all be met:
+//! status `infeasible`, naming the worst constraint.
+//!
+//! **Termination** on the unscaled KKT residuals at the iterate, with multipliers y (defects) and
+//! z ≥ 0 (inequalities) from the last QP:
+//! stationarity ‖∇f + A_eqᵀy + A_inᵀz‖∞ ≤ tol, primal max(‖c_eq‖∞, ‖max(0, c_in)‖∞) ≤ tol,
+//! complementarity max_i |z_i c_in,i| ≤ tol (tol = `optimal.tolerance`, default 1e-8).
+
+use super::transcription::{Linearization, Nlp, Values};
+use crate::qp::{QpSolver, QpStatus, QpStructure};
+
+/// How the SQP ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SqpStatus {
+    Converged,
+    MaxIterations,
+    Infeasible,
+    NumericalError,
+}
+
+impl SqpStatus {
+    /// The summary.csv status word.
+    pub fn word(self) -> &'static str {
+        match self {
+            SqpStatus::Converged => "converged",
+            SqpStatus::MaxIterations => "max_iterations",
+            SqpStatus::Infeasible => "infeasible",
+            SqpStatus::NumericalError => "numerical_error",
+        }
+    }
+}
+
+/// The unscaled KKT residuals at an iterate.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Kkt {
+    pub stationarity: f64,
+    pub primal: f64,
+    pub complementarity: f64,
+}
+
+impl Kkt {
+    pub fn max(&self) -> f64 {
+        self.stationarity.max(self.primal).max(self.complementarity)
+    }
+}
+
+/// One row of the iteration table.
+#[derive(Debug, Clone, Copy)]
+pub struct IterInfo {
+    pub iter: usize,
+    /// the last step re-simulated the states (feasibility restoration)
+    pub restored: bool,
+    /// the last step took a second-order correction
+    pub corrected: bool,
+    pub objective: f64,
+    pub kkt: Kkt,
+    /// step length α of the last step (0 before the first)
+    pub step: f64,
+    pub merit: f64,
+    pub elastic: bool,
+    pub qp_iterations: u32,
+}
+
+/// The SQP settings.
+#[derive(Debug, Clone, Copy)]
+pub struct SqpSettings {
+    pub max_iterations: usize,
+    pub tolerance: f64,
+}
+
+/// The result: the last iterate (always returned), its status and figures.
+#[derive(Debug, Clone)]
+pub struct SqpResult {
+    pub x: Vec<f64>,
+    pub status: SqpStatus,
+    pub iterations: usize,
+    pub kkt: Kkt,
+    pub values: Values,
+    /// why the solve did not converge, for the user
+    pub reason: Option<String>,
+}
+
+fn violation(v: &Values) -> f64 {
+    v.c_eq.iter().map(|c| c.abs()).sum::<f64>() + v.c_in.iter().map(|c| c.max(0.0)).sum::<f64>()
+}
+
+fn primal(v: &Values) -> f64 {
+    v.c_eq.iter().fold(0.0f64, |m, c| m.max(c.abs())).max(v.c_in.iter().fold(0.0f64, |m, c| m.max(*c)))
+}
+
+/// y ↦ Aᵀy for a matrix listed as (rows, cols, vals).
+fn add_transpose_times(out: &mut [f64], rows: &[usize], cols: &[usize], vals: &[f64], y: &[f64]) {
+    for ((&r, &c), &v) in rows.iter().zip(cols).zip(vals) {
+        out[c] += v * y[r];
+    }
+}
+
+fn kkt(s: &QpStructure, lin: &Linearization, y: &[f64], z: &[f64]) -> Kkt {
+    let mut g = lin.grad.clone();
+    add_transpose_times(&mut g, &s.eq_rows, &s.eq_cols, &lin.a_eq, y);
+    add_transpose_times(&mut g, &s.in_rows, &s.in_cols, &lin.a_in, z);
+    let stationarity = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let complementarity = lin.values.c_in.iter().zip(z).fold(0.0f64, |m, (c, z)| m.max((c * z).abs()));
+    Kkt { stationarity, primal: primal(&lin.values), complementarity }
+}
+
+/// The elastic QP's structure: the inequality rows get slacks v ≥ 0 (rows −v ≤ 0 appended).
+fn elastic_structure(s: &QpStructure) -> QpStructure {
+    let mut e = s.clone();
+    let n = s.n;
+    e.n = n + s.m_in;
+    for r in 0..s.m_in {
+        e.in_rows.push(r);
+        e.in_cols.push(n + r);
+    }
+    for r in 0..s.m_in {
+        e.in_rows.push(s.m_in + r);
+        e.in_cols.push(n + r);
+    }
+    e.m_in = 2 * s.m_in;
+    e
+}
+
+/// The augmented-Lagrangian term ½ρ‖A_eq p + c‖² of the QP objective: its Hessian ρA_eqᵀA_eq,
+/// listed as extra upper-triangle entries of P (the rows' merged nonzeros, all pairs).
+struct Augment {
+    /// per equality row: its distinct columns
+    row_cols: Vec<Vec<usize>>,
+    /// per listed A_eq entry: (row, position among the row's distinct columns)
+    entry: Vec<(usize, usize)>,
+}
+
+impl Augment {
+    fn new(s: &QpStructure) -> Augment {
+        let mut row_cols: Vec<Vec<usize>> = vec![Vec::new(); s.m_eq];
+        for (&r, &c) in s.eq_rows.iter().zip(&s.eq_cols) {
+            if !row_cols[r].contains(&c) {
+                row_cols[r].push(c);
+            }
+        }
+        let entry = s
+            .eq_rows
+            .iter()
+            .zip(&s.eq_cols)
+            .map(|(&r, &c)| (r, row_cols[r].iter().position(|&x| x == c).unwrap_or(0)))
+            .collect();
+        Augment { row_cols, entry }
+    }
+
+    /// Appends the pattern of A_eqᵀA_eq to P's.
+    fn extend(&self, s: &mut QpStructure) {
+        for cols in &self.row_cols {
+            for (i, &a) in cols.iter().enumerate() {
+                for &b in &cols[i..] {
+                    s.p_rows.push(a.min(b));
+                    s.p_cols.push(a.max(b));
+                }
+            }
+        }
+    }
+
+    /// ρ A_eqᵀA_eq values in the order of `extend`.
+    fn values(&self, a_eq: &[f64], rho: f64) -> Vec<f64> {
+        let mut rows: Vec<Vec<f64>> = self.row_cols.iter().map(|c| vec![0.0; c.len()]).collect();
+        for (&(r, k), &v) in self.entry.iter().zip(a_eq) {
+            rows[r][k] += v;
+        }
+        let mut out = Vec::new();
+        for vals in &rows {
+            for (i, &a) in vals.iter().enumerate() {
+                for &b in &vals[i..] {
+                    out.push(rho * a * b);
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Runs the SQP from x0. `report` sees every iteration.
+///
+/// The QP Hessian is the Gauss–Newton matrix JᵣᵀJᵣ at the first iteration; afterwards it is the
+/// exact Hessian of the Lagrangian (Gauss–Newton part plus residual and constraint curvature),
+/// made convex by the augmented-Lagrangian term ½ρ‖A_eq p + c_eq‖², which vanishes on the
+/// linearized constraints, so the QP's solution and multipliers are those of the exact-Hessian
+/// QP (ρ grows tenfold while clarabel rejects the QP as nonconvex). When no ρ ≤ 1e6 works, the
+/// block-wise convexified Hessian (negative eigenvalues clipped) is used.
+pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: impl FnMut(&IterInfo)) -> SqpResult {
+    let s0 = nlp.structure().clone();
+    let aug = Augment::new(&s0);
+    let mut s = s0.clone();
+    aug.extend(&mut s);
+    let mut rho = 1.0f64;
+    let mut qp = QpSolver::new(&s);
+    let mut elastic_qp: Option<QpSolver> = None;
+    let es = elastic_structure(&s);
+    let mut x = x0;
+    let mut y = vec![0.0; s.m_eq];
+    let mut z = vec![0.0; s.m_in];
+    let mut nu = 1.0f64;
+    let tol = settings.tolerance;
+    let fail = |x: Vec<f64>, values: Values, status, iterations, kkt, reason: &str| SqpResult {
+        x,
+        status,
+        iterations,
+        kkt,
+        values,
+        reason: Some(reason.to_string()),
+    };
+    let Some(mut lin) = nlp.linearize(&x, &y, &z) else {
+        let values = Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] };
+        return fail(x, values, SqpStatus::NumericalError, 0, Kkt::default(), "the model cannot be evaluated at the initial guess");
+    };
+    let mut step = 0.0;
+    let mut last_restored = false;
+    let mut last_corrected = false;
+    let mut elastic_stall = 0usize;
+    let mut last_kkt = Kkt { stationarity: f64::INFINITY, primal: primal(&lin.values), complementarity: 0.0 };
+    for iter in 0..=settings.max_iterations {
+        let k = if iter == 0 { last_kkt } else { kkt(&s, &lin, &y, &z) };
+        last_kkt = k;
+        let merit = lin.values.f + nu * violation(&lin.values);
+        report(&IterInfo { iter, restored: last_restored, corrected: last_corrected, objective: lin.values.f, kkt: k, step, merit, elastic: elastic_qp.is_some(), qp_iterations: 0 });
+        if iter > 0 && k.stationarity <= tol && k.primal <= tol && k.complementarity <= tol {
+            return SqpResult { x, status: SqpStatus::Converged, iterations: iter, kkt: k, values: lin.values, reason: None };
+        }
+        if iter == settings.max_iterations {
+            break;
+        }
+        // QP subproblem
+        let b_eq: Vec<f64> = lin.values.c_eq.iter().map(|c| -c).collect();
+        let b_in: Vec<f64> = lin.values.c_in.iter().map(|c| -c).collect();
+        let exact = iter > 0;
+        let qp_objective = |rho: f64, c_eq: &[f64], convex: bool| -> (Vec<f64>, Vec<f64>) {
+            let mut p = if convex { lin.p_convex.clone() } else { lin.p.clone() };
+            p.extend(aug.values(&lin.a_eq, rho));
+            let mut q = lin.grad.clone();
+            for ((&r, &c), &v) in s0.eq_rows.iter().zip(&s0.eq_cols).zip(&lin.a_eq) {
+                q[c] += rho * v * c_eq[r];
+            }
+            (p, q)
+        };
+        let mut hess_mode = (0.0, true);
+        let mut sol = {
+            let (p, q) = qp_objective(0.0, &lin.values.c_eq, true);
+            if exact {
+                let mut found = None;
+                let mut r = (rho / 10.0).max(1e-2);
+                while r <= 1e6 {
+                    let (p, q) = qp_objective(r, &lin.values.c_eq, false);
+                    let sol = qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in);
+                    if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved | QpStatus::Infeasible) {
+                        found = Some(sol);
+                        break;
+                    }
+                    r *= 10.0;
+                }
+                match found {
+                    Some(sol) => {
+                        rho = r;
+                        hess_mode = (r, false);
+                        sol
+                    }
+                    None => qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in),
+                }
+            } else {
+                qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in)
+            }
+        };
+        let mut elastic = false;
+        if sol.status == QpStatus::Infeasible {
+            // elastic mode: A_in p − v ≤ −c_in, −v ≤ 0, cost + ρ Σ v
+            let rho_el = nu.max(1.0) * 10.0;
+            let eqp = elastic_qp.get_or_insert_with(|| QpSolver::new(&es));
+            let (p_el, mut q) = qp_objective(hess_mode.0, &lin.values.c_eq, hess_mode.1);
+            q.extend(std::iter::repeat_n(rho_el, s.m_in));
+            let mut ain = lin.a_in.clone();
+            ain.extend(std::iter::repeat_n(-1.0, s.m_in));
+            ain.extend(std::iter::repeat_n(-1.0, s.m_in));
+            let mut bin = b_in.clone();
+            bin.extend(std::iter::repeat_n(0.0, s.m_in));
+            let mut es_sol = eqp.solve(&p_el, &q, &lin.a_eq, &b_eq, &ain, &bin);
+            es_sol.x.truncate(s.n);
+            es_sol.z.truncate(s.m_in);
+            sol = es_sol;
+            elastic = true;
+            nu = nu.max(rho_el);
+        }
+        match sol.status {
+            QpStatus::Solved | QpStatus::AlmostSolved => {}
+            QpStatus::Infeasible => {
+                return fail(x, lin.values, SqpStatus::Infeasible, iter, k, "the linearized constraints are infeasible");
+            }
+            _ => {
+                return fail(x, lin.values, SqpStatus::NumericalError, iter, k, "the QP subproblem could not be solved");
+            }
+        }
+        let p = &sol.x;
+        let lam_max = sol.y.iter().chain(&sol.z).fold(0.0f64, |m, v| m.max(v.abs()));
+        if !elastic {
+            nu = nu.max(1.5 * lam_max);
+        }
+        // ℓ1 merit line search
+        let viol0 = violation(&lin.values);
+        let phi0 = lin.values.f + nu * viol0;
+        let gp: f64 = lin.grad.iter().zip(p).map(|(g, p)| g * p).sum();
+        let dphi = (gp - nu * viol0).min(0.0);
+        let mut alpha = 1.0;
+        let mut accepted = None;
+        let mut restored = false;
+        let mut corrected = false;
+        for _ in 0..40 {
+            let trial: Vec<f64> = x.iter().zip(p).map(|(x, p)| x + alpha * p).collect();
+            let ok = |v: &Values| {
+                let phi = v.f + nu * violation(v);
+                phi <= phi0 + 1e-4 * alpha * dphi || (phi - phi0).abs() <= 1e-14 * phi0.abs().max(1.0)
+            };
+            if nlp.values(&trial).is_some_and(|v| ok(&v)) {
+                accepted = Some(trial);
+                break;
+            }
+            // second-order correction (full step only): the same QP with the constraints'
+            // values at the trial point, c(x + p) − A p, which counters the Maratos effect
+            if alpha == 1.0 && !elastic
+                && let Some(vt) = nlp.values(&trial)
+            {
+                let mut beq = vt.c_eq.clone();
+                for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&lin.a_eq) {
+                    beq[r] -= v * p[c];
+                }
+                let mut bin = vt.c_in.clone();
+                for ((&r, &c), &v) in s.in_rows.iter().zip(&s.in_cols).zip(&lin.a_in) {
+                    bin[r] -= v * p[c];
+                }
+                beq.iter_mut().for_each(|v| *v = -*v);
+                bin.iter_mut().for_each(|v| *v = -*v);
+                let c_hat: Vec<f64> = beq.iter().map(|v| -v).collect();
+                let (pp, qq) = qp_objective(hess_mode.0, &c_hat, hess_mode.1);
+                let soc = qp.solve(&pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin);
+                if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
+                    let t2: Vec<f64> = x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
+                    if nlp.values(&t2).is_some_and(|v| ok(&v)) {
+                        accepted = Some(t2);
+                        corrected = true;
+                        break;
+                    }
+                }
+            }
+            // restoration: keep the control step, re-simulate the states
+            if let Some(proj) = nlp.project(&trial)
+                && nlp.values(&proj).is_some_and(|v| ok(&v))
+            {
+                accepted = Some(proj);
+                restored = true;
+                break;
+            }
+            alpha *= 0.5;
+        }
+        let pmax = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let Some(trial) = accepted else {
+            if pmax <= 1e-12 {
+                break;
+            }
+            return fail(x, lin.values, SqpStatus::NumericalError, iter, k, "the line search found no decrease of the merit function");
+        };
+        x = trial;
+        for (yi, qi) in y.iter_mut().zip(&sol.y) {
+            *yi += alpha * (qi - *yi);
+        }
+        for (zi, qi) in z.iter_mut().zip(&sol.z) {
+            *zi += alpha * (qi - *zi);
+        }
+        step = alpha;
+        last_restored = restored;
+        last_corrected = corrected;
+        let viol_before = viol0;
+        match nlp.linearize(&x, &y, &z) {
+            Some(l) => lin = l,
+            None => {
+                let values = nlp.values(&x).unwrap_or(Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] });
+                return fail(x, values, SqpStatus::NumericalError, iter + 1, k, "the model cannot be evaluated at the new iterate");
+            }
+        }
+        if elastic {
+            // stationary in the elastic problem but still violated: the bounds cannot all hold
+            let viol = violation(&lin.values);
+            if primal(&lin.values) > tol && (viol_before - viol) <= 1e-6 * viol_before.max(1e-12) {
+                elastic_stall += 1;
+            } else {
+                elastic_stall = 0;
+            }
+            if elastic_stall >= 3 || (pmax * alpha <= 1e-10 && primal(&lin.values) > tol) {
+                let worst = lin
+                    .values
+                    .c_in
+                    .iter()
+                    .enumerate()
+                    .fold((0, f64::NEG_INFINITY), |b, (i, &c)| if c > b.1 { (i, c) } else { b });
+                let reason = format!(
+                    "the bounds cannot all be met: {} is exceeded by {:.3e} at best",
+                    nlp.describe_inequality(worst.0),
+                    worst.1
+                );
+                return SqpResult {
+                    x,
+                    status: SqpStatus::Infeasible,
+                    iterations: iter + 1,
+                    kkt: kkt(&s, &lin, &y, &z),
+                    values: lin.values,
+                    reason: Some(reason),
+                };
+            }
+        }
+    }
+    let k = kkt(&s, &lin, &y, &z);
+    SqpResult {
+        x,
+        status: SqpStatus::MaxIterations,
+        iterations: settings.max_iterations,
+        kkt: k,
+        values: lin.values,
+        reason: Some(format!("no convergence in {} SQP iterations (KKT residual {:.3e})", settings.max_iterations, k.max())),
+    }
+}

@@ -1,0 +1,848 @@
+//! Direct transcription of the optimal-control problem of physics.md §6 (Section IV-B) into a
+//! sparse NLP; kept apart from the solver ([`super::sqp`] only sees [`Nlp`]).
+//!
+//! **Mesh.** N intervals of equal length h = T/N, each with the d LGR collocation points of
+//! [`Lgr`] mapped by t = t_k + (τ + 1) h/2. Global points p = k d + j (j < d) and the final point
+//! p = N d at t = T; interval k's support point τ = +1 is point (k + 1) d, so θ is continuous
+//! between intervals by construction.
+//!
+//! **Variables** x = [θ_1 … θ_{Nd} | z_1 … z_N | u_0 … u_N]: θ at every point but p = 0
+//! (θ_0 = θ(0) is fixed), and the cubic Hermite control of [`super::spline`] (z_0 = ζ̇(0) = 0).
+//!
+//! **Defects** (eqs. 9, 14 with the drift-free feedback of physics.md §5), per interval and
+//! collocation point: Σ_l D_{jl} θ_{kd+l} − (h/2) F(θ_p, t_p, ζ̇(t_p)) = 0, with
+//! F = b(θ, t) + G(θ) ζ̇ the reactionless joint rates ([`crate::reactionless::Affine`]).
+//!
+//! **Cost** J = ∫KE dt + w∫‖ζ̈‖² dt = ½‖r‖², a sum of squares:
+//! KE residuals r_p = √(h w_j / 2) Lᵀ F_p (H = L Lᵀ, so ½|r_p|² is the LGR-weighted KE) and
+//! smoothing residuals √(2 w h ω_g) ζ̈(s_g) at the 3 Gauss points of each interval (exact).
+//! The Gauss–Newton Hessian is JᵣᵀJᵣ (PSD).
+//!
+//! **Path constraints**: ‖ζ̇‖∞ ≤ `zeta_bound` on the Bernstein coefficients of every interval
+//! (so on the whole curve), joint limits on θ at every point, |θ̇_i| = |F_i| ≤ `joint_rate_limit`
+//! at every point but p = 0 (where θ̇ = 0).
+//!
+//! **Derivatives** are exact: ∂F/∂ζ̇ = G, ∂F/∂θ and ∂r/∂θ from n forward-mode evaluations
+//! (`num_dual::Dual64`) of the generic model code along θ + ε e_m.
+
+use num_dual::Dual64;
+
+use super::collocation::Lgr;
+use super::spline::{GAUSS3, Spline, SplineLaw, slope_weights, value_weights};
+
+/// s, the RK4 step of the feasibility restoration (re-simulation of θ under a control).
+pub const PROJECTION_STEP: f64 = 0.05;
+use crate::model::Scalar;
+use crate::qp::QpStructure;
+use crate::reactionless::Problem;
+
+/// Objective and constraint values at one point x.
+#[derive(Debug, Clone)]
+pub struct Values {
+    /// ½‖r‖² = J
+    pub f: f64,
+    /// the ∫KE part of f
+    pub ke: f64,
+    /// equality residuals (defects), = 0 at a feasible x
+    pub c_eq: Vec<f64>,
+    /// inequality residuals, ≤ 0 at a feasible x
+    pub c_in: Vec<f64>,
+}
+
+/// Values and first derivatives at x, with the Gauss–Newton Hessian, all listed in the fixed
+/// order of [`Nlp::structure`].
+#[derive(Debug, Clone)]
+pub struct Linearization {
+    pub values: Values,
+    pub grad: Vec<f64>,
+    /// upper triangle of the QP Hessian: the exact Lagrangian Hessian when multipliers are
+    /// given (possibly indefinite), JᵣᵀJᵣ otherwise
+    pub p: Vec<f64>,
+    /// the same made positive semidefinite block by block (eigenvalues clipped at 0)
+    pub p_convex: Vec<f64>,
+    pub a_eq: Vec<f64>,
+    pub a_in: Vec<f64>,
+}
+
+/// What the SQP needs from a transcription.
+pub trait Nlp {
+    fn structure(&self) -> &QpStructure;
+    /// None when the model cannot be evaluated at x (a singular partitioning).
+    fn values(&self, x: &[f64]) -> Option<Values>;
+    /// Values, derivatives and the QP Hessian at x for the multipliers y (equalities) and
+    /// z (inequalities).
+    fn linearize(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<Linearization>;
+    /// x with its states replaced by a re-simulation of its control (feasibility restoration);
+    /// None when that is impossible.
+    fn project(&self, x: &[f64]) -> Option<Vec<f64>>;
+    /// A human-readable name of inequality row `row` at x, for infeasibility reports.
+    fn describe_inequality(&self, row: usize) -> String;
+}
+
+/// What an inequality row bounds.
+#[derive(Debug, Clone, Copy)]
+enum Row {
+    /// ±(Bernstein coefficient q ∈ {1, 2, 3} of ζ̇_c on interval k) ≤ bound (coefficient 0 is
+    /// coefficient 3 of the interval before, or z_0 = 0)
+    Zeta { k: usize, c: usize, q: usize },
+    /// ±θ_i at point p within its limits
+    Angle { p: usize, i: usize },
+    /// ±θ̇_i at point p ≤ limit
+    Rate { p: usize, i: usize },
+}
+
+/// Margins that tighten the bounds the transcription imposes (the planner raises them when the
+/// written plan breaks a bound between collocation points).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Margins {
+    pub angle: f64,
+    pub rate: f64,
+}
+
+/// The transcribed problem.
+pub struct Transcription<'a, 'p> {
+    pub problem: &'a Problem<'p>,
+    pub lgr: Lgr,
+    pub mesh: Vec<f64>,
+    pub n: usize,
+    pub a: usize,
+    pub d: usize,
+    pub intervals: usize,
+    /// w of physics.md §6
+    pub smoothing: f64,
+    theta0: Vec<f64>,
+    zeta_bound: Option<f64>,
+    limits: Vec<Option<(f64, f64)>>,
+    rate_limit: Option<f64>,
+    rows: Vec<(Row, f64)>,
+    structure: QpStructure,
+}
+
+/// Lower Cholesky factor of a symmetric positive definite n×n row-major matrix (None if not PD).
+pub fn cholesky<D: Scalar>(h: &[D], n: usize) -> Option<Vec<D>> {
+    let mut l = vec![D::c(0.0); n * n];
+    for i in 0..n {
+        for j in 0..=i {
+            let mut s = h[i * n + j];
+            for k in 0..j {
+                s -= l[i * n + k] * l[j * n + k];
+            }
+            if i == j {
+                if s.val() <= 0.0 || !s.val().is_finite() {
+                    return None;
+                }
+                l[i * n + i] = s.sqrt();
+            } else {
+                l[i * n + j] = s / l[j * n + j];
+            }
+        }
+    }
+    Some(l)
+}
+
+/// F = b + Gζ̇ and r = LᵀF at one point, generic in the scalar, with [G columns ++ LᵀG columns]
+/// (real parts).
+fn rates_and_residual<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64]) -> Option<(Vec<D>, Vec<D>, Vec<Vec<f64>>)> {
+    let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
+    rates_and_residual_z(problem, theta, t, &z)
+}
+
+/// As [`rates_and_residual`] with ζ̇ in the scalar type too.
+fn rates_and_residual_z<D: Scalar>(problem: &Problem, theta: &[D], t: f64, z: &[D]) -> Option<(Vec<D>, Vec<D>, Vec<Vec<f64>>)> {
+    let affine = problem.affine(theta, D::c(t)).ok()?;
+    let n = theta.len();
+    let f = affine.rates(z);
+    let l = cholesky(&affine.inertia.h, n)?;
+    let r: Vec<D> = (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * f[k])).collect();
+    Some((f, r, g_and_ltg_pack(&affine.g, &l, n)))
+}
+
+/// [G columns ++ LᵀG columns] as real parts.
+fn g_and_ltg_pack<D: Scalar>(g: &[Vec<D>], l: &[D], n: usize) -> Vec<Vec<f64>> {
+    let mut out: Vec<Vec<f64>> = g.iter().map(|col| col.iter().map(|v| v.val()).collect()).collect();
+    for col in g {
+        out.push((0..n).map(|i| (i..n).map(|k| l[k * n + i].val() * col[k].val()).sum()).collect());
+    }
+    out
+}
+
+/// Per-point evaluation: F, r = LᵀF and (when asked) their θ-Jacobians, G and LᵀG.
+struct PointEval {
+    f: Vec<f64>,
+    r: Vec<f64>,
+    /// n×n row-major ∂F/∂θ
+    df: Vec<f64>,
+    /// n×n row-major ∂r/∂θ
+    dr: Vec<f64>,
+    /// G columns (A of length n)
+    g: Vec<Vec<f64>>,
+    /// LᵀG columns
+    ltg: Vec<Vec<f64>>,
+}
+
+impl<'a, 'p> Transcription<'a, 'p> {
+    pub fn new(problem: &'a Problem<'p>, intervals: usize, degree: usize, margins: Margins) -> Transcription<'a, 'p> {
+        let sc = problem.scenario;
+        let n = problem.model.n_joints();
+        let a = problem.model.n_arms();
+        let lgr = Lgr::new(degree);
+        let d = lgr.degree();
+        let intervals = intervals.max(1);
+        let t = problem.horizon;
+        let mesh: Vec<f64> =
+            (0..=intervals).map(|k| if k == intervals { t } else { t * k as f64 / intervals as f64 }).collect();
+        let zeta_bound = sc.optimal.zeta_bound;
+        let limits: Vec<Option<(f64, f64)>> = sc
+            .joint_limits
+            .iter()
+            .map(|l| l.map(|(lo, hi)| (lo + margins.angle, hi - margins.angle)))
+            .collect();
+        let rate_limit = sc.optimal.joint_rate_limit.map(|l| (l - margins.rate).max(0.0));
+        let mut tr = Transcription {
+            problem,
+            lgr,
+            mesh,
+            n,
+            a,
+            d,
+            intervals,
+            smoothing: sc.optimal.smoothing,
+            theta0: sc.initial.joint_angles.clone(),
+            zeta_bound,
+            limits,
+            rate_limit,
+            rows: Vec::new(),
+            structure: QpStructure {
+                n: 0,
+                p_rows: vec![],
+                p_cols: vec![],
+                m_eq: 0,
+                eq_rows: vec![],
+                eq_cols: vec![],
+                m_in: 0,
+                in_rows: vec![],
+                in_cols: vec![],
+            },
+        };
+        tr.build_rows();
+        tr.structure = tr.build_structure();
+        tr
+    }
+
+    /// Number of points (N d + 1).
+    pub fn points(&self) -> usize {
+        self.intervals * self.d + 1
+    }
+
+    pub fn n_vars(&self) -> usize {
+        self.intervals * self.d * self.n + self.intervals * self.a + (self.intervals + 1) * self.a
+    }
+
+    /// Time of point p.
+    pub fn time(&self, p: usize) -> f64 {
+        let (k, s) = self.locate(p);
+        self.mesh[k] + s * (self.mesh[k + 1] - self.mesh[k])
+    }
+
+    /// Interval and local coordinate s ∈ [0, 1] of point p (the final point: last interval, s = 1).
+    fn locate(&self, p: usize) -> (usize, f64) {
+        if p >= self.intervals * self.d {
+            (self.intervals - 1, 1.0)
+        } else {
+            (p / self.d, 0.5 * (self.lgr.points[p % self.d] + 1.0))
+        }
+    }
+
+    fn h(&self, k: usize) -> f64 {
+        self.mesh[k + 1] - self.mesh[k]
+    }
+
+    /// Index of θ at point p (None for p = 0).
+    fn theta_var(&self, p: usize) -> Option<usize> {
+        if p == 0 { None } else { Some((p - 1) * self.n) }
+    }
+
+    fn z_var(&self, k: usize, c: usize) -> Option<usize> {
+        if k == 0 { None } else { Some(self.intervals * self.d * self.n + (k - 1) * self.a + c) }
+    }
+
+    fn u_var(&self, k: usize, c: usize) -> usize {
+        self.intervals * self.d * self.n + self.intervals * self.a + k * self.a + c
+    }
+
+    /// The control variables (z_k, u_k, z_{k+1}, u_{k+1}) of component c on interval k.
+    fn ctrl_vars(&self, k: usize, c: usize) -> [Option<usize>; 4] {
+        [self.z_var(k, c), Some(self.u_var(k, c)), self.z_var(k + 1, c), Some(self.u_var(k + 1, c))]
+    }
+
+    fn theta(&self, x: &[f64], p: usize) -> Vec<f64> {
+        match self.theta_var(p) {
+            None => self.theta0.clone(),
+            Some(v) => x[v..v + self.n].to_vec(),
+        }
+    }
+
+    fn ctrl_value(&self, x: &[f64], k: usize, c: usize, w: [f64; 4]) -> f64 {
+        self.ctrl_vars(k, c).iter().zip(w).map(|(v, w)| v.map_or(0.0, |i| w * x[i])).sum()
+    }
+
+    /// ζ̇ at point p.
+    fn zeta_at(&self, x: &[f64], p: usize) -> Vec<f64> {
+        let (k, s) = self.locate(p);
+        let w = value_weights(s, self.h(k));
+        (0..self.a).map(|c| self.ctrl_value(x, k, c, w)).collect()
+    }
+
+    /// The control of x as a spline.
+    pub fn spline(&self, x: &[f64]) -> Spline {
+        let z = (0..=self.intervals).map(|k| (0..self.a).map(|c| self.z_var(k, c).map_or(0.0, |i| x[i])).collect()).collect();
+        let u = (0..=self.intervals).map(|k| (0..self.a).map(|c| x[self.u_var(k, c)]).collect()).collect();
+        Spline { mesh: self.mesh.clone(), z, u }
+    }
+
+    /// The initial guess x for a control spline and θ at every point.
+    pub fn pack(&self, spline: &Spline, thetas: &[Vec<f64>]) -> Vec<f64> {
+        let mut x = vec![0.0; self.n_vars()];
+        for (p, th) in thetas.iter().enumerate() {
+            if let Some(v) = self.theta_var(p) {
+                x[v..v + self.n].copy_from_slice(th);
+            }
+        }
+        for k in 0..=self.intervals {
+            for c in 0..self.a {
+                if let Some(i) = self.z_var(k, c) {
+                    x[i] = spline.z[k][c];
+                }
+                x[self.u_var(k, c)] = spline.u[k][c];
+            }
+        }
+        x
+    }
+
+    /// All point times.
+    pub fn times(&self) -> Vec<f64> {
+        (0..self.points()).map(|p| self.time(p)).collect()
+    }
+
+    fn build_rows(&mut self) {
+        let mut rows = Vec::new();
+        if let Some(b) = self.zeta_bound {
+            for k in 0..self.intervals {
+                for c in 0..self.a {
+                    for q in 1..4 {
+                        rows.push((Row::Zeta { k, c, q }, b));
+                    }
+                }
+            }
+        }
+        for p in 1..self.points() {
+            for i in 0..self.n {
+                if self.limits[i].is_some() {
+                    rows.push((Row::Angle { p, i }, 0.0));
+                }
+            }
+            if let Some(l) = self.rate_limit {
+                for i in 0..self.n {
+                    rows.push((Row::Rate { p, i }, l));
+                }
+            }
+        }
+        self.rows = rows;
+    }
+
+    /// Bernstein weights of interval k's coefficients 0..4 on (z_k, u_k, z_{k+1}, u_{k+1}).
+    fn bernstein(&self, k: usize) -> [[f64; 4]; 4] {
+        let h = self.h(k);
+        [[1.0, 0.0, 0.0, 0.0], [1.0, h / 3.0, 0.0, 0.0], [0.0, 0.0, 1.0, -h / 3.0], [0.0, 0.0, 1.0, 0.0]]
+    }
+
+    /// Variables a KE block at point p touches: θ_p (n) then the 4A control variables.
+    fn ke_block_vars(&self, p: usize) -> Vec<Option<usize>> {
+        let (k, _) = self.locate(p);
+        let mut v: Vec<Option<usize>> = match self.theta_var(p) {
+            Some(t) => (0..self.n).map(|i| Some(t + i)).collect(),
+            None => vec![None; self.n],
+        };
+        for c in 0..self.a {
+            v.extend(self.ctrl_vars(k, c));
+        }
+        v
+    }
+
+    /// The fixed order of every listed value (see [`Linearization`]).
+    fn build_structure(&self) -> QpStructure {
+        let (n, a, d) = (self.n, self.a, self.d);
+        let mut s = QpStructure {
+            n: self.n_vars(),
+            p_rows: vec![],
+            p_cols: vec![],
+            m_eq: self.intervals * d * n,
+            eq_rows: vec![],
+            eq_cols: vec![],
+            m_in: 2 * self.rows_count(),
+            in_rows: vec![],
+            in_cols: vec![],
+        };
+        let push_p = |vars: &[Option<usize>], s: &mut QpStructure| {
+            for (x, vx) in vars.iter().enumerate() {
+                for vy in &vars[x..] {
+                    if let (Some(i), Some(j)) = (vx, vy) {
+                        s.p_rows.push(*i.min(j));
+                        s.p_cols.push(*i.max(j));
+                    }
+                }
+            }
+        };
+        // KE blocks at the collocation points
+        for p in 0..self.intervals * d {
+            let vars = self.ke_block_vars(p);
+            push_p(&vars, &mut s);
+        }
+        // smoothing blocks: per interval, component (3 residuals share the 4 variables)
+        for k in 0..self.intervals {
+            for c in 0..a {
+                push_p(&self.ctrl_vars(k, c), &mut s);
+            }
+        }
+        // defects
+        for k in 0..self.intervals {
+            for j in 0..d {
+                let p = k * d + j;
+                let row = p * n;
+                for l in 0..=d {
+                    if let Some(v) = self.theta_var(k * d + l) {
+                        for i in 0..n {
+                            s.eq_rows.push(row + i);
+                            s.eq_cols.push(v + i);
+                        }
+                    }
+                }
+                if let Some(v) = self.theta_var(p) {
+                    for i in 0..n {
+                        for m in 0..n {
+                            s.eq_rows.push(row + i);
+                            s.eq_cols.push(v + m);
+                        }
+                    }
+                }
+                for c in 0..a {
+                    for v in self.ctrl_vars(k, c).into_iter().flatten() {
+                        for i in 0..n {
+                            s.eq_rows.push(row + i);
+                            s.eq_cols.push(v);
+                        }
+                    }
+                }
+            }
+        }
+        // inequalities: each bounded quantity q gives rows +q ≤ ub (2r) and −q ≤ −lb (2r + 1)
+        for (r, (row, _)) in self.rows.iter().enumerate() {
+            let vars = self.row_vars(*row);
+            for side in 0..2 {
+                for v in &vars {
+                    s.in_rows.push(2 * r + side);
+                    s.in_cols.push(*v);
+                }
+            }
+        }
+        s
+    }
+
+    fn rows_count(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Variables of a bounded quantity (fixed order).
+    fn row_vars(&self, row: Row) -> Vec<usize> {
+        match row {
+            Row::Zeta { k, c, .. } => self.ctrl_vars(k, c).into_iter().flatten().collect(),
+            Row::Angle { p, i } => self.theta_var(p).map(|v| vec![v + i]).unwrap_or_default(),
+            Row::Rate { p, .. } => {
+                let (k, _) = self.locate(p);
+                let mut v: Vec<usize> = self.theta_var(p).map(|t| (0..self.n).map(|m| t + m).collect()).unwrap_or_default();
+                for c in 0..self.a {
+                    v.extend(self.ctrl_vars(k, c).into_iter().flatten());
+                }
+                v
+            }
+        }
+    }
+
+    /// The QP Hessian with the constraints' curvature: the Lagrangian
+    /// ℒ = J + yᵀc_eq + zᵀc_in is a sum over points of ℓ_p(θ_p, ζ̇_p) (KE residual, the
+    /// nonlinear part of the defect −(h/2)F and the rate rows) plus the exact quadratic
+    /// smoothing term. Each ℓ_p's (n + A)² Hessian is computed exactly (hyper-dual numbers),
+    /// made positive semidefinite by clipping negative eigenvalues to zero, and mapped onto the
+    /// variables through the spline weights; the result is listed in the order of `build_structure`.
+    fn lagrangian_hessian(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+        use num_dual::HyperDual64;
+        let (n, a, d) = (self.n, self.a, self.d);
+        let m = n + a;
+        // rate multipliers per point
+        let mut rate_mult = vec![vec![0.0; n]; self.points()];
+        for (r, (row, _)) in self.rows.iter().enumerate() {
+            if let Row::Rate { p, i } = *row {
+                rate_mult[p][i] += z[2 * r] - z[2 * r + 1];
+            }
+        }
+        let mut pv = Vec::new();
+        let mut pc = Vec::new();
+        for p in 0..self.intervals * d {
+            let (k, s) = self.locate(p);
+            let h = self.h(k);
+            let c = 0.5 * h * self.lgr.weights[p % d];
+            let th = self.theta(x, p);
+            let zeta = self.zeta_at(x, p);
+            let t = self.time(p);
+            let yv: Vec<f64> = (0..n).map(|i| y[p * n + i]).collect();
+            let ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
+                let (f, r, _) = rates_and_residual_z(self.problem, &hd[..n], t, &hd[n..])?;
+                let mut v = r.iter().fold(HyperDual64::from(0.0), |acc, &ri| acc + ri * ri) * (0.5 * c);
+                for i in 0..n {
+                    v += f[i] * (rate_mult[p][i] - 0.5 * h * yv[i]);
+                }
+                Some(v)
+            };
+            let base: Vec<f64> = th.iter().chain(&zeta).copied().collect();
+            let mut hess = nalgebra::DMatrix::<f64>::zeros(m, m);
+            let first = if p == 0 { n } else { 0 };
+            for i in first..m {
+                for j in i..m {
+                    let hd: Vec<HyperDual64> = base
+                        .iter()
+                        .enumerate()
+                        .map(|(q, &v)| HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0))
+                        .collect();
+                    let v = ell(&hd)?.eps1eps2;
+                    hess[(i, j)] = v;
+                    hess[(j, i)] = v;
+                }
+            }
+            let eig = hess.clone().symmetric_eigen();
+            let mut vals = eig.eigenvalues.clone();
+            vals.iter_mut().for_each(|v| *v = v.max(0.0));
+            let psd = &eig.eigenvectors * nalgebra::DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose();
+            // map (θ_p, ζ̇_p) → block variables (θ_p, then 4 control variables per component)
+            let vars = self.ke_block_vars(p);
+            let w = value_weights(s, h);
+            let cols = vars.len();
+            let mut t_map = nalgebra::DMatrix::<f64>::zeros(m, cols);
+            for i in 0..n {
+                t_map[(i, i)] = 1.0;
+            }
+            for cc in 0..a {
+                for q in 0..4 {
+                    t_map[(n + cc, n + 4 * cc + q)] = w[q];
+                }
+            }
+            let blk = t_map.transpose() * &hess * &t_map;
+            let blk_c = t_map.transpose() * psd * &t_map;
+            for (xi, vx) in vars.iter().enumerate() {
+                for (y0, vy) in vars[xi..].iter().enumerate() {
+                    if vx.is_some() && vy.is_some() {
+                        pv.push(blk[(xi, xi + y0)]);
+                        pc.push(blk_c[(xi, xi + y0)]);
+                    }
+                }
+            }
+        }
+        // smoothing: exact quadratic (its Gauss–Newton Hessian is its Hessian)
+        for k in 0..self.intervals {
+            let h = self.h(k);
+            for c in 0..a {
+                let mut jac = [[0.0; 4]; 3];
+                for (g, &(s, om)) in GAUSS3.iter().enumerate() {
+                    let sc = (2.0 * self.smoothing * h * om).sqrt();
+                    let w = slope_weights(s, h);
+                    for q in 0..4 {
+                        jac[g][q] = sc * w[q];
+                    }
+                }
+                let flat: Vec<f64> = jac.iter().flat_map(|r| r.iter().copied()).collect();
+                let mut scratch = vec![0.0; self.n_vars()];
+                let before = pv.len();
+                accumulate(&self.ctrl_vars(k, c), &flat, &[0.0; 3], 3, &mut scratch, &mut pv);
+                pc.extend_from_slice(&pv[before..]);
+            }
+        }
+        // the final point carries only rate rows; its curvature there is left out (θ_N's
+        // block is otherwise absent from the pattern)
+        Some((pv, pc))
+    }
+
+    fn eval_point(&self, x: &[f64], p: usize, derivs: bool) -> Option<PointEval> {
+        let n = self.n;
+        let th = self.theta(x, p);
+        let t = self.time(p);
+        let zeta = self.zeta_at(x, p);
+        if !derivs {
+            let (f, r, packed) = rates_and_residual::<f64>(self.problem, &th, t, &zeta)?;
+            let (g, ltg) = split(packed, self.a);
+            return Some(PointEval { f, r, df: vec![], dr: vec![], g, ltg });
+        }
+        let mut df = vec![0.0; n * n];
+        let mut dr = vec![0.0; n * n];
+        let mut base = None;
+        for m in 0..n {
+            let thd: Vec<Dual64> = th.iter().enumerate().map(|(i, &v)| Dual64::new(v, if i == m { 1.0 } else { 0.0 })).collect();
+            let (f, r, packed) = rates_and_residual::<Dual64>(self.problem, &thd, t, &zeta)?;
+            for i in 0..n {
+                df[i * n + m] = f[i].eps;
+                dr[i * n + m] = r[i].eps;
+            }
+            if base.is_none() {
+                base = Some((f.iter().map(|v| v.re).collect::<Vec<_>>(), r.iter().map(|v| v.re).collect::<Vec<_>>(), packed));
+            }
+        }
+        let (f, r, packed) = base?;
+        let (g, ltg) = split(packed, self.a);
+        Some(PointEval { f, r, df, dr, g, ltg })
+    }
+
+    /// Everything at x; `derivs` adds the first derivatives and the Gauss–Newton Hessian.
+    fn evaluate(&self, x: &[f64], derivs: bool) -> Option<(Values, Option<Linearization>)> {
+        let (n, a, d) = (self.n, self.a, self.d);
+        let np = self.points();
+        let evals: Vec<PointEval> = (0..np).map(|p| self.eval_point(x, p, derivs && p > 0)).collect::<Option<_>>()?;
+        let nv = self.n_vars();
+        let mut f = 0.0;
+        let mut ke = 0.0;
+        let mut grad = vec![0.0; if derivs { nv } else { 0 }];
+        let mut pv = Vec::new();
+        // KE blocks
+        for p in 0..self.intervals * d {
+            let (k, s) = self.locate(p);
+            let h = self.h(k);
+            let scale = (0.5 * h * self.lgr.weights[p % d]).sqrt();
+            let e = &evals[p];
+            let r: Vec<f64> = e.r.iter().map(|v| v * scale).collect();
+            let half = 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+            f += half;
+            ke += half;
+            if derivs {
+                let vars = self.ke_block_vars(p);
+                let w = value_weights(s, h);
+                // residual Jacobian, n × (n + 4A)
+                let cols = vars.len();
+                let mut jac = vec![0.0; n * cols];
+                for i in 0..n {
+                    if p > 0 {
+                        for m in 0..n {
+                            jac[i * cols + m] = scale * e.dr[i * n + m];
+                        }
+                    }
+                    for c in 0..a {
+                        for q in 0..4 {
+                            jac[i * cols + n + 4 * c + q] = scale * e.ltg[c][i] * w[q];
+                        }
+                    }
+                }
+                accumulate(&vars, &jac, &r, n, &mut grad, &mut pv);
+            }
+        }
+        // smoothing blocks
+        let wgt = self.smoothing;
+        for k in 0..self.intervals {
+            let h = self.h(k);
+            for c in 0..a {
+                let mut res = [0.0; 3];
+                let mut jac = [[0.0; 4]; 3];
+                for (g, &(s, om)) in GAUSS3.iter().enumerate() {
+                    let sc = (2.0 * wgt * h * om).sqrt();
+                    let w = slope_weights(s, h);
+                    res[g] = sc * self.ctrl_value(x, k, c, w);
+                    for q in 0..4 {
+                        jac[g][q] = sc * w[q];
+                    }
+                    f += 0.5 * res[g] * res[g];
+                }
+                if derivs {
+                    let vars = self.ctrl_vars(k, c);
+                    let flat: Vec<f64> = jac.iter().flat_map(|r| r.iter().copied()).collect();
+                    accumulate(&vars, &flat, &res, 3, &mut grad, &mut pv);
+                }
+            }
+        }
+        // defects
+        let mut c_eq = vec![0.0; self.intervals * d * n];
+        let mut aeq = Vec::new();
+        for k in 0..self.intervals {
+            let h = self.h(k);
+            for j in 0..d {
+                let p = k * d + j;
+                let row = p * n;
+                for l in 0..=d {
+                    let th = self.theta(x, k * d + l);
+                    let dl = self.lgr.diff[j][l];
+                    for i in 0..n {
+                        c_eq[row + i] += dl * th[i];
+                    }
+                    if derivs && self.theta_var(k * d + l).is_some() {
+                        aeq.extend(std::iter::repeat_n(dl, n));
+                    }
+                }
+                let e = &evals[p];
+                for i in 0..n {
+                    c_eq[row + i] -= 0.5 * h * e.f[i];
+                }
+                if derivs {
+                    if p > 0 {
+                        for i in 0..n {
+                            for m in 0..n {
+                                aeq.push(-0.5 * h * e.df[i * n + m]);
+                            }
+                        }
+                    }
+                    let (_, s) = self.locate(p);
+                    let w = value_weights(s, h);
+                    for c in 0..a {
+                        for (q, v) in self.ctrl_vars(k, c).iter().enumerate() {
+                            if v.is_some() {
+                                for i in 0..n {
+                                    aeq.push(-0.5 * h * e.g[c][i] * w[q]);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // inequalities
+        let mut c_in = Vec::with_capacity(2 * self.rows.len());
+        let mut ain = Vec::new();
+        for &(row, bound) in &self.rows {
+            let (val, lb, ub, jac) = self.row_value(x, row, bound, &evals, derivs);
+            c_in.push(val - ub);
+            c_in.push(lb - val);
+            if derivs {
+                ain.extend_from_slice(&jac);
+                ain.extend(jac.iter().map(|v| -v));
+            }
+        }
+        let values = Values { f, ke, c_eq, c_in };
+        if derivs {
+            let lin = Linearization { values: values.clone(), grad, p_convex: pv.clone(), p: pv, a_eq: aeq, a_in: ain };
+            Some((values, Some(lin)))
+        } else {
+            Some((values, None))
+        }
+    }
+
+    /// Value, bounds and Jacobian (in `row_vars` order) of one bounded quantity.
+    fn row_value(&self, x: &[f64], row: Row, bound: f64, evals: &[PointEval], derivs: bool) -> (f64, f64, f64, Vec<f64>) {
+        match row {
+            Row::Zeta { k, c, q } => {
+                let w = self.bernstein(k)[q];
+                let jac = self.ctrl_vars(k, c).iter().zip(w).filter(|(v, _)| v.is_some()).map(|(_, w)| w).collect();
+                (self.ctrl_value(x, k, c, w), -bound, bound, jac)
+            }
+            Row::Angle { p, i } => {
+                let (lo, hi) = self.limits[i].unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                (self.theta(x, p)[i], lo, hi, vec![1.0])
+            }
+            Row::Rate { p, i } => {
+                let n = self.n;
+                let e = &evals[p];
+                let mut jac = Vec::new();
+                if derivs {
+                    let (k, s) = self.locate(p);
+                    let w = value_weights(s, self.h(k));
+                    if p > 0 {
+                        jac.extend_from_slice(&e.df[i * n..(i + 1) * n]);
+                    }
+                    for c in 0..self.a {
+                        for (q, v) in self.ctrl_vars(k, c).iter().enumerate() {
+                            if v.is_some() {
+                                jac.push(e.g[c][i] * w[q]);
+                            }
+                        }
+                    }
+                }
+                (e.f[i], -bound, bound, jac)
+            }
+        }
+    }
+}
+
+fn split(mut packed: Vec<Vec<f64>>, a: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
+    let ltg = packed.split_off(a);
+    (packed, ltg)
+}
+
+/// Adds one residual block (rows × vars Jacobian `jac`, residuals `r`) to the gradient Jᵀr and
+/// lists its JᵀJ upper-triangle values in the order `build_structure` listed them.
+fn accumulate(vars: &[Option<usize>], jac: &[f64], r: &[f64], rows: usize, grad: &mut [f64], pv: &mut Vec<f64>) {
+    let cols = vars.len();
+    for (x, vx) in vars.iter().enumerate() {
+        if let Some(i) = vx {
+            grad[*i] += (0..rows).map(|q| jac[q * cols + x] * r[q]).sum::<f64>();
+        }
+        for (y0, vy) in vars[x..].iter().enumerate() {
+            let y = x + y0;
+            if vx.is_some() && vy.is_some() {
+                let mut s: f64 = (0..rows).map(|q| jac[q * cols + x] * jac[q * cols + y]).sum();
+                // a diagonal entry listed for i == j once; an off-diagonal pair whose two
+                // variables coincide cannot occur (variables are distinct within a block)
+                if x != y && vx == vy {
+                    s *= 2.0;
+                }
+                pv.push(s);
+            }
+        }
+    }
+}
+
+impl Nlp for Transcription<'_, '_> {
+    fn structure(&self) -> &QpStructure {
+        &self.structure
+    }
+
+    fn values(&self, x: &[f64]) -> Option<Values> {
+        self.evaluate(x, false).map(|(v, _)| v)
+    }
+
+    fn linearize(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<Linearization> {
+        let (_, lin) = self.evaluate(x, true)?;
+        let mut lin = lin?;
+        if y.iter().chain(z).any(|v| *v != 0.0) {
+            let (exact, convex) = self.lagrangian_hessian(x, y, z)?;
+            lin.p = exact;
+            lin.p_convex = convex;
+        }
+        Some(lin)
+    }
+
+    fn project(&self, x: &[f64]) -> Option<Vec<f64>> {
+        let spline = self.spline(x);
+        let thetas = super::integrate_with_step(self.problem, &SplineLaw(&spline), &self.times(), PROJECTION_STEP).ok()?;
+        Some(self.pack(&spline, &thetas))
+    }
+
+    fn describe_inequality(&self, row: usize) -> String {
+        let Some(&(r, bound)) = self.rows.get(row / 2) else { return format!("inequality {row}") };
+        match r {
+            Row::Zeta { k, c, .. } => format!(
+                "optimal.zeta_bound = {bound} on zeta{} over [{:.4}, {:.4}] s",
+                c + 1,
+                self.mesh[k],
+                self.mesh[k + 1]
+            ),
+            Row::Angle { p, i } => match self.problem.scenario.joint_limits[i] {
+                Some((lo, hi)) => format!(
+                    "joint limits [{:.3}°, {:.3}°] of q{} at t = {:.4} s",
+                    lo.to_degrees(),
+                    hi.to_degrees(),
+                    i + 1,
+                    self.time(p)
+                ),
+                None => format!("joint limits of q{}", i + 1),
+            },
+            Row::Rate { p, i } => format!(
+                "optimal.joint_rate_limit = {} rad/s on dq{} at t = {:.4} s",
+                self.problem.scenario.optimal.joint_rate_limit.unwrap_or(bound),
+                i + 1,
+                self.time(p)
+            ),
+        }
+    }
+}
