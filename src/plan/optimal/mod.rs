@@ -117,7 +117,7 @@ pub fn integrate_with_step<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64]
 /// The local plan's ζ̇ as a Hermite spline on `mesh`: node values ζ̇_local(t_k) and slopes
 /// dζ̇_local/dt along the motion (one dual evaluation along (θ̇, 1)); z_0 = 0 (start at rest).
 pub fn local_spline(problem: &Problem, mesh: &[f64]) -> Result<Spline> {
-    let thetas = integrate_at(problem, &LocalMin, mesh)?;
+    let thetas = integrate_with_step(problem, &LocalMin, mesh, transcription::PROJECTION_STEP)?;
     let mut z = Vec::with_capacity(mesh.len());
     let mut u = Vec::with_capacity(mesh.len());
     for (k, (th, &t)) in thetas.iter().zip(mesh).enumerate() {
@@ -165,7 +165,7 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
     let mut margins = Margins::default();
     let mut tr = Transcription::new(problem, intervals, degree, margins);
     let guess = local_spline(problem, &tr.mesh)?;
-    let thetas = integrate_at(problem, &SplineLaw(&guess), &tr.times())?;
+    let thetas = integrate_with_step(problem, &SplineLaw(&guess), &tr.times(), transcription::PROJECTION_STEP)?;
     let mut x = tr.pack(&guess, &thetas);
     let mut iterations = 0;
     let mut round = 0;

@@ -256,10 +256,10 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
             if exact {
                 let mut found = None;
                 let mut r = (rho / 10.0).max(1e-2);
-                while r <= 1e6 {
+                while r <= 1e4 {
                     let (p, q) = qp_objective(r, &lin.values.c_eq, false);
                     let sol = qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in);
-                    if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved | QpStatus::Infeasible) {
+                    if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) {
                         found = Some(sol);
                         break;
                     }

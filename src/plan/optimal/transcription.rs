@@ -26,6 +26,7 @@
 //! (`num_dual::Dual64`) of the generic model code along θ + ε e_m.
 
 use num_dual::Dual64;
+use rayon::prelude::*;
 
 use super::collocation::Lgr;
 use super::spline::{GAUSS3, Spline, SplineLaw, slope_weights, value_weights};
@@ -485,9 +486,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 rate_mult[p][i] += z[2 * r] - z[2 * r + 1];
             }
         }
-        let mut pv = Vec::new();
-        let mut pc = Vec::new();
-        for p in 0..self.intervals * d {
+        let block = |p: usize| -> Option<(Vec<f64>, Vec<f64>)> {
+            let mut pv = Vec::new();
+            let mut pc = Vec::new();
             let (k, s) = self.locate(p);
             let h = self.h(k);
             let c = 0.5 * h * self.lgr.weights[p % d];
@@ -545,6 +546,14 @@ impl<'a, 'p> Transcription<'a, 'p> {
                     }
                 }
             }
+            Some((pv, pc))
+        };
+        let blocks: Vec<(Vec<f64>, Vec<f64>)> = (0..self.intervals * d).into_par_iter().map(block).collect::<Option<_>>()?;
+        let mut pv = Vec::new();
+        let mut pc = Vec::new();
+        for (a, b) in blocks {
+            pv.extend(a);
+            pc.extend(b);
         }
         // smoothing: exact quadratic (its Gauss–Newton Hessian is its Hessian)
         for k in 0..self.intervals {
@@ -603,7 +612,11 @@ impl<'a, 'p> Transcription<'a, 'p> {
     fn evaluate(&self, x: &[f64], derivs: bool) -> Option<(Values, Option<Linearization>)> {
         let (n, a, d) = (self.n, self.a, self.d);
         let np = self.points();
-        let evals: Vec<PointEval> = (0..np).map(|p| self.eval_point(x, p, derivs && p > 0)).collect::<Option<_>>()?;
+        let evals: Vec<PointEval> = if derivs {
+            (0..np).into_par_iter().map(|p| self.eval_point(x, p, p > 0)).collect::<Option<_>>()?
+        } else {
+            (0..np).map(|p| self.eval_point(x, p, false)).collect::<Option<_>>()?
+        };
         let nv = self.n_vars();
         let mut f = 0.0;
         let mut ke = 0.0;
