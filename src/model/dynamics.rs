@@ -36,10 +36,23 @@ pub fn inverse_dynamics(
     theta_dot: &[f64],
     theta_ddot: &[f64],
 ) -> InverseDynamics {
-    let n = model.n_joints();
     let th: Vec<Dual64> = theta.iter().zip(theta_dot).map(|(&q, &v)| Dual64::new(q, v)).collect();
     let kin = Kinematics::new(model, Dual64::new(phi0, omega0), &th);
     let dm = Inertia::new(model, &kin);
+    inverse_dynamics_along(model, &kin, &dm, omega0, theta_dot, theta_ddot)
+}
+
+/// [`inverse_dynamics`] from kinematics and inertia already evaluated on dual numbers along the
+/// motion, i.e. at (φ0 + ε ω0, θ + ε θ̇) (a planner that computed θ̈ that way reuses them).
+pub fn inverse_dynamics_along(
+    model: &Model,
+    kin: &Kinematics<Dual64>,
+    dm: &Inertia<Dual64>,
+    omega0: f64,
+    theta_dot: &[f64],
+    theta_ddot: &[f64],
+) -> InverseDynamics {
+    let n = model.n_joints();
     let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
     let eps = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.eps).collect() };
     let (ibm, dibm) = (re(&dm.ibm), eps(&dm.ibm));

@@ -92,7 +92,7 @@ pub mod kinematics;
 pub mod momentum;
 pub mod scalar;
 
-pub use dynamics::{InverseDynamics, inverse_dynamics};
+pub use dynamics::{InverseDynamics, inverse_dynamics, inverse_dynamics_along};
 pub use jacobian::generalized_jacobian;
 pub use kinematics::Kinematics;
 pub use momentum::Inertia;

@@ -17,7 +17,7 @@ use crate::error::Result;
 use crate::linalg::Lu;
 use crate::model::Scalar;
 use crate::qp::{Qp, QpStatus};
-use crate::reactionless::{Affine, Problem, ZetaLaw, integrate, sample_plan};
+use crate::reactionless::{Affine, Problem, ZetaLaw, plan_law};
 
 /// Instantaneous KE minimum.
 #[derive(Debug, Clone, Copy, Default)]
@@ -170,8 +170,7 @@ impl ZetaLaw for LocalBounded {
 impl Local {
     fn run<L: ZetaLaw>(&self, problem: &Problem, law: &L) -> Result<PlanOutput> {
         let start = Instant::now();
-        let thetas = integrate(problem, law)?;
-        let trajectory = sample_plan(problem, law, &thetas)?;
+        let trajectory = plan_law(problem, law)?;
         let seconds = start.elapsed().as_secs_f64();
         let summary = metrics::summarize(problem, self.name(), "ok", &trajectory, Objective::KeIntegral, 0, seconds);
         Ok(PlanOutput { trajectory, summary })

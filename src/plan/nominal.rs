@@ -6,7 +6,7 @@ use super::metrics::{self, Objective};
 use super::{PlanOptions, PlanOutput, Planner};
 use crate::error::Result;
 use crate::model::Scalar;
-use crate::reactionless::{Affine, Problem, ZetaLaw, integrate, sample_plan};
+use crate::reactionless::{Affine, Problem, ZetaLaw, plan_law};
 
 /// ζ̇ = `plan.zeta` at every instant.
 #[derive(Debug, Clone, Copy, Default)]
@@ -28,8 +28,7 @@ impl Planner for Nominal {
     fn plan(&self, problem: &Problem, _options: &PlanOptions) -> Result<PlanOutput> {
         let start = Instant::now();
         let law = Constant(&problem.scenario.plan.zeta);
-        let thetas = integrate(problem, &law)?;
-        let trajectory = sample_plan(problem, &law, &thetas)?;
+        let trajectory = plan_law(problem, &law)?;
         let seconds = start.elapsed().as_secs_f64();
         let summary = metrics::summarize(problem, self.name(), "ok", &trajectory, Objective::KeIntegral, 0, seconds);
         Ok(PlanOutput { trajectory, summary })

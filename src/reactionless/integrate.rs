@@ -1,37 +1,58 @@
 //! Drift-free integration of θ (physics.md §5): classical fixed-step RK4 on
 //! θ̇ = J_g⁺ ṫ_e(ṫ^i(θ, t), ζ̇), with ṫ^i carrying the tracking feedback K (x_ref − x_e), so
-//! integration error does not accumulate. The step is the output spacing divided into the fewest
-//! equal substeps of at most [`MAX_STEP`]. Both singularity measures are checked at every step.
+//! integration error does not accumulate. Between two output times the step is their spacing
+//! divided into the fewest equal substeps of at most `max_step` ([`MAX_STEP`] for written plans).
+//! Both singularities are watched at every step ([`SingularityMonitor`]).
 
 use super::{Problem, SingularityMonitor, ZetaLaw, partition_error};
 use crate::error::Result;
 
-/// s, the largest integration step whatever `samples` asks for (physics.md §5).
+/// s, the largest integration step of a written plan whatever `samples` asks for (physics.md §5).
 pub const MAX_STEP: f64 = 0.01;
+
+/// θ and θ̇ at each output time.
+#[derive(Debug, Clone, Default)]
+pub struct Integrated {
+    pub times: Vec<f64>,
+    pub theta: Vec<Vec<f64>>,
+    /// the law's θ̇ at each output time (the first RK4 stage of the step that starts there)
+    pub rates: Vec<Vec<f64>>,
+}
 
 /// θ at every output sample time, from θ(0) = the scenario's initial joint angles.
 pub fn integrate<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Vec<Vec<f64>>> {
-    let samples = problem.samples;
-    let dt_out = problem.horizon / (samples - 1) as f64;
-    let substeps = (dt_out / MAX_STEP - 1e-9).ceil().max(1.0) as usize;
+    Ok(integrate_times(problem, law, &problem.sample_times(), MAX_STEP)?.theta)
+}
+
+/// θ and θ̇ at each of `times` (increasing, `times[0]` = 0), RK4 with steps ≤ `max_step`.
+pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], max_step: f64) -> Result<Integrated> {
     let mut theta = problem.scenario.initial.joint_angles.clone();
-    let mut out = Vec::with_capacity(samples);
-    out.push(theta.clone());
     let n = theta.len();
+    let mut out = Integrated {
+        times: times.to_vec(),
+        theta: Vec::with_capacity(times.len()),
+        rates: Vec::with_capacity(times.len()),
+    };
     let rate = |th: &[f64], t: f64| -> Result<Vec<f64>> {
         problem.rates(law, th, t).map(|(_, _, dq)| dq).map_err(|f| partition_error(f, t))
     };
-    let mut tmp = vec![0.0; n];
     let mut monitor = SingularityMonitor::new();
-    for i in 0..samples - 1 {
-        let t0 = problem.sample_time(i);
-        let t1 = problem.sample_time(i + 1);
-        let h = (t1 - t0) / substeps as f64;
+    let mut tmp = vec![0.0; n];
+    for (i, &t0) in times.iter().enumerate() {
+        let t1 = times.get(i + 1).copied();
+        let substeps = t1.map_or(1, |t1| ((t1 - t0) / max_step - 1e-9).ceil().max(1.0) as usize);
+        let h = t1.map_or(0.0, |t1| (t1 - t0) / substeps as f64);
+        out.theta.push(theta.clone());
         for s in 0..substeps {
             let t = t0 + h * s as f64;
-            let (affine, _, k1) =
-                problem.rates(law, &theta, t).map_err(|f| partition_error(f, t))?;
+            let (affine, _, k1) = problem.rates(law, &theta, t).map_err(|f| partition_error(f, t))?;
             monitor.check(problem, &affine, t)?;
+            if s == 0 {
+                out.rates.push(k1.clone());
+            }
+            if t1.is_none() {
+                break;
+            }
             for j in 0..n {
                 tmp[j] = theta[j] + 0.5 * h * k1[j];
             }
@@ -48,10 +69,6 @@ pub fn integrate<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Vec<Vec<f64>>
                 theta[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
             }
         }
-        out.push(theta.clone());
     }
-    let t_end = problem.horizon;
-    let (affine, _, _) = problem.rates(law, &theta, t_end).map_err(|f| partition_error(f, t_end))?;
-    monitor.check(problem, &affine, t_end)?;
     Ok(out)
 }

@@ -11,10 +11,10 @@ use crate::error::{Error, Result};
 use crate::model::{Kinematics, Model, Scalar};
 use crate::scenario::Scenario;
 
-pub use integrate::integrate;
+pub use integrate::{Integrated, MAX_STEP, integrate, integrate_times};
 pub use partition::{Affine, PartitionFailure, affine_rates, jacobian_ratio};
 pub use reference::Quintic;
-pub use sample::sample_plan;
+pub use sample::{plan_law, sample_integrated, sample_plan};
 
 /// How a planner chooses ζ̇ at each instant. Generic in the scalar so the same law yields exact
 /// time derivatives (θ̈) when evaluated on dual numbers.
@@ -78,6 +78,11 @@ impl<'a> Problem<'a> {
     /// Output sample times t_i = i·T/(samples − 1).
     pub fn sample_time(&self, i: usize) -> f64 {
         if i + 1 == self.samples { self.horizon } else { self.horizon * i as f64 / (self.samples - 1) as f64 }
+    }
+
+    /// All output sample times.
+    pub fn sample_times(&self) -> Vec<f64> {
+        (0..self.samples).map(|i| self.sample_time(i)).collect()
     }
 
     /// Independent velocities ṫ^i = ẋ_ref(t) + K (x_ref(t) − x_e(θ)) (physics.md §5).

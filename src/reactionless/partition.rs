@@ -180,11 +180,11 @@ impl<D: Scalar> Affine<D> {
     }
 }
 
-/// σ_min(J_g)/σ_max(J_g), the scale-free measure of the Jacobian singularity.
+/// σ_min(J_g)/σ_max(J_g), the scale-free measure of the Jacobian singularity: the square root
+/// of the extreme eigenvalues of the symmetric J_g J_gᵀ (3A × 3A, and 3A ≤ n).
 pub fn jacobian_ratio(jg: &[f64], rows: usize, cols: usize) -> f64 {
-    let m = nalgebra::DMatrix::from_row_slice(rows, cols, jg);
-    let sv = m.singular_values();
-    let max = sv.max();
-    let min = sv.min();
-    if max > 0.0 && min.is_finite() { min / max } else { 0.0 }
+    let gram = nalgebra::DMatrix::from_row_slice(rows, rows, &gram_rows(jg, rows, cols));
+    let ev = gram.symmetric_eigenvalues();
+    let (min, max) = (ev.min(), ev.max());
+    if max > 0.0 && min.is_finite() { (min.max(0.0) / max).sqrt() } else { 0.0 }
 }

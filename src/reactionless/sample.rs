@@ -1,40 +1,57 @@
 //! Turns integrated joint angles into the rows of trajectory.csv (physics.md §7): rates,
 //! exact accelerations, torques, base and end-effector motion, energy and power.
+//!
+//! Each sample costs one forward-mode dual evaluation of the law at (θ + ε θ̇, t + ε): its real
+//! parts are the configuration's values (bit for bit those of an f64 evaluation), its dual parts
+//! θ̈ = ∂θ̇/∂θ·θ̇ + ∂θ̇/∂t (the law's ζ̈ included) and every time derivative the inverse dynamics
+//! needs (Ṁ, body velocities, Jacobian-column rates). The torques are those of the planned,
+//! reactionless motion (ω0 = 0); the reported base rate is ω0 = −Ĩ_bm θ̇/Ĩ_b, at round-off.
 
 use num_dual::Dual64;
 
-use super::{Problem, ZetaLaw, partition_error};
+use super::{Integrated, MAX_STEP, Problem, ZetaLaw, integrate_times, partition_error};
 use crate::error::Result;
-use crate::model::inverse_dynamics;
+use crate::model::inverse_dynamics_along;
 use crate::model::momentum::dot;
-use crate::model::scalar::values;
 use crate::trajectory::{Sample, Trajectory};
 
+/// Integrates `law` and samples the plan at the output times: the whole planning pipeline
+/// shared by every planner.
+pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
+    let integrated = integrate_times(problem, law, &problem.sample_times(), MAX_STEP)?;
+    sample_integrated(problem, law, &integrated)
+}
+
 /// Samples a plan whose joint angles at the output times are `thetas`.
-///
-/// θ̈ is the exact derivative of the planned rates along the motion,
-/// θ̈ = ∂θ̇/∂θ·θ̇ + ∂θ̇/∂t (the law's ζ̈ included), from one forward-mode dual evaluation in the
-/// direction (θ̇, 1); torques come from the free-floating inverse dynamics with that θ̈.
 pub fn sample_plan<L: ZetaLaw>(problem: &Problem, law: &L, thetas: &[Vec<f64>]) -> Result<Trajectory> {
+    let times = problem.sample_times();
+    let mut rates = Vec::with_capacity(thetas.len());
+    for (theta, &t) in thetas.iter().zip(&times) {
+        rates.push(problem.rates(law, theta, t).map_err(|f| partition_error(f, t))?.2);
+    }
+    sample_integrated(problem, law, &Integrated { times, theta: thetas.to_vec(), rates })
+}
+
+/// Samples an integrated plan (θ and θ̇ at the output times).
+pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &Integrated) -> Result<Trajectory> {
     let model = problem.model;
     let n = model.n_joints();
     let a = model.n_arms();
-    let mut samples = Vec::with_capacity(thetas.len());
+    let mut samples = Vec::with_capacity(integrated.theta.len());
     let mut energy = 0.0;
     let mut prev_abs_power: Option<(f64, f64)> = None;
-    for (i, theta) in thetas.iter().enumerate() {
-        let t = problem.sample_time(i);
-        let (affine, zeta, dq) = problem.rates(law, theta, t).map_err(|f| partition_error(f, t))?;
-        // exact θ̈ along (θ̇, 1)
-        let th_d: Vec<Dual64> = theta.iter().zip(&dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
-        let (_, _, dq_d) = problem
-            .rates(law, &th_d, Dual64::new(t, 1.0))
-            .map_err(|f| partition_error(f, t))?;
+    let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
+    for ((theta, dq), &t) in integrated.theta.iter().zip(&integrated.rates).zip(&integrated.times) {
+        let th_d: Vec<Dual64> = theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
+        let (affine, zeta_d, dq_d) =
+            problem.rates(law, &th_d, Dual64::new(t, 1.0)).map_err(|f| partition_error(f, t))?;
         let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
-        let inertia = &affine.inertia;
-        let kin = &affine.kin;
-        let omega0 = inertia.base_rate(&dq);
-        let id = inverse_dynamics(model, problem.phi0, theta, omega0, &dq, &ddq);
+        let dq = re(&dq_d);
+        let (kin, inertia) = (&affine.kin, &affine.inertia);
+        let ibm = re(&inertia.ibm);
+        let ib = inertia.ib.re;
+        let omega0 = -dot(&ibm, &dq) / ib;
+        let id = inverse_dynamics_along(model, kin, inertia, 0.0, &dq, &ddq);
         let power = dot(&id.tau, &dq);
         let abs_power: f64 = id.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();
         if let Some((tp, pp)) = prev_abs_power {
@@ -43,41 +60,47 @@ pub fn sample_plan<L: ZetaLaw>(problem: &Problem, law: &L, thetas: &[Vec<f64>]) 
         prev_abs_power = Some((t, abs_power));
 
         // base: r0 = r_c − ρ_c, ṙ0 = −ẑ×ρ_c ω0 − J_c θ̇
+        let rho_c = [kin.rho_c[0].re, kin.rho_c[1].re];
         let jc_dq = [
-            inertia.jc.iter().zip(&dq).map(|(c, v)| c[0] * v).sum::<f64>(),
-            inertia.jc.iter().zip(&dq).map(|(c, v)| c[1] * v).sum::<f64>(),
+            inertia.jc.iter().zip(&dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
+            inertia.jc.iter().zip(&dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
         ];
         let base = [
-            problem.r_c[0] - kin.rho_c[0],
-            problem.r_c[1] - kin.rho_c[1],
+            problem.r_c[0] - rho_c[0],
+            problem.r_c[1] - rho_c[1],
             problem.phi0,
-            kin.rho_c[1] * omega0 - jc_dq[0],
-            -kin.rho_c[0] * omega0 - jc_dq[1],
+            rho_c[1] * omega0 - jc_dq[0],
+            -rho_c[0] * omega0 - jc_dq[1],
             omega0,
         ];
-        let te = crate::linalg::mat_vec(&affine.jg, 3 * a, n, &dq);
+        // end-effector velocities ṫ_e = J_g θ̇ (L = 0 substituted), angular rates ω0 + a_e θ̇
+        let jg = re(&affine.jg);
+        let te = crate::linalg::mat_vec(&jg, 3 * a, n, &dq);
         let mut ee = Vec::with_capacity(a);
         for k in 0..a {
             let first = model.offset(k);
             let nk = model.arms[k].links.len();
             let rate = omega0 + dq[first..first + nk].iter().sum::<f64>();
             ee.push([
-                problem.r_c[0] + kin.ee[k][0] - kin.rho_c[0],
-                problem.r_c[1] + kin.ee[k][1] - kin.rho_c[1],
-                kin.ee_angle[k],
+                problem.r_c[0] + kin.ee[k][0].re - rho_c[0],
+                problem.r_c[1] + kin.ee[k][1].re - rho_c[1],
+                kin.ee_angle[k].re,
                 te[3 * k],
                 te[3 * k + 1],
                 rate,
             ]);
         }
+        let h: Vec<f64> = re(&inertia.h);
+        let hdq = crate::linalg::mat_vec(&h, n, n, &dq);
+        let ke = 0.5 * dot(&hdq, &dq) + omega0 * (0.5 * ib * omega0 + dot(&ibm, &dq));
         samples.push(Sample {
             t,
             q: theta.clone(),
-            ke: inertia.kinetic_energy(omega0, &dq),
+            ke,
             dq,
             ddq,
             tau: id.tau,
-            zeta: values(&zeta),
+            zeta: re(&zeta_d),
             base,
             ee,
             power,
