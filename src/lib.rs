@@ -16,6 +16,7 @@ pub mod qp;
 pub mod reactionless;
 pub mod scenario;
 pub mod simulate;
+pub mod sweep;
 pub mod trajectory;
 
 pub use error::{Error, Result, SingularKind};

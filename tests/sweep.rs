@@ -1,0 +1,355 @@
+//! `rpl sweep` against interface.md: the grid and its order, rows identical to `rpl plan` one
+//! point at a time, failed points, range semantics, bad input, and independence from `--jobs`.
+//! Drives the real binary in temporary folders, and the library directly.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use rpl::config::VarySpec;
+use rpl::output::csv_io::{Table, read_table};
+use rpl::plan::PlanOptions;
+use rpl::scenario::Override;
+use rpl::sweep::{self, Sweep};
+use rpl::trajectory::Summary;
+
+fn paper() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenarios")
+        .join("paper.toml")
+}
+
+fn rpl(dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rpl"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("rpl runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn code(out: &Output) -> i32 {
+    out.status.code().unwrap_or(-1)
+}
+
+/// `rpl sweep paper.toml --planner nominal --quiet ARGS…` in `dir`.
+fn sweep_cmd(dir: &Path, args: &[&str]) -> Output {
+    let scenario = paper();
+    let mut all = vec![
+        "sweep",
+        scenario.to_str().expect("utf-8 path"),
+        "--planner",
+        "nominal",
+        "--quiet",
+    ];
+    all.extend_from_slice(args);
+    rpl(dir, &all)
+}
+
+/// The table without the timing column.
+fn untimed(t: &Table) -> Table {
+    let keep: Vec<usize> = (0..t.headers.len())
+        .filter(|&i| t.headers[i] != "solve_seconds")
+        .collect();
+    Table {
+        headers: keep.iter().map(|&i| t.headers[i].clone()).collect(),
+        rows: t
+            .rows
+            .iter()
+            .map(|r| keep.iter().map(|&i| r[i].clone()).collect())
+            .collect(),
+    }
+}
+
+const HORIZON: &str = "plan.horizon=20:40:5";
+const TUMBLE: &str = "target.tumble_rate=0.01,0.02,0.03";
+
+#[test]
+fn grid_order_jobs_and_rows_identical_to_plan() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+
+    // --jobs 2 with the default output folder, out/<scenario name>/sweep
+    let out = sweep_cmd(d, &["--vary", HORIZON, "--vary", TUMBLE, "--jobs", "2"]);
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    let two = read_table(&d.join("out/paper/sweep/summary.csv")).expect("summary.csv");
+
+    let mut header = vec!["plan.horizon".to_string(), "target.tumble_rate".to_string()];
+    header.extend(Summary::COLUMNS.iter().map(|c| c.to_string()));
+    assert_eq!(two.headers, header);
+    assert_eq!(two.rows.len(), 15);
+    let horizons = ["20", "25", "30", "35", "40"];
+    let rates = ["0.01", "0.02", "0.03"];
+    for (i, row) in two.rows.iter().enumerate() {
+        assert_eq!(
+            row[0],
+            horizons[i / 3],
+            "row {i}: horizon is the outer loop, written as an integer"
+        );
+        assert_eq!(row[1], rates[i % 3], "row {i}");
+        assert_eq!(row[2], "paper");
+        assert_eq!(row[3], "nominal");
+        assert_eq!(row[4], "ok", "row {i}");
+        assert_eq!(
+            row[5].parse::<f64>().ok(),
+            horizons[i / 3].parse::<f64>().ok(),
+            "summary horizon"
+        );
+    }
+
+    // --jobs 1 gives the same file (timings aside)
+    let out = sweep_cmd(
+        d,
+        &[
+            "--vary", HORIZON, "--vary", TUMBLE, "--jobs", "1", "--out", "one",
+        ],
+    );
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    let one = read_table(&d.join("one/summary.csv")).expect("summary.csv");
+    assert_eq!(untimed(&one), untimed(&two));
+
+    // every row equals `rpl plan --set …` for its point
+    let scenario = paper();
+    let scenario = scenario.to_str().expect("utf-8 path");
+    let summary_cols = &two.headers[2..];
+    for (i, row) in two.rows.iter().enumerate() {
+        let dir = format!("plan{i}");
+        let (h, r) = (
+            format!("plan.horizon={}", row[0]),
+            format!("target.tumble_rate={}", row[1]),
+        );
+        let out = rpl(
+            d,
+            &[
+                "plan",
+                scenario,
+                "--planner",
+                "nominal",
+                "--quiet",
+                "--set",
+                &h,
+                "--set",
+                &r,
+                "--out",
+                &dir,
+            ],
+        );
+        assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+        let plan = read_table(&d.join(&dir).join("summary.csv")).expect("plan summary.csv");
+        assert_eq!(plan.headers, summary_cols);
+        assert_eq!(plan.rows.len(), 1);
+        for (k, col) in summary_cols.iter().enumerate() {
+            if col != "solve_seconds" {
+                assert_eq!(
+                    row[k + 2],
+                    plan.rows[0][k],
+                    "point {i} ({h}, {r}), column {col}"
+                );
+            }
+        }
+    }
+}
+
+/// A grapple point at the edge of arm 1's reach: valid (within reach at t = 0), but the arm ends
+/// fully stretched, so the nominal planner meets a Jacobian singularity.
+const STRETCHED: &str = "[3.49,0.5]";
+
+#[test]
+fn a_failing_point_keeps_its_row_and_exits_1() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    let grapple = format!("target.grapple.0=[2.0,1.5],{STRETCHED}");
+    let out = sweep_cmd(
+        d,
+        &[
+            "--vary",
+            &grapple,
+            "--vary",
+            "plan.horizon=20,30",
+            "--out",
+            "s",
+        ],
+    );
+    assert_eq!(code(&out), 1, "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(err.contains("sweep_failed"), "{err}");
+    assert!(
+        err.contains(&format!("target.grapple.0={STRETCHED}")),
+        "the failed point is named: {err}"
+    );
+
+    let t = read_table(&d.join("s/summary.csv")).expect("summary.csv");
+    assert_eq!(t.rows.len(), 4);
+    let status = t.column("status").expect("status column");
+    for row in &t.rows[..2] {
+        assert_eq!(row[status], "ok");
+    }
+    for row in &t.rows[2..] {
+        assert_eq!(row[0], STRETCHED);
+        assert!(row[status].starts_with("singular_"), "{row:?}");
+        for col in [
+            "objective",
+            "ke_integral",
+            "actuator_energy",
+            "peak_power",
+            "final_ke",
+            "max_base_rate",
+            "capture_pos_err",
+            "capture_vel_err",
+            "peak_joint_rate",
+        ] {
+            assert_eq!(
+                row[t.column(col).expect("column")],
+                "",
+                "{col} of a failed point is empty"
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_nothing() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    let cases: &[(&[&str], &str)] = &[
+        (&["--vary", "plan.horizon=20:40:0"], "STEP must be > 0"),
+        (&["--vary", "plan.horizon=20:40:-5"], "STEP must be > 0"),
+        (
+            &["--vary", "plan.horizon=40:20:5"],
+            "START is greater than STOP",
+        ),
+        (&["--vary", "plan.horizon=20:40"], "3 parts"),
+        (&["--vary", "plan.horizon="], "empty list"),
+        (
+            &["--vary", "plan.horizon=20,30", "--vary", "plan.horizon=1,2"],
+            "already varied",
+        ),
+        (&["--vary", "plan.horizon=20,-1,30"], "plan.horizon=-1"),
+        (&["--vary", "plan.horizon=20", "--jobs", "0"], "--jobs"),
+        (
+            &["--vary", "target.grapple.0=[2.0,1.5],[9.0,0.5]"],
+            "sweep point 2 of 2",
+        ),
+    ];
+    for (args, message) in cases {
+        let out = sweep_cmd(d, &[args, &["--out", "o"][..]].concat());
+        let err = text(&out.stderr);
+        assert_eq!(code(&out), 2, "{args:?}: {err}");
+        assert!(
+            err.contains(message),
+            "{args:?}: {err:?} should contain {message:?}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+    }
+    let scenario = paper();
+    let out = rpl(
+        d,
+        &[
+            "sweep",
+            scenario.to_str().expect("utf-8"),
+            "--planner",
+            "all",
+            "--vary",
+            "plan.horizon=20",
+        ],
+    );
+    assert_eq!(code(&out), 2);
+    assert!(
+        text(&out.stderr).contains("one planner"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(
+        !d.join("o").exists() && !d.join("out").exists(),
+        "bad input writes nothing"
+    );
+}
+
+#[test]
+fn range_semantics() {
+    let values = |spec: &str| sweep::parse_vary(spec).expect("spec parses").values;
+    let tenths = values("k=0:1:0.1");
+    assert_eq!(
+        tenths.len(),
+        11,
+        "STOP is included within 1e-9·STEP: {tenths:?}"
+    );
+    assert_eq!(tenths[0], "0.0");
+    assert_eq!(tenths[10], "1.0");
+    assert_eq!(
+        values("k=0:0.3:0.1").len(),
+        4,
+        "0 + 3·0.1 = 0.30000000000000004 is within the tolerance"
+    );
+    assert_eq!(values("k=0:0.35:0.1").len(), 4);
+    assert_eq!(
+        values("k=20:40:5"),
+        ["20", "25", "30", "35", "40"],
+        "integers stay integers"
+    );
+    assert_eq!(
+        values("k=20:40:5.0"),
+        ["20.0", "25.0", "30.0", "35.0", "40.0"],
+        "one float makes floats"
+    );
+    assert_eq!(values("k=1:10:4"), ["1", "5", "9"]);
+    assert_eq!(
+        values("k=a,\"b\",[1, 2]"),
+        ["a", "\"b\"", "[1, 2]"],
+        "lists keep their text"
+    );
+    for spec in ["k=0:1:0", "k=0:1:-0.1", "k=1:0:1"] {
+        assert!(
+            matches!(sweep::parse_vary(spec), Err(rpl::Error::Argument(_))),
+            "{spec}"
+        );
+        assert_eq!(rpl::Error::Argument(String::new()).exit_code(), 2);
+    }
+}
+
+#[test]
+fn library_sweep_matches_run_planner_in_grid_order() {
+    let text = std::fs::read_to_string(paper()).expect("paper.toml");
+    let specs = [
+        VarySpec {
+            text: "plan.samples=201,301".into(),
+        },
+        VarySpec {
+            text: "plan.zeta.0=0.0:0.02:0.01".into(),
+        },
+    ];
+    let sets = [Override::parse("plan.horizon=10").expect("override")];
+    let sweep = Sweep::from_text(&text, "paper", &paper(), &sets, &specs).expect("valid sweep");
+    assert_eq!(sweep.len, 6);
+    assert_eq!(sweep.name, "paper");
+    assert_eq!(sweep.describe(4), "plan.samples=301, plan.zeta.0=0.01");
+    let options = PlanOptions::default();
+    let counter = std::sync::atomic::AtomicUsize::new(0);
+    for jobs in [1, 2] {
+        let pool = sweep::thread_pool(Some(jobs)).expect("pool");
+        let outcomes = sweep
+            .run("nominal", &options, &pool, &|| {
+                counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            })
+            .expect("sweep runs");
+        assert_eq!(outcomes.len(), 6);
+        for (i, o) in outcomes.iter().enumerate() {
+            assert_eq!(o.values, sweep::point_values(&sweep.axes, i));
+            let scenario = sweep.scenario(i).expect("valid point");
+            assert_eq!(scenario.plan.horizon, 10.0, "--set applies to every point");
+            let run = rpl::commands::plan::run_planner(&scenario, "nominal", &options, false)
+                .expect("plans");
+            let mut expected = run.summary;
+            expected.solve_seconds = o.summary.solve_seconds;
+            assert_eq!(o.summary, expected, "point {i}");
+            assert_eq!(o.failure, run.failure);
+        }
+    }
+    assert_eq!(
+        counter.into_inner(),
+        12,
+        "progress is called once per point"
+    );
+}
