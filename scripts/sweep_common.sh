@@ -1,0 +1,97 @@
+# shellcheck shell=bash
+# Shared by sweep_loop.sh, sweep_parallel.sh and sweep_slurm.sh (sourced, not run): the grid, one
+# point as one `rpl plan` process, and the merge of the points' summary.csv files into one table
+# laid out like `rpl sweep`'s summary.csv (the varied keys, then the summary columns, one row per
+# point in grid order, KEY1 outermost).
+#
+# Settings (environment variables, with the defaults of the 15-point example sweep):
+#   RPL       the rpl binary                          (rpl; e.g. RPL=target/release/rpl)
+#   SCENARIO  the scenario file                       (scenarios/paper.toml)
+#   PLANNER   nominal, local or optimal               (nominal)
+#   OUT       the output folder                       (out/<scenario file stem>/sweep_sh)
+#   KEY1, VALUES1  the outer axis: a key and its values separated by spaces
+#                                                     (plan.horizon, "20 25 30 35 40")
+#   KEY2, VALUES2  the inner axis                     (target.tumble_rate, "0.01 0.02 0.03")
+#   SETS      extra --set KEY=VALUE overrides for every point, separated by spaces (none)
+# Values are passed to `rpl plan --set KEY=VALUE` as written, so they must not contain spaces.
+#
+# Layout: OUT/points/<i>/summary.csv (and trajectory.csv, scenario.toml) for point i = 0 … N-1,
+# OUT/points/<i>/rc with rpl's exit status, and OUT/summary.csv after the merge.
+
+RPL=${RPL:-rpl}
+SCENARIO=${SCENARIO:-scenarios/paper.toml}
+PLANNER=${PLANNER:-nominal}
+OUT=${OUT:-out/$(basename "${SCENARIO%.*}")/sweep_sh}
+KEY1=${KEY1:-plan.horizon}
+KEY2=${KEY2:-target.tumble_rate}
+read -r -a VALUES1 <<<"${VALUES1:-20 25 30 35 40}"
+read -r -a VALUES2 <<<"${VALUES2:-0.01 0.02 0.03}"
+read -r -a SETS <<<"${SETS:-}"
+
+# the number of grid points
+N_POINTS=$((${#VALUES1[@]} * ${#VALUES2[@]}))
+
+# point_values I: sets P1 and P2 to the values of point I (KEY1 outermost, as in `rpl sweep`).
+point_values() {
+    local i=$1
+    P1=${VALUES1[$((i / ${#VALUES2[@]}))]}
+    P2=${VALUES2[$((i % ${#VALUES2[@]}))]}
+}
+
+# run_point I: plans point I into OUT/points/I with one `rpl plan` process. A point whose plan
+# fails (rpl exit 1) still has its summary row, so it is recorded and the sweep goes on; bad input
+# (exit 2) or anything else stops with rpl's status.
+run_point() {
+    local i=$1 dir rc=0
+    point_values "$i"
+    dir="$OUT/points/$i"
+    mkdir -p "$dir"
+    local sets=()
+    for s in "${SETS[@]}"; do sets+=(--set "$s"); done
+    "$RPL" plan "$SCENARIO" --planner "$PLANNER" --quiet "${sets[@]}" \
+        --set "$KEY1=$P1" --set "$KEY2=$P2" --out "$dir" || rc=$?
+    echo "$rc" >"$dir/rc"
+    if [ "$rc" -gt 1 ]; then
+        echo "point $i ($KEY1=$P1, $KEY2=$P2): rpl plan exited $rc" >&2
+        return "$rc"
+    fi
+}
+
+# csv_field TEXT: TEXT as one CSV field (quoted when it holds a comma, a quote or a newline).
+csv_field() {
+    local v=$1
+    case $v in
+    *[,\"]* | *$'\n'*) printf '"%s"' "${v//\"/\"\"}" ;;
+    *) printf '%s' "$v" ;;
+    esac
+}
+
+# merge: writes OUT/summary.csv from the points' files, atomically (a temporary file renamed into
+# place). Returns 1 when a point failed (as `rpl sweep` exits 1), 2 when a point has no result.
+merge() {
+    local tmp="$OUT/.summary.csv.tmp$$" failed=0 i
+    for ((i = 0; i < N_POINTS; i++)); do
+        if [ ! -f "$OUT/points/$i/summary.csv" ] || [ ! -f "$OUT/points/$i/rc" ]; then
+            echo "point $i has no result in $OUT/points/$i" >&2
+            return 2
+        fi
+    done
+    {
+        printf '%s,%s,%s\n' "$(csv_field "$KEY1")" "$(csv_field "$KEY2")" "$(head -n 1 "$OUT/points/0/summary.csv")"
+        for ((i = 0; i < N_POINTS; i++)); do
+            point_values "$i"
+            # the plan's one data row, after the point's values
+            printf '%s,%s,%s\n' "$(csv_field "$P1")" "$(csv_field "$P2")" "$(sed -n 2p "$OUT/points/$i/summary.csv")"
+        done
+    } >"$tmp"
+    mv "$tmp" "$OUT/summary.csv"
+    for ((i = 0; i < N_POINTS; i++)); do
+        if [ "$(cat "$OUT/points/$i/rc")" != 0 ]; then
+            point_values "$i"
+            echo "point $i ($KEY1=$P1, $KEY2=$P2) failed: see $OUT/points/$i" >&2
+            failed=$((failed + 1))
+        fi
+    done
+    echo "$N_POINTS points, $failed failed; wrote $OUT/summary.csv"
+    [ "$failed" -eq 0 ]
+}
