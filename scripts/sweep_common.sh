@@ -24,18 +24,23 @@ PLANNER=${PLANNER:-nominal}
 OUT=${OUT:-out/$(basename "${SCENARIO%.*}")/sweep_sh}
 KEY1=${KEY1:-plan.horizon}
 KEY2=${KEY2:-target.tumble_rate}
-read -r -a VALUES1 <<<"${VALUES1:-20 25 30 35 40}"
-read -r -a VALUES2 <<<"${VALUES2:-0.01 0.02 0.03}"
-read -r -a SETS <<<"${SETS:-}"
+VALUES1=${VALUES1:-20 25 30 35 40}
+VALUES2=${VALUES2:-0.01 0.02 0.03}
+SETS=${SETS:-}
+# The settings stay plain strings (so they can be exported to parallel's and Slurm's jobs); the
+# arrays below are derived from them.
+read -r -a V1 <<<"$VALUES1"
+read -r -a V2 <<<"$VALUES2"
+read -r -a SET_LIST <<<"$SETS"
 
 # the number of grid points
-N_POINTS=$((${#VALUES1[@]} * ${#VALUES2[@]}))
+N_POINTS=$((${#V1[@]} * ${#V2[@]}))
 
 # point_values I: sets P1 and P2 to the values of point I (KEY1 outermost, as in `rpl sweep`).
 point_values() {
     local i=$1
-    P1=${VALUES1[$((i / ${#VALUES2[@]}))]}
-    P2=${VALUES2[$((i % ${#VALUES2[@]}))]}
+    P1=${V1[$((i / ${#V2[@]}))]}
+    P2=${V2[$((i % ${#V2[@]}))]}
 }
 
 # run_point I: plans point I into OUT/points/I with one `rpl plan` process. A point whose plan
@@ -47,7 +52,7 @@ run_point() {
     dir="$OUT/points/$i"
     mkdir -p "$dir"
     local sets=()
-    for s in "${SETS[@]}"; do sets+=(--set "$s"); done
+    for s in "${SET_LIST[@]}"; do sets+=(--set "$s"); done
     "$RPL" plan "$SCENARIO" --planner "$PLANNER" --quiet "${sets[@]}" \
         --set "$KEY1=$P1" --set "$KEY2=$P2" --out "$dir" || rc=$?
     echo "$rc" >"$dir/rc"
