@@ -353,3 +353,37 @@ fn library_sweep_matches_run_planner_in_grid_order() {
         "progress is called once per point"
     );
 }
+
+#[test]
+fn report_on_stdout_and_no_progress_bar_off_a_terminal() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let scenario = paper();
+    let out = rpl(
+        tmp.path(),
+        &[
+            "sweep",
+            scenario.to_str().expect("utf-8"),
+            "--planner",
+            "local",
+            "--vary",
+            "plan.horizon=20,30",
+            "--out",
+            "s",
+        ],
+    );
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    assert_eq!(
+        text(&out.stderr),
+        "",
+        "stderr is not a terminal: no progress bar"
+    );
+    let stdout = text(&out.stdout);
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+    assert!(stdout.contains("2 points, 0 failed"), "{stdout}");
+    let t = read_table(&tmp.path().join("s/summary.csv")).expect("summary.csv");
+    assert!(
+        t.rows
+            .iter()
+            .all(|r| r[t.column("planner").expect("planner")] == "local")
+    );
+}
