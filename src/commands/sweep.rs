@@ -18,7 +18,7 @@
 //!   otherwise, after summary.csv is written.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -155,12 +155,7 @@ fn blank(summary: &Summary, status: &str) -> Summary {
 fn summary_bytes(sweep: &Sweep, outcomes: &mut [PointOutcome]) -> Result<Vec<u8>> {
     let mut header: Vec<String> = sweep.axes.iter().map(|a| a.key.clone()).collect();
     header.extend(Summary::COLUMNS.iter().map(|c| c.to_string()));
-    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
-    let memory = |e: csv::Error| Error::Write {
-        path: PathBuf::from("<memory>"),
-        source: std::io::Error::other(e.to_string()),
-    };
-    w.write_record(&header).map_err(memory)?;
+    let mut records = Vec::with_capacity(outcomes.len());
     for outcome in outcomes.iter_mut() {
         let fields = match csv_io::summary_record(&outcome.summary) {
             Ok(fields) => fields,
@@ -173,10 +168,7 @@ fn summary_bytes(sweep: &Sweep, outcomes: &mut [PointOutcome]) -> Result<Vec<u8>
         };
         let mut record = outcome.values.clone();
         record.extend(fields);
-        w.write_record(&record).map_err(memory)?;
+        records.push(record);
     }
-    w.into_inner().map_err(|e| Error::Write {
-        path: PathBuf::from("<memory>"),
-        source: std::io::Error::other(e.to_string()),
-    })
+    csv_io::table_bytes(&header, &records)
 }

@@ -58,10 +58,7 @@ fn in_memory(e: csv::Error) -> Error {
 }
 
 fn finish(w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
-    w.into_inner().map_err(|e| Error::Write {
-        path: PathBuf::from("<memory>"),
-        source: std::io::Error::other(e.to_string()),
-    })
+    w.into_inner().map_err(|e| in_memory(e.into_error().into()))
 }
 
 /// The values of one sample in [`trajectory_columns`] order.
@@ -116,10 +113,18 @@ pub fn trajectory_bytes(t: &Trajectory) -> Result<Vec<u8>> {
 /// The bytes of `summary.csv` for `rows`, columns [`Summary::COLUMNS`]. `None` is an empty field.
 /// Fails with status `numerical_error` on a NaN or infinite value, naming the planner and column.
 pub fn summary_bytes(rows: &[Summary]) -> Result<Vec<u8>> {
+    let header: Vec<String> = Summary::COLUMNS.iter().map(|c| c.to_string()).collect();
+    let records = rows.iter().map(summary_record).collect::<Result<Vec<_>>>()?;
+    table_bytes(&header, &records)
+}
+
+/// The bytes of a CSV table of text fields (e.g. a sweep's summary: its varied keys, then
+/// [`Summary::COLUMNS`]).
+pub fn table_bytes(header: &[String], rows: &[Vec<String>]) -> Result<Vec<u8>> {
     let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
-    w.write_record(Summary::COLUMNS).map_err(in_memory)?;
+    w.write_record(header).map_err(in_memory)?;
     for r in rows {
-        w.write_record(summary_record(r)?).map_err(in_memory)?;
+        w.write_record(r).map_err(in_memory)?;
     }
     finish(w)
 }
