@@ -33,8 +33,8 @@ use rpl::trajectory::Trajectory;
 
 /// Cases of `random_valid_scenarios` (each plans with nominal and local).
 const SCENARIO_CASES: u32 = 150;
-/// Cases of `mutated_paper_toml` (each spawns `rpl plan`).
-const MUTATION_CASES: u32 = 100;
+/// Cases of `mutated_paper_toml` (each spawns `rpl plan`; most exit 2 at once, so this is cheap).
+const MUTATION_CASES: u32 = 300;
 
 /// The reactionless tolerance: |ω0| ≤ 1e-9 rad/s, relative to the peak joint rate when that is
 /// above 1 rad/s.
@@ -373,6 +373,241 @@ proptest! {
                     prop_assert!(false, "{name}: status {status} but the plan misses the grapple points by {miss:e} m\n{text}")
                 }
                 Ok(_) => {}
+            }
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Random mutations of scenarios/paper.toml, through the real binary
+// ---------------------------------------------------------------------------------------------
+
+/// One way to damage the scenario text.
+#[derive(Debug, Clone)]
+enum Mutation {
+    /// delete line `i` (mod the line count)
+    DeleteLine(usize),
+    /// replace the value of the `i`-th `key = value` line with this TOML text
+    ReplaceValue(usize, &'static str),
+    /// replace the `j`-th number of the `i`-th `key = value` line with this TOML text
+    ReplaceNumber(usize, usize, &'static str),
+    /// duplicate the `i`-th `key = value` line
+    DuplicateKey(usize),
+    /// keep only the first `fraction` of the bytes
+    Truncate(f64),
+    /// insert bytes that are not UTF-8 at `fraction` of the length
+    NonUtf8(f64, Vec<u8>),
+    /// rename the key of the `i`-th `key = value` line
+    RenameKey(usize, &'static str),
+}
+
+const VALUES: &[&str] = &[
+    "\"x\"", "true", "[]", "[1.0, 2.0, 3.0]", "{}", "{ a = 1 }", "1979-05-27T07:32:00Z", "[[1.0, 2.0]]", "\"\"",
+];
+const NUMBERS: &[&str] = &[
+    "1e308", "-1e308", "1e-308", "-1e-308", "-1.0", "0", "0.0", "-0.0", "nan", "+nan", "-nan", "inf", "-inf",
+    "9223372036854775807", "-9223372036854775808", "5e-324", "1.7976931348623157e308", "1e400", "2.5", "-3",
+];
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        1 => any::<usize>().prop_map(Mutation::DeleteLine),
+        2 => (any::<usize>(), proptest::sample::select(VALUES)).prop_map(|(i, v)| Mutation::ReplaceValue(i, v)),
+        4 => (any::<usize>(), any::<usize>(), proptest::sample::select(NUMBERS))
+            .prop_map(|(i, j, v)| Mutation::ReplaceNumber(i, j, v)),
+        1 => any::<usize>().prop_map(Mutation::DuplicateKey),
+        1 => (0.0..1.0f64).prop_map(Mutation::Truncate),
+        1 => (0.0..1.0f64, proptest::sample::select(vec![vec![0xff], vec![0xc3], vec![0xfe, 0xff], vec![0x80, 0x80], vec![0xed, 0xa0, 0x80]]))
+            .prop_map(|(p, b)| Mutation::NonUtf8(p, b)),
+        1 => (any::<usize>(), proptest::sample::select(vec!["massx", "Mass", "horizon2", "links ", "x", "arms", "name"]))
+            .prop_map(|(i, k)| Mutation::RenameKey(i, k)),
+    ]
+}
+
+/// Byte ranges of the lines of `text` that look like `key = value` (not comments or headers).
+fn assignment_lines(text: &[u8]) -> Vec<(usize, usize)> {
+    let mut out = Vec::new();
+    let mut start = 0;
+    for (i, &b) in text.iter().enumerate() {
+        if b == b'\n' || i + 1 == text.len() {
+            let end = if b == b'\n' { i } else { i + 1 };
+            let line = &text[start..end];
+            let trimmed: Vec<u8> = line.iter().copied().skip_while(|c| c.is_ascii_whitespace()).collect();
+            if !trimmed.is_empty() && trimmed[0] != b'#' && trimmed[0] != b'[' && line.contains(&b'=') {
+                out.push((start, end));
+            }
+            start = i + 1;
+        }
+    }
+    out
+}
+
+fn apply(text: &mut Vec<u8>, m: &Mutation) {
+    let lines = assignment_lines(text);
+    let pick = |i: usize| lines[i % lines.len()];
+    let needs_line = matches!(
+        m,
+        Mutation::ReplaceValue(..) | Mutation::ReplaceNumber(..) | Mutation::DuplicateKey(_) | Mutation::RenameKey(..)
+    );
+    if needs_line && lines.is_empty() {
+        return; // an earlier mutation left no `key = value` line
+    }
+    match m {
+        Mutation::DeleteLine(i) => {
+            let all: Vec<&[u8]> = text.split(|&b| b == b'\n').collect();
+            let i = i % all.len();
+            let kept: Vec<&[u8]> = all.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, l)| *l).collect();
+            *text = kept.join(&b'\n');
+        }
+        Mutation::ReplaceValue(i, v) => {
+            let (s, e) = pick(*i);
+            let eq = s + text[s..e].iter().position(|&b| b == b'=').unwrap();
+            // a value that runs over several lines (`links = [`) loses only its first line's part
+            text.splice(eq + 1..e, format!(" {v}").into_bytes());
+        }
+        Mutation::ReplaceNumber(i, j, v) => {
+            let (s, e) = pick(*i);
+            let eq = s + text[s..e].iter().position(|&b| b == b'=').unwrap();
+            let line = &text[eq + 1..e];
+            // numbers: maximal runs of [0-9.eE+-] that hold a digit
+            let mut runs = Vec::new();
+            let mut k = 0;
+            while k < line.len() {
+                if line[k].is_ascii_digit() || line[k] == b'-' || line[k] == b'.' {
+                    let st = k;
+                    while k < line.len() && (line[k].is_ascii_alphanumeric() || b"+-.".contains(&line[k])) {
+                        k += 1;
+                    }
+                    if line[st..k].iter().any(u8::is_ascii_digit) {
+                        runs.push((eq + 1 + st, eq + 1 + k));
+                    }
+                } else {
+                    k += 1;
+                }
+            }
+            if let Some(&(a, b)) = runs.get(j % runs.len().max(1)) {
+                text.splice(a..b, v.bytes());
+            } else {
+                text.splice(eq + 1..e, format!(" {v}").into_bytes());
+            }
+        }
+        Mutation::DuplicateKey(i) => {
+            let (s, e) = pick(*i);
+            let mut line = text[s..e].to_vec();
+            line.push(b'\n');
+            text.splice(s..s, line);
+        }
+        Mutation::Truncate(p) => {
+            let n = (*p * text.len() as f64) as usize;
+            text.truncate(n);
+        }
+        Mutation::NonUtf8(p, bytes) => {
+            let n = (*p * text.len() as f64) as usize;
+            text.splice(n..n, bytes.iter().copied());
+        }
+        Mutation::RenameKey(i, k) => {
+            let (s, e) = pick(*i);
+            let eq = s + text[s..e].iter().position(|&b| b == b'=').unwrap();
+            let key_start = s + text[s..eq].iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(0);
+            text.splice(key_start..eq, format!("{k} ").into_bytes());
+        }
+    }
+}
+
+fn paper_bytes() -> Vec<u8> {
+    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).expect("paper.toml")
+}
+
+/// Every file under `dir`, recursively.
+fn files_under(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                out.extend(files_under(&p));
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// A field that reads as a NaN or an infinity (`NaN`, `inf`, `-inf`, `infinity`, …).
+fn non_finite_field(csv_text: &str) -> Option<String> {
+    csv_text.lines().flat_map(|l| l.split(',')).find(|f| f.trim().parse::<f64>().is_ok_and(|x| !x.is_finite())).map(str::to_string)
+}
+
+/// The first word of an `error:` message is the file or a dotted key (`arms.0.links.2.mass`).
+fn names_key_or_file(stderr: &str, file: &Path) -> bool {
+    let Some(msg) = stderr.lines().find_map(|l| l.strip_prefix("error: ")) else { return false };
+    if msg.starts_with(&*file.to_string_lossy()) {
+        return true;
+    }
+    let word = msg.split_whitespace().next().unwrap_or("");
+    !word.is_empty()
+        && word.split('.').all(|seg| !seg.is_empty() && seg.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+}
+
+static MUTATION_TALLY: Mutex<BTreeMap<String, usize>> = Mutex::new(BTreeMap::new());
+static MUTATION_RUN: Mutex<(u32, f64)> = Mutex::new((0, 0.0));
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: MUTATION_CASES, max_shrink_iters: 100, ..ProptestConfig::default() })]
+
+    /// 1–2 random mutations of the paper scenario: `rpl plan --planner nominal` exits 0, 1 or 2,
+    /// never panics; exit 2 has a message naming the file or a key and leaves the output folder
+    /// empty; exit 0 or 1 writes no NaN or infinity in any CSV.
+    #[test]
+    fn mutated_paper_toml(mutations in vec(mutation(), 1..=2)) {
+        let start = std::time::Instant::now();
+        let mut text = paper_bytes();
+        for m in &mutations {
+            apply(&mut text, m);
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("mutant.toml");
+        std::fs::write(&file, &text).unwrap();
+        let out = dir.path().join("out");
+        let res = Command::new(env!("CARGO_BIN_EXE_rpl"))
+            .args(["plan", "--planner", "nominal", "--quiet", "--out"])
+            .arg(&out)
+            .arg(&file)
+            .env_remove("RUST_BACKTRACE")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&res.stderr).into_owned();
+        let shown = String::from_utf8_lossy(&text).into_owned();
+        let code = res.status.code();
+        prop_assert!(matches!(code, Some(0..=2)), "exit {:?} (signal or panic)\nstderr: {stderr}\n{shown}", res.status);
+        prop_assert!(!stderr.contains("panicked") && !stderr.contains("RUST_BACKTRACE"), "panic: {stderr}\n{shown}");
+        prop_assert!(res.stdout.is_empty(), "--quiet printed on stdout: {}", String::from_utf8_lossy(&res.stdout));
+        let written = files_under(&out);
+        match code {
+            Some(2) => {
+                prop_assert!(names_key_or_file(&stderr, &file), "exit 2 without a key or the file: {stderr:?}\n{shown}");
+                prop_assert!(written.is_empty(), "exit 2 but files were written: {written:?}\n{stderr}");
+            }
+            Some(c) => {
+                if c == 1 {
+                    prop_assert!(stderr.starts_with("error: "), "exit 1 without a reason: {stderr:?}");
+                }
+                for p in written.iter().filter(|p| p.extension().is_some_and(|e| e == "csv")) {
+                    let csv = std::fs::read_to_string(p).unwrap();
+                    prop_assert!(non_finite_field(&csv).is_none(), "{} holds {:?}\n{shown}", p.display(), non_finite_field(&csv));
+                }
+            }
+            None => unreachable!(),
+        }
+        *MUTATION_TALLY.lock().unwrap().entry(format!("exit {}", code.unwrap())).or_default() += 1;
+        let mut run = MUTATION_RUN.lock().unwrap();
+        run.0 += 1;
+        run.1 += start.elapsed().as_secs_f64();
+        if run.0 == MUTATION_CASES {
+            eprintln!("mutated_paper_toml: {} cases, {:.1} s", run.0, run.1);
+            for (k, v) in MUTATION_TALLY.lock().unwrap().iter() {
+                eprintln!("  {k}: {v}");
             }
         }
     }
