@@ -418,10 +418,9 @@ fn singular_local_steers_around_it() {
 
 /// physics.md §5 expects capture errors below 1e-9 m and §4 says a singularity must never be
 /// silently integrated through. With arm 1 of the paper starting at [28, −7, −8]° the local plan
-/// passes close to a J_g singularity between the checks (peak joint rate ≈ 500 rad/s), misses
-/// grapple point 0 by ≈ 0.54 m, and is still written with status `ok` and exit 0.
+/// crosses a J_g singularity between two steps (peak joint rate ≈ 500 rad/s, a 0.54 m capture
+/// miss before the crossing check existed): it must fail, not be written with status `ok`.
 #[test]
-#[ignore = "bug: local plan written with status ok although it misses the grapple point by 0.54 m"]
 fn local_status_ok_only_when_it_reaches_the_grapple_points() {
     let tmp = TempDir::new().unwrap();
     let out = tmp.path().join("out");

@@ -288,12 +288,13 @@ fn check_planner(scenario: &Scenario, name: &str) -> Result<Outcome, String> {
         }
         Err(e) if e.is_bad_input() => Err(format!("{name}: a valid scenario was refused as bad input: {e}")),
         Err(e @ Error::Singular { .. }) => {
-            let Error::Singular { t, measure, threshold, .. } = e else { unreachable!() };
+            let Error::Singular { t, ref detail, .. } = e else { unreachable!() };
             if !(t.is_finite() && (0.0..=scenario.plan.horizon).contains(&t)) {
                 return Err(format!("{name}: singularity reported at t = {t}, outside [0, T]"));
             }
-            if !(measure < threshold) {
-                return Err(format!("{name}: singularity reported with measure {measure:e} ≥ threshold {threshold:e}"));
+            // the reason is either a measure below its threshold or a crossing between steps
+            if !(detail.contains("is below plan.") || detail.contains("changed sign") || detail.contains("exactly singular") || detail.contains("vanished")) {
+                return Err(format!("{name}: singularity reported without a reason: {detail}"));
             }
             Ok(Outcome::Failed(e.status().expect("a singularity has a status").to_string()))
         }
@@ -358,12 +359,9 @@ proptest! {
         }
     }
 
-    /// The same scenarios, asserting the part of the property the planners currently break: a plan
+    /// The same scenarios, asserting the capture part of the property: a plan
     /// whose status says ok reaches its grapple points within 1e-6 m.
     #[test]
-    #[ignore = "bug: nominal/local report status ok for plans that pass close to a J_g singularity \
-                between the singularity checks and miss the grapple points (e.g. by 0.54 m); \
-                reproducer: rpl plan scenarios/paper.toml --planner local --set 'arms.0.joint_angles_deg=[28,-7,-8]'"]
     fn random_valid_scenarios_reach_grapple(spec in scenario_spec()) {
         let (text, sc) = load_valid(&spec)?;
         for name in ["nominal", "local"] {

@@ -5,10 +5,16 @@
 //! Both singularities are watched at every step ([`SingularityMonitor`]).
 
 use super::{Problem, SingularityMonitor, ZetaLaw, partition_error};
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// s, the largest integration step of a written plan whatever `samples` asks for (physics.md §5).
 pub const MAX_STEP: f64 = 0.01;
+
+/// rad, the largest change of any joint angle over one RK4 step. Beyond it the fixed step no
+/// longer resolves the motion (it happens when a path passes through or close to a singular
+/// configuration between two steps, with joint rates of hundreds of rad/s): the plan is refused
+/// with status `numerical_error` rather than written.
+pub const MAX_JOINT_STEP: f64 = 0.1;
 
 /// θ and θ̇ at each output time.
 #[derive(Debug, Clone, Default)]
@@ -66,7 +72,19 @@ pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], ma
             }
             let k4 = rate(&tmp, t + h)?;
             for j in 0..n {
-                theta[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+                let step = h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+                if !(step.abs() <= MAX_JOINT_STEP) {
+                    return Err(Error::Failed {
+                        status: "numerical_error".into(),
+                        message: format!(
+                            "joint q{} moves {:.3} rad in one {h:.4} s step at t = {t:.4} s (more than {MAX_JOINT_STEP} rad): \
+                             the path passes through or near a singular configuration between steps",
+                            j + 1,
+                            step.abs()
+                        ),
+                    });
+                }
+                theta[j] += step;
             }
         }
     }

@@ -19,7 +19,34 @@ use crate::trajectory::{Sample, Trajectory};
 /// shared by every planner.
 pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
     let integrated = integrate_times(problem, law, &problem.sample_times(), MAX_STEP)?;
-    sample_integrated(problem, law, &integrated)
+    let trajectory = sample_integrated(problem, law, &integrated)?;
+    check_capture(problem, &trajectory)?;
+    Ok(trajectory)
+}
+
+/// m, the largest end-effector position error at capture a written plan may have. The
+/// drift-free integration reaches 1e-12 m on smooth plans (physics.md §5 expects < 1e-9 m); a
+/// larger error means the fixed step could not follow the motion.
+pub const CAPTURE_TOLERANCE: f64 = 1e-6;
+
+/// Refuses a plan whose end-effectors miss the grapple points by more than
+/// [`CAPTURE_TOLERANCE`] (status `numerical_error`).
+pub fn check_capture(problem: &Problem, trajectory: &Trajectory) -> Result<()> {
+    let Some(last) = trajectory.samples.last() else { return Ok(()) };
+    for (k, (ee, g)) in last.ee.iter().zip(&problem.scenario.target.grapple).enumerate() {
+        let err = (ee[0] - g[0]).abs().max((ee[1] - g[1]).abs());
+        if !(err <= CAPTURE_TOLERANCE) {
+            return Err(crate::Error::Failed {
+                status: "numerical_error".into(),
+                message: format!(
+                    "arm {} ends {err:.3e} m from its grapple point (tolerance {CAPTURE_TOLERANCE:e} m): the \
+                     integration could not follow the reference; more plan.samples (a finer step) may help",
+                    k + 1
+                ),
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Samples a plan whose joint angles at the output times are `thetas`.
