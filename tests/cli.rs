@@ -414,7 +414,7 @@ fn singular_local_steers_around_it() {
     assert!(out.join("trajectory.csv").is_file());
 }
 
-// --- bugs found (ignored until the library is fixed) -----------------------------------------
+// --- regressions: bugs the property tests found ------------------------------------------------
 
 /// physics.md §5 expects capture errors below 1e-9 m and §4 says a singularity must never be
 /// silently integrated through. With arm 1 of the paper starting at [28, −7, −8]° the local plan
