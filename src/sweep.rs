@@ -351,19 +351,7 @@ pub struct Sweep {
 impl Sweep {
     /// Reads the scenario file and builds the sweep ([`Sweep::from_text`]).
     pub fn load(path: &Path, overrides: &[Override], specs: &[VarySpec]) -> Result<Sweep> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let text = String::from_utf8(bytes).map_err(|e| Error::Syntax {
-            path: path.to_path_buf(),
-            message: format!("not valid UTF-8 ({})", e.utf8_error()),
-        })?;
-        let stem = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .filter(|s| !s.is_empty())
-            .unwrap_or_else(|| "scenario".to_string());
+        let (text, stem) = crate::scenario::read_text(path)?;
         Sweep::from_text(&text, &stem, path, overrides, specs)
     }
 

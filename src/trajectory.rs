@@ -73,6 +73,27 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// The row of a run that produced no figures: its status, empty numeric fields.
+    pub fn failed(scenario: &str, planner: &str, status: &str, horizon: f64, iterations: usize, solve_seconds: f64) -> Summary {
+        Summary {
+            scenario: scenario.to_string(),
+            planner: planner.to_string(),
+            status: status.to_string(),
+            horizon,
+            objective: None,
+            ke_integral: None,
+            actuator_energy: None,
+            peak_power: None,
+            final_ke: None,
+            max_base_rate: None,
+            capture_pos_err: None,
+            capture_vel_err: None,
+            peak_joint_rate: None,
+            solve_seconds,
+            iterations,
+        }
+    }
+
     /// The column names of summary.csv, in order.
     pub const COLUMNS: [&'static str; 15] = [
         "scenario",

@@ -125,29 +125,15 @@ fn progress_bar(len: u64, verbosity: Verbosity) -> ProgressBar {
 /// The summary row with its result fields emptied and `status` set: for a point whose row
 /// cannot be written (a non-finite figure).
 fn blank(summary: &Summary, status: &str) -> Summary {
-    Summary {
-        status: status.to_string(),
-        objective: None,
-        ke_integral: None,
-        actuator_energy: None,
-        peak_power: None,
-        final_ke: None,
-        max_base_rate: None,
-        capture_pos_err: None,
-        capture_vel_err: None,
-        peak_joint_rate: None,
-        solve_seconds: if summary.solve_seconds.is_finite() {
-            summary.solve_seconds
-        } else {
-            0.0
-        },
-        horizon: if summary.horizon.is_finite() {
-            summary.horizon
-        } else {
-            0.0
-        },
-        ..summary.clone()
-    }
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+    Summary::failed(
+        &summary.scenario,
+        &summary.planner,
+        status,
+        finite(summary.horizon),
+        summary.iterations,
+        finite(summary.solve_seconds),
+    )
 }
 
 /// The bytes of the sweep's summary.csv. A row with a non-finite figure is written blank with

@@ -74,23 +74,7 @@ pub fn summarize(
 
 /// The summary row of a run that produced no plan.
 pub fn failed(problem: &Problem, planner: &str, status: &str, iterations: usize, solve_seconds: f64) -> Summary {
-    Summary {
-        scenario: problem.scenario.name.clone(),
-        planner: planner.to_string(),
-        status: status.to_string(),
-        horizon: problem.horizon,
-        objective: None,
-        ke_integral: None,
-        actuator_energy: None,
-        peak_power: None,
-        final_ke: None,
-        max_base_rate: None,
-        capture_pos_err: None,
-        capture_vel_err: None,
-        peak_joint_rate: None,
-        solve_seconds,
-        iterations,
-    }
+    Summary::failed(&problem.scenario.name, planner, status, problem.horizon, iterations, solve_seconds)
 }
 
 /// Slack allowed on every bound (physics.md §6): 1e-9 + 1e-6·bound.

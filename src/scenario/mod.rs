@@ -138,6 +138,14 @@ impl Override {
 /// or not TOML, [`Error::Argument`] for a malformed override key, [`Error::Invalid`] naming the
 /// dotted key otherwise.
 pub fn load(path: &Path, overrides: &[Override]) -> Result<Scenario> {
+    let (text, stem) = read_text(path)?;
+    from_str(&text, &stem, path, overrides)
+}
+
+/// The text of a scenario file and the name it defaults to (the file stem).
+///
+/// Errors: [`Error::Read`] when the file cannot be read, [`Error::Syntax`] when it is not UTF-8.
+pub fn read_text(path: &Path) -> Result<(String, String)> {
     let bytes = std::fs::read(path).map_err(|source| Error::Read {
         path: path.to_path_buf(),
         source,
@@ -151,7 +159,7 @@ pub fn load(path: &Path, overrides: &[Override]) -> Result<Scenario> {
         .map(|s| s.to_string_lossy().into_owned())
         .filter(|s| !s.is_empty())
         .unwrap_or_else(|| "scenario".to_string());
-    from_str(&text, &stem, path, overrides)
+    Ok((text, stem))
 }
 
 /// Same as [`load`] from TOML text; `default_name` stands in for the file stem and `origin` names
