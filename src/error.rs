@@ -55,6 +55,10 @@ pub enum Error {
     /// numerical breakdown). `status` is the summary.csv status word.
     #[error("{status}: {message}")]
     Failed { status: String, message: String },
+    /// Planner runs failed (`rpl plan` with several planners, or `--verify`); each entry names
+    /// the planner and its reason, e.g. `nominal: singular_jacobian at t = 19.8400 s: …`.
+    #[error("{}", .0.join("; "))]
+    Runs(Vec<String>),
     /// An output file could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Write {

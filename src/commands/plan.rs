@@ -123,7 +123,6 @@ pub fn run(config: &PlanConfig) -> Result<()> {
         print_summary(&scenario, &rows, &dir);
     }
     let mut failures: Vec<String> = runs.iter().filter_map(|r| r.failure.clone()).collect();
-    let mut status = runs.iter().find(|r| r.failure.is_some()).map(|r| r.summary.status.clone());
     if config.verify {
         for run in &runs {
             if let Some(out) = &run.output {
@@ -132,17 +131,12 @@ pub fn run(config: &PlanConfig) -> Result<()> {
                     if e.is_bad_input() {
                         return Err(e);
                     }
-                    status.get_or_insert_with(|| e.status().unwrap_or("verification_failed").to_string());
                     failures.push(format!("{}: {e}", run.summary.planner));
                 }
             }
         }
     }
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        Err(Error::Failed { status: status.unwrap_or_else(|| "failed".to_string()), message: failures.join("; ") })
-    }
+    if failures.is_empty() { Ok(()) } else { Err(Error::Runs(failures)) }
 }
 
 fn fmt(x: Option<f64>, prec: usize) -> String {
