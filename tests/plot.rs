@@ -2,14 +2,15 @@
 //! its legend sample), carries its axis labels and legend names; PNG output is a PNG; the robot
 //! figure's joint chain follows physics.md §1.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use rpl::config::{PlotConfig, PlotFormat, Verbosity};
-use rpl::model::{Arm, Base, Link, Model};
 use rpl::output::csv_io::trajectory_bytes;
 use rpl::output::plot::{joint_positions, plot_dir, robot_figure, trajectory_panels};
-use rpl::scenario::{Initial, OptimalSettings, PlanSettings, Scenario, Target};
+use rpl::scenario::Scenario;
 use rpl::trajectory::{Sample, Trajectory};
 
 /// 2 arms, 3 joints each, 101 samples over 30 s of smooth sines; `phase` tells planners apart.
@@ -202,60 +203,10 @@ fn the_command_and_binary_plot() {
 }
 
 fn scenario() -> Scenario {
-    let link = Link {
-        mass: 10.0,
-        length: 1.0,
-        inertia: 1.05,
-        com: 0.5,
-    };
-    let arm = |name: &str, mount: [f64; 2]| Arm {
-        name: name.into(),
-        mount,
-        mount_angle: 0.0,
-        links: vec![link.clone(), link.clone(), link.clone()],
-    };
-    let deg = std::f64::consts::PI / 180.0;
-    Scenario {
-        name: "paper".into(),
-        description: None,
-        source: String::new(),
-        model: Model::new(
-            Base {
-                mass: 500.0,
-                inertia: 83.61,
-            },
-            vec![arm("arm1", [0.5, 0.5]), arm("arm2", [0.5, -0.5])],
-        ),
-        initial: Initial {
-            base_position: [0.0, 0.0],
-            base_attitude: 0.0,
-            joint_angles: [80.0, -30.0, -30.0, -100.0, 60.0, 100.0].iter().map(|d| d * deg).collect(),
-        },
-        joint_limits: vec![None; 6],
-        target: Target {
-            center: [2.0, 1.0],
-            tumble_rate: 0.02,
-            grapple: vec![[2.0, 1.5], [2.0, 0.5]],
-            capture_velocity: vec![[-0.01, 0.0], [-0.01, 0.0]],
-        },
-        plan: PlanSettings {
-            horizon: 30.0,
-            samples: 101,
-            zeta: vec![0.0, 0.0],
-            feedback_gain: 2.0,
-            jacobian_threshold: 1e-4,
-            dependent_threshold: 1e-6,
-        },
-        optimal: OptimalSettings {
-            smoothing: 10.0,
-            zeta_bound: None,
-            joint_rate_limit: None,
-            intervals: 30,
-            degree: 3,
-            max_iterations: 100,
-            tolerance: 1e-8,
-        },
-    }
+    let mut sc = common::paper();
+    sc.name = "paper".into();
+    sc.plan.samples = 101;
+    sc
 }
 
 #[test]

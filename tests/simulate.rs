@@ -2,11 +2,13 @@
 //! of the dynamics, the integrator's tableau, and simulations of plans built here by an
 //! inverse-dynamics route (prescribed joint motions, and reactionless motions of the paper robot).
 
+mod common;
+
 use std::f64::consts::PI;
 use std::time::Instant;
 
 use rpl::model::{Arm, Base, Link, Model};
-use rpl::scenario::{Initial, OptimalSettings, PlanSettings, Scenario, Target};
+use rpl::scenario::{Initial, Scenario};
 use rpl::simulate::dynamics::{self, cholesky, inverse_dynamics_zero_momentum, mass_matrix, mass_matrix_rnea, rnea};
 use rpl::simulate::integrator::{tableau, Dop853, Dop853Settings};
 use rpl::simulate::kinematics::{n_coords, point_jacobian, Frames};
@@ -54,33 +56,7 @@ fn odd_model() -> Model {
 }
 
 fn scenario(model: Model, initial: Initial, grapple: Vec<[f64; 2]>) -> Scenario {
-    let a = model.n_arms();
-    Scenario {
-        name: "test".into(),
-        description: None,
-        source: String::new(),
-        joint_limits: vec![None; model.n_joints()],
-        model,
-        initial,
-        target: Target { center: [2.0, 1.0], tumble_rate: 0.0, capture_velocity: vec![[0.0; 2]; grapple.len()], grapple },
-        plan: PlanSettings {
-            horizon: 30.0,
-            samples: 3001,
-            zeta: vec![0.0; a],
-            feedback_gain: 2.0,
-            jacobian_threshold: 1e-4,
-            dependent_threshold: 1e-6,
-        },
-        optimal: OptimalSettings {
-            smoothing: 10.0,
-            zeta_bound: None,
-            joint_rate_limit: None,
-            intervals: 30,
-            degree: 3,
-            max_iterations: 100,
-            tolerance: 1e-8,
-        },
-    }
+    common::scenario_for(model, initial, grapple, [2.0, 1.0], 0.0)
 }
 
 /// A small deterministic pseudo-random generator (xorshift), values in [-1, 1).

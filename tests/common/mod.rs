@@ -18,16 +18,23 @@ pub fn scenario_with(arms: Vec<([f64; 2], Vec<f64>, Vec<Link>)>, grapple: Vec<[f
         model_arms.push(Arm { name: format!("arm{}", k + 1), mount, mount_angle: 0.0, links });
     }
     let model = Model::new(Base { mass: 500.0, inertia: 83.61 }, model_arms);
+    let initial = Initial { base_position: [0.0, 0.0], base_attitude: 0.0, joint_angles: angles };
+    scenario_for(model, initial, grapple, center, tumble)
+}
+
+/// A scenario for `model` starting at `initial`, with the default settings of interface.md
+/// (T = 30 s, 3001 samples, ζ̇ = 0, K = 2, no bounds) and tumble-derived capture velocities.
+pub fn scenario_for(model: Model, initial: Initial, grapple: Vec<[f64; 2]>, center: [f64; 2], tumble: f64) -> Scenario {
     let n = model.n_joints();
     let a = model.n_arms();
     let capture_velocity =
         grapple.iter().map(|g| [-tumble * (g[1] - center[1]), tumble * (g[0] - center[0])]).collect();
     Scenario {
         name: "test".into(),
-        source: String::new(),
         description: None,
+        source: String::new(),
         model,
-        initial: Initial { base_position: [0.0, 0.0], base_attitude: 0.0, joint_angles: angles },
+        initial,
         joint_limits: vec![None; n],
         target: Target { center, tumble_rate: tumble, grapple, capture_velocity },
         plan: PlanSettings {
