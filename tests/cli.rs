@@ -2,6 +2,9 @@
 //! validation failure exits 2 naming its key and writes nothing; the output layout, headers,
 //! `--quiet` and the default output folder; and the singular scenario (physics.md §4).
 
+mod common;
+use common::files_under;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -19,22 +22,6 @@ fn scenario(name: &str) -> PathBuf {
 
 fn paper_text() -> String {
     std::fs::read_to_string(scenario("paper")).unwrap()
-}
-
-/// Every file under `dir`, recursively (nothing when it does not exist).
-fn files_under(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                out.extend(files_under(&p));
-            } else {
-                out.push(p);
-            }
-        }
-    }
-    out
 }
 
 fn text(bytes: &[u8]) -> String {

@@ -13,8 +13,11 @@
 //!
 //! Run `cargo test --test robustness -- --nocapture` to see the tallies.
 
+mod common;
+use common::files_under;
+
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 use std::sync::Mutex;
 
@@ -514,22 +517,6 @@ fn apply(text: &mut Vec<u8>, m: &Mutation) {
 
 fn paper_bytes() -> Vec<u8> {
     std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).expect("paper.toml")
-}
-
-/// Every file under `dir`, recursively.
-fn files_under(dir: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
-            let p = e.path();
-            if p.is_dir() {
-                out.extend(files_under(&p));
-            } else {
-                out.push(p);
-            }
-        }
-    }
-    out
 }
 
 /// A field that reads as a NaN or an infinity (`NaN`, `inf`, `-inf`, `infinity`, …).
