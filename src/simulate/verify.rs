@@ -66,7 +66,9 @@ fn h2_law(h: f64, at_100hz: f64, at_1khz: f64) -> f64 {
     let (h100, h1k) = (1e-2f64, 1e-3f64);
     let c = (at_100hz - at_1khz) / (h100 * h100 - h1k * h1k);
     let floor = at_1khz - c * h1k * h1k;
-    floor + c * h * h
+    let tol = floor + c * h * h;
+    // exactly the stated bounds at (and between) the two anchor rates, whatever the rounding
+    if h <= h100 * (1.0 + 1e-9) { tol.min(at_100hz) } else { tol }
 }
 
 impl Figures {
