@@ -260,3 +260,37 @@ fn robot_figure_draws_base_arms_paths_and_target() {
     assert!(e.is_bad_input() && e.to_string().contains("6 joints"), "{e}");
     assert!(!d.join("bad.svg").exists());
 }
+
+#[test]
+fn plots_the_paper_scenario_planned_by_rpl() {
+    let d = fresh("paper");
+    let st = Command::new(env!("CARGO_BIN_EXE_rpl"))
+        .arg("plan")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml"))
+        .args(["--quiet", "--set", "plan.samples=301", "--out"])
+        .arg(&d)
+        .status()
+        .unwrap();
+    assert_eq!(st.code(), Some(0));
+    let report = plot_dir(&d, PlotFormat::Svg).unwrap();
+    // 7 figures per planner (6 panels + the robot, since rpl plan saved scenario.toml) + 3 comparisons
+    assert_eq!(report.written.len(), 3 * 7 + 3, "{:?}", report.written);
+    for p in ["nominal", "local", "optimal"] {
+        let dir = d.join(p);
+        check_svg(&dir.join("velocities.svg"), 4, &["t (s)", "velocity (m/s)", "ee1_vx", "ee2_vy"]);
+        check_svg(&dir.join("zeta.svg"), 4, &["t (s)", "rate (rad/s)", "zeta1", "zeta2", "ee1_rate", "ee2_rate"]);
+        check_svg(&dir.join("base_rate.svg"), 1, &["t (s)", "base rate (rad/s)", "base_rate"]);
+        check_svg(&dir.join("energy.svg"), 2, &["t (s)", "energy (J)", "ke", "energy"]);
+        check_svg(&dir.join("power.svg"), 1, &["t (s)", "power (W)", "power"]);
+        check_svg(&dir.join("joints.svg"), 12, &["joint angle (rad)", "joint rate (rad/s)", "q1", "dq6"]);
+        // Fig. 1: base, both arms at t = 0 and at capture, both end-effector paths
+        check_svg(
+            &dir.join("robot.svg"),
+            8,
+            &["x (m)", "y (m)", "base t=0", "arm1 t=30", "arm2 t=0", "ee1 path", "ee2 path", "grapple points", "target centre"],
+        );
+    }
+    check_svg(&d.join("compare_ke.svg"), 3, &["kinetic energy (J)", "nominal", "local", "optimal"]);
+    check_svg(&d.join("compare_power.svg"), 3, &["power (W)", "nominal", "local", "optimal"]);
+    check_svg(&d.join("compare_energy.svg"), 3, &["actuator energy (J)", "nominal", "local", "optimal"]);
+}
