@@ -5,7 +5,14 @@
 //! * [`collocation`]: LGR nodes, weights and differentiation matrices;
 //! * [`spline`]: the C¹ control (cubic Hermite ζ̇, exact ∫‖ζ̈‖², Bernstein bounds);
 //! * [`transcription`]: hp-LGR direct collocation of the problem as a sparse NLP;
-//! * [`sqp`]: Gauss–Newton SQP with an ℓ1 merit line search and an elastic mode, QPs by clarabel.
+//! * [`sqp`]: SQP with the exact Lagrangian Hessian (convexified by an augmented Lagrangian), an
+//!   ℓ1 merit line search and an elastic mode, QPs by clarabel;
+//! * [`certificate`]: a proof from the geometry alone that a joint-rate limit cannot be met
+//!   (status `infeasible` before any solve).
+//!
+//! When the initial guess (the local plan) lies far outside the joint limits, the limits are
+//! first relaxed to hold at the guess and then tightened to their values in warm-started stages
+//! (continuation), so the SQP never starts far from feasibility.
 //!
 //! The plan written is not the collocation polynomial: θ is re-integrated with the drift-free
 //! reactionless kinematics (`integrate` + `sample_plan`) under the optimal spline ζ̇(t), so it is
@@ -17,6 +24,7 @@
 //! Settings (`[optimal]`): `intervals` (N, default 30), `degree` (LGR points per interval,
 //! default 3), `max_iterations` (default 100), `tolerance` (unscaled KKT tolerance, default 1e-8).
 
+pub mod certificate;
 pub mod collocation;
 pub mod spline;
 pub mod sqp;
@@ -36,7 +44,7 @@ use crate::error::{Error, Result};
 use crate::reactionless::{Problem, ZetaLaw, integrate, partition_error, sample_plan};
 use crate::trajectory::Trajectory;
 use spline::{Spline, SplineLaw};
-use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus};
+use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
 use transcription::{Margins, Transcription};
 
 /// How often the bounds are tightened and the SQP resumed when the written plan breaks one.
@@ -46,6 +54,18 @@ pub const REFINEMENTS: usize = 4;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Optimal;
 
+/// Where one solve's wall time went (seconds).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SolveTimings {
+    /// the initial guess: the local plan's spline and its states at the points
+    pub guess: f64,
+    /// the SQP (all refinements), with its own split
+    pub sqp: f64,
+    pub sqp_detail: SqpTimings,
+    /// re-integration and sampling of the written plan (all refinements)
+    pub output: f64,
+}
+
 /// Everything one optimal solve produced.
 #[derive(Debug, Clone)]
 pub struct OptimalSolution {
@@ -53,7 +73,8 @@ pub struct OptimalSolution {
     /// why the solve did not converge
     pub reason: Option<String>,
     pub spline: Spline,
-    /// the written plan (None when the solve failed before one could be integrated)
+    /// the written plan (re-integrated and sampled; a solve whose plan cannot be integrated
+    /// returns an error instead)
     pub trajectory: Trajectory,
     /// J of the written plan: trapezoid ∫KE + w ∫‖ζ̈‖²
     pub objective: f64,
@@ -66,6 +87,7 @@ pub struct OptimalSolution {
     pub x: Vec<f64>,
     pub intervals: usize,
     pub degree: usize,
+    pub timings: SolveTimings,
 }
 
 /// s, the largest RK4 step of the helper integrations (as physics.md §5).
@@ -118,6 +140,19 @@ pub fn integrate_with_step<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64]
 /// dζ̇_local/dt along the motion (one dual evaluation along (θ̇, 1)); z_0 = 0 (start at rest).
 pub fn local_spline(problem: &Problem, mesh: &[f64]) -> Result<Spline> {
     let thetas = integrate_with_step(problem, &LocalMin, mesh, transcription::PROJECTION_STEP)?;
+    local_spline_at(problem, mesh, &thetas)
+}
+
+/// The initial guess of a transcription: the local plan's spline (as [`local_spline`]) and the
+/// local plan's θ at every point, from one integration (the mesh nodes are points).
+pub fn local_guess(problem: &Problem, tr: &Transcription) -> Result<(Spline, Vec<Vec<f64>>)> {
+    let times = tr.times();
+    let thetas = integrate_with_step(problem, &LocalMin, &times, transcription::PROJECTION_STEP)?;
+    let at_nodes: Vec<Vec<f64>> = (0..tr.mesh.len()).map(|k| thetas[(k * tr.d).min(thetas.len() - 1)].clone()).collect();
+    Ok((local_spline_at(problem, &tr.mesh, &at_nodes)?, thetas))
+}
+
+fn local_spline_at(problem: &Problem, mesh: &[f64], thetas: &[Vec<f64>]) -> Result<Spline> {
     let mut z = Vec::with_capacity(mesh.len());
     let mut u = Vec::with_capacity(mesh.len());
     for (k, (th, &t)) in thetas.iter().zip(mesh).enumerate() {
@@ -137,6 +172,28 @@ pub fn written_plan(problem: &Problem, spline: &Spline) -> Result<(Trajectory, f
     let traj = sample_plan(problem, &law, &thetas)?;
     let j = metrics::trapezoid(&traj, |s| s.ke) + problem.scenario.optimal.smoothing * spline.slope_energy();
     Ok((traj, j))
+}
+
+/// Continuation on the joint limits starts when the initial guess lies more than this (rad)
+/// outside them: the limits are first relaxed to hold at the guess, then tightened stage by
+/// stage (each stage warm-started from the last), with adaptive stage lengths.
+const CONTINUATION_START: f64 = 1e-2;
+/// KKT tolerance of the intermediate stages.
+const STAGE_TOLERANCE: f64 = 1e-5;
+/// At most this many continuation stages.
+const MAX_STAGES: usize = 40;
+
+/// How far θ at the given points lies outside the joint limits (rad, 0 within).
+fn angle_excess(problem: &Problem, thetas: &[Vec<f64>]) -> f64 {
+    let mut e = 0.0f64;
+    for th in thetas {
+        for (q, lim) in th.iter().zip(&problem.scenario.joint_limits) {
+            if let Some((lo, hi)) = *lim {
+                e = e.max(q - hi).max(lo - q);
+            }
+        }
+    }
+    e
 }
 
 /// How far the written plan exceeds the joint-angle and joint-rate bounds (0 when within).
@@ -162,17 +219,67 @@ fn excess(problem: &Problem, traj: &Trajectory) -> (f64, f64) {
 pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: impl FnMut(&IterInfo)) -> Result<OptimalSolution> {
     let opt = &problem.scenario.optimal;
     let settings = SqpSettings { max_iterations: opt.max_iterations.max(1), tolerance: opt.tolerance };
+    if let Some(reason) = certificate::rate_limit_infeasible(problem) {
+        return Err(Error::Failed { status: "infeasible".into(), message: reason });
+    }
+    let mut timings = SolveTimings::default();
+    let clock = Instant::now();
     let mut margins = Margins::default();
     let mut tr = Transcription::new(problem, intervals, degree, margins);
-    let guess = local_spline(problem, &tr.mesh)?;
-    let thetas = integrate_with_step(problem, &SplineLaw(&guess), &tr.times(), transcription::PROJECTION_STEP)?;
+    let (guess, thetas) = local_guess(problem, &tr)?;
     let mut x = tr.pack(&guess, &thetas);
+    timings.guess = clock.elapsed().as_secs_f64();
     let mut iterations = 0;
+    let mut run = |tr: &Transcription, x: Vec<f64>, warm, settings, timings: &mut SolveTimings, iterations: &mut usize| {
+        let clock = Instant::now();
+        let res = sqp::solve(tr, x, warm, settings, &mut report);
+        timings.sqp += clock.elapsed().as_secs_f64();
+        let d = &mut timings.sqp_detail;
+        d.linearize += res.timings.linearize;
+        d.qp += res.timings.qp;
+        d.search += res.timings.search;
+        d.qp_solves += res.timings.qp_solves;
+        d.projections += res.timings.projections;
+        *iterations += res.iterations;
+        res
+    };
+    // continuation on the joint limits when the guess lies far outside them
+    let mut warm = None;
+    let start_relax = angle_excess(problem, &thetas);
+    if start_relax > CONTINUATION_START {
+        let stage = SqpSettings { tolerance: settings.tolerance.max(STAGE_TOLERANCE), ..settings };
+        let mut relax = start_relax;
+        let mut step = start_relax / 4.0;
+        let mut stages = 0;
+        while relax > 0.0 {
+            let target = if relax - step < 0.1 * step { 0.0 } else { relax - step };
+            stages += 1;
+            let tr_s = Transcription::new(problem, intervals, degree, Margins { angle: -target, rate: 0.0 });
+            let res = run(&tr_s, x.clone(), warm.clone(), stage, &mut timings, &mut iterations);
+            if res.status == SqpStatus::Converged {
+                relax = target;
+                x = res.x;
+                warm = Some((res.y, res.z));
+                step *= 1.5;
+            } else {
+                step *= 0.5;
+            }
+            if step < 1e-3 * start_relax || stages >= MAX_STAGES {
+                return Err(Error::Failed {
+                    status: SqpStatus::MaxIterations.word().into(),
+                    message: format!(
+                        "the joint limits could not be reached from the initial guess (continuation stalled {relax:.3e} rad \
+                         outside them after {stages} stages, {iterations} SQP iterations)"
+                    ),
+                });
+            }
+        }
+    }
     let mut round = 0;
     loop {
-        let res = sqp::solve(&tr, x, settings, &mut report);
-        iterations += res.iterations;
+        let res = run(&tr, x, warm.take(), settings, &mut timings, &mut iterations);
         x = res.x;
+        warm = Some((res.y.clone(), res.z.clone()));
         let spline = tr.spline(&x);
         if res.status == SqpStatus::Infeasible {
             return Err(Error::Failed {
@@ -180,7 +287,10 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
                 message: res.reason.unwrap_or_else(|| "the bounds cannot all be met".into()),
             });
         }
-        let (trajectory, objective) = match written_plan(problem, &spline) {
+        let clock = Instant::now();
+        let written = written_plan(problem, &spline);
+        timings.output += clock.elapsed().as_secs_f64();
+        let (trajectory, objective) = match written {
             Ok(p) => p,
             Err(e) if res.status != SqpStatus::Converged => {
                 return Err(Error::Failed {
@@ -215,6 +325,7 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
             x,
             intervals: tr.intervals,
             degree: tr.d,
+            timings,
         });
     }
 }
