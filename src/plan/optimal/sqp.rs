@@ -1,15 +1,20 @@
 //! Sequential quadratic programming for the transcribed problem ([`Nlp`]).
 //!
-//! Each iteration linearizes the constraints and models the objective with the Gauss–Newton
-//! Hessian JᵣᵀJᵣ (J = ½‖r‖², so the model is convex), and clarabel solves the QP subproblem
-//! min ½ pᵀBp + ∇fᵀp s.t. c_eq + A_eq p = 0, c_in + A_in p ≤ 0
-//! on a [`QpSolver`] whose sparsity pattern is fixed for all iterations. The step is globalized
-//! by a backtracking (Armijo) line search on the ℓ1 merit φ = f + ν(‖c_eq‖₁ + ‖max(0, c_in)‖₁),
-//! ν ≥ 1.5·max|multiplier|. When a linearization is infeasible the iteration switches to the
-//! elastic QP (nonnegative slacks v on every inequality, ρ Σ v added to the model,
-//! ρ = the merit weight): its step decreases the ℓ1 infeasibility. If the elastic problem
-//! becomes stationary while a constraint is still violated, the bounds cannot all be met:
-//! status `infeasible`, naming the worst constraint.
+//! Each iteration linearizes the constraints and solves, with clarabel, the QP subproblem
+//! min ½ pᵀBp + ∇fᵀp + ½ρ‖A_eq p + c_eq‖² s.t. c_eq + A_eq p = 0, c_in + A_in p ≤ 0
+//! on a [`QpSolver`] whose sparsity pattern is fixed for all iterations. B is the Gauss–Newton
+//! matrix JᵣᵀJᵣ (J = ½‖r‖²) on the first iteration of a cold start, and the exact Hessian of the
+//! Lagrangian (residual and constraint curvature included, [`Nlp::hessian`]) on every other one.
+//! The augmented-Lagrangian term vanishes on the linearized constraints, so it leaves the QP's
+//! solution unchanged while making it convex (ρ grows tenfold while clarabel rejects the QP; when
+//! no ρ ≤ 1e4 works, B is replaced by its block-wise PSD part). The step is globalized by a
+//! backtracking (Armijo) line search on the ℓ1 merit φ = f + ν(‖c_eq‖₁ + ‖max(0, c_in)‖₁),
+//! ν ≥ 1.5·max|multiplier|, with a second-order correction of the full step and a feasibility
+//! restoration (the states re-simulated under the trial control, [`Nlp::project`]). When a
+//! linearization is infeasible the iteration switches to the elastic QP (nonnegative slacks v
+//! on every inequality, ρ Σ v added to the model, ρ = the merit weight): its step decreases
+//! the ℓ1 infeasibility. If the elastic problem becomes stationary while a constraint is still
+//! violated, the bounds cannot all be met: status `infeasible`, naming the worst constraint.
 //!
 //! **Termination** on the unscaled KKT residuals at the iterate, with multipliers y (defects) and
 //! z ≥ 0 (inequalities) from the last QP:
@@ -78,10 +83,28 @@ pub struct SqpSettings {
     pub tolerance: f64,
 }
 
+/// Where the SQP's wall time went (seconds) and how many QPs it solved.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct SqpTimings {
+    /// values, derivatives and QP Hessians ([`Nlp::linearize`])
+    pub linearize: f64,
+    /// clarabel solves (subproblems, retries, second-order corrections)
+    pub qp: f64,
+    /// line-search trial points and restorations
+    pub search: f64,
+    pub qp_solves: usize,
+    /// restorations tried (re-simulations of the states)
+    pub projections: usize,
+}
+
 /// The result: the last iterate (always returned), its status and figures.
 #[derive(Debug, Clone)]
 pub struct SqpResult {
+    pub timings: SqpTimings,
     pub x: Vec<f64>,
+    /// the multipliers of the last QP (equalities, inequalities), for a warm start
+    pub y: Vec<f64>,
+    pub z: Vec<f64>,
     pub status: SqpStatus,
     pub iterations: usize,
     pub kkt: Kkt,
@@ -195,7 +218,15 @@ impl Augment {
 /// linearized constraints, so the QP's solution and multipliers are those of the exact-Hessian
 /// QP (ρ grows tenfold while clarabel rejects the QP as nonconvex). When no ρ ≤ 1e6 works, the
 /// block-wise convexified Hessian (negative eigenvalues clipped) is used.
-pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: impl FnMut(&IterInfo)) -> SqpResult {
+/// `warm` gives starting multipliers (y, z) from an earlier solve of a problem of the same
+/// structure; without them the first QP uses the Gauss–Newton Hessian.
+pub fn solve<N: Nlp>(
+    nlp: &N,
+    x0: Vec<f64>,
+    warm: Option<(Vec<f64>, Vec<f64>)>,
+    settings: SqpSettings,
+    mut report: impl FnMut(&IterInfo),
+) -> SqpResult {
     let s0 = nlp.structure().clone();
     let aug = Augment::new(&s0);
     let mut s = s0.clone();
@@ -205,11 +236,34 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
     let mut elastic_qp: Option<QpSolver> = None;
     let es = elastic_structure(&s);
     let mut x = x0;
-    let mut y = vec![0.0; s.m_eq];
-    let mut z = vec![0.0; s.m_in];
+    let (mut y, mut z) = match warm {
+        Some((y, z)) if y.len() == s.m_eq && z.len() == s.m_in => (y, z),
+        _ => (vec![0.0; s.m_eq], vec![0.0; s.m_in]),
+    };
+    let warm_started = y.iter().chain(&z).any(|v| *v != 0.0);
     let mut nu = 1.0f64;
     let tol = settings.tolerance;
+    let tm = std::cell::Cell::new(SqpTimings::default());
+    macro_rules! timed {
+        ($field:ident, $e:expr) => {{
+            let t0 = std::time::Instant::now();
+            let r = $e;
+            let mut c = tm.get();
+            c.$field += t0.elapsed().as_secs_f64();
+            if stringify!($field) == "qp" {
+                c.qp_solves += 1;
+            }
+            if stringify!($e).contains("project") {
+                c.projections += 1;
+            }
+            tm.set(c);
+            r
+        }};
+    }
     let fail = |x: Vec<f64>, values: Values, status, iterations, kkt, reason: &str| SqpResult {
+        timings: tm.get(),
+        y: vec![],
+        z: vec![],
         x,
         status,
         iterations,
@@ -217,7 +271,7 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
         values,
         reason: Some(reason.to_string()),
     };
-    let Some(mut lin) = nlp.linearize(&x, &y, &z) else {
+    let Some(mut lin) = timed!(linearize, nlp.linearize(&x)) else {
         let values = Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] };
         return fail(x, values, SqpStatus::NumericalError, 0, Kkt::default(), "the model cannot be evaluated at the initial guess");
     };
@@ -232,7 +286,7 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
         let merit = lin.values.f + nu * violation(&lin.values);
         report(&IterInfo { iter, restored: last_restored, corrected: last_corrected, objective: lin.values.f, kkt: k, step, merit, elastic: elastic_qp.is_some(), qp_iterations: 0 });
         if iter > 0 && k.stationarity <= tol && k.primal <= tol && k.complementarity <= tol {
-            return SqpResult { x, status: SqpStatus::Converged, iterations: iter, kkt: k, values: lin.values, reason: None };
+            return SqpResult { timings: tm.get(), x, y, z, status: SqpStatus::Converged, iterations: iter, kkt: k, values: lin.values, reason: None };
         }
         if iter == settings.max_iterations {
             break;
@@ -240,7 +294,18 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
         // QP subproblem
         let b_eq: Vec<f64> = lin.values.c_eq.iter().map(|c| -c).collect();
         let b_in: Vec<f64> = lin.values.c_in.iter().map(|c| -c).collect();
-        let exact = iter > 0;
+        // the exact Hessian every iteration but the first of a cold start (a frozen or
+        // Gauss–Newton Hessian was tried: it needs tens to hundreds of iterations here)
+        let exact = iter > 0 || warm_started;
+        if exact {
+            match timed!(linearize, nlp.hessian(&x, &y, &z)) {
+                Some((p, c)) => {
+                    lin.p = p;
+                    lin.p_convex = c;
+                }
+                None => return fail(x, lin.values, SqpStatus::NumericalError, iter, k, "the model's curvature cannot be evaluated"),
+            }
+        }
         let qp_objective = |rho: f64, c_eq: &[f64], convex: bool| -> (Vec<f64>, Vec<f64>) {
             let mut p = if convex { lin.p_convex.clone() } else { lin.p.clone() };
             p.extend(aug.values(&lin.a_eq, rho));
@@ -258,7 +323,7 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
                 let mut r = (rho / 10.0).max(1e-2);
                 while r <= 1e4 {
                     let (p, q) = qp_objective(r, &lin.values.c_eq, false);
-                    let sol = qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in);
+                    let sol = timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in));
                     if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) {
                         found = Some(sol);
                         break;
@@ -271,10 +336,10 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
                         hess_mode = (r, false);
                         sol
                     }
-                    None => qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in),
+                    None => timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in)),
                 }
             } else {
-                qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in)
+                timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in))
             }
         };
         let mut elastic = false;
@@ -289,7 +354,7 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
             ain.extend(std::iter::repeat_n(-1.0, s.m_in));
             let mut bin = b_in.clone();
             bin.extend(std::iter::repeat_n(0.0, s.m_in));
-            let mut es_sol = eqp.solve(&p_el, &q, &lin.a_eq, &b_eq, &ain, &bin);
+            let mut es_sol = timed!(qp, eqp.solve(&p_el, &q, &lin.a_eq, &b_eq, &ain, &bin));
             es_sol.x.truncate(s.n);
             es_sol.z.truncate(s.m_in);
             sol = es_sol;
@@ -325,15 +390,14 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
                 let phi = v.f + nu * violation(v);
                 phi <= phi0 + 1e-4 * alpha * dphi || (phi - phi0).abs() <= 1e-14 * phi0.abs().max(1.0)
             };
-            if nlp.values(&trial).is_some_and(|v| ok(&v)) {
+            let vt = timed!(search, nlp.values(&trial));
+            if vt.as_ref().is_some_and(ok) {
                 accepted = Some(trial);
                 break;
             }
             // second-order correction (full step only): the same QP with the constraints'
             // values at the trial point, c(x + p) − A p, which counters the Maratos effect
-            if alpha == 1.0 && !elastic
-                && let Some(vt) = nlp.values(&trial)
-            {
+            if alpha == 1.0 && !elastic && let Some(vt) = vt {
                 let mut beq = vt.c_eq.clone();
                 for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&lin.a_eq) {
                     beq[r] -= v * p[c];
@@ -346,10 +410,10 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
                 bin.iter_mut().for_each(|v| *v = -*v);
                 let c_hat: Vec<f64> = beq.iter().map(|v| -v).collect();
                 let (pp, qq) = qp_objective(hess_mode.0, &c_hat, hess_mode.1);
-                let soc = qp.solve(&pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin);
+                let soc = timed!(qp, qp.solve(&pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin));
                 if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
                     let t2: Vec<f64> = x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
-                    if nlp.values(&t2).is_some_and(|v| ok(&v)) {
+                    if timed!(search, nlp.values(&t2)).is_some_and(|v| ok(&v)) {
                         accepted = Some(t2);
                         corrected = true;
                         break;
@@ -357,8 +421,8 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
                 }
             }
             // restoration: keep the control step, re-simulate the states
-            if let Some(proj) = nlp.project(&trial)
-                && nlp.values(&proj).is_some_and(|v| ok(&v))
+            if let Some(proj) = timed!(search, nlp.project(&trial))
+                && timed!(search, nlp.values(&proj)).is_some_and(|v| ok(&v))
             {
                 accepted = Some(proj);
                 restored = true;
@@ -384,10 +448,10 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
         last_restored = restored;
         last_corrected = corrected;
         let viol_before = viol0;
-        match nlp.linearize(&x, &y, &z) {
+        match timed!(linearize, nlp.linearize(&x)) {
             Some(l) => lin = l,
             None => {
-                let values = nlp.values(&x).unwrap_or(Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] });
+                let values = timed!(search, nlp.values(&x)).unwrap_or(Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] });
                 return fail(x, values, SqpStatus::NumericalError, iter + 1, k, "the model cannot be evaluated at the new iterate");
             }
         }
@@ -411,11 +475,15 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
                     nlp.describe_inequality(worst.0),
                     worst.1
                 );
+                let k = kkt(&s, &lin, &y, &z);
                 return SqpResult {
+                    timings: tm.get(),
                     x,
+                    y,
+                    z,
                     status: SqpStatus::Infeasible,
                     iterations: iter + 1,
-                    kkt: kkt(&s, &lin, &y, &z),
+                    kkt: k,
                     values: lin.values,
                     reason: Some(reason),
                 };
@@ -424,7 +492,10 @@ pub fn solve<N: Nlp>(nlp: &N, x0: Vec<f64>, settings: SqpSettings, mut report: i
     }
     let k = kkt(&s, &lin, &y, &z);
     SqpResult {
+        timings: tm.get(),
         x,
+        y,
+        z,
         status: SqpStatus::MaxIterations,
         iterations: settings.max_iterations,
         kkt: k,

@@ -32,7 +32,7 @@ use super::collocation::Lgr;
 use super::spline::{GAUSS3, Spline, SplineLaw, slope_weights, value_weights};
 
 /// s, the RK4 step of the feasibility restoration (re-simulation of θ under a control).
-pub const PROJECTION_STEP: f64 = 0.05;
+pub const PROJECTION_STEP: f64 = 0.25;
 use crate::model::Scalar;
 use crate::qp::QpStructure;
 use crate::reactionless::Problem;
@@ -70,9 +70,12 @@ pub trait Nlp {
     fn structure(&self) -> &QpStructure;
     /// None when the model cannot be evaluated at x (a singular partitioning).
     fn values(&self, x: &[f64]) -> Option<Values>;
-    /// Values, derivatives and the QP Hessian at x for the multipliers y (equalities) and
-    /// z (inequalities).
-    fn linearize(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<Linearization>;
+    /// Values, first derivatives and the Gauss–Newton Hessian at x.
+    fn linearize(&self, x: &[f64]) -> Option<Linearization>;
+    /// The exact Hessian of the Lagrangian at x for the multipliers y (equalities) and
+    /// z (inequalities), and the same made positive semidefinite block by block, in the order of
+    /// the structure's P.
+    fn hessian(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<(Vec<f64>, Vec<f64>)>;
     /// x with its states replaced by a re-simulation of its control (feasibility restoration);
     /// None when that is impossible.
     fn project(&self, x: &[f64]) -> Option<Vec<f64>>;
@@ -156,6 +159,24 @@ fn rates_and_residual_z<D: Scalar>(problem: &Problem, theta: &[D], t: f64, z: &[
     let l = cholesky(&affine.inertia.h, n)?;
     let r: Vec<D> = (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * f[k])).collect();
     Some((f, r, g_and_ltg_pack(&affine.g, &l, n)))
+}
+
+/// F = b + Gζ̇, r = LᵀF, the columns of G and of LᵀG at one point, all in the scalar `D`
+/// (ζ̇ a constant).
+fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64]) -> Option<(Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>)> {
+    let affine = problem.affine(theta, D::c(t)).ok()?;
+    let n = theta.len();
+    let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
+    let f = affine.rates(&z);
+    let l = cholesky(&affine.inertia.h, n)?;
+    let lt = |v: &[D]| -> Vec<D> { (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k])).collect() };
+    let r = lt(&f);
+    let ltg = affine.g.iter().map(|col| lt(col)).collect();
+    Some((f, r, affine.g, ltg))
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// [G columns ++ LᵀG columns] as real parts.
@@ -472,7 +493,8 @@ impl<'a, 'p> Transcription<'a, 'p> {
     /// The QP Hessian with the constraints' curvature: the Lagrangian
     /// ℒ = J + yᵀc_eq + zᵀc_in is a sum over points of ℓ_p(θ_p, ζ̇_p) (KE residual, the
     /// nonlinear part of the defect −(h/2)F and the rate rows) plus the exact quadratic
-    /// smoothing term. Each ℓ_p's (n + A)² Hessian is computed exactly (hyper-dual numbers),
+    /// smoothing term. Each ℓ_p's (n + A)² Hessian is computed exactly (its θθ block by
+    /// hyper-dual numbers, the blocks with ζ̇, in which F is affine, from first derivatives),
     /// made positive semidefinite by clipping negative eigenvalues to zero, and mapped onto the
     /// variables through the spline weights; the result is listed in the order of `build_structure`.
     fn lagrangian_hessian(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
@@ -495,28 +517,54 @@ impl<'a, 'p> Transcription<'a, 'p> {
             let th = self.theta(x, p);
             let zeta = self.zeta_at(x, p);
             let t = self.time(p);
-            let yv: Vec<f64> = (0..n).map(|i| y[p * n + i]).collect();
-            let ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
-                let (f, r, _) = rates_and_residual_z(self.problem, &hd[..n], t, &hd[n..])?;
-                let mut v = r.iter().fold(HyperDual64::from(0.0), |acc, &ri| acc + ri * ri) * (0.5 * c);
-                for i in 0..n {
-                    v += f[i] * (rate_mult[p][i] - 0.5 * h * yv[i]);
-                }
-                Some(v)
-            };
-            let base: Vec<f64> = th.iter().chain(&zeta).copied().collect();
+            // μ: the multipliers of F at this point (rate rows and the defects' −(h/2)F)
+            let mu: Vec<f64> = (0..n).map(|i| rate_mult[p][i] - 0.5 * h * y[p * n + i]).collect();
             let mut hess = nalgebra::DMatrix::<f64>::zeros(m, m);
-            let first = if p == 0 { n } else { 0 };
-            for i in first..m {
-                for j in i..m {
-                    let hd: Vec<HyperDual64> = base
-                        .iter()
-                        .enumerate()
-                        .map(|(q, &v)| HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0))
-                        .collect();
-                    let v = ell(&hd)?.eps1eps2;
-                    hess[(i, j)] = v;
-                    hess[(j, i)] = v;
+            // ζ̇ enters F = b + Gζ̇ linearly, so every block but θθ needs first derivatives only:
+            // ∂²ℓ/∂ζ_c∂ζ_e = c (LᵀG_c)·(LᵀG_e),
+            // ∂²ℓ/∂θ_j∂ζ_e = c [∂_j r·LᵀG_e + r·∂_j(LᵀG_e)] + μ·∂_j G_e,
+            // and the θθ block is ℓ's exact Hessian at fixed ζ̇ (hyper-dual numbers, n(n+1)/2
+            // evaluations instead of (n + A)(n + A + 1)/2).
+            let (_, _, _, ltg0) = point_parts::<f64>(self.problem, &th, t, &zeta)?;
+            for ci in 0..a {
+                for ce in ci..a {
+                    let v = c * dot(&ltg0[ci], &ltg0[ce]);
+                    hess[(n + ci, n + ce)] = v;
+                    hess[(n + ce, n + ci)] = v;
+                }
+            }
+            if p > 0 {
+                for j in 0..n {
+                    let thd: Vec<Dual64> = th.iter().enumerate().map(|(i, &v)| Dual64::new(v, if i == j { 1.0 } else { 0.0 })).collect();
+                    let (_, r, g, ltg) = point_parts::<Dual64>(self.problem, &thd, t, &zeta)?;
+                    for e in 0..a {
+                        let mut v = 0.0;
+                        for i in 0..n {
+                            v += c * (r[i].eps * ltg[e][i].re + r[i].re * ltg[e][i].eps) + mu[i] * g[e][i].eps;
+                        }
+                        hess[(j, n + e)] = v;
+                        hess[(n + e, j)] = v;
+                    }
+                }
+                let ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
+                    let (f, r, _, _) = point_parts(self.problem, hd, t, &zeta)?;
+                    let mut v = r.iter().fold(HyperDual64::from(0.0), |acc, &ri| acc + ri * ri) * (0.5 * c);
+                    for i in 0..n {
+                        v += f[i] * mu[i];
+                    }
+                    Some(v)
+                };
+                for i in 0..n {
+                    for j in i..n {
+                        let hd: Vec<HyperDual64> = th
+                            .iter()
+                            .enumerate()
+                            .map(|(q, &v)| HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0))
+                            .collect();
+                        let v = ell(&hd)?.eps1eps2;
+                        hess[(i, j)] = v;
+                        hess[(j, i)] = v;
+                    }
                 }
             }
             let eig = hess.clone().symmetric_eigen();
@@ -814,15 +862,12 @@ impl Nlp for Transcription<'_, '_> {
         self.evaluate(x, false).map(|(v, _)| v)
     }
 
-    fn linearize(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<Linearization> {
-        let (_, lin) = self.evaluate(x, true)?;
-        let mut lin = lin?;
-        if y.iter().chain(z).any(|v| *v != 0.0) {
-            let (exact, convex) = self.lagrangian_hessian(x, y, z)?;
-            lin.p = exact;
-            lin.p_convex = convex;
-        }
-        Some(lin)
+    fn linearize(&self, x: &[f64]) -> Option<Linearization> {
+        self.evaluate(x, true)?.1
+    }
+
+    fn hessian(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+        self.lagrangian_hessian(x, y, z)
     }
 
     fn project(&self, x: &[f64]) -> Option<Vec<f64>> {
