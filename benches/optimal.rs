@@ -1,6 +1,12 @@
 //! Median wall time of the optimal planner on the paper scenario (release build):
-//! `cargo bench --bench optimal`. Prints, per mesh, the SQP solve alone (`optimal::solve`,
-//! which includes the final re-integration at 3001 samples) and the whole planner.
+//! `cargo bench --bench optimal` (REPEATS=n sets the repeats, default 7).
+//!
+//! Per mesh (10/20/30/40/80 intervals × 3 LGR points ≈ 30, 60, 90, 120, 240 collocation points)
+//! it prints the median of `optimal::solve` and the median of each of its parts: the initial
+//! guess, the SQP (split into linearization with the exact Hessian, clarabel QPs, and the line
+//! search with its restorations) and the output (re-integration + sampling of the written plan
+//! at 3001 samples), then the growth of the SQP time per collocation point, and the whole
+//! planner at default settings.
 #[path = "../tests/common/mod.rs"]
 mod common;
 
@@ -11,26 +17,61 @@ use rpl::plan::{PlanOptions, Planner};
 use rpl::reactionless::Problem;
 
 fn median(mut v: Vec<f64>) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
     v.sort_by(|a, b| a.total_cmp(b));
     v[v.len() / 2]
 }
 
 fn main() {
-    let repeats: usize = std::env::var("REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(5);
+    let repeats: usize = std::env::var("REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(7).max(1);
     let sc = common::paper();
     let problem = Problem::new(&sc);
-    println!("{:>9} {:>7} {:>11} {:>14} {:>6}", "intervals", "points", "solve_ms", "objective", "iters");
-    for intervals in [7, 10, 13, 20, 27, 40, 53, 80] {
-        let mut times = Vec::new();
+    println!(
+        "{:>9} {:>6} {:>9} {:>7} {:>8} {:>7} {:>7} {:>7} {:>8} {:>5} {:>13} {:>11}",
+        "intervals", "points", "solve_ms", "guess", "sqp", "lin", "qp", "search", "output", "iters", "objective", "sqp_us/pt/it"
+    );
+    let mut per_point = Vec::new();
+    for intervals in [10, 20, 30, 40, 80] {
+        let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 7];
         let mut last = None;
         for _ in 0..repeats {
             let t = Instant::now();
             let sol = optimal::solve(&problem, intervals, sc.optimal.degree, |_| {});
-            times.push(t.elapsed().as_secs_f64() * 1e3);
+            cols[0].push(t.elapsed().as_secs_f64() * 1e3);
+            if let Ok(s) = &sol {
+                let t = s.timings;
+                for (c, v) in cols[1..].iter_mut().zip([
+                    t.guess,
+                    t.sqp,
+                    t.sqp_detail.linearize,
+                    t.sqp_detail.qp,
+                    t.sqp_detail.search,
+                    t.output,
+                ]) {
+                    c.push(v * 1e3);
+                }
+            }
             last = sol.ok();
         }
         let (j, it) = last.map_or((f64::NAN, 0), |s| (s.objective, s.iterations));
-        println!("{intervals:>9} {:>7} {:>11.1} {j:>14.8} {it:>6}", intervals * sc.optimal.degree, median(times));
+        let m: Vec<f64> = cols.into_iter().map(median).collect();
+        let points = intervals * sc.optimal.degree;
+        let us = m[2] * 1e3 / (points as f64 * it.max(1) as f64);
+        per_point.push((points, us));
+        println!(
+            "{intervals:>9} {points:>6} {:>9.1} {:>7.1} {:>8.1} {:>7.1} {:>7.1} {:>7.1} {:>8.1} {it:>5} {j:>13.8} {us:>11.1}",
+            m[0], m[1], m[2], m[3], m[4], m[5], m[6]
+        );
+    }
+    if let (Some(a), Some(b)) = (per_point.first(), per_point.last()) {
+        println!(
+            "SQP time per point and iteration grows {:.2}x from {} to {} points (1.0 = linear in the points)",
+            b.1 / a.1,
+            a.0,
+            b.0
+        );
     }
     let options = PlanOptions { verbosity: rpl::config::Verbosity::Quiet };
     let mut times = Vec::new();
@@ -40,11 +81,4 @@ fn main() {
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
     println!("planner (default settings, {} intervals): median {:.1} ms", sc.optimal.intervals, median(times));
-    let mut times = Vec::new();
-    for _ in 0..repeats {
-        let t = Instant::now();
-        let _ = optimal::written_plan(&problem, &optimal::local_spline(&problem, &[0.0, problem.horizon]).unwrap_or_else(|_| std::process::exit(1)));
-        times.push(t.elapsed().as_secs_f64() * 1e3);
-    }
-    println!("of which the output re-integration + sampling at 3001 samples: median {:.1} ms", median(times));
 }

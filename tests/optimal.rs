@@ -61,7 +61,7 @@ fn derivatives_match_finite_differences() {
     for (i, v) in x.iter_mut().enumerate() {
         *v += 1e-3 * (i as f64 * 0.7).sin();
     }
-    let lin = tr.linearize(&x, &[], &[]).unwrap();
+    let lin = tr.linearize(&x).unwrap();
     let s = tr.structure();
     let mut jeq = vec![vec![0.0; s.n]; s.m_eq];
     for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&lin.a_eq) {
@@ -149,9 +149,9 @@ fn active_zeta_bound_holds_everywhere() {
     assert!(j > free.objective && j < nom.summary.objective.unwrap());
 }
 
-#[test]
-#[ignore = "known failure: the SQP drifts into a J_g singularity (numerical_error) with this limit"]
-fn joint_limits_that_bind_hold() {
+/// An upper limit on the joint that travels farthest above its start, at `fraction` of that
+/// joint's excursion in the free optimal plan: the plan must converge and hold it at every sample.
+fn joint_limit_case(fraction: f64) {
     let sc = common::paper();
     let free = solve(&sc, sc.optimal.intervals);
     // the joint that travels farthest above its start gets an upper limit below its peak
@@ -165,7 +165,7 @@ fn joint_limits_that_bind_hold() {
             }
         }
     }
-    let hi = start[joint] + 0.7 * best;
+    let hi = start[joint] + fraction * best;
     let mut sc2 = sc.clone();
     sc2.joint_limits[joint] = Some((start[joint] - 3.0, hi));
     let problem = Problem::new(&sc2);
@@ -177,8 +177,21 @@ fn joint_limits_that_bind_hold() {
     }
 }
 
+/// 85 % of the excursion: the local-plan guess lies 0.36 rad beyond the limit, so the solve goes
+/// through the joint-limit continuation (J rises from 2.266 to about 5.13).
 #[test]
-#[ignore = "known failure: the elastic QP breaks down (numerical_error) instead of proving infeasibility"]
+fn joint_limits_that_bind_hold() {
+    joint_limit_case(0.85);
+}
+
+#[test]
+#[ignore = "open: at 70 % the continuation branch from the local plan climbs to J ≈ 50 at 0.15 rad \
+            of remaining relaxation and stalls next to a J_g singularity; no converged plan is known"]
+fn joint_limits_that_bind_hold_at_70_percent() {
+    joint_limit_case(0.7);
+}
+
+#[test]
 fn impossible_rate_limit_is_infeasible() {
     let mut sc = common::paper();
     sc.optimal.joint_rate_limit = Some(1e-4);
@@ -190,5 +203,64 @@ fn impossible_rate_limit_is_infeasible() {
             assert!(e.to_string().contains("joint_rate_limit"));
         }
         Ok(out) => panic!("expected infeasible, got {:?}", out.summary),
+    }
+}
+
+#[test]
+fn active_zeta_bound_written_and_collocation_objectives_agree() {
+    let sc = common::paper();
+    let free = solve(&sc, sc.optimal.intervals);
+    let peak = free.spline.bernstein_max();
+    let mut sc2 = sc.clone();
+    sc2.optimal.zeta_bound = Some(0.6 * peak);
+    let sol = solve(&sc2, sc.optimal.intervals);
+    eprintln!("bound {}: J {} J_coll {} iterations {}", 0.6 * peak, sol.objective, sol.collocation_objective, sol.iterations);
+    assert_eq!(sol.status, optimal::sqp::SqpStatus::Converged);
+    // the bound is active: the bounded plan costs more than the free one
+    assert!(sol.objective > free.objective * (1.0 + 1e-6));
+    assert!(sol.spline.bernstein_max() <= 0.6 * peak * (1.0 + 1e-6) + 1e-9);
+    assert!(common::rel(sol.objective, sol.collocation_objective) < 1e-3);
+}
+
+#[test]
+fn hessian_matches_finite_differences_of_the_lagrangian_gradient() {
+    let sc = common::paper();
+    let problem = Problem::new(&sc);
+    let tr = Transcription::new(&problem, 3, 3, Margins::default());
+    let guess = optimal::local_spline(&problem, &tr.mesh).unwrap();
+    let thetas = optimal::integrate_at(&problem, &optimal::spline::SplineLaw(&guess), &tr.times()).unwrap();
+    let mut x = tr.pack(&guess, &thetas);
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 1e-3 * (i as f64 * 0.7).sin();
+    }
+    let s = tr.structure().clone();
+    let y: Vec<f64> = (0..s.m_eq).map(|i| (i as f64 * 1.3).cos()).collect();
+    let z = vec![0.0; s.m_in];
+    let grad_l = |x: &[f64]| -> Vec<f64> {
+        let lin = tr.linearize(x).unwrap();
+        let mut g = lin.grad.clone();
+        for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&lin.a_eq) {
+            g[c] += v * y[r];
+        }
+        g
+    };
+    let (p, _) = tr.hessian(&x, &y, &z).unwrap();
+    let mut hess = vec![vec![0.0; s.n]; s.n];
+    for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(&p) {
+        hess[r][c] += v;
+        if r != c {
+            hess[c][r] += v;
+        }
+    }
+    for j in 0..s.n {
+        let h = 1e-5;
+        let (mut xp, mut xm) = (x.clone(), x.clone());
+        xp[j] += h;
+        xm[j] -= h;
+        let (gp, gm) = (grad_l(&xp), grad_l(&xm));
+        for i in 0..s.n {
+            let fd = (gp[i] - gm[i]) / (2.0 * h);
+            assert!((fd - hess[i][j]).abs() < 1e-5 * (1.0 + fd.abs()), "H[{i}][{j}]: {fd} vs {}", hess[i][j]);
+        }
     }
 }
