@@ -144,15 +144,20 @@ pub fn cholesky<D: Scalar>(h: &[D], n: usize) -> Option<Vec<D>> {
     Some(l)
 }
 
+/// (F, r = LᵀF, [G columns ++ LᵀG columns] as real parts) at one point.
+type RatesResidual<D> = (Vec<D>, Vec<D>, Vec<Vec<f64>>);
+/// (F, r, G columns, LᵀG columns) at one point.
+type PointParts<D> = (Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>);
+
 /// F = b + Gζ̇ and r = LᵀF at one point, generic in the scalar, with [G columns ++ LᵀG columns]
 /// (real parts).
-fn rates_and_residual<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64]) -> Option<(Vec<D>, Vec<D>, Vec<Vec<f64>>)> {
+fn rates_and_residual<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64]) -> Option<RatesResidual<D>> {
     let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
     rates_and_residual_z(problem, theta, t, &z)
 }
 
 /// As [`rates_and_residual`] with ζ̇ in the scalar type too.
-fn rates_and_residual_z<D: Scalar>(problem: &Problem, theta: &[D], t: f64, z: &[D]) -> Option<(Vec<D>, Vec<D>, Vec<Vec<f64>>)> {
+fn rates_and_residual_z<D: Scalar>(problem: &Problem, theta: &[D], t: f64, z: &[D]) -> Option<RatesResidual<D>> {
     let affine = problem.affine(theta, D::c(t)).ok()?;
     let n = theta.len();
     let f = affine.rates(z);
@@ -163,7 +168,7 @@ fn rates_and_residual_z<D: Scalar>(problem: &Problem, theta: &[D], t: f64, z: &[
 
 /// F = b + Gζ̇, r = LᵀF, the columns of G and of LᵀG at one point, all in the scalar `D`
 /// (ζ̇ a constant).
-fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64]) -> Option<(Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>)> {
+fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64]) -> Option<PointParts<D>> {
     let affine = problem.affine(theta, D::c(t)).ok()?;
     let n = theta.len();
     let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
