@@ -54,9 +54,9 @@ fn kkt_residual_and_objectives_agree() {
 fn derivatives_match_finite_differences() {
     let sc = common::paper();
     let problem = Problem::new(&sc);
-    let tr = Transcription::new(&problem, 4, 3, Margins::default());
+    let tr = Transcription::new(&problem, 10, 3, Margins::default());
     let guess = optimal::local_spline(&problem, &tr.mesh).unwrap();
-    let thetas = optimal::integrate_at(&problem, &optimal::spline::SplineLaw(&guess), &tr.times()).unwrap();
+    let thetas = rpl::reactionless::integrate_times(&problem, &optimal::spline::SplineLaw(&guess), &tr.times(), rpl::reactionless::Stepping::coarse(rpl::reactionless::MAX_STEP)).unwrap().theta;
     let mut x = tr.pack(&guess, &thetas);
     for (i, v) in x.iter_mut().enumerate() {
         *v += 1e-3 * (i as f64 * 0.7).sin();
@@ -228,7 +228,7 @@ fn hessian_matches_finite_differences_of_the_lagrangian_gradient() {
     let problem = Problem::new(&sc);
     let tr = Transcription::new(&problem, 3, 3, Margins::default());
     let guess = optimal::local_spline(&problem, &tr.mesh).unwrap();
-    let thetas = optimal::integrate_at(&problem, &optimal::spline::SplineLaw(&guess), &tr.times()).unwrap();
+    let thetas = rpl::reactionless::integrate_times(&problem, &optimal::spline::SplineLaw(&guess), &tr.times(), rpl::reactionless::Stepping::coarse(rpl::reactionless::MAX_STEP)).unwrap().theta;
     let mut x = tr.pack(&guess, &thetas);
     for (i, v) in x.iter_mut().enumerate() {
         *v += 1e-3 * (i as f64 * 0.7).sin();

@@ -16,6 +16,26 @@ pub const MAX_STEP: f64 = 0.01;
 /// with status `numerical_error` rather than written.
 pub const MAX_JOINT_STEP: f64 = 0.1;
 
+/// How finely an integration steps, and how far one step may move a joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Stepping {
+    /// s, the largest RK4 step
+    pub max_step: f64,
+    /// rad, the largest change of a joint angle over one step before the integration is refused
+    pub max_joint_step: f64,
+}
+
+impl Stepping {
+    /// Written plans: steps of at most [`MAX_STEP`], joints moving at most [`MAX_JOINT_STEP`].
+    pub const PLAN: Stepping = Stepping { max_step: MAX_STEP, max_joint_step: MAX_JOINT_STEP };
+
+    /// Guesses and restorations (the optimal planner's): steps of at most `max_step`, no
+    /// resolution guard.
+    pub fn coarse(max_step: f64) -> Stepping {
+        Stepping { max_step, max_joint_step: f64::INFINITY }
+    }
+}
+
 /// θ and θ̇ at each output time.
 #[derive(Debug, Clone, Default)]
 pub struct Integrated {
@@ -27,11 +47,12 @@ pub struct Integrated {
 
 /// θ at every output sample time, from θ(0) = the scenario's initial joint angles.
 pub fn integrate<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Vec<Vec<f64>>> {
-    Ok(integrate_times(problem, law, &problem.sample_times(), MAX_STEP)?.theta)
+    Ok(integrate_times(problem, law, &problem.sample_times(), Stepping::PLAN)?.theta)
 }
 
-/// θ and θ̇ at each of `times` (increasing, `times[0]` = 0), RK4 with steps ≤ `max_step`.
-pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], max_step: f64) -> Result<Integrated> {
+/// θ and θ̇ at each of `times` (increasing, `times[0]` = 0), RK4 with steps as `stepping` says.
+pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], stepping: Stepping) -> Result<Integrated> {
+    let Stepping { max_step, max_joint_step } = stepping;
     let mut theta = problem.scenario.initial.joint_angles.clone();
     let n = theta.len();
     let mut out = Integrated {
@@ -73,11 +94,11 @@ pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], ma
             let k4 = rate(&tmp, t + h)?;
             for j in 0..n {
                 let step = h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-                if !(step.abs() <= MAX_JOINT_STEP) {
+                if !(step.abs() <= max_joint_step) {
                     return Err(Error::Failed {
                         status: "numerical_error".into(),
                         message: format!(
-                            "joint q{} moves {:.3} rad in one {h:.4} s step at t = {t:.4} s (more than {MAX_JOINT_STEP} rad): \
+                            "joint q{} moves {:.3} rad in one {h:.4} s step at t = {t:.4} s (more than {max_joint_step} rad): \
                              the path passes through or near a singular configuration between steps",
                             j + 1,
                             step.abs()

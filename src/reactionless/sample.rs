@@ -9,7 +9,7 @@
 
 use num_dual::Dual64;
 
-use super::{Integrated, MAX_STEP, Problem, ZetaLaw, integrate_times, partition_error};
+use super::{Integrated, Problem, Stepping, ZetaLaw, integrate_times, partition_error};
 use crate::error::Result;
 use crate::model::inverse_dynamics_along;
 use crate::model::momentum::dot;
@@ -18,7 +18,7 @@ use crate::trajectory::{Sample, Trajectory};
 /// Integrates `law` and samples the plan at the output times: the whole planning pipeline
 /// shared by every planner.
 pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
-    let integrated = integrate_times(problem, law, &problem.sample_times(), MAX_STEP)?;
+    let integrated = integrate_times(problem, law, &problem.sample_times(), Stepping::PLAN)?;
     let trajectory = sample_integrated(problem, law, &integrated)?;
     check_capture(problem, &trajectory)?;
     Ok(trajectory)

@@ -41,7 +41,7 @@ use super::metrics::{self, Objective};
 use super::{PlanOptions, PlanOutput, Planner};
 use crate::config::Verbosity;
 use crate::error::{Error, Result};
-use crate::reactionless::{Problem, ZetaLaw, integrate, partition_error, sample_plan};
+use crate::reactionless::{Problem, Stepping, ZetaLaw, integrate_times, partition_error, plan_law};
 use crate::trajectory::Trajectory;
 use spline::{Spline, SplineLaw};
 use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
@@ -90,50 +90,11 @@ pub struct OptimalSolution {
     pub timings: SolveTimings,
 }
 
-/// s, the largest RK4 step of the helper integrations (as physics.md §5).
-const MAX_STEP: f64 = 0.01;
-
-/// θ at each of `times` (increasing, times[0] = 0) under `law`, by RK4 with steps ≤ 0.01 s.
-pub fn integrate_at<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64]) -> Result<Vec<Vec<f64>>> {
-    integrate_with_step(problem, law, times, MAX_STEP)
-}
-
-/// As [`integrate_at`] with steps of at most `max_step`.
+/// θ at each of `times` (increasing, times[0] = 0) under `law`, by the reactionless core's RK4
+/// with steps of at most `max_step`, singularities watched, no resolution guard (these are
+/// guesses and restorations, not written plans).
 pub fn integrate_with_step<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], max_step: f64) -> Result<Vec<Vec<f64>>> {
-    let mut theta = problem.scenario.initial.joint_angles.clone();
-    let n = theta.len();
-    let mut out = Vec::with_capacity(times.len());
-    out.push(theta.clone());
-    let rate = |th: &[f64], t: f64| -> Result<Vec<f64>> {
-        problem.rates(law, th, t).map(|(_, _, dq)| dq).map_err(|f| partition_error(f, t))
-    };
-    let mut tmp = vec![0.0; n];
-    for w in times.windows(2) {
-        let (t0, t1) = (w[0], w[1]);
-        let steps = ((t1 - t0) / max_step - 1e-9).ceil().max(1.0) as usize;
-        let h = (t1 - t0) / steps as f64;
-        for s in 0..steps {
-            let t = t0 + h * s as f64;
-            let k1 = rate(&theta, t)?;
-            for j in 0..n {
-                tmp[j] = theta[j] + 0.5 * h * k1[j];
-            }
-            let k2 = rate(&tmp, t + 0.5 * h)?;
-            for j in 0..n {
-                tmp[j] = theta[j] + 0.5 * h * k2[j];
-            }
-            let k3 = rate(&tmp, t + 0.5 * h)?;
-            for j in 0..n {
-                tmp[j] = theta[j] + h * k3[j];
-            }
-            let k4 = rate(&tmp, t + h)?;
-            for j in 0..n {
-                theta[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-            }
-        }
-        out.push(theta.clone());
-    }
-    Ok(out)
+    Ok(integrate_times(problem, law, times, Stepping::coarse(max_step))?.theta)
 }
 
 /// The local plan's ζ̇ as a Hermite spline on `mesh`: node values ζ̇_local(t_k) and slopes
@@ -168,8 +129,7 @@ fn local_spline_at(problem: &Problem, mesh: &[f64], thetas: &[Vec<f64>]) -> Resu
 /// The written plan of a spline control: re-integrated, sampled, and its J.
 pub fn written_plan(problem: &Problem, spline: &Spline) -> Result<(Trajectory, f64)> {
     let law = SplineLaw(spline);
-    let thetas = integrate(problem, &law)?;
-    let traj = sample_plan(problem, &law, &thetas)?;
+    let traj = plan_law(problem, &law)?;
     let j = metrics::trapezoid(&traj, |s| s.ke) + problem.scenario.optimal.smoothing * spline.slope_energy();
     Ok((traj, j))
 }
