@@ -45,7 +45,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use crate::commands::plan::run_planner;
+use crate::plan::run::run_planner;
 use crate::config::{PlannerChoice, VarySpec};
 use crate::error::{Error, Result};
 use crate::plan::{self, PlanOptions};

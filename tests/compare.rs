@@ -277,13 +277,16 @@ fn summary_rows_align_by_sweep_keys_and_planner() {
     );
     let c = compare_paths(&g, &n, &opts()).unwrap();
     assert_eq!(c.diff(None, "objective").unwrap().first.row, "plan.horizon=30,planner=local");
-    // a key with no partner cannot be aligned: bad input
+    // a key with no partner (same row count): rows align by position and the key column
+    // differs like any other value (exit 1, interface.md), it is not bad input
     let n = write(
         &d.path().join("n3.csv"),
         b"plan.horizon,scenario,planner,status,objective\n35,paper,local,ok,2.5\n25,paper,local,ok,1.5\n",
     );
-    let e = compare_paths(&g, &n, &opts()).unwrap_err();
-    assert!(e.is_bad_input() && e.to_string().contains("plan.horizon=30"), "{e}");
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert!(!c.passed());
+    let key = c.diff(None, "plan.horizon").unwrap();
+    assert_eq!((key.first.golden.as_str(), key.first.new.as_str()), ("25", "35"));
 }
 
 fn plan_folder(root: &Path) {

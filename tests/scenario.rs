@@ -610,7 +610,7 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         (
             "samples absurdly large",
             Set(&["plan.samples=100000000000"]),
-            "plan.samples must be at most 10000000, got 100000000000",
+            "plan.samples must be at most 1000000, got 100000000000",
         ),
         (
             "degree out of range",

@@ -13,53 +13,10 @@ use crate::config::{PlanConfig, PlannerChoice, Verbosity};
 use crate::error::{Error, Result};
 use crate::output::atomic::Batch;
 use crate::output::csv_io;
-use crate::plan::{self, PlanOptions, PlanOutput, metrics};
-use crate::reactionless::Problem;
+use crate::plan::{self, PlanOptions};
+pub use crate::plan::run::{ALL_PLANNERS, Run, run_planner};
 use crate::scenario::{self, Scenario};
 use crate::trajectory::Summary;
-
-/// The planners `all` runs, in summary order.
-pub const ALL_PLANNERS: [&str; 3] = ["nominal", "local", "optimal"];
-
-/// The outcome of one planner run.
-pub struct Run {
-    pub summary: Summary,
-    /// the plan to write (None when it failed, or did not converge and is not accepted)
-    pub output: Option<PlanOutput>,
-    /// why the run counts as failed (exit 1), if it does
-    pub failure: Option<String>,
-}
-
-/// Runs planner `name` on a validated scenario. Never panics on a failing plan: the failure
-/// is in the returned run.
-pub fn run_planner(scenario: &Scenario, name: &str, options: &PlanOptions, accept_unconverged: bool) -> Result<Run> {
-    let problem = Problem::new(scenario);
-    let planner = plan::by_name(name).ok_or_else(|| Error::Argument(format!("unknown planner {name}")))?;
-    let start = std::time::Instant::now();
-    match planner.plan(&problem, options) {
-        Ok(out) => {
-            let status = out.summary.status.clone();
-            let failure = match status.as_str() {
-                "ok" | "converged" => None,
-                "limit_violated" => Some(format!(
-                    "{name}: limit_violated: {}",
-                    metrics::bound_violation(&problem, &out.trajectory).unwrap_or_default()
-                )),
-                _ if accept_unconverged => None,
-                s => Some(format!("{name}: {s}: the plan did not converge (use --accept-unconverged to write it anyway)")),
-            };
-            let keep = failure.is_none() || status == "limit_violated";
-            Ok(Run { summary: out.summary.clone(), output: keep.then_some(out), failure })
-        }
-        Err(e) => match e.status() {
-            Some(status) => {
-                let summary = metrics::failed(&problem, name, status, 0, start.elapsed().as_secs_f64());
-                Ok(Run { summary, output: None, failure: Some(format!("{name}: {e}")) })
-            }
-            None => Err(e),
-        },
-    }
-}
 
 fn default_out(scenario: &Scenario, choice: PlannerChoice) -> PathBuf {
     let base = Path::new("out").join(&scenario.name);
@@ -148,7 +105,7 @@ fn fmt_e(x: Option<f64>) -> String {
 }
 
 fn print_summary(scenario: &Scenario, rows: &[Summary], dir: &Path) {
-    println!("scenario {} (T = {} s, {} samples)", scenario.name, scenario.plan.horizon, scenario.plan.samples);
+    println!("scenario {} (T = {} s, {} samples)", scenario.name, csv_io::format_f64(scenario.plan.horizon), scenario.plan.samples);
     println!(
         "{:<8} {:<18} {:>10} {:>12} {:>10} {:>10} {:>9} {:>9} {:>8}",
         "planner", "status", "objective", "ke_integral", "energy_J", "peak_W", "max|w0|", "capture", "time_s"

@@ -143,6 +143,11 @@ fn summary_bytes(sweep: &Sweep, outcomes: &mut [PointOutcome]) -> Result<Vec<u8>
     header.extend(Summary::COLUMNS.iter().map(|c| c.to_string()));
     let mut records = Vec::with_capacity(outcomes.len());
     for outcome in outcomes.iter_mut() {
+        // a failed point keeps its row with its status and empty numeric fields (interface.md),
+        // also when it produced a plan (limit_violated, an unconverged optimal)
+        if outcome.failure.is_some() {
+            outcome.summary = blank(&outcome.summary, &outcome.summary.status.clone());
+        }
         let fields = match csv_io::summary_record(&outcome.summary) {
             Ok(fields) => fields,
             Err(e) => {

@@ -472,6 +472,7 @@ fn compare_tables(
             for (j, r) in n.rows.iter().enumerate().rev() {
                 new_rows.entry(key_of(r, 1)).or_default().push(j);
             }
+            let mut by_key = Vec::with_capacity(g.rows.len());
             for (i, r) in g.rows.iter().enumerate() {
                 let label = keys
                     .iter()
@@ -480,15 +481,17 @@ fn compare_tables(
                     .collect::<Vec<_>>()
                     .join(",");
                 let label = if label.is_empty() { format!("row {}", i + 1) } else { label };
-                let j = new_rows.get_mut(&key_of(r, 0)).and_then(Vec::pop).ok_or_else(|| Error::Syntax {
-                    path: npath.to_path_buf(),
-                    message: format!(
-                        "has no row matching GOLDEN {} row {} ({label}); rows cannot be aligned",
-                        gpath.display(),
-                        i + 1
-                    ),
-                })?;
-                matched.push((j, label));
+                match new_rows.get_mut(&key_of(r, 0)).and_then(Vec::pop) {
+                    Some(j) => by_key.push((j, label)),
+                    None => break,
+                }
+            }
+            if by_key.len() == g.rows.len() {
+                matched = by_key;
+            } else {
+                // a key (planner, a sweep value) has no partner: the row counts agree (checked
+                // above), so align by position and let the key columns differ as text (exit 1)
+                matched = (0..g.rows.len()).map(|i| (i, format!("row {}", i + 1))).collect();
             }
         }
     }

@@ -13,6 +13,47 @@ pub enum Objective {
     Plus(f64),
 }
 
+/// max that keeps a NaN (f64::max drops it), so a broken plan cannot hide behind a peak.
+pub fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
+}
+
+/// The first non-finite value of a plan or its summary, described (column and time), if any.
+pub fn non_finite(out: &super::PlanOutput) -> Option<String> {
+    for s in &out.trajectory.samples {
+        let groups: [(&str, &[f64]); 7] = [
+            ("q", &s.q),
+            ("dq", &s.dq),
+            ("ddq", &s.ddq),
+            ("tau", &s.tau),
+            ("zeta", &s.zeta),
+            ("base", &s.base),
+            ("ke/power/energy", &[s.t, s.ke, s.power, s.energy]),
+        ];
+        for (name, values) in groups {
+            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+                return Some(format!("{name} is {v} at t = {} s", s.t));
+            }
+        }
+        if let Some(v) = s.ee.iter().flatten().find(|v| !v.is_finite()) {
+            return Some(format!("an end-effector value is {v} at t = {} s", s.t));
+        }
+    }
+    let r = &out.summary;
+    let figures = [
+        ("objective", r.objective),
+        ("ke_integral", r.ke_integral),
+        ("actuator_energy", r.actuator_energy),
+        ("peak_power", r.peak_power),
+        ("final_ke", r.final_ke),
+        ("max_base_rate", r.max_base_rate),
+        ("capture_pos_err", r.capture_pos_err),
+        ("capture_vel_err", r.capture_vel_err),
+        ("peak_joint_rate", r.peak_joint_rate),
+    ];
+    figures.iter().find_map(|(name, v)| v.filter(|x| !x.is_finite()).map(|x| format!("{name} is {x}")))
+}
+
 /// Trapezoid integral of `f` over the samples.
 pub fn trapezoid(t: &Trajectory, f: impl Fn(&crate::trajectory::Sample) -> f64) -> f64 {
     t.samples.windows(2).map(|w| 0.5 * (w[1].t - w[0].t) * (f(&w[0]) + f(&w[1]))).sum()
@@ -30,10 +71,10 @@ pub fn summarize(
 ) -> Summary {
     let ke_integral = trapezoid(traj, |s| s.ke);
     let actuator_energy = traj.samples.last().map_or(0.0, |s| s.energy);
-    let peak = |f: &dyn Fn(&crate::trajectory::Sample) -> f64| traj.samples.iter().map(f).fold(0.0, f64::max);
+    let peak = |f: &dyn Fn(&crate::trajectory::Sample) -> f64| traj.samples.iter().map(f).fold(0.0, nan_max);
     let peak_power = peak(&|s| s.power.abs());
     let max_base_rate = peak(&|s| s.base[5].abs());
-    let peak_joint_rate = peak(&|s| s.dq.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
+    let peak_joint_rate = peak(&|s| s.dq.iter().fold(0.0, |m: f64, v| nan_max(m, v.abs())));
     let (mut pos_err, mut vel_err, mut final_ke) = (0.0f64, 0.0f64, 0.0);
     if let Some(last) = traj.samples.last() {
         final_ke = last.ke;

@@ -5,6 +5,7 @@
 pub mod local;
 pub mod metrics;
 pub mod nominal;
+pub mod run;
 pub mod optimal;
 
 use crate::config::Verbosity;

@@ -29,11 +29,30 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
 /// larger error means the fixed step could not follow the motion.
 pub const CAPTURE_TOLERANCE: f64 = 1e-6;
 
+/// m/s, the largest end-effector velocity error at capture a written plan may have (smooth
+/// plans reach 1e-12 m/s).
+pub const CAPTURE_VELOCITY_TOLERANCE: f64 = 1e-6;
+
 /// Refuses a plan whose end-effectors miss the grapple points by more than
-/// [`CAPTURE_TOLERANCE`] (status `numerical_error`).
+/// [`CAPTURE_TOLERANCE`], or their capture velocities by more than
+/// [`CAPTURE_VELOCITY_TOLERANCE`] (status `numerical_error`).
 pub fn check_capture(problem: &Problem, trajectory: &Trajectory) -> Result<()> {
     let Some(last) = trajectory.samples.last() else { return Ok(()) };
-    for (k, (ee, g)) in last.ee.iter().zip(&problem.scenario.target.grapple).enumerate() {
+    let target = &problem.scenario.target;
+    for (k, (ee, v)) in last.ee.iter().zip(&target.capture_velocity).enumerate() {
+        let err = (ee[3] - v[0]).abs().max((ee[4] - v[1]).abs());
+        if !(err <= CAPTURE_VELOCITY_TOLERANCE) {
+            return Err(crate::Error::Failed {
+                status: "numerical_error".into(),
+                message: format!(
+                    "arm {} reaches its grapple point {err:.3e} m/s off the capture velocity (tolerance \
+                     {CAPTURE_VELOCITY_TOLERANCE:e} m/s): the integration could not follow the reference",
+                    k + 1
+                ),
+            });
+        }
+    }
+    for (k, (ee, g)) in last.ee.iter().zip(&target.grapple).enumerate() {
         let err = (ee[0] - g[0]).abs().max((ee[1] - g[1]).abs());
         if !(err <= CAPTURE_TOLERANCE) {
             return Err(crate::Error::Failed {

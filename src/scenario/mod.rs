@@ -14,7 +14,7 @@
 //!   (100, ≥ 1), `optimal.tolerance` (1e-8, > 0).
 //!
 //! Sanity caps, so no input can ask for an absurd allocation: `plan.samples` (given or defaulted)
-//! ≤ 10 000 000, `optimal.intervals` ≤ 100 000, `optimal.max_iterations` ≤ 1 000 000. Integer
+//! ≤ 1 000 000, `optimal.intervals` ≤ 100 000, `optimal.max_iterations` ≤ 1 000 000. Integer
 //! keys also accept a float with an integral value (`samples = 3001.0`). `name` must be a plain
 //! file name (it names the output folder).
 

@@ -51,7 +51,10 @@ const OPTIMAL_KEYS: &[&str] = &[
 /// The fewest links an arm may have (physics.md §3).
 const MIN_LINKS: usize = 3;
 /// Upper bound on `plan.samples` (and its default), so no input can ask for an absurd allocation.
-pub(super) const MAX_SAMPLES: usize = 10_000_000;
+pub(super) const MAX_SAMPLES: usize = 1_000_000;
+/// The longest horizon (s): 10⁷ integration steps of 0.01 s (physics.md §5), about 28 hours of
+/// motion. Beyond it a plan would run for hours; the scenario is refused instead.
+pub(super) const MAX_HORIZON: f64 = 1e5;
 /// Upper bound on `optimal.intervals`.
 pub(super) const MAX_INTERVALS: usize = 100_000;
 /// Upper bound on `optimal.max_iterations`.
@@ -351,6 +354,12 @@ fn check_reach(
 
 fn plan(fields: &Fields, n_arms: usize) -> Result<PlanSettings> {
     let horizon = positive(fields.req("horizon")?, &fields.key("horizon"))?;
+    if horizon > MAX_HORIZON {
+        return Err(Error::invalid(
+            fields.key("horizon"),
+            format!("= {horizon} s is longer than {MAX_HORIZON} s (10^7 integration steps of 0.01 s)"),
+        ));
+    }
     let samples = match fields.get("samples") {
         Some(v) => integer(v, &fields.key("samples"), 2, MAX_SAMPLES)?,
         None => {
