@@ -116,13 +116,15 @@ fn paper_figures_match_physics_md_section_8() {
         let got = got.unwrap();
         assert!(common::rel(got, want) <= tol, "{name}: {got} vs {want} (rel {:e})", common::rel(got, want));
     };
-    check("nominal ke_integral", nominal.ke_integral, 2.775835, 2e-3);
-    check("nominal objective", nominal.objective, 2.775835, 2e-3);
-    check("nominal actuator_energy", nominal.actuator_energy, 0.933035, 1e-2);
-    check("nominal peak_power", nominal.peak_power, 0.0453533, 1e-2);
-    check("local ke_integral", local.ke_integral, 2.986320, 2e-3);
-    check("local actuator_energy", local.actuator_energy, 1.108908, 1e-2);
-    check("local peak_power", local.peak_power, 0.0530890, 1e-2);
+    // the issue's tolerances are 0.2 % (ke_integral) and 1 % (torque figures); rpl meets the
+    // six-digit references to 1e-7 and ~3e-5, and is held much closer than the issue asks
+    check("nominal ke_integral", nominal.ke_integral, 2.775835, 1e-6);
+    check("nominal objective", nominal.objective, 2.775835, 1e-6);
+    check("nominal actuator_energy", nominal.actuator_energy, 0.933035, 1e-4);
+    check("nominal peak_power", nominal.peak_power, 0.0453533, 1e-4);
+    check("local ke_integral", local.ke_integral, 2.986320, 1e-6);
+    check("local actuator_energy", local.actuator_energy, 1.108908, 1e-4);
+    check("local peak_power", local.peak_power, 0.0530890, 1e-4);
     // the paper's finding: the local optimum uses more energy than the nominal plan
     assert!(local.ke_integral.unwrap() > nominal.ke_integral.unwrap());
     assert!(local.actuator_energy.unwrap() > nominal.actuator_energy.unwrap());

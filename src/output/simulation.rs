@@ -11,7 +11,7 @@
 
 use std::path::Path;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::output::atomic::Batch;
 use crate::simulate::SimulationReport;
 
@@ -45,24 +45,10 @@ pub const VERIFICATION_COLUMNS: [&str; 8] = [
     "passed",
 ];
 
-/// Shortest text that reads back as the same f64 (exponent form for very small or large values).
-pub fn format_number(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) { format!("{x}") } else { format!("{x:e}") }
-}
+use super::csv_io::{format_f64 as format_number, table_bytes};
 
-fn csv_bytes(header: &[String], rows: impl Iterator<Item = Vec<String>>, path: &Path) -> Result<Vec<u8>> {
-    let err = |e: csv::Error| Error::Write { path: path.to_path_buf(), source: std::io::Error::other(e.to_string()) };
-    let mut w = csv::Writer::from_writer(Vec::new());
-    w.write_record(header).map_err(err)?;
-    for row in rows {
-        w.write_record(&row).map_err(err)?;
-    }
-    w.into_inner().map_err(|e| Error::Write { path: path.to_path_buf(), source: std::io::Error::other(e.to_string()) })
-}
-
-/// The bytes of simulation.csv (`path` only names the file in errors).
-pub fn simulation_csv(report: &SimulationReport, path: &Path) -> Result<Vec<u8>> {
+/// The bytes of simulation.csv.
+pub fn simulation_csv(report: &SimulationReport) -> Result<Vec<u8>> {
     let samples = &report.simulation.samples;
     let (n, a) = samples.first().map_or((0, 0), |s| (s.q.len(), s.ee.len()));
     let rows = samples.iter().map(|s| {
@@ -74,22 +60,22 @@ pub fn simulation_csv(report: &SimulationReport, path: &Path) -> Result<Vec<u8>>
         );
         r
     });
-    csv_bytes(&simulation_columns(n, a), rows, path)
+    table_bytes(&simulation_columns(n, a), &rows.collect::<Vec<_>>())
 }
 
-/// The bytes of verification.csv (`path` only names the file in errors).
-pub fn verification_csv(report: &SimulationReport, path: &Path) -> Result<Vec<u8>> {
+/// The bytes of verification.csv.
+pub fn verification_csv(report: &SimulationReport) -> Result<Vec<u8>> {
     let mut row: Vec<String> = report.figures.named().iter().map(|&(_, v)| format_number(v)).collect();
     row.push(report.passed.to_string());
     let header: Vec<String> = VERIFICATION_COLUMNS.iter().map(|s| s.to_string()).collect();
-    csv_bytes(&header, std::iter::once(row), path)
+    table_bytes(&header, &[row])
 }
 
 /// Writes `dir/simulation.csv` and `dir/verification.csv` together: both appear, or neither.
 pub fn write_simulation(dir: &Path, report: &SimulationReport) -> Result<()> {
     let (sim, ver) = (dir.join("simulation.csv"), dir.join("verification.csv"));
     let mut batch = Batch::new();
-    batch.add(&sim, simulation_csv(report, &sim)?);
-    batch.add(&ver, verification_csv(report, &ver)?);
+    batch.add(&sim, simulation_csv(report)?);
+    batch.add(&ver, verification_csv(report)?);
     batch.commit()
 }
