@@ -578,6 +578,13 @@ proptest! {
                 if c == 1 {
                     prop_assert!(stderr.starts_with("error: "), "exit 1 without a reason: {stderr:?}");
                 }
+                // a planning run, failed or not, always leaves its summary row (interface.md)
+                let summary = std::fs::read_to_string(out.join("summary.csv"));
+                prop_assert!(summary.is_ok(), "exit {c} without summary.csv\n{stderr}\n{shown}");
+                let summary = summary.unwrap_or_default();
+                let rows: Vec<&str> = summary.lines().skip(1).collect();
+                prop_assert!(rows.len() == 1 && rows[0].contains(",nominal,"), "summary rows {rows:?}");
+                prop_assert_eq!(c == 0, rows[0].contains(",nominal,ok,"), "exit {} with row {}", c, rows[0]);
                 for p in written.iter().filter(|p| p.extension().is_some_and(|e| e == "csv")) {
                     let csv = std::fs::read_to_string(p).unwrap();
                     prop_assert!(non_finite_field(&csv).is_none(), "{} holds {:?}\n{shown}", p.display(), non_finite_field(&csv));
