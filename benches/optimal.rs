@@ -1,5 +1,5 @@
 //! Median wall time of the optimal planner on the paper scenario (release build):
-//! `cargo bench --bench optimal` (REPEATS=n sets the repeats, default 7).
+//! `cargo bench --bench optimal` (RPL_BENCH_REPEATS=n sets the repeats, default 7).
 //!
 //! Per mesh (10/20/30/40/80 intervals × 3 LGR points ≈ 30, 60, 90, 120, 240 collocation points)
 //! it prints the median of `optimal::solve` and the median of each of its parts: the initial
@@ -25,7 +25,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    let repeats: usize = std::env::var("REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(7).max(1);
+    let repeats: usize = std::env::var("RPL_BENCH_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(7).max(1);
     let sc = common::paper();
     let problem = Problem::new(&sc);
     println!(
