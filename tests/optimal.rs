@@ -264,3 +264,27 @@ fn hessian_matches_finite_differences_of_the_lagrangian_gradient() {
         }
     }
 }
+
+#[test]
+fn joint_rate_limits_that_do_not_bind_or_just_bind_converge() {
+    // the unbounded optimum peaks at about 0.1366 rad/s; the local plan (the guess) at 0.214
+    let base = common::paper();
+    let problem = Problem::new(&base);
+    let free = optimal::solve(&problem, base.optimal.intervals, base.optimal.degree, |_| {}).unwrap();
+    for limit in [0.3, 0.2, 0.15, 0.13] {
+        let mut sc = common::paper();
+        sc.optimal.joint_rate_limit = Some(limit);
+        let problem = Problem::new(&sc);
+        let sol = optimal::solve(&problem, sc.optimal.intervals, sc.optimal.degree, |_| {}).unwrap();
+        assert_eq!(sol.status, optimal::sqp::SqpStatus::Converged, "limit {limit}");
+        let peak = sol.trajectory.samples.iter().flat_map(|s| s.dq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(peak <= limit + 1e-9 + 1e-6 * limit, "limit {limit}: peak joint rate {peak}");
+        if limit > 0.137 {
+            // not binding: the same optimum as without the limit
+            assert!(common::rel(sol.objective, free.objective) < 1e-9, "limit {limit}: {} vs {}", sol.objective, free.objective);
+        } else {
+            // binding: dearer than the unbounded optimum, cheaper than the nominal plan
+            assert!(sol.objective > free.objective && sol.objective < 2.775835, "limit {limit}: {}", sol.objective);
+        }
+    }
+}

@@ -203,8 +203,39 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
         *iterations += res.iterations;
         res
     };
-    // continuation on the joint limits when the guess lies far outside them
+    // with a joint-rate limit, first solve without the rate rows (they make the SQP fragile far
+    // from the solution). When that optimum's written plan keeps the limit at every sample, the
+    // limit does not bind and it is the optimum of the bounded problem too; otherwise the
+    // bounded solve starts from it.
     let mut warm = None;
+    if problem.scenario.optimal.joint_rate_limit.is_some() {
+        let free = Transcription::new(problem, intervals, degree, Margins { without_rates: true, ..margins });
+        let res = run(&free, x.clone(), None, settings, &mut timings, &mut iterations);
+        if res.status == SqpStatus::Converged {
+            let spline = free.spline(&res.x);
+            if let Ok((trajectory, objective)) = written_plan(problem, &spline)
+                && metrics::bound_violation(problem, &trajectory).is_none()
+            {
+                return Ok(OptimalSolution {
+                    status: res.status,
+                    reason: res.reason,
+                    spline,
+                    trajectory,
+                    objective,
+                    collocation_objective: res.values.f,
+                    iterations,
+                    kkt: res.kkt,
+                    x: res.x,
+                    intervals: free.intervals,
+                    degree: free.d,
+                    timings,
+                });
+            }
+            // the same variables (only the constraint rows differ): start the bounded solve there
+            x = res.x;
+        }
+    }
+    // continuation on the joint limits when the guess lies far outside them
     let start_relax = angle_excess(problem, &thetas);
     if start_relax > CONTINUATION_START {
         let stage = SqpSettings { tolerance: settings.tolerance.max(STAGE_TOLERANCE), ..settings };
@@ -214,7 +245,7 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
         while relax > 0.0 {
             let target = if relax - step < 0.1 * step { 0.0 } else { relax - step };
             stages += 1;
-            let tr_s = Transcription::new(problem, intervals, degree, Margins { angle: -target, rate: 0.0 });
+            let tr_s = Transcription::new(problem, intervals, degree, Margins { angle: -target, ..Margins::default() });
             let res = run(&tr_s, x.clone(), warm.clone(), stage, &mut timings, &mut iterations);
             if res.status == SqpStatus::Converged {
                 relax = target;

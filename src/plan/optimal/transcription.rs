@@ -101,6 +101,8 @@ enum Row {
 pub struct Margins {
     pub angle: f64,
     pub rate: f64,
+    /// leave out the joint-rate rows altogether (the planner's rate-free first solve)
+    pub without_rates: bool,
 }
 
 /// The transcribed problem.
@@ -224,7 +226,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
             .iter()
             .map(|l| l.map(|(lo, hi)| (lo + margins.angle, hi - margins.angle)))
             .collect();
-        let rate_limit = sc.optimal.joint_rate_limit.map(|l| (l - margins.rate).max(0.0));
+        let rate_limit = sc.optimal.joint_rate_limit.filter(|_| !margins.without_rates).map(|l| (l - margins.rate).max(0.0));
         let mut tr = Transcription {
             problem,
             lgr,
