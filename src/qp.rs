@@ -9,6 +9,18 @@
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
+/// clarabel's settings for rpl's QPs: quiet, tolerances tightened for SQP use. A solver whose
+/// data is updated in place (`presolve = false`) keeps its structural zeros, so the sparsity
+/// pattern stays fixed.
+fn settings(presolve: bool) -> Option<clarabel::solver::DefaultSettings<f64>> {
+    let mut b = DefaultSettingsBuilder::default();
+    b.verbose(false).tol_gap_abs(1e-12).tol_gap_rel(1e-12).tol_feas(1e-12).max_iter(200);
+    if !presolve {
+        b.presolve_enable(false).input_sparse_dropzeros(false);
+    }
+    b.build().ok()
+}
+
 /// Sparse matrix in triplet form.
 #[derive(Debug, Clone, Default)]
 pub struct Triplets {
@@ -97,17 +109,7 @@ impl Qp {
             cones.push(SupportedConeT::NonnegativeConeT(min));
         }
         let failed = |status| QpSolution { status, x: vec![0.0; n], y: vec![0.0; meq], z: vec![0.0; min], iterations: 0 };
-        let settings = match DefaultSettingsBuilder::default()
-            .verbose(false)
-            .tol_gap_abs(1e-12)
-            .tol_gap_rel(1e-12)
-            .tol_feas(1e-12)
-            .max_iter(200)
-            .build()
-        {
-            Ok(s) => s,
-            Err(_) => return failed(QpStatus::NumericalError),
-        };
+        let Some(settings) = settings(true) else { return failed(QpStatus::NumericalError) };
         let mut solver = match DefaultSolver::new(&pm, &self.q, &am, &b, &cones, settings) {
             Ok(s) => s,
             Err(_) => return failed(QpStatus::NumericalError),
@@ -256,19 +258,7 @@ impl QpSolver {
             if min > 0 {
                 cones.push(SupportedConeT::NonnegativeConeT(min));
             }
-            let settings = match DefaultSettingsBuilder::default()
-                .verbose(false)
-                .presolve_enable(false)
-                .input_sparse_dropzeros(false)
-                .tol_gap_abs(1e-12)
-                .tol_gap_rel(1e-12)
-                .tol_feas(1e-12)
-                .max_iter(200)
-                .build()
-            {
-                Ok(s) => s,
-                Err(_) => return failed(QpStatus::NumericalError),
-            };
+            let Some(settings) = settings(false) else { return failed(QpStatus::NumericalError) };
             let pm = self.p_pat.matrix(p);
             let am = self.a_pat.matrix(&a);
             match DefaultSolver::new(&pm, q, &am, &b, &cones, settings) {

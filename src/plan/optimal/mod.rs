@@ -66,6 +66,33 @@ pub struct SolveTimings {
     pub output: f64,
 }
 
+impl OptimalSolution {
+    fn new(
+        res: sqp::SqpResult,
+        tr: &Transcription,
+        spline: Spline,
+        trajectory: Trajectory,
+        objective: f64,
+        iterations: usize,
+        timings: SolveTimings,
+    ) -> OptimalSolution {
+        OptimalSolution {
+            status: res.status,
+            reason: res.reason,
+            spline,
+            trajectory,
+            objective,
+            collocation_objective: res.values.f,
+            iterations,
+            kkt: res.kkt,
+            x: res.x,
+            intervals: tr.intervals,
+            degree: tr.d,
+            timings,
+        }
+    }
+}
+
 /// Everything one optimal solve produced.
 #[derive(Debug, Clone)]
 pub struct OptimalSolution {
@@ -216,20 +243,7 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
             if let Ok((trajectory, objective)) = written_plan(problem, &spline)
                 && metrics::bound_violation(problem, &trajectory).is_none()
             {
-                return Ok(OptimalSolution {
-                    status: res.status,
-                    reason: res.reason,
-                    spline,
-                    trajectory,
-                    objective,
-                    collocation_objective: res.values.f,
-                    iterations,
-                    kkt: res.kkt,
-                    x: res.x,
-                    intervals: free.intervals,
-                    degree: free.d,
-                    timings,
-                });
+                return Ok(OptimalSolution::new(res, &free, spline, trajectory, objective, iterations, timings));
             }
             // the same variables (only the constraint rows differ): start the bounded solve there
             x = res.x;
@@ -304,20 +318,8 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
             tr = Transcription::new(problem, intervals, degree, margins);
             continue;
         }
-        return Ok(OptimalSolution {
-            status: res.status,
-            reason: res.reason,
-            spline,
-            trajectory,
-            objective,
-            collocation_objective: res.values.f,
-            iterations,
-            kkt: res.kkt,
-            x,
-            intervals: tr.intervals,
-            degree: tr.d,
-            timings,
-        });
+        let res = sqp::SqpResult { x, ..res };
+        return Ok(OptimalSolution::new(res, &tr, spline, trajectory, objective, iterations, timings));
     }
 }
 
