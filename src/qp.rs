@@ -116,16 +116,8 @@ impl Qp {
         };
         solver.solve();
         let sol = &solver.solution;
-        let status = match sol.status {
-            SolverStatus::Solved => QpStatus::Solved,
-            SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
-            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => QpStatus::Infeasible,
-            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => QpStatus::Unbounded,
-            SolverStatus::MaxIterations | SolverStatus::MaxTime => QpStatus::MaxIterations,
-            _ => QpStatus::NumericalError,
-        };
         QpSolution {
-            status,
+            status: map_status(sol.status),
             x: sol.x.clone(),
             y: sol.z[..meq].to_vec(),
             z: sol.z[meq..].to_vec(),
