@@ -14,7 +14,7 @@ pub const MAX_STEP: f64 = 0.01;
 /// longer resolves the motion (it happens when a path passes through or close to a singular
 /// configuration between two steps, with joint rates of hundreds of rad/s): the plan is refused
 /// with status `numerical_error` rather than written.
-pub const MAX_JOINT_STEP: f64 = 0.1;
+pub const MAX_JOINT_STEP: f64 = 0.3;
 
 /// How finely an integration steps, and how far one step may move a joint.
 #[derive(Debug, Clone, Copy, PartialEq)]
