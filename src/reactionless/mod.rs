@@ -137,8 +137,8 @@ impl SingularityMonitor {
         use crate::SingularKind::{Dependent, Jacobian};
         let plan = &problem.scenario.plan;
         let n = problem.model.n_joints();
-        let ratio = jacobian_ratio(&affine.jg, 3 * problem.model.n_arms(), n);
-        if ratio < plan.jacobian_threshold {
+        let ratio = partition::jacobian_ratio_below(&affine.jg, 3 * problem.model.n_arms(), n, plan.jacobian_threshold);
+        if let Some(ratio) = ratio.filter(|&r| r < plan.jacobian_threshold) {
             let detail = format!(
                 "sigma_min(J_g)/sigma_max(J_g) = {ratio:.3e} is below plan.jacobian_threshold = {:.1e}",
                 plan.jacobian_threshold

@@ -180,6 +180,32 @@ impl<D: Scalar> Affine<D> {
     }
 }
 
+/// σ_min(J_g)/σ_max(J_g) when it may be below `threshold`, None when it certainly is not.
+///
+/// The exact ratio needs an eigen-decomposition; a cheap lower bound settles almost every step:
+/// with G = J_g J_gᵀ (3A × 3A, symmetric positive definite unless singular),
+/// λ_max ≤ ‖G‖_F and λ_min = 1/‖G⁻¹‖₂ ≥ 1/‖G⁻¹‖_F, so
+/// σ_min/σ_max = √(λ_min/λ_max) ≥ 1/√(‖G‖_F ‖G⁻¹‖_F). Only when that bound is below the threshold
+/// is the exact ratio computed.
+pub fn jacobian_ratio_below(jg: &[f64], rows: usize, cols: usize, threshold: f64) -> Option<f64> {
+    let gram = gram_rows(jg, rows, cols);
+    if let Some(lu) = Lu::new(gram.clone(), rows) {
+        let mut inv2 = 0.0;
+        let mut e = vec![0.0; rows];
+        for c in 0..rows {
+            e.iter_mut().for_each(|x| *x = 0.0);
+            e[c] = 1.0;
+            inv2 += lu.solve(&e).iter().map(|x| x * x).sum::<f64>();
+        }
+        let g2: f64 = gram.iter().map(|x| x * x).sum();
+        let bound = 1.0 / (g2.sqrt() * inv2.sqrt()).sqrt();
+        if bound.is_finite() && bound >= threshold {
+            return None;
+        }
+    }
+    Some(jacobian_ratio(jg, rows, cols))
+}
+
 /// σ_min(J_g)/σ_max(J_g), the scale-free measure of the Jacobian singularity: the square root
 /// of the extreme eigenvalues of the symmetric J_g J_gᵀ (3A × 3A, and 3A ≤ n).
 pub fn jacobian_ratio(jg: &[f64], rows: usize, cols: usize) -> f64 {
