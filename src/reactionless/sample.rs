@@ -94,9 +94,11 @@ pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &In
         let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
         let dq = re(&dq_d);
         let (kin, inertia) = (&affine.kin, &affine.inertia);
-        let ibm = re(&inertia.ibm);
-        let ib = inertia.ib.re;
-        let omega0 = -dot(&ibm, &dq) / ib;
+        // the configuration's values through the model's own formulas (real parts of the dual
+        // inertia, evaluated at θ̇ with no dual part)
+        let dq_c: Vec<Dual64> = dq.iter().map(|&v| Dual64::from_re(v)).collect();
+        let omega0_d = inertia.base_rate(&dq_c);
+        let omega0 = omega0_d.re;
         let id = inverse_dynamics_along(model, kin, inertia, 0.0, &dq, &ddq);
         let power = dot(&id.tau, &dq);
         let abs_power: f64 = id.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();
@@ -136,9 +138,7 @@ pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &In
                 rate,
             ]);
         }
-        let h: Vec<f64> = re(&inertia.h);
-        let hdq = crate::linalg::mat_vec(&h, n, n, &dq);
-        let ke = 0.5 * dot(&hdq, &dq) + omega0 * (0.5 * ib * omega0 + dot(&ibm, &dq));
+        let ke = inertia.kinetic_energy(omega0_d, &dq_c).re;
         samples.push(Sample {
             t,
             q: theta.clone(),
