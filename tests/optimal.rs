@@ -50,17 +50,26 @@ fn kkt_residual_and_objectives_agree() {
     assert!(common::rel(sol.objective, sol.collocation_objective) < 1e-3);
 }
 
+/// A point near the initial guess (the local plan on `tr`'s mesh), shifted off it smoothly so
+/// that no constraint is exactly satisfied.
+fn perturbed_guess(problem: &Problem, tr: &Transcription) -> Vec<f64> {
+    let guess = optimal::local_spline(problem, &tr.mesh).unwrap();
+    let law = optimal::spline::SplineLaw(&guess);
+    let stepping = rpl::reactionless::Stepping::coarse(rpl::reactionless::MAX_STEP);
+    let thetas = rpl::reactionless::integrate_times(problem, &law, &tr.times(), stepping).unwrap().theta;
+    let mut x = tr.pack(&guess, &thetas);
+    for (i, v) in x.iter_mut().enumerate() {
+        *v += 1e-3 * (i as f64 * 0.7).sin();
+    }
+    x
+}
+
 #[test]
 fn derivatives_match_finite_differences() {
     let sc = common::paper();
     let problem = Problem::new(&sc);
     let tr = Transcription::new(&problem, 10, 3, Margins::default());
-    let guess = optimal::local_spline(&problem, &tr.mesh).unwrap();
-    let thetas = rpl::reactionless::integrate_times(&problem, &optimal::spline::SplineLaw(&guess), &tr.times(), rpl::reactionless::Stepping::coarse(rpl::reactionless::MAX_STEP)).unwrap().theta;
-    let mut x = tr.pack(&guess, &thetas);
-    for (i, v) in x.iter_mut().enumerate() {
-        *v += 1e-3 * (i as f64 * 0.7).sin();
-    }
+    let x = perturbed_guess(&problem, &tr);
     let lin = tr.linearize(&x).unwrap();
     let s = tr.structure();
     let mut jeq = vec![vec![0.0; s.n]; s.m_eq];
@@ -227,12 +236,7 @@ fn hessian_matches_finite_differences_of_the_lagrangian_gradient() {
     let sc = common::paper();
     let problem = Problem::new(&sc);
     let tr = Transcription::new(&problem, 3, 3, Margins::default());
-    let guess = optimal::local_spline(&problem, &tr.mesh).unwrap();
-    let thetas = rpl::reactionless::integrate_times(&problem, &optimal::spline::SplineLaw(&guess), &tr.times(), rpl::reactionless::Stepping::coarse(rpl::reactionless::MAX_STEP)).unwrap().theta;
-    let mut x = tr.pack(&guess, &thetas);
-    for (i, v) in x.iter_mut().enumerate() {
-        *v += 1e-3 * (i as f64 * 0.7).sin();
-    }
+    let x = perturbed_guess(&problem, &tr);
     let s = tr.structure().clone();
     let y: Vec<f64> = (0..s.m_eq).map(|i| (i as f64 * 1.3).cos()).collect();
     let z = vec![0.0; s.m_in];
