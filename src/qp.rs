@@ -141,8 +141,23 @@ pub struct Pattern {
 
 impl Pattern {
     pub fn new(rows: usize, cols: usize, r: &[usize], c: &[usize]) -> Pattern {
-        let mut order: Vec<usize> = (0..r.len()).collect();
-        order.sort_by_key(|&i| (c[i], r[i]));
+        // entries by column (a counting sort), then by row within each column
+        let mut count = vec![0usize; cols + 1];
+        for &cj in c {
+            count[cj + 1] += 1;
+        }
+        for j in 0..cols {
+            count[j + 1] += count[j];
+        }
+        let mut order = vec![0usize; r.len()];
+        let mut next = count.clone();
+        for (i, &cj) in c.iter().enumerate() {
+            order[next[cj]] = i;
+            next[cj] += 1;
+        }
+        for j in 0..cols {
+            order[count[j]..count[j + 1]].sort_unstable_by_key(|&i| (r[i], i));
+        }
         let mut colptr = vec![0usize; cols + 1];
         let mut rowval = Vec::with_capacity(r.len());
         let mut map = vec![0usize; r.len()];

@@ -157,10 +157,14 @@ fn elastic_structure(s: &QpStructure) -> QpStructure {
 /// The augmented-Lagrangian term ½ρ‖A_eq p + c‖² of the QP objective: its Hessian ρA_eqᵀA_eq,
 /// listed as extra upper-triangle entries of P (the rows' merged nonzeros, all pairs).
 struct Augment {
-    /// per equality row: its distinct columns
-    row_cols: Vec<Vec<usize>>,
-    /// per listed A_eq entry: (row, position among the row's distinct columns)
-    entry: Vec<(usize, usize)>,
+    /// per equality row: its distinct columns, stored row after row
+    cols: Vec<usize>,
+    /// start of each row's columns in `cols` (length m_eq + 1)
+    start: Vec<usize>,
+    /// per listed A_eq entry: its slot in `cols` (repeated entries of a row share a slot)
+    slot: Vec<usize>,
+    /// number of listed pairs (the length of `values`)
+    pairs: usize,
 }
 
 impl Augment {
@@ -171,18 +175,31 @@ impl Augment {
                 row_cols[r].push(c);
             }
         }
-        let entry = s
+        let mut start = Vec::with_capacity(s.m_eq + 1);
+        let mut cols = Vec::new();
+        for rc in &row_cols {
+            start.push(cols.len());
+            cols.extend_from_slice(rc);
+        }
+        start.push(cols.len());
+        let slot = s
             .eq_rows
             .iter()
             .zip(&s.eq_cols)
-            .map(|(&r, &c)| (r, row_cols[r].iter().position(|&x| x == c).unwrap_or(0)))
+            .map(|(&r, &c)| start[r] + row_cols[r].iter().position(|&x| x == c).unwrap_or(0))
             .collect();
-        Augment { row_cols, entry }
+        let pairs = row_cols.iter().map(|c| c.len() * (c.len() + 1) / 2).sum();
+        Augment { cols, start, slot, pairs }
+    }
+
+    fn rows(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
+        self.start.windows(2).map(|w| w[0]..w[1])
     }
 
     /// Appends the pattern of A_eqᵀA_eq to P's.
     fn extend(&self, s: &mut QpStructure) {
-        for cols in &self.row_cols {
+        for row in self.rows() {
+            let cols = &self.cols[row];
             for (i, &a) in cols.iter().enumerate() {
                 for &b in &cols[i..] {
                     s.p_rows.push(a.min(b));
@@ -192,21 +209,20 @@ impl Augment {
         }
     }
 
-    /// ρ A_eqᵀA_eq values in the order of `extend`.
-    fn values(&self, a_eq: &[f64], rho: f64) -> Vec<f64> {
-        let mut rows: Vec<Vec<f64>> = self.row_cols.iter().map(|c| vec![0.0; c.len()]).collect();
-        for (&(r, k), &v) in self.entry.iter().zip(a_eq) {
-            rows[r][k] += v;
+    /// Appends ρ A_eqᵀA_eq values, in the order of `extend`, to `out`.
+    fn append_values(&self, a_eq: &[f64], rho: f64, out: &mut Vec<f64>) {
+        let mut merged = vec![0.0; self.cols.len()];
+        for (&k, &v) in self.slot.iter().zip(a_eq) {
+            merged[k] += v;
         }
-        let mut out = Vec::new();
-        for vals in &rows {
+        out.reserve(self.pairs);
+        for row in self.rows() {
+            let vals = &merged[row];
             for (i, &a) in vals.iter().enumerate() {
-                for &b in &vals[i..] {
-                    out.push(rho * a * b);
-                }
+                let ra = rho * a;
+                out.extend(vals[i..].iter().map(|&b| ra * b));
             }
         }
-        out
     }
 }
 
@@ -307,8 +323,9 @@ pub fn solve<N: Nlp>(
             }
         }
         let qp_objective = |rho: f64, c_eq: &[f64], convex: bool| -> (Vec<f64>, Vec<f64>) {
-            let mut p = if convex { lin.p_convex.clone() } else { lin.p.clone() };
-            p.extend(aug.values(&lin.a_eq, rho));
+            let mut p = Vec::with_capacity(lin.p.len() + aug.pairs);
+            p.extend_from_slice(if convex { &lin.p_convex } else { &lin.p });
+            aug.append_values(&lin.a_eq, rho, &mut p);
             let mut q = lin.grad.clone();
             for ((&r, &c), &v) in s0.eq_rows.iter().zip(&s0.eq_cols).zip(&lin.a_eq) {
                 q[c] += rho * v * c_eq[r];
