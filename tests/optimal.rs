@@ -64,10 +64,23 @@ fn perturbed_guess(problem: &Problem, tr: &Transcription) -> Vec<f64> {
     x
 }
 
+/// The paper robot (n = 6: one vector-dual pass per point) and three arms (n = 9: two passes of
+/// 8 directions each).
+fn derivative_scenarios() -> Vec<Scenario> {
+    let three = rpl::scenario::load(std::path::Path::new("scenarios/three_arms.toml"), &[]).expect("three_arms.toml");
+    assert!(three.model.n_joints() > 8);
+    vec![common::paper(), three]
+}
+
 #[test]
 fn derivatives_match_finite_differences() {
-    let sc = common::paper();
-    let problem = Problem::new(&sc);
+    for sc in derivative_scenarios() {
+        check_derivatives(&sc);
+    }
+}
+
+fn check_derivatives(sc: &Scenario) {
+    let problem = Problem::new(sc);
     let tr = Transcription::new(&problem, 10, 3, Margins::default());
     let x = perturbed_guess(&problem, &tr);
     let lin = tr.linearize(&x).unwrap();
@@ -233,8 +246,13 @@ fn active_zeta_bound_written_and_collocation_objectives_agree() {
 
 #[test]
 fn hessian_matches_finite_differences_of_the_lagrangian_gradient() {
-    let sc = common::paper();
-    let problem = Problem::new(&sc);
+    for sc in derivative_scenarios() {
+        check_hessian(&sc);
+    }
+}
+
+fn check_hessian(sc: &Scenario) {
+    let problem = Problem::new(sc);
     let tr = Transcription::new(&problem, 3, 3, Margins::default());
     let x = perturbed_guess(&problem, &tr);
     let s = tr.structure().clone();

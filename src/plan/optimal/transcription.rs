@@ -25,7 +25,8 @@
 //! **Derivatives** are exact: ∂F/∂ζ̇ = G, ∂F/∂θ and ∂r/∂θ from n forward-mode evaluations
 //! (`num_dual::Dual64`) of the generic model code along θ + ε e_m.
 
-use num_dual::Dual64;
+use nalgebra::{Const, U1};
+use num_dual::{Derivative, DualSVec64};
 use rayon::prelude::*;
 
 use super::collocation::Lgr;
@@ -146,27 +147,8 @@ pub fn cholesky<D: Scalar>(h: &[D], n: usize) -> Option<Vec<D>> {
     Some(l)
 }
 
-/// (F, r = LᵀF, [G columns ++ LᵀG columns] as real parts) at one point.
-type RatesResidual<D> = (Vec<D>, Vec<D>, Vec<Vec<f64>>);
 /// (F, r, G columns, LᵀG columns) at one point.
 type PointParts<D> = (Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>);
-
-/// F = b + Gζ̇ and r = LᵀF at one point, generic in the scalar, with [G columns ++ LᵀG columns]
-/// (real parts).
-fn rates_and_residual<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64]) -> Option<RatesResidual<D>> {
-    let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
-    rates_and_residual_z(problem, theta, t, &z)
-}
-
-/// As [`rates_and_residual`] with ζ̇ in the scalar type too.
-fn rates_and_residual_z<D: Scalar>(problem: &Problem, theta: &[D], t: f64, z: &[D]) -> Option<RatesResidual<D>> {
-    let affine = problem.affine(theta, D::c(t)).ok()?;
-    let n = theta.len();
-    let f = affine.rates(z);
-    let l = cholesky(&affine.inertia.h, n)?;
-    let r: Vec<D> = (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * f[k])).collect();
-    Some((f, r, g_and_ltg_pack(&affine.g, &l, n)))
-}
 
 /// F = b + Gζ̇, r = LᵀF, the columns of G and of LᵀG at one point, all in the scalar `D`
 /// (ζ̇ a constant).
@@ -186,27 +168,85 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// [G columns ++ LᵀG columns] as real parts.
-fn g_and_ltg_pack<D: Scalar>(g: &[Vec<D>], l: &[D], n: usize) -> Vec<Vec<f64>> {
-    let mut out: Vec<Vec<f64>> = g.iter().map(|col| col.iter().map(|v| v.val()).collect()).collect();
-    for col in g {
-        out.push((0..n).map(|i| (i..n).map(|k| l[k * n + i].val() * col[k].val()).sum()).collect());
-    }
-    out
-}
+/// Directions carried by one forward-mode pass of the vector dual numbers: a point's θ-Jacobian
+/// takes ⌈n / LANES⌉ evaluations of the model (one for the paper's n = 6) instead of n.
+const LANES: usize = 8;
+type Lanes = DualSVec64<LANES>;
 
-/// Per-point evaluation: F, r = LᵀF and (when asked) their θ-Jacobians, G and LᵀG.
+/// Per-point evaluation: F, r = LᵀF, G and LᵀG, and (when asked) their θ-Jacobians, all n×n
+/// row-major (entry i·n + m is ∂(·)_i/∂θ_m).
 struct PointEval {
     f: Vec<f64>,
     r: Vec<f64>,
-    /// n×n row-major ∂F/∂θ
-    df: Vec<f64>,
-    /// n×n row-major ∂r/∂θ
-    dr: Vec<f64>,
     /// G columns (A of length n)
     g: Vec<Vec<f64>>,
     /// LᵀG columns
     ltg: Vec<Vec<f64>>,
+    /// ∂F/∂θ
+    df: Vec<f64>,
+    /// ∂r/∂θ
+    dr: Vec<f64>,
+    /// ∂G_c/∂θ per column c
+    dg: Vec<Vec<f64>>,
+    /// ∂(LᵀG_c)/∂θ per column c
+    dltg: Vec<Vec<f64>>,
+}
+
+impl PointEval {
+    /// Values only (one f64 evaluation).
+    fn values(problem: &Problem, th: &[f64], t: f64, zeta: &[f64]) -> Option<PointEval> {
+        let (f, r, g, ltg) = point_parts::<f64>(problem, th, t, zeta)?;
+        Some(PointEval { f, r, g, ltg, df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
+    }
+
+    /// Values and exact θ-Jacobians: forward-mode passes of [`Lanes`] seeded with the unit
+    /// directions of θ, [`LANES`] at a time.
+    fn with_jacobians(problem: &Problem, th: &[f64], t: f64, zeta: &[f64]) -> Option<PointEval> {
+        let n = th.len();
+        let mut out: Option<PointEval> = None;
+        for first in (0..n).step_by(LANES) {
+            let lanes = LANES.min(n - first);
+            let seeded: Vec<Lanes> = th
+                .iter()
+                .enumerate()
+                .map(|(i, &v)| {
+                    let eps = if (first..first + lanes).contains(&i) {
+                        Derivative::derivative_generic(Const::<LANES>, U1, i - first)
+                    } else {
+                        Derivative::none()
+                    };
+                    Lanes::new(v, eps)
+                })
+                .collect();
+            let (f, r, g, ltg) = point_parts(problem, &seeded, t, zeta)?;
+            let e = out.get_or_insert_with(|| {
+                let re = |v: &[Lanes]| v.iter().map(|x| x.re).collect::<Vec<f64>>();
+                PointEval {
+                    f: re(&f),
+                    r: re(&r),
+                    g: g.iter().map(|c| re(c)).collect(),
+                    ltg: ltg.iter().map(|c| re(c)).collect(),
+                    df: vec![0.0; n * n],
+                    dr: vec![0.0; n * n],
+                    dg: vec![vec![0.0; n * n]; g.len()],
+                    dltg: vec![vec![0.0; n * n]; g.len()],
+                }
+            });
+            let put = |dst: &mut [f64], src: &[Lanes]| {
+                for (i, v) in src.iter().enumerate() {
+                    let d = v.eps.clone().unwrap_generic(Const::<LANES>, U1);
+                    dst[i * n + first..i * n + first + lanes].copy_from_slice(&d.as_slice()[..lanes]);
+                }
+            };
+            put(&mut e.df, &f);
+            put(&mut e.dr, &r);
+            for c in 0..g.len() {
+                put(&mut e.dg[c], &g[c]);
+                put(&mut e.dltg[c], &ltg[c]);
+            }
+        }
+        out
+    }
 }
 
 impl<'a, 'p> Transcription<'a, 'p> {
@@ -532,22 +572,25 @@ impl<'a, 'p> Transcription<'a, 'p> {
             // ∂²ℓ/∂θ_j∂ζ_e = c [∂_j r·LᵀG_e + r·∂_j(LᵀG_e)] + μ·∂_j G_e,
             // and the θθ block is ℓ's exact Hessian at fixed ζ̇ (hyper-dual numbers, n(n+1)/2
             // evaluations instead of (n + A)(n + A + 1)/2).
-            let (_, _, _, ltg0) = point_parts::<f64>(self.problem, &th, t, &zeta)?;
+            let jet = if p > 0 {
+                PointEval::with_jacobians(self.problem, &th, t, &zeta)?
+            } else {
+                PointEval::values(self.problem, &th, t, &zeta)?
+            };
             for ci in 0..a {
                 for ce in ci..a {
-                    let v = c * dot(&ltg0[ci], &ltg0[ce]);
+                    let v = c * dot(&jet.ltg[ci], &jet.ltg[ce]);
                     hess[(n + ci, n + ce)] = v;
                     hess[(n + ce, n + ci)] = v;
                 }
             }
             if p > 0 {
                 for j in 0..n {
-                    let thd: Vec<Dual64> = th.iter().enumerate().map(|(i, &v)| Dual64::new(v, if i == j { 1.0 } else { 0.0 })).collect();
-                    let (_, r, g, ltg) = point_parts::<Dual64>(self.problem, &thd, t, &zeta)?;
                     for e in 0..a {
                         let mut v = 0.0;
                         for i in 0..n {
-                            v += c * (r[i].eps * ltg[e][i].re + r[i].re * ltg[e][i].eps) + mu[i] * g[e][i].eps;
+                            let ij = i * n + j;
+                            v += c * (jet.dr[ij] * jet.ltg[e][i] + jet.r[i] * jet.dltg[e][ij]) + mu[i] * jet.dg[e][ij];
                         }
                         hess[(j, n + e)] = v;
                         hess[(n + e, j)] = v;
@@ -635,32 +678,10 @@ impl<'a, 'p> Transcription<'a, 'p> {
     }
 
     fn eval_point(&self, x: &[f64], p: usize, derivs: bool) -> Option<PointEval> {
-        let n = self.n;
         let th = self.theta(x, p);
         let t = self.time(p);
         let zeta = self.zeta_at(x, p);
-        if !derivs {
-            let (f, r, packed) = rates_and_residual::<f64>(self.problem, &th, t, &zeta)?;
-            let (g, ltg) = split(packed, self.a);
-            return Some(PointEval { f, r, df: vec![], dr: vec![], g, ltg });
-        }
-        let mut df = vec![0.0; n * n];
-        let mut dr = vec![0.0; n * n];
-        let mut base = None;
-        for m in 0..n {
-            let thd: Vec<Dual64> = th.iter().enumerate().map(|(i, &v)| Dual64::new(v, if i == m { 1.0 } else { 0.0 })).collect();
-            let (f, r, packed) = rates_and_residual::<Dual64>(self.problem, &thd, t, &zeta)?;
-            for i in 0..n {
-                df[i * n + m] = f[i].eps;
-                dr[i * n + m] = r[i].eps;
-            }
-            if base.is_none() {
-                base = Some((f.iter().map(|v| v.re).collect::<Vec<_>>(), r.iter().map(|v| v.re).collect::<Vec<_>>(), packed));
-            }
-        }
-        let (f, r, packed) = base?;
-        let (g, ltg) = split(packed, self.a);
-        Some(PointEval { f, r, df, dr, g, ltg })
+        if derivs { PointEval::with_jacobians(self.problem, &th, t, &zeta) } else { PointEval::values(self.problem, &th, t, &zeta) }
     }
 
     /// Everything at x; `derivs` adds the first derivatives and the Gauss–Newton Hessian.
@@ -830,11 +851,6 @@ impl<'a, 'p> Transcription<'a, 'p> {
             }
         }
     }
-}
-
-fn split(mut packed: Vec<Vec<f64>>, a: usize) -> (Vec<Vec<f64>>, Vec<Vec<f64>>) {
-    let ltg = packed.split_off(a);
-    (packed, ltg)
 }
 
 /// Adds one residual block (rows × vars Jacobian `jac`, residuals `r`) to the gradient Jᵀr and
