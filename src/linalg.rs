@@ -9,6 +9,8 @@ pub struct Lu<D> {
     n: usize,
     a: Vec<D>,
     perm: Vec<usize>,
+    /// the row permutation is odd (an odd number of row swaps)
+    odd: bool,
 }
 
 impl<D: Scalar> Lu<D> {
@@ -16,6 +18,7 @@ impl<D: Scalar> Lu<D> {
     pub fn new(mut a: Vec<D>, n: usize) -> Option<Lu<D>> {
         debug_assert_eq!(a.len(), n * n);
         let mut perm: Vec<usize> = (0..n).collect();
+        let mut odd = false;
         for k in 0..n {
             let mut p = k;
             let mut best = a[k * n + k].val().abs();
@@ -34,18 +37,21 @@ impl<D: Scalar> Lu<D> {
                     a.swap(k * n + c, p * n + c);
                 }
                 perm.swap(k, p);
+                odd = !odd;
             }
-            let piv = a[k * n + k];
-            for r in k + 1..n {
-                let f = a[r * n + k] / piv;
-                a[r * n + k] = f;
-                for c in k + 1..n {
-                    let u = a[k * n + c];
-                    a[r * n + c] -= f * u;
+            // rows below k: row_r[k] = f = row_r[k] / pivot, row_r[c] -= f · row_k[c] (c > k)
+            let (upper, lower) = a.split_at_mut((k + 1) * n);
+            let pivot_row = &upper[k * n..];
+            let piv = pivot_row[k];
+            for row in lower.chunks_exact_mut(n) {
+                let f = row[k] / piv;
+                row[k] = f;
+                for (x, &u) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                    *x -= f * u;
                 }
             }
         }
-        Some(Lu { n, a, perm })
+        Some(Lu { n, a, perm, odd })
     }
 
     /// The determinant.
@@ -55,39 +61,22 @@ impl<D: Scalar> Lu<D> {
         for k in 0..n {
             d *= self.a[k * n + k];
         }
-        // parity of the row permutation
-        let mut seen = vec![false; n];
-        let mut odd = false;
-        for start in 0..n {
-            let (mut i, mut len) = (start, 0);
-            while !seen[i] {
-                seen[i] = true;
-                i = self.perm[i];
-                len += 1;
-            }
-            if len > 0 && len % 2 == 0 {
-                odd = !odd;
-            }
-        }
-        if odd { -d } else { d }
+        if self.odd { -d } else { d }
     }
 
     /// Solves A x = b.
     pub fn solve(&self, b: &[D]) -> Vec<D> {
         let n = self.n;
         let mut x: Vec<D> = self.perm.iter().map(|&p| b[p]).collect();
-        for r in 0..n {
-            for c in 0..r {
-                let v = x[c];
-                x[r] -= self.a[r * n + c] * v;
-            }
+        // L y = P b (unit diagonal), then U x = y, each row's sum in ascending column order
+        for (r, row) in self.a.chunks_exact(n).enumerate().skip(1) {
+            let (done, rest) = x.split_at_mut(r);
+            rest[0] = row[..r].iter().zip(done.iter()).fold(rest[0], |acc, (&l, &v)| acc - l * v);
         }
-        for r in (0..n).rev() {
-            for c in r + 1..n {
-                let v = x[c];
-                x[r] -= self.a[r * n + c] * v;
-            }
-            x[r] = x[r] / self.a[r * n + r];
+        for (r, row) in self.a.chunks_exact(n).enumerate().rev() {
+            let (head, tail) = x.split_at_mut(r + 1);
+            let v = row[r + 1..].iter().zip(tail.iter()).fold(head[r], |acc, (&u, &v)| acc - u * v);
+            head[r] = v / row[r];
         }
         x
     }
@@ -95,20 +84,18 @@ impl<D: Scalar> Lu<D> {
     /// Solves Aᵀ x = b.
     pub fn solve_transpose(&self, b: &[D]) -> Vec<D> {
         let n = self.n;
-        // Aᵀ = Uᵀ Lᵀ P  →  Uᵀ y = b, Lᵀ z = y, x = Pᵀ z
+        // Aᵀ = Uᵀ Lᵀ P  →  Uᵀ y = b, Lᵀ z = y, x = Pᵀ z; column r of A is a[r], a[n + r], …
         let mut y = b.to_vec();
         for r in 0..n {
-            for c in 0..r {
-                let v = y[c];
-                y[r] -= self.a[c * n + r] * v;
-            }
-            y[r] = y[r] / self.a[r * n + r];
+            let (done, rest) = y.split_at_mut(r);
+            let col = self.a[r..].iter().step_by(n);
+            let v = col.clone().zip(done.iter()).fold(rest[0], |acc, (&u, &v)| acc - u * v);
+            rest[0] = v / self.a[r * n + r];
         }
         for r in (0..n).rev() {
-            for c in r + 1..n {
-                let v = y[c];
-                y[r] -= self.a[c * n + r] * v;
-            }
+            let (head, tail) = y.split_at_mut(r + 1);
+            let col = self.a.get((r + 1) * n + r..).unwrap_or(&[]).iter().step_by(n);
+            head[r] = col.zip(tail.iter()).fold(head[r], |acc, (&l, &v)| acc - l * v);
         }
         let mut x = vec![D::c(0.0); n];
         for (i, &p) in self.perm.iter().enumerate() {
@@ -150,4 +137,60 @@ pub fn gram_rows<D: Scalar>(a: &[D], rows: usize, cols: usize) -> Vec<D> {
         }
     }
     g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 5×5 matrix that needs row swaps (zero leading pivot), with det computed by cofactors.
+    fn matrix() -> Vec<f64> {
+        (0..25)
+            .map(|k| {
+                let (r, c) = (k / 5, k % 5);
+                if r == 0 && c == 0 { 0.0 } else { ((r * 7 + c * 3) % 11) as f64 - 4.0 + if r == c { 3.0 } else { 0.0 } }
+            })
+            .collect()
+    }
+
+    fn cofactor_det(a: &[f64], n: usize) -> f64 {
+        if n == 1 {
+            return a[0];
+        }
+        (0..n)
+            .map(|c| {
+                let minor: Vec<f64> = (1..n).flat_map(|r| (0..n).filter(move |&k| k != c).map(move |k| a[r * n + k])).collect();
+                let sign = if c % 2 == 0 { 1.0 } else { -1.0 };
+                sign * a[c] * cofactor_det(&minor, n - 1)
+            })
+            .sum()
+    }
+
+    #[test]
+    fn lu_solves_both_systems_and_gives_the_determinant() {
+        let a = matrix();
+        let n = 5;
+        let lu = Lu::new(a.clone(), n).expect("regular");
+        let b = [1.0, -2.0, 0.5, 3.0, -1.5];
+        let x = lu.solve(&b);
+        let ax = mat_vec(&a, n, n, &x);
+        let xt = lu.solve_transpose(&b);
+        let atx = mat_t_vec(&a, n, n, &xt);
+        for i in 0..n {
+            assert!((ax[i] - b[i]).abs() < 1e-12, "A x: {ax:?}");
+            assert!((atx[i] - b[i]).abs() < 1e-12, "Aᵀ x: {atx:?}");
+        }
+        let det = cofactor_det(&a, n);
+        assert!(det.abs() > 1.0);
+        assert!((lu.det() - det).abs() < 1e-10 * det.abs(), "{} vs {det}", lu.det());
+        // one row swap flips the sign
+        let mut swapped = a.clone();
+        for c in 0..n {
+            swapped.swap(c, n + c);
+        }
+        let d2 = Lu::new(swapped, n).expect("regular").det();
+        assert!((d2 + det).abs() < 1e-10 * det.abs());
+        // an exactly zero pivot column has no factorization
+        assert!(Lu::new(vec![0.0, 1.0, 0.0, 2.0], 2).is_none());
+    }
 }

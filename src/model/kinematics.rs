@@ -72,13 +72,3 @@ impl<D: Scalar> Kinematics<D> {
         perp([point[0] - p[0], point[1] - p[1]])
     }
 }
-
-/// The range of θ indices of each arm, and for link body `b` (≥ 1) the joints that move it:
-/// `arm_start(b) ..= b − 1`.
-pub(crate) fn arm_starts(model: &Model) -> Vec<usize> {
-    let mut start = Vec::with_capacity(model.n_joints());
-    for (k, arm) in model.arms.iter().enumerate() {
-        start.extend(std::iter::repeat_n(model.offset(k), arm.links.len()));
-    }
-    start
-}

@@ -42,6 +42,8 @@ pub struct Model {
     pub arms: Vec<Arm>,
     /// index in θ of each arm's first joint
     offsets: Vec<usize>,
+    /// per joint: the index in θ of its arm's first joint
+    starts: Vec<usize>,
     n_joints: usize,
     total_mass: f64,
 }
@@ -49,10 +51,12 @@ pub struct Model {
 impl Model {
     pub fn new(base: Base, arms: Vec<Arm>) -> Model {
         let mut offsets = Vec::with_capacity(arms.len());
+        let mut starts = Vec::new();
         let mut n = 0;
         let mut total_mass = base.mass;
         for arm in &arms {
             offsets.push(n);
+            starts.extend(std::iter::repeat_n(n, arm.links.len()));
             n += arm.links.len();
             total_mass += arm.links.iter().map(|l| l.mass).sum::<f64>();
         }
@@ -60,6 +64,7 @@ impl Model {
             base,
             arms,
             offsets,
+            starts,
             n_joints: n,
             total_mass,
         }
@@ -83,6 +88,12 @@ impl Model {
     /// Index in θ of arm `k`'s first joint.
     pub fn offset(&self, k: usize) -> usize {
         self.offsets[k]
+    }
+
+    /// Index in θ of the first joint of joint `j`'s arm: link body `j + 1` is moved by joints
+    /// `arm_start(j) ..= j`.
+    pub fn arm_start(&self, j: usize) -> usize {
+        self.starts[j]
     }
 }
 

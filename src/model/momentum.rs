@@ -9,7 +9,7 @@
 //! H = Σ m_i J_iᵀ J_i + I_i a_iᵀ a_i − M J_cᵀ J_c.
 
 use super::Model;
-use super::kinematics::{Kinematics, arm_starts};
+use super::kinematics::Kinematics;
 use super::scalar::{Scalar, cross};
 
 /// Inertial quantities at one configuration.
@@ -30,7 +30,6 @@ impl<D: Scalar> Inertia<D> {
     pub fn new(model: &Model, kin: &Kinematics<D>) -> Inertia<D> {
         let n = model.n_joints();
         let zero = D::c(0.0);
-        let start = arm_starts(model);
         let m_total = model.total_mass();
         let s = |i: usize| [kin.rho[i][0] - kin.rho_c[0], kin.rho[i][1] - kin.rho_c[1]];
 
@@ -48,7 +47,7 @@ impl<D: Scalar> Inertia<D> {
                 let (m, inertia) = (link.mass, link.inertia);
                 let si = s(body);
                 ib += D::c(inertia) + (si[0] * si[0] + si[1] * si[1]) * m;
-                let first = start[b];
+                let first = model.arm_start(b);
                 cols.clear();
                 for col in first..=b {
                     cols.push(kin.column(kin.rho[body], col));

@@ -189,7 +189,8 @@ impl<D: Scalar> Affine<D> {
 /// is the exact ratio computed.
 pub fn jacobian_ratio_below(jg: &[f64], rows: usize, cols: usize, threshold: f64) -> Option<f64> {
     let gram = gram_rows(jg, rows, cols);
-    if let Some(lu) = Lu::new(gram.clone(), rows) {
+    let g2: f64 = gram.iter().map(|x| x * x).sum();
+    if let Some(lu) = Lu::new(gram, rows) {
         let mut inv2 = 0.0;
         let mut e = vec![0.0; rows];
         for c in 0..rows {
@@ -197,7 +198,6 @@ pub fn jacobian_ratio_below(jg: &[f64], rows: usize, cols: usize, threshold: f64
             e[c] = 1.0;
             inv2 += lu.solve(&e).iter().map(|x| x * x).sum::<f64>();
         }
-        let g2: f64 = gram.iter().map(|x| x * x).sum();
         let bound = 1.0 / (g2.sqrt() * inv2.sqrt()).sqrt();
         if bound.is_finite() && bound >= threshold {
             return None;
