@@ -6,8 +6,9 @@
 //! matrix JᵣᵀJᵣ (J = ½‖r‖²) on the first iteration of a cold start, and the exact Hessian of the
 //! Lagrangian (residual and constraint curvature included, [`Nlp::hessian`]) on every other one.
 //! The augmented-Lagrangian term vanishes on the linearized constraints, so it leaves the QP's
-//! solution unchanged while making it convex (ρ grows tenfold while clarabel rejects the QP; when
-//! no ρ ≤ 1e4 works, B is replaced by its block-wise PSD part). The step is globalized by a
+//! solution unchanged while making it convex (ρ starts at a tenth of the last ρ that worked; when
+//! clarabel rejects the QP, ρ = 1e4 is tried once; when that fails too, the reduced Hessian is
+//! indefinite, which no ρ mends, and B is replaced by its block-wise PSD part). The step is globalized by a
 //! backtracking (Armijo) line search on the ℓ1 merit φ = f + ν(‖c_eq‖₁ + ‖max(0, c_in)‖₁),
 //! ν ≥ 1.5·max|multiplier|, with a second-order correction of the full step and a feasibility
 //! restoration (the states re-simulated under the trial control, [`Nlp::project`]). When a
@@ -226,13 +227,17 @@ impl Augment {
     }
 }
 
+/// The smallest and largest weight ρ of the augmented-Lagrangian term.
+const RHO_MIN: f64 = 1e-2;
+const RHO_MAX: f64 = 1e4;
+
 /// Runs the SQP from x0. `report` sees every iteration.
 ///
 /// The QP Hessian is the Gauss–Newton matrix JᵣᵀJᵣ at the first iteration; afterwards it is the
 /// exact Hessian of the Lagrangian (Gauss–Newton part plus residual and constraint curvature),
 /// made convex by the augmented-Lagrangian term ½ρ‖A_eq p + c_eq‖², which vanishes on the
 /// linearized constraints, so the QP's solution and multipliers are those of the exact-Hessian
-/// QP (ρ grows tenfold while clarabel rejects the QP as nonconvex). When no ρ ≤ 1e6 works, the
+/// QP (ρ = a tenth of the last working ρ, then once 1e4 if clarabel rejects it). When neither works, the
 /// block-wise convexified Hessian (negative eigenvalues clipped) is used.
 /// `warm` gives starting multipliers (y, z) from an earlier solve of a problem of the same
 /// structure; without them the first QP uses the Gauss–Newton Hessian.
@@ -336,19 +341,21 @@ pub fn solve<N: Nlp>(
         let mut sol = {
             let (p, q) = qp_objective(0.0, &lin.values.c_eq, true);
             if exact {
+                // the last ρ that worked, relaxed tenfold, then once the largest: a reduced
+                // Hessian that is indefinite on the linearized constraints is beyond any ρ, and
+                // every rejected attempt costs clarabel a whole factorization
                 let mut found = None;
-                let mut r = (rho / 10.0).max(1e-2);
-                while r <= 1e4 {
+                let first = (rho / 10.0).max(RHO_MIN);
+                for r in [first, RHO_MAX].into_iter().filter(|&r| r == first || first < RHO_MAX) {
                     let (p, q) = qp_objective(r, &lin.values.c_eq, false);
                     let sol = timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in));
                     if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) {
-                        found = Some(sol);
+                        found = Some((r, sol));
                         break;
                     }
-                    r *= 10.0;
                 }
                 match found {
-                    Some(sol) => {
+                    Some((r, sol)) => {
                         rho = r;
                         hess_mode = (r, false);
                         sol
