@@ -17,8 +17,9 @@ pub use reference::Quintic;
 pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, sample_plan};
 
 /// How a planner chooses ζ̇ at each instant. Generic in the scalar so the same law yields exact
-/// time derivatives (θ̈) when evaluated on dual numbers.
-pub trait ZetaLaw {
+/// time derivatives (θ̈) when evaluated on dual numbers. `Sync`: the samples of a plan are taken in
+/// parallel.
+pub trait ZetaLaw: Sync {
     /// ζ̇ at time `t` for the configuration whose affine rate map is `affine`.
     fn zeta<D: Scalar>(&self, problem: &Problem, affine: &Affine<D>, t: D) -> Vec<D>;
 }

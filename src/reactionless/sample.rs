@@ -8,6 +8,7 @@
 //! reactionless motion (ω0 = 0); the reported base rate is ω0 = −Ĩ_bm θ̇/Ĩ_b, at round-off.
 
 use num_dual::Dual64;
+use rayon::prelude::*;
 
 use super::{Integrated, Problem, Stepping, ZetaLaw, integrate_times, partition_error};
 use crate::error::Result;
@@ -78,80 +79,83 @@ pub fn sample_plan<L: ZetaLaw>(problem: &Problem, law: &L, thetas: &[Vec<f64>]) 
     sample_integrated(problem, law, &Integrated { times, theta: thetas.to_vec(), rates })
 }
 
-/// Samples an integrated plan (θ and θ̇ at the output times).
+/// Samples an integrated plan (θ and θ̇ at the output times). The samples are independent of
+/// one another, so they are computed in parallel; only the running actuator energy (a trapezoid
+/// sum) is accumulated afterwards, in time order.
 pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &Integrated) -> Result<Trajectory> {
     let model = problem.model;
     let n = model.n_joints();
     let a = model.n_arms();
-    let mut samples = Vec::with_capacity(integrated.theta.len());
+    let rows: Vec<(Sample, f64)> = (0..integrated.theta.len())
+        .into_par_iter()
+        .map(|i| sample_one(problem, law, &integrated.theta[i], &integrated.rates[i], integrated.times[i]))
+        .collect::<Result<_>>()?;
+    let mut samples = Vec::with_capacity(rows.len());
     let mut energy = 0.0;
     let mut prev_abs_power: Option<(f64, f64)> = None;
-    let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
-    for ((theta, dq), &t) in integrated.theta.iter().zip(&integrated.rates).zip(&integrated.times) {
-        let th_d: Vec<Dual64> = theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
-        let (affine, zeta_d, dq_d) =
-            problem.rates(law, &th_d, Dual64::new(t, 1.0)).map_err(|f| partition_error(f, t))?;
-        let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
-        let dq = re(&dq_d);
-        let (kin, inertia) = (&affine.kin, &affine.inertia);
-        // the configuration's values through the model's own formulas (real parts of the dual
-        // inertia, evaluated at θ̇ with no dual part)
-        let dq_c: Vec<Dual64> = dq.iter().map(|&v| Dual64::from_re(v)).collect();
-        let omega0_d = inertia.base_rate(&dq_c);
-        let omega0 = omega0_d.re;
-        let id = inverse_dynamics_along(model, kin, inertia, 0.0, &dq, &ddq);
-        let power = dot(&id.tau, &dq);
-        let abs_power: f64 = id.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();
+    for (mut sample, abs_power) in rows {
         if let Some((tp, pp)) = prev_abs_power {
-            energy += 0.5 * (t - tp) * (pp + abs_power);
+            energy += 0.5 * (sample.t - tp) * (pp + abs_power);
         }
-        prev_abs_power = Some((t, abs_power));
-
-        // base: r0 = r_c − ρ_c, ṙ0 = −ẑ×ρ_c ω0 − J_c θ̇
-        let rho_c = [kin.rho_c[0].re, kin.rho_c[1].re];
-        let jc_dq = [
-            inertia.jc.iter().zip(&dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
-            inertia.jc.iter().zip(&dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
-        ];
-        let base = [
-            problem.r_c[0] - rho_c[0],
-            problem.r_c[1] - rho_c[1],
-            problem.phi0,
-            rho_c[1] * omega0 - jc_dq[0],
-            -rho_c[0] * omega0 - jc_dq[1],
-            omega0,
-        ];
-        // end-effector velocities ṫ_e = J_g θ̇ (L = 0 substituted), angular rates ω0 + a_e θ̇
-        let jg = re(&affine.jg);
-        let te = crate::linalg::mat_vec(&jg, 3 * a, n, &dq);
-        let mut ee = Vec::with_capacity(a);
-        for k in 0..a {
-            let first = model.offset(k);
-            let nk = model.arms[k].links.len();
-            let rate = omega0 + dq[first..first + nk].iter().sum::<f64>();
-            ee.push([
-                problem.r_c[0] + kin.ee[k][0].re - rho_c[0],
-                problem.r_c[1] + kin.ee[k][1].re - rho_c[1],
-                kin.ee_angle[k].re,
-                te[3 * k],
-                te[3 * k + 1],
-                rate,
-            ]);
-        }
-        let ke = inertia.kinetic_energy(omega0_d, &dq_c).re;
-        samples.push(Sample {
-            t,
-            q: theta.clone(),
-            ke,
-            dq,
-            ddq,
-            tau: id.tau,
-            zeta: re(&zeta_d),
-            base,
-            ee,
-            power,
-            energy,
-        });
+        prev_abs_power = Some((sample.t, abs_power));
+        sample.energy = energy;
+        samples.push(sample);
     }
     Ok(Trajectory { n_joints: n, n_arms: a, samples })
+}
+
+/// One output row at time `t` (its `energy` left at 0), and Σ|τ_i θ̇_i| there.
+fn sample_one<L: ZetaLaw>(problem: &Problem, law: &L, theta: &[f64], dq: &[f64], t: f64) -> Result<(Sample, f64)> {
+    let model = problem.model;
+    let n = model.n_joints();
+    let a = model.n_arms();
+    let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
+    let th_d: Vec<Dual64> = theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
+    let (affine, zeta_d, dq_d) = problem.rates(law, &th_d, Dual64::new(t, 1.0)).map_err(|f| partition_error(f, t))?;
+    let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
+    let dq = re(&dq_d);
+    let (kin, inertia) = (&affine.kin, &affine.inertia);
+    // the configuration's values through the model's own formulas (real parts of the dual
+    // inertia, evaluated at θ̇ with no dual part)
+    let dq_c: Vec<Dual64> = dq.iter().map(|&v| Dual64::from_re(v)).collect();
+    let omega0_d = inertia.base_rate(&dq_c);
+    let omega0 = omega0_d.re;
+    let id = inverse_dynamics_along(model, kin, inertia, 0.0, &dq, &ddq);
+    let power = dot(&id.tau, &dq);
+    let abs_power: f64 = id.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();
+
+    // base: r0 = r_c − ρ_c, ṙ0 = −ẑ×ρ_c ω0 − J_c θ̇
+    let rho_c = [kin.rho_c[0].re, kin.rho_c[1].re];
+    let jc_dq = [
+        inertia.jc.iter().zip(&dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
+        inertia.jc.iter().zip(&dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
+    ];
+    let base = [
+        problem.r_c[0] - rho_c[0],
+        problem.r_c[1] - rho_c[1],
+        problem.phi0,
+        rho_c[1] * omega0 - jc_dq[0],
+        -rho_c[0] * omega0 - jc_dq[1],
+        omega0,
+    ];
+    // end-effector velocities ṫ_e = J_g θ̇ (L = 0 substituted), angular rates ω0 + a_e θ̇
+    let jg = re(&affine.jg);
+    let te = crate::linalg::mat_vec(&jg, 3 * a, n, &dq);
+    let mut ee = Vec::with_capacity(a);
+    for k in 0..a {
+        let first = model.offset(k);
+        let nk = model.arms[k].links.len();
+        let rate = omega0 + dq[first..first + nk].iter().sum::<f64>();
+        ee.push([
+            problem.r_c[0] + kin.ee[k][0].re - rho_c[0],
+            problem.r_c[1] + kin.ee[k][1].re - rho_c[1],
+            kin.ee_angle[k].re,
+            te[3 * k],
+            te[3 * k + 1],
+            rate,
+        ]);
+    }
+    let ke = inertia.kinetic_energy(omega0_d, &dq_c).re;
+    let sample = Sample { t, q: theta.to_vec(), ke, dq, ddq, tau: id.tau, zeta: re(&zeta_d), base, ee, power, energy: 0.0 };
+    Ok((sample, abs_power))
 }
