@@ -15,8 +15,12 @@ pub struct Nominal;
 struct Constant<'a>(&'a [f64]);
 
 impl ZetaLaw for Constant<'_> {
-    fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, _: D) -> Vec<D> {
-        self.0.iter().map(|&z| D::c(z)).collect()
+    fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, t: D) -> Vec<D> {
+        self.open_loop(t).unwrap_or_default()
+    }
+
+    fn open_loop<D: Scalar>(&self, _: D) -> Option<Vec<D>> {
+        Some(self.0.iter().map(|&z| D::c(z)).collect())
     }
 }
 

@@ -12,7 +12,7 @@ use crate::model::{Kinematics, Model, Scalar};
 use crate::scenario::Scenario;
 
 pub use integrate::{Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_times};
-pub use partition::{Affine, PartitionFailure, affine_rates, jacobian_ratio};
+pub use partition::{Affine, Partition, PartitionFailure, affine_rates, jacobian_ratio, partition};
 pub use reference::Quintic;
 pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, sample_plan};
 
@@ -22,6 +22,13 @@ pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, 
 pub trait ZetaLaw: Sync {
     /// ζ̇ at time `t` for the configuration whose affine rate map is `affine`.
     fn zeta<D: Scalar>(&self, problem: &Problem, affine: &Affine<D>, t: D) -> Vec<D>;
+
+    /// ζ̇ at time `t` when the law does not look at the configuration (open-loop laws: the
+    /// nominal constant, the optimal spline). The core then forms θ̇ for that ζ̇ directly, one
+    /// solve with J_g instead of the affine map's 1 + A. None (the default) for feedback laws.
+    fn open_loop<D: Scalar>(&self, _t: D) -> Option<Vec<D>> {
+        None
+    }
 }
 
 /// A scenario prepared for planning: the model, the fixed base attitude, the fixed system CoM
@@ -97,22 +104,34 @@ impl<'a> Problem<'a> {
         v
     }
 
-    /// The affine rate map at (θ, t).
-    pub fn affine<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Affine<D>, PartitionFailure> {
-        affine_rates(self.model, D::c(self.phi0), theta, |kin| self.independent(kin, t))
+    /// The partitioning at (θ, t).
+    pub fn partition<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Partition<D>, PartitionFailure> {
+        partition(self.model, D::c(self.phi0), theta, |kin| self.independent(kin, t))
     }
 
-    /// θ̇ and ζ̇ under a law at (θ, t).
+    /// The affine rate map at (θ, t).
+    pub fn affine<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Affine<D>, PartitionFailure> {
+        Ok(self.partition(theta, t)?.affine())
+    }
+
+    /// The partitioning, ζ̇ and θ̇ under a law at (θ, t). An open-loop law's θ̇ is
+    /// J_g⁺(ṫ_e⁰ + Pζ̇) ([`Partition::rates`]); a feedback law's is b + Gζ̇ from the affine map it
+    /// chose ζ̇ on (the two agree to round-off).
     pub fn rates<D: Scalar, L: ZetaLaw>(
         &self,
         law: &L,
         theta: &[D],
         t: D,
-    ) -> std::result::Result<(Affine<D>, Vec<D>, Vec<D>), PartitionFailure> {
-        let affine = self.affine(theta, t)?;
+    ) -> std::result::Result<(Partition<D>, Vec<D>, Vec<D>), PartitionFailure> {
+        let part = self.partition(theta, t)?;
+        if let Some(zeta) = law.open_loop(t) {
+            let dq = part.rates(&zeta);
+            return Ok((part, zeta, dq));
+        }
+        let affine = part.affine();
         let zeta = law.zeta(self, &affine, t);
         let dq = affine.rates(&zeta);
-        Ok((affine, zeta, dq))
+        Ok((affine.part, zeta, dq))
     }
 
 }
@@ -134,7 +153,7 @@ impl SingularityMonitor {
     }
 
     /// Checks the configuration of `affine`, reached at time `t`.
-    pub fn check(&mut self, problem: &Problem, affine: &Affine<f64>, t: f64) -> Result<()> {
+    pub fn check(&mut self, problem: &Problem, affine: &Partition<f64>, t: f64) -> Result<()> {
         use crate::SingularKind::{Dependent, Jacobian};
         let plan = &problem.scenario.plan;
         let n = problem.model.n_joints();
@@ -159,7 +178,7 @@ impl SingularityMonitor {
             let detail = "det(J_g) changed sign within the step ending here: the path crossed a singular configuration".to_string();
             return Err(Error::Singular { kind: Jacobian, t, detail });
         }
-        let dep_sign = (affine.d_hat.len() == 1).then(|| affine.d_hat[0].signum());
+        let dep_sign = affine.dependent_sign();
         if let (Some(prev), Some(now)) = (self.dep_sign, dep_sign)
             && prev != now
         {

@@ -9,24 +9,49 @@
 use crate::linalg::{Lu, gram_rows, mat_t_vec, mat_vec};
 use crate::model::{Inertia, Kinematics, Model, Scalar, generalized_jacobian};
 
-/// The affine joint-rate map θ̇ = b + G ζ̇ at one configuration, and what it was built from.
+/// The partitioning of one configuration before ζ̇ is chosen: the kinematics, inertia and J_g,
+/// the factored J_g (or J_gJ_gᵀ), Ĩ^d and the end-effector velocities for ζ̇ = 0. θ̇ for a given
+/// ζ̇ costs one solve ([`Partition::rates`]); the affine map θ̇ = b + Gζ̇ that feedback laws read
+/// costs A more ([`Partition::affine`]).
 #[derive(Debug, Clone)]
-pub struct Affine<D> {
+pub struct Partition<D> {
     pub kin: Kinematics<D>,
     pub inertia: Inertia<D>,
     /// J_g, 3A × n row-major
     pub jg: Vec<D>,
+    /// LU of J_g (square) or of J_gJ_gᵀ (wide)
+    lu: Lu<D>,
+    wide: bool,
+    /// Ĩ^d (length A) and |Ĩ^d|²
+    d: Vec<D>,
+    dd: D,
+    /// ṫ_e for ζ̇ = 0: the independent velocities and ṫ^d = −Ĩ^d⁺ Ĩ^i ṫ^i
+    te0: Vec<D>,
+    /// |Ĩ^d| / |Ĩ_be|, the scale-free measure of the dependent singularity
+    pub dependent_ratio: f64,
+    /// sign of det J_g when J_g is square (a change of sign between two steps means the path
+    /// crossed a Jacobian singularity between them); None when J_g is wide
+    pub det_sign: Option<f64>,
+}
+
+/// The affine joint-rate map θ̇ = b + G ζ̇ at one configuration, and the partitioning it was
+/// built from (reached through `Deref`: `affine.kin`, `affine.jg`, …).
+#[derive(Debug, Clone)]
+pub struct Affine<D> {
+    pub part: Partition<D>,
     /// b = θ̇ for ζ̇ = 0 (length n)
     pub b: Vec<D>,
     /// columns of G = ∂θ̇/∂ζ̇, one n-vector per component of ζ̇
     pub g: Vec<Vec<D>>,
     /// Ĩ^d / |Ĩ^d| (length A): the direction of ζ̇ that P removes
     pub d_hat: Vec<D>,
-    /// |Ĩ^d| / |Ĩ_be|, the scale-free measure of the dependent singularity
-    pub dependent_ratio: f64,
-    /// sign of det J_g when J_g is square (a change of sign between two steps means the path
-    /// crossed a Jacobian singularity between them); None when J_g is wide
-    pub det_sign: Option<f64>,
+}
+
+impl<D> std::ops::Deref for Affine<D> {
+    type Target = Partition<D>;
+    fn deref(&self) -> &Partition<D> {
+        &self.part
+    }
 }
 
 /// Why the partitioning could not be formed.
@@ -46,6 +71,16 @@ pub fn affine_rates<D: Scalar>(
     theta: &[D],
     independent: impl FnOnce(&Kinematics<D>) -> Vec<D>,
 ) -> Result<Affine<D>, PartitionFailure> {
+    Ok(partition(model, phi0, theta, independent)?.affine())
+}
+
+/// The partitioning at θ for the independent velocities that `independent` returns.
+pub fn partition<D: Scalar>(
+    model: &Model,
+    phi0: D,
+    theta: &[D],
+    independent: impl FnOnce(&Kinematics<D>) -> Vec<D>,
+) -> Result<Partition<D>, PartitionFailure> {
     let n = model.n_joints();
     let a = model.n_arms();
     let m = 3 * a;
@@ -62,9 +97,6 @@ pub fn affine_rates<D: Scalar>(
     };
     let lu = lu.ok_or(PartitionFailure::Jacobian)?;
     let det_sign = (!wide).then(|| lu.det().val().signum());
-    let pinv = |v: &[D]| -> Vec<D> {
-        if wide { mat_t_vec(&jg, m, n, &lu.solve(v)) } else { lu.solve(v) }
-    };
     let ibe = if wide { lu.solve(&mat_vec(&jg, m, n, &inertia.ibm)) } else { lu.solve_transpose(&inertia.ibm) };
 
     let zero = D::c(0.0);
@@ -80,30 +112,74 @@ pub fn affine_rates<D: Scalar>(
         ii += ibe[3 * k] * t_i[2 * k] + ibe[3 * k + 1] * t_i[2 * k + 1];
     }
     // ṫ_e for ζ̇ = 0
-    let mut te = vec![zero; m];
+    let mut te0 = vec![zero; m];
     for k in 0..a {
-        te[3 * k] = t_i[2 * k];
-        te[3 * k + 1] = t_i[2 * k + 1];
-        te[3 * k + 2] = -d[k] * ii / dd;
+        te0[3 * k] = t_i[2 * k];
+        te0[3 * k + 1] = t_i[2 * k + 1];
+        te0[3 * k + 2] = -d[k] * ii / dd;
     }
-    let b = pinv(&te);
-    // G: column c has angular slots P[:, c] = e_c − d d_c / |d|², linear slots zero
-    let mut g = Vec::with_capacity(a);
-    if a == 1 {
-        // P = 1 − d d/|d|² = 0 exactly: one arm has no free degree of freedom
-        g.push(vec![zero; n]);
+    Ok(Partition { kin, inertia, jg, lu, wide, d, dd, te0, dependent_ratio, det_sign })
+}
+
+impl<D: Scalar> Partition<D> {
+    /// J_g⁺ v (eq. 14): J_g⁻¹ v when square, J_gᵀ(J_gJ_gᵀ)⁻¹ v when wide.
+    fn pinv(&self, v: &[D]) -> Vec<D> {
+        let (m, n) = (self.te0.len(), self.inertia.n);
+        if self.wide { mat_t_vec(&self.jg, m, n, &self.lu.solve(v)) } else { self.lu.solve(v) }
     }
-    for c in (0..a).filter(|_| a > 1) {
-        let mut col = vec![zero; m];
-        for k in 0..a {
-            let e = if k == c { D::c(1.0) } else { zero };
-            col[3 * k + 2] = e - d[k] * d[c] / dd;
+
+    /// Angular slots of column c of P = E − Ĩ^d⁺Ĩ^d: e_c − d d_c / |d|² (zero for one arm, where
+    /// P vanishes exactly).
+    fn projector_column(&self, c: usize) -> impl Iterator<Item = D> + '_ {
+        let a = self.d.len();
+        (0..a).map(move |k| {
+            if a == 1 {
+                D::c(0.0)
+            } else {
+                let e = if k == c { D::c(1.0) } else { D::c(0.0) };
+                e - self.d[k] * self.d[c] / self.dd
+            }
+        })
+    }
+
+    /// θ̇ for the free velocity ζ̇ (eqs. 9, 14) with a single solve: J_g⁺ (ṫ_e⁰ + P ζ̇).
+    pub fn rates(&self, zeta: &[D]) -> Vec<D> {
+        let mut te = self.te0.clone();
+        for (c, &z) in zeta.iter().enumerate() {
+            for (k, p) in self.projector_column(c).enumerate() {
+                te[3 * k + 2] += p * z;
+            }
         }
-        g.push(pinv(&col));
+        self.pinv(&te)
     }
-    let norm = dd.sqrt();
-    let d_hat = d.iter().map(|&x| x / norm).collect();
-    Ok(Affine { kin, inertia, jg, b, g, d_hat, dependent_ratio, det_sign })
+
+    /// For one arm, the sign of the scalar Ĩ^d (a change between two steps means the path
+    /// crossed a dependent singularity); None for several arms.
+    pub fn dependent_sign(&self) -> Option<f64> {
+        (self.d.len() == 1).then(|| self.d[0].val().signum())
+    }
+
+    /// The affine map θ̇ = b + Gζ̇: b = J_g⁺ṫ_e⁰ and G's columns J_g⁺ P_c.
+    pub fn affine(self) -> Affine<D> {
+        let (m, n, a) = (self.te0.len(), self.inertia.n, self.d.len());
+        let zero = D::c(0.0);
+        let b = self.pinv(&self.te0);
+        let mut g = Vec::with_capacity(a);
+        if a == 1 {
+            // P = 1 − d d/|d|² = 0 exactly: one arm has no free degree of freedom
+            g.push(vec![zero; n]);
+        }
+        for c in (0..a).filter(|_| a > 1) {
+            let mut col = vec![zero; m];
+            for (k, p) in self.projector_column(c).enumerate() {
+                col[3 * k + 2] = p;
+            }
+            g.push(self.pinv(&col));
+        }
+        let norm = self.dd.sqrt();
+        let d_hat = self.d.iter().map(|&x| x / norm).collect();
+        Affine { part: self, b, g, d_hat }
+    }
 }
 
 impl<D: Scalar> Affine<D> {

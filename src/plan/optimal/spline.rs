@@ -140,10 +140,14 @@ pub struct SplineLaw<'a>(pub &'a Spline);
 
 impl ZetaLaw for SplineLaw<'_> {
     fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, t: D) -> Vec<D> {
+        self.open_loop(t).unwrap_or_default()
+    }
+
+    fn open_loop<D: Scalar>(&self, t: D) -> Option<Vec<D>> {
         let t0 = t.val();
         let z = self.0.value(t0);
         let zd = self.0.slope(t0);
-        z.iter().zip(&zd).map(|(&v, &d)| D::c(v) + (t - D::c(t0)) * d).collect()
+        Some(z.iter().zip(&zd).map(|(&v, &d)| D::c(v) + (t - D::c(t0)) * d).collect())
     }
 }
 

@@ -599,9 +599,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF: no Cholesky factor needed here
                 let z: Vec<HyperDual64> = zeta.iter().map(|&v| HyperDual64::from(v)).collect();
                 let ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
-                    let affine = self.problem.affine(hd, HyperDual64::from(t)).ok()?;
-                    let f = affine.rates(&z);
-                    let mut v = affine.inertia.joint_ke(&f) * c;
+                    let part = self.problem.partition(hd, HyperDual64::from(t)).ok()?;
+                    let f = part.rates(&z);
+                    let mut v = part.inertia.joint_ke(&f) * c;
                     for i in 0..n {
                         v += f[i] * mu[i];
                     }
@@ -931,29 +931,3 @@ impl Nlp for Transcription<'_, '_> {
     }
 }
 
-#[cfg(test)]
-mod scratch {
-    use super::*;
-    use num_dual::HyperDual64;
-    #[test]
-    #[ignore]
-    fn scratch_timing() {
-        let sc = crate::scenario::load(std::path::Path::new("scenarios/paper.toml"), &[]).unwrap();
-        let problem = Problem::new(&sc);
-        let th: Vec<f64> = sc.initial.joint_angles.iter().map(|v| v + 0.1).collect();
-        let zeta = vec![0.01, -0.02];
-        let t = 3.0; let n = 6; let c = 0.3; let mu = [0.1, 0.2, -0.3, 0.4, 0.5, -0.6];
-        let reps = 3000; let mut acc = 0.0;
-        let time = |f: &mut dyn FnMut()| { let t0 = std::time::Instant::now(); for _ in 0..reps { f() } t0.elapsed().as_secs_f64() / reps as f64 * 1e6 };
-        let a = time(&mut || { acc += PointEval::values(&problem, &th, t, &zeta).unwrap().f[0]; });
-        let b = time(&mut || { acc += PointEval::with_jacobians(&problem, &th, t, &zeta).unwrap().df[0]; });
-        let z: Vec<HyperDual64> = zeta.iter().map(|&v| HyperDual64::from(v)).collect();
-        let hd: Vec<HyperDual64> = th.iter().enumerate().map(|(q, &v)| HyperDual64::new(v, if q == 1 {1.0} else {0.0}, if q == 2 {1.0} else {0.0}, 0.0)).collect();
-        let e = time(&mut || { let affine = problem.affine(&hd, HyperDual64::from(t)).unwrap(); let f = affine.rates(&z); let mut v = affine.inertia.joint_ke(&f) * c; for i in 0..n { v += f[i] * mu[i]; } acc += v.eps1eps2; });
-        let f64a = time(&mut || { let affine = problem.affine(&th, t).unwrap(); acc += affine.b[0]; });
-        let kin = time(&mut || { let k = crate::model::Kinematics::new(problem.model, HyperDual64::from(0.0), &hd); acc += k.rho_c[0].re; });
-        let k = crate::model::Kinematics::new(problem.model, HyperDual64::from(0.0), &hd);
-        let ine = time(&mut || { let i = crate::model::Inertia::new(problem.model, &k); acc += i.ib.re; });
-        eprintln!("values {a:.2} us, jacobians {b:.2}, HD ell {e:.2}, f64 affine {f64a:.2}, HD kin {kin:.2}, HD inertia {ine:.2} {acc}");
-    }
-}
