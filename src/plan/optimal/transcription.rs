@@ -691,11 +691,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
     fn evaluate(&self, x: &[f64], derivs: bool) -> Option<(Values, Option<Linearization>)> {
         let (n, a, d) = (self.n, self.a, self.d);
         let np = self.points();
-        let evals: Vec<PointEval> = if derivs {
-            (0..np).into_par_iter().map(|p| self.eval_point(x, p, p > 0)).collect::<Option<_>>()?
-        } else {
-            (0..np).map(|p| self.eval_point(x, p, false)).collect::<Option<_>>()?
-        };
+        // the points are independent: evaluated in parallel (values alone too: the line search
+        // evaluates every trial point)
+        let evals: Vec<PointEval> = (0..np).into_par_iter().map(|p| self.eval_point(x, p, derivs && p > 0)).collect::<Option<_>>()?;
         let nv = self.n_vars();
         let mut f = 0.0;
         let mut ke = 0.0;
