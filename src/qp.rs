@@ -5,8 +5,18 @@
 //! as its upper triangle or in full (clarabel reads the upper triangle only: entries below the
 //! diagonal are dropped here, after their transposes have been added, see library-notes.md).
 //! Duals follow clarabel's convention Px + q + A_eqᵀ y + A_inᵀ z = 0 with z ≥ 0.
+//!
+//! A family of QPs without inequality rows ([`QpSolver`] on a structure with `m_in = 0`) is one
+//! linear KKT system per QP, which clarabel's interior-point method solves in zero iterations by
+//! factoring it once. [`QpSolver`] does that factorization itself with clarabel's QDLDL: the
+//! quasi-definite [P + δI, Aᵀ; A, −δI] (δ = [`KKT_DELTA`]) is factored with the expected pivot
+//! signs (n positive, m negative), the solution is refined against the unregularized system, and
+//! a factorization is reused while P and A keep their values (an SQP's second-order correction
+//! changes only q and b). A pivot of the wrong sign means P is not positive definite on the null
+//! space of A (the QP is not convex): status `NumericalError`, as clarabel reports it.
 
 use clarabel::algebra::CscMatrix;
+use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 /// clarabel's settings for rpl's QPs: quiet, tolerances tightened for SQP use. A solver whose
@@ -195,6 +205,21 @@ impl Pattern {
         nz
     }
 
+    /// y = K x for the symmetric matrix whose upper triangle has the compressed values `nz`.
+    fn sym_mul(&self, nz: &[f64], x: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; self.rows];
+        for j in 0..self.cols {
+            for k in self.colptr[j]..self.colptr[j + 1] {
+                let (i, v) = (self.rowval[k], nz[k]);
+                y[i] += v * x[j];
+                if i != j {
+                    y[j] += v * x[i];
+                }
+            }
+        }
+        y
+    }
+
     fn matrix(&self, vals: &[f64]) -> CscMatrix<f64> {
         CscMatrix::new(self.rows, self.cols, self.colptr.clone(), self.rowval.clone(), self.values(vals))
     }
@@ -227,23 +252,160 @@ pub struct QpSolver {
     m_eq: usize,
     m_in: usize,
     solver: Option<DefaultSolver<f64>>,
+    /// the direct path when there are no inequality rows
+    kkt: Option<KktSystem>,
+}
+
+/// δ of the quasi-definite KKT matrix [P + δI, Aᵀ; A, −δI] (iterative refinement removes its
+/// effect on the solution).
+pub const KKT_DELTA: f64 = 1e-9;
+
+/// The KKT matrix of an equality-constrained QP family, its QDLDL factor and the values it was
+/// factored for.
+struct KktSystem {
+    /// upper triangle of the (n + m)² KKT matrix, listed as P's entries, then Aᵀ's, then the
+    /// whole diagonal (the ±δ)
+    pattern: Pattern,
+    factor: Option<QDLDLFactorisation<f64>>,
+    /// the P and A values of the current factor
+    factored: (Vec<f64>, Vec<f64>),
+    /// compressed values of the unregularized KKT matrix (for refinement)
+    k_nz: Vec<f64>,
+}
+
+impl KktSystem {
+    fn new(s: &QpStructure) -> KktSystem {
+        let (n, m) = (s.n, s.m_eq);
+        let mut rows = s.p_rows.clone();
+        let mut cols = s.p_cols.clone();
+        rows.extend_from_slice(&s.eq_cols);
+        cols.extend(s.eq_rows.iter().map(|r| n + r));
+        rows.extend(0..n + m);
+        cols.extend(0..n + m);
+        let pattern = Pattern::new(n + m, n + m, &rows, &cols);
+        KktSystem { pattern, factor: None, factored: (vec![], vec![]), k_nz: vec![] }
+    }
+
+    /// Factors the KKT matrix for (P, A) unless it already is; false when the factorization
+    /// fails or a pivot has the wrong sign.
+    fn factor(&mut self, n: usize, m: usize, p: &[f64], a: &[f64]) -> bool {
+        if self.factor.is_some() && self.factored.0 == p && self.factored.1 == a {
+            return true;
+        }
+        let mut vals = Vec::with_capacity(p.len() + a.len() + n + m);
+        vals.extend_from_slice(p);
+        vals.extend_from_slice(a);
+        vals.extend((0..n + m).map(|i| if i < n { KKT_DELTA } else { -KKT_DELTA }));
+        let nz = self.pattern.values(&vals);
+        // the unregularized matrix: the same nonzeros without the ±δ on the diagonal
+        self.k_nz = nz.clone();
+        let diag = p.len() + a.len();
+        for (i, &slot) in self.pattern.map[diag..].iter().enumerate() {
+            self.k_nz[slot] -= if i < n { KKT_DELTA } else { -KKT_DELTA };
+        }
+        self.factored = (vec![], vec![]);
+        let ok = match self.factor.as_mut() {
+            Some(f) => {
+                let idx: Vec<usize> = (0..nz.len()).collect();
+                f.update_values(&idx, &nz);
+                f.refactor().is_ok()
+            }
+            None => {
+                let signs: Vec<i8> = (0..n + m).map(|i| if i < n { 1 } else { -1 }).collect();
+                let settings = QDLDLSettingsBuilder::default().Dsigns(signs).build().ok();
+                let csc = CscMatrix::new(n + m, n + m, self.pattern.colptr.clone(), self.pattern.rowval.clone(), nz);
+                match QDLDLFactorisation::new(&csc, settings) {
+                    Ok(f) => {
+                        self.factor = Some(f);
+                        true
+                    }
+                    Err(_) => false,
+                }
+            }
+        };
+        // QDLDL replaces a pivot of the wrong sign (or a vanishing one) by ±δ and counts it
+        let ok = ok && self.factor.as_ref().is_some_and(|f| f.regularize_count() == 0);
+        if ok {
+            self.factored = (p.to_vec(), a.to_vec());
+        }
+        ok
+    }
+
+    /// Solves [P Aᵀ; A 0][x; y] = [−q; b] with the current factor and iterative refinement.
+    fn solve(&mut self, n: usize, q: &[f64], b: &[f64]) -> Option<(Vec<f64>, Vec<f64>, QpStatus)> {
+        let factor = self.factor.as_mut()?;
+        let rhs: Vec<f64> = q.iter().map(|v| -v).chain(b.iter().copied()).collect();
+        let scale = 1.0 + rhs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut x = rhs.clone();
+        factor.solve(&mut x);
+        // refinement against the unregularized matrix until the residual reaches round-off
+        // (1e-12 + 1e-13‖rhs‖∞, clarabel's tolerances) or stops shrinking (halving at least)
+        let tol = 1e-12 + 1e-13 * scale;
+        let residual = |x: &[f64]| -> (Vec<f64>, f64) {
+            let kx = self.pattern.sym_mul(&self.k_nz, x);
+            let r: Vec<f64> = rhs.iter().zip(&kx).map(|(a, b)| a - b).collect();
+            let norm = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            (r, if norm.is_finite() { norm } else { f64::INFINITY })
+        };
+        let (mut r, mut res) = residual(&x);
+        for _ in 0..10 {
+            if res <= tol {
+                break;
+            }
+            factor.solve(&mut r);
+            let trial: Vec<f64> = x.iter().zip(&r).map(|(x, d)| x + d).collect();
+            let (r_new, res_new) = residual(&trial);
+            if !(res_new < res) {
+                break;
+            }
+            let shrank = res_new <= 0.5 * res;
+            (x, r, res) = (trial, r_new, res_new);
+            if !shrank {
+                break;
+            }
+        }
+        let status = if res <= 1e-10 * scale {
+            QpStatus::Solved
+        } else if res <= 1e-8 * scale {
+            QpStatus::AlmostSolved
+        } else {
+            QpStatus::NumericalError
+        };
+        let y = x.split_off(n);
+        Some((x, y, status))
+    }
 }
 
 impl QpSolver {
     pub fn new(s: &QpStructure) -> QpSolver {
+        let kkt = (s.m_in == 0).then(|| KktSystem::new(s));
+        if kkt.is_some() {
+            // clarabel's patterns are not needed
+            let empty = Pattern::new(0, 0, &[], &[]);
+            return QpSolver { p_pat: empty.clone(), a_pat: empty, n: s.n, m_eq: s.m_eq, m_in: 0, solver: None, kkt };
+        }
         let p_pat = Pattern::new(s.n, s.n, &s.p_rows, &s.p_cols);
         let mut rows = s.eq_rows.clone();
         rows.extend(s.in_rows.iter().map(|r| r + s.m_eq));
         let mut cols = s.eq_cols.clone();
         cols.extend_from_slice(&s.in_cols);
         let a_pat = Pattern::new(s.m_eq + s.m_in, s.n, &rows, &cols);
-        QpSolver { p_pat, a_pat, n: s.n, m_eq: s.m_eq, m_in: s.m_in, solver: None }
+        QpSolver { p_pat, a_pat, n: s.n, m_eq: s.m_eq, m_in: s.m_in, solver: None, kkt }
     }
 
     /// Solves with values listed in the structure's order.
     pub fn solve(&mut self, p: &[f64], q: &[f64], a_eq: &[f64], b_eq: &[f64], a_in: &[f64], b_in: &[f64]) -> QpSolution {
         let (n, meq, min) = (self.n, self.m_eq, self.m_in);
         let failed = |status| QpSolution { status, x: vec![0.0; n], y: vec![0.0; meq], z: vec![0.0; min], iterations: 0 };
+        if let Some(kkt) = self.kkt.as_mut() {
+            if !kkt.factor(n, meq, p, a_eq) {
+                return failed(QpStatus::NumericalError);
+            }
+            return match kkt.solve(n, q, b_eq) {
+                Some((x, y, status)) => QpSolution { status, x, y, z: vec![], iterations: 0 },
+                None => failed(QpStatus::NumericalError),
+            };
+        }
         let mut a = a_eq.to_vec();
         a.extend_from_slice(a_in);
         let mut b = b_eq.to_vec();
@@ -327,5 +489,64 @@ mod tests {
                 assert!((sol.x[i] - fresh.x[i]).abs() < 1e-8, "{:?} vs {:?}", sol.x, fresh.x);
             }
         }
+    }
+
+    /// Without inequality rows the direct KKT path gives clarabel's answers (solution and
+    /// multipliers), reuses its factor when only q and b change, and refuses a QP whose P is not
+    /// positive definite (as clarabel refuses one that is not positive semidefinite).
+    #[test]
+    fn kkt_path_matches_clarabel_and_refuses_nonconvex_qps() {
+        // min ½xᵀPx + qᵀx s.t. x0 + x1 + x2 = b0, x1 − x2 = b1
+        let s = QpStructure {
+            n: 3,
+            p_rows: vec![0, 1, 2, 0, 1],
+            p_cols: vec![0, 1, 2, 1, 2],
+            m_eq: 2,
+            eq_rows: vec![0, 0, 0, 1, 1],
+            eq_cols: vec![0, 1, 2, 1, 2],
+            m_in: 0,
+            in_rows: vec![],
+            in_cols: vec![],
+        };
+        let a = [1.0, 1.0, 1.0, 1.0, -1.0];
+        let p = [2.0, 1.0, 3.0, 0.5, -0.2];
+        let mut solver = QpSolver::new(&s);
+        for (q, b) in [([1.0, -1.0, 0.5], [1.0, 0.3]), ([0.0, 2.0, -1.0], [-0.5, 0.0])] {
+            let sol = solver.solve(&p, &q, &a, &b, &[], &[]);
+            let mut one = Qp { n: 3, q: q.to_vec(), b_eq: b.to_vec(), ..Default::default() };
+            for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(&p) {
+                one.p.push(r, c, v);
+            }
+            for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&a) {
+                one.a_eq.push(r, c, v);
+            }
+            let fresh = one.solve();
+            assert_eq!(sol.status, QpStatus::Solved);
+            assert_eq!(fresh.status, QpStatus::Solved);
+            for i in 0..3 {
+                assert!((sol.x[i] - fresh.x[i]).abs() < 1e-8, "{:?} vs {:?}", sol.x, fresh.x);
+            }
+            for i in 0..2 {
+                assert!((sol.y[i] - fresh.y[i]).abs() < 1e-8, "{:?} vs {:?}", sol.y, fresh.y);
+            }
+            // stationarity Px + q + Aᵀy = 0 and feasibility Ax = b, to round-off
+            let mut g = q.to_vec();
+            for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(&p) {
+                g[r] += v * sol.x[c];
+                if r != c {
+                    g[c] += v * sol.x[r];
+                }
+            }
+            let mut ax = [0.0; 2];
+            for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&a) {
+                g[c] += v * sol.y[r];
+                ax[r] += v * sol.x[c];
+            }
+            assert!(g.iter().all(|v| v.abs() < 1e-12), "stationarity {g:?}");
+            assert!((ax[0] - b[0]).abs() < 1e-12 && (ax[1] - b[1]).abs() < 1e-12, "feasibility {ax:?}");
+        }
+        // negative curvature along the null space of A, (−2, 1, 1): 4·(−3) + 1 + 1 < 0
+        let sol = solver.solve(&[-3.0, 1.0, 1.0, 0.0, 0.0], &[0.0; 3], &a, &[1.0, 0.0], &[], &[]);
+        assert_eq!(sol.status, QpStatus::NumericalError);
     }
 }
