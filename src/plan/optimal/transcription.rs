@@ -22,8 +22,9 @@
 //! (so on the whole curve), joint limits on θ at every point, |θ̇_i| = |F_i| ≤ `joint_rate_limit`
 //! at every point but p = 0 (where θ̇ = 0).
 //!
-//! **Derivatives** are exact: ∂F/∂ζ̇ = G, ∂F/∂θ and ∂r/∂θ from n forward-mode evaluations
-//! (`num_dual::Dual64`) of the generic model code along θ + ε e_m.
+//! **Derivatives** are exact: ∂F/∂ζ̇ = G, ∂F/∂θ and ∂r/∂θ (and ∂G/∂θ, ∂LᵀG/∂θ for the Hessian)
+//! from forward-mode passes of the generic model code on 8-lane vector duals
+//! (`num_dual::DualSVec64<8>`) seeded with the unit directions of θ: one pass per point for n ≤ 8.
 
 use nalgebra::{Const, U1};
 use num_dual::{Derivative, DualSVec64};
