@@ -310,3 +310,27 @@ fn joint_rate_limits_that_do_not_bind_or_just_bind_converge() {
         }
     }
 }
+
+/// Two cases that used to fail: a 35 s horizon (an exact-Hessian step of 43 rad blew the merit
+/// weight up and the SQP stalled at max_iterations) and a tumble of 0.03 rad/s, where the local
+/// plan — the usual initial guess — runs into a singular J_g at 12.6 s (the nominal plan is the
+/// guess then). Both must converge, reactionless, and cost less than the nominal plan.
+#[test]
+fn long_horizon_and_singular_local_plan_converge() {
+    for (horizon, tumble) in [(35.0, 0.02), (30.0, 0.03)] {
+        let sets = [format!("plan.horizon={horizon}"), format!("target.tumble_rate={tumble}")];
+        let overrides: Vec<_> = sets.iter().map(|s| rpl::scenario::Override::parse(s).expect("override")).collect();
+        let sc = rpl::scenario::load(std::path::Path::new("scenarios/paper.toml"), &overrides).expect("paper.toml");
+        let problem = Problem::new(&sc);
+        let local = Local.plan(&problem, &quiet());
+        if tumble > 0.025 {
+            assert!(local.is_err(), "the local plan should be singular here");
+        }
+        let out = Optimal.plan(&problem, &quiet()).expect("optimal plan");
+        let nom = Nominal.plan(&problem, &quiet()).expect("nominal");
+        eprintln!("T {horizon} tumble {tumble}: {:?}", out.summary);
+        assert_eq!(out.summary.status, "converged");
+        assert!(out.summary.max_base_rate.unwrap() < 1e-12);
+        assert!(out.summary.objective.unwrap() < nom.summary.objective.unwrap());
+    }
+}

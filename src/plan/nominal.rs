@@ -12,7 +12,8 @@ use crate::reactionless::{Affine, Problem, ZetaLaw, plan_law};
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Nominal;
 
-struct Constant<'a>(&'a [f64]);
+/// ζ̇ = the given constant (the nominal law; also the optimal planner's fallback guess).
+pub struct Constant<'a>(pub &'a [f64]);
 
 impl ZetaLaw for Constant<'_> {
     fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, t: D) -> Vec<D> {

@@ -37,6 +37,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use num_dual::Dual64;
 
 use super::local::LocalMin;
+use super::nominal::Constant;
 use super::metrics::{self, Objective};
 use super::{PlanOptions, PlanOutput, Planner};
 use crate::config::Verbosity;
@@ -128,25 +129,40 @@ pub fn integrate_with_step<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64]
 /// dζ̇_local/dt along the motion (one dual evaluation along (θ̇, 1)); z_0 = 0 (start at rest).
 pub fn local_spline(problem: &Problem, mesh: &[f64]) -> Result<Spline> {
     let thetas = integrate_with_step(problem, &LocalMin, mesh, transcription::PROJECTION_STEP)?;
-    local_spline_at(problem, mesh, &thetas)
+    law_spline(problem, &LocalMin, mesh, &thetas)
 }
 
 /// The initial guess of a transcription: the local plan's spline (as [`local_spline`]) and the
-/// local plan's θ at every point, from one integration (the mesh nodes are points).
-pub fn local_guess(problem: &Problem, tr: &Transcription) -> Result<(Spline, Vec<Vec<f64>>)> {
-    let times = tr.times();
-    let thetas = integrate_with_step(problem, &LocalMin, &times, transcription::PROJECTION_STEP)?;
-    let at_nodes: Vec<Vec<f64>> = (0..tr.mesh.len()).map(|k| thetas[(k * tr.d).min(thetas.len() - 1)].clone()).collect();
-    Ok((local_spline_at(problem, &tr.mesh, &at_nodes)?, thetas))
+/// local plan's θ at every point, from one integration (the mesh nodes are points). Where the
+/// local plan runs into a singular configuration, the nominal plan (ζ̇ = 0, the transcription's
+/// start at rest) is the guess instead: the two differ only in ζ̇, and the nominal path may
+/// avoid the configuration.
+pub fn initial_guess(problem: &Problem, tr: &Transcription) -> Result<(Spline, Vec<Vec<f64>>)> {
+    match guess_from(problem, tr, &LocalMin) {
+        Err(Error::Singular { .. }) => {
+            let zero = vec![0.0; problem.model.n_arms()];
+            guess_from(problem, tr, &Constant(&zero)).or_else(|_| guess_from(problem, tr, &LocalMin))
+        }
+        other => other,
+    }
 }
 
-fn local_spline_at(problem: &Problem, mesh: &[f64], thetas: &[Vec<f64>]) -> Result<Spline> {
+fn guess_from<L: ZetaLaw>(problem: &Problem, tr: &Transcription, law: &L) -> Result<(Spline, Vec<Vec<f64>>)> {
+    let times = tr.times();
+    let thetas = integrate_with_step(problem, law, &times, transcription::PROJECTION_STEP)?;
+    let at_nodes: Vec<Vec<f64>> = (0..tr.mesh.len()).map(|k| thetas[(k * tr.d).min(thetas.len() - 1)].clone()).collect();
+    Ok((law_spline(problem, law, &tr.mesh, &at_nodes)?, thetas))
+}
+
+/// A law's ζ̇ as a Hermite spline on `mesh` through the configurations `thetas` at the nodes:
+/// node values and slopes along the motion (one dual evaluation along (θ̇, 1)); z_0 = 0.
+fn law_spline<L: ZetaLaw>(problem: &Problem, law: &L, mesh: &[f64], thetas: &[Vec<f64>]) -> Result<Spline> {
     let mut z = Vec::with_capacity(mesh.len());
     let mut u = Vec::with_capacity(mesh.len());
     for (k, (th, &t)) in thetas.iter().zip(mesh).enumerate() {
-        let (_, zeta, dq) = problem.rates(&LocalMin, th, t).map_err(|f| partition_error(f, t))?;
+        let (_, zeta, dq) = problem.rates(law, th, t).map_err(|f| partition_error(f, t))?;
         let thd: Vec<Dual64> = th.iter().zip(&dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
-        let (_, zd, _) = problem.rates(&LocalMin, &thd, Dual64::new(t, 1.0)).map_err(|f| partition_error(f, t))?;
+        let (_, zd, _) = problem.rates(law, &thd, Dual64::new(t, 1.0)).map_err(|f| partition_error(f, t))?;
         z.push(if k == 0 { vec![0.0; zeta.len()] } else { zeta });
         u.push(zd.iter().map(|v| v.eps).collect());
     }
@@ -213,7 +229,7 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
     let clock = Instant::now();
     let mut margins = Margins::default();
     let mut tr = Transcription::new(problem, intervals, degree, margins);
-    let (guess, thetas) = local_guess(problem, &tr)?;
+    let (guess, thetas) = initial_guess(problem, &tr)?;
     let mut x = tr.pack(&guess, &thetas);
     timings.guess = clock.elapsed().as_secs_f64();
     let mut iterations = 0;

@@ -231,6 +231,10 @@ impl Augment {
 const RHO_MIN: f64 = 1e-2;
 const RHO_MAX: f64 = 1e4;
 
+/// The largest component (rad, rad/s) an exact-Hessian step may have before the convex model's
+/// step replaces it.
+const STEP_CAP: f64 = 5.0;
+
 /// Runs the SQP from x0. `report` sees every iteration.
 ///
 /// The QP Hessian is the Gauss–Newton matrix JᵣᵀJᵣ at the first iteration; afterwards it is the
@@ -354,11 +358,21 @@ pub fn solve<N: Nlp>(
                         break;
                     }
                 }
+                // a step beyond STEP_CAP means the exact model is barely convex along it (its
+                // multipliers explode with it and the merit weight never recovers): take the
+                // convex model's step instead
+                let capped = |sol: &crate::qp::QpSolution| sol.x.iter().all(|v| v.abs() <= STEP_CAP);
                 match found {
-                    Some((r, sol)) => {
+                    Some((r, sol)) if capped(&sol) => {
                         rho = r;
                         hess_mode = (r, false);
                         sol
+                    }
+                    Some((r, _)) => {
+                        rho = r;
+                        hess_mode = (r, true);
+                        let (p, q) = qp_objective(r, &lin.values.c_eq, true);
+                        timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in))
                     }
                     None => timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in)),
                 }
