@@ -1,7 +1,7 @@
 //! Median wall time of the optimal planner on the paper scenario (release build):
 //! `cargo bench --bench optimal` (RPL_BENCH_REPEATS=n sets the repeats, default 7).
 //!
-//! Per mesh (10/20/30/40/80 intervals × 3 LGR points ≈ 30, 60, 90, 120, 240 collocation points)
+//! Per mesh (7/13/27/30/53 intervals × 3 LGR points = 21, 39, 81, 90, 159 collocation points)
 //! it prints the median of `optimal::solve` and the median of each of its parts: the initial
 //! guess, the SQP (split into linearization with the exact Hessian, clarabel QPs, and the line
 //! search with its restorations) and the output (re-integration + sampling of the written plan
@@ -33,7 +33,8 @@ fn main() {
         "intervals", "points", "solve_ms", "guess", "sqp", "lin", "qp", "search", "output", "iters", "objective", "sqp_us/pt/it"
     );
     let mut per_point = Vec::new();
-    for intervals in [10, 20, 30, 40, 80] {
+    // about 20, 40, 80 and 160 collocation points (the scaling check), and the default 30 intervals
+    for intervals in [7, 13, 27, 30, 53] {
         let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 7];
         let mut last = None;
         for _ in 0..repeats {
