@@ -124,6 +124,9 @@ pub struct Transcription<'a, 'p> {
     rate_limit: Option<f64>,
     rows: Vec<(Row, f64)>,
     structure: QpStructure,
+    /// the points' values and θ-Jacobians of the last linearization, and its x: the SQP asks
+    /// for the Hessian at the x it has just linearized at, which needs the same evaluations
+    jets: std::sync::Mutex<Option<(Vec<f64>, Vec<PointEval>)>>,
 }
 
 /// Lower Cholesky factor of a symmetric positive definite n×n row-major matrix (None if not PD).
@@ -293,6 +296,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 in_rows: vec![],
                 in_cols: vec![],
             },
+            jets: std::sync::Mutex::new(None),
         };
         tr.build_rows();
         tr.structure = tr.build_structure();
@@ -556,6 +560,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 rate_mult[p][i] += z[2 * r] - z[2 * r + 1];
             }
         }
+        // the jets of the linearization at this same x, when that was the last one
+        let guard = self.jets.lock().ok();
+        let cached: Option<&Vec<PointEval>> = guard.as_ref().and_then(|g| g.as_ref()).filter(|(at, _)| at == x).map(|(_, e)| e);
         let block = |p: usize| -> Option<(Vec<f64>, Vec<f64>)> {
             let mut pv = Vec::new();
             let mut pc = Vec::new();
@@ -573,10 +580,17 @@ impl<'a, 'p> Transcription<'a, 'p> {
             // ∂²ℓ/∂θ_j∂ζ_e = c [∂_j r·LᵀG_e + r·∂_j(LᵀG_e)] + μ·∂_j G_e,
             // and the θθ block is ℓ's exact Hessian at fixed ζ̇ (hyper-dual numbers, n(n+1)/2
             // evaluations instead of (n + A)(n + A + 1)/2).
-            let jet = if p > 0 {
-                PointEval::with_jacobians(self.problem, &th, t, &zeta)?
-            } else {
-                PointEval::values(self.problem, &th, t, &zeta)?
+            let fresh;
+            let jet = match cached.and_then(|c| c.get(p)) {
+                Some(e) => e,
+                None => {
+                    fresh = if p > 0 {
+                        PointEval::with_jacobians(self.problem, &th, t, &zeta)?
+                    } else {
+                        PointEval::values(self.problem, &th, t, &zeta)?
+                    };
+                    &fresh
+                }
             };
             for ci in 0..a {
                 for ce in ci..a {
@@ -651,6 +665,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
             Some((pv, pc))
         };
         let blocks: Vec<(Vec<f64>, Vec<f64>)> = (0..self.intervals * d).into_par_iter().map(block).collect::<Option<_>>()?;
+        drop(guard);
         let mut pv = Vec::new();
         let mut pc = Vec::new();
         for (a, b) in blocks {
@@ -812,6 +827,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
         }
         let values = Values { f, ke, c_eq, c_in };
         if derivs {
+            if let Ok(mut jets) = self.jets.lock() {
+                *jets = Some((x.to_vec(), evals));
+            }
             let lin = Linearization { values: values.clone(), grad, p_convex: pv.clone(), p: pv, a_eq: aeq, a_in: ain };
             Some((values, Some(lin)))
         } else {
