@@ -138,6 +138,18 @@ fn kkt(s: &QpStructure, lin: &Linearization, y: &[f64], z: &[f64]) -> Kkt {
     Kkt { stationarity, primal: primal(&lin.values), complementarity }
 }
 
+/// Whether pᵀPp ≥ 0 (to round-off) for the symmetric P listed by its upper triangle
+/// (`s.p_rows`, `s.p_cols`, `vals`): the QP model does not curve downwards along p.
+fn convex_along(s: &QpStructure, vals: &[f64], p: &[f64]) -> bool {
+    let (mut sum, mut scale) = (0.0, 0.0);
+    for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(vals) {
+        let term = if r == c { v * p[r] * p[r] } else { 2.0 * v * p[r] * p[c] };
+        sum += term;
+        scale += term.abs();
+    }
+    sum >= -1e-12 * scale
+}
+
 /// The elastic QP's structure: the inequality rows get slacks v ≥ 0 (rows −v ≤ 0 appended).
 fn elastic_structure(s: &QpStructure) -> QpStructure {
     let mut e = s.clone();
@@ -241,7 +253,8 @@ const STEP_CAP: f64 = 5.0;
 /// exact Hessian of the Lagrangian (Gauss–Newton part plus residual and constraint curvature),
 /// made convex by the augmented-Lagrangian term ½ρ‖A_eq p + c_eq‖², which vanishes on the
 /// linearized constraints, so the QP's solution and multipliers are those of the exact-Hessian
-/// QP (ρ = a tenth of the last working ρ, then once 1e4 if clarabel rejects it). When neither works, the
+/// QP (ρ = a tenth of the last working ρ, then once 1e4, while clarabel rejects the QP or returns a
+/// step along which the model curves downwards, a sign that it was nonconvex). When neither works, the
 /// block-wise convexified Hessian (negative eigenvalues clipped) is used.
 /// `warm` gives starting multipliers (y, z) from an earlier solve of a problem of the same
 /// structure; without them the first QP uses the Gauss–Newton Hessian.
@@ -353,7 +366,11 @@ pub fn solve<N: Nlp>(
                 for r in [first, RHO_MAX].into_iter().filter(|&r| r == first || first < RHO_MAX) {
                     let (p, q) = qp_objective(r, &lin.values.c_eq, false);
                     let sol = timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in));
-                    if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) {
+                    // clarabel does not check convexity: on a nonconvex QP it can return a
+                    // stationary point that is no minimizer (an uphill step with huge
+                    // multipliers, which then inflate the merit weight for good). A step along
+                    // which the model curves downwards reveals that: counted as rejected.
+                    if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) && convex_along(&s, &p, &sol.x) {
                         found = Some((r, sol));
                         break;
                     }
