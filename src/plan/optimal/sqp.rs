@@ -25,6 +25,10 @@
 use super::transcription::{Linearization, Nlp, Values};
 use crate::qp::{QpSolver, QpStatus, QpStructure};
 
+/// How often the elastic weight is raised tenfold when the ℓ1 violation stalls at it before the
+/// bounds are declared infeasible.
+const ELASTIC_RAISES: usize = 2;
+
 /// How the SQP ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SqpStatus {
@@ -317,6 +321,11 @@ pub fn solve<N: Nlp>(
     let mut last_restored = false;
     let mut last_corrected = false;
     let mut elastic_stall = 0usize;
+    // the elastic weight, fixed once elastic mode starts and raised tenfold (at most
+    // ELASTIC_RAISES times) only when the violation stalls at it; raising it at every elastic
+    // iteration made the merit and the QP's linear cost explode until clarabel failed
+    let mut rho_el: Option<f64> = None;
+    let mut elastic_raises = 0usize;
     let mut last_kkt = Kkt { stationarity: f64::INFINITY, primal: primal(&lin.values), complementarity: 0.0 };
     for iter in 0..=settings.max_iterations {
         let k = if iter == 0 { last_kkt } else { kkt(&s, &lin, &y, &z) };
@@ -362,6 +371,7 @@ pub fn solve<N: Nlp>(
                 // Hessian that is indefinite on the linearized constraints is beyond any ρ, and
                 // every rejected attempt costs clarabel a whole factorization
                 let mut found = None;
+                let mut infeasible = None;
                 let first = (rho / 10.0).max(RHO_MIN);
                 for r in [first, RHO_MAX].into_iter().filter(|&r| r == first || first < RHO_MAX) {
                     let (p, q) = qp_objective(r, &lin.values.c_eq, false);
@@ -374,24 +384,30 @@ pub fn solve<N: Nlp>(
                         found = Some((r, sol));
                         break;
                     }
+                    if sol.status == QpStatus::Infeasible {
+                        // the linearized constraints are infeasible whatever P is: elastic mode
+                        infeasible = Some(sol);
+                        break;
+                    }
                 }
                 // a step beyond STEP_CAP means the exact model is barely convex along it (its
                 // multipliers explode with it and the merit weight never recovers): take the
                 // convex model's step instead
                 let capped = |sol: &crate::qp::QpSolution| sol.x.iter().all(|v| v.abs() <= STEP_CAP);
-                match found {
-                    Some((r, sol)) if capped(&sol) => {
+                match (found, infeasible) {
+                    (Some((r, sol)), _) if capped(&sol) => {
                         rho = r;
                         hess_mode = (r, false);
                         sol
                     }
-                    Some((r, _)) => {
+                    (Some((r, _)), _) => {
                         rho = r;
                         hess_mode = (r, true);
                         let (p, q) = qp_objective(r, &lin.values.c_eq, true);
                         timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in))
                     }
-                    None => timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in)),
+                    (None, Some(sol)) => sol,
+                    (None, None) => timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in)),
                 }
             } else {
                 timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in))
@@ -400,7 +416,7 @@ pub fn solve<N: Nlp>(
         let mut elastic = false;
         if sol.status == QpStatus::Infeasible {
             // elastic mode: A_in p − v ≤ −c_in, −v ≤ 0, cost + ρ Σ v
-            let rho_el = nu.max(1.0) * 10.0;
+            let rho_el = *rho_el.get_or_insert(nu.max(1.0) * 10.0);
             let eqp = elastic_qp.get_or_insert_with(|| QpSolver::new(&es));
             let (p_el, mut q) = qp_objective(hess_mode.0, &lin.values.c_eq, hess_mode.1);
             q.extend(std::iter::repeat_n(rho_el, s.m_in));
@@ -518,7 +534,12 @@ pub fn solve<N: Nlp>(
             } else {
                 elastic_stall = 0;
             }
-            if elastic_stall >= 3 || (pmax * alpha <= 1e-10 && primal(&lin.values) > tol) {
+            let stalled = elastic_stall >= 3 || (pmax * alpha <= 1e-10 && primal(&lin.values) > tol);
+            if stalled && elastic_raises < ELASTIC_RAISES {
+                rho_el = rho_el.map(|w| 10.0 * w);
+                elastic_raises += 1;
+                elastic_stall = 0;
+            } else if stalled {
                 let worst = lin
                     .values
                     .c_in
