@@ -177,26 +177,45 @@ pub fn written_plan(problem: &Problem, spline: &Spline) -> Result<(Trajectory, f
     Ok((traj, j))
 }
 
-/// Continuation on the joint limits starts when the initial guess lies more than this (rad)
-/// outside them: the limits are first relaxed to hold at the guess, then tightened stage by
-/// stage (each stage warm-started from the last), with adaptive stage lengths.
+/// Continuation on the joint limits starts when the start point (the initial guess, or the
+/// rate-free optimum) lies more than this (rad) outside them: the limits are first relaxed to
+/// hold there, then tightened stage by stage (each stage warm-started from the last), with
+/// adaptive stage lengths.
 const CONTINUATION_START: f64 = 1e-2;
 /// KKT tolerance of the intermediate stages.
 const STAGE_TOLERANCE: f64 = 1e-5;
 /// At most this many continuation stages.
 const MAX_STAGES: usize = 40;
+/// At most this many SQP iterations per intermediate stage. A stage that starts next to the last
+/// one's solution converges in a few (3–15 on the paper scenario); one that does not is retried
+/// with half the step rather than iterated on.
+const STAGE_ITERATIONS: usize = 30;
+/// A continuation whose stage length (a fraction of the starting relaxation) falls below this
+/// has stalled.
+const MIN_STAGE: f64 = 1e-2;
 
-/// How far θ at the given points lies outside the joint limits (rad, 0 within).
-fn angle_excess(problem: &Problem, thetas: &[Vec<f64>]) -> f64 {
-    let mut e = 0.0f64;
+/// How far θ at the given points lies outside the joint limits (rad, 0 within), and the joint
+/// and side ("upper"/"lower") of the worst excess.
+fn angle_excess<'t>(problem: &Problem, thetas: impl IntoIterator<Item = &'t [f64]>) -> (f64, usize, &'static str) {
+    let mut e = (0.0f64, 0, "upper");
     for th in thetas {
-        for (q, lim) in th.iter().zip(&problem.scenario.joint_limits) {
+        for (j, (q, lim)) in th.iter().zip(&problem.scenario.joint_limits).enumerate() {
             if let Some((lo, hi)) = *lim {
-                e = e.max(q - hi).max(lo - q);
+                if q - hi > e.0 {
+                    e = (q - hi, j, "upper");
+                }
+                if lo - q > e.0 {
+                    e = (lo - q, j, "lower");
+                }
             }
         }
     }
     e
+}
+
+/// θ at the points p ≥ 1 of `x` (the first block of the variables, point by point).
+fn point_thetas<'x>(tr: &Transcription, x: &'x [f64]) -> impl Iterator<Item = &'x [f64]> {
+    x[..tr.intervals * tr.d * tr.n].chunks(tr.n)
 }
 
 /// How far the written plan exceeds the joint-angle and joint-rate bounds (0 when within).
@@ -218,87 +237,208 @@ fn excess(problem: &Problem, traj: &Trajectory) -> (f64, f64) {
     (angle, rate)
 }
 
-/// Solves the problem with `intervals` × `degree` collocation; `report` sees every SQP iteration.
-pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: impl FnMut(&IterInfo)) -> Result<OptimalSolution> {
-    let opt = &problem.scenario.optimal;
-    let settings = SqpSettings { max_iterations: opt.max_iterations.max(1), tolerance: opt.tolerance };
-    if let Some(reason) = certificate::rate_limit_infeasible(problem) {
-        return Err(Error::Failed { status: "infeasible".into(), message: reason });
-    }
-    let mut timings = SolveTimings::default();
-    let clock = Instant::now();
-    let mut margins = Margins::default();
-    let mut tr = Transcription::new(problem, intervals, degree, margins);
-    let (guess, thetas) = initial_guess(problem, &tr)?;
-    let mut x = tr.pack(&guess, &thetas);
-    timings.guess = clock.elapsed().as_secs_f64();
-    let mut iterations = 0;
-    let mut run = |tr: &Transcription, x: Vec<f64>, warm, settings, timings: &mut SolveTimings, iterations: &mut usize| {
+/// Runs the SQP and books its time and iterations.
+struct Runner<F> {
+    report: F,
+    timings: SolveTimings,
+    iterations: usize,
+}
+
+impl<F: FnMut(&IterInfo)> Runner<F> {
+    fn run(&mut self, tr: &Transcription, x: Vec<f64>, warm: Option<(Vec<f64>, Vec<f64>)>, settings: SqpSettings) -> sqp::SqpResult {
         let clock = Instant::now();
-        let res = sqp::solve(tr, x, warm, settings, &mut report);
-        timings.sqp += clock.elapsed().as_secs_f64();
-        let d = &mut timings.sqp_detail;
+        let res = sqp::solve(tr, x, warm, settings, &mut self.report);
+        self.timings.sqp += clock.elapsed().as_secs_f64();
+        let d = &mut self.timings.sqp_detail;
         d.linearize += res.timings.linearize;
         d.qp += res.timings.qp;
         d.search += res.timings.search;
         d.qp_solves += res.timings.qp_solves;
         d.projections += res.timings.projections;
-        *iterations += res.iterations;
+        self.iterations += res.iterations;
         res
+    }
+}
+
+/// How far a continuation starts relaxed: the joint limits by `angle` (rad), the joint-rate limit
+/// by `rate` (rad/s). Stage s imposes them relaxed by λ_s·angle and λ_s·rate, λ from 1 to 0.
+#[derive(Debug, Clone, Copy, Default)]
+struct Relaxation {
+    angle: f64,
+    rate: f64,
+}
+
+/// Where a continuation stalled: at relaxation λ (of 1) after `stages` stages and `iterations`
+/// SQP iterations; `objective` is J of the last stage that converged.
+struct Stall {
+    lambda: f64,
+    stages: usize,
+    iterations: usize,
+    objective: Option<f64>,
+}
+
+impl Stall {
+    fn describe(&self) -> String {
+        let last = self.objective.map_or("no stage converged".to_string(), |j| format!("J = {j:.4} there"));
+        format!("after {} stages and {} SQP iterations ({last})", self.stages, self.iterations)
+    }
+}
+
+/// Tightens the bounds from `relax` to their values in warm-started stages; `x` and `warm` end at
+/// the last stage that converged.
+fn continuation<F: FnMut(&IterInfo)>(
+    runner: &mut Runner<F>,
+    problem: &Problem,
+    (intervals, degree): (usize, usize),
+    relax: Relaxation,
+    x: &mut Vec<f64>,
+    warm: &mut Option<(Vec<f64>, Vec<f64>)>,
+    settings: SqpSettings,
+) -> std::result::Result<(), Stall> {
+    let stage = SqpSettings {
+        tolerance: settings.tolerance.max(STAGE_TOLERANCE),
+        max_iterations: settings.max_iterations.min(STAGE_ITERATIONS),
     };
+    let (mut lambda, mut step, mut stages) = (1.0f64, 0.25f64, 0usize);
+    let mut objective = None;
+    let first = runner.iterations;
+    while lambda > 0.0 {
+        let target = if lambda - step < 0.1 * step { 0.0 } else { lambda - step };
+        stages += 1;
+        let margins = Margins { angle: -target * relax.angle, rate: -target * relax.rate, without_rates: false };
+        let tr = Transcription::new(problem, intervals, degree, margins);
+        let res = runner.run(&tr, x.clone(), warm.clone(), stage);
+        if res.status == SqpStatus::Converged {
+            lambda = target;
+            *x = res.x;
+            *warm = Some((res.y, res.z));
+            objective = Some(res.values.f);
+            step *= 1.5;
+        } else {
+            step *= 0.5;
+        }
+        if lambda > 0.0 && (step < MIN_STAGE || stages >= MAX_STAGES) {
+            return Err(Stall { lambda, stages, iterations: runner.iterations - first, objective });
+        }
+    }
+    Ok(())
+}
+
+/// Appends what a continuation could not do to a failed solve's reason.
+fn with_note(result: Result<OptimalSolution>, note: &str) -> Result<OptimalSolution> {
+    match result {
+        Ok(mut sol) if sol.status != SqpStatus::Converged => {
+            sol.reason = Some(format!("{}; {note}", sol.reason.unwrap_or_default()));
+            Ok(sol)
+        }
+        Err(Error::Failed { status, message }) => Err(Error::Failed { status, message: format!("{message}; {note}") }),
+        other => other,
+    }
+}
+
+/// Solves the problem with `intervals` × `degree` collocation; `report` sees every SQP iteration.
+///
+/// The order of the solves: with a joint-rate limit, first without the rate rows (a limit that
+/// does not bind returns that optimum); then, when the start point lies outside the joint
+/// limits, a continuation on them (a stall is a `max_iterations` error saying how close it
+/// got); then the bounded problem, with refinement rounds when the written plan breaks a bound
+/// between points. When that fails and a rate limit binds, a continuation on the rate limit
+/// from the rate-free optimum and the bounded problem from its end; if that continuation
+/// stalls, the first failure is returned with a note on how low the limit got.
+pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl FnMut(&IterInfo)) -> Result<OptimalSolution> {
+    let opt = &problem.scenario.optimal;
+    let settings = SqpSettings { max_iterations: opt.max_iterations.max(1), tolerance: opt.tolerance };
+    if let Some(reason) = certificate::rate_limit_infeasible(problem) {
+        return Err(Error::Failed { status: "infeasible".into(), message: reason });
+    }
+    let mut runner = Runner { report, timings: SolveTimings::default(), iterations: 0 };
+    let clock = Instant::now();
+    let tr = Transcription::new(problem, intervals, degree, Margins::default());
+    let (guess, thetas) = initial_guess(problem, &tr)?;
+    let mut x = tr.pack(&guess, &thetas);
+    runner.timings.guess = clock.elapsed().as_secs_f64();
     // with a joint-rate limit, first solve without the rate rows (they make the SQP fragile far
     // from the solution). When that optimum's written plan keeps the limit at every sample, the
     // limit does not bind and it is the optimum of the bounded problem too; otherwise the
     // bounded solve starts from it.
-    let mut warm = None;
-    if problem.scenario.optimal.joint_rate_limit.is_some() {
-        let free = Transcription::new(problem, intervals, degree, Margins { without_rates: true, ..margins });
-        let res = run(&free, x.clone(), None, settings, &mut timings, &mut iterations);
+    let mut rate_free = None;
+    if opt.joint_rate_limit.is_some() {
+        let free = Transcription::new(problem, intervals, degree, Margins { without_rates: true, ..Margins::default() });
+        let res = runner.run(&free, x.clone(), None, settings);
         if res.status == SqpStatus::Converged {
             let spline = free.spline(&res.x);
-            if let Ok((trajectory, objective)) = written_plan(problem, &spline)
-                && metrics::bound_violation(problem, &trajectory).is_none()
-            {
-                return Ok(OptimalSolution::new(res, &free, spline, trajectory, objective, iterations, timings));
+            if let Ok((trajectory, objective)) = written_plan(problem, &spline) {
+                let (_, rate) = excess(problem, &trajectory);
+                if metrics::bound_violation(problem, &trajectory).is_none() {
+                    let iterations = runner.iterations;
+                    return Ok(OptimalSolution::new(res, &free, spline, trajectory, objective, iterations, runner.timings));
+                }
+                rate_free = Some((res.x.clone(), rate));
             }
             // the same variables (only the constraint rows differ): start the bounded solve there
             x = res.x;
         }
     }
-    // continuation on the joint limits when the guess lies far outside them
-    let start_relax = angle_excess(problem, &thetas);
-    if start_relax > CONTINUATION_START {
-        let stage = SqpSettings { tolerance: settings.tolerance.max(STAGE_TOLERANCE), ..settings };
-        let mut relax = start_relax;
-        let mut step = start_relax / 4.0;
-        let mut stages = 0;
-        while relax > 0.0 {
-            let target = if relax - step < 0.1 * step { 0.0 } else { relax - step };
-            stages += 1;
-            let tr_s = Transcription::new(problem, intervals, degree, Margins { angle: -target, ..Margins::default() });
-            let res = run(&tr_s, x.clone(), warm.clone(), stage, &mut timings, &mut iterations);
-            if res.status == SqpStatus::Converged {
-                relax = target;
-                x = res.x;
-                warm = Some((res.y, res.z));
-                step *= 1.5;
-            } else {
-                step *= 0.5;
-            }
-            if step < 1e-3 * start_relax || stages >= MAX_STAGES {
-                return Err(Error::Failed {
-                    status: SqpStatus::MaxIterations.word().into(),
-                    message: format!(
-                        "the joint limits could not be reached from the initial guess (continuation stalled {relax:.3e} rad \
-                         outside them after {stages} stages, {iterations} SQP iterations)"
-                    ),
-                });
-            }
+    let mut warm = None;
+    // continuation on the joint limits when the start point lies far outside them
+    let (angle, joint, side) = angle_excess(problem, point_thetas(&tr, &x));
+    if angle > CONTINUATION_START {
+        let relax = Relaxation { angle, rate: 0.0 };
+        if let Err(stall) = continuation(&mut runner, problem, (intervals, degree), relax, &mut x, &mut warm, settings) {
+            return Err(Error::Failed {
+                status: SqpStatus::MaxIterations.word().into(),
+                message: format!(
+                    "the joint limits could not be reached: a continuation from the start point ({angle:.3e} rad beyond \
+                     the {side} limit of q{}) met them only to within {:.3e} rad, {}",
+                    joint + 1,
+                    stall.lambda * angle,
+                    stall.describe()
+                ),
+            });
         }
     }
+    let result = bounded(&mut runner, problem, (intervals, degree), x, warm, settings);
+    let converged = matches!(&result, Ok(sol) if sol.status == SqpStatus::Converged);
+    // a binding rate limit that the direct solve could not meet: continuation on it from the
+    // rate-free optimum (relaxed to hold there, with a tenth to spare), then the bounded
+    // problem from there; when the continuation stalls, the direct solve's failure stands
+    if let (false, Some((x_free, rate))) = (converged, rate_free)
+        && rate > 0.0
+    {
+        let (mut x, mut warm) = (x_free, None);
+        let relax = Relaxation { angle: 0.0, rate: 1.1 * rate + 1e-4 };
+        return match continuation(&mut runner, problem, (intervals, degree), relax, &mut x, &mut warm, settings) {
+            Ok(()) => bounded(&mut runner, problem, (intervals, degree), x, warm, settings),
+            Err(stall) => {
+                let note = format!(
+                    "a continuation on optimal.joint_rate_limit from the rate-free optimum ({rate:.3e} rad/s over it) met \
+                     it only down to {:.5} rad/s, {}",
+                    opt.joint_rate_limit.unwrap_or(0.0) + stall.lambda * relax.rate,
+                    stall.describe()
+                );
+                with_note(result, &note)
+            }
+        };
+    }
+    result
+}
+
+/// The bounded problem from `x`, with refinement rounds: when the written plan breaks a
+/// joint-angle or joint-rate bound between points, that bound is tightened by twice the excess
+/// and the SQP resumes (at most [`REFINEMENTS`] times).
+fn bounded<F: FnMut(&IterInfo)>(
+    runner: &mut Runner<F>,
+    problem: &Problem,
+    (intervals, degree): (usize, usize),
+    mut x: Vec<f64>,
+    mut warm: Option<(Vec<f64>, Vec<f64>)>,
+    settings: SqpSettings,
+) -> Result<OptimalSolution> {
+    let mut margins = Margins::default();
+    let mut tr = Transcription::new(problem, intervals, degree, margins);
     let mut round = 0;
     loop {
-        let res = run(&tr, x, warm.take(), settings, &mut timings, &mut iterations);
+        let res = runner.run(&tr, x, warm.take(), settings);
         x = res.x;
         warm = Some((res.y.clone(), res.z.clone()));
         let spline = tr.spline(&x);
@@ -310,7 +450,7 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
         }
         let clock = Instant::now();
         let written = written_plan(problem, &spline);
-        timings.output += clock.elapsed().as_secs_f64();
+        runner.timings.output += clock.elapsed().as_secs_f64();
         let (trajectory, objective) = match written {
             Ok(p) => p,
             Err(e) if res.status != SqpStatus::Converged => {
@@ -335,7 +475,8 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, mut report: imp
             continue;
         }
         let res = sqp::SqpResult { x, ..res };
-        return Ok(OptimalSolution::new(res, &tr, spline, trajectory, objective, iterations, timings));
+        let iterations = runner.iterations;
+        return Ok(OptimalSolution::new(res, &tr, spline, trajectory, objective, iterations, runner.timings));
     }
 }
 
