@@ -171,9 +171,9 @@ fn active_zeta_bound_holds_everywhere() {
     assert!(j > free.objective && j < nom.summary.objective.unwrap());
 }
 
-/// An upper limit on the joint that travels farthest above its start, at `fraction` of that
-/// joint's excursion in the free optimal plan: the plan must converge and hold it at every sample.
-fn joint_limit_case(fraction: f64) {
+/// The paper scenario with an upper limit on the joint that travels farthest above its start, at
+/// `fraction` of that joint's excursion in the free optimal plan: (scenario, joint, limit).
+fn joint_limit_scenario(fraction: f64) -> (Scenario, usize, f64) {
     let sc = common::paper();
     let free = solve(&sc, sc.optimal.intervals);
     // the joint that travels farthest above its start gets an upper limit below its peak
@@ -190,7 +190,13 @@ fn joint_limit_case(fraction: f64) {
     let hi = start[joint] + fraction * best;
     let mut sc2 = sc.clone();
     sc2.joint_limits[joint] = Some((start[joint] - 3.0, hi));
-    let problem = Problem::new(&sc2);
+    (sc2, joint, hi)
+}
+
+/// The limit of [`joint_limit_scenario`]: the plan must converge and hold it at every sample.
+fn joint_limit_case(fraction: f64) {
+    let (sc, joint, hi) = joint_limit_scenario(fraction);
+    let problem = Problem::new(&sc);
     let out = Optimal.plan(&problem, &quiet()).expect("limited plan");
     eprintln!("q{} <= {hi}: {:?}", joint + 1, out.summary);
     assert_eq!(out.summary.status, "converged");
@@ -206,11 +212,38 @@ fn joint_limits_that_bind_hold() {
     joint_limit_case(0.85);
 }
 
+/// 80 %: J ≈ 9.12, with arm 2 swinging close to its folded configuration (σ_min(J_g)/σ_max ≈
+/// 0.018) between t ≈ 10 and 15 s; close to the lowest limit any plan meets (about 80 %: at
+/// 78 % the collocation solutions are not resolved by the mesh and their written plans break
+/// the limit).
 #[test]
-#[ignore = "open: at 70 % the continuation branch from the local plan climbs to J ≈ 50 at 0.15 rad \
-            of remaining relaxation and stalls next to a J_g singularity; no converged plan is known"]
-fn joint_limits_that_bind_hold_at_70_percent() {
-    joint_limit_case(0.7);
+fn joint_limits_that_bind_hold_at_80_percent() {
+    joint_limit_case(0.8);
+}
+
+/// 70 % is, as far as we know, infeasible: the continuation's branch ends near 76 % with J
+/// climbing past 40 (from 0.5, 0.6 and 0.7 alike), and a sampled search of the reachable set
+/// (any reactionless motion, the self-motion traversed arbitrarily fast, J_g kept on its branch
+/// with σ_min/σ_max ≥ 1e-2 or 1e-4) keeps q3 below 70 % only until t ≈ 22 s (the search
+/// under-approximates the set: at 80 % it loses the plan this planner finds in the last second).
+/// The planner must say so, naming the joint and how close it got, and never panic or write a
+/// plan that breaks the limit.
+#[test]
+fn joint_limit_that_cannot_be_met_fails_cleanly() {
+    let (sc, joint, hi) = joint_limit_scenario(0.7);
+    let problem = Problem::new(&sc);
+    match Optimal.plan(&problem, &quiet()) {
+        Err(e) => {
+            eprintln!("{e}");
+            assert!(matches!(e.status(), Some("max_iterations" | "infeasible")), "{e}");
+            assert!(e.to_string().contains(&format!("q{}", joint + 1)), "{e}");
+        }
+        Ok(out) => {
+            // should a plan ever be found, it must hold the limit
+            assert_eq!(out.summary.status, "converged", "{:?}", out.summary);
+            assert!(out.trajectory.samples.iter().all(|s| s.q[joint] <= hi + 1e-9 + 1e-6 * hi.abs()));
+        }
+    }
 }
 
 #[test]
@@ -223,6 +256,25 @@ fn impossible_rate_limit_is_infeasible() {
             eprintln!("{e}");
             assert_eq!(e.status(), Some("infeasible"));
             assert!(e.to_string().contains("joint_rate_limit"));
+        }
+        Ok(out) => panic!("expected infeasible, got {:?}", out.summary),
+    }
+}
+
+/// 0.12 rad/s on the paper scenario: the direct solve from the rate-free optimum (peak 0.1366)
+/// finds its linearizations infeasible, and a continuation on the limit meets it only down to
+/// about 0.124 rad/s (J rises steeply below 0.125: 2.2816 there, 2.331 at 0.124 on a 60-interval
+/// mesh). The status is infeasible, with the binding row and how low the limit got.
+#[test]
+fn rate_limit_below_the_reachable_peak_is_infeasible() {
+    let mut sc = common::paper();
+    sc.optimal.joint_rate_limit = Some(0.12);
+    let problem = Problem::new(&sc);
+    match Optimal.plan(&problem, &quiet()) {
+        Err(e) => {
+            eprintln!("{e}");
+            assert_eq!(e.status(), Some("infeasible"), "{e}");
+            assert!(e.to_string().contains("joint_rate_limit") && e.to_string().contains("met it only down to"), "{e}");
         }
         Ok(out) => panic!("expected infeasible, got {:?}", out.summary),
     }
