@@ -215,7 +215,7 @@ fn angle_excess<'t>(problem: &Problem, thetas: impl IntoIterator<Item = &'t [f64
 
 /// θ at the points p ≥ 1 of `x` (the first block of the variables, point by point).
 fn point_thetas<'x>(tr: &Transcription, x: &'x [f64]) -> impl Iterator<Item = &'x [f64]> {
-    x[..tr.intervals * tr.d * tr.n].chunks(tr.n)
+    x[..tr.intervals * tr.d * tr.n].chunks(tr.n.max(1))
 }
 
 /// How far the written plan exceeds the joint-angle and joint-rate bounds (0 when within).
