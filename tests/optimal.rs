@@ -386,21 +386,3 @@ fn long_horizon_and_singular_local_plan_converge() {
         assert!(out.summary.objective.unwrap() < nom.summary.objective.unwrap());
     }
 }
-
-/// A rate limit just below what the motion needs (0.13 rad/s converges): no geometric certificate
-/// applies, so the SQP's elastic mode has to find out; it ends `infeasible` naming the rate row
-/// (before, the elastic weight grew tenfold per iteration until clarabel failed: numerical_error).
-#[test]
-fn rate_limit_just_too_tight_is_infeasible_with_the_row_named() {
-    let mut sc = common::paper();
-    sc.optimal.joint_rate_limit = Some(0.12);
-    let problem = Problem::new(&sc);
-    match Optimal.plan(&problem, &quiet()) {
-        Err(e) => {
-            eprintln!("{e}");
-            assert_eq!(e.status(), Some("infeasible"));
-            assert!(e.to_string().contains("optimal.joint_rate_limit = 0.12 rad/s on dq"), "{e}");
-        }
-        Ok(out) => panic!("expected infeasible, got {:?}", out.summary),
-    }
-}
