@@ -547,7 +547,7 @@ pub fn solve<N: Nlp>(
                     .enumerate()
                     .fold((0, f64::NEG_INFINITY), |b, (i, &c)| if c > b.1 { (i, c) } else { b });
                 let reason = format!(
-                    "the bounds cannot all be met: {} is exceeded by {:.3e} at best",
+                    "the bounds cannot all be met: {} is still exceeded by {:.3e} where the elastic iterations stalled",
                     nlp.describe_inequality(worst.0),
                     worst.1
                 );
