@@ -220,18 +220,11 @@ fn point_thetas<'x>(tr: &Transcription, x: &'x [f64]) -> impl Iterator<Item = &'
 
 /// How far the written plan exceeds the joint-angle and joint-rate bounds (0 when within).
 fn excess(problem: &Problem, traj: &Trajectory) -> (f64, f64) {
-    let sc = problem.scenario;
-    let (mut angle, mut rate) = (0.0f64, 0.0f64);
-    for s in &traj.samples {
-        for (j, lim) in sc.joint_limits.iter().enumerate() {
-            if let Some((lo, hi)) = *lim {
-                angle = angle.max(s.q[j] - hi).max(lo - s.q[j]);
-            }
-        }
-        if let Some(l) = sc.optimal.joint_rate_limit {
-            for v in &s.dq {
-                rate = rate.max(v.abs() - l);
-            }
+    let (angle, _, _) = angle_excess(problem, traj.samples.iter().map(|s| s.q.as_slice()));
+    let mut rate = 0.0f64;
+    if let Some(l) = problem.scenario.optimal.joint_rate_limit {
+        for v in traj.samples.iter().flat_map(|s| &s.dq) {
+            rate = rate.max(v.abs() - l);
         }
     }
     (angle, rate)
