@@ -15,10 +15,34 @@ pub struct Lu<D> {
 
 impl<D: Scalar> Lu<D> {
     /// Factors `a` (n×n, row-major). Returns None when a pivot is exactly zero.
-    pub fn new(mut a: Vec<D>, n: usize) -> Option<Lu<D>> {
+    pub fn new(a: Vec<D>, n: usize) -> Option<Lu<D>> {
         debug_assert_eq!(a.len(), n * n);
-        let mut perm: Vec<usize> = (0..n).collect();
-        let mut odd = false;
+        let mut lu = Lu { n, a, perm: Vec::new(), odd: false };
+        lu.factor().then_some(lu)
+    }
+
+    /// No matrix yet: storage for [`Lu::refactor`].
+    pub fn empty() -> Lu<D> {
+        Lu { n: 0, a: Vec::new(), perm: Vec::new(), odd: false }
+    }
+
+    /// Factors `a` (n×n, row-major) in place of the present factors, reusing the storage; false
+    /// (and the factors unusable) when a pivot is exactly zero.
+    pub fn refactor(&mut self, a: &[D], n: usize) -> bool {
+        debug_assert_eq!(a.len(), n * n);
+        self.n = n;
+        self.a.clear();
+        self.a.extend_from_slice(a);
+        self.factor()
+    }
+
+    /// Partial-pivoting elimination of `self.a` in place.
+    fn factor(&mut self) -> bool {
+        let n = self.n;
+        let Lu { a, perm, odd, .. } = self;
+        perm.clear();
+        perm.extend(0..n);
+        *odd = false;
         for k in 0..n {
             let mut p = k;
             let mut best = a[k * n + k].val().abs();
@@ -30,14 +54,14 @@ impl<D: Scalar> Lu<D> {
                 }
             }
             if best == 0.0 || !best.is_finite() {
-                return None;
+                return false;
             }
             if p != k {
                 for c in 0..n {
                     a.swap(k * n + c, p * n + c);
                 }
                 perm.swap(k, p);
-                odd = !odd;
+                *odd = !*odd;
             }
             // rows below k: row_r[k] = f = row_r[k] / pivot, row_r[c] -= f · row_k[c] (c > k)
             let (upper, lower) = a.split_at_mut((k + 1) * n);
@@ -51,7 +75,7 @@ impl<D: Scalar> Lu<D> {
                 }
             }
         }
-        Some(Lu { n, a, perm, odd })
+        true
     }
 
     /// The determinant.
@@ -66,8 +90,21 @@ impl<D: Scalar> Lu<D> {
 
     /// Solves A x = b.
     pub fn solve(&self, b: &[D]) -> Vec<D> {
+        let mut x = Vec::with_capacity(self.n);
+        self.solve_into(b, &mut x);
+        x
+    }
+
+    /// Solves A x = b into `x`, reusing its storage.
+    pub fn solve_into(&self, b: &[D], x: &mut Vec<D>) {
+        x.clear();
+        x.extend(self.perm.iter().map(|&p| b[p]));
+        self.substitute(x);
+    }
+
+    /// L y = x, then U x = y, in place (x already permuted).
+    fn substitute(&self, x: &mut [D]) {
         let n = self.n;
-        let mut x: Vec<D> = self.perm.iter().map(|&p| b[p]).collect();
         // L y = P b (unit diagonal), then U x = y, each row's sum in ascending column order
         for (r, row) in self.a.chunks_exact(n).enumerate().skip(1) {
             let (done, rest) = x.split_at_mut(r);
@@ -78,14 +115,29 @@ impl<D: Scalar> Lu<D> {
             let v = row[r + 1..].iter().zip(tail.iter()).fold(head[r], |acc, (&u, &v)| acc - u * v);
             head[r] = v / row[r];
         }
-        x
+    }
+
+    /// Solves A x = b in place of b.
+    pub fn solve_in_place(&self, x: &mut [D]) {
+        permute_forward(x, &self.perm);
+        self.substitute(x);
     }
 
     /// Solves Aᵀ x = b.
     pub fn solve_transpose(&self, b: &[D]) -> Vec<D> {
+        let mut x = Vec::with_capacity(self.n);
+        self.solve_transpose_into(b, &mut x);
+        x
+    }
+
+    /// Solves Aᵀ x = b into `x`, reusing its storage.
+    pub fn solve_transpose_into(&self, b: &[D], x: &mut Vec<D>) {
         let n = self.n;
         // Aᵀ = Uᵀ Lᵀ P  →  Uᵀ y = b, Lᵀ z = y, x = Pᵀ z; column r of A is a[r], a[n + r], …
-        let mut y = b.to_vec();
+        // y is built in x, then permuted in place (x[perm[i]] = y[i], following the cycles)
+        x.clear();
+        x.extend_from_slice(b);
+        let y = &mut x[..];
         for r in 0..n {
             let (done, rest) = y.split_at_mut(r);
             let col = self.a[r..].iter().step_by(n);
@@ -97,11 +149,50 @@ impl<D: Scalar> Lu<D> {
             let col = self.a.get((r + 1) * n + r..).unwrap_or(&[]).iter().step_by(n);
             head[r] = col.zip(tail.iter()).fold(head[r], |acc, (&l, &v)| acc - l * v);
         }
-        let mut x = vec![D::c(0.0); n];
-        for (i, &p) in self.perm.iter().enumerate() {
-            x[p] = y[i];
+        permute_inverse(y, &self.perm);
+    }
+}
+
+/// v[i] ← v[perm[i]] for every i, in place: each cycle of the permutation is followed once.
+fn permute_forward<D: Copy>(v: &mut [D], perm: &[usize]) {
+    for start in 0..v.len() {
+        if !cycle_starts_at(perm, start) {
+            continue;
         }
-        x
+        let carry = v[start];
+        let mut i = start;
+        while perm[i] != start {
+            v[i] = v[perm[i]];
+            i = perm[i];
+        }
+        v[i] = carry;
+    }
+}
+
+/// Whether `start` is the smallest index of its cycle of `perm`.
+fn cycle_starts_at(perm: &[usize], start: usize) -> bool {
+    let mut i = perm[start];
+    while i > start {
+        i = perm[i];
+    }
+    i == start
+}
+
+/// x[perm[i]] = y[i] for the y in `v`, in place: each cycle of the permutation is followed once.
+fn permute_inverse<D: Copy>(v: &mut [D], perm: &[usize]) {
+    // a cycle is started only from its smallest index, so it is rotated exactly once
+    for start in 0..v.len() {
+        if !cycle_starts_at(perm, start) {
+            continue;
+        }
+        // rotate: v[perm[start]] ← v[start], v[perm[perm[start]]] ← old v[perm[start]], …
+        let mut carry = v[start];
+        let mut j = perm[start];
+        while j != start {
+            std::mem::swap(&mut carry, &mut v[j]);
+            j = perm[j];
+        }
+        v[start] = carry;
     }
 }
 
@@ -192,5 +283,44 @@ mod tests {
         assert!((d2 + det).abs() < 1e-10 * det.abs());
         // an exactly zero pivot column has no factorization
         assert!(Lu::new(vec![0.0, 1.0, 0.0, 2.0], 2).is_none());
+    }
+
+    #[test]
+    fn inverse_permutation_in_place_follows_every_cycle() {
+        // cycles (0 3 5), (1), (2 4), (6 7 8 9)
+        let perm = [3, 1, 4, 5, 2, 0, 7, 8, 9, 6];
+        let y: Vec<f64> = (0..10).map(|i| i as f64 * 1.5 - 2.0).collect();
+        let mut expect = vec![0.0; 10];
+        for (i, &p) in perm.iter().enumerate() {
+            expect[p] = y[i];
+        }
+        let mut v = y.clone();
+        permute_inverse(&mut v, &perm);
+        assert_eq!(v, expect);
+        // and back: v[i] ← v[perm[i]]
+        permute_forward(&mut v, &perm);
+        assert_eq!(v, y);
+    }
+
+    #[test]
+    fn refactoring_in_place_gives_the_fresh_factors_bit_for_bit() {
+        let a = matrix();
+        let n = 5;
+        let fresh = Lu::new(a.clone(), n).expect("regular");
+        // storage first used for another matrix (and a failed one), then for a
+        let mut lu = Lu::empty();
+        assert!(lu.refactor(&[2.0, 1.0, 1.0, 3.0], 2));
+        assert!(!lu.refactor(&[0.0, 1.0, 0.0, 2.0], 2));
+        assert!(lu.refactor(&a, n));
+        let b = [1.0, -2.0, 0.5, 3.0, -1.5];
+        let mut x = vec![7.0; 9];
+        lu.solve_into(&b, &mut x);
+        assert_eq!(x, fresh.solve(&b));
+        lu.solve_transpose_into(&b, &mut x);
+        assert_eq!(x, fresh.solve_transpose(&b));
+        let mut y = b.to_vec();
+        lu.solve_in_place(&mut y);
+        assert_eq!(y, fresh.solve(&b));
+        assert_eq!(lu.det(), fresh.det());
     }
 }

@@ -12,9 +12,15 @@ use super::scalar::{Scalar, perp};
 
 /// J_g, 3A × n row-major; rows per arm: v_x, v_y, ω.
 pub fn generalized_jacobian<D: Scalar>(model: &Model, kin: &Kinematics<D>, inertia: &Inertia<D>) -> Vec<D> {
+    let mut jg = Vec::new();
+    generalized_jacobian_into(model, kin, inertia, &mut jg);
+    jg
+}
+
+/// [`generalized_jacobian`] into `jg`, reusing its storage.
+pub fn generalized_jacobian_into<D: Scalar>(model: &Model, kin: &Kinematics<D>, inertia: &Inertia<D>, jg: &mut Vec<D>) {
     let n = model.n_joints();
-    let zero = D::c(0.0);
-    let mut jg = vec![zero; 3 * model.n_arms() * n];
+    super::momentum::refill(jg, 3 * model.n_arms() * n, D::c(0.0));
     for (k, arm) in model.arms.iter().enumerate() {
         let e = kin.ee[k];
         let se = perp([e[0] - kin.rho_c[0], e[1] - kin.rho_c[1]]);
@@ -33,5 +39,4 @@ pub fn generalized_jacobian<D: Scalar>(model: &Model, kin: &Kinematics<D>, inert
             jg[r2 + m] += D::c(1.0);
         }
     }
-    jg
 }

@@ -26,14 +26,29 @@ pub struct Kinematics<D> {
 impl<D: Scalar> Kinematics<D> {
     /// Forward kinematics at base attitude `phi0` and joint angles `theta` (length n).
     pub fn new(model: &Model, phi0: D, theta: &[D]) -> Kinematics<D> {
+        let mut kin = Kinematics::empty();
+        kin.update(model, phi0, theta);
+        kin
+    }
+
+    /// No bodies yet: storage for [`Kinematics::update`] to fill.
+    pub fn empty() -> Kinematics<D> {
+        let zero = D::c(0.0);
+        Kinematics { rho: Vec::new(), angle: Vec::new(), joint: Vec::new(), ee: Vec::new(), ee_angle: Vec::new(), rho_c: [zero, zero] }
+    }
+
+    /// Recomputes the kinematics at (`phi0`, `theta`) in place, reusing the storage (the values
+    /// are those of [`Kinematics::new`], bit for bit).
+    pub fn update(&mut self, model: &Model, phi0: D, theta: &[D]) {
         let n = model.n_joints();
         debug_assert_eq!(theta.len(), n);
         let zero = D::c(0.0);
-        let mut rho = Vec::with_capacity(n + 1);
-        let mut angle = Vec::with_capacity(n + 1);
-        let mut joint = Vec::with_capacity(n);
-        let mut ee = Vec::with_capacity(model.n_arms());
-        let mut ee_angle = Vec::with_capacity(model.n_arms());
+        let Kinematics { rho, angle, joint, ee, ee_angle, rho_c } = self;
+        rho.clear();
+        angle.clear();
+        joint.clear();
+        ee.clear();
+        ee_angle.clear();
         rho.push([zero, zero]);
         angle.push(phi0);
         let (s0, c0) = phi0.sin_cos();
@@ -59,8 +74,7 @@ impl<D: Scalar> Kinematics<D> {
             ee.push(p);
             ee_angle.push(phi);
         }
-        let rho_c = [mc[0] / m_total, mc[1] / m_total];
-        Kinematics { rho, angle, joint, ee, ee_angle, rho_c }
+        *rho_c = [mc[0] / m_total, mc[1] / m_total];
     }
 
     /// Column `m` (a joint of the same arm, at or before the body's own joint) of the Jacobian of

@@ -104,7 +104,7 @@ pub mod momentum;
 pub mod scalar;
 
 pub use dynamics::{InverseDynamics, inverse_dynamics, inverse_dynamics_along};
-pub use jacobian::generalized_jacobian;
+pub use jacobian::{generalized_jacobian, generalized_jacobian_into};
 pub use kinematics::Kinematics;
 pub use momentum::Inertia;
 pub use scalar::Scalar;

@@ -28,37 +28,47 @@ pub struct Inertia<D> {
 
 impl<D: Scalar> Inertia<D> {
     pub fn new(model: &Model, kin: &Kinematics<D>) -> Inertia<D> {
+        let mut inertia = Inertia::empty();
+        inertia.update(model, kin);
+        inertia
+    }
+
+    /// No joints yet: storage for [`Inertia::update`] to fill.
+    pub fn empty() -> Inertia<D> {
+        Inertia { n: 0, ib: D::c(0.0), ibm: Vec::new(), h: Vec::new(), jc: Vec::new() }
+    }
+
+    /// Recomputes the inertial quantities of `kin` in place, reusing the storage (the values are
+    /// those of [`Inertia::new`], bit for bit).
+    pub fn update(&mut self, model: &Model, kin: &Kinematics<D>) {
         let n = model.n_joints();
         let zero = D::c(0.0);
         let m_total = model.total_mass();
         let s = |i: usize| [kin.rho[i][0] - kin.rho_c[0], kin.rho[i][1] - kin.rho_c[1]];
+        let Inertia { n: n_out, ib, ibm, h, jc } = self;
+        *n_out = n;
+        refill(ibm, n, zero);
+        refill(h, n * n, zero);
+        refill(jc, n, [zero, zero]);
 
         // base: at ρ_0 = 0
         let s0 = s(0);
-        let mut ib = D::c(model.base.inertia) + (s0[0] * s0[0] + s0[1] * s0[1]) * model.base.mass;
-        let mut ibm = vec![zero; n];
-        let mut h = vec![zero; n * n];
-        let mut jc = vec![[zero, zero]; n];
-        let mut cols: Vec<[D; 2]> = Vec::with_capacity(n);
+        *ib = D::c(model.base.inertia) + (s0[0] * s0[0] + s0[1] * s0[1]) * model.base.mass;
         let mut b = 0;
         for arm in &model.arms {
             for link in &arm.links {
                 let body = b + 1;
                 let (m, inertia) = (link.mass, link.inertia);
                 let si = s(body);
-                ib += D::c(inertia) + (si[0] * si[0] + si[1] * si[1]) * m;
+                *ib += D::c(inertia) + (si[0] * si[0] + si[1] * si[1]) * m;
                 let first = model.arm_start(b);
-                cols.clear();
                 for col in first..=b {
-                    cols.push(kin.column(kin.rho[body], col));
-                }
-                for (x, col) in (first..=b).enumerate() {
-                    let jx = cols[x];
+                    let jx = kin.column(kin.rho[body], col);
                     ibm[col] += cross(si, jx) * m + inertia;
                     jc[col][0] += jx[0] * (m / m_total);
                     jc[col][1] += jx[1] * (m / m_total);
-                    for (y, row) in (first..=b).enumerate() {
-                        let jy = cols[y];
+                    for row in first..=b {
+                        let jy = kin.column(kin.rho[body], row);
                         h[row * n + col] += (jx[0] * jy[0] + jx[1] * jy[1]) * m + inertia;
                     }
                 }
@@ -70,7 +80,6 @@ impl<D: Scalar> Inertia<D> {
                 h[row * n + col] -= (jc[row][0] * jc[col][0] + jc[row][1] * jc[col][1]) * m_total;
             }
         }
-        Inertia { n, ib, ibm, h, jc }
     }
 
     /// Base rate from L = 0: ω0 = −Ĩ_bm·θ̇ / Ĩ_b.
@@ -107,6 +116,13 @@ impl<D: Scalar> Inertia<D> {
         let n = self.n;
         (0..n).map(|r| (0..n).fold(D::c(0.0), |acc, c| acc + self.h[r * n + c] * v[c])).collect()
     }
+}
+
+/// Sets `v` to `len` copies of `value`, keeping its allocation.
+#[inline]
+pub(crate) fn refill<T: Copy>(v: &mut Vec<T>, len: usize, value: T) {
+    v.clear();
+    v.resize(len, value);
 }
 
 /// a · b

@@ -4,7 +4,7 @@
 //! divided into the fewest equal substeps of at most `max_step` ([`MAX_STEP`] for written plans).
 //! Both singularities are watched at every step ([`SingularityMonitor`]).
 
-use super::{Problem, SingularityMonitor, ZetaLaw, partition_error};
+use super::{Partition, Problem, SingularityMonitor, ZetaLaw, partition_error};
 use crate::error::{Error, Result};
 
 /// s, the largest integration step of a written plan whatever `samples` asks for (physics.md §5).
@@ -60,8 +60,12 @@ pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], st
         theta: Vec::with_capacity(times.len()),
         rates: Vec::with_capacity(times.len()),
     };
-    let rate = |th: &[f64], t: f64| -> Result<Vec<f64>> {
-        problem.rates(law, th, t).map(|(_, _, dq)| dq).map_err(|f| partition_error(f, t))
+    // one partition for the first stage (the monitor reads it), one reused by the other three
+    let mut first = Partition::empty();
+    let mut stage = Partition::empty();
+    let (mut k1, mut k2, mut k3, mut k4) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut rate = |th: &[f64], t: f64, k: &mut Vec<f64>| -> Result<()> {
+        problem.rates_into(law, th, t, &mut stage, k).map(|_| ()).map_err(|f| partition_error(f, t))
     };
     let mut monitor = SingularityMonitor::new();
     let mut tmp = vec![0.0; n];
@@ -72,8 +76,8 @@ pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], st
         out.theta.push(theta.clone());
         for s in 0..substeps {
             let t = t0 + h * s as f64;
-            let (affine, _, k1) = problem.rates(law, &theta, t).map_err(|f| partition_error(f, t))?;
-            monitor.check(problem, &affine, t)?;
+            problem.rates_into(law, &theta, t, &mut first, &mut k1).map_err(|f| partition_error(f, t))?;
+            monitor.check(problem, &first, t)?;
             if s == 0 {
                 out.rates.push(k1.clone());
             }
@@ -83,15 +87,15 @@ pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], st
             for j in 0..n {
                 tmp[j] = theta[j] + 0.5 * h * k1[j];
             }
-            let k2 = rate(&tmp, t + 0.5 * h)?;
+            rate(&tmp, t + 0.5 * h, &mut k2)?;
             for j in 0..n {
                 tmp[j] = theta[j] + 0.5 * h * k2[j];
             }
-            let k3 = rate(&tmp, t + 0.5 * h)?;
+            rate(&tmp, t + 0.5 * h, &mut k3)?;
             for j in 0..n {
                 tmp[j] = theta[j] + h * k3[j];
             }
-            let k4 = rate(&tmp, t + h)?;
+            rate(&tmp, t + h, &mut k4)?;
             for j in 0..n {
                 let step = h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
                 if !(step.abs() <= max_joint_step) {

@@ -94,19 +94,23 @@ impl<'a> Problem<'a> {
     }
 
     /// Independent velocities ṫ^i = ẋ_ref(t) + K (x_ref(t) − x_e(θ)) (physics.md §5).
-    pub fn independent<D: Scalar>(&self, kin: &Kinematics<D>, t: D) -> Vec<D> {
-        let mut v = Vec::with_capacity(self.reference.len());
+    pub fn independent<D: Scalar>(&self, kin: &Kinematics<D>, t: D, v: &mut Vec<D>) {
+        v.clear();
         for (j, q) in self.reference.iter().enumerate() {
             let (k, axis) = (j / 2, j % 2);
             let x_e = kin.ee[k][axis] - kin.rho_c[axis] + self.r_c[axis];
             v.push(q.velocity(t) + (q.position(t) - x_e) * self.gain);
         }
-        v
     }
 
     /// The partitioning at (θ, t).
     pub fn partition<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Partition<D>, PartitionFailure> {
-        partition(self.model, D::c(self.phi0), theta, |kin| self.independent(kin, t))
+        partition(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v))
+    }
+
+    /// The partitioning at (θ, t) in place of `part`'s (its storage reused).
+    pub fn partition_into<D: Scalar>(&self, part: &mut Partition<D>, theta: &[D], t: D) -> std::result::Result<(), PartitionFailure> {
+        part.update(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v))
     }
 
     /// The affine rate map at (θ, t).
@@ -123,17 +127,32 @@ impl<'a> Problem<'a> {
         theta: &[D],
         t: D,
     ) -> std::result::Result<(Partition<D>, Vec<D>, Vec<D>), PartitionFailure> {
-        let part = self.partition(theta, t)?;
-        if let Some(zeta) = law.open_loop(t) {
-            let dq = part.rates(&zeta);
-            return Ok((part, zeta, dq));
-        }
-        let affine = part.affine();
-        let zeta = law.zeta(self, &affine, t);
-        let dq = affine.rates(&zeta);
-        Ok((affine.part, zeta, dq))
+        let mut part = Partition::empty();
+        let mut dq = Vec::new();
+        let zeta = self.rates_into(law, theta, t, &mut part, &mut dq)?;
+        Ok((part, zeta, dq))
     }
 
+    /// [`Problem::rates`] in place of `part` and `dq` (their storage reused); returns ζ̇.
+    pub fn rates_into<D: Scalar, L: ZetaLaw>(
+        &self,
+        law: &L,
+        theta: &[D],
+        t: D,
+        part: &mut Partition<D>,
+        dq: &mut Vec<D>,
+    ) -> std::result::Result<Vec<D>, PartitionFailure> {
+        self.partition_into(part, theta, t)?;
+        if let Some(zeta) = law.open_loop(t) {
+            part.rates_into(&zeta, dq);
+            return Ok(zeta);
+        }
+        let affine = std::mem::replace(part, Partition::empty()).affine();
+        let zeta = law.zeta(self, &affine, t);
+        *dq = affine.rates(&zeta);
+        *part = affine.part;
+        Ok(zeta)
+    }
 }
 
 /// Watches both singularities of physics.md §4 along an integration: the scale-free measures

@@ -7,7 +7,8 @@
 //! θ̇ is affine in ζ̇: θ̇ = b + G ζ̇, which is what every planner works with.
 
 use crate::linalg::{Lu, gram_rows, mat_t_vec, mat_vec};
-use crate::model::{Inertia, Kinematics, Model, Scalar, generalized_jacobian};
+use crate::model::momentum::refill;
+use crate::model::{Inertia, Kinematics, Model, Scalar, generalized_jacobian_into};
 
 /// The partitioning of one configuration before ζ̇ is chosen: the kinematics, inertia and J_g,
 /// the factored J_g (or J_gJ_gᵀ), Ĩ^d and the end-effector velocities for ζ̇ = 0. θ̇ for a given
@@ -27,6 +28,9 @@ pub struct Partition<D> {
     dd: D,
     /// ṫ_e for ζ̇ = 0: the independent velocities and ṫ^d = −Ĩ^d⁺ Ĩ^i ṫ^i
     te0: Vec<D>,
+    /// the independent velocities ṫ^i, and Ĩ_be (storage kept for the next update)
+    ti: Vec<D>,
+    ibe: Vec<D>,
     /// |Ĩ^d| / |Ĩ_be|, the scale-free measure of the dependent singularity
     pub dependent_ratio: f64,
     /// sign of det J_g when J_g is square (a change of sign between two steps means the path
@@ -64,61 +68,103 @@ pub enum PartitionFailure {
 }
 
 /// Builds θ̇ = b + G ζ̇ for the independent velocities [v1x, v1y, v2x, v2y, …] that
-/// `independent` returns from the configuration's kinematics.
+/// `independent` writes from the configuration's kinematics.
 pub fn affine_rates<D: Scalar>(
     model: &Model,
     phi0: D,
     theta: &[D],
-    independent: impl FnOnce(&Kinematics<D>) -> Vec<D>,
+    independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
 ) -> Result<Affine<D>, PartitionFailure> {
     Ok(partition(model, phi0, theta, independent)?.affine())
 }
 
-/// The partitioning at θ for the independent velocities that `independent` returns.
+/// The partitioning at θ for the independent velocities that `independent` writes.
 pub fn partition<D: Scalar>(
     model: &Model,
     phi0: D,
     theta: &[D],
-    independent: impl FnOnce(&Kinematics<D>) -> Vec<D>,
+    independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
 ) -> Result<Partition<D>, PartitionFailure> {
-    let n = model.n_joints();
-    let a = model.n_arms();
-    let m = 3 * a;
-    let kin = Kinematics::new(model, phi0, theta);
-    let t_i = independent(&kin);
-    let inertia = Inertia::new(model, &kin);
-    let jg = generalized_jacobian(model, &kin, &inertia);
+    let mut part = Partition::empty();
+    part.update(model, phi0, theta, independent)?;
+    Ok(part)
+}
 
-    // J_g⁺ applied to task vectors, and Ĩ_be.
-    let (lu, wide) = if n == m {
-        (Lu::new(jg.clone(), n), false)
-    } else {
-        (Lu::new(gram_rows(&jg, m, n), m), true)
-    };
-    let lu = lu.ok_or(PartitionFailure::Jacobian)?;
-    let det_sign = (!wide).then(|| lu.det().val().signum());
-    let ibe = if wide { lu.solve(&mat_vec(&jg, m, n, &inertia.ibm)) } else { lu.solve_transpose(&inertia.ibm) };
+impl<D: Scalar> Partition<D> {
+    /// No configuration yet: storage for [`Partition::update`] to fill. Loops that partition
+    /// many configurations (an integration's steps, the Hessian's passes) keep one and update it,
+    /// so the model's vectors are allocated once.
+    pub fn empty() -> Partition<D> {
+        let zero = D::c(0.0);
+        Partition {
+            kin: Kinematics::empty(),
+            inertia: Inertia::empty(),
+            jg: Vec::new(),
+            lu: Lu::empty(),
+            wide: false,
+            d: Vec::new(),
+            dd: zero,
+            te0: Vec::new(),
+            ti: Vec::new(),
+            ibe: Vec::new(),
+            dependent_ratio: 0.0,
+            det_sign: None,
+        }
+    }
 
-    let zero = D::c(0.0);
-    let d: Vec<D> = (0..a).map(|k| ibe[3 * k + 2]).collect();
-    let dd = d.iter().fold(zero, |s, &x| s + x * x);
-    let be2 = ibe.iter().fold(0.0, |s, x| s + x.val() * x.val());
-    let dependent_ratio = if be2 > 0.0 { (dd.val() / be2).sqrt() } else { 0.0 };
-    if dd.val() == 0.0 || !dd.val().is_finite() {
-        return Err(PartitionFailure::Dependent);
+    /// Re-partitions at θ in place (the values are those of [`partition`], bit for bit). On
+    /// failure the contents are unusable until the next successful update.
+    pub fn update(
+        &mut self,
+        model: &Model,
+        phi0: D,
+        theta: &[D],
+        independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
+    ) -> Result<(), PartitionFailure> {
+        let n = model.n_joints();
+        let a = model.n_arms();
+        let m = 3 * a;
+        self.kin.update(model, phi0, theta);
+        independent(&self.kin, &mut self.ti);
+        self.inertia.update(model, &self.kin);
+        generalized_jacobian_into(model, &self.kin, &self.inertia, &mut self.jg);
+        let Partition { inertia, jg, lu, wide, d, dd, te0, ti, ibe, dependent_ratio, det_sign, .. } = self;
+
+        // J_g⁺ applied to task vectors, and Ĩ_be.
+        *wide = n != m;
+        let factored = if *wide { lu.refactor(&gram_rows(jg, m, n), m) } else { lu.refactor(jg, n) };
+        if !factored {
+            return Err(PartitionFailure::Jacobian);
+        }
+        *det_sign = (!*wide).then(|| lu.det().val().signum());
+        if *wide {
+            lu.solve_into(&mat_vec(jg, m, n, &inertia.ibm), ibe);
+        } else {
+            lu.solve_transpose_into(&inertia.ibm, ibe);
+        }
+
+        let zero = D::c(0.0);
+        d.clear();
+        d.extend((0..a).map(|k| ibe[3 * k + 2]));
+        *dd = d.iter().fold(zero, |s, &x| s + x * x);
+        let be2 = ibe.iter().fold(0.0, |s, x| s + x.val() * x.val());
+        *dependent_ratio = if be2 > 0.0 { (dd.val() / be2).sqrt() } else { 0.0 };
+        if dd.val() == 0.0 || !dd.val().is_finite() {
+            return Err(PartitionFailure::Dependent);
+        }
+        let mut ii = zero;
+        for k in 0..a {
+            ii += ibe[3 * k] * ti[2 * k] + ibe[3 * k + 1] * ti[2 * k + 1];
+        }
+        // ṫ_e for ζ̇ = 0
+        refill(te0, m, zero);
+        for k in 0..a {
+            te0[3 * k] = ti[2 * k];
+            te0[3 * k + 1] = ti[2 * k + 1];
+            te0[3 * k + 2] = -d[k] * ii / *dd;
+        }
+        Ok(())
     }
-    let mut ii = zero;
-    for k in 0..a {
-        ii += ibe[3 * k] * t_i[2 * k] + ibe[3 * k + 1] * t_i[2 * k + 1];
-    }
-    // ṫ_e for ζ̇ = 0
-    let mut te0 = vec![zero; m];
-    for k in 0..a {
-        te0[3 * k] = t_i[2 * k];
-        te0[3 * k + 1] = t_i[2 * k + 1];
-        te0[3 * k + 2] = -d[k] * ii / dd;
-    }
-    Ok(Partition { kin, inertia, jg, lu, wide, d, dd, te0, dependent_ratio, det_sign })
 }
 
 impl<D: Scalar> Partition<D> {
@@ -144,13 +190,26 @@ impl<D: Scalar> Partition<D> {
 
     /// θ̇ for the free velocity ζ̇ (eqs. 9, 14) with a single solve: J_g⁺ (ṫ_e⁰ + P ζ̇).
     pub fn rates(&self, zeta: &[D]) -> Vec<D> {
-        let mut te = self.te0.clone();
+        let mut dq = Vec::with_capacity(self.inertia.n);
+        self.rates_into(zeta, &mut dq);
+        dq
+    }
+
+    /// [`Partition::rates`] into `dq`, reusing its storage.
+    pub fn rates_into(&self, zeta: &[D], dq: &mut Vec<D>) {
+        dq.clear();
+        dq.extend_from_slice(&self.te0);
         for (c, &z) in zeta.iter().enumerate() {
             for (k, p) in self.projector_column(c).enumerate() {
-                te[3 * k + 2] += p * z;
+                dq[3 * k + 2] += p * z;
             }
         }
-        self.pinv(&te)
+        if self.wide {
+            let (m, n) = (self.te0.len(), self.inertia.n);
+            *dq = mat_t_vec(&self.jg, m, n, &self.lu.solve(dq));
+        } else {
+            self.lu.solve_in_place(dq);
+        }
     }
 
     /// For one arm, the sign of the scalar Ĩ^d (a change between two steps means the path
@@ -272,7 +331,8 @@ pub fn jacobian_ratio_below(jg: &[f64], rows: usize, cols: usize, threshold: f64
         for c in 0..rows {
             e.iter_mut().for_each(|x| *x = 0.0);
             e[c] = 1.0;
-            inv2 += lu.solve(&e).iter().map(|x| x * x).sum::<f64>();
+            lu.solve_in_place(&mut e);
+            inv2 += e.iter().map(|x| x * x).sum::<f64>();
         }
         let bound = 1.0 / (g2.sqrt() * inv2.sqrt()).sqrt();
         if bound.is_finite() && bound >= threshold {

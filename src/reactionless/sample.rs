@@ -10,7 +10,7 @@
 use num_dual::Dual64;
 use rayon::prelude::*;
 
-use super::{Integrated, Problem, Stepping, ZetaLaw, integrate_times, partition_error};
+use super::{Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_times, partition_error};
 use crate::error::Result;
 use crate::model::inverse_dynamics_along;
 use crate::model::momentum::dot;
@@ -88,7 +88,9 @@ pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &In
     let a = model.n_arms();
     let rows: Vec<(Sample, f64)> = (0..integrated.theta.len())
         .into_par_iter()
-        .map(|i| sample_one(problem, law, &integrated.theta[i], &integrated.rates[i], integrated.times[i]))
+        .map_init(Partition::empty, |part, i| {
+            sample_one(problem, law, &integrated.theta[i], &integrated.rates[i], integrated.times[i], part)
+        })
         .collect::<Result<_>>()?;
     let mut samples = Vec::with_capacity(rows.len());
     let mut energy = 0.0;
@@ -104,14 +106,24 @@ pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &In
     Ok(Trajectory { n_joints: n, n_arms: a, samples })
 }
 
-/// One output row at time `t` (its `energy` left at 0), and Σ|τ_i θ̇_i| there.
-fn sample_one<L: ZetaLaw>(problem: &Problem, law: &L, theta: &[f64], dq: &[f64], t: f64) -> Result<(Sample, f64)> {
+/// One output row at time `t` (its `energy` left at 0), and Σ|τ_i θ̇_i| there. `affine` is
+/// storage for the partitioning (reused from sample to sample).
+fn sample_one<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    theta: &[f64],
+    dq: &[f64],
+    t: f64,
+    affine: &mut Partition<Dual64>,
+) -> Result<(Sample, f64)> {
     let model = problem.model;
     let n = model.n_joints();
     let a = model.n_arms();
     let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
     let th_d: Vec<Dual64> = theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
-    let (affine, zeta_d, dq_d) = problem.rates(law, &th_d, Dual64::new(t, 1.0)).map_err(|f| partition_error(f, t))?;
+    let mut dq_d = Vec::with_capacity(n);
+    let zeta_d = problem.rates_into(law, &th_d, Dual64::new(t, 1.0), affine, &mut dq_d).map_err(|f| partition_error(f, t))?;
+    let affine = &*affine;
     let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
     let dq = re(&dq_d);
     let (kin, inertia) = (&affine.kin, &affine.inertia);

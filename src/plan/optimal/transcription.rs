@@ -37,7 +37,7 @@ use super::spline::{GAUSS3, Spline, SplineLaw, slope_weights, value_weights};
 pub const PROJECTION_STEP: f64 = 0.25;
 use crate::model::Scalar;
 use crate::qp::QpStructure;
-use crate::reactionless::Problem;
+use crate::reactionless::{Partition, Problem};
 
 /// Objective and constraint values at one point x.
 #[derive(Debug, Clone)]
@@ -613,9 +613,13 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 }
                 // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF: no Cholesky factor needed here
                 let z: Vec<HyperDual64> = zeta.iter().map(|&v| HyperDual64::from(v)).collect();
-                let ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
-                    let part = self.problem.partition(hd, HyperDual64::from(t)).ok()?;
-                    let f = part.rates(&z);
+                // one partition and one F reused by all n(n+1)/2 passes
+                let mut part = Partition::empty();
+                let mut f = Vec::with_capacity(n);
+                let mut hd: Vec<HyperDual64> = th.iter().map(|&v| HyperDual64::from(v)).collect();
+                let mut ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
+                    self.problem.partition_into(&mut part, hd, HyperDual64::from(t)).ok()?;
+                    part.rates_into(&z, &mut f);
                     let mut v = part.inertia.joint_ke(&f) * c;
                     for i in 0..n {
                         v += f[i] * mu[i];
@@ -624,11 +628,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 };
                 for i in 0..n {
                     for j in i..n {
-                        let hd: Vec<HyperDual64> = th
-                            .iter()
-                            .enumerate()
-                            .map(|(q, &v)| HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0))
-                            .collect();
+                        for (q, (x, &v)) in hd.iter_mut().zip(&th).enumerate() {
+                            *x = HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0);
+                        }
                         let v = ell(&hd)?.eps1eps2;
                         hess[(i, j)] = v;
                         hess[(j, i)] = v;
