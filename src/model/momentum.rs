@@ -54,6 +54,7 @@ impl<D: Scalar> Inertia<D> {
         // base: at ρ_0 = 0
         let s0 = s(0);
         *ib = D::c(model.base.inertia) + (s0[0] * s0[0] + s0[1] * s0[1]) * model.base.mass;
+        // H is symmetric: the upper triangle (row ≤ col) is summed, then mirrored
         let mut b = 0;
         for arm in &model.arms {
             for link in &arm.links {
@@ -67,7 +68,7 @@ impl<D: Scalar> Inertia<D> {
                     ibm[col] += cross(si, jx) * m + inertia;
                     jc[col][0] += jx[0] * (m / m_total);
                     jc[col][1] += jx[1] * (m / m_total);
-                    for row in first..=b {
+                    for row in first..=col {
                         let jy = kin.column(kin.rho[body], row);
                         h[row * n + col] += (jx[0] * jy[0] + jx[1] * jy[1]) * m + inertia;
                     }
@@ -76,8 +77,10 @@ impl<D: Scalar> Inertia<D> {
             }
         }
         for row in 0..n {
-            for col in 0..n {
-                h[row * n + col] -= (jc[row][0] * jc[col][0] + jc[row][1] * jc[col][1]) * m_total;
+            for col in row..n {
+                let v = h[row * n + col] - (jc[row][0] * jc[col][0] + jc[row][1] * jc[col][1]) * m_total;
+                h[row * n + col] = v;
+                h[col * n + row] = v;
             }
         }
     }
