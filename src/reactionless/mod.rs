@@ -160,10 +160,19 @@ impl<'a> Problem<'a> {
 /// `plan.dependent_threshold` at every step, and — because a path can cross a singularity
 /// between two steps while both measures stay well above any threshold at the steps — a change
 /// of sign of det J_g (square J_g) or of the scalar Ĩ^d (one arm) between consecutive steps.
+///
+/// The Jacobian measure is bounded, not computed, at almost every step: bounds σ_lo ≤ σ_min and
+/// σ_max ≤ σ_hi are taken at an anchor configuration J_a ([`partition::singular_value_bounds`]),
+/// and by Weyl's inequality (|σ_i(J) − σ_i(J_a)| ≤ ‖J − J_a‖₂ ≤ ‖J − J_a‖_F) a later J has
+/// σ_min/σ_max ≥ (σ_lo − Δ)/(σ_hi + Δ) with Δ = ‖J − J_a‖_F, which costs one pass over J. Only
+/// when that falls below the threshold are the bounds re-taken at the present J (and, if they
+/// are still too low, the exact ratio computed), so the verdict is the exact ratio's, always.
 #[derive(Debug, Clone, Default)]
 pub struct SingularityMonitor {
     det_sign: Option<f64>,
     dep_sign: Option<f64>,
+    /// J_a and its singular-value bounds (σ_lo, σ_hi)
+    anchor: Option<(Vec<f64>, f64, f64)>,
 }
 
 impl SingularityMonitor {
@@ -171,12 +180,33 @@ impl SingularityMonitor {
         SingularityMonitor::default()
     }
 
+    /// σ_min(J_g)/σ_max(J_g) when it may be below `threshold`, None when it certainly is not
+    /// (the same verdict as [`partition::jacobian_ratio_below`], mostly from the anchor's bounds).
+    fn jacobian_ratio_below(&mut self, jg: &[f64], rows: usize, cols: usize, threshold: f64) -> Option<f64> {
+        if let Some((ja, lo, hi)) = &self.anchor {
+            let delta = ja.iter().zip(jg).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+            if (lo - delta) / (hi + delta) >= threshold {
+                return None;
+            }
+        }
+        match partition::singular_value_bounds(jg, rows, cols) {
+            Some((lo, hi)) if lo / hi >= threshold => {
+                self.anchor = Some((jg.to_vec(), lo, hi));
+                None
+            }
+            _ => {
+                self.anchor = None;
+                Some(jacobian_ratio(jg, rows, cols))
+            }
+        }
+    }
+
     /// Checks the configuration of `affine`, reached at time `t`.
     pub fn check(&mut self, problem: &Problem, affine: &Partition<f64>, t: f64) -> Result<()> {
         use crate::SingularKind::{Dependent, Jacobian};
         let plan = &problem.scenario.plan;
         let n = problem.model.n_joints();
-        let ratio = partition::jacobian_ratio_below(&affine.jg, 3 * problem.model.n_arms(), n, plan.jacobian_threshold);
+        let ratio = self.jacobian_ratio_below(&affine.jg, 3 * problem.model.n_arms(), n, plan.jacobian_threshold);
         if let Some(ratio) = ratio.filter(|&r| r < plan.jacobian_threshold) {
             let detail = format!(
                 "sigma_min(J_g)/sigma_max(J_g) = {ratio:.3e} is below plan.jacobian_threshold = {:.1e}",
@@ -218,4 +248,58 @@ pub fn partition_error(failure: PartitionFailure, t: f64) -> Error {
         PartitionFailure::Dependent => (crate::SingularKind::Dependent, "I_d vanished"),
     };
     Error::Singular { kind, t, detail: detail.to_string() }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Along paths of matrices that drift slowly, jump, and run into a singular matrix, the
+    /// anchored Weyl bound gives the verdict of the direct bound-then-exact check at every step.
+    #[test]
+    fn the_anchored_jacobian_bound_gives_the_direct_verdict_at_every_step() {
+        let mut seed = 0x9e3779b97f4a7c15u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for (rows, cols) in [(6, 6), (6, 7), (3, 3)] {
+            let len = rows * cols;
+            let start: Vec<f64> = (0..len).map(|_| next()).collect();
+            // the end matrix has its last row equal to its first: exactly singular
+            let mut end: Vec<f64> = (0..len).map(|_| next()).collect();
+            for c in 0..cols {
+                end[(rows - 1) * cols + c] = end[c];
+            }
+            for threshold in [1e-4, 1e-2, 0.1] {
+                let mut monitor = SingularityMonitor::new();
+                let (mut carried, mut below) = (0, 0);
+                for step in 0..=2000 {
+                    let s = step as f64 / 2000.0;
+                    let mut j: Vec<f64> = start.iter().zip(&end).map(|(a, b)| a + s * (b - a)).collect();
+                    if step % 500 == 250 {
+                        // a jump the anchor must not survive
+                        j.iter_mut().for_each(|x| *x *= -3.0);
+                    }
+                    let direct = partition::jacobian_ratio_below(&j, rows, cols, threshold).filter(|&r| r < threshold);
+                    let via = monitor.jacobian_ratio_below(&j, rows, cols, threshold).filter(|&r| r < threshold);
+                    assert_eq!(via.is_some(), direct.is_some(), "{rows}x{cols}, threshold {threshold:e}, step {step}");
+                    if let (Some(a), Some(b)) = (via, direct) {
+                        assert_eq!(a, b);
+                        below += 1;
+                    }
+                    // carried: the anchor was not re-taken here
+                    carried += usize::from(monitor.anchor.as_ref().is_some_and(|(ja, _, _)| *ja != j));
+                }
+                // the path ends singular, so the check must fire; and far above the threshold
+                // (ratios 0.01 to 0.12 here) the anchor carries most steps
+                assert!(below > 0, "{rows}x{cols}: never below {threshold:e}");
+                if threshold == 1e-4 {
+                    assert!(carried > 1000, "{rows}x{cols}: the anchor carried {carried} steps only");
+                }
+            }
+        }
+    }
 }

@@ -317,29 +317,33 @@ impl<D: Scalar> Affine<D> {
 
 /// σ_min(J_g)/σ_max(J_g) when it may be below `threshold`, None when it certainly is not.
 ///
-/// The exact ratio needs an eigen-decomposition; a cheap lower bound settles almost every step:
-/// with G = J_g J_gᵀ (3A × 3A, symmetric positive definite unless singular),
-/// λ_max ≤ ‖G‖_F and λ_min = 1/‖G⁻¹‖₂ ≥ 1/‖G⁻¹‖_F, so
-/// σ_min/σ_max = √(λ_min/λ_max) ≥ 1/√(‖G‖_F ‖G⁻¹‖_F). Only when that bound is below the threshold
-/// is the exact ratio computed.
+/// The exact ratio needs an eigen-decomposition; a cheap lower bound ([`singular_value_bounds`])
+/// settles almost every step. Only when that bound is below the threshold is the exact ratio
+/// computed.
 pub fn jacobian_ratio_below(jg: &[f64], rows: usize, cols: usize, threshold: f64) -> Option<f64> {
+    match singular_value_bounds(jg, rows, cols) {
+        Some((lo, hi)) if lo / hi >= threshold => None,
+        _ => Some(jacobian_ratio(jg, rows, cols)),
+    }
+}
+
+/// Bounds (σ_lo, σ_hi) with σ_lo ≤ σ_min(J_g) and σ_max(J_g) ≤ σ_hi, or None when J_g J_gᵀ cannot
+/// be factored. With G = J_g J_gᵀ (3A × 3A, symmetric positive definite unless singular),
+/// λ_max ≤ ‖G‖_F and λ_min = 1/‖G⁻¹‖₂ ≥ 1/‖G⁻¹‖_F, so σ_hi = ‖G‖_F^½ and σ_lo = ‖G⁻¹‖_F^−½.
+pub fn singular_value_bounds(jg: &[f64], rows: usize, cols: usize) -> Option<(f64, f64)> {
     let gram = gram_rows(jg, rows, cols);
     let g2: f64 = gram.iter().map(|x| x * x).sum();
-    if let Some(lu) = Lu::new(gram, rows) {
-        let mut inv2 = 0.0;
-        let mut e = vec![0.0; rows];
-        for c in 0..rows {
-            e.iter_mut().for_each(|x| *x = 0.0);
-            e[c] = 1.0;
-            lu.solve_in_place(&mut e);
-            inv2 += e.iter().map(|x| x * x).sum::<f64>();
-        }
-        let bound = 1.0 / (g2.sqrt() * inv2.sqrt()).sqrt();
-        if bound.is_finite() && bound >= threshold {
-            return None;
-        }
+    let lu = Lu::new(gram, rows)?;
+    let mut inv2 = 0.0;
+    let mut e = vec![0.0; rows];
+    for c in 0..rows {
+        e.iter_mut().for_each(|x| *x = 0.0);
+        e[c] = 1.0;
+        lu.solve_in_place(&mut e);
+        inv2 += e.iter().map(|x| x * x).sum::<f64>();
     }
-    Some(jacobian_ratio(jg, rows, cols))
+    let (lo, hi) = (1.0 / inv2.sqrt().sqrt(), g2.sqrt().sqrt());
+    (lo.is_finite() && hi.is_finite() && hi > 0.0).then_some((lo, hi))
 }
 
 /// σ_min(J_g)/σ_max(J_g), the scale-free measure of the Jacobian singularity: the square root
