@@ -151,23 +151,10 @@ pub struct Pattern {
 
 impl Pattern {
     pub fn new(rows: usize, cols: usize, r: &[usize], c: &[usize]) -> Pattern {
-        // entries by column (a counting sort), then by row within each column
-        let mut count = vec![0usize; cols + 1];
-        for &cj in c {
-            count[cj + 1] += 1;
-        }
-        for j in 0..cols {
-            count[j + 1] += count[j];
-        }
-        let mut order = vec![0usize; r.len()];
-        let mut next = count.clone();
-        for (i, &cj) in c.iter().enumerate() {
-            order[next[cj]] = i;
-            next[cj] += 1;
-        }
-        for j in 0..cols {
-            order[count[j]..count[j + 1]].sort_unstable_by_key(|&i| (r[i], i));
-        }
+        // entries by column, then by row within each column, repeats in listed order: two
+        // stable counting sorts (by row, then by column), linear in the entries
+        let by_row = counting_sort(rows, (0..r.len()).map(|i| (r[i], i)));
+        let order = counting_sort(cols, by_row.iter().map(|&i| (c[i], i)));
         let mut colptr = vec![0usize; cols + 1];
         let mut rowval = Vec::with_capacity(r.len());
         let mut map = vec![0usize; r.len()];
@@ -198,16 +185,31 @@ impl Pattern {
 
     /// The compressed nonzeros for values listed in pattern order.
     pub fn values(&self, vals: &[f64]) -> Vec<f64> {
-        let mut nz = vec![0.0; self.rowval.len()];
-        for (&m, &v) in self.map.iter().zip(vals) {
-            nz[m] += v;
-        }
+        let mut nz = Vec::new();
+        self.values_into(&[vals], &mut nz);
         nz
     }
 
-    /// y = K x for the symmetric matrix whose upper triangle has the compressed values `nz`.
-    fn sym_mul(&self, nz: &[f64], x: &[f64]) -> Vec<f64> {
-        let mut y = vec![0.0; self.rows];
+    /// [`Pattern::values`] into `nz` (its storage reused), the listed values given in
+    /// consecutive parts.
+    fn values_into(&self, parts: &[&[f64]], nz: &mut Vec<f64>) {
+        nz.clear();
+        nz.resize(self.rowval.len(), 0.0);
+        let mut map = &self.map[..];
+        for part in parts {
+            let (head, rest) = map.split_at(part.len().min(map.len()));
+            for (&m, &v) in head.iter().zip(*part) {
+                nz[m] += v;
+            }
+            map = rest;
+        }
+    }
+
+    /// y = K x for the symmetric matrix whose upper triangle has the compressed values `nz`,
+    /// into `y` (its storage reused).
+    fn sym_mul_into(&self, nz: &[f64], x: &[f64], y: &mut Vec<f64>) {
+        y.clear();
+        y.resize(self.rows, 0.0);
         for j in 0..self.cols {
             for k in self.colptr[j]..self.colptr[j + 1] {
                 let (i, v) = (self.rowval[k], nz[k]);
@@ -217,12 +219,28 @@ impl Pattern {
                 }
             }
         }
-        y
     }
 
     fn matrix(&self, vals: &[f64]) -> CscMatrix<f64> {
         CscMatrix::new(self.rows, self.cols, self.colptr.clone(), self.rowval.clone(), self.values(vals))
     }
+}
+
+/// The items of `keyed` ((key, item) pairs, keys below `keys`) ordered by key, stably.
+fn counting_sort(keys: usize, keyed: impl Iterator<Item = (usize, usize)> + Clone) -> Vec<usize> {
+    let mut start = vec![0usize; keys + 1];
+    for (k, _) in keyed.clone() {
+        start[k + 1] += 1;
+    }
+    for k in 0..keys {
+        start[k + 1] += start[k];
+    }
+    let mut out = vec![0usize; start[keys]];
+    for (k, item) in keyed {
+        out[start[k]] = item;
+        start[k] += 1;
+    }
+    out
 }
 
 /// The structure of a family of QPs that differ only in their numbers (SQP subproblems):
@@ -267,10 +285,14 @@ struct KktSystem {
     /// whole diagonal (the ±δ)
     pattern: Pattern,
     factor: Option<QDLDLFactorisation<f64>>,
-    /// the P and A values of the current factor
+    /// the P and A values of the current factor (empty when there is none)
     factored: (Vec<f64>, Vec<f64>),
-    /// compressed values of the unregularized KKT matrix (for refinement)
+    /// compressed values of the regularized KKT matrix (handed to QDLDL), and of the
+    /// unregularized one (for refinement)
+    nz: Vec<f64>,
     k_nz: Vec<f64>,
+    /// 0, 1, …, nnz − 1: every compressed value is updated at a refactorization
+    all: Vec<usize>,
 }
 
 impl KktSystem {
@@ -283,37 +305,36 @@ impl KktSystem {
         rows.extend(0..n + m);
         cols.extend(0..n + m);
         let pattern = Pattern::new(n + m, n + m, &rows, &cols);
-        KktSystem { pattern, factor: None, factored: (vec![], vec![]), k_nz: vec![] }
+        let all = (0..pattern.rowval.len()).collect();
+        KktSystem { pattern, factor: None, factored: (vec![], vec![]), nz: vec![], k_nz: vec![], all }
     }
 
     /// Factors the KKT matrix for (P, A) unless it already is; false when the factorization
     /// fails or a pivot has the wrong sign.
     fn factor(&mut self, n: usize, m: usize, p: &[f64], a: &[f64]) -> bool {
-        if self.factor.is_some() && self.factored.0 == p && self.factored.1 == a {
+        if self.factor.is_some() && !self.factored.0.is_empty() && self.factored.0 == p && self.factored.1 == a {
             return true;
         }
-        let mut vals = Vec::with_capacity(p.len() + a.len() + n + m);
-        vals.extend_from_slice(p);
-        vals.extend_from_slice(a);
-        vals.extend((0..n + m).map(|i| if i < n { KKT_DELTA } else { -KKT_DELTA }));
-        let nz = self.pattern.values(&vals);
+        let delta = |i: usize| if i < n { KKT_DELTA } else { -KKT_DELTA };
+        let diagonal: Vec<f64> = (0..n + m).map(delta).collect();
+        self.pattern.values_into(&[p, a, &diagonal], &mut self.nz);
         // the unregularized matrix: the same nonzeros without the ±δ on the diagonal
-        self.k_nz = nz.clone();
+        self.k_nz.clone_from(&self.nz);
         let diag = p.len() + a.len();
         for (i, &slot) in self.pattern.map[diag..].iter().enumerate() {
-            self.k_nz[slot] -= if i < n { KKT_DELTA } else { -KKT_DELTA };
+            self.k_nz[slot] -= delta(i);
         }
-        self.factored = (vec![], vec![]);
+        self.factored.0.clear();
+        self.factored.1.clear();
         let ok = match self.factor.as_mut() {
             Some(f) => {
-                let idx: Vec<usize> = (0..nz.len()).collect();
-                f.update_values(&idx, &nz);
+                f.update_values(&self.all, &self.nz);
                 f.refactor().is_ok()
             }
             None => {
                 let signs: Vec<i8> = (0..n + m).map(|i| if i < n { 1 } else { -1 }).collect();
                 let settings = QDLDLSettingsBuilder::default().Dsigns(signs).build().ok();
-                let csc = CscMatrix::new(n + m, n + m, self.pattern.colptr.clone(), self.pattern.rowval.clone(), nz);
+                let csc = CscMatrix::new(n + m, n + m, self.pattern.colptr.clone(), self.pattern.rowval.clone(), self.nz.clone());
                 match QDLDLFactorisation::new(&csc, settings) {
                     Ok(f) => {
                         self.factor = Some(f);
@@ -326,7 +347,8 @@ impl KktSystem {
         // QDLDL replaces a pivot of the wrong sign (or a vanishing one) by ±δ and counts it
         let ok = ok && self.factor.as_ref().is_some_and(|f| f.regularize_count() == 0);
         if ok {
-            self.factored = (p.to_vec(), a.to_vec());
+            self.factored.0.extend_from_slice(p);
+            self.factored.1.extend_from_slice(a);
         }
         ok
     }
@@ -341,25 +363,35 @@ impl KktSystem {
         // refinement against the unregularized matrix until the residual reaches round-off
         // (1e-12 + 1e-13‖rhs‖∞, clarabel's tolerances) or stops shrinking (halving at least)
         let tol = 1e-12 + 1e-13 * scale;
-        let residual = |x: &[f64]| -> (Vec<f64>, f64) {
-            let kx = self.pattern.sym_mul(&self.k_nz, x);
-            let r: Vec<f64> = rhs.iter().zip(&kx).map(|(a, b)| a - b).collect();
+        let (pattern, k_nz) = (&self.pattern, &self.k_nz);
+        let mut kx = Vec::with_capacity(rhs.len());
+        // r = rhs − K x in place of r, and its ∞-norm
+        let mut residual = |x: &[f64], r: &mut Vec<f64>| -> f64 {
+            pattern.sym_mul_into(k_nz, x, &mut kx);
+            r.clear();
+            r.extend(rhs.iter().zip(&kx).map(|(a, b)| a - b));
             let norm = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            (r, if norm.is_finite() { norm } else { f64::INFINITY })
+            if norm.is_finite() { norm } else { f64::INFINITY }
         };
-        let (mut r, mut res) = residual(&x);
+        let mut r = Vec::with_capacity(rhs.len());
+        let mut r_new = Vec::with_capacity(rhs.len());
+        let mut trial = Vec::with_capacity(rhs.len());
+        let mut res = residual(&x, &mut r);
         for _ in 0..10 {
             if res <= tol {
                 break;
             }
             factor.solve(&mut r);
-            let trial: Vec<f64> = x.iter().zip(&r).map(|(x, d)| x + d).collect();
-            let (r_new, res_new) = residual(&trial);
+            trial.clear();
+            trial.extend(x.iter().zip(&r).map(|(x, d)| x + d));
+            let res_new = residual(&trial, &mut r_new);
             if !(res_new < res) {
                 break;
             }
             let shrank = res_new <= 0.5 * res;
-            (x, r, res) = (trial, r_new, res_new);
+            std::mem::swap(&mut x, &mut trial);
+            std::mem::swap(&mut r, &mut r_new);
+            res = res_new;
             if !shrank {
                 break;
             }
