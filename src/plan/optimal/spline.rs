@@ -82,8 +82,12 @@ impl Spline {
     }
 
     fn combine(&self, k: usize, w: [f64; 4]) -> Vec<f64> {
-        let a = self.z[0].len();
-        (0..a).map(|c| w[0] * self.z[k][c] + w[1] * self.u[k][c] + w[2] * self.z[k + 1][c] + w[3] * self.u[k + 1][c]).collect()
+        (0..self.z[0].len()).map(|c| self.combine_one(k, w, c)).collect()
+    }
+
+    /// Component c of the combination w of interval k's node values and slopes.
+    fn combine_one(&self, k: usize, w: [f64; 4], c: usize) -> f64 {
+        w[0] * self.z[k][c] + w[1] * self.u[k][c] + w[2] * self.z[k + 1][c] + w[3] * self.u[k + 1][c]
     }
 
     /// ζ̇(t).
@@ -144,10 +148,14 @@ impl ZetaLaw for SplineLaw<'_> {
     }
 
     fn open_loop<D: Scalar>(&self, t: D) -> Option<Vec<D>> {
+        // ζ̇ and ζ̈ at t's real part from one interval lookup: ζ̇(t0) + (t − t0) ζ̈(t0) carries
+        // the exact first derivative when t is a dual number
         let t0 = t.val();
-        let z = self.0.value(t0);
-        let zd = self.0.slope(t0);
-        Some(z.iter().zip(&zd).map(|(&v, &d)| D::c(v) + (t - D::c(t0)) * d).collect())
+        let sp = self.0;
+        let (k, s) = sp.locate(t0);
+        let h = sp.mesh[k + 1] - sp.mesh[k];
+        let (wv, wd) = (value_weights(s, h), slope_weights(s, h));
+        Some((0..sp.z[0].len()).map(|c| D::c(sp.combine_one(k, wv, c)) + (t - D::c(t0)) * sp.combine_one(k, wd, c)).collect())
     }
 }
 
