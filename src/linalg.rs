@@ -56,21 +56,20 @@ impl<D: Scalar> Lu<D> {
             if best == 0.0 || !best.is_finite() {
                 return false;
             }
+            let (upper, lower) = a.split_at_mut((k + 1) * n);
+            let pivot_row = &mut upper[k * n..];
             if p != k {
-                for c in 0..n {
-                    a.swap(k * n + c, p * n + c);
-                }
+                pivot_row.swap_with_slice(&mut lower[(p - k - 1) * n..(p - k) * n]);
                 perm.swap(k, p);
                 *odd = !*odd;
             }
             // rows below k: row_r[k] = f = row_r[k] / pivot, row_r[c] -= f · row_k[c] (c > k)
-            let (upper, lower) = a.split_at_mut((k + 1) * n);
-            let pivot_row = &upper[k * n..];
             let piv = pivot_row[k];
+            let pivot_tail = &pivot_row[k + 1..];
             for row in lower.chunks_exact_mut(n) {
                 let f = row[k] / piv;
                 row[k] = f;
-                for (x, &u) in row[k + 1..].iter_mut().zip(&pivot_row[k + 1..]) {
+                for (x, &u) in row[k + 1..].iter_mut().zip(pivot_tail) {
                     *x -= f * u;
                 }
             }
