@@ -262,7 +262,7 @@ const STEP_CAP: f64 = 5.0;
 /// block-wise convexified Hessian (negative eigenvalues clipped) is used.
 /// `warm` gives starting multipliers (y, z) from an earlier solve of a problem of the same
 /// structure; without them the first QP uses the Gauss–Newton Hessian.
-pub fn solve<N: Nlp>(
+pub fn solve<N: Nlp + Sync>(
     nlp: &N,
     x0: Vec<f64>,
     warm: Option<(Vec<f64>, Vec<f64>)>,
@@ -455,46 +455,81 @@ pub fn solve<N: Nlp>(
         let mut accepted = None;
         let mut restored = false;
         let mut corrected = false;
+        // after a restored step the next trials are usually restored too: the restoration (a
+        // sequential re-simulation) then runs on one core while the plain trial and its
+        // correction run on the other. The decisions are those of trying them in turn.
+        let speculate = iter == 0 || last_restored;
         for _ in 0..40 {
             let trial: Vec<f64> = x.iter().zip(p).map(|(x, p)| x + alpha * p).collect();
             let ok = |v: &Values| {
                 let phi = v.f + nu * violation(v);
                 phi <= phi0 + 1e-4 * alpha * dphi || (phi - phi0).abs() <= 1e-14 * phi0.abs().max(1.0)
             };
-            let vt = timed!(search, nlp.values(&trial));
-            if vt.as_ref().is_some_and(ok) {
-                accepted = Some(trial);
-                break;
-            }
-            // second-order correction (full step only): the same QP with the constraints'
-            // values at the trial point, c(x + p) − A p, which counters the Maratos effect
-            if alpha == 1.0 && !elastic && let Some(vt) = vt {
-                let mut beq = vt.c_eq.clone();
-                for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&lin.a_eq) {
-                    beq[r] -= v * p[c];
+            // the plain trial, then (full step only) the second-order correction: the same QP
+            // with the constraints' values at the trial point, c(x + p) − A p, which counters
+            // the Maratos effect. Returns the accepted point, whether it is the corrected one,
+            // and the seconds spent on values and on the QP.
+            let plain_then_corrected = |qp: &mut QpSolver| -> (Option<Vec<f64>>, bool, f64, f64) {
+                let t0 = std::time::Instant::now();
+                let vt = nlp.values(&trial);
+                let mut t_search = t0.elapsed().as_secs_f64();
+                if vt.as_ref().is_some_and(ok) {
+                    return (Some(trial.clone()), false, t_search, 0.0);
                 }
-                let mut bin = vt.c_in.clone();
-                for ((&r, &c), &v) in s.in_rows.iter().zip(&s.in_cols).zip(&lin.a_in) {
-                    bin[r] -= v * p[c];
-                }
-                beq.iter_mut().for_each(|v| *v = -*v);
-                bin.iter_mut().for_each(|v| *v = -*v);
-                let c_hat: Vec<f64> = beq.iter().map(|v| -v).collect();
-                let (pp, qq) = qp_objective(hess_mode.0, &c_hat, hess_mode.1);
-                let soc = timed!(qp, qp.solve(&pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin));
-                if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
-                    let t2: Vec<f64> = x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
-                    if timed!(search, nlp.values(&t2)).is_some_and(|v| ok(&v)) {
-                        accepted = Some(t2);
-                        corrected = true;
-                        break;
+                let mut t_qp = 0.0;
+                if alpha == 1.0 && !elastic && let Some(vt) = vt {
+                    let mut beq = vt.c_eq.clone();
+                    for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&lin.a_eq) {
+                        beq[r] -= v * p[c];
+                    }
+                    let mut bin = vt.c_in.clone();
+                    for ((&r, &c), &v) in s.in_rows.iter().zip(&s.in_cols).zip(&lin.a_in) {
+                        bin[r] -= v * p[c];
+                    }
+                    beq.iter_mut().for_each(|v| *v = -*v);
+                    bin.iter_mut().for_each(|v| *v = -*v);
+                    let c_hat: Vec<f64> = beq.iter().map(|v| -v).collect();
+                    let (pp, qq) = qp_objective(hess_mode.0, &c_hat, hess_mode.1);
+                    let t1 = std::time::Instant::now();
+                    let soc = qp.solve(&pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin);
+                    t_qp = t1.elapsed().as_secs_f64();
+                    if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
+                        let t2: Vec<f64> = x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
+                        let t3 = std::time::Instant::now();
+                        let good = nlp.values(&t2).is_some_and(|v| ok(&v));
+                        t_search += t3.elapsed().as_secs_f64();
+                        if good {
+                            return (Some(t2), true, t_search, t_qp);
+                        }
                     }
                 }
-            }
+                (None, false, t_search, t_qp)
+            };
             // restoration: keep the control step, re-simulate the states
-            if let Some(proj) = timed!(search, nlp.project(&trial))
-                && timed!(search, nlp.values(&proj)).is_some_and(|v| ok(&v))
-            {
+            let restore = || nlp.project(&trial).filter(|proj| nlp.values(proj).is_some_and(|v| ok(&v)));
+            let t0 = std::time::Instant::now();
+            let ((found, soc, t_search, t_qp), speculative) = if speculate {
+                let (a, b) = rayon::join(|| plain_then_corrected(&mut qp), restore);
+                (a, Some(b))
+            } else {
+                (plain_then_corrected(&mut qp), None)
+            };
+            let restored_trial = match found {
+                Some(_) => None,
+                None => Some(speculative.unwrap_or_else(restore)),
+            };
+            // the restoration's time (beside the trial when speculative) is the search's
+            let mut c = tm.get();
+            c.qp += t_qp;
+            c.search += (t0.elapsed().as_secs_f64() - t_qp).max(t_search);
+            c.projections += usize::from(speculate || restored_trial.is_some());
+            tm.set(c);
+            if let Some(trial) = found {
+                accepted = Some(trial);
+                corrected = soc;
+                break;
+            }
+            if let Some(proj) = restored_trial.flatten() {
                 accepted = Some(proj);
                 restored = true;
                 break;
