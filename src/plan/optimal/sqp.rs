@@ -353,79 +353,93 @@ pub fn solve<N: Nlp + Sync>(
                 None => return fail(x, lin.values, SqpStatus::NumericalError, iter, k, "the model's curvature cannot be evaluated"),
             }
         }
-        let qp_objective = |rho: f64, c_eq: &[f64], convex: bool| -> (Vec<f64>, Vec<f64>) {
+        // the QP's P = B + ρA_eqᵀA_eq (B exact or convexified) and q = ∇f + ρA_eqᵀc
+        let qp_hessian = |rho: f64, convex: bool| -> Vec<f64> {
             let mut p = Vec::with_capacity(lin.p.len() + aug.pairs);
             p.extend_from_slice(if convex { &lin.p_convex } else { &lin.p });
             aug.append_values(&lin.a_eq, rho, &mut p);
+            p
+        };
+        let qp_linear = |rho: f64, c_eq: &[f64]| -> Vec<f64> {
             let mut q = lin.grad.clone();
             for ((&r, &c), &v) in s0.eq_rows.iter().zip(&s0.eq_cols).zip(&lin.a_eq) {
                 q[c] += rho * v * c_eq[r];
             }
-            (p, q)
+            q
         };
+        // the P of the step taken (hess_mode = (ρ, convex)), kept for the second-order
+        // correction and elastic mode, which solve with the same P
         let mut hess_mode = (0.0, true);
-        let mut sol = {
-            let (p, q) = qp_objective(0.0, &lin.values.c_eq, true);
-            if exact {
-                // the last ρ that worked, relaxed tenfold, then once the largest: a reduced
-                // Hessian that is indefinite on the linearized constraints is beyond any ρ, and
-                // every rejected attempt costs clarabel a whole factorization
-                let mut found = None;
-                let mut infeasible = None;
-                let first = (rho / 10.0).max(RHO_MIN);
-                for r in [first, RHO_MAX].into_iter().filter(|&r| r == first || first < RHO_MAX) {
-                    let (p, q) = qp_objective(r, &lin.values.c_eq, false);
-                    let sol = timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in));
-                    // clarabel does not check convexity: on a nonconvex QP it can return a
-                    // stationary point that is no minimizer (an uphill step with huge
-                    // multipliers, which then inflate the merit weight for good). A step along
-                    // which the model curves downwards reveals that: counted as rejected.
-                    if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) && convex_along(&s, &p, &sol.x) {
-                        found = Some((r, sol));
-                        break;
-                    }
-                    if sol.status == QpStatus::Infeasible {
-                        // the linearized constraints are infeasible whatever P is: elastic mode
-                        infeasible = Some(sol);
-                        break;
-                    }
-                }
-                // a step beyond STEP_CAP means the exact model is barely convex along it (its
-                // multipliers explode with it and the merit weight never recovers): take the
-                // convex model's step instead
-                let capped = |sol: &crate::qp::QpSolution| sol.x.iter().all(|v| v.abs() <= STEP_CAP);
-                match (found, infeasible) {
-                    (Some((r, sol)), _) if capped(&sol) => {
-                        rho = r;
-                        hess_mode = (r, false);
-                        sol
-                    }
-                    (Some((r, _)), _) => {
-                        rho = r;
-                        hess_mode = (r, true);
-                        let (p, q) = qp_objective(r, &lin.values.c_eq, true);
-                        timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in))
-                    }
-                    (None, Some(sol)) => sol,
-                    (None, None) => timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in)),
-                }
-            } else {
-                timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in))
-            }
+        let mut hess_p = None;
+        let convex_solve = |qp: &mut QpSolver, r: f64, hess_p: &mut Option<Vec<f64>>| {
+            let p = qp_hessian(r, true);
+            let q = qp_linear(r, &lin.values.c_eq);
+            let sol = timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in));
+            *hess_p = Some(p);
+            sol
         };
+        let mut sol = if exact {
+            // the last ρ that worked, relaxed tenfold, then once the largest: a reduced
+            // Hessian that is indefinite on the linearized constraints is beyond any ρ, and
+            // every rejected attempt costs clarabel a whole factorization
+            let mut found = None;
+            let mut infeasible = None;
+            let first = (rho / 10.0).max(RHO_MIN);
+            for r in [first, RHO_MAX].into_iter().filter(|&r| r == first || first < RHO_MAX) {
+                let p = qp_hessian(r, false);
+                let q = qp_linear(r, &lin.values.c_eq);
+                let sol = timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in));
+                // clarabel does not check convexity: on a nonconvex QP it can return a
+                // stationary point that is no minimizer (an uphill step with huge
+                // multipliers, which then inflate the merit weight for good). A step along
+                // which the model curves downwards reveals that: counted as rejected.
+                if matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) && convex_along(&s, &p, &sol.x) {
+                    found = Some((r, sol, p));
+                    break;
+                }
+                if sol.status == QpStatus::Infeasible {
+                    // the linearized constraints are infeasible whatever P is: elastic mode
+                    infeasible = Some(sol);
+                    break;
+                }
+            }
+            // a step beyond STEP_CAP means the exact model is barely convex along it (its
+            // multipliers explode with it and the merit weight never recovers): take the
+            // convex model's step instead
+            let capped = |sol: &crate::qp::QpSolution| sol.x.iter().all(|v| v.abs() <= STEP_CAP);
+            match (found, infeasible) {
+                (Some((r, sol, p)), _) if capped(&sol) => {
+                    rho = r;
+                    hess_mode = (r, false);
+                    hess_p = Some(p);
+                    sol
+                }
+                (Some((r, _, _)), _) => {
+                    rho = r;
+                    hess_mode = (r, true);
+                    convex_solve(&mut qp, r, &mut hess_p)
+                }
+                (None, Some(sol)) => sol,
+                (None, None) => convex_solve(&mut qp, 0.0, &mut hess_p),
+            }
+        } else {
+            convex_solve(&mut qp, 0.0, &mut hess_p)
+        };
+        let hess_p = hess_p.unwrap_or_else(|| qp_hessian(hess_mode.0, hess_mode.1));
         let mut elastic = false;
         if sol.status == QpStatus::Infeasible {
             // elastic mode: A_in p − v ≤ −c_in, −v ≤ 0, cost + ρ Σ v
             let rho_el = *rho_el.get_or_insert(nu.max(1.0) * 10.0);
             let eqp = elastic_qp.get_or_insert_with(|| QpSolver::new(&es));
-            let (p_el, mut q) = qp_objective(hess_mode.0, &lin.values.c_eq, hess_mode.1);
+            let p_el = &hess_p;
+            let mut q = qp_linear(hess_mode.0, &lin.values.c_eq);
             q.extend(std::iter::repeat_n(rho_el, s.m_in));
             let mut ain = lin.a_in.clone();
             ain.extend(std::iter::repeat_n(-1.0, s.m_in));
             ain.extend(std::iter::repeat_n(-1.0, s.m_in));
             let mut bin = b_in.clone();
             bin.extend(std::iter::repeat_n(0.0, s.m_in));
-            let mut es_sol = timed!(qp, eqp.solve(&p_el, &q, &lin.a_eq, &b_eq, &ain, &bin));
+            let mut es_sol = timed!(qp, eqp.solve(p_el, &q, &lin.a_eq, &b_eq, &ain, &bin));
             es_sol.x.truncate(s.n);
             es_sol.z.truncate(s.m_in);
             sol = es_sol;
@@ -489,9 +503,9 @@ pub fn solve<N: Nlp + Sync>(
                     beq.iter_mut().for_each(|v| *v = -*v);
                     bin.iter_mut().for_each(|v| *v = -*v);
                     let c_hat: Vec<f64> = beq.iter().map(|v| -v).collect();
-                    let (pp, qq) = qp_objective(hess_mode.0, &c_hat, hess_mode.1);
+                    let (pp, qq) = (&hess_p, qp_linear(hess_mode.0, &c_hat));
                     let t1 = std::time::Instant::now();
-                    let soc = qp.solve(&pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin);
+                    let soc = qp.solve(pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin);
                     t_qp = t1.elapsed().as_secs_f64();
                     if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
                         let t2: Vec<f64> = x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
