@@ -172,7 +172,9 @@ fn elastic_structure(s: &QpStructure) -> QpStructure {
 }
 
 /// The augmented-Lagrangian term ½ρ‖A_eq p + c‖² of the QP objective: its Hessian ρA_eqᵀA_eq,
-/// listed as extra upper-triangle entries of P (the rows' merged nonzeros, all pairs).
+/// listed as extra upper-triangle entries of P, one per distinct pair of columns that share a row
+/// (rows repeat the same pairs: each of a collocation point's n defect rows holds the same θ and
+/// control columns, so listing every row's pairs would list most entries n times over).
 struct Augment {
     /// per equality row: its distinct columns, stored row after row
     cols: Vec<usize>,
@@ -180,6 +182,11 @@ struct Augment {
     start: Vec<usize>,
     /// per listed A_eq entry: its slot in `cols` (repeated entries of a row share a slot)
     slot: Vec<usize>,
+    /// the distinct pairs (row ≤ col of P), in order of first appearance
+    pair_rows: Vec<usize>,
+    pair_cols: Vec<usize>,
+    /// per row, per pair of its columns (i ≤ j, in row order): the distinct pair it adds to
+    term_pair: Vec<usize>,
     /// number of listed pairs (the length of `values`)
     pairs: usize,
 }
@@ -205,8 +212,23 @@ impl Augment {
             .zip(&s.eq_cols)
             .map(|(&r, &c)| start[r] + row_cols[r].iter().position(|&x| x == c).unwrap_or(0))
             .collect();
-        let pairs = row_cols.iter().map(|c| c.len() * (c.len() + 1) / 2).sum();
-        Augment { cols, start, slot, pairs }
+        let mut index = std::collections::HashMap::new();
+        let (mut pair_rows, mut pair_cols, mut term_pair) = (Vec::new(), Vec::new(), Vec::new());
+        for rc in &row_cols {
+            for (i, &a) in rc.iter().enumerate() {
+                for &b in &rc[i..] {
+                    let key = (a.min(b), a.max(b));
+                    let k = *index.entry(key).or_insert_with(|| {
+                        pair_rows.push(key.0);
+                        pair_cols.push(key.1);
+                        pair_rows.len() - 1
+                    });
+                    term_pair.push(k);
+                }
+            }
+        }
+        let pairs = pair_rows.len();
+        Augment { cols, start, slot, pair_rows, pair_cols, term_pair, pairs }
     }
 
     fn rows(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
@@ -215,15 +237,8 @@ impl Augment {
 
     /// Appends the pattern of A_eqᵀA_eq to P's.
     fn extend(&self, s: &mut QpStructure) {
-        for row in self.rows() {
-            let cols = &self.cols[row];
-            for (i, &a) in cols.iter().enumerate() {
-                for &b in &cols[i..] {
-                    s.p_rows.push(a.min(b));
-                    s.p_cols.push(a.max(b));
-                }
-            }
-        }
+        s.p_rows.extend_from_slice(&self.pair_rows);
+        s.p_cols.extend_from_slice(&self.pair_cols);
     }
 
     /// Appends ρ A_eqᵀA_eq values, in the order of `extend`, to `out`.
@@ -232,12 +247,17 @@ impl Augment {
         for (&k, &v) in self.slot.iter().zip(a_eq) {
             merged[k] += v;
         }
-        out.reserve(self.pairs);
+        let base = out.len();
+        out.resize(base + self.pairs, 0.0);
+        let sums = &mut out[base..];
+        let mut terms = self.term_pair.iter();
         for row in self.rows() {
             let vals = &merged[row];
             for (i, &a) in vals.iter().enumerate() {
                 let ra = rho * a;
-                out.extend(vals[i..].iter().map(|&b| ra * b));
+                for (&b, &k) in vals[i..].iter().zip(terms.by_ref()) {
+                    sums[k] += ra * b;
+                }
             }
         }
     }
