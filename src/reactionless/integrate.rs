@@ -52,14 +52,30 @@ pub fn integrate<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Vec<Vec<f64>>
 
 /// θ and θ̇ at each of `times` (increasing, `times[0]` = 0), RK4 with steps as `stepping` says.
 pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], stepping: Stepping) -> Result<Integrated> {
-    let Stepping { max_step, max_joint_step } = stepping;
-    let mut theta = problem.scenario.initial.joint_angles.clone();
-    let n = theta.len();
     let mut out = Integrated {
         times: times.to_vec(),
         theta: Vec::with_capacity(times.len()),
         rates: Vec::with_capacity(times.len()),
     };
+    integrate_each(problem, law, times, stepping, |_, theta, rates| {
+        out.theta.push(theta.to_vec());
+        out.rates.push(rates.to_vec());
+    })?;
+    Ok(out)
+}
+
+/// [`integrate_times`], handing θ and θ̇ at each output time to `sink` (with the time's index)
+/// as soon as they are known, so that the samples can be processed while the integration goes on.
+pub fn integrate_each<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    times: &[f64],
+    stepping: Stepping,
+    mut sink: impl FnMut(usize, &[f64], &[f64]),
+) -> Result<()> {
+    let Stepping { max_step, max_joint_step } = stepping;
+    let mut theta = problem.scenario.initial.joint_angles.clone();
+    let n = theta.len();
     // one partition for the first stage (the monitor reads it), one reused by the other three
     let mut first = Partition::empty();
     let mut stage = Partition::empty();
@@ -73,13 +89,12 @@ pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], st
         let t1 = times.get(i + 1).copied();
         let substeps = t1.map_or(1, |t1| ((t1 - t0) / max_step - 1e-9).ceil().max(1.0) as usize);
         let h = t1.map_or(0.0, |t1| (t1 - t0) / substeps as f64);
-        out.theta.push(theta.clone());
         for s in 0..substeps {
             let t = t0 + h * s as f64;
             problem.rates_into(law, &theta, t, &mut first, &mut k1).map_err(|f| partition_error(f, t))?;
             monitor.check(problem, &first, t)?;
             if s == 0 {
-                out.rates.push(k1.clone());
+                sink(i, &theta, &k1);
             }
             if t1.is_none() {
                 break;
@@ -113,5 +128,5 @@ pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], st
             }
         }
     }
-    Ok(out)
+    Ok(())
 }

@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::model::{Kinematics, Model, Scalar};
 use crate::scenario::Scenario;
 
-pub use integrate::{Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_times};
+pub use integrate::{Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times};
 pub use partition::{Affine, Partition, PartitionFailure, affine_rates, jacobian_ratio, partition};
 pub use reference::Quintic;
 pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, sample_plan};

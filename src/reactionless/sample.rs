@@ -10,7 +10,7 @@
 use num_dual::Dual64;
 use rayon::prelude::*;
 
-use super::{Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_times, partition_error};
+use super::{Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_each, partition_error};
 use crate::error::Result;
 use crate::model::inverse_dynamics_along;
 use crate::model::momentum::dot;
@@ -18,12 +18,55 @@ use crate::trajectory::{Sample, Trajectory};
 
 /// Integrates `law` and samples the plan at the output times: the whole planning pipeline
 /// shared by every planner.
+///
+/// The integration is sequential, the samples are not: while one thread integrates, finished
+/// blocks of [`PIPELINE_BLOCK`] output times are sampled on the others. The rows are those of
+/// integrating first and sampling afterwards ([`sample_integrated`]), bit for bit.
 pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
-    let integrated = integrate_times(problem, law, &problem.sample_times(), Stepping::PLAN)?;
-    let trajectory = sample_integrated(problem, law, &integrated)?;
+    let times = problem.sample_times();
+    let blocks = times.len().div_ceil(PIPELINE_BLOCK);
+    let sampled: Vec<std::sync::Mutex<Option<Result<Vec<(Sample, f64)>>>>> =
+        (0..blocks).map(|_| std::sync::Mutex::new(None)).collect();
+    let times = &times[..];
+    let integrated = rayon::scope(|scope| {
+        let sampled = &sampled;
+        let mut block: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::with_capacity(PIPELINE_BLOCK);
+        let send = &|block: Vec<(usize, Vec<f64>, Vec<f64>)>| {
+            scope.spawn(move |_| {
+                let Some(&(first, _, _)) = block.first() else { return };
+                let mut part = Partition::empty();
+                let rows = block.iter().map(|(i, theta, rates)| sample_one(problem, law, theta, rates, times[*i], &mut part)).collect();
+                if let Ok(mut slot) = sampled[first / PIPELINE_BLOCK].lock() {
+                    *slot = Some(rows);
+                }
+            });
+        };
+        let done = integrate_each(problem, law, times, Stepping::PLAN, |i, theta, rates| {
+            block.push((i, theta.to_vec(), rates.to_vec()));
+            if block.len() == PIPELINE_BLOCK {
+                send(std::mem::replace(&mut block, Vec::with_capacity(PIPELINE_BLOCK)));
+            }
+        });
+        if done.is_ok() {
+            send(block);
+        }
+        done
+    });
+    integrated?;
+    let mut rows = Vec::with_capacity(times.len());
+    for slot in sampled {
+        match slot.into_inner().ok().flatten() {
+            Some(block) => rows.extend(block?),
+            None => return Err(crate::Error::Failed { status: "numerical_error".into(), message: "a block of samples was lost".into() }),
+        }
+    }
+    let trajectory = accumulate_energy(problem, rows);
     check_capture(problem, &trajectory)?;
     Ok(trajectory)
 }
+
+/// Output times per block of the pipelined sampling in [`plan_law`].
+pub const PIPELINE_BLOCK: usize = 64;
 
 /// m, the largest end-effector position error at capture a written plan may have. The
 /// drift-free integration reaches 1e-12 m on smooth plans (physics.md §5 expects < 1e-9 m); a
@@ -83,15 +126,20 @@ pub fn sample_plan<L: ZetaLaw>(problem: &Problem, law: &L, thetas: &[Vec<f64>]) 
 /// one another, so they are computed in parallel; only the running actuator energy (a trapezoid
 /// sum) is accumulated afterwards, in time order.
 pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &Integrated) -> Result<Trajectory> {
-    let model = problem.model;
-    let n = model.n_joints();
-    let a = model.n_arms();
     let rows: Vec<(Sample, f64)> = (0..integrated.theta.len())
         .into_par_iter()
         .map_init(Partition::empty, |part, i| {
             sample_one(problem, law, &integrated.theta[i], &integrated.rates[i], integrated.times[i], part)
         })
         .collect::<Result<_>>()?;
+    Ok(accumulate_energy(problem, rows))
+}
+
+/// The trajectory of sampled rows in time order, with the running actuator energy (a trapezoid
+/// sum of Σ|τ_i θ̇_i|) filled in.
+fn accumulate_energy(problem: &Problem, rows: Vec<(Sample, f64)>) -> Trajectory {
+    let model = problem.model;
+    let (n, a) = (model.n_joints(), model.n_arms());
     let mut samples = Vec::with_capacity(rows.len());
     let mut energy = 0.0;
     let mut prev_abs_power: Option<(f64, f64)> = None;
@@ -103,7 +151,7 @@ pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &In
         sample.energy = energy;
         samples.push(sample);
     }
-    Ok(Trajectory { n_joints: n, n_arms: a, samples })
+    Trajectory { n_joints: n, n_arms: a, samples }
 }
 
 /// One output row at time `t` (its `energy` left at 0), and Σ|τ_i θ̇_i| there. `affine` is
