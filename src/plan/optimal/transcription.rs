@@ -687,10 +687,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
                     }
                 }
                 let flat: Vec<f64> = jac.iter().flat_map(|r| r.iter().copied()).collect();
-                let mut scratch = vec![0.0; self.n_vars()];
-                let before = pv.len();
-                accumulate(&self.ctrl_vars(k, c), &flat, &[0.0; 3], 3, &mut scratch, &mut pv);
-                pc.extend_from_slice(&pv[before..]);
+                let block = Block::new(&self.ctrl_vars(k, c), &flat, &[0.0; 3], 3);
+                pv.extend_from_slice(&block.pv);
+                pc.extend_from_slice(&block.pv);
             }
         }
         // the final point carries only rate rows; its curvature there is left out (θ_N's
@@ -705,47 +704,67 @@ impl<'a, 'p> Transcription<'a, 'p> {
         if derivs { PointEval::with_jacobians(self.problem, &th, t, &zeta) } else { PointEval::values(self.problem, &th, t, &zeta) }
     }
 
+    /// Point p's share of the cost, ½|r_p|² with the LGR weight, and (with `derivs`) the
+    /// gradient and Gauss–Newton terms of its residual block.
+    fn ke_block(&self, e: &PointEval, p: usize, derivs: bool) -> (f64, Option<Block>) {
+        let (n, a, d) = (self.n, self.a, self.d);
+        let (k, s) = self.locate(p);
+        let h = self.h(k);
+        let scale = (0.5 * h * self.lgr.weights[p % d]).sqrt();
+        let r: Vec<f64> = e.r.iter().map(|v| v * scale).collect();
+        let half = 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+        if !derivs {
+            return (half, None);
+        }
+        let vars = self.ke_block_vars(p);
+        let w = value_weights(s, h);
+        // residual Jacobian, n × (n + 4A)
+        let cols = vars.len();
+        let mut jac = vec![0.0; n * cols];
+        for i in 0..n {
+            if p > 0 {
+                for m in 0..n {
+                    jac[i * cols + m] = scale * e.dr[i * n + m];
+                }
+            }
+            for c in 0..a {
+                for q in 0..4 {
+                    jac[i * cols + n + 4 * c + q] = scale * e.ltg[c][i] * w[q];
+                }
+            }
+        }
+        (half, Some(Block::new(&vars, &jac, &r, n)))
+    }
+
     /// Everything at x; `derivs` adds the first derivatives and the Gauss–Newton Hessian.
     fn evaluate(&self, x: &[f64], derivs: bool) -> Option<(Values, Option<Linearization>)> {
         let (n, a, d) = (self.n, self.a, self.d);
         let np = self.points();
         // the points are independent: evaluated in parallel (values alone too: the line search
         // evaluates every trial point)
-        let evals: Vec<PointEval> = (0..np).into_par_iter().map(|p| self.eval_point(x, p, derivs && p > 0)).collect::<Option<_>>()?;
+        // each point's KE block (its residual's Jacobian products) is formed in the same task
+        let ke_points = self.intervals * d;
+        let (evals, ke_blocks): (Vec<PointEval>, Vec<(f64, Option<Block>)>) = (0..np)
+            .into_par_iter()
+            .map(|p| {
+                let e = self.eval_point(x, p, derivs && p > 0)?;
+                let block = if p < ke_points { self.ke_block(&e, p, derivs) } else { (0.0, None) };
+                Some((e, block))
+            })
+            .collect::<Option<Vec<_>>>()?
+            .into_iter()
+            .unzip();
         let nv = self.n_vars();
         let mut f = 0.0;
         let mut ke = 0.0;
         let mut grad = vec![0.0; if derivs { nv } else { 0 }];
-        let mut pv = Vec::new();
-        // KE blocks
-        for p in 0..self.intervals * d {
-            let (k, s) = self.locate(p);
-            let h = self.h(k);
-            let scale = (0.5 * h * self.lgr.weights[p % d]).sqrt();
-            let e = &evals[p];
-            let r: Vec<f64> = e.r.iter().map(|v| v * scale).collect();
-            let half = 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+        let mut pv = Vec::with_capacity(self.structure.p_rows.len());
+        // KE blocks, in point order
+        for (half, block) in ke_blocks.into_iter().take(ke_points) {
             f += half;
             ke += half;
-            if derivs {
-                let vars = self.ke_block_vars(p);
-                let w = value_weights(s, h);
-                // residual Jacobian, n × (n + 4A)
-                let cols = vars.len();
-                let mut jac = vec![0.0; n * cols];
-                for i in 0..n {
-                    if p > 0 {
-                        for m in 0..n {
-                            jac[i * cols + m] = scale * e.dr[i * n + m];
-                        }
-                    }
-                    for c in 0..a {
-                        for q in 0..4 {
-                            jac[i * cols + n + 4 * c + q] = scale * e.ltg[c][i] * w[q];
-                        }
-                    }
-                }
-                accumulate(&vars, &jac, &r, n, &mut grad, &mut pv);
+            if let Some(block) = block {
+                block.apply(&mut grad, &mut pv);
             }
         }
         // smoothing blocks
@@ -875,27 +894,51 @@ impl<'a, 'p> Transcription<'a, 'p> {
     }
 }
 
+/// One residual block's contributions (rows × vars Jacobian `jac`, residuals `r`): the gradient
+/// Jᵀr per present variable, and the JᵀJ upper-triangle values in the order `build_structure`
+/// listed them.
+struct Block {
+    grad: Vec<(usize, f64)>,
+    pv: Vec<f64>,
+}
+
+impl Block {
+    fn new(vars: &[Option<usize>], jac: &[f64], r: &[f64], rows: usize) -> Block {
+        let cols = vars.len();
+        let mut grad = Vec::with_capacity(cols);
+        let mut pv = Vec::with_capacity(cols * (cols + 1) / 2);
+        for (x, vx) in vars.iter().enumerate() {
+            if let Some(i) = vx {
+                grad.push((*i, (0..rows).map(|q| jac[q * cols + x] * r[q]).sum::<f64>()));
+            }
+            for (y0, vy) in vars[x..].iter().enumerate() {
+                let y = x + y0;
+                if vx.is_some() && vy.is_some() {
+                    let mut s: f64 = (0..rows).map(|q| jac[q * cols + x] * jac[q * cols + y]).sum();
+                    // a diagonal entry listed for i == j once; an off-diagonal pair whose two
+                    // variables coincide cannot occur (variables are distinct within a block)
+                    if x != y && vx == vy {
+                        s *= 2.0;
+                    }
+                    pv.push(s);
+                }
+            }
+        }
+        Block { grad, pv }
+    }
+
+    fn apply(&self, grad: &mut [f64], pv: &mut Vec<f64>) {
+        for &(i, g) in &self.grad {
+            grad[i] += g;
+        }
+        pv.extend_from_slice(&self.pv);
+    }
+}
+
 /// Adds one residual block (rows × vars Jacobian `jac`, residuals `r`) to the gradient Jᵀr and
 /// lists its JᵀJ upper-triangle values in the order `build_structure` listed them.
 fn accumulate(vars: &[Option<usize>], jac: &[f64], r: &[f64], rows: usize, grad: &mut [f64], pv: &mut Vec<f64>) {
-    let cols = vars.len();
-    for (x, vx) in vars.iter().enumerate() {
-        if let Some(i) = vx {
-            grad[*i] += (0..rows).map(|q| jac[q * cols + x] * r[q]).sum::<f64>();
-        }
-        for (y0, vy) in vars[x..].iter().enumerate() {
-            let y = x + y0;
-            if vx.is_some() && vy.is_some() {
-                let mut s: f64 = (0..rows).map(|q| jac[q * cols + x] * jac[q * cols + y]).sum();
-                // a diagonal entry listed for i == j once; an off-diagonal pair whose two
-                // variables coincide cannot occur (variables are distinct within a block)
-                if x != y && vx == vy {
-                    s *= 2.0;
-                }
-                pv.push(s);
-            }
-        }
-    }
+    Block::new(vars, jac, r, rows).apply(grad, pv);
 }
 
 impl Nlp for Transcription<'_, '_> {
