@@ -212,17 +212,23 @@ impl Augment {
             .zip(&s.eq_cols)
             .map(|(&r, &c)| start[r] + row_cols[r].iter().position(|&x| x == c).unwrap_or(0))
             .collect();
-        let mut index = std::collections::HashMap::new();
+        // per column of P's upper triangle: the rows it pairs with so far, and their pair index
+        // (a handful each, so a linear search)
+        let mut partners: Vec<Vec<(usize, usize)>> = vec![Vec::new(); s.n];
         let (mut pair_rows, mut pair_cols, mut term_pair) = (Vec::new(), Vec::new(), Vec::new());
         for rc in &row_cols {
             for (i, &a) in rc.iter().enumerate() {
                 for &b in &rc[i..] {
-                    let key = (a.min(b), a.max(b));
-                    let k = *index.entry(key).or_insert_with(|| {
-                        pair_rows.push(key.0);
-                        pair_cols.push(key.1);
-                        pair_rows.len() - 1
-                    });
+                    let (lo, hi) = (a.min(b), a.max(b));
+                    let k = match partners[hi].iter().find(|&&(r, _)| r == lo) {
+                        Some(&(_, k)) => k,
+                        None => {
+                            pair_rows.push(lo);
+                            pair_cols.push(hi);
+                            partners[hi].push((lo, pair_rows.len() - 1));
+                            pair_rows.len() - 1
+                        }
+                    };
                     term_pair.push(k);
                 }
             }
