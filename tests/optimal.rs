@@ -318,7 +318,7 @@ fn check_hessian(sc: &Scenario) {
         }
         g
     };
-    let (p, _) = tr.hessian(&x, &y, &z).unwrap();
+    let p = tr.hessian(&x, &y, &z, false).unwrap();
     let mut hess = vec![vec![0.0; s.n]; s.n];
     for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(&p) {
         hess[r][c] += v;
@@ -337,6 +337,23 @@ fn check_hessian(sc: &Scenario) {
             assert!((fd - hess[i][j]).abs() < 1e-5 * (1.0 + fd.abs()), "H[{i}][{j}]: {fd} vs {}", hess[i][j]);
         }
     }
+    // the convexified Hessian (blocks with their negative eigenvalues clipped) is positive
+    // semidefinite, and it differs from the exact one: that one is indefinite here
+    let full = |p: &[f64]| {
+        let mut m = nalgebra::DMatrix::<f64>::zeros(s.n, s.n);
+        for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(p) {
+            m[(r, c)] += v;
+            if r != c {
+                m[(c, r)] += v;
+            }
+        }
+        m
+    };
+    let exact = full(&p).symmetric_eigenvalues();
+    let convex = full(&tr.hessian(&x, &y, &z, true).unwrap()).symmetric_eigenvalues();
+    let scale = convex.amax();
+    assert!(convex.min() >= -1e-10 * scale, "convexified Hessian: smallest eigenvalue {:e} of {scale:e}", convex.min());
+    assert!(exact.min() < -1e-6 * scale, "exact Hessian: smallest eigenvalue {:e}", exact.min());
 }
 
 #[test]

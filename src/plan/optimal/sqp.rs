@@ -371,18 +371,32 @@ pub fn solve<N: Nlp + Sync>(
         // Gauss–Newton Hessian was tried: it needs tens to hundreds of iterations here)
         let exact = iter > 0 || warm_started;
         if exact {
-            match timed!(linearize, nlp.hessian(&x, &y, &z)) {
-                Some((p, c)) => {
-                    lin.p = p;
-                    lin.p_convex = c;
-                }
+            match timed!(linearize, nlp.hessian(&x, &y, &z, false)) {
+                Some(p) => lin.p = p,
                 None => return fail(x, lin.values, SqpStatus::NumericalError, iter, k, "the model's curvature cannot be evaluated"),
             }
         }
+        // the convexified exact Hessian, formed only when a QP needs it (a capped step, or no
+        // ρ that makes the exact QP convex: rare, and its eigen-decompositions cost a tenth of
+        // the Hessian); should it fail, the Gauss–Newton matrix of the linearization serves
+        let convex_exact = std::cell::OnceCell::new();
+        let convex_b = || -> &Vec<f64> {
+            if !exact {
+                return &lin.p_convex;
+            }
+            convex_exact.get_or_init(|| {
+                let t0 = std::time::Instant::now();
+                let c = nlp.hessian(&x, &y, &z, true);
+                let mut t = tm.get();
+                t.linearize += t0.elapsed().as_secs_f64();
+                tm.set(t);
+                c.unwrap_or_else(|| lin.p_convex.clone())
+            })
+        };
         // the QP's P = B + ρA_eqᵀA_eq (B exact or convexified) and q = ∇f + ρA_eqᵀc
         let qp_hessian = |rho: f64, convex: bool| -> Vec<f64> {
             let mut p = Vec::with_capacity(lin.p.len() + aug.pairs);
-            p.extend_from_slice(if convex { &lin.p_convex } else { &lin.p });
+            p.extend_from_slice(if convex { convex_b() } else { &lin.p });
             aug.append_values(&lin.a_eq, rho, &mut p);
             p
         };

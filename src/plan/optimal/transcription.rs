@@ -75,9 +75,9 @@ pub trait Nlp {
     /// Values, first derivatives and the Gauss–Newton Hessian at x.
     fn linearize(&self, x: &[f64]) -> Option<Linearization>;
     /// The exact Hessian of the Lagrangian at x for the multipliers y (equalities) and
-    /// z (inequalities), and the same made positive semidefinite block by block, in the order of
-    /// the structure's P.
-    fn hessian(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<(Vec<f64>, Vec<f64>)>;
+    /// z (inequalities), or with `convex` the same made positive semidefinite block by block
+    /// (eigenvalues clipped at 0), in the order of the structure's P.
+    fn hessian(&self, x: &[f64], y: &[f64], z: &[f64], convex: bool) -> Option<Vec<f64>>;
     /// x with its states replaced by a re-simulation of its control (feasibility restoration);
     /// None when that is impossible.
     fn project(&self, x: &[f64]) -> Option<Vec<f64>>;
@@ -127,6 +127,8 @@ pub struct Transcription<'a, 'p> {
     /// the points' values and θ-Jacobians of the last linearization, and its x: the SQP asks
     /// for the Hessian at the x it has just linearized at, which needs the same evaluations
     jets: std::sync::Mutex<Option<(Vec<f64>, Vec<PointEval>)>>,
+    /// the exact Hessian blocks of the last `hessian` call, keyed by (x, y, z)
+    curvature: std::sync::Mutex<Option<(Vec<f64>, Vec<nalgebra::DMatrix<f64>>)>>,
 }
 
 /// Lower Cholesky factor of a symmetric positive definite n×n row-major matrix (None if not PD).
@@ -297,6 +299,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 in_cols: vec![],
             },
             jets: std::sync::Mutex::new(None),
+            curvature: std::sync::Mutex::new(None),
         };
         tr.build_rows();
         tr.structure = tr.build_structure();
@@ -549,7 +552,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
     /// hyper-dual numbers, the blocks with ζ̇, in which F is affine, from first derivatives),
     /// made positive semidefinite by clipping negative eigenvalues to zero, and mapped onto the
     /// variables through the spline weights; the result is listed in the order of `build_structure`.
-    fn lagrangian_hessian(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+    fn lagrangian_hessian(&self, x: &[f64], y: &[f64], z: &[f64], convex: bool) -> Option<Vec<f64>> {
         use num_dual::HyperDual64;
         let (n, a, d) = (self.n, self.a, self.d);
         let m = n + a;
@@ -563,10 +566,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
         // the jets of the linearization at this same x, when that was the last one
         let guard = self.jets.lock().ok();
         let cached: Option<&Vec<PointEval>> = guard.as_ref().and_then(|g| g.as_ref()).filter(|(at, _)| at == x).map(|(_, e)| e);
-        let block = |p: usize| -> Option<(Vec<f64>, Vec<f64>)> {
-            let mut pv = Vec::new();
-            let mut pc = Vec::new();
-            let (k, s) = self.locate(p);
+        // point p's exact (n + A)² Hessian block of the Lagrangian in (θ_p, ζ̇_p)
+        let curvature = |p: usize| -> Option<nalgebra::DMatrix<f64>> {
+            let (k, _) = self.locate(p);
             let h = self.h(k);
             let c = 0.5 * h * self.lgr.weights[p % d];
             let th = self.theta(x, p);
@@ -637,10 +639,35 @@ impl<'a, 'p> Transcription<'a, 'p> {
                     }
                 }
             }
-            let eig = hess.clone().symmetric_eigen();
-            let mut vals = eig.eigenvalues.clone();
-            vals.iter_mut().for_each(|v| *v = v.max(0.0));
-            let psd = &eig.eigenvectors * nalgebra::DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose();
+            Some(hess)
+        };
+        // the exact blocks at (x, y, z) are kept, so that the convexified Hessian asked for
+        // right after the exact one costs only the eigen-decompositions
+        let key: Vec<f64> = x.iter().chain(y).chain(z).copied().collect();
+        let kept = self.curvature.lock().ok().and_then(|g| g.as_ref().filter(|(at, _)| *at == key).map(|(_, b)| b.clone()));
+        let hessians: Vec<nalgebra::DMatrix<f64>> = match kept {
+            Some(b) => b,
+            None => {
+                let b: Vec<_> = (0..self.intervals * d).into_par_iter().map(curvature).collect::<Option<_>>()?;
+                if let Ok(mut g) = self.curvature.lock() {
+                    *g = Some((key, b.clone()));
+                }
+                b
+            }
+        };
+        drop(guard);
+        // the blocks mapped to the QP's variables (θ_p, then 4 control variables per component)
+        let block = |p: usize| -> Vec<f64> {
+            let mut pv = Vec::new();
+            let (k, s) = self.locate(p);
+            let h = self.h(k);
+            let mut hess = hessians[p].clone();
+            if convex {
+                let eig = hess.clone().symmetric_eigen();
+                let mut vals = eig.eigenvalues.clone();
+                vals.iter_mut().for_each(|v| *v = v.max(0.0));
+                hess = &eig.eigenvectors * nalgebra::DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose();
+            }
             // map (θ_p, ζ̇_p) → block variables (θ_p, then 4 control variables per component)
             let vars = self.ke_block_vars(p);
             let w = value_weights(s, h);
@@ -655,24 +682,19 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 }
             }
             let blk = t_map.transpose() * &hess * &t_map;
-            let blk_c = t_map.transpose() * psd * &t_map;
             for (xi, vx) in vars.iter().enumerate() {
                 for (y0, vy) in vars[xi..].iter().enumerate() {
                     if vx.is_some() && vy.is_some() {
                         pv.push(blk[(xi, xi + y0)]);
-                        pc.push(blk_c[(xi, xi + y0)]);
                     }
                 }
             }
-            Some((pv, pc))
+            pv
         };
-        let blocks: Vec<(Vec<f64>, Vec<f64>)> = (0..self.intervals * d).into_par_iter().map(block).collect::<Option<_>>()?;
-        drop(guard);
-        let mut pv = Vec::new();
-        let mut pc = Vec::new();
-        for (a, b) in blocks {
-            pv.extend(a);
-            pc.extend(b);
+        let blocks: Vec<Vec<f64>> = (0..self.intervals * d).into_par_iter().map(block).collect();
+        let mut pv = Vec::with_capacity(self.structure.p_rows.len());
+        for b in blocks {
+            pv.extend(b);
         }
         // smoothing: exact quadratic (its Gauss–Newton Hessian is its Hessian)
         for k in 0..self.intervals {
@@ -687,14 +709,12 @@ impl<'a, 'p> Transcription<'a, 'p> {
                     }
                 }
                 let flat: Vec<f64> = jac.iter().flat_map(|r| r.iter().copied()).collect();
-                let block = Block::new(&self.ctrl_vars(k, c), &flat, &[0.0; 3], 3);
-                pv.extend_from_slice(&block.pv);
-                pc.extend_from_slice(&block.pv);
+                pv.extend(Block::new(&self.ctrl_vars(k, c), &flat, &[0.0; 3], 3).pv);
             }
         }
         // the final point carries only rate rows; its curvature there is left out (θ_N's
         // block is otherwise absent from the pattern)
-        Some((pv, pc))
+        Some(pv)
     }
 
     fn eval_point(&self, x: &[f64], p: usize, derivs: bool) -> Option<PointEval> {
@@ -954,8 +974,8 @@ impl Nlp for Transcription<'_, '_> {
         self.evaluate(x, true)?.1
     }
 
-    fn hessian(&self, x: &[f64], y: &[f64], z: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
-        self.lagrangian_hessian(x, y, z)
+    fn hessian(&self, x: &[f64], y: &[f64], z: &[f64], convex: bool) -> Option<Vec<f64>> {
+        self.lagrangian_hessian(x, y, z, convex)
     }
 
     fn project(&self, x: &[f64]) -> Option<Vec<f64>> {
