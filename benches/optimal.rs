@@ -5,8 +5,9 @@
 //! it prints the median of `optimal::solve` and the median of each of its parts: the initial
 //! guess, the SQP (split into linearization with the exact Hessian, clarabel QPs, and the line
 //! search with its restorations) and the output (re-integration + sampling of the written plan
-//! at 3001 samples), then the growth of the SQP time per collocation point, and the whole
-//! planner at default settings.
+//! at 3001 samples, mostly prepared beside the SQP's last linearization, so `sqp` + `output` can
+//! exceed `solve_ms`), then the growth of the SQP's parts (lin + qp + search) per collocation
+//! point and iteration, and the whole planner at default settings.
 #[path = "../tests/common/mod.rs"]
 mod common;
 
@@ -59,7 +60,9 @@ fn main() {
         let (j, it) = last.map_or((f64::NAN, 0), |s| (s.objective, s.iterations));
         let m: Vec<f64> = cols.into_iter().map(median).collect();
         let points = intervals * sc.optimal.degree;
-        let us = m[2] * 1e3 / (points as f64 * it.max(1) as f64);
+        // the SQP's own parts (the written plan it prepares beside its last linearization is in
+        // `output`)
+        let us = (m[3] + m[4] + m[5]) * 1e3 / (points as f64 * it.max(1) as f64);
         per_point.push((points, us));
         println!(
             "{intervals:>9} {points:>6} {:>9.1} {:>7.1} {:>8.1} {:>7.1} {:>7.1} {:>7.1} {:>8.1} {it:>5} {j:>13.8} {us:>11.1}",

@@ -63,7 +63,9 @@ pub struct SolveTimings {
     /// the SQP (all refinements), with its own split
     pub sqp: f64,
     pub sqp_detail: SqpTimings,
-    /// re-integration and sampling of the written plan (all refinements)
+    /// re-integration and sampling of the written plan (all refinements), including the plans
+    /// prepared beside the SQP's last linearizations (`sqp_detail.anticipated`, which overlap
+    /// the SQP's time)
     pub output: f64,
 }
 
@@ -248,6 +250,8 @@ impl<F: FnMut(&IterInfo)> Runner<F> {
         d.search += res.timings.search;
         d.qp_solves += res.timings.qp_solves;
         d.projections += res.timings.projections;
+        d.anticipated += res.timings.anticipated;
+        self.timings.output += res.timings.anticipated;
         self.iterations += res.iterations;
         res
     }
@@ -441,8 +445,10 @@ fn bounded<F: FnMut(&IterInfo)>(
                 message: res.reason.unwrap_or_else(|| "the bounds cannot all be met".into()),
             });
         }
+        // prepared beside the SQP's last linearization when x was anticipated (its time is then
+        // part of the SQP's)
         let clock = Instant::now();
-        let written = written_plan(problem, &spline);
+        let written = tr.written_plan(&x);
         runner.timings.output += clock.elapsed().as_secs_f64();
         let (trajectory, objective) = match written {
             Ok(p) => p,

@@ -100,6 +100,9 @@ pub struct SqpTimings {
     pub qp_solves: usize,
     /// restorations tried (re-simulations of the states)
     pub projections: usize,
+    /// the written plan prepared beside the last linearization ([`Nlp::anticipate`]); it
+    /// overlaps `linearize`, so the parts add up to more than the SQP's wall time
+    pub anticipated: f64,
 }
 
 /// The result: the last iterate (always returned), its status and figures.
@@ -523,12 +526,12 @@ pub fn solve<N: Nlp + Sync>(
             // with the constraints' values at the trial point, c(x + p) − A p, which counters
             // the Maratos effect. Returns the accepted point, whether it is the corrected one,
             // and the seconds spent on values and on the QP.
-            let plain_then_corrected = |qp: &mut QpSolver| -> (Option<Vec<f64>>, bool, f64, f64) {
+            let plain_then_corrected = |qp: &mut QpSolver| -> (Option<(Vec<f64>, f64)>, bool, f64, f64) {
                 let t0 = std::time::Instant::now();
                 let vt = nlp.values(&trial);
                 let mut t_search = t0.elapsed().as_secs_f64();
-                if vt.as_ref().is_some_and(ok) {
-                    return (Some(trial.clone()), false, t_search, 0.0);
+                if let Some(v) = vt.as_ref().filter(|v| ok(v)) {
+                    return (Some((trial.clone(), primal(v))), false, t_search, 0.0);
                 }
                 let mut t_qp = 0.0;
                 if alpha == 1.0 && !elastic && let Some(vt) = vt {
@@ -550,17 +553,21 @@ pub fn solve<N: Nlp + Sync>(
                     if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
                         let t2: Vec<f64> = x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
                         let t3 = std::time::Instant::now();
-                        let good = nlp.values(&t2).is_some_and(|v| ok(&v));
+                        let good = nlp.values(&t2).filter(|v| ok(v)).map(|v| primal(&v));
                         t_search += t3.elapsed().as_secs_f64();
-                        if good {
-                            return (Some(t2), true, t_search, t_qp);
+                        if let Some(pr) = good {
+                            return (Some((t2, pr)), true, t_search, t_qp);
                         }
                     }
                 }
                 (None, false, t_search, t_qp)
             };
             // restoration: keep the control step, re-simulate the states
-            let restore = || nlp.project(&trial).filter(|proj| nlp.values(proj).is_some_and(|v| ok(&v)));
+            let restore = || {
+                let proj = nlp.project(&trial)?;
+                let pr = nlp.values(&proj).filter(|v| ok(v)).map(|v| primal(&v))?;
+                Some((proj, pr))
+            };
             let t0 = std::time::Instant::now();
             let ((found, soc, t_search, t_qp), speculative) = if speculate {
                 let (a, b) = rayon::join(|| plain_then_corrected(&mut qp), restore);
@@ -591,7 +598,7 @@ pub fn solve<N: Nlp + Sync>(
             alpha *= 0.5;
         }
         let pmax = p.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let Some(trial) = accepted else {
+        let Some((trial, trial_primal)) = accepted else {
             if pmax <= 1e-12 {
                 break;
             }
@@ -608,7 +615,32 @@ pub fn solve<N: Nlp + Sync>(
         last_restored = restored;
         last_corrected = corrected;
         let viol_before = viol0;
-        match timed!(linearize, nlp.linearize(&x)) {
+        // a new iterate that is feasible to tolerance is likely the solution: the NLP prepares
+        // what the caller will want of it (the written plan) beside the linearization that
+        // decides; a wasted preparation costs only the core the linearization leaves idle
+        let anticipate = !elastic && trial_primal <= tol;
+        let linearized = {
+            let seconds = |t0: std::time::Instant| t0.elapsed().as_secs_f64();
+            let ((l, t_lin), t_ant) = rayon::join(
+                || {
+                    let t0 = std::time::Instant::now();
+                    (nlp.linearize(&x), seconds(t0))
+                },
+                || {
+                    let t0 = std::time::Instant::now();
+                    if anticipate {
+                        nlp.anticipate(&x);
+                    }
+                    seconds(t0)
+                },
+            );
+            let mut c = tm.get();
+            c.linearize += t_lin;
+            c.anticipated += t_ant;
+            tm.set(c);
+            l
+        };
+        match linearized {
             Some(l) => lin = l,
             None => {
                 let values = timed!(search, nlp.values(&x)).unwrap_or(Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] });

@@ -38,6 +38,7 @@ pub const PROJECTION_STEP: f64 = 0.25;
 use crate::model::Scalar;
 use crate::qp::QpStructure;
 use crate::reactionless::{Partition, Problem};
+use crate::trajectory::Trajectory;
 
 /// Objective and constraint values at one point x.
 #[derive(Debug, Clone)]
@@ -78,6 +79,10 @@ pub trait Nlp {
     /// z (inequalities), or with `convex` the same made positive semidefinite block by block
     /// (eigenvalues clipped at 0), in the order of the structure's P.
     fn hessian(&self, x: &[f64], y: &[f64], z: &[f64], convex: bool) -> Option<Vec<f64>>;
+    /// Called beside the linearization at an iterate that is likely the solution: prepare what
+    /// the caller will want of it (the transcription writes its plan, see
+    /// [`Transcription::written_plan`]). Nothing by default.
+    fn anticipate(&self, _x: &[f64]) {}
     /// x with its states replaced by a re-simulation of its control (feasibility restoration);
     /// None when that is impossible.
     fn project(&self, x: &[f64]) -> Option<Vec<f64>>;
@@ -127,6 +132,8 @@ pub struct Transcription<'a, 'p> {
     /// the points' values and θ-Jacobians of the last linearization, and its x: the SQP asks
     /// for the Hessian at the x it has just linearized at, which needs the same evaluations
     jets: std::sync::Mutex<Option<(Vec<f64>, Vec<PointEval>)>>,
+    /// the written plan of the last anticipated x
+    written: std::sync::Mutex<Option<(Vec<f64>, crate::Result<(Trajectory, f64)>)>>,
     /// the exact Hessian blocks of the last `hessian` call, keyed by (x, y, z)
     curvature: std::sync::Mutex<Option<(Vec<f64>, Vec<nalgebra::DMatrix<f64>>)>>,
 }
@@ -300,6 +307,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
             },
             jets: std::sync::Mutex::new(None),
             curvature: std::sync::Mutex::new(None),
+            written: std::sync::Mutex::new(None),
         };
         tr.build_rows();
         tr.structure = tr.build_structure();
@@ -368,6 +376,16 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let (k, s) = self.locate(p);
         let w = value_weights(s, self.h(k));
         (0..self.a).map(|c| self.ctrl_value(x, k, c, w)).collect()
+    }
+
+    /// The written plan of x and its J ([`super::written_plan`]): the one the SQP had prepared
+    /// for it when x was anticipated as the solution, else computed now.
+    pub fn written_plan(&self, x: &[f64]) -> crate::Result<(Trajectory, f64)> {
+        let kept = self.written.lock().ok().and_then(|mut w| w.take()).filter(|(at, _)| at == x);
+        match kept {
+            Some((_, plan)) => plan,
+            None => super::written_plan(self.problem, &self.spline(x)),
+        }
     }
 
     /// The control of x as a spline.
@@ -976,6 +994,13 @@ impl Nlp for Transcription<'_, '_> {
 
     fn hessian(&self, x: &[f64], y: &[f64], z: &[f64], convex: bool) -> Option<Vec<f64>> {
         self.lagrangian_hessian(x, y, z, convex)
+    }
+
+    fn anticipate(&self, x: &[f64]) {
+        let plan = super::written_plan(self.problem, &self.spline(x));
+        if let Ok(mut w) = self.written.lock() {
+            *w = Some((x.to_vec(), plan));
+        }
     }
 
     fn project(&self, x: &[f64]) -> Option<Vec<f64>> {
