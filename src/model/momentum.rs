@@ -20,7 +20,7 @@ pub struct Inertia<D> {
     pub ib: D,
     /// Ĩ_bm, length n
     pub ibm: Vec<D>,
-    /// H, n×n row-major
+    /// H, n×n row-major (empty when only the coupling was computed, [`Inertia::update_coupling`])
     pub h: Vec<D>,
     /// J_c = ∂ρ_c/∂θ, one 2-vector per joint
     pub jc: Vec<[D; 2]>,
@@ -41,6 +41,16 @@ impl<D: Scalar> Inertia<D> {
     /// Recomputes the inertial quantities of `kin` in place, reusing the storage (the values are
     /// those of [`Inertia::new`], bit for bit).
     pub fn update(&mut self, model: &Model, kin: &Kinematics<D>) {
+        self.fill(model, kin, true);
+    }
+
+    /// [`Inertia::update`] without H (left empty): Ĩ_b, Ĩ_bm and J_c, all that the generalized
+    /// Jacobian and the joint rates need. About a third of the work.
+    pub fn update_coupling(&mut self, model: &Model, kin: &Kinematics<D>) {
+        self.fill(model, kin, false);
+    }
+
+    fn fill(&mut self, model: &Model, kin: &Kinematics<D>, with_h: bool) {
         let n = model.n_joints();
         let zero = D::c(0.0);
         let m_total = model.total_mass();
@@ -48,7 +58,7 @@ impl<D: Scalar> Inertia<D> {
         let Inertia { n: n_out, ib, ibm, h, jc } = self;
         *n_out = n;
         refill(ibm, n, zero);
-        refill(h, n * n, zero);
+        refill(h, if with_h { n * n } else { 0 }, zero);
         refill(jc, n, [zero, zero]);
 
         // base: at ρ_0 = 0
@@ -68,6 +78,9 @@ impl<D: Scalar> Inertia<D> {
                     ibm[col] += cross(si, jx) * m + inertia;
                     jc[col][0] += jx[0] * (m / m_total);
                     jc[col][1] += jx[1] * (m / m_total);
+                    if !with_h {
+                        continue;
+                    }
                     for row in first..=col {
                         let jy = kin.column(kin.rho[body], row);
                         h[row * n + col] += (jx[0] * jy[0] + jx[1] * jy[1]) * m + inertia;
@@ -76,7 +89,7 @@ impl<D: Scalar> Inertia<D> {
                 b += 1;
             }
         }
-        for row in 0..n {
+        for row in (0..n).filter(|_| with_h) {
             for col in row..n {
                 let v = h[row * n + col] - (jc[row][0] * jc[col][0] + jc[row][1] * jc[col][1]) * m_total;
                 h[row * n + col] = v;

@@ -142,11 +142,43 @@ impl<'a> Problem<'a> {
         part: &mut Partition<D>,
         dq: &mut Vec<D>,
     ) -> std::result::Result<Vec<D>, PartitionFailure> {
-        self.partition_into(part, theta, t)?;
+        self.rates_with(law, theta, t, part, dq, true)
+    }
+
+    /// [`Problem::rates_into`] for an integration stage: an open-loop law's partition is formed
+    /// for the rates only ([`Partition::update_for_rates`], no H); a feedback law, which chooses
+    /// ζ̇ on the affine map and the inertia, gets the whole one.
+    pub fn stage_rates_into<D: Scalar, L: ZetaLaw>(
+        &self,
+        law: &L,
+        theta: &[D],
+        t: D,
+        part: &mut Partition<D>,
+        dq: &mut Vec<D>,
+    ) -> std::result::Result<Vec<D>, PartitionFailure> {
+        self.rates_with(law, theta, t, part, dq, false)
+    }
+
+    fn rates_with<D: Scalar, L: ZetaLaw>(
+        &self,
+        law: &L,
+        theta: &[D],
+        t: D,
+        part: &mut Partition<D>,
+        dq: &mut Vec<D>,
+        with_h: bool,
+    ) -> std::result::Result<Vec<D>, PartitionFailure> {
         if let Some(zeta) = law.open_loop(t) {
+            let independent = |kin: &Kinematics<D>, v: &mut Vec<D>| self.independent(kin, t, v);
+            if with_h {
+                part.update(self.model, D::c(self.phi0), theta, independent)?;
+            } else {
+                part.update_for_rates(self.model, D::c(self.phi0), theta, independent)?;
+            }
             part.rates_into(&zeta, dq);
             return Ok(zeta);
         }
+        self.partition_into(part, theta, t)?;
         let affine = std::mem::replace(part, Partition::empty()).affine();
         let zeta = law.zeta(self, &affine, t);
         *dq = affine.rates(&zeta);

@@ -121,12 +121,40 @@ impl<D: Scalar> Partition<D> {
         theta: &[D],
         independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
     ) -> Result<(), PartitionFailure> {
+        self.fill(model, phi0, theta, independent, true)
+    }
+
+    /// [`Partition::update`] for θ̇ only: the joint inertia matrix H is not formed
+    /// (`inertia.h` is left empty), which the rates ([`Partition::rates`]) and the singularity
+    /// measures do not need; an integration stage of an open-loop law needs no more.
+    pub fn update_for_rates(
+        &mut self,
+        model: &Model,
+        phi0: D,
+        theta: &[D],
+        independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
+    ) -> Result<(), PartitionFailure> {
+        self.fill(model, phi0, theta, independent, false)
+    }
+
+    fn fill(
+        &mut self,
+        model: &Model,
+        phi0: D,
+        theta: &[D],
+        independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
+        with_h: bool,
+    ) -> Result<(), PartitionFailure> {
         let n = model.n_joints();
         let a = model.n_arms();
         let m = 3 * a;
         self.kin.update(model, phi0, theta);
         independent(&self.kin, &mut self.ti);
-        self.inertia.update(model, &self.kin);
+        if with_h {
+            self.inertia.update(model, &self.kin);
+        } else {
+            self.inertia.update_coupling(model, &self.kin);
+        }
         generalized_jacobian_into(model, &self.kin, &self.inertia, &mut self.jg);
         let Partition { inertia, jg, lu, wide, d, dd, te0, ti, ibe, dependent_ratio, det_sign, .. } = self;
 
