@@ -211,13 +211,15 @@ impl Pattern {
         y.clear();
         y.resize(self.rows, 0.0);
         for j in 0..self.cols {
-            for k in self.colptr[j]..self.colptr[j + 1] {
-                let (i, v) = (self.rowval[k], nz[k]);
-                y[i] += v * x[j];
+            let (xj, mut yj) = (x[j], 0.0);
+            let column = self.colptr[j]..self.colptr[j + 1];
+            for (&i, &v) in self.rowval[column.clone()].iter().zip(&nz[column]) {
+                y[i] += v * xj;
                 if i != j {
-                    y[j] += v * x[i];
+                    yj += v * x[i];
                 }
             }
+            y[j] += yj;
         }
     }
 
