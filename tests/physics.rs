@@ -218,3 +218,31 @@ fn the_cheap_jacobian_bound_never_hides_a_ratio_below_the_threshold() {
         }
     }
 }
+
+#[test]
+fn joint_kinetic_energy_from_body_velocities_equals_the_inertia_matrix_form() {
+    // ½θ̇ᵀHθ̇ two ways: from H, and from the link velocities and J_c of a partition formed
+    // without H (the Hessian's hyper-dual passes use the second); on the shipped robots
+    let mut scenarios = vec![common::paper()];
+    for file in ["three_arms.toml", "four_links.toml", "one_arm.toml"] {
+        scenarios.push(rpl::scenario::load(&std::path::Path::new("scenarios").join(file), &[]).expect(file));
+    }
+    for sc in &scenarios {
+        let model = &sc.model;
+        let n = model.n_joints();
+        for (k, theta) in configurations().into_iter().enumerate() {
+            let theta: Vec<f64> = (0..n).map(|j| theta[j % theta.len()] + 0.1 * j as f64).collect();
+            let dq: Vec<f64> = (0..n).map(|j| ((j + k) as f64 * 0.7).sin() * 0.2).collect();
+            let kin = Kinematics::<f64>::new(model, 0.2, &theta);
+            let full = Inertia::new(model, &kin);
+            let mut coupling = Inertia::empty();
+            coupling.update_coupling(model, &kin);
+            assert!(coupling.h.is_empty());
+            let (a, b) = (full.joint_ke(&dq), coupling.joint_ke_from_rates(model, &kin, &dq));
+            assert!(a > 0.0);
+            assert!((a - b).abs() <= 1e-13 * a, "n = {n}: {a} vs {b}");
+            // the coupling itself is the full inertia's
+            assert_eq!((coupling.ib, &coupling.ibm, &coupling.jc), (full.ib, &full.ibm, &full.jc));
+        }
+    }
+}

@@ -122,6 +122,32 @@ impl<D: Scalar> Inertia<D> {
         e * 0.5
     }
 
+    /// ½ θ̇ᵀ H θ̇ (ω0 = 0) from the bodies' velocities, without H: ½ Σ_links (m_i |J_i θ̇|² +
+    /// I_i (a_i θ̇)²) − ½ M |J_c θ̇|² (the same quantity as [`Inertia::joint_ke`], to round-off, at
+    /// a fraction of the work). Needs only J_c, so it also serves a partition formed for the
+    /// rates ([`Inertia::update_coupling`]).
+    pub fn joint_ke_from_rates(&self, model: &Model, kin: &Kinematics<D>, theta_dot: &[D]) -> D {
+        let zero = D::c(0.0);
+        let mut e = zero;
+        let mut b = 0;
+        for arm in &model.arms {
+            let mut omega = zero;
+            for link in &arm.links {
+                omega += theta_dot[b];
+                let mut v = [zero, zero];
+                for j in model.arm_start(b)..=b {
+                    let col = kin.column(kin.rho[b + 1], j);
+                    v[0] += col[0] * theta_dot[j];
+                    v[1] += col[1] * theta_dot[j];
+                }
+                e += (v[0] * v[0] + v[1] * v[1]) * link.mass + omega * omega * link.inertia;
+                b += 1;
+            }
+        }
+        let vc = [dot_col(&self.jc, 0, theta_dot), dot_col(&self.jc, 1, theta_dot)];
+        (e - (vc[0] * vc[0] + vc[1] * vc[1]) * model.total_mass()) * 0.5
+    }
+
     /// System kinetic energy with base rate ω0: ½(Ĩ_b ω0² + 2 ω0 Ĩ_bm θ̇ + θ̇ᵀHθ̇).
     pub fn kinetic_energy(&self, omega0: D, theta_dot: &[D]) -> D {
         self.joint_ke(theta_dot) + omega0 * (self.ib * omega0 * 0.5 + dot(&self.ibm, theta_dot))
@@ -139,6 +165,11 @@ impl<D: Scalar> Inertia<D> {
 pub(crate) fn refill<T: Copy>(v: &mut Vec<T>, len: usize, value: T) {
     v.clear();
     v.resize(len, value);
+}
+
+/// Σ_j J[j][axis] v_j
+fn dot_col<D: Scalar>(j: &[[D; 2]], axis: usize, v: &[D]) -> D {
+    j.iter().zip(v).fold(D::c(0.0), |acc, (c, &x)| acc + c[axis] * x)
 }
 
 /// a · b

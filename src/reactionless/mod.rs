@@ -113,6 +113,11 @@ impl<'a> Problem<'a> {
         part.update(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v))
     }
 
+    /// [`Problem::partition_into`] for θ̇ only: H is not formed ([`Partition::update_for_rates`]).
+    pub fn partition_for_rates_into<D: Scalar>(&self, part: &mut Partition<D>, theta: &[D], t: D) -> std::result::Result<(), PartitionFailure> {
+        part.update_for_rates(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v))
+    }
+
     /// The affine rate map at (θ, t).
     pub fn affine<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Affine<D>, PartitionFailure> {
         Ok(self.partition(theta, t)?.affine())
@@ -169,11 +174,10 @@ impl<'a> Problem<'a> {
         with_h: bool,
     ) -> std::result::Result<Vec<D>, PartitionFailure> {
         if let Some(zeta) = law.open_loop(t) {
-            let independent = |kin: &Kinematics<D>, v: &mut Vec<D>| self.independent(kin, t, v);
             if with_h {
-                part.update(self.model, D::c(self.phi0), theta, independent)?;
+                self.partition_into(part, theta, t)?;
             } else {
-                part.update_for_rates(self.model, D::c(self.phi0), theta, independent)?;
+                self.partition_for_rates_into(part, theta, t)?;
             }
             part.rates_into(&zeta, dq);
             return Ok(zeta);

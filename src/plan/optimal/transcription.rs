@@ -631,16 +631,17 @@ impl<'a, 'p> Transcription<'a, 'p> {
                         hess[(n + e, j)] = v;
                     }
                 }
-                // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF: no Cholesky factor needed here
+                // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF, from the bodies' velocities:
+                // neither H nor its Cholesky factor is formed here
                 let z: Vec<HyperDual64> = zeta.iter().map(|&v| HyperDual64::from(v)).collect();
                 // one partition and one F reused by all n(n+1)/2 passes
                 let mut part = Partition::empty();
                 let mut f = Vec::with_capacity(n);
                 let mut hd: Vec<HyperDual64> = th.iter().map(|&v| HyperDual64::from(v)).collect();
                 let mut ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
-                    self.problem.partition_into(&mut part, hd, HyperDual64::from(t)).ok()?;
+                    self.problem.partition_for_rates_into(&mut part, hd, HyperDual64::from(t)).ok()?;
                     part.rates_into(&z, &mut f);
-                    let mut v = part.inertia.joint_ke(&f) * c;
+                    let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, &f) * c;
                     for i in 0..n {
                         v += f[i] * mu[i];
                     }
