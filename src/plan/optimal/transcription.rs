@@ -677,34 +677,30 @@ impl<'a, 'p> Transcription<'a, 'p> {
         drop(guard);
         // the blocks mapped to the QP's variables (θ_p, then 4 control variables per component)
         let block = |p: usize| -> Vec<f64> {
-            let mut pv = Vec::new();
             let (k, s) = self.locate(p);
             let h = self.h(k);
-            let mut hess = hessians[p].clone();
-            if convex {
-                let eig = hess.clone().symmetric_eigen();
+            let clipped;
+            let hess = if convex {
+                let eig = hessians[p].clone().symmetric_eigen();
                 let mut vals = eig.eigenvalues.clone();
                 vals.iter_mut().for_each(|v| *v = v.max(0.0));
-                hess = &eig.eigenvectors * nalgebra::DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose();
-            }
-            // map (θ_p, ζ̇_p) → block variables (θ_p, then 4 control variables per component)
+                clipped = &eig.eigenvectors * nalgebra::DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose();
+                &clipped
+            } else {
+                &hessians[p]
+            };
+            // block variable x is θ_p,x (weight 1) or control variable q of component c, which
+            // enters ζ̇_p,c with weight w[q]: entry (x, y) of TᵀHT is w_x H[r_x][r_y] w_y
             let vars = self.ke_block_vars(p);
             let w = value_weights(s, h);
-            let cols = vars.len();
-            let mut t_map = nalgebra::DMatrix::<f64>::zeros(m, cols);
-            for i in 0..n {
-                t_map[(i, i)] = 1.0;
-            }
-            for cc in 0..a {
-                for q in 0..4 {
-                    t_map[(n + cc, n + 4 * cc + q)] = w[q];
-                }
-            }
-            let blk = t_map.transpose() * &hess * &t_map;
+            let role = |x: usize| if x < n { (x, 1.0) } else { (n + (x - n) / 4, w[(x - n) % 4]) };
+            let mut pv = Vec::with_capacity(vars.len() * (vars.len() + 1) / 2);
             for (xi, vx) in vars.iter().enumerate() {
+                let (rx, wx) = role(xi);
                 for (y0, vy) in vars[xi..].iter().enumerate() {
                     if vx.is_some() && vy.is_some() {
-                        pv.push(blk[(xi, xi + y0)]);
+                        let (ry, wy) = role(xi + y0);
+                        pv.push(wx * hess[(rx, ry)] * wy);
                     }
                 }
             }
