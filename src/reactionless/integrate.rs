@@ -4,7 +4,7 @@
 //! divided into the fewest equal substeps of at most `max_step` ([`MAX_STEP`] for written plans).
 //! Both singularities are watched at every step ([`SingularityMonitor`]).
 
-use super::{Partition, Problem, SingularityMonitor, ZetaLaw, partition_error};
+use super::{Extent, Partition, Problem, SingularityMonitor, ZetaLaw, partition_error};
 use crate::error::{Error, Result};
 
 /// s, the largest integration step of a written plan whatever `samples` asks for (physics.md §5).
@@ -81,7 +81,7 @@ pub fn integrate_each<L: ZetaLaw>(
     let mut stage = Partition::empty();
     let (mut k1, mut k2, mut k3, mut k4) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut rate = |th: &[f64], t: f64, k: &mut Vec<f64>| -> Result<()> {
-        problem.stage_rates_into(law, th, t, &mut stage, k).map(|_| ()).map_err(|f| partition_error(f, t))
+        problem.rates_into(law, th, t, &mut stage, k, Extent::Rates).map(|_| ()).map_err(|f| partition_error(f, t))
     };
     let mut monitor = SingularityMonitor::new();
     let mut tmp = vec![0.0; n];
@@ -91,7 +91,7 @@ pub fn integrate_each<L: ZetaLaw>(
         let h = t1.map_or(0.0, |t1| (t1 - t0) / substeps as f64);
         for s in 0..substeps {
             let t = t0 + h * s as f64;
-            problem.stage_rates_into(law, &theta, t, &mut first, &mut k1).map_err(|f| partition_error(f, t))?;
+            problem.rates_into(law, &theta, t, &mut first, &mut k1, Extent::Rates).map_err(|f| partition_error(f, t))?;
             monitor.check(problem, &first, t)?;
             if s == 0 {
                 sink(i, &theta, &k1);

@@ -12,7 +12,7 @@ use crate::model::{Kinematics, Model, Scalar};
 use crate::scenario::Scenario;
 
 pub use integrate::{Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times};
-pub use partition::{Affine, Partition, PartitionFailure, affine_rates, jacobian_ratio, partition};
+pub use partition::{Affine, Extent, Partition, PartitionFailure, affine_rates, jacobian_ratio, partition};
 pub use reference::Quintic;
 pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, sample_plan};
 
@@ -108,14 +108,15 @@ impl<'a> Problem<'a> {
         partition(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v))
     }
 
-    /// The partitioning at (θ, t) in place of `part`'s (its storage reused).
-    pub fn partition_into<D: Scalar>(&self, part: &mut Partition<D>, theta: &[D], t: D) -> std::result::Result<(), PartitionFailure> {
-        part.update(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v))
-    }
-
-    /// [`Problem::partition_into`] for θ̇ only: H is not formed ([`Partition::update_for_rates`]).
-    pub fn partition_for_rates_into<D: Scalar>(&self, part: &mut Partition<D>, theta: &[D], t: D) -> std::result::Result<(), PartitionFailure> {
-        part.update_for_rates(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v))
+    /// The partitioning at (θ, t) in place of `part`'s (its storage reused), to the given extent.
+    pub fn partition_into<D: Scalar>(
+        &self,
+        part: &mut Partition<D>,
+        theta: &[D],
+        t: D,
+        extent: Extent,
+    ) -> std::result::Result<(), PartitionFailure> {
+        part.update(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v), extent)
     }
 
     /// The affine rate map at (θ, t).
@@ -134,11 +135,14 @@ impl<'a> Problem<'a> {
     ) -> std::result::Result<(Partition<D>, Vec<D>, Vec<D>), PartitionFailure> {
         let mut part = Partition::empty();
         let mut dq = Vec::new();
-        let zeta = self.rates_into(law, theta, t, &mut part, &mut dq)?;
+        let zeta = self.rates_into(law, theta, t, &mut part, &mut dq, Extent::Full)?;
         Ok((part, zeta, dq))
     }
 
-    /// [`Problem::rates`] in place of `part` and `dq` (their storage reused); returns ζ̇.
+    /// [`Problem::rates`] in place of `part` and `dq` (their storage reused); returns ζ̇. With
+    /// [`Extent::Rates`] an open-loop law's partition is formed for the rates only (an
+    /// integration stage); a feedback law, which chooses ζ̇ on the affine map and the inertia,
+    /// always gets the whole one.
     pub fn rates_into<D: Scalar, L: ZetaLaw>(
         &self,
         law: &L,
@@ -146,43 +150,14 @@ impl<'a> Problem<'a> {
         t: D,
         part: &mut Partition<D>,
         dq: &mut Vec<D>,
-    ) -> std::result::Result<Vec<D>, PartitionFailure> {
-        self.rates_with(law, theta, t, part, dq, true)
-    }
-
-    /// [`Problem::rates_into`] for an integration stage: an open-loop law's partition is formed
-    /// for the rates only ([`Partition::update_for_rates`], no H); a feedback law, which chooses
-    /// ζ̇ on the affine map and the inertia, gets the whole one.
-    pub fn stage_rates_into<D: Scalar, L: ZetaLaw>(
-        &self,
-        law: &L,
-        theta: &[D],
-        t: D,
-        part: &mut Partition<D>,
-        dq: &mut Vec<D>,
-    ) -> std::result::Result<Vec<D>, PartitionFailure> {
-        self.rates_with(law, theta, t, part, dq, false)
-    }
-
-    fn rates_with<D: Scalar, L: ZetaLaw>(
-        &self,
-        law: &L,
-        theta: &[D],
-        t: D,
-        part: &mut Partition<D>,
-        dq: &mut Vec<D>,
-        with_h: bool,
+        extent: Extent,
     ) -> std::result::Result<Vec<D>, PartitionFailure> {
         if let Some(zeta) = law.open_loop(t) {
-            if with_h {
-                self.partition_into(part, theta, t)?;
-            } else {
-                self.partition_for_rates_into(part, theta, t)?;
-            }
+            self.partition_into(part, theta, t, extent)?;
             part.rates_into(&zeta, dq);
             return Ok(zeta);
         }
-        self.partition_into(part, theta, t)?;
+        self.partition_into(part, theta, t, Extent::Full)?;
         let affine = std::mem::replace(part, Partition::empty()).affine();
         let zeta = law.zeta(self, &affine, t);
         *dq = affine.rates(&zeta);

@@ -58,6 +58,15 @@ impl<D> std::ops::Deref for Affine<D> {
     }
 }
 
+/// How much of a partitioning to form: all of it, or what θ̇ needs ([`Partition::rates`] and
+/// the singularity measures): the joint inertia matrix H is then not formed (`inertia.h` is
+/// left empty), which an integration stage of an open-loop law does not use.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Extent {
+    Full,
+    Rates,
+}
+
 /// Why the partitioning could not be formed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PartitionFailure {
@@ -86,7 +95,7 @@ pub fn partition<D: Scalar>(
     independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
 ) -> Result<Partition<D>, PartitionFailure> {
     let mut part = Partition::empty();
-    part.update(model, phi0, theta, independent)?;
+    part.update(model, phi0, theta, independent, Extent::Full)?;
     Ok(part)
 }
 
@@ -112,48 +121,24 @@ impl<D: Scalar> Partition<D> {
         }
     }
 
-    /// Re-partitions at θ in place (the values are those of [`partition`], bit for bit). On
-    /// failure the contents are unusable until the next successful update.
+    /// Re-partitions at θ in place (the values are those of [`partition`], bit for bit), to the
+    /// given extent. On failure the contents are unusable until the next successful update.
     pub fn update(
         &mut self,
         model: &Model,
         phi0: D,
         theta: &[D],
         independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
-    ) -> Result<(), PartitionFailure> {
-        self.fill(model, phi0, theta, independent, true)
-    }
-
-    /// [`Partition::update`] for θ̇ only: the joint inertia matrix H is not formed
-    /// (`inertia.h` is left empty), which the rates ([`Partition::rates`]) and the singularity
-    /// measures do not need; an integration stage of an open-loop law needs no more.
-    pub fn update_for_rates(
-        &mut self,
-        model: &Model,
-        phi0: D,
-        theta: &[D],
-        independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
-    ) -> Result<(), PartitionFailure> {
-        self.fill(model, phi0, theta, independent, false)
-    }
-
-    fn fill(
-        &mut self,
-        model: &Model,
-        phi0: D,
-        theta: &[D],
-        independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
-        with_h: bool,
+        extent: Extent,
     ) -> Result<(), PartitionFailure> {
         let n = model.n_joints();
         let a = model.n_arms();
         let m = 3 * a;
         self.kin.update(model, phi0, theta);
         independent(&self.kin, &mut self.ti);
-        if with_h {
-            self.inertia.update(model, &self.kin);
-        } else {
-            self.inertia.update_coupling(model, &self.kin);
+        match extent {
+            Extent::Full => self.inertia.update(model, &self.kin),
+            Extent::Rates => self.inertia.update_coupling(model, &self.kin),
         }
         generalized_jacobian_into(model, &self.kin, &self.inertia, &mut self.jg);
         let Partition { inertia, jg, lu, wide, d, dd, te0, ti, ibe, dependent_ratio, det_sign, .. } = self;

@@ -10,7 +10,7 @@
 use num_dual::Dual64;
 use rayon::prelude::*;
 
-use super::{Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_each, partition_error};
+use super::{Extent, Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_each, partition_error};
 use crate::error::Result;
 use crate::model::inverse_dynamics_along;
 use crate::model::momentum::dot;
@@ -170,7 +170,7 @@ fn sample_one<L: ZetaLaw>(
     let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
     let th_d: Vec<Dual64> = theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
     let mut dq_d = Vec::with_capacity(n);
-    let zeta_d = problem.rates_into(law, &th_d, Dual64::new(t, 1.0), affine, &mut dq_d).map_err(|f| partition_error(f, t))?;
+    let zeta_d = problem.rates_into(law, &th_d, Dual64::new(t, 1.0), affine, &mut dq_d, Extent::Full).map_err(|f| partition_error(f, t))?;
     let affine = &*affine;
     let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
     let dq = re(&dq_d);

@@ -37,7 +37,7 @@ use super::spline::{GAUSS3, Spline, SplineLaw, slope_weights, value_weights};
 pub const PROJECTION_STEP: f64 = 0.25;
 use crate::model::Scalar;
 use crate::qp::QpStructure;
-use crate::reactionless::{Partition, Problem};
+use crate::reactionless::{Extent, Partition, Problem};
 use crate::trajectory::Trajectory;
 
 /// Objective and constraint values at one point x.
@@ -639,7 +639,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 let mut f = Vec::with_capacity(n);
                 let mut hd: Vec<HyperDual64> = th.iter().map(|&v| HyperDual64::from(v)).collect();
                 let mut ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
-                    self.problem.partition_for_rates_into(&mut part, hd, HyperDual64::from(t)).ok()?;
+                    self.problem.partition_into(&mut part, hd, HyperDual64::from(t), Extent::Rates).ok()?;
                     part.rates_into(&z, &mut f);
                     let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, &f) * c;
                     for i in 0..n {
