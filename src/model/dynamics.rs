@@ -11,7 +11,7 @@ use num_dual::Dual64;
 
 use super::Model;
 use super::kinematics::Kinematics;
-use super::momentum::{Inertia, dot};
+use super::momentum::Inertia;
 
 /// Torques and base acceleration of one instant.
 #[derive(Debug, Clone)]
@@ -53,9 +53,6 @@ pub fn inverse_dynamics_along(
     theta_ddot: &[f64],
 ) -> InverseDynamics {
     let n = model.n_joints();
-    let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
-    let eps = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.eps).collect() };
-    let (ibm, dibm) = (re(&dm.ibm), eps(&dm.ibm));
     let (ib, dib) = (dm.ib.re, dm.ib.eps);
 
     // ∂T/∂θ_j
@@ -76,17 +73,16 @@ pub fn inverse_dynamics_along(
             joint += 1;
         }
     }
-    // Ṁ q̇
-    let mdot_q0 = dib * omega0 + dot(&dibm, theta_dot);
-    let mut mdot_q = vec![0.0; n];
-    for (r, m) in mdot_q.iter_mut().enumerate() {
-        *m = dibm[r] * omega0 + (0..n).map(|c| dm.h[r * n + c].eps * theta_dot[c]).sum::<f64>();
-    }
-    let base_accel = -(dot(&ibm, theta_ddot) + mdot_q0) / ib;
+    // Ṁ q̇ (dual parts of Ĩ_b, Ĩ_bm and H), then ω̇0 and τ from the real parts
+    let dot_with = |part: fn(&Dual64) -> f64, v: &[f64]| dm.ibm.iter().zip(v).fold(0.0, |acc, (x, y)| acc + part(x) * y);
+    let mdot_q0 = dib * omega0 + dot_with(|x| x.eps, theta_dot);
+    let base_accel = -(dot_with(|x| x.re, theta_ddot) + mdot_q0) / ib;
     let tau = (0..n)
         .map(|r| {
-            let h_ddot: f64 = (0..n).map(|c| dm.h[r * n + c].re * theta_ddot[c]).sum();
-            ibm[r] * base_accel + h_ddot + mdot_q[r] - grad_t[r]
+            let row = &dm.h[r * n..(r + 1) * n];
+            let mdot_q = dm.ibm[r].eps * omega0 + row.iter().zip(theta_dot).map(|(h, v)| h.eps * v).sum::<f64>();
+            let h_ddot: f64 = row.iter().zip(theta_ddot).map(|(h, a)| h.re * a).sum();
+            dm.ibm[r].re * base_accel + h_ddot + mdot_q - grad_t[r]
         })
         .collect();
     InverseDynamics { tau, base_accel }

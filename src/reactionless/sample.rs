@@ -34,8 +34,8 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
         let send = &|block: Vec<(usize, Vec<f64>, Vec<f64>)>| {
             scope.spawn(move |_| {
                 let Some(&(first, _, _)) = block.first() else { return };
-                let mut part = Partition::empty();
-                let rows = block.iter().map(|(i, theta, rates)| sample_one(problem, law, theta, rates, times[*i], &mut part)).collect();
+                let mut scratch = Scratch::default();
+                let rows = block.iter().map(|(i, theta, rates)| sample_one(problem, law, theta, rates, times[*i], &mut scratch)).collect();
                 if let Ok(mut slot) = sampled[first / PIPELINE_BLOCK].lock() {
                     *slot = Some(rows);
                 }
@@ -128,8 +128,8 @@ pub fn sample_plan<L: ZetaLaw>(problem: &Problem, law: &L, thetas: &[Vec<f64>]) 
 pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &Integrated) -> Result<Trajectory> {
     let rows: Vec<(Sample, f64)> = (0..integrated.theta.len())
         .into_par_iter()
-        .map_init(Partition::empty, |part, i| {
-            sample_one(problem, law, &integrated.theta[i], &integrated.rates[i], integrated.times[i], part)
+        .map_init(Scratch::default, |scratch, i| {
+            sample_one(problem, law, &integrated.theta[i], &integrated.rates[i], integrated.times[i], scratch)
         })
         .collect::<Result<_>>()?;
     Ok(accumulate_energy(problem, rows))
@@ -154,31 +154,39 @@ fn accumulate_energy(problem: &Problem, rows: Vec<(Sample, f64)>) -> Trajectory 
     Trajectory { n_joints: n, n_arms: a, samples }
 }
 
-/// One output row at time `t` (its `energy` left at 0), and Σ|τ_i θ̇_i| there. `affine` is
-/// storage for the partitioning (reused from sample to sample).
+/// Storage one sampling thread reuses from row to row: the partitioning and the dual θ, θ̇.
+#[derive(Default)]
+struct Scratch {
+    part: Option<Partition<Dual64>>,
+    theta: Vec<Dual64>,
+    rates: Vec<Dual64>,
+}
+
+/// One output row at time `t` (its `energy` left at 0), and Σ|τ_i θ̇_i| there.
 fn sample_one<L: ZetaLaw>(
     problem: &Problem,
     law: &L,
     theta: &[f64],
     dq: &[f64],
     t: f64,
-    affine: &mut Partition<Dual64>,
+    scratch: &mut Scratch,
 ) -> Result<(Sample, f64)> {
     let model = problem.model;
     let n = model.n_joints();
     let a = model.n_arms();
     let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
-    let th_d: Vec<Dual64> = theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
-    let mut dq_d = Vec::with_capacity(n);
-    let zeta_d = problem.rates_into(law, &th_d, Dual64::new(t, 1.0), affine, &mut dq_d, Extent::Full).map_err(|f| partition_error(f, t))?;
+    let Scratch { part, theta: th_d, rates: dq_d } = scratch;
+    let affine = part.get_or_insert_with(Partition::empty);
+    th_d.clear();
+    th_d.extend(theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)));
+    let zeta_d = problem.rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, Extent::Full).map_err(|f| partition_error(f, t))?;
     let affine = &*affine;
     let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
-    let dq = re(&dq_d);
+    let dq = re(dq_d);
     let (kin, inertia) = (&affine.kin, &affine.inertia);
-    // the configuration's values through the model's own formulas (real parts of the dual
-    // inertia, evaluated at θ̇ with no dual part)
-    let dq_c: Vec<Dual64> = dq.iter().map(|&v| Dual64::from_re(v)).collect();
-    let omega0_d = inertia.base_rate(&dq_c);
+    // the configuration's values through the model's own formulas: real parts of dual
+    // evaluations, which depend on the real parts of their inputs only
+    let omega0_d = inertia.base_rate(dq_d);
     let omega0 = omega0_d.re;
     let id = inverse_dynamics_along(model, kin, inertia, 0.0, &dq, &ddq);
     let power = dot(&id.tau, &dq);
@@ -199,8 +207,7 @@ fn sample_one<L: ZetaLaw>(
         omega0,
     ];
     // end-effector velocities ṫ_e = J_g θ̇ (L = 0 substituted), angular rates ω0 + a_e θ̇
-    let jg = re(&affine.jg);
-    let te = crate::linalg::mat_vec(&jg, 3 * a, n, &dq);
+    let te = |row: usize| affine.jg[row * n..(row + 1) * n].iter().zip(&dq).fold(0.0, |acc, (j, v)| acc + j.re * v);
     let mut ee = Vec::with_capacity(a);
     for k in 0..a {
         let first = model.offset(k);
@@ -210,12 +217,12 @@ fn sample_one<L: ZetaLaw>(
             problem.r_c[0] + kin.ee[k][0].re - rho_c[0],
             problem.r_c[1] + kin.ee[k][1].re - rho_c[1],
             kin.ee_angle[k].re,
-            te[3 * k],
-            te[3 * k + 1],
+            te(3 * k),
+            te(3 * k + 1),
             rate,
         ]);
     }
-    let ke = inertia.kinetic_energy(omega0_d, &dq_c).re;
+    let ke = inertia.kinetic_energy(omega0_d, dq_d).re;
     let sample = Sample { t, q: theta.to_vec(), ke, dq, ddq, tau: id.tau, zeta: re(&zeta_d), base, ee, power, energy: 0.0 };
     Ok((sample, abs_power))
 }
