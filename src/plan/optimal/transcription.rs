@@ -37,7 +37,7 @@ use super::spline::{GAUSS3, Spline, SplineLaw, slope_weights, value_weights};
 pub const PROJECTION_STEP: f64 = 0.25;
 use crate::model::Scalar;
 use crate::qp::QpStructure;
-use crate::reactionless::{Extent, Partition, Problem};
+use crate::reactionless::{Affine, Extent, Partition, Problem};
 use crate::trajectory::Trajectory;
 
 /// Objective and constraint values at one point x.
@@ -165,16 +165,32 @@ type PointParts<D> = (Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>);
 
 /// F = b + Gζ̇, r = LᵀF, the columns of G and of LᵀG at one point, all in the scalar `D`
 /// (ζ̇ a constant).
-fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64]) -> Option<PointParts<D>> {
-    let affine = problem.affine(theta, D::c(t)).ok()?;
+fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], scratch: &mut Partition<D>) -> Option<PointParts<D>> {
+    problem.partition_into(scratch, theta, D::c(t), Extent::Full).ok()?;
+    let affine = std::mem::replace(scratch, Partition::empty()).affine();
     let n = theta.len();
     let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
     let f = affine.rates(&z);
-    let l = cholesky(&affine.inertia.h, n)?;
-    let lt = |v: &[D]| -> Vec<D> { (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k])).collect() };
-    let r = lt(&f);
-    let ltg = affine.g.iter().map(|col| lt(col)).collect();
-    Some((f, r, affine.g, ltg))
+    let parts = cholesky(&affine.inertia.h, n).map(|l| {
+        let lt = |v: &[D]| -> Vec<D> { (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k])).collect() };
+        (lt(&f), affine.g.iter().map(|col| lt(col)).collect::<Vec<_>>())
+    });
+    let Affine { part, g, .. } = affine;
+    *scratch = part;
+    let (r, ltg) = parts?;
+    Some((f, r, g, ltg))
+}
+
+/// The partitions one thread reuses from point to point (f64 values, 8-lane derivatives).
+struct PointScratch {
+    values: Partition<f64>,
+    lanes: Partition<Lanes>,
+}
+
+impl PointScratch {
+    fn new() -> PointScratch {
+        PointScratch { values: Partition::empty(), lanes: Partition::empty() }
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -207,14 +223,14 @@ struct PointEval {
 
 impl PointEval {
     /// Values only (one f64 evaluation).
-    fn values(problem: &Problem, th: &[f64], t: f64, zeta: &[f64]) -> Option<PointEval> {
-        let (f, r, g, ltg) = point_parts::<f64>(problem, th, t, zeta)?;
+    fn values(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
+        let (f, r, g, ltg) = point_parts::<f64>(problem, th, t, zeta, &mut scratch.values)?;
         Some(PointEval { f, r, g, ltg, df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
     }
 
     /// Values and exact θ-Jacobians: forward-mode passes of [`Lanes`] seeded with the unit
     /// directions of θ, [`LANES`] at a time.
-    fn with_jacobians(problem: &Problem, th: &[f64], t: f64, zeta: &[f64]) -> Option<PointEval> {
+    fn with_jacobians(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
         let n = th.len();
         let mut out: Option<PointEval> = None;
         for first in (0..n).step_by(LANES) {
@@ -231,7 +247,7 @@ impl PointEval {
                     Lanes::new(v, eps)
                 })
                 .collect();
-            let (f, r, g, ltg) = point_parts(problem, &seeded, t, zeta)?;
+            let (f, r, g, ltg) = point_parts(problem, &seeded, t, zeta, &mut scratch.lanes)?;
             let e = out.get_or_insert_with(|| {
                 let re = |v: &[Lanes]| v.iter().map(|x| x.re).collect::<Vec<f64>>();
                 PointEval {
@@ -604,10 +620,11 @@ impl<'a, 'p> Transcription<'a, 'p> {
             let jet = match cached.and_then(|c| c.get(p)) {
                 Some(e) => e,
                 None => {
+                    let mut scratch = PointScratch::new();
                     fresh = if p > 0 {
-                        PointEval::with_jacobians(self.problem, &th, t, &zeta)?
+                        PointEval::with_jacobians(self.problem, &th, t, &zeta, &mut scratch)?
                     } else {
-                        PointEval::values(self.problem, &th, t, &zeta)?
+                        PointEval::values(self.problem, &th, t, &zeta, &mut scratch)?
                     };
                     &fresh
                 }
@@ -732,11 +749,15 @@ impl<'a, 'p> Transcription<'a, 'p> {
         Some(pv)
     }
 
-    fn eval_point(&self, x: &[f64], p: usize, derivs: bool) -> Option<PointEval> {
+    fn eval_point(&self, x: &[f64], p: usize, derivs: bool, scratch: &mut PointScratch) -> Option<PointEval> {
         let th = self.theta(x, p);
         let t = self.time(p);
         let zeta = self.zeta_at(x, p);
-        if derivs { PointEval::with_jacobians(self.problem, &th, t, &zeta) } else { PointEval::values(self.problem, &th, t, &zeta) }
+        if derivs {
+            PointEval::with_jacobians(self.problem, &th, t, &zeta, scratch)
+        } else {
+            PointEval::values(self.problem, &th, t, &zeta, scratch)
+        }
     }
 
     /// Point p's share of the cost, ½|r_p|² with the LGR weight, and (with `derivs`) the
@@ -781,8 +802,8 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let ke_points = self.intervals * d;
         let (evals, ke_blocks): (Vec<PointEval>, Vec<(f64, Option<Block>)>) = (0..np)
             .into_par_iter()
-            .map(|p| {
-                let e = self.eval_point(x, p, derivs && p > 0)?;
+            .map_init(PointScratch::new, |scratch, p| {
+                let e = self.eval_point(x, p, derivs && p > 0, scratch)?;
                 let block = if p < ke_points { self.ke_block(&e, p, derivs) } else { (0.0, None) };
                 Some((e, block))
             })
