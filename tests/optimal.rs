@@ -403,3 +403,27 @@ fn long_horizon_and_singular_local_plan_converge() {
         assert!(out.summary.objective.unwrap() < nom.summary.objective.unwrap());
     }
 }
+
+#[test]
+fn an_anticipated_written_plan_serves_only_the_iterate_it_was_written_for() {
+    let sc = common::paper();
+    let problem = Problem::new(&sc);
+    let tr = Transcription::new(&problem, 6, 3, Margins::default());
+    let x1 = perturbed_guess(&problem, &tr);
+    let mut x2 = x1.clone();
+    let last = x2.len() - 1;
+    x2[last] += 1e-3; // a control slope: a different spline, hence a different plan
+    let fresh = |x: &[f64]| optimal::written_plan(&problem, &tr.spline(x)).unwrap();
+    let (plan1, j1) = fresh(&x1);
+    let (plan2, j2) = fresh(&x2);
+    assert_ne!(j1, j2);
+    // prepared for x1, asked for x2: written afresh for x2
+    tr.anticipate(&x1);
+    let (p, j) = tr.written_plan(&x2).unwrap();
+    assert_eq!((j, p.samples.len()), (j2, plan2.samples.len()));
+    // prepared for x1, asked for x1: the same plan, bit for bit
+    tr.anticipate(&x1);
+    let (p, j) = tr.written_plan(&x1).unwrap();
+    assert_eq!(j, j1);
+    assert!(p.samples.iter().zip(&plan1.samples).all(|(a, b)| a.q == b.q && a.tau == b.tau && a.energy == b.energy));
+}
