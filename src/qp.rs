@@ -295,6 +295,9 @@ struct KktSystem {
     k_nz: Vec<f64>,
     /// 0, 1, …, nnz − 1: every compressed value is updated at a refactorization
     all: Vec<usize>,
+    /// per listed P entry: whether it is on the diagonal; the number of listed A entries
+    p_diagonal: Vec<bool>,
+    a_len: usize,
 }
 
 impl KktSystem {
@@ -308,7 +311,8 @@ impl KktSystem {
         cols.extend(0..n + m);
         let pattern = Pattern::new(n + m, n + m, &rows, &cols);
         let all = (0..pattern.rowval.len()).collect();
-        KktSystem { pattern, factor: None, factored: (vec![], vec![]), nz: vec![], k_nz: vec![], all }
+        let p_diagonal = s.p_rows.iter().zip(&s.p_cols).map(|(r, c)| r == c).collect();
+        KktSystem { pattern, factor: None, factored: (vec![], vec![]), nz: vec![], k_nz: vec![], all, p_diagonal, a_len: s.eq_rows.len() }
     }
 
     /// Factors the KKT matrix for (P, A) unless it already is; false when the factorization
@@ -425,6 +429,17 @@ impl QpSolver {
         cols.extend_from_slice(&s.in_cols);
         let a_pat = Pattern::new(s.m_eq + s.m_in, s.n, &rows, &cols);
         QpSolver { p_pat, a_pat, n: s.n, m_eq: s.m_eq, m_in: s.m_in, solver: None, kkt }
+    }
+
+    /// Does the work that depends only on the structure ahead of the first solve: on the KKT path,
+    /// QDLDL's ordering and symbolic factorization, on [P = I, A = 0] (quasi-definite whatever the
+    /// pattern); the first solve then only refactors. Nothing on the clarabel path.
+    pub fn prepare(&mut self) {
+        let Some(kkt) = self.kkt.as_mut() else { return };
+        let (n, m) = (self.n, self.m_eq);
+        let p: Vec<f64> = kkt.p_diagonal.iter().map(|&d| if d { 1.0 } else { 0.0 }).collect();
+        let a = vec![0.0; kkt.a_len];
+        kkt.factor(n, m, &p, &a);
     }
 
     /// Solves with values listed in the structure's order.

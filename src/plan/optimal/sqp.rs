@@ -272,6 +272,13 @@ impl Augment {
     }
 }
 
+/// f's result and the seconds it took.
+fn timed_alone<T>(f: impl FnOnce() -> T) -> (T, f64) {
+    let t0 = std::time::Instant::now();
+    let r = f();
+    (r, t0.elapsed().as_secs_f64())
+}
+
 /// The smallest and largest weight ρ of the augmented-Lagrangian term.
 const RHO_MIN: f64 = 1e-2;
 const RHO_MAX: f64 = 1e4;
@@ -303,7 +310,6 @@ pub fn solve<N: Nlp + Sync>(
     let mut s = s0.clone();
     aug.extend(&mut s);
     let mut rho = 1.0f64;
-    let mut qp = QpSolver::new(&s);
     let mut elastic_qp: Option<QpSolver> = None;
     let es = elastic_structure(&s);
     let mut x = x0;
@@ -342,7 +348,22 @@ pub fn solve<N: Nlp + Sync>(
         values,
         reason: Some(reason.to_string()),
     };
-    let Some(mut lin) = timed!(linearize, nlp.linearize(&x)) else {
+    // the QP's symbolic factorization (an ordering of the KKT matrix, which depends only on its
+    // pattern) beside the first linearization
+    let (prepared, first) = rayon::join(
+        || {
+            let mut q = QpSolver::new(&s);
+            q.prepare();
+            q
+        },
+        || timed_alone(|| nlp.linearize(&x)),
+    );
+    let mut qp = prepared;
+    let (first, t_first) = first;
+    let mut c = tm.get();
+    c.linearize += t_first;
+    tm.set(c);
+    let Some(mut lin) = first else {
         let values = Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] };
         return fail(x, values, SqpStatus::NumericalError, 0, Kkt::default(), "the model cannot be evaluated at the initial guess");
     };
