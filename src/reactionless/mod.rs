@@ -158,7 +158,7 @@ impl<'a> Problem<'a> {
             return Ok(zeta);
         }
         self.partition_into(part, theta, t, Extent::Full)?;
-        let affine = std::mem::replace(part, Partition::empty()).affine();
+        let affine = std::mem::take(part).affine();
         let zeta = law.zeta(self, &affine, t);
         *dq = affine.rates(&zeta);
         *part = affine.part;

@@ -99,6 +99,12 @@ pub fn partition<D: Scalar>(
     Ok(part)
 }
 
+impl<D: Scalar> Default for Partition<D> {
+    fn default() -> Self {
+        Partition::empty()
+    }
+}
+
 impl<D: Scalar> Partition<D> {
     /// No configuration yet: storage for [`Partition::update`] to fill. Loops that partition
     /// many configurations (an integration's steps, the Hessian's passes) keep one and update it,

@@ -157,7 +157,7 @@ fn accumulate_energy(problem: &Problem, rows: Vec<(Sample, f64)>) -> Trajectory 
 /// Storage one sampling thread reuses from row to row: the partitioning and the dual θ, θ̇.
 #[derive(Default)]
 struct Scratch {
-    part: Option<Partition<Dual64>>,
+    part: Partition<Dual64>,
     theta: Vec<Dual64>,
     rates: Vec<Dual64>,
 }
@@ -175,8 +175,7 @@ fn sample_one<L: ZetaLaw>(
     let n = model.n_joints();
     let a = model.n_arms();
     let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
-    let Scratch { part, theta: th_d, rates: dq_d } = scratch;
-    let affine = part.get_or_insert_with(Partition::empty);
+    let Scratch { part: affine, theta: th_d, rates: dq_d } = scratch;
     th_d.clear();
     th_d.extend(theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)));
     let zeta_d = problem.rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, Extent::Full).map_err(|f| partition_error(f, t))?;

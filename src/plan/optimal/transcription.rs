@@ -167,7 +167,7 @@ type PointParts<D> = (Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>);
 /// (ζ̇ a constant).
 fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], scratch: &mut Partition<D>) -> Option<PointParts<D>> {
     problem.partition_into(scratch, theta, D::c(t), Extent::Full).ok()?;
-    let affine = std::mem::replace(scratch, Partition::empty()).affine();
+    let affine = std::mem::take(scratch).affine();
     let n = theta.len();
     let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
     let f = affine.rates(&z);
@@ -182,15 +182,10 @@ fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], 
 }
 
 /// The partitions one thread reuses from point to point (f64 values, 8-lane derivatives).
+#[derive(Default)]
 struct PointScratch {
     values: Partition<f64>,
     lanes: Partition<Lanes>,
-}
-
-impl PointScratch {
-    fn new() -> PointScratch {
-        PointScratch { values: Partition::empty(), lanes: Partition::empty() }
-    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -620,7 +615,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
             let jet = match cached.and_then(|c| c.get(p)) {
                 Some(e) => e,
                 None => {
-                    let mut scratch = PointScratch::new();
+                    let mut scratch = PointScratch::default();
                     fresh = if p > 0 {
                         PointEval::with_jacobians(self.problem, &th, t, &zeta, &mut scratch)?
                     } else {
@@ -802,7 +797,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let ke_points = self.intervals * d;
         let (evals, ke_blocks): (Vec<PointEval>, Vec<(f64, Option<Block>)>) = (0..np)
             .into_par_iter()
-            .map_init(PointScratch::new, |scratch, p| {
+            .map_init(PointScratch::default, |scratch, p| {
                 let e = self.eval_point(x, p, derivs && p > 0, scratch)?;
                 let block = if p < ke_points { self.ke_block(&e, p, derivs) } else { (0.0, None) };
                 Some((e, block))
