@@ -409,10 +409,9 @@ pub fn solve<N: Nlp + Sync>(
                 return &lin.p_convex;
             }
             convex_exact.get_or_init(|| {
-                let t0 = std::time::Instant::now();
-                let c = nlp.hessian(&x, &y, &z, true);
+                let (c, seconds) = timed_alone(|| nlp.hessian(&x, &y, &z, true));
                 let mut t = tm.get();
-                t.linearize += t0.elapsed().as_secs_f64();
+                t.linearize += seconds;
                 tm.set(t);
                 c.unwrap_or_else(|| lin.p_convex.clone())
             })
@@ -548,9 +547,7 @@ pub fn solve<N: Nlp + Sync>(
             // the Maratos effect. Returns the accepted point, whether it is the corrected one,
             // and the seconds spent on values and on the QP.
             let plain_then_corrected = |qp: &mut QpSolver| -> (Option<(Vec<f64>, f64)>, bool, f64, f64) {
-                let t0 = std::time::Instant::now();
-                let vt = nlp.values(&trial);
-                let mut t_search = t0.elapsed().as_secs_f64();
+                let (vt, mut t_search) = timed_alone(|| nlp.values(&trial));
                 if let Some(v) = vt.as_ref().filter(|v| ok(v)) {
                     return (Some((trial.clone(), primal(v))), false, t_search, 0.0);
                 }
@@ -568,14 +565,12 @@ pub fn solve<N: Nlp + Sync>(
                     bin.iter_mut().for_each(|v| *v = -*v);
                     let c_hat: Vec<f64> = beq.iter().map(|v| -v).collect();
                     let (pp, qq) = (&hess_p, qp_linear(hess_mode.0, &c_hat));
-                    let t1 = std::time::Instant::now();
-                    let soc = qp.solve(pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin);
-                    t_qp = t1.elapsed().as_secs_f64();
+                    let soc;
+                    (soc, t_qp) = timed_alone(|| qp.solve(pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin));
                     if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
                         let t2: Vec<f64> = x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
-                        let t3 = std::time::Instant::now();
-                        let good = nlp.values(&t2).filter(|v| ok(v)).map(|v| primal(&v));
-                        t_search += t3.elapsed().as_secs_f64();
+                        let (good, t) = timed_alone(|| nlp.values(&t2).filter(|v| ok(v)).map(|v| primal(&v)));
+                        t_search += t;
                         if let Some(pr) = good {
                             return (Some((t2, pr)), true, t_search, t_qp);
                         }
@@ -641,19 +636,9 @@ pub fn solve<N: Nlp + Sync>(
         // decides; a wasted preparation costs only the core the linearization leaves idle
         let anticipate = !elastic && trial_primal <= tol;
         let linearized = {
-            let seconds = |t0: std::time::Instant| t0.elapsed().as_secs_f64();
-            let ((l, t_lin), t_ant) = rayon::join(
-                || {
-                    let t0 = std::time::Instant::now();
-                    (nlp.linearize(&x), seconds(t0))
-                },
-                || {
-                    let t0 = std::time::Instant::now();
-                    if anticipate {
-                        nlp.anticipate(&x);
-                    }
-                    seconds(t0)
-                },
+            let ((l, t_lin), ((), t_ant)) = rayon::join(
+                || timed_alone(|| nlp.linearize(&x)),
+                || timed_alone(|| if anticipate { nlp.anticipate(&x) }),
             );
             let mut c = tm.get();
             c.linearize += t_lin;

@@ -675,18 +675,13 @@ impl<'a, 'p> Transcription<'a, 'p> {
         // the exact blocks at (x, y, z) are kept, so that the convexified Hessian asked for
         // right after the exact one costs only the eigen-decompositions
         let key: Vec<f64> = x.iter().chain(y).chain(z).copied().collect();
-        let kept = self.curvature.lock().ok().and_then(|g| g.as_ref().filter(|(at, _)| *at == key).map(|(_, b)| b.clone()));
-        let hessians: Vec<nalgebra::DMatrix<f64>> = match kept {
-            Some(b) => b,
-            None => {
-                let b: Vec<_> = (0..self.intervals * d).into_par_iter().map(curvature).collect::<Option<_>>()?;
-                if let Ok(mut g) = self.curvature.lock() {
-                    *g = Some((key, b.clone()));
-                }
-                b
-            }
-        };
+        let mut kept = self.curvature.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        if kept.as_ref().is_none_or(|(at, _)| *at != key) {
+            let blocks: Vec<_> = (0..self.intervals * d).into_par_iter().map(curvature).collect::<Option<_>>()?;
+            *kept = Some((key, blocks));
+        }
         drop(guard);
+        let hessians = &kept.as_ref()?.1;
         // the blocks mapped to the QP's variables (θ_p, then 4 control variables per component)
         let block = |p: usize| -> Vec<f64> {
             let (k, s) = self.locate(p);
