@@ -249,7 +249,7 @@ fn counting_sort(keys: usize, keyed: impl Iterator<Item = (usize, usize)> + Clon
 /// minimize ½ pᵀPp + qᵀp s.t. A_eq p = b_eq, A_in p ≤ b_in. `p_rows`/`p_cols` list the upper
 /// triangle of P (row ≤ col); the lists fix the order in which values are given to
 /// [`QpSolver::solve`].
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct QpStructure {
     pub n: usize,
     pub p_rows: Vec<usize>,

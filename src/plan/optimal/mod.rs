@@ -46,7 +46,7 @@ use crate::reactionless::{Problem, Stepping, ZetaLaw, integrate_times, partition
 use crate::trajectory::Trajectory;
 use spline::{Spline, SplineLaw};
 use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
-use transcription::{Margins, Transcription};
+use transcription::{Margins, Nlp, Transcription};
 
 /// How often the bounds are tightened and the SQP resumed when the written plan breaks one.
 pub const REFINEMENTS: usize = 4;
@@ -237,12 +237,15 @@ struct Runner<F> {
     report: F,
     timings: SolveTimings,
     iterations: usize,
+    /// the SQP's structure-only work, done ahead for the first solve whose structure it fits
+    prepared: Option<sqp::Prepared>,
 }
 
 impl<F: FnMut(&IterInfo)> Runner<F> {
     fn run(&mut self, tr: &Transcription, x: Vec<f64>, warm: Option<(Vec<f64>, Vec<f64>)>, settings: SqpSettings) -> sqp::SqpResult {
         let clock = Instant::now();
-        let res = sqp::solve(tr, x, warm, settings, &mut self.report);
+        let prepared = self.prepared.take_if(|p| p.matches(tr.structure()));
+        let res = sqp::solve(tr, x, warm, settings, prepared, &mut self.report);
         self.timings.sqp += clock.elapsed().as_secs_f64();
         let d = &mut self.timings.sqp_detail;
         d.linearize += res.timings.linearize;
@@ -348,10 +351,13 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl Fn
     if let Some(reason) = certificate::rate_limit_infeasible(problem) {
         return Err(Error::Failed { status: "infeasible".into(), message: reason });
     }
-    let mut runner = Runner { report, timings: SolveTimings::default(), iterations: 0 };
+    let mut runner = Runner { report, timings: SolveTimings::default(), iterations: 0, prepared: None };
     let clock = Instant::now();
     let tr = Transcription::new(problem, intervals, degree, Margins::default());
-    let (guess, thetas) = initial_guess(problem, &tr)?;
+    // the SQP's structure-only work (its QP ordering above all) beside the initial guess
+    let (guess, prepared) = rayon::join(|| initial_guess(problem, &tr), || sqp::Prepared::new(tr.structure()));
+    runner.prepared = Some(prepared);
+    let (guess, thetas) = guess?;
     let mut x = tr.pack(&guess, &thetas);
     runner.timings.guess = clock.elapsed().as_secs_f64();
     // with a joint-rate limit, first solve without the rate rows (they make the SQP fragile far
@@ -394,7 +400,7 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl Fn
             });
         }
     }
-    let result = bounded(&mut runner, problem, (intervals, degree), x, warm, settings);
+    let result = bounded(&mut runner, problem, (intervals, degree), x, warm, settings, Some(tr));
     let converged = matches!(&result, Ok(sol) if sol.status == SqpStatus::Converged);
     // a binding rate limit that the direct solve could not meet: continuation on it from the
     // rate-free optimum (relaxed to hold there, with a tenth to spare), then the bounded
@@ -405,7 +411,7 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl Fn
         let (mut x, mut warm) = (x_free, None);
         let relax = Relaxation { angle: 0.0, rate: 1.1 * rate + 1e-4 };
         return match continuation(&mut runner, problem, (intervals, degree), relax, &mut x, &mut warm, settings) {
-            Ok(()) => bounded(&mut runner, problem, (intervals, degree), x, warm, settings),
+            Ok(()) => bounded(&mut runner, problem, (intervals, degree), x, warm, settings, None),
             Err(stall) => {
                 let note = format!(
                     "a continuation on optimal.joint_rate_limit from the rate-free optimum ({rate:.3e} rad/s over it) met \
@@ -422,17 +428,19 @@ pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl Fn
 
 /// The bounded problem from `x`, with refinement rounds: when the written plan breaks a
 /// joint-angle or joint-rate bound between points, that bound is tightened by twice the excess
-/// and the SQP resumes (at most [`REFINEMENTS`] times).
-fn bounded<F: FnMut(&IterInfo)>(
+/// and the SQP resumes (at most [`REFINEMENTS`] times). `first` is the transcription without
+/// margins when the caller has it already.
+fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
     runner: &mut Runner<F>,
-    problem: &Problem,
+    problem: &'a Problem<'p>,
     (intervals, degree): (usize, usize),
     mut x: Vec<f64>,
     mut warm: Option<(Vec<f64>, Vec<f64>)>,
     settings: SqpSettings,
+    first: Option<Transcription<'a, 'p>>,
 ) -> Result<OptimalSolution> {
     let mut margins = Margins::default();
-    let mut tr = Transcription::new(problem, intervals, degree, margins);
+    let mut tr = first.unwrap_or_else(|| Transcription::new(problem, intervals, degree, margins));
     let mut round = 0;
     loop {
         let res = runner.run(&tr, x, warm.take(), settings);

@@ -178,70 +178,118 @@ fn elastic_structure(s: &QpStructure) -> QpStructure {
 /// listed as extra upper-triangle entries of P, one per distinct pair of columns that share a row
 /// (rows repeat the same pairs: each of a collocation point's n defect rows holds the same θ and
 /// control columns, so listing every row's pairs would list most entries n times over).
+///
+/// Both the pattern and the values are formed column by column (the sparse product AᵀA with a
+/// dense marker per column), so nothing is stored per (row, pair) term.
 struct Augment {
-    /// per equality row: its distinct columns, stored row after row
+    /// per equality row: its distinct columns, stored row after row (merged A_eq in CSR)
     cols: Vec<usize>,
     /// start of each row's columns in `cols` (length m_eq + 1)
     start: Vec<usize>,
     /// per listed A_eq entry: its slot in `cols` (repeated entries of a row share a slot)
     slot: Vec<usize>,
-    /// the distinct pairs (row ≤ col of P), in order of first appearance
+    /// per column: the slots of `cols` that hold it, in row order (merged A_eq in CSC)
+    col_start: Vec<usize>,
+    col_slots: Vec<usize>,
+    /// the row of each slot
+    slot_row: Vec<usize>,
+    /// each row's slots sorted by column (same layout as `cols`), their columns, and each
+    /// slot's position in its sorted row: the columns lo ≤ hi of a row are a prefix
+    sorted: Vec<usize>,
+    sorted_cols: Vec<usize>,
+    rank: Vec<usize>,
+    /// the distinct pairs (row ≤ col of P), column after column; `pair_start[c]` is the first
+    /// pair of column c
     pair_rows: Vec<usize>,
     pair_cols: Vec<usize>,
-    /// per row, per pair of its columns (i ≤ j, in row order): the distinct pair it adds to
-    term_pair: Vec<usize>,
+    pair_start: Vec<usize>,
     /// number of listed pairs (the length of `values`)
     pairs: usize,
 }
 
 impl Augment {
     fn new(s: &QpStructure) -> Augment {
-        let mut row_cols: Vec<Vec<usize>> = vec![Vec::new(); s.m_eq];
-        for (&r, &c) in s.eq_rows.iter().zip(&s.eq_cols) {
-            if !row_cols[r].contains(&c) {
-                row_cols[r].push(c);
+        let (m, n) = (s.m_eq, s.n);
+        // the listed entries row by row (counting sort, stable)
+        let mut count = vec![0usize; m + 1];
+        for &r in &s.eq_rows {
+            count[r + 1] += 1;
+        }
+        for r in 0..m {
+            count[r + 1] += count[r];
+        }
+        let mut by_row = vec![0usize; s.eq_rows.len()];
+        let mut next = count.clone();
+        for (e, &r) in s.eq_rows.iter().enumerate() {
+            by_row[next[r]] = e;
+            next[r] += 1;
+        }
+        // each row's distinct columns in order of first appearance; `mark[c]` = 1 + the slot of
+        // column c in the row being read (valid while `owner[c]` is that row)
+        let mut owner = vec![usize::MAX; n];
+        let mut mark = vec![0usize; n];
+        let mut start = Vec::with_capacity(m + 1);
+        let mut cols = Vec::with_capacity(s.eq_rows.len());
+        let mut slot_row = Vec::with_capacity(s.eq_rows.len());
+        let mut slot = vec![0usize; s.eq_rows.len()];
+        for r in 0..m {
+            start.push(cols.len());
+            for &e in &by_row[count[r]..count[r + 1]] {
+                let c = s.eq_cols[e];
+                if owner[c] != r {
+                    owner[c] = r;
+                    mark[c] = cols.len();
+                    cols.push(c);
+                    slot_row.push(r);
+                }
+                slot[e] = mark[c];
             }
         }
-        let mut start = Vec::with_capacity(s.m_eq + 1);
-        let mut cols = Vec::new();
-        for rc in &row_cols {
-            start.push(cols.len());
-            cols.extend_from_slice(rc);
-        }
         start.push(cols.len());
-        let slot = s
-            .eq_rows
-            .iter()
-            .zip(&s.eq_cols)
-            .map(|(&r, &c)| start[r] + row_cols[r].iter().position(|&x| x == c).unwrap_or(0))
-            .collect();
-        // per column of P's upper triangle: the rows it pairs with so far, and their pair index
-        // (a handful each, so a linear search)
-        let mut partners: Vec<Vec<(usize, usize)>> = vec![Vec::new(); s.n];
-        let (mut pair_rows, mut pair_cols, mut term_pair) = (Vec::new(), Vec::new(), Vec::new());
-        for rc in &row_cols {
-            for (i, &a) in rc.iter().enumerate() {
-                for &b in &rc[i..] {
-                    let (lo, hi) = (a.min(b), a.max(b));
-                    let k = match partners[hi].iter().find(|&&(r, _)| r == lo) {
-                        Some(&(_, k)) => k,
-                        None => {
-                            pair_rows.push(lo);
-                            pair_cols.push(hi);
-                            partners[hi].push((lo, pair_rows.len() - 1));
-                            pair_rows.len() - 1
-                        }
-                    };
-                    term_pair.push(k);
+        let mut sorted: Vec<usize> = (0..cols.len()).collect();
+        let mut rank = vec![0usize; cols.len()];
+        for r in 0..m {
+            let row = &mut sorted[start[r]..start[r + 1]];
+            row.sort_unstable_by_key(|&k| cols[k]);
+            for (q, &k) in row.iter().enumerate() {
+                rank[k] = q;
+            }
+        }
+        let sorted_cols: Vec<usize> = sorted.iter().map(|&k| cols[k]).collect();
+        // the slots column by column, in row order
+        let mut col_start = vec![0usize; n + 1];
+        for &c in &cols {
+            col_start[c + 1] += 1;
+        }
+        for c in 0..n {
+            col_start[c + 1] += col_start[c];
+        }
+        let mut col_slots = vec![0usize; cols.len()];
+        let mut next = col_start.clone();
+        for (k, &c) in cols.iter().enumerate() {
+            col_slots[next[c]] = k;
+            next[c] += 1;
+        }
+        // the pairs (lo ≤ hi) of each column hi: every column lo that shares a row with it
+        let mut seen = vec![usize::MAX; n];
+        let (mut pair_rows, mut pair_cols) = (Vec::new(), Vec::new());
+        let mut pair_start = Vec::with_capacity(n + 1);
+        for hi in 0..n {
+            pair_start.push(pair_rows.len());
+            for &k in &col_slots[col_start[hi]..col_start[hi + 1]] {
+                let r = slot_row[k];
+                for &lo in &sorted_cols[start[r]..start[r] + rank[k] + 1] {
+                    if seen[lo] != hi {
+                        seen[lo] = hi;
+                        pair_rows.push(lo);
+                        pair_cols.push(hi);
+                    }
                 }
             }
         }
+        pair_start.push(pair_rows.len());
         let pairs = pair_rows.len();
-        Augment { cols, start, slot, pair_rows, pair_cols, term_pair, pairs }
-    }
-
-    fn rows(&self) -> impl Iterator<Item = std::ops::Range<usize>> + '_ {
-        self.start.windows(2).map(|w| w[0]..w[1])
+        Augment { cols, start, slot, col_start, col_slots, slot_row, sorted, sorted_cols, rank, pair_rows, pair_cols, pair_start, pairs }
     }
 
     /// Appends the pattern of A_eqᵀA_eq to P's.
@@ -250,7 +298,8 @@ impl Augment {
         s.p_cols.extend_from_slice(&self.pair_cols);
     }
 
-    /// Appends ρ A_eqᵀA_eq values, in the order of `extend`, to `out`.
+    /// Appends ρ A_eqᵀA_eq values, in the order of `extend`, to `out`. Each pair's sum runs over
+    /// its rows in increasing order, each term ρ·a·b with a the entry that comes first in its row.
     fn append_values(&self, a_eq: &[f64], rho: f64, out: &mut Vec<f64>) {
         let mut merged = vec![0.0; self.cols.len()];
         for (&k, &v) in self.slot.iter().zip(a_eq) {
@@ -259,16 +308,58 @@ impl Augment {
         let base = out.len();
         out.resize(base + self.pairs, 0.0);
         let sums = &mut out[base..];
-        let mut terms = self.term_pair.iter();
-        for row in self.rows() {
-            let vals = &merged[row];
-            for (i, &a) in vals.iter().enumerate() {
-                let ra = rho * a;
-                for (&b, &k) in vals[i..].iter().zip(terms.by_ref()) {
-                    sums[k] += ra * b;
+        // where[lo]: the index in `sums` of pair (lo, hi) for the column hi being formed
+        let n = self.col_start.len() - 1;
+        let mut place = vec![0usize; n];
+        for hi in 0..n {
+            let pairs = self.pair_start[hi]..self.pair_start[hi + 1];
+            for k in pairs.clone() {
+                place[self.pair_rows[k]] = k;
+            }
+            for &kh in &self.col_slots[self.col_start[hi]..self.col_start[hi + 1]] {
+                let lows = self.start[self.slot_row[kh]]..self.start[self.slot_row[kh]] + self.rank[kh] + 1;
+                let vh = merged[kh];
+                for (&kl, &lo) in self.sorted[lows.clone()].iter().zip(&self.sorted_cols[lows]) {
+                    let vl = merged[kl];
+                    let (a, b) = if kl <= kh { (vl, vh) } else { (vh, vl) };
+                    sums[place[lo]] += rho * a * b;
                 }
             }
         }
+    }
+}
+
+/// The work of an SQP solve that depends only on the problem's structure: the
+/// augmented-Lagrangian pattern and the QP solver with its KKT ordering and symbolic
+/// factorization ([`QpSolver::prepare`]).
+pub struct Prepared {
+    /// the structure it was prepared for
+    structure: QpStructure,
+    /// the same with the augmented-Lagrangian pairs in P
+    augmented: QpStructure,
+    aug: Augment,
+    qp: QpSolver,
+}
+
+impl Prepared {
+    /// Everything but the QP ordering.
+    fn pattern(s: &QpStructure) -> Prepared {
+        let aug = Augment::new(s);
+        let mut augmented = s.clone();
+        aug.extend(&mut augmented);
+        let qp = QpSolver::new(&augmented);
+        Prepared { structure: s.clone(), augmented, aug, qp }
+    }
+
+    pub fn new(s: &QpStructure) -> Prepared {
+        let mut p = Prepared::pattern(s);
+        p.qp.prepare();
+        p
+    }
+
+    /// Whether it was prepared for the structure `s`.
+    pub fn matches(&self, s: &QpStructure) -> bool {
+        self.structure == *s
     }
 }
 
@@ -298,20 +389,24 @@ const STEP_CAP: f64 = 5.0;
 /// block-wise convexified Hessian (negative eigenvalues clipped) is used.
 /// `warm` gives starting multipliers (y, z) from an earlier solve of a problem of the same
 /// structure; without them the first QP uses the Gauss–Newton Hessian.
+///
+/// `prepared` is the structure-only work of [`Prepared::new`] done ahead (for example beside
+/// the initial guess); when it is None or was prepared for another structure, it is done here,
+/// its QP ordering beside the first linearization.
 pub fn solve<N: Nlp + Sync>(
     nlp: &N,
     x0: Vec<f64>,
     warm: Option<(Vec<f64>, Vec<f64>)>,
     settings: SqpSettings,
+    prepared: Option<Prepared>,
     mut report: impl FnMut(&IterInfo),
 ) -> SqpResult {
-    let s0 = nlp.structure().clone();
-    let aug = Augment::new(&s0);
-    let mut s = s0.clone();
-    aug.extend(&mut s);
+    let s0 = nlp.structure();
+    let prepared = prepared.filter(|p| p.matches(s0));
+    let ahead = prepared.is_some();
+    let Prepared { aug, qp: ready, augmented: s, .. } = prepared.unwrap_or_else(|| Prepared::pattern(s0));
     let mut rho = 1.0f64;
     let mut elastic_qp: Option<QpSolver> = None;
-    let es = elastic_structure(&s);
     let mut x = x0;
     let (mut y, mut z) = match warm {
         Some((y, z)) if y.len() == s.m_eq && z.len() == s.m_in => (y, z),
@@ -350,15 +445,18 @@ pub fn solve<N: Nlp + Sync>(
     };
     // the QP's symbolic factorization (an ordering of the KKT matrix, which depends only on its
     // pattern) beside the first linearization
-    let (prepared, first) = rayon::join(
-        || {
-            let mut q = QpSolver::new(&s);
-            q.prepare();
-            q
-        },
-        || timed_alone(|| nlp.linearize(&x)),
-    );
-    let mut qp = prepared;
+    let (mut qp, first) = if ahead {
+        (ready, timed_alone(|| nlp.linearize(&x)))
+    } else {
+        rayon::join(
+            || {
+                let mut q = ready;
+                q.prepare();
+                q
+            },
+            || timed_alone(|| nlp.linearize(&x)),
+        )
+    };
     let (first, t_first) = first;
     let mut c = tm.get();
     c.linearize += t_first;
@@ -493,7 +591,7 @@ pub fn solve<N: Nlp + Sync>(
         if sol.status == QpStatus::Infeasible {
             // elastic mode: A_in p − v ≤ −c_in, −v ≤ 0, cost + ρ Σ v
             let rho_el = *rho_el.get_or_insert(nu.max(1.0) * 10.0);
-            let eqp = elastic_qp.get_or_insert_with(|| QpSolver::new(&es));
+            let eqp = elastic_qp.get_or_insert_with(|| QpSolver::new(&elastic_structure(&s)));
             let p_el = &hess_p;
             let mut q = qp_linear(hess_mode.0, &lin.values.c_eq);
             q.extend(std::iter::repeat_n(rho_el, s.m_in));
