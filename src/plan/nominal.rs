@@ -16,12 +16,14 @@ pub struct Nominal;
 pub struct Constant<'a>(pub &'a [f64]);
 
 impl ZetaLaw for Constant<'_> {
-    fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, t: D) -> Vec<D> {
-        self.open_loop(t).unwrap_or_default()
+    fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, _: D) -> Vec<D> {
+        self.0.iter().map(|&z| D::c(z)).collect()
     }
 
-    fn open_loop<D: Scalar>(&self, _: D) -> Option<Vec<D>> {
-        Some(self.0.iter().map(|&z| D::c(z)).collect())
+    fn open_loop_into<D: Scalar>(&self, _: D, zeta: &mut Vec<D>) -> bool {
+        zeta.clear();
+        zeta.extend(self.0.iter().map(|&z| D::c(z)));
+        true
     }
 }
 

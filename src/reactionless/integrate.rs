@@ -80,8 +80,9 @@ pub fn integrate_each<L: ZetaLaw>(
     let mut first = Partition::empty();
     let mut stage = Partition::empty();
     let (mut k1, mut k2, mut k3, mut k4) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut zeta, mut zeta_stage) = (Vec::new(), Vec::new());
     let mut rate = |th: &[f64], t: f64, k: &mut Vec<f64>| -> Result<()> {
-        problem.rates_into(law, th, t, &mut stage, k, Extent::Rates).map(|_| ()).map_err(|f| partition_error(f, t))
+        problem.rates_into(law, th, t, &mut stage, k, &mut zeta_stage, Extent::Rates).map_err(|f| partition_error(f, t))
     };
     let mut monitor = SingularityMonitor::new();
     let mut tmp = vec![0.0; n];
@@ -91,7 +92,7 @@ pub fn integrate_each<L: ZetaLaw>(
         let h = t1.map_or(0.0, |t1| (t1 - t0) / substeps as f64);
         for s in 0..substeps {
             let t = t0 + h * s as f64;
-            problem.rates_into(law, &theta, t, &mut first, &mut k1, Extent::Rates).map_err(|f| partition_error(f, t))?;
+            problem.rates_into(law, &theta, t, &mut first, &mut k1, &mut zeta, Extent::Rates).map_err(|f| partition_error(f, t))?;
             monitor.check(problem, &first, t)?;
             if s == 0 {
                 sink(i, &theta, &k1);

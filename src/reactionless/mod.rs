@@ -23,11 +23,12 @@ pub trait ZetaLaw: Sync {
     /// ζ̇ at time `t` for the configuration whose affine rate map is `affine`.
     fn zeta<D: Scalar>(&self, problem: &Problem, affine: &Affine<D>, t: D) -> Vec<D>;
 
-    /// ζ̇ at time `t` when the law does not look at the configuration (open-loop laws: the
-    /// nominal constant, the optimal spline). The core then forms θ̇ for that ζ̇ directly, one
-    /// solve with J_g instead of the affine map's 1 + A. None (the default) for feedback laws.
-    fn open_loop<D: Scalar>(&self, _t: D) -> Option<Vec<D>> {
-        None
+    /// ζ̇ at time `t` written into `zeta` when the law does not look at the configuration
+    /// (open-loop laws: the nominal constant, the optimal spline); the core then forms θ̇ for that
+    /// ζ̇ directly, one solve with J_g instead of the affine map's 1 + A. False (the default, and
+    /// `zeta` untouched) for feedback laws.
+    fn open_loop_into<D: Scalar>(&self, _t: D, _zeta: &mut Vec<D>) -> bool {
+        false
     }
 }
 
@@ -134,12 +135,12 @@ impl<'a> Problem<'a> {
         t: D,
     ) -> std::result::Result<(Partition<D>, Vec<D>, Vec<D>), PartitionFailure> {
         let mut part = Partition::empty();
-        let mut dq = Vec::new();
-        let zeta = self.rates_into(law, theta, t, &mut part, &mut dq, Extent::Full)?;
+        let (mut dq, mut zeta) = (Vec::new(), Vec::new());
+        self.rates_into(law, theta, t, &mut part, &mut dq, &mut zeta, Extent::Full)?;
         Ok((part, zeta, dq))
     }
 
-    /// [`Problem::rates`] in place of `part` and `dq` (their storage reused); returns ζ̇. With
+    /// [`Problem::rates`] in place of `part`, `dq` and `zeta` (their storage reused). With
     /// [`Extent::Rates`] an open-loop law's partition is formed for the rates only (an
     /// integration stage); a feedback law, which chooses ζ̇ on the affine map and the inertia,
     /// always gets the whole one.
@@ -150,19 +151,20 @@ impl<'a> Problem<'a> {
         t: D,
         part: &mut Partition<D>,
         dq: &mut Vec<D>,
+        zeta: &mut Vec<D>,
         extent: Extent,
-    ) -> std::result::Result<Vec<D>, PartitionFailure> {
-        if let Some(zeta) = law.open_loop(t) {
+    ) -> std::result::Result<(), PartitionFailure> {
+        if law.open_loop_into(t, zeta) {
             self.partition_into(part, theta, t, extent)?;
-            part.rates_into(&zeta, dq);
-            return Ok(zeta);
+            part.rates_into(zeta, dq);
+            return Ok(());
         }
         self.partition_into(part, theta, t, Extent::Full)?;
         let affine = std::mem::take(part).affine();
-        let zeta = law.zeta(self, &affine, t);
-        *dq = affine.rates(&zeta);
+        *zeta = law.zeta(self, &affine, t);
+        *dq = affine.rates(zeta);
         *part = affine.part;
-        Ok(zeta)
+        Ok(())
     }
 }
 

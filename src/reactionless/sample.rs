@@ -160,6 +160,7 @@ struct Scratch {
     part: Partition<Dual64>,
     theta: Vec<Dual64>,
     rates: Vec<Dual64>,
+    zeta: Vec<Dual64>,
 }
 
 /// One output row at time `t` (its `energy` left at 0), and Σ|τ_i θ̇_i| there.
@@ -175,10 +176,10 @@ fn sample_one<L: ZetaLaw>(
     let n = model.n_joints();
     let a = model.n_arms();
     let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
-    let Scratch { part: affine, theta: th_d, rates: dq_d } = scratch;
+    let Scratch { part: affine, theta: th_d, rates: dq_d, zeta: zeta_d } = scratch;
     th_d.clear();
     th_d.extend(theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)));
-    let zeta_d = problem.rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, Extent::Full).map_err(|f| partition_error(f, t))?;
+    problem.rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, zeta_d, Extent::Full).map_err(|f| partition_error(f, t))?;
     let affine = &*affine;
     let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
     let dq = re(dq_d);
@@ -222,6 +223,6 @@ fn sample_one<L: ZetaLaw>(
         ]);
     }
     let ke = inertia.kinetic_energy(omega0_d, dq_d).re;
-    let sample = Sample { t, q: theta.to_vec(), ke, dq, ddq, tau: id.tau, zeta: re(&zeta_d), base, ee, power, energy: 0.0 };
+    let sample = Sample { t, q: theta.to_vec(), ke, dq, ddq, tau: id.tau, zeta: re(zeta_d), base, ee, power, energy: 0.0 };
     Ok((sample, abs_power))
 }

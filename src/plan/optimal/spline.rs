@@ -144,10 +144,12 @@ pub struct SplineLaw<'a>(pub &'a Spline);
 
 impl ZetaLaw for SplineLaw<'_> {
     fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, t: D) -> Vec<D> {
-        self.open_loop(t).unwrap_or_default()
+        let mut zeta = Vec::new();
+        self.open_loop_into(t, &mut zeta);
+        zeta
     }
 
-    fn open_loop<D: Scalar>(&self, t: D) -> Option<Vec<D>> {
+    fn open_loop_into<D: Scalar>(&self, t: D, zeta: &mut Vec<D>) -> bool {
         // ζ̇ and ζ̈ at t's real part from one interval lookup: ζ̇(t0) + (t − t0) ζ̈(t0) carries
         // the exact first derivative when t is a dual number
         let t0 = t.val();
@@ -155,7 +157,9 @@ impl ZetaLaw for SplineLaw<'_> {
         let (k, s) = sp.locate(t0);
         let h = sp.mesh[k + 1] - sp.mesh[k];
         let (wv, wd) = (value_weights(s, h), slope_weights(s, h));
-        Some((0..sp.z[0].len()).map(|c| D::c(sp.combine_one(k, wv, c)) + (t - D::c(t0)) * sp.combine_one(k, wd, c)).collect())
+        zeta.clear();
+        zeta.extend((0..sp.z[0].len()).map(|c| D::c(sp.combine_one(k, wv, c)) + (t - D::c(t0)) * sp.combine_one(k, wd, c)));
+        true
     }
 }
 
