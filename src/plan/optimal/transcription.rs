@@ -197,10 +197,23 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 const LANES: usize = 8;
 type Lanes = DualSVec64<LANES>;
 
-/// Per-point evaluation: F, r = LᵀF, G and LᵀG, and (when asked) their θ-Jacobians, all n×n
-/// row-major (entry i·n + m is ∂(·)_i/∂θ_m).
+/// How much of a point to evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Detail {
+    /// F and ½|r|² only (one solve, no inertia matrix): what the line search needs
+    Lean,
+    /// F, r, G and LᵀG
+    Parts,
+    /// the parts and their θ-Jacobians
+    Jacobians,
+}
+
+/// Per-point evaluation: F, ½|r|², r = LᵀF, G and LᵀG, and (when asked) their θ-Jacobians, all n×n
+/// row-major (entry i·n + m is ∂(·)_i/∂θ_m). A [`Detail::Lean`] evaluation has F and ½|r|² only.
 struct PointEval {
     f: Vec<f64>,
+    /// ½|r|² = ½FᵀHF
+    half_r2: f64,
     r: Vec<f64>,
     /// G columns (A of length n)
     g: Vec<Vec<f64>>,
@@ -217,10 +230,23 @@ struct PointEval {
 }
 
 impl PointEval {
+    /// F and ½|r|² only: θ̇ for the given ζ̇ with one solve (J_g⁺(ṫ_e⁰ + Pζ̇), as an integration
+    /// stage forms it) and ½FᵀHF from the bodies' velocities, with neither H nor its Cholesky
+    /// factor (the same values as [`PointEval::values`] to round-off).
+    fn lean(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
+        let part = &mut scratch.values;
+        problem.partition_into(part, th, t, Extent::Rates).ok()?;
+        let mut f = Vec::with_capacity(th.len());
+        part.rates_into(zeta, &mut f);
+        let half_r2 = part.inertia.joint_ke_from_rates(problem.model, &part.kin, &f);
+        (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval { f, half_r2, r: vec![], g: vec![], ltg: vec![], df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
+    }
+
     /// Values only (one f64 evaluation).
     fn values(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
         let (f, r, g, ltg) = point_parts::<f64>(problem, th, t, zeta, &mut scratch.values)?;
-        Some(PointEval { f, r, g, ltg, df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
+        let half_r2 = 0.5 * r.iter().map(|v| v * v).sum::<f64>();
+        Some(PointEval { f, half_r2, r, g, ltg, df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
     }
 
     /// Values and exact θ-Jacobians: forward-mode passes of [`Lanes`] seeded with the unit
@@ -247,6 +273,7 @@ impl PointEval {
                 let re = |v: &[Lanes]| v.iter().map(|x| x.re).collect::<Vec<f64>>();
                 PointEval {
                     f: re(&f),
+                    half_r2: 0.5 * r.iter().map(|v| v.re * v.re).sum::<f64>(),
                     r: re(&r),
                     g: g.iter().map(|c| re(c)).collect(),
                     ltg: ltg.iter().map(|c| re(c)).collect(),
@@ -739,14 +766,14 @@ impl<'a, 'p> Transcription<'a, 'p> {
         Some(pv)
     }
 
-    fn eval_point(&self, x: &[f64], p: usize, derivs: bool, scratch: &mut PointScratch) -> Option<PointEval> {
+    fn eval_point(&self, x: &[f64], p: usize, detail: Detail, scratch: &mut PointScratch) -> Option<PointEval> {
         let th = self.theta(x, p);
         let t = self.time(p);
         let zeta = self.zeta_at(x, p);
-        if derivs {
-            PointEval::with_jacobians(self.problem, &th, t, &zeta, scratch)
-        } else {
-            PointEval::values(self.problem, &th, t, &zeta, scratch)
+        match detail {
+            Detail::Lean => PointEval::lean(self.problem, &th, t, &zeta, scratch),
+            Detail::Parts => PointEval::values(self.problem, &th, t, &zeta, scratch),
+            Detail::Jacobians => PointEval::with_jacobians(self.problem, &th, t, &zeta, scratch),
         }
     }
 
@@ -757,11 +784,11 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let (k, s) = self.locate(p);
         let h = self.h(k);
         let scale = (0.5 * h * self.lgr.weights[p % d]).sqrt();
+        if !derivs {
+            return (scale * scale * e.half_r2, None);
+        }
         let r: Vec<f64> = e.r.iter().map(|v| v * scale).collect();
         let half = 0.5 * r.iter().map(|v| v * v).sum::<f64>();
-        if !derivs {
-            return (half, None);
-        }
         let vars = self.ke_block_vars(p);
         let w = value_weights(s, h);
         // residual Jacobian, n × (n + 4A)
@@ -793,7 +820,14 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let (evals, ke_blocks): (Vec<PointEval>, Vec<(f64, Option<Block>)>) = (0..np)
             .into_par_iter()
             .map_init(PointScratch::default, |scratch, p| {
-                let e = self.eval_point(x, p, derivs && p > 0, scratch)?;
+                // the first point's θ is fixed: its parts without Jacobians (the Hessian's
+                // control blocks there need LᵀG)
+                let detail = match (derivs, p) {
+                    (false, _) => Detail::Lean,
+                    (true, 0) => Detail::Parts,
+                    (true, _) => Detail::Jacobians,
+                };
+                let e = self.eval_point(x, p, detail, scratch)?;
                 let block = if p < ke_points { self.ke_block(&e, p, derivs) } else { (0.0, None) };
                 Some((e, block))
             })
