@@ -97,12 +97,14 @@ impl Model {
     }
 }
 
+pub mod dual2;
 pub mod dynamics;
 pub mod jacobian;
 pub mod kinematics;
 pub mod momentum;
 pub mod scalar;
 
+pub use dual2::{Dual2Sym, Dual2Sym6};
 pub use dynamics::{InverseDynamics, inverse_dynamics, inverse_dynamics_along};
 pub use jacobian::{generalized_jacobian, generalized_jacobian_into};
 pub use kinematics::Kinematics;
