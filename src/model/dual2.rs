@@ -1084,25 +1084,46 @@ mod tests {
         Some(v)
     }
 
-    #[test]
-    fn planner_lagrangian_hessian_matches_hyper_dual() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
-        let sc = crate::scenario::load(&path, &[]).expect("paper.toml");
+    /// ℓ's Hessian from one pass of `Dual2Sym<6, 21>` with θ in the first n lanes (as the planner
+    /// seeds it) against n(n+1)/2 hyper-dual passes, entrywise relative 1e-12.
+    fn check_planner_hessian(file: &str, n: usize) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file);
+        let sc = crate::scenario::load(&path, &[]).expect("scenario");
         let problem = crate::reactionless::Problem::new(&sc);
-        assert_eq!(sc.model.n_joints(), 6);
+        assert_eq!(sc.model.n_joints(), n);
+        let a = sc.model.n_arms();
         let theta: Vec<f64> = sc.initial.joint_angles.iter().enumerate().map(|(i, a)| a + 0.05 * (i as f64 - 2.5)).collect();
-        let (t, zeta, c, mu) = (11.3, [0.004, -0.007], 0.37, [0.8, -1.2, 0.3, 0.05, -0.6, 1.4]);
+        let zeta: Vec<f64> = (0..a).map(|c| 0.004 - 0.011 * c as f64).collect();
+        let mu: Vec<f64> = (0..n).map(|i| (1.7 * i as f64 + 0.3).sin()).collect();
+        let (t, c) = (11.3, 0.37);
         let vars: Vec<Dual2Sym6> = theta.iter().enumerate().map(|(i, &v)| Dual2Sym6::variable(v, i)).collect();
         let v = ell(&problem, &vars, t, &zeta, c, &mu).expect("partition");
         let (re, g, h) = hyper_reference(&theta, |hd| ell(&problem, hd, t, &zeta, c, &mu).expect("partition"));
         let hmax = h.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
         assert!(hmax > 0.0);
-        assert!(close(v.re, re, 1e-12, 0.0), "value {} vs {re}", v.re);
-        for i in 0..6 {
-            assert!(close(v.g[i], g[i], 1e-12, 0.0), "g[{i}] {} vs {}", v.g[i], g[i]);
-            for j in 0..6 {
-                assert!(close(v.hess(i, j), h[i][j], 1e-12, 0.0), "h[{i}][{j}] {} vs {}", v.hess(i, j), h[i][j]);
+        assert!(close(v.re, re, 1e-12, 0.0), "{file}: value {} vs {re}", v.re);
+        for i in 0..n {
+            assert!(close(v.g[i], g[i], 1e-12, 0.0), "{file}: g[{i}] {} vs {}", v.g[i], g[i]);
+            for j in 0..n {
+                assert!(close(v.hess(i, j), h[i][j], 1e-12, 0.0), "{file}: h[{i}][{j}] {} vs {}", v.hess(i, j), h[i][j]);
             }
         }
+        // the unseeded lanes carry nothing
+        for i in n..6 {
+            assert_eq!(v.g[i], 0.0);
+            for j in 0..6 {
+                assert_eq!(v.hess(i, j), 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn planner_lagrangian_hessian_matches_hyper_dual() {
+        check_planner_hessian("paper.toml", 6);
+    }
+
+    #[test]
+    fn planner_lagrangian_hessian_with_unused_lanes() {
+        check_planner_hessian("one_arm.toml", 3);
     }
 }
