@@ -645,28 +645,54 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 }
                 // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF, from the bodies' velocities:
                 // neither H nor its Cholesky factor is formed here
-                let z: Vec<HyperDual64> = zeta.iter().map(|&v| HyperDual64::from(v)).collect();
-                // one partition and one F reused by all n(n+1)/2 passes
-                let mut part = Partition::empty();
-                let mut f = Vec::with_capacity(n);
-                let mut hd: Vec<HyperDual64> = th.iter().map(|&v| HyperDual64::from(v)).collect();
-                let mut ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
-                    self.problem.partition_into(&mut part, hd, HyperDual64::from(t), Extent::Rates).ok()?;
+                if n <= 6 {
+                    // the whole block in one pass of a second-order number over 6 lanes: θ seeds
+                    // the first n (any others stay zero and are not read), Hessian entry (i, j)
+                    // of ℓ is v.hess(i, j)
+                    use crate::model::Dual2Sym;
+                    type D2 = Dual2Sym<6, 21>;
+                    let z: Vec<D2> = zeta.iter().map(|&v| D2::from(v)).collect();
+                    let mut part = Partition::<D2>::default();
+                    let mut f = Vec::with_capacity(n);
+                    let seeded: Vec<D2> = th.iter().enumerate().map(|(q, &v)| D2::variable(v, q)).collect();
+                    self.problem.partition_into(&mut part, &seeded, D2::from(t), Extent::Rates).ok()?;
                     part.rates_into(&z, &mut f);
                     let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, &f) * c;
                     for i in 0..n {
                         v += f[i] * mu[i];
                     }
-                    Some(v)
-                };
-                for i in 0..n {
-                    for j in i..n {
-                        for (q, (x, &v)) in hd.iter_mut().zip(&th).enumerate() {
-                            *x = HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0);
+                    for i in 0..n {
+                        for j in i..n {
+                            let e = v.hess(i, j);
+                            hess[(i, j)] = e;
+                            hess[(j, i)] = e;
                         }
-                        let v = ell(&hd)?.eps1eps2;
-                        hess[(i, j)] = v;
-                        hess[(j, i)] = v;
+                    }
+                } else {
+                    // more joints than lanes: one hyper-dual pass per entry
+                    let z: Vec<HyperDual64> = zeta.iter().map(|&v| HyperDual64::from(v)).collect();
+                    // one partition and one F reused by all n(n+1)/2 passes
+                    let mut part = Partition::empty();
+                    let mut f = Vec::with_capacity(n);
+                    let mut hd: Vec<HyperDual64> = th.iter().map(|&v| HyperDual64::from(v)).collect();
+                    let mut ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
+                        self.problem.partition_into(&mut part, hd, HyperDual64::from(t), Extent::Rates).ok()?;
+                        part.rates_into(&z, &mut f);
+                        let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, &f) * c;
+                        for i in 0..n {
+                            v += f[i] * mu[i];
+                        }
+                        Some(v)
+                    };
+                    for i in 0..n {
+                        for j in i..n {
+                            for (q, (x, &v)) in hd.iter_mut().zip(&th).enumerate() {
+                                *x = HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0);
+                            }
+                            let v = ell(&hd)?.eps1eps2;
+                            hess[(i, j)] = v;
+                            hess[(j, i)] = v;
+                        }
                     }
                 }
             }
