@@ -76,6 +76,7 @@ impl<const N: usize, const H: usize> Dual2Sym<N, H> {
     }
 
     /// The whole N×N Hessian.
+    #[allow(clippy::needless_range_loop)]
     pub fn hessian(&self) -> [[f64; N]; N] {
         let mut out = [[0.0; N]; N];
         let mut k = 0;
@@ -856,6 +857,7 @@ impl<const N: usize, const H: usize> DualNum for Dual2Sym<N, H> {
 }
 
 #[cfg(test)]
+#[allow(clippy::needless_range_loop)]
 mod tests {
     use super::*;
     use crate::model::Scalar;
@@ -995,6 +997,7 @@ mod tests {
     }
 
     #[test]
+    #[allow(clippy::op_ref)]
     fn f64_on_either_side() {
         type D = Dual2Sym<3, 6>;
         let x: Vec<D> = [0.7, 1.3, 0.6].iter().enumerate().map(|(i, &v)| D::variable(v, i)).collect();
