@@ -144,6 +144,9 @@ impl<'a> Problem<'a> {
     /// [`Extent::Rates`] an open-loop law's partition is formed for the rates only (an
     /// integration stage); a feedback law, which chooses ζ̇ on the affine map and the inertia,
     /// always gets the whole one.
+    // the workspace and the two output buffers are separate arguments so that callers keep
+    // each where it lives (an RK4 stage's rates, a sample's dual buffers)
+    #[allow(clippy::too_many_arguments)]
     pub fn rates_into<D: Scalar, L: ZetaLaw>(
         &self,
         law: &L,

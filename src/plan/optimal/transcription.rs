@@ -27,7 +27,7 @@
 //! (`num_dual::DualSVec64<8>`) seeded with the unit directions of θ: one pass per point for n ≤ 8.
 
 use nalgebra::{Const, U1};
-use num_dual::{Derivative, DualSVec64};
+use num_dual::{Derivative, DualSVec64, HyperDual64};
 use rayon::prelude::*;
 
 use super::collocation::Lgr;
@@ -35,7 +35,7 @@ use super::spline::{GAUSS3, Spline, SplineLaw, slope_weights, value_weights};
 
 /// s, the RK4 step of the feasibility restoration (re-simulation of θ under a control).
 pub const PROJECTION_STEP: f64 = 0.25;
-use crate::model::Scalar;
+use crate::model::{Dual2Sym, Scalar};
 use crate::qp::QpStructure;
 use crate::reactionless::{Affine, Extent, Partition, Problem};
 use crate::trajectory::Trajectory;
@@ -186,6 +186,73 @@ fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], 
 struct PointScratch {
     values: Partition<f64>,
     lanes: Partition<Lanes>,
+}
+
+/// One point's ℓ(θ) = c·½FᵀHF + μ·F at fixed time and ζ̇ (F = θ̇ of the reactionless map, ½FᵀHF
+/// from the bodies' velocities): the part of the Lagrangian whose θθ Hessian needs second
+/// derivatives of the model.
+struct PointLagrangian<'a> {
+    problem: &'a Problem<'a>,
+    t: f64,
+    zeta: &'a [f64],
+    /// the LGR-weighted KE factor h w_j / 2
+    c: f64,
+    /// the multipliers of F (rate rows and the defects' −(h/2)F)
+    mu: &'a [f64],
+}
+
+impl PointLagrangian<'_> {
+    /// ℓ at θ in the scalar `D` (the partition and F buffers reused).
+    fn eval<D: Scalar>(&self, theta: &[D], part: &mut Partition<D>, f: &mut Vec<D>) -> Option<D> {
+        self.problem.partition_into(part, theta, D::c(self.t), Extent::Rates).ok()?;
+        let z: Vec<D> = self.zeta.iter().map(|&v| D::c(v)).collect();
+        part.rates_into(&z, f);
+        let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, f) * self.c;
+        for (&fi, &m) in f.iter().zip(self.mu) {
+            v += fi * m;
+        }
+        Some(v)
+    }
+
+    /// ℓ's exact θθ Hessian (n×n row-major): one second-order pass over 6 or 9 lanes for n ≤ 9,
+    /// n(n+1)/2 hyper-dual passes beyond.
+    fn hessian(&self, th: &[f64]) -> Option<Vec<f64>> {
+        match th.len() {
+            0..=6 => self.hessian_lanes::<6, 21>(th),
+            7..=9 => self.hessian_lanes::<9, 45>(th),
+            _ => self.hessian_hyper(th),
+        }
+    }
+
+    /// In one pass of [`Dual2Sym`] over N lanes (n ≤ N): θ seeds the first n, any others stay
+    /// zero and are not read.
+    fn hessian_lanes<const N: usize, const H: usize>(&self, th: &[f64]) -> Option<Vec<f64>> {
+        let n = th.len();
+        let seeded: Vec<Dual2Sym<N, H>> = th.iter().enumerate().map(|(q, &v)| Dual2Sym::variable(v, q)).collect();
+        let v = self.eval(&seeded, &mut Partition::default(), &mut Vec::with_capacity(n))?;
+        Some((0..n * n).map(|k| v.hess(k / n, k % n)).collect())
+    }
+
+    /// For any n: one hyper-dual pass per entry (i ≤ j).
+    fn hessian_hyper(&self, th: &[f64]) -> Option<Vec<f64>> {
+        let n = th.len();
+        let mut part = Partition::default();
+        let mut f = Vec::with_capacity(n);
+        let mut out = vec![0.0; n * n];
+        for i in 0..n {
+            for j in i..n {
+                let hd: Vec<HyperDual64> = th
+                    .iter()
+                    .enumerate()
+                    .map(|(q, &v)| HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0))
+                    .collect();
+                let v = self.eval(&hd, &mut part, &mut f)?.eps1eps2;
+                out[i * n + j] = v;
+                out[j * n + i] = v;
+            }
+        }
+        Some(out)
+    }
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -604,12 +671,11 @@ impl<'a, 'p> Transcription<'a, 'p> {
     /// The QP Hessian with the constraints' curvature: the Lagrangian
     /// ℒ = J + yᵀc_eq + zᵀc_in is a sum over points of ℓ_p(θ_p, ζ̇_p) (KE residual, the
     /// nonlinear part of the defect −(h/2)F and the rate rows) plus the exact quadratic
-    /// smoothing term. Each ℓ_p's (n + A)² Hessian is computed exactly (its θθ block by
-    /// hyper-dual numbers, the blocks with ζ̇, in which F is affine, from first derivatives),
+    /// smoothing term. Each ℓ_p's (n + A)² Hessian is computed exactly (its θθ block by one
+    /// second-order forward pass, the blocks with ζ̇, in which F is affine, from first derivatives),
     /// made positive semidefinite by clipping negative eigenvalues to zero, and mapped onto the
     /// variables through the spline weights; the result is listed in the order of `build_structure`.
     fn lagrangian_hessian(&self, x: &[f64], y: &[f64], z: &[f64], convex: bool) -> Option<Vec<f64>> {
-        use num_dual::HyperDual64;
         let (n, a, d) = (self.n, self.a, self.d);
         let m = n + a;
         // rate multipliers per point
@@ -636,8 +702,8 @@ impl<'a, 'p> Transcription<'a, 'p> {
             // ζ̇ enters F = b + Gζ̇ linearly, so every block but θθ needs first derivatives only:
             // ∂²ℓ/∂ζ_c∂ζ_e = c (LᵀG_c)·(LᵀG_e),
             // ∂²ℓ/∂θ_j∂ζ_e = c [∂_j r·LᵀG_e + r·∂_j(LᵀG_e)] + μ·∂_j G_e,
-            // and the θθ block is ℓ's exact Hessian at fixed ζ̇ (hyper-dual numbers, n(n+1)/2
-            // evaluations instead of (n + A)(n + A + 1)/2).
+            // and the θθ block is ℓ's exact Hessian at fixed ζ̇ (one pass of a second-order
+            // number over θ, [`theta_block`]).
             let fresh;
             let jet = match cached.and_then(|c| c.get(p)) {
                 Some(e) => e,
@@ -672,54 +738,10 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 }
                 // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF, from the bodies' velocities:
                 // neither H nor its Cholesky factor is formed here
-                if n <= 6 {
-                    // the whole block in one pass of a second-order number over 6 lanes: θ seeds
-                    // the first n (any others stay zero and are not read), Hessian entry (i, j)
-                    // of ℓ is v.hess(i, j)
-                    use crate::model::Dual2Sym;
-                    type D2 = Dual2Sym<6, 21>;
-                    let z: Vec<D2> = zeta.iter().map(|&v| D2::from(v)).collect();
-                    let mut part = Partition::<D2>::default();
-                    let mut f = Vec::with_capacity(n);
-                    let seeded: Vec<D2> = th.iter().enumerate().map(|(q, &v)| D2::variable(v, q)).collect();
-                    self.problem.partition_into(&mut part, &seeded, D2::from(t), Extent::Rates).ok()?;
-                    part.rates_into(&z, &mut f);
-                    let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, &f) * c;
-                    for i in 0..n {
-                        v += f[i] * mu[i];
-                    }
-                    for i in 0..n {
-                        for j in i..n {
-                            let e = v.hess(i, j);
-                            hess[(i, j)] = e;
-                            hess[(j, i)] = e;
-                        }
-                    }
-                } else {
-                    // more joints than lanes: one hyper-dual pass per entry
-                    let z: Vec<HyperDual64> = zeta.iter().map(|&v| HyperDual64::from(v)).collect();
-                    // one partition and one F reused by all n(n+1)/2 passes
-                    let mut part = Partition::empty();
-                    let mut f = Vec::with_capacity(n);
-                    let mut hd: Vec<HyperDual64> = th.iter().map(|&v| HyperDual64::from(v)).collect();
-                    let mut ell = |hd: &[HyperDual64]| -> Option<HyperDual64> {
-                        self.problem.partition_into(&mut part, hd, HyperDual64::from(t), Extent::Rates).ok()?;
-                        part.rates_into(&z, &mut f);
-                        let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, &f) * c;
-                        for i in 0..n {
-                            v += f[i] * mu[i];
-                        }
-                        Some(v)
-                    };
-                    for i in 0..n {
-                        for j in i..n {
-                            for (q, (x, &v)) in hd.iter_mut().zip(&th).enumerate() {
-                                *x = HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0);
-                            }
-                            let v = ell(&hd)?.eps1eps2;
-                            hess[(i, j)] = v;
-                            hess[(j, i)] = v;
-                        }
+                let block = PointLagrangian { problem: self.problem, t, zeta: &zeta, c, mu: &mu }.hessian(&th)?;
+                for i in 0..n {
+                    for j in 0..n {
+                        hess[(i, j)] = block[i * n + j];
                     }
                 }
             }
@@ -1106,3 +1128,32 @@ impl Nlp for Transcription<'_, '_> {
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ℓ's θθ Hessian from the planner's one second-order pass (6 lanes for the paper robot and
+    /// one_arm's 3 joints, 9 for four_links' 7 and three_arms' 9) against n(n+1)/2 hyper-dual
+    /// passes: entrywise to 1e-12 relative, away from a common configuration.
+    #[test]
+    fn theta_hessian_matches_hyper_dual_passes() {
+        for (file, n) in [("paper.toml", 6), ("one_arm.toml", 3), ("four_links.toml", 7), ("three_arms.toml", 9)] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file);
+            let sc = crate::scenario::load(&path, &[]).expect("scenario");
+            let problem = Problem::new(&sc);
+            assert_eq!(sc.model.n_joints(), n);
+            let theta: Vec<f64> = sc.initial.joint_angles.iter().enumerate().map(|(i, a)| a + 0.05 * (i as f64 - 2.5)).collect();
+            let zeta: Vec<f64> = (0..sc.model.n_arms()).map(|c| 0.004 - 0.011 * c as f64).collect();
+            let mu: Vec<f64> = (0..n).map(|i| (1.7 * i as f64 + 0.3).sin()).collect();
+            let (t, c) = (11.3, 0.37);
+            let ell = PointLagrangian { problem: &problem, t, zeta: &zeta, c, mu: &mu };
+            let fast = ell.hessian(&theta).expect("partition");
+            let reference = ell.hessian_hyper(&theta).expect("partition");
+            let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            assert!(scale > 0.0, "{file}");
+            for (k, (a, b)) in fast.iter().zip(&reference).enumerate() {
+                assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-3 * scale), "{file}: entry ({}, {}) {a} vs {b}", k / n, k % n);
+            }
+        }
+    }
+}
