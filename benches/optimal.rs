@@ -26,6 +26,8 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn main() {
+    // as the rpl binary does at start-up
+    rpl::runtime::keep_freed_memory();
     let repeats: usize = std::env::var("RPL_BENCH_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(7).max(1);
     let sc = common::paper();
     let problem = Problem::new(&sc);

@@ -9,6 +9,8 @@ use rpl::plan::{PlanOptions, by_name};
 use rpl::reactionless::Problem;
 
 fn main() {
+    // as the rpl binary does at start-up
+    rpl::runtime::keep_freed_memory();
     let repeats: usize = std::env::var("RPL_BENCH_REPEATS").ok().and_then(|s| s.parse().ok()).unwrap_or(21);
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
     let scenario = match rpl::scenario::load(&path, &[]) {

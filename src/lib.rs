@@ -14,6 +14,7 @@ pub mod output;
 pub mod plan;
 pub mod qp;
 pub mod reactionless;
+pub mod runtime;
 pub mod scenario;
 pub mod simulate;
 pub mod sweep;

@@ -19,6 +19,7 @@ fn run(config: Config) -> rpl::Result<()> {
 }
 
 fn main() -> ExitCode {
+    rpl::runtime::keep_freed_memory();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {
