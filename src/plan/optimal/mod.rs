@@ -345,7 +345,17 @@ fn with_note(result: Result<OptimalSolution>, note: &str) -> Result<OptimalSolut
 /// between points. When that fails and a rate limit binds, a continuation on the rate limit
 /// from the rate-free optimum and the bounded problem from its end; if that continuation
 /// stalls, the first failure is returned with a note on how low the limit got.
-pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl FnMut(&IterInfo)) -> Result<OptimalSolution> {
+///
+/// The whole solve runs on a worker thread of rayon's pool (the caller waits): its parallel
+/// point evaluations and joins are then pushed to that worker's own queue, with the worker
+/// taking part, instead of being injected into the pool from outside while the caller sleeps,
+/// which cost two thread wake-ups per parallel section (some 50 sections per solve).
+pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl FnMut(&IterInfo) + Send) -> Result<OptimalSolution> {
+    rayon::scope(|_| solve_here(problem, intervals, degree, report))
+}
+
+/// [`solve`] on the calling thread.
+fn solve_here(problem: &Problem, intervals: usize, degree: usize, report: impl FnMut(&IterInfo)) -> Result<OptimalSolution> {
     let opt = &problem.scenario.optimal;
     let settings = SqpSettings { max_iterations: opt.max_iterations.max(1), tolerance: opt.tolerance };
     if let Some(reason) = certificate::rate_limit_infeasible(problem) {
