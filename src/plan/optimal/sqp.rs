@@ -492,12 +492,34 @@ pub fn solve<N: Nlp + Sync>(
         // the exact Hessian every iteration but the first of a cold start (a frozen or
         // Gauss–Newton Hessian was tried: it needs tens to hundreds of iterations here)
         let exact = iter > 0 || warm_started;
-        if exact {
-            match timed!(linearize, nlp.hessian(&x, &y, &z, false)) {
+        // the ρ the QP tries first: the last one that worked, relaxed tenfold (exact Hessian),
+        // or none (the convex Gauss–Newton model)
+        let rho_first = if exact { (rho / 10.0).max(RHO_MIN) } else { 0.0 };
+        // ρ_first A_eqᵀA_eq beside the Hessian (it needs the linearization only)
+        let aug_first = |v: &mut Vec<f64>| aug.append_values(&lin.a_eq, rho_first, v);
+        let aug_first = if exact {
+            let (hessian, aug_values) = rayon::join(
+                || timed_alone(|| nlp.hessian(&x, &y, &z, false)),
+                || {
+                    let mut v = Vec::with_capacity(aug.pairs);
+                    aug_first(&mut v);
+                    v
+                },
+            );
+            let (hessian, seconds) = hessian;
+            let mut t = tm.get();
+            t.linearize += seconds;
+            tm.set(t);
+            match hessian {
                 Some(p) => lin.p = p,
                 None => return fail(x, lin.values, SqpStatus::NumericalError, iter, k, "the model's curvature cannot be evaluated"),
             }
-        }
+            aug_values
+        } else {
+            let mut v = Vec::with_capacity(aug.pairs);
+            aug_first(&mut v);
+            v
+        };
         // the convexified exact Hessian, formed only when a QP needs it (a capped step, or no
         // ρ that makes the exact QP convex: rare, and its eigen-decompositions cost a tenth of
         // the Hessian); should it fail, the Gauss–Newton matrix of the linearization serves
@@ -518,7 +540,11 @@ pub fn solve<N: Nlp + Sync>(
         let qp_hessian = |rho: f64, convex: bool| -> Vec<f64> {
             let mut p = Vec::with_capacity(lin.p.len() + aug.pairs);
             p.extend_from_slice(if convex { convex_b() } else { &lin.p });
-            aug.append_values(&lin.a_eq, rho, &mut p);
+            if rho == rho_first {
+                p.extend_from_slice(&aug_first);
+            } else {
+                aug.append_values(&lin.a_eq, rho, &mut p);
+            }
             p
         };
         let qp_linear = |rho: f64, c_eq: &[f64]| -> Vec<f64> {
@@ -545,7 +571,7 @@ pub fn solve<N: Nlp + Sync>(
             // every rejected attempt costs clarabel a whole factorization
             let mut found = None;
             let mut infeasible = None;
-            let first = (rho / 10.0).max(RHO_MIN);
+            let first = rho_first;
             for r in [first, RHO_MAX].into_iter().filter(|&r| r == first || first < RHO_MAX) {
                 let p = qp_hessian(r, false);
                 let q = qp_linear(r, &lin.values.c_eq);
