@@ -129,6 +129,9 @@ pub struct Transcription<'a, 'p> {
     rate_limit: Option<f64>,
     rows: Vec<(Row, f64)>,
     structure: QpStructure,
+    /// per collocation point: the variables of its KE block (θ_p, then 4 control variables per
+    /// component; None where fixed)
+    ke_vars: Vec<Vec<Option<usize>>>,
     /// the points' values and θ-Jacobians of the last linearization, and its x: the SQP asks
     /// for the Hessian at the x it has just linearized at, which needs the same evaluations
     jets: std::sync::Mutex<Option<(Vec<f64>, Vec<PointEval>)>>,
@@ -188,6 +191,14 @@ struct PointScratch {
     lanes: Partition<Lanes>,
 }
 
+/// The partitions one thread reuses from point to point for [`PointLagrangian::hessian`].
+#[derive(Default)]
+struct HessianScratch {
+    six: Partition<Dual2Sym<6, 21>>,
+    nine: Partition<Dual2Sym<9, 45>>,
+    hyper: Partition<HyperDual64>,
+}
+
 /// One point's ℓ(θ) = c·½FᵀHF + μ·F at fixed time and ζ̇ (F = θ̇ of the reactionless map, ½FᵀHF
 /// from the bodies' velocities): the part of the Lagrangian whose θθ Hessian needs second
 /// derivatives of the model.
@@ -216,27 +227,26 @@ impl PointLagrangian<'_> {
 
     /// ℓ's exact θθ Hessian (n×n row-major): one second-order pass over 6 or 9 lanes for n ≤ 9,
     /// n(n+1)/2 hyper-dual passes beyond.
-    fn hessian(&self, th: &[f64]) -> Option<Vec<f64>> {
+    fn hessian(&self, th: &[f64], scratch: &mut HessianScratch) -> Option<Vec<f64>> {
         match th.len() {
-            0..=6 => self.hessian_lanes::<6, 21>(th),
-            7..=9 => self.hessian_lanes::<9, 45>(th),
-            _ => self.hessian_hyper(th),
+            0..=6 => self.hessian_lanes(th, &mut scratch.six),
+            7..=9 => self.hessian_lanes(th, &mut scratch.nine),
+            _ => self.hessian_hyper(th, &mut scratch.hyper),
         }
     }
 
     /// In one pass of [`Dual2Sym`] over N lanes (n ≤ N): θ seeds the first n, any others stay
     /// zero and are not read.
-    fn hessian_lanes<const N: usize, const H: usize>(&self, th: &[f64]) -> Option<Vec<f64>> {
+    fn hessian_lanes<const N: usize, const H: usize>(&self, th: &[f64], part: &mut Partition<Dual2Sym<N, H>>) -> Option<Vec<f64>> {
         let n = th.len();
         let seeded: Vec<Dual2Sym<N, H>> = th.iter().enumerate().map(|(q, &v)| Dual2Sym::variable(v, q)).collect();
-        let v = self.eval(&seeded, &mut Partition::default(), &mut Vec::with_capacity(n))?;
+        let v = self.eval(&seeded, part, &mut Vec::with_capacity(n))?;
         Some((0..n * n).map(|k| v.hess(k / n, k % n)).collect())
     }
 
     /// For any n: one hyper-dual pass per entry (i ≤ j).
-    fn hessian_hyper(&self, th: &[f64]) -> Option<Vec<f64>> {
+    fn hessian_hyper(&self, th: &[f64], part: &mut Partition<HyperDual64>) -> Option<Vec<f64>> {
         let n = th.len();
-        let mut part = Partition::default();
         let mut f = Vec::with_capacity(n);
         let mut out = vec![0.0; n * n];
         for i in 0..n {
@@ -246,7 +256,7 @@ impl PointLagrangian<'_> {
                     .enumerate()
                     .map(|(q, &v)| HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0))
                     .collect();
-                let v = self.eval(&hd, &mut part, &mut f)?.eps1eps2;
+                let v = self.eval(&hd, part, &mut f)?.eps1eps2;
                 out[i * n + j] = v;
                 out[j * n + i] = v;
             }
@@ -410,10 +420,12 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 in_rows: vec![],
                 in_cols: vec![],
             },
+            ke_vars: Vec::new(),
             jets: std::sync::Mutex::new(None),
             curvature: std::sync::Mutex::new(None),
             written: std::sync::Mutex::new(None),
         };
+        tr.ke_vars = (0..tr.intervals * tr.d).map(|p| tr.list_ke_block_vars(p)).collect();
         tr.build_rows();
         tr.structure = tr.build_structure();
         tr
@@ -465,10 +477,10 @@ impl<'a, 'p> Transcription<'a, 'p> {
         [self.z_var(k, c), Some(self.u_var(k, c)), self.z_var(k + 1, c), Some(self.u_var(k + 1, c))]
     }
 
-    fn theta(&self, x: &[f64], p: usize) -> Vec<f64> {
+    fn theta<'s>(&'s self, x: &'s [f64], p: usize) -> &'s [f64] {
         match self.theta_var(p) {
-            None => self.theta0.clone(),
-            Some(v) => x[v..v + self.n].to_vec(),
+            None => &self.theta0,
+            Some(v) => &x[v..v + self.n],
         }
     }
 
@@ -557,7 +569,12 @@ impl<'a, 'p> Transcription<'a, 'p> {
     }
 
     /// Variables a KE block at point p touches: θ_p (n) then the 4A control variables.
-    fn ke_block_vars(&self, p: usize) -> Vec<Option<usize>> {
+    /// The variables of point p's KE block ([`Transcription::ke_block_vars`]).
+    fn ke_block_vars(&self, p: usize) -> &[Option<usize>] {
+        &self.ke_vars[p]
+    }
+
+    fn list_ke_block_vars(&self, p: usize) -> Vec<Option<usize>> {
         let (k, _) = self.locate(p);
         let mut v: Vec<Option<usize>> = match self.theta_var(p) {
             Some(t) => (0..self.n).map(|i| Some(t + i)).collect(),
@@ -595,8 +612,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
         };
         // KE blocks at the collocation points
         for p in 0..self.intervals * d {
-            let vars = self.ke_block_vars(p);
-            push_p(&vars, &mut s);
+            push_p(self.ke_block_vars(p), &mut s);
         }
         // smoothing blocks: per interval, component (3 residuals share the 4 variables)
         for k in 0..self.intervals {
@@ -689,7 +705,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let guard = self.jets.lock().ok();
         let cached: Option<&Vec<PointEval>> = guard.as_ref().and_then(|g| g.as_ref()).filter(|(at, _)| at == x).map(|(_, e)| e);
         // point p's exact (n + A)² Hessian block of the Lagrangian in (θ_p, ζ̇_p)
-        let curvature = |p: usize| -> Option<nalgebra::DMatrix<f64>> {
+        let curvature = |scratch: &mut HessianScratch, p: usize| -> Option<nalgebra::DMatrix<f64>> {
             let (k, _) = self.locate(p);
             let h = self.h(k);
             let c = 0.5 * h * self.lgr.weights[p % d];
@@ -738,7 +754,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 }
                 // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF, from the bodies' velocities:
                 // neither H nor its Cholesky factor is formed here
-                let block = PointLagrangian { problem: self.problem, t, zeta: &zeta, c, mu: &mu }.hessian(&th)?;
+                let block = PointLagrangian { problem: self.problem, t, zeta: &zeta, c, mu: &mu }.hessian(&th, scratch)?;
                 for i in 0..n {
                     for j in 0..n {
                         hess[(i, j)] = block[i * n + j];
@@ -752,7 +768,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let key: Vec<f64> = x.iter().chain(y).chain(z).copied().collect();
         let mut kept = self.curvature.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
         if kept.as_ref().is_none_or(|(at, _)| *at != key) {
-            let blocks: Vec<_> = (0..self.intervals * d).into_par_iter().map(curvature).collect::<Option<_>>()?;
+            let blocks: Vec<_> = (0..self.intervals * d).into_par_iter().map_init(HessianScratch::default, curvature).collect::<Option<_>>()?;
             *kept = Some((key, blocks));
         }
         drop(guard);
@@ -1147,8 +1163,9 @@ mod tests {
             let mu: Vec<f64> = (0..n).map(|i| (1.7 * i as f64 + 0.3).sin()).collect();
             let (t, c) = (11.3, 0.37);
             let ell = PointLagrangian { problem: &problem, t, zeta: &zeta, c, mu: &mu };
-            let fast = ell.hessian(&theta).expect("partition");
-            let reference = ell.hessian_hyper(&theta).expect("partition");
+            let mut scratch = HessianScratch::default();
+            let fast = ell.hessian(&theta, &mut scratch).expect("partition");
+            let reference = ell.hessian_hyper(&theta, &mut scratch.hyper).expect("partition");
             let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             assert!(scale > 0.0, "{file}");
             for (k, (a, b)) in fast.iter().zip(&reference).enumerate() {
