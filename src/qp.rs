@@ -287,8 +287,12 @@ struct KktSystem {
     /// whole diagonal (the ±δ)
     pattern: Pattern,
     factor: Option<QDLDLFactorisation<f64>>,
-    /// the P and A values of the current factor (empty when there is none)
-    factored: (Vec<f64>, Vec<f64>),
+    /// whether `nz` holds the values of a successful factorization
+    factored: bool,
+    /// the next regularized values, compared with `nz` before refactoring
+    next_nz: Vec<f64>,
+    /// ±δ on the diagonal (n of +δ, then m of −δ)
+    diagonal: Vec<f64>,
     /// compressed values of the regularized KKT matrix (handed to QDLDL), and of the
     /// unregularized one (for refinement)
     nz: Vec<f64>,
@@ -312,26 +316,30 @@ impl KktSystem {
         let pattern = Pattern::new(n + m, n + m, &rows, &cols);
         let all = (0..pattern.rowval.len()).collect();
         let p_diagonal = s.p_rows.iter().zip(&s.p_cols).map(|(r, c)| r == c).collect();
-        KktSystem { pattern, factor: None, factored: (vec![], vec![]), nz: vec![], k_nz: vec![], all, p_diagonal, a_len: s.eq_rows.len() }
+        KktSystem { pattern, factor: None, factored: false, next_nz: vec![], diagonal: vec![], nz: vec![], k_nz: vec![], all, p_diagonal, a_len: s.eq_rows.len() }
     }
 
     /// Factors the KKT matrix for (P, A) unless it already is; false when the factorization
     /// fails or a pivot has the wrong sign.
     fn factor(&mut self, n: usize, m: usize, p: &[f64], a: &[f64]) -> bool {
-        if self.factor.is_some() && !self.factored.0.is_empty() && self.factored.0 == p && self.factored.1 == a {
+        let delta = |i: usize| if i < n { KKT_DELTA } else { -KKT_DELTA };
+        if self.diagonal.len() != n + m {
+            self.diagonal = (0..n + m).map(delta).collect();
+        }
+        // the factorization depends on the compressed values only: unchanged values (a
+        // second-order correction changes only q and b) keep the factor
+        self.pattern.values_into(&[p, a, &self.diagonal], &mut self.next_nz);
+        if self.factor.is_some() && self.factored && self.next_nz == self.nz {
             return true;
         }
-        let delta = |i: usize| if i < n { KKT_DELTA } else { -KKT_DELTA };
-        let diagonal: Vec<f64> = (0..n + m).map(delta).collect();
-        self.pattern.values_into(&[p, a, &diagonal], &mut self.nz);
+        std::mem::swap(&mut self.nz, &mut self.next_nz);
         // the unregularized matrix: the same nonzeros without the ±δ on the diagonal
         self.k_nz.clone_from(&self.nz);
         let diag = p.len() + a.len();
         for (i, &slot) in self.pattern.map[diag..].iter().enumerate() {
             self.k_nz[slot] -= delta(i);
         }
-        self.factored.0.clear();
-        self.factored.1.clear();
+        self.factored = false;
         let ok = match self.factor.as_mut() {
             Some(f) => {
                 f.update_values(&self.all, &self.nz);
@@ -353,8 +361,7 @@ impl KktSystem {
         // QDLDL replaces a pivot of the wrong sign (or a vanishing one) by ±δ and counts it
         let ok = ok && self.factor.as_ref().is_some_and(|f| f.regularize_count() == 0);
         if ok {
-            self.factored.0.extend_from_slice(p);
-            self.factored.1.extend_from_slice(a);
+            self.factored = true;
         }
         ok
     }
