@@ -184,10 +184,11 @@ fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], 
     Some((f, r, g, ltg))
 }
 
-/// The partitions one thread reuses from point to point (f64 values, 8-lane derivatives).
+/// The partitions one thread reuses from point to point (f64 values, 6- and 8-lane derivatives).
 #[derive(Default)]
 struct PointScratch {
     values: Partition<f64>,
+    six: Partition<DualSVec64<6>>,
     lanes: Partition<Lanes>,
 }
 
@@ -270,7 +271,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 }
 
 /// Directions carried by one forward-mode pass of the vector dual numbers: a point's θ-Jacobian
-/// takes ⌈n / LANES⌉ evaluations of the model (one for the paper's n = 6) instead of n.
+/// takes ⌈n / LANES⌉ evaluations of the model instead of n (robots of up to 6 joints, the
+/// paper's among them, take one pass of 6 lanes).
 const LANES: usize = 8;
 type Lanes = DualSVec64<LANES>;
 
@@ -326,28 +328,37 @@ impl PointEval {
         Some(PointEval { f, half_r2, r, g, ltg, df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
     }
 
-    /// Values and exact θ-Jacobians: forward-mode passes of [`Lanes`] seeded with the unit
-    /// directions of θ, [`LANES`] at a time.
+    /// Values and exact θ-Jacobians: forward-mode passes of vector duals seeded with the unit
+    /// directions of θ, 6 lanes in one pass for n ≤ 6, else [`LANES`] at a time.
     fn with_jacobians(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
+        if th.len() <= 6 {
+            Self::with_lanes::<6>(problem, th, t, zeta, &mut scratch.six)
+        } else {
+            Self::with_lanes::<LANES>(problem, th, t, zeta, &mut scratch.lanes)
+        }
+    }
+
+    /// [`PointEval::with_jacobians`] in passes of `L` lanes.
+    fn with_lanes<const L: usize>(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], part: &mut Partition<DualSVec64<L>>) -> Option<PointEval> {
         let n = th.len();
         let mut out: Option<PointEval> = None;
-        for first in (0..n).step_by(LANES) {
-            let lanes = LANES.min(n - first);
-            let seeded: Vec<Lanes> = th
+        for first in (0..n).step_by(L) {
+            let lanes = L.min(n - first);
+            let seeded: Vec<DualSVec64<L>> = th
                 .iter()
                 .enumerate()
                 .map(|(i, &v)| {
                     let eps = if (first..first + lanes).contains(&i) {
-                        Derivative::derivative_generic(Const::<LANES>, U1, i - first)
+                        Derivative::derivative_generic(Const::<L>, U1, i - first)
                     } else {
                         Derivative::none()
                     };
-                    Lanes::new(v, eps)
+                    DualSVec64::<L>::new(v, eps)
                 })
                 .collect();
-            let (f, r, g, ltg) = point_parts(problem, &seeded, t, zeta, &mut scratch.lanes)?;
+            let (f, r, g, ltg) = point_parts(problem, &seeded, t, zeta, part)?;
             let e = out.get_or_insert_with(|| {
-                let re = |v: &[Lanes]| v.iter().map(|x| x.re).collect::<Vec<f64>>();
+                let re = |v: &[DualSVec64<L>]| v.iter().map(|x| x.re).collect::<Vec<f64>>();
                 PointEval {
                     f: re(&f),
                     half_r2: 0.5 * r.iter().map(|v| v.re * v.re).sum::<f64>(),
@@ -360,9 +371,9 @@ impl PointEval {
                     dltg: vec![vec![0.0; n * n]; g.len()],
                 }
             });
-            let put = |dst: &mut [f64], src: &[Lanes]| {
+            let put = |dst: &mut [f64], src: &[DualSVec64<L>]| {
                 for (i, v) in src.iter().enumerate() {
-                    let d = v.eps.clone().unwrap_generic(Const::<LANES>, U1);
+                    let d = v.eps.clone().unwrap_generic(Const::<L>, U1);
                     dst[i * n + first..i * n + first + lanes].copy_from_slice(&d.as_slice()[..lanes]);
                 }
             };
