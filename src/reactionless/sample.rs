@@ -28,23 +28,38 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
     let sampled: Vec<std::sync::Mutex<Option<Result<Vec<(Sample, f64)>>>>> =
         (0..blocks).map(|_| std::sync::Mutex::new(None)).collect();
     let times = &times[..];
+    let n = problem.model.n_joints();
     let integrated = rayon::scope(|scope| {
         let sampled = &sampled;
-        let mut block: Vec<(usize, Vec<f64>, Vec<f64>)> = Vec::with_capacity(PIPELINE_BLOCK);
-        let send = &|block: Vec<(usize, Vec<f64>, Vec<f64>)>| {
+        // a block: the index of its first output time, then θ and θ̇ of each of its times, one
+        // after the other (n values each)
+        let fresh = || (0usize, Vec::with_capacity(PIPELINE_BLOCK * n), Vec::with_capacity(PIPELINE_BLOCK * n));
+        let mut block = fresh();
+        let send = &|(first, thetas, rates): (usize, Vec<f64>, Vec<f64>)| {
             scope.spawn(move |_| {
-                let Some(&(first, _, _)) = block.first() else { return };
+                if thetas.is_empty() {
+                    return;
+                }
                 let mut scratch = Scratch::default();
-                let rows = block.iter().map(|(i, theta, rates)| sample_one(problem, law, theta, rates, times[*i], &mut scratch)).collect();
+                let rows = thetas
+                    .chunks(n)
+                    .zip(rates.chunks(n))
+                    .enumerate()
+                    .map(|(j, (theta, rates))| sample_one(problem, law, theta, rates, times[first + j], &mut scratch))
+                    .collect();
                 if let Ok(mut slot) = sampled[first / PIPELINE_BLOCK].lock() {
                     *slot = Some(rows);
                 }
             });
         };
         let done = integrate_each(problem, law, times, Stepping::PLAN, |i, theta, rates| {
-            block.push((i, theta.to_vec(), rates.to_vec()));
-            if block.len() == PIPELINE_BLOCK {
-                send(std::mem::replace(&mut block, Vec::with_capacity(PIPELINE_BLOCK)));
+            if block.1.is_empty() {
+                block.0 = i;
+            }
+            block.1.extend_from_slice(theta);
+            block.2.extend_from_slice(rates);
+            if block.1.len() == PIPELINE_BLOCK * n {
+                send(std::mem::replace(&mut block, fresh()));
             }
         });
         if done.is_ok() {
