@@ -499,6 +499,35 @@ impl QpSolver {
     }
 }
 
+impl QpSolver {
+    /// Solves again with the P and A of the last [`QpSolver::solve`] and new q and b (a
+    /// second-order correction): the KKT path reuses its factorization as it stands, without
+    /// re-reading P and A. `NumericalError` when there was no successful solve to reuse.
+    pub fn resolve(&mut self, q: &[f64], b_eq: &[f64], b_in: &[f64]) -> QpSolution {
+        let (n, meq, min) = (self.n, self.m_eq, self.m_in);
+        let failed = |status| QpSolution { status, x: vec![0.0; n], y: vec![0.0; meq], z: vec![0.0; min], iterations: 0 };
+        if let Some(kkt) = self.kkt.as_mut() {
+            if !kkt.factored {
+                return failed(QpStatus::NumericalError);
+            }
+            return match kkt.solve(n, q, b_eq) {
+                Some((x, y, status)) => QpSolution { status, x, y, z: vec![], iterations: 0 },
+                None => failed(QpStatus::NumericalError),
+            };
+        }
+        let Some(solver) = self.solver.as_mut() else { return failed(QpStatus::NumericalError) };
+        let mut b = b_eq.to_vec();
+        b.extend_from_slice(b_in);
+        if solver.update_q(&q.to_vec()).is_err() || solver.update_b(&b).is_err() {
+            return failed(QpStatus::NumericalError);
+        }
+        solver.solve();
+        let sol = &solver.solution;
+        let status = map_status(sol.status);
+        QpSolution { status, x: sol.x.clone(), y: sol.z[..meq].to_vec(), z: sol.z[meq..].to_vec(), iterations: sol.iterations }
+    }
+}
+
 fn map_status(s: SolverStatus) -> QpStatus {
     match s {
         SolverStatus::Solved => QpStatus::Solved,
@@ -515,6 +544,41 @@ mod tests {
     use super::*;
 
     /// The reusable solver gives the same answers as one-off solves when only numbers change.
+    #[test]
+    fn resolve_matches_a_full_solve_with_the_same_matrices() {
+        // min ½xᵀPx + q·x s.t. x0 + x1 + x2 = b (KKT path), and with x0 ≤ c (clarabel path)
+        let p = [2.0, 1.0, 3.0, 0.5];
+        for m_in in [0, 1] {
+            let s = QpStructure {
+                n: 3,
+                p_rows: vec![0, 1, 2, 0],
+                p_cols: vec![0, 1, 2, 1],
+                m_eq: 1,
+                eq_rows: vec![0, 0, 0],
+                eq_cols: vec![0, 1, 2],
+                m_in,
+                in_rows: vec![0; m_in],
+                in_cols: vec![0; m_in],
+            };
+            let (a_in, b_in) = (vec![1.0; m_in], vec![0.2; m_in]);
+            let mut reused = QpSolver::new(&s);
+            // nothing solved yet: nothing to reuse
+            assert_eq!(reused.resolve(&[0.0; 3], &[1.0], &b_in).status, QpStatus::NumericalError);
+            let first = reused.solve(&p, &[1.0, -1.0, 0.5], &[1.0; 3], &[1.0], &a_in, &b_in);
+            assert_eq!(first.status, QpStatus::Solved);
+            let (q, b) = ([-0.3, 0.8, 0.1], [-2.0]);
+            let again = reused.resolve(&q, &b, &b_in);
+            let fresh = QpSolver::new(&s).solve(&p, &q, &[1.0; 3], &b, &a_in, &b_in);
+            assert_eq!(again.status, QpStatus::Solved);
+            for i in 0..3 {
+                assert!((again.x[i] - fresh.x[i]).abs() < 1e-9, "m_in {m_in}: {:?} vs {:?}", again.x, fresh.x);
+            }
+            assert!((again.y[0] - fresh.y[0]).abs() < 1e-9);
+            // the first solution differs: the reuse did solve the new QP
+            assert!((again.x[0] - first.x[0]).abs() > 1e-3);
+        }
+    }
+
     #[test]
     fn reused_solver_matches_fresh_solves() {
         // min ½(x0² + x1²) + q·x  s.t. x0 + x1 = b, x0 ≤ c

@@ -688,9 +688,10 @@ pub fn solve<N: Nlp + Sync>(
                     beq.iter_mut().for_each(|v| *v = -*v);
                     bin.iter_mut().for_each(|v| *v = -*v);
                     let c_hat: Vec<f64> = beq.iter().map(|v| -v).collect();
-                    let (pp, qq) = (&hess_p, qp_linear(hess_mode.0, &c_hat));
+                    let qq = qp_linear(hess_mode.0, &c_hat);
+                    // the step's QP (P = hess_p, A) was the last one `qp` solved
                     let soc;
-                    (soc, t_qp) = timed_alone(|| qp.solve(pp, &qq, &lin.a_eq, &beq, &lin.a_in, &bin));
+                    (soc, t_qp) = timed_alone(|| qp.resolve(&qq, &beq, &bin));
                     if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
                         let t2: Vec<f64> = x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
                         let (good, t) = timed_alone(|| nlp.values(&t2).filter(|v| ok(v)).map(|v| primal(&v)));
