@@ -364,7 +364,8 @@ fn solve_here(problem: &Problem, intervals: usize, degree: usize, report: impl F
     let mut runner = Runner { report, timings: SolveTimings::default(), iterations: 0, prepared: None };
     let clock = Instant::now();
     let tr = Transcription::new(problem, intervals, degree, Margins::default());
-    // the SQP's structure-only work (its QP ordering above all) beside the initial guess
+    // the SQP's structure-only work beside the initial guess (its QP ordering goes beside the
+    // first linearization)
     let (guess, prepared) = rayon::join(|| initial_guess(problem, &tr), || sqp::Prepared::new(tr.structure()));
     runner.prepared = Some(prepared);
     let (guess, thetas) = guess?;

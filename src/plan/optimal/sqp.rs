@@ -330,8 +330,9 @@ impl Augment {
 }
 
 /// The work of an SQP solve that depends only on the problem's structure: the
-/// augmented-Lagrangian pattern and the QP solver with its KKT ordering and symbolic
-/// factorization ([`QpSolver::prepare`]).
+/// augmented-Lagrangian pattern and the QP solver's patterns. (The KKT ordering and symbolic
+/// factorization, [`QpSolver::prepare`], the longest part, is left to [`solve`], which does it
+/// beside the first linearization.)
 pub struct Prepared {
     /// the structure it was prepared for
     structure: QpStructure,
@@ -342,19 +343,12 @@ pub struct Prepared {
 }
 
 impl Prepared {
-    /// Everything but the QP ordering.
-    fn pattern(s: &QpStructure) -> Prepared {
+    pub fn new(s: &QpStructure) -> Prepared {
         let aug = Augment::new(s);
         let mut augmented = s.clone();
         aug.extend(&mut augmented);
         let qp = QpSolver::new(&augmented);
         Prepared { structure: s.clone(), augmented, aug, qp }
-    }
-
-    pub fn new(s: &QpStructure) -> Prepared {
-        let mut p = Prepared::pattern(s);
-        p.qp.prepare();
-        p
     }
 
     /// Whether it was prepared for the structure `s`.
@@ -391,8 +385,8 @@ const STEP_CAP: f64 = 5.0;
 /// structure; without them the first QP uses the Gauss–Newton Hessian.
 ///
 /// `prepared` is the structure-only work of [`Prepared::new`] done ahead (for example beside
-/// the initial guess); when it is None or was prepared for another structure, it is done here,
-/// its QP ordering beside the first linearization.
+/// the initial guess); when it is None or was prepared for another structure, it is done here.
+/// The QP ordering is done beside the first linearization.
 pub fn solve<N: Nlp + Sync>(
     nlp: &N,
     x0: Vec<f64>,
@@ -403,8 +397,7 @@ pub fn solve<N: Nlp + Sync>(
 ) -> SqpResult {
     let s0 = nlp.structure();
     let prepared = prepared.filter(|p| p.matches(s0));
-    let ahead = prepared.is_some();
-    let Prepared { aug, qp: ready, augmented: s, .. } = prepared.unwrap_or_else(|| Prepared::pattern(s0));
+    let Prepared { aug, qp: ready, augmented: s, .. } = prepared.unwrap_or_else(|| Prepared::new(s0));
     let mut rho = 1.0f64;
     let mut elastic_qp: Option<QpSolver> = None;
     let mut x = x0;
@@ -445,18 +438,14 @@ pub fn solve<N: Nlp + Sync>(
     };
     // the QP's symbolic factorization (an ordering of the KKT matrix, which depends only on its
     // pattern) beside the first linearization
-    let (mut qp, first) = if ahead {
-        (ready, timed_alone(|| nlp.linearize(&x)))
-    } else {
-        rayon::join(
-            || {
-                let mut q = ready;
-                q.prepare();
-                q
-            },
-            || timed_alone(|| nlp.linearize(&x)),
-        )
-    };
+    let (mut qp, first) = rayon::join(
+        || {
+            let mut q = ready;
+            q.prepare();
+            q
+        },
+        || timed_alone(|| nlp.linearize(&x)),
+    );
     let (first, t_first) = first;
     let mut c = tm.get();
     c.linearize += t_first;
