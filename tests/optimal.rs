@@ -104,6 +104,23 @@ fn check_derivatives(sc: &Scenario) {
     }
 }
 
+/// The first-order linearization the SQP takes after its first iteration is the full one without
+/// the Gauss–Newton matrix: the same values and derivatives, bit for bit, and no P.
+#[test]
+fn first_order_linearization_is_the_full_one_without_its_gauss_newton_matrix() {
+    let sc = common::paper();
+    let problem = Problem::new(&sc);
+    let tr = Transcription::new(&problem, 10, 3, Margins::default());
+    let x = perturbed_guess(&problem, &tr);
+    let full = tr.linearize(&x).unwrap();
+    let first = tr.linearize_first_order(&x).unwrap();
+    assert_eq!(full.p.len(), tr.structure().p_rows.len());
+    assert!(full.p.iter().any(|v| *v != 0.0));
+    assert!(first.p.is_empty() && first.p_convex.is_empty());
+    assert_eq!((full.values.f, &full.values.c_eq, &full.values.c_in), (first.values.f, &first.values.c_eq, &first.values.c_in));
+    assert_eq!((&full.grad, &full.a_eq, &full.a_in), (&first.grad, &first.a_eq, &first.a_in));
+}
+
 #[test]
 fn mesh_doubling_and_smooth_perturbations() {
     let sc = common::paper();

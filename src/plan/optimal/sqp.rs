@@ -511,7 +511,8 @@ pub fn solve<N: Nlp + Sync>(
         };
         // the convexified exact Hessian, formed only when a QP needs it (a capped step, or no
         // ρ that makes the exact QP convex: rare, and its eigen-decompositions cost a tenth of
-        // the Hessian); should it fail, the Gauss–Newton matrix of the linearization serves
+        // the Hessian); should it fail, the Gauss–Newton matrix at x serves (the linearizations
+        // after the first leave it out: it is formed here, only then)
         let convex_exact = std::cell::OnceCell::new();
         let convex_b = || -> &Vec<f64> {
             if !exact {
@@ -522,7 +523,8 @@ pub fn solve<N: Nlp + Sync>(
                 let mut t = tm.get();
                 t.linearize += seconds;
                 tm.set(t);
-                c.unwrap_or_else(|| lin.p_convex.clone())
+                c.or_else(|| if lin.p_convex.is_empty() { nlp.linearize(&x).map(|l| l.p_convex) } else { Some(lin.p_convex.clone()) })
+                    .unwrap_or_else(|| vec![0.0; lin.p.len()])
             })
         };
         // the QP's P = B + ρA_eqᵀA_eq (B exact or convexified) and q = ∇f + ρA_eqᵀc
@@ -751,7 +753,8 @@ pub fn solve<N: Nlp + Sync>(
         let anticipate = !elastic && trial_primal <= tol;
         let linearized = {
             let ((l, t_lin), ((), t_ant)) = rayon::join(
-                || timed_alone(|| nlp.linearize(&x)),
+                // the next iteration takes the exact Hessian: no Gauss–Newton matrix
+                || timed_alone(|| nlp.linearize_first_order(&x)),
                 || timed_alone(|| if anticipate { nlp.anticipate(&x) }),
             );
             let mut c = tm.get();

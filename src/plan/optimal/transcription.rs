@@ -75,6 +75,11 @@ pub trait Nlp {
     fn values(&self, x: &[f64]) -> Option<Values>;
     /// Values, first derivatives and the Gauss–Newton Hessian at x.
     fn linearize(&self, x: &[f64]) -> Option<Linearization>;
+    /// [`Nlp::linearize`] without the Gauss–Newton Hessian (`p` and `p_convex` may be left
+    /// empty), for an SQP that will take the exact Hessian at x.
+    fn linearize_first_order(&self, x: &[f64]) -> Option<Linearization> {
+        self.linearize(x)
+    }
     /// The exact Hessian of the Lagrangian at x for the multipliers y (equalities) and
     /// z (inequalities), or with `convex` the same made positive semidefinite block by block
     /// (eigenvalues clipped at 0), in the order of the structure's P.
@@ -833,7 +838,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
                     }
                 }
                 let flat: Vec<f64> = jac.iter().flat_map(|r| r.iter().copied()).collect();
-                pv.extend(Block::new(&self.ctrl_vars(k, c), &flat, &[0.0; 3], 3).pv);
+                pv.extend(Block::new(&self.ctrl_vars(k, c), &flat, &[0.0; 3], 3, true).pv);
             }
         }
         // the final point carries only rate rows; its curvature there is left out (θ_N's
@@ -854,7 +859,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
 
     /// Point p's share of the cost, ½|r_p|² with the LGR weight, and (with `derivs`) the
     /// gradient and Gauss–Newton terms of its residual block.
-    fn ke_block(&self, e: &PointEval, p: usize, derivs: bool) -> (f64, Option<Block>) {
+    fn ke_block(&self, e: &PointEval, p: usize, derivs: bool, gauss_newton: bool) -> (f64, Option<Block>) {
         let (n, a, d) = (self.n, self.a, self.d);
         let (k, s) = self.locate(p);
         let h = self.h(k);
@@ -881,11 +886,14 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 }
             }
         }
-        (half, Some(Block::new(&vars, &jac, &r, n)))
+        (half, Some(Block::new(vars, &jac, &r, n, gauss_newton)))
     }
 
-    /// Everything at x; `derivs` adds the first derivatives and the Gauss–Newton Hessian.
-    fn evaluate(&self, x: &[f64], derivs: bool) -> Option<(Values, Option<Linearization>)> {
+    /// Everything at x; `derivs` adds the first derivatives, and with `Some(true)` the
+    /// Gauss–Newton Hessian (left empty with `Some(false)`).
+    fn evaluate(&self, x: &[f64], derivs: Option<bool>) -> Option<(Values, Option<Linearization>)> {
+        let gauss_newton = derivs == Some(true);
+        let derivs = derivs.is_some();
         let (n, a, d) = (self.n, self.a, self.d);
         let np = self.points();
         // the points are independent: evaluated in parallel (values alone too: the line search
@@ -903,7 +911,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
                     (true, _) => Detail::Jacobians,
                 };
                 let e = self.eval_point(x, p, detail, scratch)?;
-                let block = if p < ke_points { self.ke_block(&e, p, derivs) } else { (0.0, None) };
+                let block = if p < ke_points { self.ke_block(&e, p, derivs, gauss_newton) } else { (0.0, None) };
                 Some((e, block))
             })
             .collect::<Option<Vec<_>>>()?
@@ -913,7 +921,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let mut f = 0.0;
         let mut ke = 0.0;
         let mut grad = vec![0.0; if derivs { nv } else { 0 }];
-        let mut pv = Vec::with_capacity(self.structure.p_rows.len());
+        let mut pv = Vec::with_capacity(if gauss_newton { self.structure.p_rows.len() } else { 0 });
         // KE blocks, in point order
         for (half, block) in ke_blocks.into_iter().take(ke_points) {
             f += half;
@@ -941,7 +949,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 if derivs {
                     let vars = self.ctrl_vars(k, c);
                     let flat: Vec<f64> = jac.iter().flat_map(|r| r.iter().copied()).collect();
-                    accumulate(&vars, &flat, &res, 3, &mut grad, &mut pv);
+                    Block::new(&vars, &flat, &res, 3, gauss_newton).apply(&mut grad, &mut pv);
                 }
             }
         }
@@ -1058,13 +1066,17 @@ struct Block {
 }
 
 impl Block {
-    fn new(vars: &[Option<usize>], jac: &[f64], r: &[f64], rows: usize) -> Block {
+    /// The gradient terms, and with `pairs` the JᵀJ values (else `pv` stays empty).
+    fn new(vars: &[Option<usize>], jac: &[f64], r: &[f64], rows: usize, pairs: bool) -> Block {
         let cols = vars.len();
         let mut grad = Vec::with_capacity(cols);
-        let mut pv = Vec::with_capacity(cols * (cols + 1) / 2);
+        let mut pv = Vec::with_capacity(if pairs { cols * (cols + 1) / 2 } else { 0 });
         for (x, vx) in vars.iter().enumerate() {
             if let Some(i) = vx {
                 grad.push((*i, (0..rows).map(|q| jac[q * cols + x] * r[q]).sum::<f64>()));
+            }
+            if !pairs {
+                continue;
             }
             for (y0, vy) in vars[x..].iter().enumerate() {
                 let y = x + y0;
@@ -1090,11 +1102,6 @@ impl Block {
     }
 }
 
-/// Adds one residual block (rows × vars Jacobian `jac`, residuals `r`) to the gradient Jᵀr and
-/// lists its JᵀJ upper-triangle values in the order `build_structure` listed them.
-fn accumulate(vars: &[Option<usize>], jac: &[f64], r: &[f64], rows: usize, grad: &mut [f64], pv: &mut Vec<f64>) {
-    Block::new(vars, jac, r, rows).apply(grad, pv);
-}
 
 impl Nlp for Transcription<'_, '_> {
     fn structure(&self) -> &QpStructure {
@@ -1102,11 +1109,15 @@ impl Nlp for Transcription<'_, '_> {
     }
 
     fn values(&self, x: &[f64]) -> Option<Values> {
-        self.evaluate(x, false).map(|(v, _)| v)
+        self.evaluate(x, None).map(|(v, _)| v)
     }
 
     fn linearize(&self, x: &[f64]) -> Option<Linearization> {
-        self.evaluate(x, true)?.1
+        self.evaluate(x, Some(true))?.1
+    }
+
+    fn linearize_first_order(&self, x: &[f64]) -> Option<Linearization> {
+        self.evaluate(x, Some(false))?.1
     }
 
     fn hessian(&self, x: &[f64], y: &[f64], z: &[f64], convex: bool) -> Option<Vec<f64>> {
