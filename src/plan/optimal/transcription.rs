@@ -378,7 +378,7 @@ impl PointEval {
             });
             let put = |dst: &mut [f64], src: &[DualSVec64<L>]| {
                 for (i, v) in src.iter().enumerate() {
-                    let d = v.eps.clone().unwrap_generic(Const::<L>, U1);
+                    let d = v.eps.unwrap_generic(Const::<L>, U1);
                     dst[i * n + first..i * n + first + lanes].copy_from_slice(&d.as_slice()[..lanes]);
                 }
             };
@@ -742,9 +742,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 None => {
                     let mut scratch = PointScratch::default();
                     fresh = if p > 0 {
-                        PointEval::with_jacobians(self.problem, &th, t, &zeta, &mut scratch)?
+                        PointEval::with_jacobians(self.problem, th, t, &zeta, &mut scratch)?
                     } else {
-                        PointEval::values(self.problem, &th, t, &zeta, &mut scratch)?
+                        PointEval::values(self.problem, th, t, &zeta, &mut scratch)?
                     };
                     &fresh
                 }
@@ -770,7 +770,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
                 }
                 // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF, from the bodies' velocities:
                 // neither H nor its Cholesky factor is formed here
-                let block = PointLagrangian { problem: self.problem, t, zeta: &zeta, c, mu: &mu }.hessian(&th, scratch)?;
+                let block = PointLagrangian { problem: self.problem, t, zeta: &zeta, c, mu: &mu }.hessian(th, scratch)?;
                 for i in 0..n {
                     for j in 0..n {
                         hess[(i, j)] = block[i * n + j];
@@ -851,9 +851,9 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let t = self.time(p);
         let zeta = self.zeta_at(x, p);
         match detail {
-            Detail::Lean => PointEval::lean(self.problem, &th, t, &zeta, scratch),
-            Detail::Parts => PointEval::values(self.problem, &th, t, &zeta, scratch),
-            Detail::Jacobians => PointEval::with_jacobians(self.problem, &th, t, &zeta, scratch),
+            Detail::Lean => PointEval::lean(self.problem, th, t, &zeta, scratch),
+            Detail::Parts => PointEval::values(self.problem, th, t, &zeta, scratch),
+            Detail::Jacobians => PointEval::with_jacobians(self.problem, th, t, &zeta, scratch),
         }
     }
 
