@@ -308,7 +308,7 @@ impl Augment {
         let base = out.len();
         out.resize(base + self.pairs, 0.0);
         let sums = &mut out[base..];
-        // where[lo]: the index in `sums` of pair (lo, hi) for the column hi being formed
+        // place[lo]: the index in `sums` of pair (lo, hi) for the column hi being formed
         let n = self.col_start.len() - 1;
         let mut place = vec![0usize; n];
         for hi in 0..n {
@@ -484,18 +484,15 @@ pub fn solve<N: Nlp + Sync>(
         // the ρ the QP tries first: the last one that worked, relaxed tenfold (exact Hessian),
         // or none (the convex Gauss–Newton model)
         let rho_first = if exact { (rho / 10.0).max(RHO_MIN) } else { 0.0 };
+        let aug_values = |rho: f64| {
+            let mut v = Vec::with_capacity(aug.pairs);
+            aug.append_values(&lin.a_eq, rho, &mut v);
+            v
+        };
         // ρ_first A_eqᵀA_eq beside the Hessian (it needs the linearization only)
-        let aug_first = |v: &mut Vec<f64>| aug.append_values(&lin.a_eq, rho_first, v);
         let aug_first = if exact {
-            let (hessian, aug_values) = rayon::join(
-                || timed_alone(|| nlp.hessian(&x, &y, &z, false)),
-                || {
-                    let mut v = Vec::with_capacity(aug.pairs);
-                    aug_first(&mut v);
-                    v
-                },
-            );
-            let (hessian, seconds) = hessian;
+            let ((hessian, seconds), values) =
+                rayon::join(|| timed_alone(|| nlp.hessian(&x, &y, &z, false)), || aug_values(rho_first));
             let mut t = tm.get();
             t.linearize += seconds;
             tm.set(t);
@@ -503,11 +500,10 @@ pub fn solve<N: Nlp + Sync>(
                 Some(p) => lin.p = p,
                 None => return fail(x, lin.values, SqpStatus::NumericalError, iter, k, "the model's curvature cannot be evaluated"),
             }
-            aug_values
+            values
         } else {
-            let mut v = Vec::with_capacity(aug.pairs);
-            aug_first(&mut v);
-            v
+            // the convex model takes no augmentation (ρ = 0)
+            vec![0.0; aug.pairs]
         };
         // the convexified exact Hessian, formed only when a QP needs it (a capped step, or no
         // ρ that makes the exact QP convex: rare, and its eigen-decompositions cost a tenth of
@@ -534,7 +530,7 @@ pub fn solve<N: Nlp + Sync>(
             if rho == rho_first {
                 p.extend_from_slice(&aug_first);
             } else {
-                aug.append_values(&lin.a_eq, rho, &mut p);
+                p.extend(aug_values(rho));
             }
             p
         };
