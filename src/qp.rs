@@ -447,6 +447,8 @@ impl QpSolver {
         let p: Vec<f64> = kkt.p_diagonal.iter().map(|&d| if d { 1.0 } else { 0.0 }).collect();
         let a = vec![0.0; kkt.a_len];
         kkt.factor(n, m, &p, &a);
+        // a factor of [P = I, A = 0] is no QP's: nothing for `resolve` to reuse
+        kkt.factored = false;
     }
 
     /// Solves with values listed in the structure's order.
@@ -562,7 +564,8 @@ mod tests {
             };
             let (a_in, b_in) = (vec![1.0; m_in], vec![0.2; m_in]);
             let mut reused = QpSolver::new(&s);
-            // nothing solved yet: nothing to reuse
+            reused.prepare();
+            // nothing solved yet (a prepared ordering is no solve): nothing to reuse
             assert_eq!(reused.resolve(&[0.0; 3], &[1.0], &b_in).status, QpStatus::NumericalError);
             let first = reused.solve(&p, &[1.0, -1.0, 0.5], &[1.0; 3], &[1.0], &a_in, &b_in);
             assert_eq!(first.status, QpStatus::Solved);

@@ -23,8 +23,10 @@
 //! at every point but p = 0 (where θ̇ = 0).
 //!
 //! **Derivatives** are exact: ∂F/∂ζ̇ = G, ∂F/∂θ and ∂r/∂θ (and ∂G/∂θ, ∂LᵀG/∂θ for the Hessian)
-//! from forward-mode passes of the generic model code on 8-lane vector duals
-//! (`num_dual::DualSVec64<8>`) seeded with the unit directions of θ: one pass per point for n ≤ 8.
+//! from forward-mode passes of the generic model code on vector duals seeded with the unit
+//! directions of θ (`num_dual::DualSVec64<6>`, one pass per point for n ≤ 6, else 8 lanes at a
+//! time); the exact Hessian's θθ blocks from one pass of the second-order [`Dual2Sym`]
+//! (`PointLagrangian`).
 
 use nalgebra::{Const, U1};
 use num_dual::{Derivative, DualSVec64, HyperDual64};
