@@ -6,7 +6,7 @@
 //! interval, which is how states stay continuous between intervals (hp collocation).
 //!
 //! * `diff[j][l]` = ℓ_l'(τ_j), the (d × (d + 1)) differentiation matrix: the derivative of the
-//!   state polynomial at collocation point j is Σ_l diff[j][l]·x_l.
+//!   state polynomial at collocation point j is Σ_l `diff[j][l]`·x_l.
 //! * `weights[j]`: the LGR quadrature weights, exact for polynomials of degree ≤ 2d − 2.
 
 /// Nodes, quadrature weights and differentiation matrix of one LGR scheme.

@@ -120,7 +120,7 @@ pub struct OptimalSolution {
     pub timings: SolveTimings,
 }
 
-/// θ at each of `times` (increasing, times[0] = 0) under `law`, by the reactionless core's RK4
+/// θ at each of `times` (increasing, `times[0]` = 0) under `law`, by the reactionless core's RK4
 /// with steps of at most `max_step`, singularities watched, no resolution guard (these are
 /// guesses and restorations, not written plans).
 pub fn integrate_with_step<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], max_step: f64) -> Result<Vec<Vec<f64>>> {
