@@ -13,7 +13,8 @@
 //! part only, so dual code takes the branches the f64 code takes.
 //!
 //! **Layout.** `h` is the upper triangle (i ≤ j) row by row: (0,0) (0,1) … (0,N−1) (1,1) … — row i
-//! starts at i·N − i(i−1)/2. H = N(N+1)/2 is checked at compile time by every constructor.
+//! starts at i·N − i(i−1)/2. H = N(N+1)/2 is checked at compile time by every constructor (the
+//! fields are public, so a struct literal is the caller's to get right).
 
 use std::fmt;
 use std::iter::{Product, Sum};
@@ -209,13 +210,14 @@ impl<const N: usize, const H: usize> Div for Dual2Sym<N, H> {
     }
 }
 
-/// a − b·trunc(a/b) with the quotient's integer part taken as a constant (its derivative is zero
-/// wherever it is defined); the real part is f64's `%`.
+/// a − b·q with q the integer quotient of f64's `%` (taken as a constant: its derivative is zero
+/// wherever it is defined); the real part is f64's `%`. q comes from the remainder itself, not
+/// from trunc(a/b), which rounds: 1.0 % 0.1 is 0.09999…, the branch of q = 9, while 1.0/0.1 = 10.
 impl<const N: usize, const H: usize> Rem for Dual2Sym<N, H> {
     type Output = Self;
     #[inline]
     fn rem(self, rhs: Self) -> Self {
-        let q = (self.re / rhs.re).trunc();
+        let q = ((self.re - self.re % rhs.re) / rhs.re).round();
         let mut out = self - rhs.scaled(q);
         out.re = self.re % rhs.re;
         out
@@ -1036,6 +1038,11 @@ mod tests {
         let mut m = a;
         m %= b;
         assert_eq!((m.re, m.g, m.h), ((a % b).re, (a % b).g, (a % b).h));
+        // a quotient that rounds up to an integer: 1.0 % 0.1 = 0.0999… is the branch of q = 9
+        let (a, b) = (D::variable(1.0, 0), D::variable(0.1, 1));
+        let r = a % b;
+        assert_eq!(r.re, 1.0 % 0.1);
+        assert_eq!(r.g, [1.0, -9.0, 0.0]);
     }
 
     #[test]
