@@ -558,8 +558,7 @@ pub fn solve<N: Nlp + Sync>(
             // every rejected attempt costs clarabel a whole factorization
             let mut found = None;
             let mut infeasible = None;
-            let first = rho_first;
-            for r in [first, RHO_MAX].into_iter().filter(|&r| r == first || first < RHO_MAX) {
+            for r in [rho_first, RHO_MAX].into_iter().filter(|&r| r == rho_first || rho_first < RHO_MAX) {
                 let p = qp_hessian(r, false);
                 let q = qp_linear(r, &lin.values.c_eq);
                 let sol = timed!(qp, qp.solve(&p, &q, &lin.a_eq, &b_eq, &lin.a_in, &b_in));

@@ -283,6 +283,17 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 const LANES: usize = 8;
 type Lanes = DualSVec64<LANES>;
 
+/// What an evaluation of the whole NLP returns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Order {
+    /// values only (the line search)
+    Values,
+    /// values and first derivatives ([`Nlp::linearize_first_order`])
+    First,
+    /// and the Gauss–Newton Hessian ([`Nlp::linearize`])
+    GaussNewton,
+}
+
 /// How much of a point to evaluate.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Detail {
@@ -586,12 +597,13 @@ impl<'a, 'p> Transcription<'a, 'p> {
         [[1.0, 0.0, 0.0, 0.0], [1.0, h / 3.0, 0.0, 0.0], [0.0, 0.0, 1.0, -h / 3.0], [0.0, 0.0, 1.0, 0.0]]
     }
 
-    /// Variables a KE block at point p touches: θ_p (n) then the 4A control variables.
-    /// The variables of point p's KE block ([`Transcription::ke_block_vars`]).
+    /// Variables a KE block at point p touches: θ_p (n) then the 4A control variables (None
+    /// where fixed), as listed once by `new`.
     fn ke_block_vars(&self, p: usize) -> &[Option<usize>] {
         &self.ke_vars[p]
     }
 
+    /// [`Transcription::ke_block_vars`] listed from the variable layout.
     fn list_ke_block_vars(&self, p: usize) -> Vec<Option<usize>> {
         let (k, _) = self.locate(p);
         let mut v: Vec<Option<usize>> = match self.theta_var(p) {
@@ -737,7 +749,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
             // ∂²ℓ/∂ζ_c∂ζ_e = c (LᵀG_c)·(LᵀG_e),
             // ∂²ℓ/∂θ_j∂ζ_e = c [∂_j r·LᵀG_e + r·∂_j(LᵀG_e)] + μ·∂_j G_e,
             // and the θθ block is ℓ's exact Hessian at fixed ζ̇ (one pass of a second-order
-            // number over θ, [`theta_block`]).
+            // number over θ, `PointLagrangian::hessian`).
             let fresh;
             let jet = match cached.and_then(|c| c.get(p)) {
                 Some(e) => e,
@@ -891,11 +903,10 @@ impl<'a, 'p> Transcription<'a, 'p> {
         (half, Some(Block::new(vars, &jac, &r, n, gauss_newton)))
     }
 
-    /// Everything at x; `derivs` adds the first derivatives, and with `Some(true)` the
-    /// Gauss–Newton Hessian (left empty with `Some(false)`).
-    fn evaluate(&self, x: &[f64], derivs: Option<bool>) -> Option<(Values, Option<Linearization>)> {
-        let gauss_newton = derivs == Some(true);
-        let derivs = derivs.is_some();
+    /// Everything at x that `order` asks for.
+    fn evaluate(&self, x: &[f64], order: Order) -> Option<(Values, Option<Linearization>)> {
+        let gauss_newton = order == Order::GaussNewton;
+        let derivs = order != Order::Values;
         let (n, a, d) = (self.n, self.a, self.d);
         let np = self.points();
         // the points are independent: evaluated in parallel (values alone too: the line search
@@ -1111,15 +1122,15 @@ impl Nlp for Transcription<'_, '_> {
     }
 
     fn values(&self, x: &[f64]) -> Option<Values> {
-        self.evaluate(x, None).map(|(v, _)| v)
+        self.evaluate(x, Order::Values).map(|(v, _)| v)
     }
 
     fn linearize(&self, x: &[f64]) -> Option<Linearization> {
-        self.evaluate(x, Some(true))?.1
+        self.evaluate(x, Order::GaussNewton)?.1
     }
 
     fn linearize_first_order(&self, x: &[f64]) -> Option<Linearization> {
-        self.evaluate(x, Some(false))?.1
+        self.evaluate(x, Order::First)?.1
     }
 
     fn hessian(&self, x: &[f64], y: &[f64], z: &[f64], convex: bool) -> Option<Vec<f64>> {
