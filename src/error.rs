@@ -1,22 +1,24 @@
 //! The library's one error type.
 //!
-//! Two families, which the binary maps to exit codes (interface.md "Exit status"):
+//! Two families, which the binary maps to exit codes (docs/outputs.md, exit status):
 //! * bad input (file, TOML, schema, value, arguments): exit 2 — [`Error::is_bad_input`];
 //! * failed work (a singularity, no convergence, a limit that cannot be met, a failed verification): exit 1.
 //!
-//! Every bad-input variant names the offending key in the dotted form of interface.md
+//! Every bad-input variant names the offending key in the dotted form of docs/scenario.md
 //! (`arms.1.links.2.mass`), so a user can find it in the file.
 
 use std::path::PathBuf;
 
-/// The kind of singularity met while planning (physics.md §4).
+/// The kind of singularity met while planning (docs/model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SingularKind {
-    /// σ_min(J_g)/σ_max(J_g) fell below its threshold: an arm is stretched or folded.
+    /// An arm's attitude-fixed linear rows (row-scaled) lost rank: the arm is stretched or folded.
     Jacobian,
-    /// |Ĩ^d|/|Ĩ_be| fell below its threshold: the end-effector angular velocities can no longer
-    /// absorb the momentum.
+    /// The row-scaled C = [J_v; Ĩ_bm] lost rank while the arms' rows did not: no joint motion
+    /// that moves the end-effectors as asked is reactionless.
     Dependent,
+    /// W = J_ω N lost rank: ζ̇ no longer fixes the motion (the robot itself is regular).
+    ZetaLaw,
 }
 
 impl SingularKind {
@@ -25,6 +27,7 @@ impl SingularKind {
         match self {
             SingularKind::Jacobian => "singular_jacobian",
             SingularKind::Dependent => "singular_dependent",
+            SingularKind::ZetaLaw => "degenerate_zeta_law",
         }
     }
 }
@@ -48,7 +51,7 @@ pub enum Error {
     /// A command-line argument is malformed (e.g. a `--set` without `=`).
     #[error("{0}")]
     Argument(String),
-    /// The planner met a singularity (physics.md §4) at time `t`.
+    /// The planner met a singularity (docs/model.md §4) at time `t`.
     #[error("{} at t = {t:.4} s: {detail}", kind.status())]
     Singular { kind: SingularKind, t: f64, detail: String },
     /// Planning failed for another reason (no convergence, an impossible bound set, a
@@ -85,7 +88,7 @@ impl Error {
         )
     }
 
-    /// The process exit status interface.md assigns to this error.
+    /// The process exit status docs/outputs.md assigns to this error.
     pub fn exit_code(&self) -> i32 {
         if self.is_bad_input() { 2 } else { 1 }
     }

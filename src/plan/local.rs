@@ -1,13 +1,22 @@
-//! The local planner (Section IV-A, eq. 13): at each instant ζ̇ minimizes the kinetic energy.
-//! θ̇ = b + Gζ̇ is affine in ζ̇, so KE = ½ζ̇ᵀMζ̇ + cᵀζ̇ + const (M = GᵀHG, c = GᵀHb) and the
-//! minimizer has a closed form, the minimum-norm one. With `optimal.zeta_bound` or
-//! `optimal.joint_rate_limit` it is a small QP (physics.md §6):
-//! minimize ½ζ̇ᵀMζ̇ + cᵀζ̇ subject to |ζ̇_k| ≤ B and |b_i + (Gζ̇)_i| ≤ L, solved by clarabel,
-//! then the minimum-norm minimizer is taken along d̂ (the only direction that leaves KE and θ̇
-//! unchanged). So that θ̈ stays exact, the solution is recomputed from the KKT system of its
-//! active set, [[M + s d̂d̂ᵀ, Aᵀ], [A, 0]] (or [[M, Aᵀ], [A, 0]] when a ζ̇ bound stopped the
-//! minimum-norm shift and pins the d̂ component itself), in the scalar of the evaluation (dual
-//! numbers carry the derivative); for a fixed active set that is the exact solution map.
+//! The local planner (Section IV-A, eq. 13): at each instant the motion of least kinetic energy.
+//!
+//! The reactionless motions that move the end-effectors as asked are θ̇ = θ_p + N y (y ∈ R^d, the
+//! joint-space law of docs/planners.md), so the planner minimizes KE = ½θ̇ᵀHθ̇ over the whole null
+//! space: y* = −(NᵀHN)⁻¹NᵀHθ_p, regular wherever C has full rank, whatever J_ω N does. The `zeta`
+//! columns hold the minimum-norm ζ̇ whose law gives that motion: ζ̇ = P_W J_ω θ̇ (P_W the projector
+//! onto range(W), W = J_ω N). For d < A that is the paper's minimum-norm minimizer of eq. (13).
+//!
+//! With `optimal.zeta_bound` or `optimal.joint_rate_limit` it is a small QP (docs/model.md §6) in
+//! coordinates v of the motion: v = y, and for d < A also κ, the component of ζ̇ along the unit
+//! vector K ⟂ range(W), which does not move the robot (ζ̇ = P_W J_ω θ_p + W y + K κ):
+//! minimize ½vᵀMv + cᵀv subject to |ζ̇_k| ≤ B and |θ̇_i| ≤ L, solved by clarabel, then the
+//! minimum-norm ζ̇ is taken along κ. So that θ̈ stays exact, the solution is recomputed from the KKT
+//! system of its active set, [[M + s e_κe_κᵀ, Aᵀ], [A, 0]] (or [[M, Aᵀ], [A, 0]] when a ζ̇ bound
+//! stopped the minimum-norm shift and pins κ itself), in the scalar of the evaluation (dual numbers
+//! carry the derivative); for a fixed active set that is the exact solution map.
+//!
+//! On a reference null-space basis ([`ControlKind::Basis`], the optimal planner's control when
+//! d = A) the reported ζ̇ is the control u with NᵀB u = y, so that the guess it gives is exact.
 
 use std::time::Instant;
 
@@ -17,18 +26,184 @@ use crate::error::Result;
 use crate::linalg::Lu;
 use crate::model::Scalar;
 use crate::qp::{Qp, QpStatus};
-use crate::reactionless::{Affine, Problem, ZetaLaw, plan_law};
+use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw, plan_law};
 
 /// Instantaneous KE minimum.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Local;
 
-/// The unbounded law: ζ̇ = argmin ½ θ̇ᵀHθ̇, minimum norm.
+/// The motion's coordinates v at one configuration: θ̇ = b + G v and ζ̇ = z0 + Z v, with the
+/// kinetic energy ½vᵀMv + cᵀv + const.
+pub struct Coordinates<D> {
+    /// θ̇ at v = 0 (θ_p)
+    pub b: Vec<D>,
+    /// columns of ∂θ̇/∂v (n-vectors)
+    pub g: Vec<Vec<D>>,
+    /// ζ̇ at v = 0
+    pub z0: Vec<D>,
+    /// columns of ∂ζ̇/∂v (A-vectors)
+    pub z: Vec<Vec<D>>,
+    /// the coordinate κ that moves ζ̇ only (d < A)
+    pub kernel: Option<usize>,
+    /// M, row-major (zero row and column for κ), and c
+    pub m: Vec<D>,
+    pub c: Vec<D>,
+}
+
+impl<D: Scalar> Coordinates<D> {
+    /// The coordinates of the configuration of `part` (formed to the full extent).
+    pub fn new(part: &Partition<D>) -> Coordinates<D> {
+        let zero = D::c(0.0);
+        let (n, a, d) = (part.inertia.n, part.arms(), part.nullity());
+        let w = part.hand_null();
+        let wtp = part.hand_particular();
+        let columns: Vec<Vec<D>> = (0..d).map(|c| (0..n).map(|i| part.null[i * d + c]).collect()).collect();
+        let w_col = |c: usize| -> Vec<D> { (0..a).map(|k| w[k * d + c]).collect() };
+        let (z0, mut z, kernel) = match part.control() {
+            ControlKind::Basis => {
+                // y = y* + NᵀB u, so u = (NᵀB)⁻¹ (y − y*) (d = A)
+                let inv = inverse(part.control_gain_matrix(), a);
+                let offset = part.control_offset();
+                let z0 = (0..a).map(|k| -(0..d).fold(zero, |s, c| s + inv[k * a + c] * offset[c])).collect();
+                let z = (0..d).map(|c| (0..a).map(|k| inv[k * a + c]).collect()).collect();
+                (z0, z, None)
+            }
+            ControlKind::Zeta if d < a => {
+                let k = kernel_vector(w, a, d);
+                let along = k.iter().zip(wtp).fold(zero, |s, (&x, &y)| s + x * y);
+                let z0 = wtp.iter().zip(&k).map(|(&x, &y)| x - y * along).collect();
+                let z: Vec<Vec<D>> = (0..d).map(w_col).collect();
+                (z0, z, Some((d, k)))
+            }
+            ControlKind::Zeta => (wtp.to_vec(), (0..d).map(w_col).collect(), None),
+        };
+        let mut g = columns;
+        let kernel = kernel.map(|(index, k)| {
+            z.push(k);
+            g.push(vec![zero; n]);
+            index
+        });
+        let nv = g.len();
+        let hg: Vec<Vec<D>> = g.iter().map(|col| part.inertia.h_times(col)).collect();
+        let b = part.particular_rates().to_vec();
+        let dot = |x: &[D], y: &[D]| x.iter().zip(y).fold(zero, |s, (&p, &q)| s + p * q);
+        let mut m = vec![zero; nv * nv];
+        for r in 0..nv {
+            for k in 0..nv {
+                m[r * nv + k] = dot(&g[r], &hg[k]);
+            }
+        }
+        let c = hg.iter().map(|col| dot(col, &b)).collect();
+        Coordinates { b, g, z0, z, kernel, m, c }
+    }
+
+    /// Number of coordinates.
+    pub fn len(&self) -> usize {
+        self.g.len()
+    }
+
+    /// Whether there are none (an arm of three links alone: d = 0 and one arm).
+    pub fn is_empty(&self) -> bool {
+        self.g.is_empty()
+    }
+
+    /// M + s e_κe_κᵀ with s = tr(M)/len: regular, and equal to M on the coordinates that move
+    /// the robot. Minimizing with it in place of M picks, among the minimizers of KE, κ = 0 where
+    /// the constraints allow: the minimum-norm ζ̇.
+    pub fn regularized(&self) -> Vec<D> {
+        let nv = self.len();
+        let mut out = self.m.clone();
+        if let Some(k) = self.kernel {
+            let trace: f64 = (0..nv).map(|r| self.m[r * nv + r].val()).sum();
+            out[k * nv + k] += D::c(if trace > 0.0 { trace / nv as f64 } else { 1.0 });
+        }
+        out
+    }
+
+    /// The unconstrained minimizer: (M + s e_κe_κᵀ) v = −c.
+    pub fn minimizer(&self) -> Vec<D> {
+        let nv = self.len();
+        let rhs: Vec<D> = self.c.iter().map(|&x| -x).collect();
+        match Lu::new(self.regularized(), nv) {
+            Some(lu) if nv > 0 => lu.solve(&rhs),
+            _ => vec![D::c(0.0); nv],
+        }
+    }
+
+    /// θ̇ and ζ̇ at v.
+    pub fn write(&self, v: &[D], zeta: &mut Vec<D>, dq: &mut Vec<D>) {
+        affine_into(&self.b, &self.g, v, dq);
+        affine_into(&self.z0, &self.z, v, zeta);
+    }
+}
+
+/// out = base + Σ_j cols[j] v_j.
+fn affine_into<D: Scalar>(base: &[D], cols: &[Vec<D>], v: &[D], out: &mut Vec<D>) {
+    out.clear();
+    out.extend_from_slice(base);
+    for (col, &x) in cols.iter().zip(v) {
+        for (o, &c) in out.iter_mut().zip(col) {
+            *o += c * x;
+        }
+    }
+}
+
+/// The unit vector K ⟂ range(W) for W of A × (A − 1): the generalized cross product of W's
+/// columns, K_i = (−1)^i det(W without row i), normalized (zero where W loses rank).
+fn kernel_vector<D: Scalar>(w: &[D], a: usize, d: usize) -> Vec<D> {
+    debug_assert_eq!(d + 1, a);
+    let zero = D::c(0.0);
+    let mut k: Vec<D> = (0..a)
+        .map(|i| {
+            let minor: Vec<D> = (0..a).filter(|&r| r != i).flat_map(|r| w[r * d..(r + 1) * d].iter().copied()).collect();
+            let det = if d == 0 { D::c(1.0) } else { Lu::new(minor, d).map_or(zero, |lu| lu.det()) };
+            if i % 2 == 0 { det } else { -det }
+        })
+        .collect();
+    let norm2 = k.iter().fold(zero, |s, &x| s + x * x);
+    if norm2.val() > 0.0 {
+        let inv = norm2.sqrt().recip();
+        k.iter_mut().for_each(|x| *x *= inv);
+    }
+    k
+}
+
+/// The inverse of a k × k matrix (row-major), zero where it is exactly singular.
+fn inverse<D: Scalar>(m: &[D], k: usize) -> Vec<D> {
+    let zero = D::c(0.0);
+    let mut inv = vec![zero; k * k];
+    if let Some(lu) = Lu::new(m.to_vec(), k) {
+        for c in 0..k {
+            let mut e = vec![zero; k];
+            e[c] = D::c(1.0);
+            lu.solve_in_place(&mut e);
+            for r in 0..k {
+                inv[r * k + c] = e[r];
+            }
+        }
+    }
+    inv
+}
+
+/// The unbounded law: the motion of least KE, the minimum-norm ζ̇ reported.
 pub struct LocalMin;
 
 impl ZetaLaw for LocalMin {
-    fn zeta<D: Scalar>(&self, _: &Problem, affine: &Affine<D>, _: D) -> Vec<D> {
-        affine.local_minimizer()
+    fn feedback<D: Scalar>(
+        &self,
+        _: &Problem,
+        part: &Partition<D>,
+        _: D,
+        zeta: &mut Vec<D>,
+        dq: &mut Vec<D>,
+    ) -> std::result::Result<(), PartitionFailure> {
+        let coords = Coordinates::new(part);
+        coords.write(&coords.minimizer(), zeta, dq);
+        Ok(())
+    }
+
+    fn needs_zeta_law(&self) -> bool {
+        false
     }
 }
 
@@ -38,51 +213,41 @@ pub struct LocalBounded {
     pub joint_rate_limit: Option<f64>,
 }
 
-/// One linear constraint row·ζ̇ ≤ rhs, generic in the scalar.
+/// One linear constraint row·v ≤ rhs, generic in the scalar.
 struct Row<D> {
     coef: Vec<D>,
     rhs: D,
 }
 
 impl LocalBounded {
-    fn rows<D: Scalar>(&self, affine: &Affine<D>) -> Vec<Row<D>> {
-        let a = affine.g.len();
+    fn rows<D: Scalar>(&self, coords: &Coordinates<D>) -> Vec<Row<D>> {
         let mut rows = Vec::new();
-        if let Some(b) = self.zeta_bound {
-            for k in 0..a {
+        // sign·(base_i + Σ_j cols[j]_i v_j) ≤ limit
+        let mut push = |base: &[D], cols: &[Vec<D>], limit: f64| {
+            for i in 0..base.len() {
                 for sign in [1.0, -1.0] {
-                    let mut coef = vec![D::c(0.0); a];
-                    coef[k] = D::c(sign);
-                    rows.push(Row { coef, rhs: D::c(b) });
+                    let coef = cols.iter().map(|col| col[i] * sign).collect();
+                    rows.push(Row { coef, rhs: D::c(limit) - base[i] * sign });
                 }
             }
+        };
+        if let Some(b) = self.zeta_bound {
+            push(&coords.z0, &coords.z, b);
         }
         if let Some(l) = self.joint_rate_limit {
-            for i in 0..affine.b.len() {
-                for sign in [1.0, -1.0] {
-                    // sign·(b_i + Σ_k G_ik ζ_k) ≤ L
-                    let coef = affine.g.iter().map(|col| col[i] * sign).collect();
-                    rows.push(Row { coef, rhs: D::c(l) - affine.b[i] * sign });
-                }
-            }
+            push(&coords.b, &coords.g, l);
         }
         rows
     }
-}
 
-impl ZetaLaw for LocalBounded {
-    fn zeta<D: Scalar>(&self, _: &Problem, affine: &Affine<D>, _: D) -> Vec<D> {
-        let a = affine.g.len();
-        if a == 1 {
-            return vec![D::c(0.0)];
-        }
-        let (mm, c) = affine.ke_quadratic();
-        let rows = self.rows(affine);
-        // 1. the QP on the real parts
-        let mut qp = Qp { n: a, q: c.iter().map(|x| x.val()).collect(), ..Qp::default() };
-        for r in 0..a {
-            for k in r..a {
-                qp.p.push(r, k, mm[r * a + k].val());
+    /// The QP's solution on the real parts, shifted along κ to the minimum-norm ζ̇ the bounds
+    /// allow, and whether a ζ̇ bound stopped that shift. None when no v meets the bounds.
+    fn solve_values<D: Scalar>(&self, coords: &Coordinates<D>, rows: &[Row<D>]) -> Option<(Vec<f64>, bool)> {
+        let nv = coords.len();
+        let mut qp = Qp { n: nv, q: coords.c.iter().map(|x| x.val()).collect(), ..Qp::default() };
+        for r in 0..nv {
+            for k in r..nv {
+                qp.p.push(r, k, coords.m[r * nv + k].val());
             }
         }
         for (j, row) in rows.iter().enumerate() {
@@ -93,32 +258,61 @@ impl ZetaLaw for LocalBounded {
         }
         let sol = qp.solve();
         if !matches!(sol.status, QpStatus::Solved | QpStatus::AlmostSolved) {
-            // no ζ̇ meets the bounds here: take the unbounded minimizer; the written plan's
-            // bound check then reports limit_violated
-            return affine.local_minimizer();
+            return None;
         }
-        // 2. the minimum-norm minimizer along d̂ (the zeta rows are the only ones d̂ moves)
-        let d: Vec<f64> = affine.d_hat.iter().map(|x| x.val()).collect();
-        let mut z = sol.x.clone();
-        let along: f64 = z.iter().zip(&d).map(|(x, y)| x * y).sum();
+        let mut v = sol.x;
+        let Some(kappa) = coords.kernel else { return Some((v, false)) };
+        // the minimum-norm ζ̇ along κ (the zeta rows are the only ones κ moves)
+        let along = v[kappa];
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         if let Some(b) = self.zeta_bound {
-            for k in 0..a {
-                if d[k].abs() > 1e-14 {
-                    let (p, q) = ((-b - z[k]) / d[k], (b - z[k]) / d[k]);
+            for (k, dk) in coords.z[kappa].iter().map(|x| x.val()).enumerate() {
+                if dk.abs() > 1e-14 {
+                    let zk = coords.z0[k].val() + coords.z.iter().zip(&v).map(|(col, x)| col[k].val() * x).sum::<f64>();
+                    let (p, q) = ((-b - zk) / dk, (b - zk) / dk);
                     lo = lo.max(p.min(q));
                     hi = hi.min(p.max(q));
                 }
             }
         }
         let alpha = if lo <= hi { (-along).clamp(lo, hi) } else { 0.0 };
-        // when the bounds stop the minimum-norm shift, a ζ̇ bound pins the d̂ component and the
-        // regularization would no longer be neutral
-        let clamped = alpha != -along;
-        for k in 0..a {
-            z[k] += alpha * d[k];
+        v[kappa] += alpha;
+        Some((v, alpha != -along))
+    }
+}
+
+impl ZetaLaw for LocalBounded {
+    fn feedback<D: Scalar>(
+        &self,
+        _: &Problem,
+        part: &Partition<D>,
+        _: D,
+        zeta: &mut Vec<D>,
+        dq: &mut Vec<D>,
+    ) -> std::result::Result<(), PartitionFailure> {
+        let coords = Coordinates::new(part);
+        let v = self.exact(&coords);
+        coords.write(&v, zeta, dq);
+        Ok(())
+    }
+
+    fn needs_zeta_law(&self) -> bool {
+        false
+    }
+}
+
+impl LocalBounded {
+    /// The bounded minimizer in the scalar `D`.
+    fn exact<D: Scalar>(&self, coords: &Coordinates<D>) -> Vec<D> {
+        let nv = coords.len();
+        if nv == 0 {
+            return Vec::new();
         }
-        // 3. the same point from the KKT system of its active set, in D
+        let rows = self.rows(coords);
+        // no v meets the bounds here: take the unbounded minimizer; the written plan's bound
+        // check then reports limit_violated
+        let Some((z, clamped)) = self.solve_values(coords, &rows) else { return coords.minimizer() };
+        // the same point from the KKT system of its active set, in D
         let active: Vec<&Row<D>> = rows
             .iter()
             .filter(|row| {
@@ -127,43 +321,37 @@ impl ZetaLaw for LocalBounded {
                 (lhs - rhs).abs() <= 1e-7 * (1.0 + rhs.abs())
             })
             .collect();
-        let m = a + active.len();
-        let reg = if clamped { mm.clone() } else { affine.regularized(&mm) };
+        let m = nv + active.len();
+        // when a ζ̇ bound stopped the minimum-norm shift it pins κ, and the regularization would
+        // no longer be neutral
+        let reg = if clamped { coords.m.clone() } else { coords.regularized() };
         let mut kkt = vec![D::c(0.0); m * m];
         let mut rhs = vec![D::c(0.0); m];
-        for r in 0..a {
-            for k in 0..a {
-                kkt[r * m + k] = reg[r * a + k];
+        for r in 0..nv {
+            for k in 0..nv {
+                kkt[r * m + k] = reg[r * nv + k];
             }
-            rhs[r] = -c[r];
+            rhs[r] = -coords.c[r];
         }
         for (j, row) in active.iter().enumerate() {
-            for k in 0..a {
-                kkt[(a + j) * m + k] = row.coef[k];
-                kkt[k * m + a + j] = row.coef[k];
+            for k in 0..nv {
+                kkt[(nv + j) * m + k] = row.coef[k];
+                kkt[k * m + nv + j] = row.coef[k];
             }
-            rhs[a + j] = row.rhs;
+            rhs[nv + j] = row.rhs;
         }
-        match Lu::new(kkt, m) {
-            Some(lu) => {
-                let x = lu.solve(&rhs);
-                let exact: Vec<D> = x[..a].to_vec();
-                // trust the KKT point where it is feasible and reproduces the QP's (a
-                // degenerate or misidentified active set makes it differ); otherwise keep the
-                // QP's values
-                let feasible = rows.iter().all(|row| {
-                    let lhs = row.coef.iter().zip(&exact).fold(0.0, |s, (c, x)| s + c.val() * x.val());
-                    lhs <= row.rhs.val() + 1e-10 * (1.0 + row.rhs.val().abs())
-                });
-                let close = exact.iter().zip(&z).all(|(e, q)| (e.val() - q).abs() <= 1e-6 * (1.0 + q.abs()));
-                if feasible && close {
-                    exact
-                } else {
-                    z.iter().map(|&v| D::c(v)).collect()
-                }
-            }
-            None => z.iter().map(|&v| D::c(v)).collect(),
-        }
+        let fallback = || z.iter().map(|&v| D::c(v)).collect();
+        let Some(lu) = Lu::new(kkt, m) else { return fallback() };
+        let x = lu.solve(&rhs);
+        let exact: Vec<D> = x[..nv].to_vec();
+        // trust the KKT point where it is feasible and reproduces the QP's (a degenerate or
+        // misidentified active set makes it differ); otherwise keep the QP's values
+        let feasible = rows.iter().all(|row| {
+            let lhs = row.coef.iter().zip(&exact).fold(0.0, |s, (c, x)| s + c.val() * x.val());
+            lhs <= row.rhs.val() + 1e-10 * (1.0 + row.rhs.val().abs())
+        });
+        let close = exact.iter().zip(&z).all(|(e, q)| (e.val() - q).abs() <= 1e-6 * (1.0 + q.abs()));
+        if feasible && close { exact } else { fallback() }
     }
 }
 

@@ -6,7 +6,7 @@ use super::metrics::{self, Objective};
 use super::{PlanOptions, PlanOutput, Planner};
 use crate::error::Result;
 use crate::model::Scalar;
-use crate::reactionless::{Affine, Problem, ZetaLaw, plan_law};
+use crate::reactionless::{Problem, ZetaLaw, plan_law};
 
 /// ζ̇ = `plan.zeta` at every instant.
 #[derive(Debug, Clone, Copy, Default)]
@@ -16,10 +16,6 @@ pub struct Nominal;
 pub struct Constant<'a>(pub &'a [f64]);
 
 impl ZetaLaw for Constant<'_> {
-    fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, _: D) -> Vec<D> {
-        self.0.iter().map(|&z| D::c(z)).collect()
-    }
-
     fn open_loop_into<D: Scalar>(&self, _: D, zeta: &mut Vec<D>) -> bool {
         zeta.clear();
         zeta.extend(self.0.iter().map(|&z| D::c(z)));

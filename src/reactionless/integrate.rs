@@ -1,13 +1,14 @@
-//! Drift-free integration of θ (physics.md §5): classical fixed-step RK4 on
-//! θ̇ = J_g⁺ ṫ_e(ṫ^i(θ, t), ζ̇), with ṫ^i carrying the tracking feedback K (x_ref − x_e), so
+//! Drift-free integration of θ (docs/model.md §5): classical fixed-step RK4 on
+//! θ̇ = θ̇(θ, ṫ^i(θ, t), ζ̇) of the joint-space law, with ṫ^i carrying the tracking feedback K (x_ref − x_e), so
 //! integration error does not accumulate. Between two output times the step is their spacing
 //! divided into the fewest equal substeps of at most `max_step` ([`MAX_STEP`] for written plans).
-//! Both singularities are watched at every step ([`SingularityMonitor`]).
+//! The singularity measures are checked at every stage, the determinant signs at every step
+//! ([`SingularityMonitor`]).
 
 use super::{Extent, Partition, Problem, SingularityMonitor, ZetaLaw, partition_error};
 use crate::error::{Error, Result};
 
-/// s, the largest integration step of a written plan whatever `samples` asks for (physics.md §5).
+/// s, the largest integration step of a written plan whatever `samples` asks for (docs/model.md §5).
 pub const MAX_STEP: f64 = 0.01;
 
 /// rad, the largest change of any joint angle over one RK4 step. Beyond it the fixed step no
@@ -81,8 +82,10 @@ pub fn integrate_each<L: ZetaLaw>(
     let mut stage = Partition::empty();
     let (mut k1, mut k2, mut k3, mut k4) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let (mut zeta, mut zeta_stage) = (Vec::new(), Vec::new());
+    let zeta_law = law.needs_zeta_law();
     let mut rate = |th: &[f64], t: f64, k: &mut Vec<f64>| -> Result<()> {
-        problem.rates_into(law, th, t, &mut stage, k, &mut zeta_stage, Extent::Rates).map_err(|f| partition_error(f, t))
+        problem.rates_into(law, th, t, &mut stage, k, &mut zeta_stage, Extent::Rates).map_err(|f| partition_error(f, t))?;
+        SingularityMonitor::check_stage(problem, &stage, t, zeta_law)
     };
     let mut monitor = SingularityMonitor::new();
     let mut tmp = vec![0.0; n];
@@ -93,7 +96,7 @@ pub fn integrate_each<L: ZetaLaw>(
         for s in 0..substeps {
             let t = t0 + h * s as f64;
             problem.rates_into(law, &theta, t, &mut first, &mut k1, &mut zeta, Extent::Rates).map_err(|f| partition_error(f, t))?;
-            monitor.check(problem, &first, t)?;
+            monitor.check(problem, &first, t, zeta_law)?;
             if s == 0 {
                 sink(i, &theta, &k1);
             }

@@ -1,35 +1,67 @@
-//! The reactionless core shared by every planner (physics.md §3–5): the task reference of
-//! eqs. (10)–(11), coordinate partitioning (eqs. 7–9, 14), the singularity measures, and the
-//! drift-free integration that turns a ζ̇ law into a sampled plan.
+//! The reactionless core shared by every planner (docs/model.md §3–5): the task reference of
+//! eqs. (10)–(11), the reactionless law in joint space (eqs. 7–9, 14), the singularity measures,
+//! and the drift-free integration that turns a ζ̇ law into a sampled plan.
 
 pub mod integrate;
+pub mod null_basis;
 pub mod partition;
 pub mod reference;
 pub mod sample;
 
 use crate::error::{Error, Result};
+use crate::linalg::Lu;
 use crate::model::{Kinematics, Model, Scalar};
 use crate::scenario::Scenario;
 
 pub use integrate::{Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times};
-pub use partition::{Affine, Extent, Partition, PartitionFailure, affine_rates, jacobian_ratio, partition};
+pub use null_basis::NullReference;
+pub use partition::{Affine, ControlKind, Extent, Partition, PartitionFailure, affine_rates, partition};
 pub use reference::Quintic;
 pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, sample_plan};
 
 /// How a planner chooses ζ̇ at each instant. Generic in the scalar so the same law yields exact
 /// time derivatives (θ̈) when evaluated on dual numbers. `Sync`: the samples of a plan are taken in
 /// parallel.
+///
+/// An open-loop law (the nominal constant, the optimal spline) gives ζ̇ as a function of time
+/// ([`ZetaLaw::open_loop_into`]) and θ̇ follows from the partition's ζ̇ law. A feedback law (the
+/// local minimum) looks at the configuration and sets θ̇ itself ([`ZetaLaw::feedback`]).
 pub trait ZetaLaw: Sync {
-    /// ζ̇ at time `t` for the configuration whose affine rate map is `affine`.
-    fn zeta<D: Scalar>(&self, problem: &Problem, affine: &Affine<D>, t: D) -> Vec<D>;
-
-    /// ζ̇ at time `t` written into `zeta` when the law does not look at the configuration
-    /// (open-loop laws: the nominal constant, the optimal spline); the core then forms θ̇ for that
-    /// ζ̇ directly, one solve with J_g instead of the affine map's 1 + A. False (the default, and
-    /// `zeta` untouched) for feedback laws.
+    /// ζ̇ at time `t` written into `zeta` for an open-loop law; false (the default, and `zeta`
+    /// untouched) for a feedback law.
     fn open_loop_into<D: Scalar>(&self, _t: D, _zeta: &mut Vec<D>) -> bool {
         false
     }
+
+    /// A feedback law's ζ̇ and θ̇ at the configuration of `part` (formed to [`Extent::Full`]).
+    /// The default serves open-loop laws: their ζ̇ through the partition's law.
+    fn feedback<D: Scalar>(
+        &self,
+        _problem: &Problem,
+        part: &Partition<D>,
+        t: D,
+        zeta: &mut Vec<D>,
+        dq: &mut Vec<D>,
+    ) -> std::result::Result<(), PartitionFailure> {
+        self.open_loop_into(t, zeta);
+        part.rates_into(zeta, dq)
+    }
+
+    /// Whether ζ̇ fixes the motion, so that a degenerate ζ̇ law (W = J_ω N losing rank) stops
+    /// this law. True for open-loop laws; the local minimum sets the null-space motion directly.
+    fn needs_zeta_law(&self) -> bool {
+        true
+    }
+}
+
+/// How ζ̇ sets the null-space motion of a problem (docs/planners.md "The reactionless law").
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum Control {
+    /// The paper's ζ̇ of eq. (9).
+    #[default]
+    Zeta,
+    /// Coordinates on a reference null-space basis B(t) ([`ControlKind::Basis`]).
+    Reference(std::sync::Arc<NullReference>),
 }
 
 /// A scenario prepared for planning: the model, the fixed base attitude, the fixed system CoM
@@ -50,6 +82,8 @@ pub struct Problem<'a> {
     pub horizon: f64,
     /// output rows
     pub samples: usize,
+    /// how ζ̇ sets the null-space motion ([`Control::Zeta`] unless a planner chooses otherwise)
+    pub control: Control,
 }
 
 impl<'a> Problem<'a> {
@@ -81,7 +115,13 @@ impl<'a> Problem<'a> {
             gain: scenario.plan.feedback_gain,
             horizon,
             samples: scenario.plan.samples,
+            control: Control::Zeta,
         }
+    }
+
+    /// The same problem with ζ̇ setting the null-space motion as `control` says.
+    pub fn with_control(&self, control: Control) -> Problem<'a> {
+        Problem { control, ..self.clone() }
     }
 
     /// Output sample times t_i = i·T/(samples − 1).
@@ -94,7 +134,7 @@ impl<'a> Problem<'a> {
         (0..self.samples).map(|i| self.sample_time(i)).collect()
     }
 
-    /// Independent velocities ṫ^i = ẋ_ref(t) + K (x_ref(t) − x_e(θ)) (physics.md §5).
+    /// Independent velocities ṫ^i = ẋ_ref(t) + K (x_ref(t) − x_e(θ)) (docs/model.md §5).
     pub fn independent<D: Scalar>(&self, kin: &Kinematics<D>, t: D, v: &mut Vec<D>) {
         v.clear();
         for (j, q) in self.reference.iter().enumerate() {
@@ -106,7 +146,9 @@ impl<'a> Problem<'a> {
 
     /// The partitioning at (θ, t).
     pub fn partition<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Partition<D>, PartitionFailure> {
-        partition(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v))
+        let mut part = Partition::empty();
+        self.partition_into(&mut part, theta, t, Extent::Full)?;
+        Ok(part)
     }
 
     /// The partitioning at (θ, t) in place of `part`'s (its storage reused), to the given extent.
@@ -117,17 +159,34 @@ impl<'a> Problem<'a> {
         t: D,
         extent: Extent,
     ) -> std::result::Result<(), PartitionFailure> {
-        part.update(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v), extent)
+        match &self.control {
+            Control::Zeta => self.partition_into_for(part, theta, t, extent, None),
+            Control::Reference(reference) => {
+                // the offset of this control is the motion of least kinetic energy, which needs H
+                let basis = reference.at(t);
+                self.partition_into_for(part, theta, t, Extent::Full, Some(&basis))
+            }
+        }
+    }
+
+    /// [`Problem::partition_into`] for the paper's ζ̇ law (`basis` None) or a given basis B.
+    pub fn partition_into_for<D: Scalar>(
+        &self,
+        part: &mut Partition<D>,
+        theta: &[D],
+        t: D,
+        extent: Extent,
+        basis: Option<&[D]>,
+    ) -> std::result::Result<(), PartitionFailure> {
+        part.update(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v), extent, basis)
     }
 
     /// The affine rate map at (θ, t).
     pub fn affine<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Affine<D>, PartitionFailure> {
-        Ok(self.partition(theta, t)?.affine())
+        self.partition(theta, t)?.affine()
     }
 
-    /// The partitioning, ζ̇ and θ̇ under a law at (θ, t). An open-loop law's θ̇ is
-    /// J_g⁺(ṫ_e⁰ + Pζ̇) ([`Partition::rates`]); a feedback law's is b + Gζ̇ from the affine map it
-    /// chose ζ̇ on (the two agree to round-off).
+    /// The partitioning, ζ̇ and θ̇ under a law at (θ, t).
     pub fn rates<D: Scalar, L: ZetaLaw>(
         &self,
         law: &L,
@@ -142,8 +201,7 @@ impl<'a> Problem<'a> {
 
     /// [`Problem::rates`] in place of `part`, `dq` and `zeta` (their storage reused). With
     /// [`Extent::Rates`] an open-loop law's partition is formed for the rates only (an
-    /// integration stage); a feedback law, which chooses ζ̇ on the affine map and the inertia,
-    /// always gets the whole one.
+    /// integration stage); a feedback law, which needs the inertia, always gets the whole one.
     // the workspace and the two output buffers are separate arguments so that callers keep
     // each where it lives (an RK4 stage's rates, a sample's dual buffers)
     #[allow(clippy::too_many_arguments)]
@@ -159,163 +217,199 @@ impl<'a> Problem<'a> {
     ) -> std::result::Result<(), PartitionFailure> {
         if law.open_loop_into(t, zeta) {
             self.partition_into(part, theta, t, extent)?;
-            part.rates_into(zeta, dq);
-            return Ok(());
+            return part.rates_into(zeta, dq);
         }
         self.partition_into(part, theta, t, Extent::Full)?;
-        let affine = std::mem::take(part).affine();
-        *zeta = law.zeta(self, &affine, t);
-        *dq = affine.rates(zeta);
-        *part = affine.part;
-        Ok(())
+        law.feedback(self, part, t, zeta, dq)
     }
 }
 
-/// Watches both singularities of physics.md §4 along an integration: the scale-free measures
-/// σ_min(J_g)/σ_max(J_g) and |Ĩ^d|/|Ĩ_be| against `plan.jacobian_threshold` and
-/// `plan.dependent_threshold` at every step, and — because a path can cross a singularity
-/// between two steps while both measures stay well above any threshold at the steps — a change
-/// of sign of det J_g (square J_g) or of the scalar Ĩ^d (one arm) between consecutive steps.
+/// Watches the singularities that are real (docs/planners.md "Singularities"), each through its
+/// scale-free measure against its threshold:
+/// * `singular_jacobian`: an arm's attitude-fixed linear rows, row-scaled, σ_min/σ_max below
+///   `plan.jacobian_threshold` (a stretched or folded arm);
+/// * `singular_dependent`: the row-scaled C = [J_v; Ĩ_bm], σ_min/σ_max below
+///   `plan.dependent_threshold` while the arms' rows are not;
+/// * `degenerate_zeta_law`: σ_min(J_ω N)/σ_max(J_ω) below `plan.zeta_law_threshold`, only for
+///   a law whose ζ̇ fixes the motion under [`ControlKind::Zeta`].
 ///
-/// The Jacobian measure is bounded, not computed, at almost every step: bounds σ_lo ≤ σ_min and
-/// σ_max ≤ σ_hi are taken at an anchor configuration J_a ([`partition::singular_value_bounds`]),
-/// and by Weyl's inequality (|σ_i(J) − σ_i(J_a)| ≤ ‖J − J_a‖₂ ≤ ‖J − J_a‖_F) a later J has
-/// σ_min/σ_max ≥ (σ_lo − Δ)/(σ_hi + Δ) with Δ = ‖J − J_a‖_F, which costs one pass over J. Only
-/// when that falls below the threshold are the bounds re-taken at the present J (and, if they
-/// are still too low, the exact ratio computed), so the verdict is the exact ratio's, always.
+/// [`SingularityMonitor::check_stage`] checks the measures (every integration stage);
+/// [`SingularityMonitor::check`] also follows the signs of the determinants that change sign on
+/// ordinary paths (every step): det(J_ω N) when W is square (d = A), with N carried continuously
+/// (the orientation of each new basis against the last one's), and det C when C is square (d = 0).
 #[derive(Debug, Clone, Default)]
 pub struct SingularityMonitor {
-    det_sign: Option<f64>,
-    dep_sign: Option<f64>,
-    /// J_a and its singular-value bounds (σ_lo, σ_hi)
-    anchor: Option<(Vec<f64>, f64, f64)>,
+    /// the last step's basis N (d = A only) and the sign of det(J_ω N) for the continuous basis
+    null: Option<Vec<f64>>,
+    orientation: f64,
+    hand_sign: Option<f64>,
+    constraint_sign: Option<f64>,
 }
 
 impl SingularityMonitor {
     pub fn new() -> SingularityMonitor {
-        SingularityMonitor::default()
+        SingularityMonitor { orientation: 1.0, ..SingularityMonitor::default() }
     }
 
-    /// σ_min(J_g)/σ_max(J_g) when it may be below `threshold`, None when it certainly is not
-    /// (the same verdict as [`partition::jacobian_ratio_below`], mostly from the anchor's bounds).
-    fn jacobian_ratio_below(&mut self, jg: &[f64], rows: usize, cols: usize, threshold: f64) -> Option<f64> {
-        if let Some((ja, lo, hi)) = &self.anchor {
-            let delta = ja.iter().zip(jg).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
-            if (lo - delta) / (hi + delta) >= threshold {
-                return None;
-            }
-        }
-        match partition::singular_value_bounds(jg, rows, cols) {
-            Some((lo, hi)) if lo / hi >= threshold => {
-                self.anchor = Some((jg.to_vec(), lo, hi));
-                None
-            }
-            _ => {
-                self.anchor = None;
-                Some(jacobian_ratio(jg, rows, cols))
-            }
-        }
-    }
-
-    /// Checks the configuration of `affine`, reached at time `t`.
-    pub fn check(&mut self, problem: &Problem, affine: &Partition<f64>, t: f64) -> Result<()> {
-        use crate::SingularKind::{Dependent, Jacobian};
+    /// The three measures at the configuration of `part`, reached at time `t`.
+    pub fn check_stage<D: Scalar>(problem: &Problem, part: &Partition<D>, t: f64, zeta_law: bool) -> Result<()> {
+        use crate::SingularKind::{Dependent, Jacobian, ZetaLaw};
         let plan = &problem.scenario.plan;
-        let n = problem.model.n_joints();
-        let ratio = self.jacobian_ratio_below(&affine.jg, 3 * problem.model.n_arms(), n, plan.jacobian_threshold);
-        if let Some(ratio) = ratio.filter(|&r| r < plan.jacobian_threshold) {
-            let detail = format!(
-                "sigma_min(J_g)/sigma_max(J_g) = {ratio:.3e} is below plan.jacobian_threshold = {:.1e}",
-                plan.jacobian_threshold
-            );
-            return Err(Error::Singular { kind: Jacobian, t, detail });
+        for k in 0..problem.model.n_arms() {
+            let ratio = part.arm_ratio(k);
+            if !(ratio >= plan.jacobian_threshold) {
+                let detail = format!(
+                    "arm {}: sigma_min/sigma_max of its attitude-fixed linear rows = {ratio:.3e} is below \
+                     plan.jacobian_threshold = {:.1e} (the arm is stretched or folded)",
+                    k + 1,
+                    plan.jacobian_threshold
+                );
+                return Err(Error::Singular { kind: Jacobian, t, detail });
+            }
         }
-        if affine.dependent_ratio < plan.dependent_threshold {
+        if let Some(ratio) = constraint_ratio_below(part, plan.dependent_threshold) {
             let detail = format!(
-                "|I_d|/|I_be| = {:.3e} is below plan.dependent_threshold = {:.1e}",
-                affine.dependent_ratio, plan.dependent_threshold
+                "sigma_min/sigma_max of the row-scaled C = [J_v; I_bm] = {ratio:.3e} is below \
+                 plan.dependent_threshold = {:.1e} (no joint motion that moves the end-effectors as asked is reactionless)",
+                plan.dependent_threshold
             );
             return Err(Error::Singular { kind: Dependent, t, detail });
         }
-        if let (Some(prev), Some(now)) = (self.det_sign, affine.det_sign)
-            && prev != now
-        {
-            let detail = "det(J_g) changed sign within the step ending here: the path crossed a singular configuration".to_string();
-            return Err(Error::Singular { kind: Jacobian, t, detail });
+        if zeta_law && part.control() == ControlKind::Zeta {
+            if let Some(ratio) = hand_ratio_below(part, plan.zeta_law_threshold) {
+                let detail = format!(
+                    "sigma_min(J_w N)/sigma_max(J_w) = {ratio:.3e} is below plan.zeta_law_threshold = {:.1e}: \
+                     the null-space motion barely turns the hands, so zeta no longer fixes the motion \
+                     (this stops the planners that set the motion through zeta; the local planner is unaffected)",
+                    plan.zeta_law_threshold
+                );
+                return Err(Error::Singular { kind: ZetaLaw, t, detail });
+            }
         }
-        let dep_sign = affine.dependent_sign();
-        if let (Some(prev), Some(now)) = (self.dep_sign, dep_sign)
-            && prev != now
-        {
-            let detail = "I_d changed sign within the step ending here: the path crossed a dependent singularity".to_string();
-            return Err(Error::Singular { kind: Dependent, t, detail });
+        Ok(())
+    }
+
+    /// The measures and the determinant signs at the configuration of `part`, the first stage of
+    /// the step that starts at time `t`.
+    pub fn check<D: Scalar>(&mut self, problem: &Problem, part: &Partition<D>, t: f64, zeta_law: bool) -> Result<()> {
+        Self::check_stage(problem, part, t, zeta_law)?;
+        if let Some(now) = part.constraint_det_sign() {
+            if self.constraint_sign.is_some_and(|prev| prev != now) {
+                let detail = "det(C) changed sign within the step ending here: the path crossed a configuration \
+                              where no joint motion that moves the end-effector as asked is reactionless"
+                    .to_string();
+                return Err(Error::Singular { kind: crate::SingularKind::Dependent, t, detail });
+            }
+            self.constraint_sign = Some(now);
         }
-        self.det_sign = affine.det_sign;
-        self.dep_sign = dep_sign;
+        if zeta_law && part.control() == ControlKind::Zeta {
+            if let Some(det) = part.hand_det_sign() {
+                let null = part.null_values();
+                if let Some(prev) = &self.null {
+                    self.orientation *= basis_orientation(prev, &null, part.nullity());
+                }
+                let now = det * self.orientation;
+                if self.hand_sign.is_some_and(|prev| prev != now) {
+                    let detail = "det(J_w N) changed sign within the step ending here (N carried continuously): \
+                                  zeta no longer fixes the motion there (this stops the planners that set the \
+                                  motion through zeta; the local planner is unaffected)"
+                        .to_string();
+                    return Err(Error::Singular { kind: crate::SingularKind::ZetaLaw, t, detail });
+                }
+                self.null = Some(null);
+                self.hand_sign = Some(now);
+            }
+        }
         Ok(())
     }
 }
 
-/// The error for a partitioning that could not be formed at all at time `t` (an exactly
-/// singular J_g or a vanished Ĩ^d).
+/// sign det(N_prevᵀ N): +1 when the new basis keeps the last one's orientation (the bases of
+/// nearby configurations differ by a near-orthogonal d × d matrix).
+fn basis_orientation(prev: &[f64], now: &[f64], d: usize) -> f64 {
+    let n = now.len() / d.max(1);
+    let mut m = vec![0.0; d * d];
+    for r in 0..d {
+        for c in 0..d {
+            m[r * d + c] = (0..n).map(|i| prev[i * d + r] * now[i * d + c]).sum();
+        }
+    }
+    Lu::new(m, d).map_or(1.0, |lu| if lu.det() < 0.0 { -1.0 } else { 1.0 })
+}
+
+/// σ_min/σ_max of the row-scaled C when it may be below `threshold`, None when it certainly is
+/// not. C_s has R's singular values; σ_max ≤ ‖R‖_F and σ_min ≥ 1/‖R⁻¹‖_F settle almost every
+/// stage, and only below the threshold is the exact ratio computed.
+pub fn constraint_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Option<f64> {
+    let (r, m) = part.constraint_factor();
+    let hi2: f64 = r.iter().map(|x| x * x).sum();
+    // ‖R⁻¹‖_F² by back substitution on the columns of I
+    let mut inv2 = 0.0;
+    let mut x = vec![0.0; m];
+    for c in 0..m {
+        for i in (0..m).rev() {
+            let rhs = if i == c { 1.0 } else { 0.0 };
+            let s = (i + 1..m).fold(rhs, |acc, j| acc - r[i * m + j] * x[j]);
+            x[i] = s / r[i * m + i];
+        }
+        inv2 += x.iter().map(|v| v * v).sum::<f64>();
+    }
+    let lower = 1.0 / (inv2 * hi2).sqrt();
+    if lower >= threshold {
+        return None;
+    }
+    let rr = nalgebra::DMatrix::from_row_slice(m, m, &r);
+    let (lo, hi) = sym_extremes((rr.transpose() * &rr).as_slice(), m);
+    let ratio = if hi > 0.0 { (lo.max(0.0) / hi).sqrt() } else { 0.0 };
+    (!(ratio >= threshold)).then_some(ratio)
+}
+
+/// σ_min(J_ω N)/σ_max(J_ω) when it may be below `threshold`, None when it certainly is not (or
+/// when there is no null space, d = 0). λ_max(J_ωJ_ωᵀ) ≤ its trace settles almost every stage.
+pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Option<f64> {
+    let ratio = |upper: f64, gw: &[f64], s: usize| {
+        let (lo, _) = sym_extremes(gw, s);
+        if upper > 0.0 { (lo.max(0.0) / upper).sqrt() } else { 0.0 }
+    };
+    let (gw, s, gj, a) = part.hand_grams();
+    if s == 0 {
+        return None;
+    }
+    let trace: f64 = (0..a).map(|k| gj[k * a + k]).sum();
+    if ratio(trace, &gw, s) >= threshold {
+        return None;
+    }
+    let exact = ratio(sym_extremes(&gj, a).1, &gw, s);
+    (!(exact >= threshold)).then_some(exact)
+}
+
+/// The extreme eigenvalues (min, max) of a symmetric k × k matrix (row-major): closed form for
+/// k ≤ 2, nalgebra's symmetric eigen-decomposition beyond.
+fn sym_extremes(g: &[f64], k: usize) -> (f64, f64) {
+    match k {
+        0 => (0.0, 0.0),
+        1 => (g[0], g[0]),
+        2 => {
+            let (mean, half) = (0.5 * (g[0] + g[3]), 0.5 * (g[0] - g[3]));
+            let rad = (half * half + g[1] * g[2]).max(0.0).sqrt();
+            (mean - rad, mean + rad)
+        }
+        _ => {
+            let ev = nalgebra::DMatrix::from_row_slice(k, k, g).symmetric_eigenvalues();
+            (ev.min(), ev.max())
+        }
+    }
+}
+
+/// The error for a partitioning, or a ζ̇ law, that could not be formed at all at time `t` (an
+/// exactly rank-deficient C or W).
 pub fn partition_error(failure: PartitionFailure, t: f64) -> Error {
+    use crate::SingularKind::{Dependent, Jacobian, ZetaLaw};
     let (kind, detail) = match failure {
-        PartitionFailure::Jacobian => (crate::SingularKind::Jacobian, "J_g is exactly singular"),
-        PartitionFailure::Dependent => (crate::SingularKind::Dependent, "I_d vanished"),
+        PartitionFailure::Jacobian => (Jacobian, "an arm's attitude-fixed linear rows are exactly rank-deficient"),
+        PartitionFailure::Dependent => (Dependent, "C = [J_v; I_bm] is exactly rank-deficient"),
+        PartitionFailure::ZetaLaw => (ZetaLaw, "J_w N is exactly rank-deficient: zeta does not fix the motion"),
     };
     Error::Singular { kind, t, detail: detail.to_string() }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Along paths of matrices that drift slowly, jump, and run into a singular matrix, the
-    /// anchored Weyl bound gives the verdict of the direct bound-then-exact check at every step.
-    #[test]
-    fn the_anchored_jacobian_bound_gives_the_direct_verdict_at_every_step() {
-        let mut seed = 0x9e3779b97f4a7c15u64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
-        for (rows, cols) in [(6, 6), (6, 7), (3, 3)] {
-            let len = rows * cols;
-            let start: Vec<f64> = (0..len).map(|_| next()).collect();
-            // the end matrix has its last row equal to its first: exactly singular
-            let mut end: Vec<f64> = (0..len).map(|_| next()).collect();
-            for c in 0..cols {
-                end[(rows - 1) * cols + c] = end[c];
-            }
-            for threshold in [1e-4, 1e-2, 0.1] {
-                let mut monitor = SingularityMonitor::new();
-                let (mut carried, mut below) = (0, 0);
-                for step in 0..=2000 {
-                    let s = step as f64 / 2000.0;
-                    let mut j: Vec<f64> = start.iter().zip(&end).map(|(a, b)| a + s * (b - a)).collect();
-                    if step % 500 == 250 {
-                        // a jump the anchor must not survive
-                        j.iter_mut().for_each(|x| *x *= -3.0);
-                    }
-                    let direct = partition::jacobian_ratio_below(&j, rows, cols, threshold).filter(|&r| r < threshold);
-                    let via = monitor.jacobian_ratio_below(&j, rows, cols, threshold).filter(|&r| r < threshold);
-                    assert_eq!(via.is_some(), direct.is_some(), "{rows}x{cols}, threshold {threshold:e}, step {step}");
-                    if let (Some(a), Some(b)) = (via, direct) {
-                        assert_eq!(a, b);
-                        below += 1;
-                    }
-                    // carried: the anchor was not re-taken here
-                    carried += usize::from(monitor.anchor.as_ref().is_some_and(|(ja, _, _)| *ja != j));
-                }
-                // the path ends singular, so the check must fire; and far above the threshold
-                // (ratios 0.01 to 0.12 here) the anchor carries most steps
-                assert!(below > 0, "{rows}x{cols}: never below {threshold:e}");
-                if threshold == 1e-4 {
-                    assert!(carried > 1000, "{rows}x{cols}: the anchor carried {carried} steps only");
-                }
-            }
-        }
-    }
-}

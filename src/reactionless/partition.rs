@@ -1,41 +1,80 @@
-//! Coordinate partitioning (eqs. 6–9, 14; physics.md §3–4).
+//! The reactionless law in joint space (eqs. 7–9 and 14, computed as docs/planners.md
+//! "The reactionless law" states).
 //!
-//! Ĩ_be = Ĩ_bm J_g⁺ (eq. 6; J_g⁺ = J_g⁻¹ when square, J_gᵀ(J_gJ_gᵀ)⁻¹ when wide) is split into
-//! the independent part Ĩ^i (the 2A end-effector linear velocities) and the dependent part
-//! Ĩ^d (the A angular velocities). Eq. (9):
-//! ṫ^d = −Ĩ^d⁺ Ĩ^i ṫ^i + (E − Ĩ^d⁺ Ĩ^d) ζ̇, and eq. (14): θ̇ = J_g⁺ ṫ_e.
-//! θ̇ is affine in ζ̇: θ̇ = b + G ζ̇, which is what every planner works with.
+//! The task constraint is C θ̇ = [ṫ^i; 0] with C = [J_v; Ĩ_bm]: the 2A end-effector linear rows
+//! (attitude held, base translation for a fixed CoM substituted) and the reactionless row of
+//! eq. (4). Every solution is θ̇ = θ_p + N y, with θ_p the minimum-norm solution and N an
+//! orthonormal basis of null(C) (n × d, d = n − 2A − 1). The free velocity ζ̇ ∈ R^A of eq. (9)
+//! fixes y as the solution of
+//!
+//!     minimize ‖J_ω θ̇ − ζ̇‖²  subject to  J_v θ̇ = ṫ^i,  Ĩ_bm θ̇ = 0,
+//!
+//! which is eq. (9)/(14) wherever J_g is invertible, and stays regular where J_g is singular as
+//! long as C keeps full row rank and W = J_ω N keeps rank min(d, A). With r = ζ̇ − J_ω θ_p:
+//! y = (WᵀW)⁻¹Wᵀ r for d ≤ A, and y = Wᵀ(WWᵀ)⁻¹ r (the least ‖θ̇‖ among the minimizers) for
+//! d > A. θ̇ is affine in ζ̇, θ̇ = b + Gζ̇, and independent of the choice of N.
+//!
+//! C is factored as C_sᵀ = Q [R; 0] (Householder) with C_s = C with unit rows: the same null space
+//! and solution set, and R carries the singular values of the row-scaled C that the singularity
+//! measures read.
 
-use crate::linalg::{Lu, gram_rows, mat_t_vec, mat_vec};
+use crate::linalg::Lu;
 use crate::model::momentum::refill;
 use crate::model::{Inertia, Kinematics, Model, Scalar, generalized_jacobian_into};
 
-/// The partitioning of one configuration before ζ̇ is chosen: the kinematics, inertia and J_g,
-/// the factored J_g (or J_gJ_gᵀ), Ĩ^d and the end-effector velocities for ζ̇ = 0. θ̇ for a given
-/// ζ̇ costs one solve ([`Partition::rates`]); the affine map θ̇ = b + Gζ̇ that feedback laws read
-/// costs A more ([`Partition::affine`]).
+/// How the free velocity ζ̇ ∈ R^A sets the null-space motion y (θ̇ = θ_p + N y).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ControlKind {
+    /// The paper's ζ̇ (eq. 9): y minimizes ‖J_ω θ̇ − ζ̇‖ (least ‖θ̇‖ among the minimizers when
+    /// d > A). Degenerates where W = J_ω N loses rank.
+    #[default]
+    Zeta,
+    /// ζ̇ = u are coordinates, on a reference basis B(t), of the null-space motion away from the
+    /// motion of least kinetic energy y*: θ̇ = θ_p + N (y* + NᵀB(t) u). Regular wherever C has
+    /// full rank and NᵀB stays regular (the optimal planner's control when d = A, where det W
+    /// changes sign on ordinary paths). Needs H: formed to [`Extent::Full`].
+    Basis,
+}
+
+/// The joint-space partitioning of one configuration before ζ̇ is chosen: the kinematics,
+/// inertia and J_g, the factored task constraint, the null-space basis N, θ_p and W = J_ω N.
+/// θ̇ for a given ζ̇ costs a few small products ([`Partition::rates`]); the affine map
+/// θ̇ = b + Gζ̇ costs A more ([`Partition::affine`]).
 #[derive(Debug, Clone)]
 pub struct Partition<D> {
     pub kin: Kinematics<D>,
     pub inertia: Inertia<D>,
-    /// J_g, 3A × n row-major
+    /// J_g (L = 0 substituted), 3A × n row-major: the end-effector velocities of the outputs, and
+    /// J_ω (its angular rows)
     pub jg: Vec<D>,
-    /// LU of J_g (square) or of J_gJ_gᵀ (wide)
-    lu: Lu<D>,
-    wide: bool,
-    /// Ĩ^d (length A) and |Ĩ^d|²
-    d: Vec<D>,
-    dd: D,
-    /// ṫ_e for ζ̇ = 0: the independent velocities and ṫ^d = −Ĩ^d⁺ Ĩ^i ṫ^i
-    te0: Vec<D>,
-    /// the independent velocities ṫ^i, and Ĩ_be (storage kept for the next update)
+    control: ControlKind,
+    /// C_s, m × n row-major (m = 2A + 1): arm k's attitude-fixed linear rows 2k and 2k + 1, then
+    /// Ĩ_bm, each scaled to unit length; after the factorization, the Householder vectors
+    /// (reflector j in row j, entries j..n)
+    qr: Vec<D>,
+    /// the Householder scalars β_j (H_j = I − β_j v_j v_jᵀ)
+    beta: Vec<D>,
+    /// R, m × m upper triangular row-major: C_sᵀ = Q [R; 0]
+    r: Vec<D>,
+    /// the unit rows' scales 1/‖row‖ (length m)
+    scale: Vec<D>,
+    /// N, n × d row-major: the last d columns of Q, an orthonormal basis of null(C)
+    pub null: Vec<D>,
+    /// θ_p, the minimum-norm solution of C θ̇ = [ṫ^i; 0]
+    tp: Vec<D>,
+    /// W = J_ω N, A × d row-major
+    w: Vec<D>,
+    /// J_ω θ_p (length A)
+    wtp: Vec<D>,
+    /// y = offset + gain ζ̇: gain d × A row-major; `zeta_regular` is false when the ζ̇ law has
+    /// an exactly singular W
+    gain: Vec<D>,
+    offset: Vec<D>,
+    wlu: Lu<D>,
+    zeta_regular: bool,
+    /// the independent velocities ṫ^i, and scratch
     ti: Vec<D>,
-    ibe: Vec<D>,
-    /// |Ĩ^d| / |Ĩ_be|, the scale-free measure of the dependent singularity
-    pub dependent_ratio: f64,
-    /// sign of det J_g when J_g is square (a change of sign between two steps means the path
-    /// crossed a Jacobian singularity between them); None when J_g is wide
-    pub det_sign: Option<f64>,
+    work: Vec<D>,
 }
 
 /// The affine joint-rate map θ̇ = b + G ζ̇ at one configuration, and the partitioning it was
@@ -47,8 +86,6 @@ pub struct Affine<D> {
     pub b: Vec<D>,
     /// columns of G = ∂θ̇/∂ζ̇, one n-vector per component of ζ̇
     pub g: Vec<Vec<D>>,
-    /// Ĩ^d / |Ĩ^d| (length A): the direction of ζ̇ that P removes
-    pub d_hat: Vec<D>,
 }
 
 impl<D> std::ops::Deref for Affine<D> {
@@ -67,13 +104,15 @@ pub enum Extent {
     Rates,
 }
 
-/// Why the partitioning could not be formed.
+/// Why the partitioning, or θ̇ under a law, could not be formed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PartitionFailure {
-    /// J_g (or J_g J_gᵀ) has an exactly zero pivot.
+    /// An arm's attitude-fixed linear rows are exactly rank-deficient (a stretched or folded arm).
     Jacobian,
-    /// Ĩ^d vanished.
+    /// C is exactly rank-deficient while the arms' rows are not.
     Dependent,
+    /// W = J_ω N is exactly rank-deficient, so ζ̇ does not fix the motion.
+    ZetaLaw,
 }
 
 /// Builds θ̇ = b + G ζ̇ for the independent velocities [v1x, v1y, v2x, v2y, …] that
@@ -84,7 +123,7 @@ pub fn affine_rates<D: Scalar>(
     theta: &[D],
     independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
 ) -> Result<Affine<D>, PartitionFailure> {
-    Ok(partition(model, phi0, theta, independent)?.affine())
+    partition(model, phi0, theta, independent)?.affine()
 }
 
 /// The partitioning at θ for the independent velocities that `independent` writes.
@@ -95,7 +134,7 @@ pub fn partition<D: Scalar>(
     independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
 ) -> Result<Partition<D>, PartitionFailure> {
     let mut part = Partition::empty();
-    part.update(model, phi0, theta, independent, Extent::Full)?;
+    part.update(model, phi0, theta, independent, Extent::Full, None)?;
     Ok(part)
 }
 
@@ -110,25 +149,52 @@ impl<D: Scalar> Partition<D> {
     /// many configurations (an integration's steps, the Hessian's passes) keep one and update it,
     /// so the model's vectors are allocated once.
     pub fn empty() -> Partition<D> {
-        let zero = D::c(0.0);
         Partition {
             kin: Kinematics::empty(),
             inertia: Inertia::empty(),
             jg: Vec::new(),
-            lu: Lu::empty(),
-            wide: false,
-            d: Vec::new(),
-            dd: zero,
-            te0: Vec::new(),
+            control: ControlKind::Zeta,
+            qr: Vec::new(),
+            beta: Vec::new(),
+            r: Vec::new(),
+            scale: Vec::new(),
+            null: Vec::new(),
+            tp: Vec::new(),
+            w: Vec::new(),
+            wtp: Vec::new(),
+            gain: Vec::new(),
+            offset: Vec::new(),
+            wlu: Lu::empty(),
+            zeta_regular: false,
             ti: Vec::new(),
-            ibe: Vec::new(),
-            dependent_ratio: 0.0,
-            det_sign: None,
+            work: Vec::new(),
         }
     }
 
+    /// Arms.
+    pub fn arms(&self) -> usize {
+        self.wtp.len()
+    }
+
+    /// Rows of C (2A + 1).
+    fn m(&self) -> usize {
+        self.scale.len()
+    }
+
+    /// d = dim null(C) = n − 2A − 1.
+    pub fn nullity(&self) -> usize {
+        self.inertia.n - self.m()
+    }
+
+    /// The control the partition was formed for.
+    pub fn control(&self) -> ControlKind {
+        self.control
+    }
+
     /// Re-partitions at θ in place (the values are those of [`partition`], bit for bit), to the
-    /// given extent. On failure the contents are unusable until the next successful update.
+    /// given extent, for the paper's ζ̇ law (`basis` None) or for coordinates on the reference
+    /// basis B (n × A row-major). On failure the contents are unusable until the next
+    /// successful update.
     pub fn update(
         &mut self,
         model: &Model,
@@ -136,10 +202,12 @@ impl<D: Scalar> Partition<D> {
         theta: &[D],
         independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
         extent: Extent,
+        basis: Option<&[D]>,
     ) -> Result<(), PartitionFailure> {
         let n = model.n_joints();
         let a = model.n_arms();
-        let m = 3 * a;
+        let m = 2 * a + 1;
+        self.control = if basis.is_some() { ControlKind::Basis } else { ControlKind::Zeta };
         self.kin.update(model, phi0, theta);
         independent(&self.kin, &mut self.ti);
         match extent {
@@ -147,116 +215,335 @@ impl<D: Scalar> Partition<D> {
             Extent::Rates => self.inertia.update_coupling(model, &self.kin),
         }
         generalized_jacobian_into(model, &self.kin, &self.inertia, &mut self.jg);
-        let Partition { inertia, jg, lu, wide, d, dd, te0, ti, ibe, dependent_ratio, det_sign, .. } = self;
+        self.fill_constraint(model);
+        self.factor(n, m)?;
+        self.particular(n, m);
+        self.null_basis(n, m);
+        self.hand_rows(n, a);
+        self.control_gain(n, a, basis);
+        Ok(())
+    }
 
-        // J_g⁺ applied to task vectors, and Ĩ_be.
-        *wide = n != m;
-        let factored = if *wide { lu.refactor(&gram_rows(jg, m, n), m) } else { lu.refactor(jg, n) };
-        if !factored {
-            return Err(PartitionFailure::Jacobian);
-        }
-        *det_sign = (!*wide).then(|| lu.det().val().signum());
-        if *wide {
-            lu.solve_into(&mat_vec(jg, m, n, &inertia.ibm), ibe);
-        } else {
-            lu.solve_transpose_into(&inertia.ibm, ibe);
-        }
-
+    /// C_s: the attitude-fixed linear rows of each arm (J_g's linear rows with the base-rate term
+    /// −ẑ×s_e Ĩ_bm/Ĩ_b taken back out) and Ĩ_bm, each scaled to unit length.
+    fn fill_constraint(&mut self, model: &Model) {
+        let n = model.n_joints();
+        let a = model.n_arms();
+        let m = 2 * a + 1;
         let zero = D::c(0.0);
-        d.clear();
-        d.extend((0..a).map(|k| ibe[3 * k + 2]));
-        *dd = d.iter().fold(zero, |s, &x| s + x * x);
-        let be2 = ibe.iter().fold(0.0, |s, x| s + x.val() * x.val());
-        *dependent_ratio = if be2 > 0.0 { (dd.val() / be2).sqrt() } else { 0.0 };
-        if dd.val() == 0.0 || !dd.val().is_finite() {
-            return Err(PartitionFailure::Dependent);
-        }
-        let mut ii = zero;
+        let Partition { kin, inertia, jg, qr, scale, .. } = self;
+        refill(qr, m * n, zero);
+        refill(scale, m, zero);
         for k in 0..a {
-            ii += ibe[3 * k] * ti[2 * k] + ibe[3 * k + 1] * ti[2 * k + 1];
+            let e = kin.ee[k];
+            // ẑ × s_e = (−s_y, s_x)
+            let se = [kin.rho_c[1] - e[1], e[0] - kin.rho_c[0]];
+            for c in 0..n {
+                let w = inertia.ibm[c] / inertia.ib;
+                qr[2 * k * n + c] = jg[3 * k * n + c] + se[0] * w;
+                qr[(2 * k + 1) * n + c] = jg[(3 * k + 1) * n + c] + se[1] * w;
+            }
         }
-        // ṫ_e for ζ̇ = 0
-        refill(te0, m, zero);
-        for k in 0..a {
-            te0[3 * k] = ti[2 * k];
-            te0[3 * k + 1] = ti[2 * k + 1];
-            te0[3 * k + 2] = -d[k] * ii / *dd;
+        qr[2 * a * n..m * n].copy_from_slice(&inertia.ibm);
+        for (row, s) in qr.chunks_exact_mut(n).zip(scale.iter_mut()) {
+            let norm2 = row.iter().fold(zero, |acc, &x| acc + x * x);
+            *s = if norm2.val() > 0.0 { norm2.sqrt().recip() } else { D::c(1.0) };
+            row.iter_mut().for_each(|x| *x *= *s);
+        }
+    }
+
+    /// Householder QR of C_sᵀ (its columns are the rows of `qr`): R into `r`, the reflectors into
+    /// `qr`'s rows. An exactly zero pivot is an exactly rank-deficient C.
+    fn factor(&mut self, n: usize, m: usize) -> Result<(), PartitionFailure> {
+        let zero = D::c(0.0);
+        refill(&mut self.r, m * m, zero);
+        refill(&mut self.beta, m, zero);
+        for j in 0..m {
+            let (done, rest) = self.qr.split_at_mut((j + 1) * n);
+            let v = &mut done[j * n..];
+            let norm2 = v[j..].iter().fold(zero, |acc, &x| acc + x * x);
+            if !(norm2.val() > 0.0) {
+                return Err(self.rank_failure(j));
+            }
+            let norm = norm2.sqrt();
+            // α = −sign(x₀)‖x‖ avoids cancellation in v₀ = x₀ − α
+            let alpha = if v[j].val() >= 0.0 { -norm } else { norm };
+            let v0 = v[j] - alpha;
+            v[j] = v0;
+            // vᵀv = ‖x‖² − 2αx₀ + α² = 2(‖x‖² − αx₀)
+            let beta = (norm2 - alpha * (v0 + alpha)).recip();
+            self.beta[j] = beta;
+            self.r[j * m + j] = alpha;
+            for (k, col) in rest.chunks_exact_mut(n).enumerate() {
+                let s = (j..n).fold(zero, |acc, i| acc + v[i] * col[i]) * beta;
+                for i in j..n {
+                    col[i] -= s * v[i];
+                }
+                self.r[j * m + j + 1 + k] = col[j];
+            }
         }
         Ok(())
+    }
+
+    /// The failure for a zero pivot at column `j` of C_sᵀ: a stretched arm when that column is
+    /// one of an arm's linear rows, which are then parallel; C otherwise.
+    fn rank_failure(&self, j: usize) -> PartitionFailure {
+        if j < self.m() - 1 { PartitionFailure::Jacobian } else { PartitionFailure::Dependent }
+    }
+
+    /// x ← H_j x for the reflector j.
+    fn reflect(&self, j: usize, x: &mut [D]) {
+        let n = x.len();
+        let v = &self.qr[j * n..(j + 1) * n];
+        let s = (j..n).fold(D::c(0.0), |acc, i| acc + v[i] * x[i]) * self.beta[j];
+        for i in j..n {
+            x[i] -= s * v[i];
+        }
+    }
+
+    /// x ← Q x.
+    fn apply_q(&self, x: &mut [D]) {
+        for j in (0..self.m()).rev() {
+            self.reflect(j, x);
+        }
+    }
+
+    /// θ_p = Q [u; 0] with Rᵀu = the scaled right-hand side [ṫ^i; 0].
+    fn particular(&mut self, n: usize, m: usize) {
+        let zero = D::c(0.0);
+        let mut tp = std::mem::take(&mut self.tp);
+        refill(&mut tp, n, zero);
+        for j in 0..m {
+            let rhs = if j + 1 < m { self.ti[j] * self.scale[j] } else { zero };
+            let s = (0..j).fold(rhs, |acc, i| acc - self.r[i * m + j] * tp[i]);
+            tp[j] = s / self.r[j * m + j];
+        }
+        self.apply_q(&mut tp);
+        self.tp = tp;
+    }
+
+    /// N = Q [0; I_d].
+    fn null_basis(&mut self, n: usize, m: usize) {
+        let zero = D::c(0.0);
+        let d = n - m;
+        let mut null = std::mem::take(&mut self.null);
+        let mut col = std::mem::take(&mut self.work);
+        refill(&mut null, n * d, zero);
+        for c in 0..d {
+            refill(&mut col, n, zero);
+            col[m + c] = D::c(1.0);
+            self.apply_q(&mut col);
+            for i in 0..n {
+                null[i * d + c] = col[i];
+            }
+        }
+        self.null = null;
+        self.work = col;
+    }
+
+    /// W = J_ω N, J_ω θ_p, and the factor the ζ̇ law solves with.
+    fn hand_rows(&mut self, n: usize, a: usize) {
+        let zero = D::c(0.0);
+        let d = self.nullity();
+        let Partition { jg, null, tp, w, wtp, .. } = self;
+        refill(w, a * d, zero);
+        refill(wtp, a, zero);
+        for k in 0..a {
+            let row = &jg[(3 * k + 2) * n..(3 * k + 3) * n];
+            for c in 0..d {
+                w[k * d + c] = (0..n).fold(zero, |acc, i| acc + row[i] * null[i * d + c]);
+            }
+            wtp[k] = row.iter().zip(tp.iter()).fold(zero, |acc, (&x, &y)| acc + x * y);
+        }
+    }
+
+    /// The gain and offset of y = offset + gain ζ̇: Nᵀ B and 0 on a reference basis; for the ζ̇
+    /// law S = (WᵀW)⁻¹Wᵀ (d ≤ A) or Wᵀ(WWᵀ)⁻¹ (d > A) and −S J_ω θ_p.
+    fn control_gain(&mut self, n: usize, a: usize, basis: Option<&[D]>) {
+        let zero = D::c(0.0);
+        let d = self.nullity();
+        refill(&mut self.gain, d * a, zero);
+        refill(&mut self.offset, d, zero);
+        if let Some(b) = basis {
+            for r in 0..d {
+                for c in 0..a {
+                    self.gain[r * a + c] = (0..n).fold(zero, |acc, i| acc + self.null[i * d + r] * b[i * a + c]);
+                }
+            }
+            // the offset: the motion of least kinetic energy, y* = −(NᵀHN)⁻¹NᵀHθ_p
+            let (nhn, nhp) = self.null_inertia();
+            self.zeta_regular = self.wlu.refactor(&nhn, d);
+            if self.zeta_regular {
+                self.offset.iter_mut().zip(&nhp).for_each(|(o, &x)| *o = -x);
+                self.wlu.solve_in_place(&mut self.offset);
+            }
+            return;
+        }
+        let gram = self.w_gram();
+        let size = d.min(a);
+        self.zeta_regular = size == 0 || self.wlu.refactor(&gram, size);
+        if !self.zeta_regular {
+            return;
+        }
+        let w = &self.w;
+        let mut col = vec![zero; size];
+        for c in 0..a {
+            // S e_c: (WᵀW)⁻¹ (row c of W)ᵀ, or Wᵀ (WWᵀ)⁻¹ e_c
+            if d <= a {
+                col.iter_mut().enumerate().for_each(|(r, x)| *x = w[c * d + r]);
+                if d > 0 {
+                    self.wlu.solve_in_place(&mut col);
+                }
+                for r in 0..d {
+                    self.gain[r * a + c] = col[r];
+                }
+            } else {
+                col.iter_mut().enumerate().for_each(|(k, x)| *x = if k == c { D::c(1.0) } else { zero });
+                self.wlu.solve_in_place(&mut col);
+                for r in 0..d {
+                    self.gain[r * a + c] = (0..a).fold(zero, |acc, k| acc + w[k * d + r] * col[k]);
+                }
+            }
+        }
+        for r in 0..d {
+            self.offset[r] = -(0..a).fold(zero, |acc, c| acc + self.gain[r * a + c] * self.wtp[c]);
+        }
+    }
+
+    /// NᵀHN (d × d, row-major) and NᵀHθ_p: the kinetic energy ½yᵀ(NᵀHN)y + yᵀNᵀHθ_p + const
+    /// of the motions θ_p + N y (needs H: [`Extent::Full`]).
+    pub fn null_inertia(&self) -> (Vec<D>, Vec<D>) {
+        let (n, d) = (self.inertia.n, self.nullity());
+        let zero = D::c(0.0);
+        let cols: Vec<Vec<D>> = (0..d).map(|c| (0..n).map(|i| self.null[i * d + c]).collect()).collect();
+        let hn: Vec<Vec<D>> = cols.iter().map(|col| self.inertia.h_times(col)).collect();
+        let dot = |x: &[D], y: &[D]| x.iter().zip(y).fold(zero, |s, (&p, &q)| s + p * q);
+        let mut nhn = vec![zero; d * d];
+        for r in 0..d {
+            for c in 0..d {
+                nhn[r * d + c] = dot(&cols[r], &hn[c]);
+            }
+        }
+        let nhp = hn.iter().map(|col| dot(col, &self.tp)).collect();
+        (nhn, nhp)
+    }
+
+    /// WᵀW (d ≤ A, d × d) or WWᵀ (d > A, A × A), row-major.
+    fn w_gram(&self) -> Vec<D> {
+        let (a, d) = (self.arms(), self.nullity());
+        let zero = D::c(0.0);
+        let w = &self.w;
+        if d <= a {
+            let mut g = vec![zero; d * d];
+            for r in 0..d {
+                for c in 0..d {
+                    g[r * d + c] = (0..a).fold(zero, |acc, k| acc + w[k * d + r] * w[k * d + c]);
+                }
+            }
+            g
+        } else {
+            let mut g = vec![zero; a * a];
+            for r in 0..a {
+                for c in 0..a {
+                    g[r * a + c] = (0..d).fold(zero, |acc, i| acc + w[r * d + i] * w[c * d + i]);
+                }
+            }
+            g
+        }
     }
 }
 
 impl<D: Scalar> Partition<D> {
-    /// J_g⁺ v (eq. 14): J_g⁻¹ v when square, J_gᵀ(J_gJ_gᵀ)⁻¹ v when wide.
-    fn pinv(&self, v: &[D]) -> Vec<D> {
-        let (m, n) = (self.te0.len(), self.inertia.n);
-        if self.wide { mat_t_vec(&self.jg, m, n, &self.lu.solve(v)) } else { self.lu.solve(v) }
+    /// θ_p, the minimum-norm reactionless θ̇ that moves the end-effectors as asked.
+    pub fn particular_rates(&self) -> &[D] {
+        &self.tp
     }
 
-    /// Angular slots of column c of P = E − Ĩ^d⁺Ĩ^d: e_c − d d_c / |d|² (zero for one arm, where
-    /// P vanishes exactly).
-    fn projector_column(&self, c: usize) -> impl Iterator<Item = D> + '_ {
-        let a = self.d.len();
-        (0..a).map(move |k| {
-            if a == 1 {
-                D::c(0.0)
-            } else {
-                let e = if k == c { D::c(1.0) } else { D::c(0.0) };
-                e - self.d[k] * self.d[c] / self.dd
+    /// W = J_ω N, A × d row-major.
+    pub fn hand_null(&self) -> &[D] {
+        &self.w
+    }
+
+    /// J_ω θ_p.
+    pub fn hand_particular(&self) -> &[D] {
+        &self.wtp
+    }
+
+    /// θ_p + N y.
+    pub fn null_motion_into(&self, y: &[D], dq: &mut Vec<D>) {
+        let (n, d) = (self.inertia.n, self.nullity());
+        dq.clear();
+        dq.extend_from_slice(&self.tp);
+        for i in 0..n {
+            for (c, &yc) in y.iter().enumerate().take(d) {
+                dq[i] += self.null[i * d + c] * yc;
             }
-        })
+        }
     }
 
-    /// θ̇ for the free velocity ζ̇ (eqs. 9, 14) with a single solve: J_g⁺ (ṫ_e⁰ + P ζ̇).
-    pub fn rates(&self, zeta: &[D]) -> Vec<D> {
+    /// y = offset + gain ζ̇ for the free velocity ζ̇ under the partition's control, into `y`.
+    fn null_coordinates(&self, zeta: &[D], y: &mut Vec<D>) -> Result<(), PartitionFailure> {
+        if !self.zeta_regular {
+            return Err(PartitionFailure::ZetaLaw);
+        }
+        let a = self.arms();
+        y.clear();
+        y.extend(self.offset.iter().enumerate().map(|(r, &o)| {
+            (0..a).fold(o, |acc, c| acc + self.gain[r * a + c] * zeta[c])
+        }));
+        Ok(())
+    }
+
+    /// The offset of y = offset + gain ζ̇ (length d).
+    pub fn control_offset(&self) -> &[D] {
+        &self.offset
+    }
+
+    /// The gain of y = offset + gain ζ̇ (d × A row-major).
+    pub fn control_gain_matrix(&self) -> &[D] {
+        &self.gain
+    }
+
+    /// θ̇ for the free velocity ζ̇ under the partition's control.
+    pub fn rates(&self, zeta: &[D]) -> Result<Vec<D>, PartitionFailure> {
         let mut dq = Vec::with_capacity(self.inertia.n);
-        self.rates_into(zeta, &mut dq);
-        dq
+        self.rates_into(zeta, &mut dq)?;
+        Ok(dq)
     }
 
     /// [`Partition::rates`] into `dq`, reusing its storage.
-    pub fn rates_into(&self, zeta: &[D], dq: &mut Vec<D>) {
-        dq.clear();
-        dq.extend_from_slice(&self.te0);
-        for (c, &z) in zeta.iter().enumerate() {
-            for (k, p) in self.projector_column(c).enumerate() {
-                dq[3 * k + 2] += p * z;
-            }
-        }
-        if self.wide {
-            let (m, n) = (self.te0.len(), self.inertia.n);
-            *dq = mat_t_vec(&self.jg, m, n, &self.lu.solve(dq));
-        } else {
-            self.lu.solve_in_place(dq);
-        }
+    pub fn rates_into(&self, zeta: &[D], dq: &mut Vec<D>) -> Result<(), PartitionFailure> {
+        let mut y = Vec::with_capacity(self.nullity());
+        self.null_coordinates(zeta, &mut y)?;
+        self.null_motion_into(&y, dq);
+        Ok(())
     }
 
-    /// For one arm, the sign of the scalar Ĩ^d (a change between two steps means the path
-    /// crossed a dependent singularity); None for several arms.
-    pub fn dependent_sign(&self) -> Option<f64> {
-        (self.d.len() == 1).then(|| self.d[0].val().signum())
-    }
-
-    /// The affine map θ̇ = b + Gζ̇: b = J_g⁺ṫ_e⁰ and G's columns J_g⁺ P_c.
-    pub fn affine(self) -> Affine<D> {
-        let (m, n, a) = (self.te0.len(), self.inertia.n, self.d.len());
+    /// The affine map θ̇ = b + Gζ̇: G's columns N·y(e_c) − N·y(0) and b = θ̇(ζ̇ = 0).
+    pub fn affine(self) -> Result<Affine<D>, PartitionFailure> {
+        let a = self.arms();
         let zero = D::c(0.0);
-        let b = self.pinv(&self.te0);
+        let b = self.rates(&vec![zero; a])?;
         let mut g = Vec::with_capacity(a);
-        if a == 1 {
-            // P = 1 − d d/|d|² = 0 exactly: one arm has no free degree of freedom
-            g.push(vec![zero; n]);
+        let mut e = vec![zero; a];
+        for c in 0..a {
+            e.iter_mut().for_each(|x| *x = zero);
+            e[c] = D::c(1.0);
+            let mut col = self.rates(&e)?;
+            col.iter_mut().zip(&b).for_each(|(x, &y)| *x -= y);
+            g.push(col);
         }
-        for c in (0..a).filter(|_| a > 1) {
-            let mut col = vec![zero; m];
-            for (k, p) in self.projector_column(c).enumerate() {
-                col[3 * k + 2] = p;
-            }
-            g.push(self.pinv(&col));
+        Ok(Affine { part: self, b, g })
+    }
+
+    /// End-effector positions relative to the system CoM, [x1, y1, x2, y2, …].
+    pub fn ee_relative(&self) -> Vec<D> {
+        let mut out = Vec::with_capacity(2 * self.kin.ee.len());
+        for e in &self.kin.ee {
+            out.push(e[0] - self.kin.rho_c[0]);
+            out.push(e[1] - self.kin.rho_c[1]);
         }
-        let norm = self.dd.sqrt();
-        let d_hat = self.d.iter().map(|&x| x / norm).collect();
-        Affine { part: self, b, g, d_hat }
+        out
     }
 }
 
@@ -271,105 +558,68 @@ impl<D: Scalar> Affine<D> {
         }
         r
     }
+}
 
-    /// KE as a quadratic in ζ̇: KE = ½ ζ̇ᵀ M ζ̇ + cᵀ ζ̇ + const with M = GᵀHG (A×A, row-major)
-    /// and c = GᵀHb.
-    pub fn ke_quadratic(&self) -> (Vec<D>, Vec<D>) {
-        let a = self.g.len();
-        let hg: Vec<Vec<D>> = self.g.iter().map(|c| self.inertia.h_times(c)).collect();
-        let hb = self.inertia.h_times(&self.b);
-        let dotv = |x: &[D], y: &[D]| x.iter().zip(y).fold(D::c(0.0), |s, (&p, &q)| s + p * q);
-        let mut mm = vec![D::c(0.0); a * a];
-        let mut c = vec![D::c(0.0); a];
+/// The singularity measures of one configuration (docs/planners.md "Singularities"), read from
+/// the real parts of a partition. Each is scale-free, in [0, 1].
+impl<D: Scalar> Partition<D> {
+    /// σ_min/σ_max of arm k's attitude-fixed linear rows, row-scaled: with unit rows of cosine c,
+    /// the 2 × 2 Gram matrix has eigenvalues 1 ± |c|.
+    pub fn arm_ratio(&self, k: usize) -> f64 {
+        let (x, y) = (&self.cs_row(2 * k), &self.cs_row(2 * k + 1));
+        let dot: f64 = x.iter().zip(y).map(|(a, b)| a * b).sum();
+        let nx: f64 = x.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let ny: f64 = y.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let c = (dot / (nx * ny)).abs().min(1.0);
+        ((1.0 - c) / (1.0 + c)).sqrt()
+    }
+
+    /// Row `i` of C_s (real parts), rebuilt from R: C_s = Rᵀ Q₁ᵀ, so row i of C_s has the
+    /// same Gram products as column i of R.
+    fn cs_row(&self, i: usize) -> Vec<f64> {
+        let m = self.m();
+        (0..=i).map(|j| self.r[j * m + i].val()).collect()
+    }
+
+    /// R's real parts (m × m, upper triangular): C_s has the singular values of R.
+    pub fn constraint_factor(&self) -> (Vec<f64>, usize) {
+        (self.r.iter().map(|x| x.val()).collect(), self.m())
+    }
+
+    /// The Gram matrix of W = J_ω N (WᵀW when d ≤ A, WWᵀ otherwise; min(d, A) square) and
+    /// J_ωJ_ωᵀ (A × A), real parts.
+    pub fn hand_grams(&self) -> (Vec<f64>, usize, Vec<f64>, usize) {
+        let (a, d, n) = (self.arms(), self.nullity(), self.inertia.n);
+        let gw: Vec<f64> = self.w_gram().iter().map(|x| x.val()).collect();
+        let mut gj = vec![0.0; a * a];
         for r in 0..a {
-            for k in 0..a {
-                mm[r * a + k] = dotv(&self.g[r], &hg[k]);
-            }
-            c[r] = dotv(&self.g[r], &hb);
-        }
-        (mm, c)
-    }
-
-    /// M + s·d̂d̂ᵀ with s = tr(M)/A: regular, and equal to M on range(P). Minimizing with it in
-    /// place of M picks, among the minimizers of KE, the one with d̂ᵀζ̇ = 0 where the
-    /// constraints allow, which is the minimum-norm one (|ζ*+αd̂|² = |ζ*|² + 2α d̂ᵀζ* + α²).
-    pub fn regularized(&self, mm: &[D]) -> Vec<D> {
-        let a = self.g.len();
-        let trace: f64 = (0..a).map(|r| mm[r * a + r].val()).sum();
-        let s = if trace > 0.0 { trace / a as f64 } else { 1.0 };
-        let mut out = mm.to_vec();
-        for r in 0..a {
-            for k in 0..a {
-                out[r * a + k] += self.d_hat[r] * self.d_hat[k] * s;
+            for c in 0..a {
+                gj[r * a + c] = (0..n)
+                    .map(|i| self.jg[(3 * r + 2) * n + i].val() * self.jg[(3 * c + 2) * n + i].val())
+                    .sum();
             }
         }
-        out
+        (gw, d.min(a), gj, a)
     }
 
-    /// The minimum-norm ζ̇ that minimizes KE = ½ θ̇ᵀ H θ̇ (Section IV-A, eq. 13):
-    /// (GᵀHG + s·d̂d̂ᵀ) ζ̇ = −GᵀH b. GᵀHG is singular exactly along d̂ (G d̂ = 0), so adding
-    /// s·d̂d̂ᵀ makes the system regular without changing its solution in range(P), and forces
-    /// d̂ᵀζ̇ = 0: the minimum-norm minimizer.
-    pub fn local_minimizer(&self) -> Vec<D> {
-        let a = self.g.len();
-        if a == 1 {
-            return vec![D::c(0.0)];
-        }
-        let (mm, c) = self.ke_quadratic();
-        let rhs: Vec<D> = c.iter().map(|&x| -x).collect();
-        match Lu::new(self.regularized(&mm), a) {
-            Some(lu) => lu.solve(&rhs),
-            None => vec![D::c(0.0); a],
-        }
+    /// det W's sign when W is square (d = A), None otherwise.
+    pub fn hand_det_sign(&self) -> Option<f64> {
+        let (a, d) = (self.arms(), self.nullity());
+        (d == a && a > 0).then(|| {
+            let w: Vec<f64> = self.w.iter().map(|x| x.val()).collect();
+            Lu::new(w, a).map_or(0.0, |lu| lu.det().signum())
+        })
     }
 
-    /// End-effector positions relative to the system CoM, [x1, y1, x2, y2, …].
-    pub fn ee_relative(&self) -> Vec<D> {
-        let mut out = Vec::with_capacity(2 * self.kin.ee.len());
-        for e in &self.kin.ee {
-            out.push(e[0] - self.kin.rho_c[0]);
-            out.push(e[1] - self.kin.rho_c[1]);
-        }
-        out
+    /// det C_s's sign when C is square (d = 0): sign ∏ R_jj (Q is a product of a fixed number of
+    /// reflectors, so its determinant does not change along a path).
+    pub fn constraint_det_sign(&self) -> Option<f64> {
+        let m = self.m();
+        (self.nullity() == 0).then(|| (0..m).fold(1.0, |s, j| s * self.r[j * m + j].val().signum()))
     }
-}
 
-/// σ_min(J_g)/σ_max(J_g) when it may be below `threshold`, None when it certainly is not.
-///
-/// The exact ratio needs an eigen-decomposition; a cheap lower bound ([`singular_value_bounds`])
-/// settles almost every step. Only when that bound is below the threshold is the exact ratio
-/// computed.
-pub fn jacobian_ratio_below(jg: &[f64], rows: usize, cols: usize, threshold: f64) -> Option<f64> {
-    match singular_value_bounds(jg, rows, cols) {
-        Some((lo, hi)) if lo / hi >= threshold => None,
-        _ => Some(jacobian_ratio(jg, rows, cols)),
+    /// N's real parts, n × d row-major.
+    pub fn null_values(&self) -> Vec<f64> {
+        self.null.iter().map(|x| x.val()).collect()
     }
-}
-
-/// Bounds (σ_lo, σ_hi) with σ_lo ≤ σ_min(J_g) and σ_max(J_g) ≤ σ_hi, or None when J_g J_gᵀ cannot
-/// be factored. With G = J_g J_gᵀ (3A × 3A, symmetric positive definite unless singular),
-/// λ_max ≤ ‖G‖_F and λ_min = 1/‖G⁻¹‖₂ ≥ 1/‖G⁻¹‖_F, so σ_hi = ‖G‖_F^½ and σ_lo = ‖G⁻¹‖_F^−½.
-pub fn singular_value_bounds(jg: &[f64], rows: usize, cols: usize) -> Option<(f64, f64)> {
-    let gram = gram_rows(jg, rows, cols);
-    let g2: f64 = gram.iter().map(|x| x * x).sum();
-    let lu = Lu::new(gram, rows)?;
-    let mut inv2 = 0.0;
-    let mut e = vec![0.0; rows];
-    for c in 0..rows {
-        e.iter_mut().for_each(|x| *x = 0.0);
-        e[c] = 1.0;
-        lu.solve_in_place(&mut e);
-        inv2 += e.iter().map(|x| x * x).sum::<f64>();
-    }
-    let (lo, hi) = (1.0 / inv2.sqrt().sqrt(), g2.sqrt().sqrt());
-    (lo.is_finite() && hi.is_finite() && hi > 0.0).then_some((lo, hi))
-}
-
-/// σ_min(J_g)/σ_max(J_g), the scale-free measure of the Jacobian singularity: the square root
-/// of the extreme eigenvalues of the symmetric J_g J_gᵀ (3A × 3A, and 3A ≤ n).
-pub fn jacobian_ratio(jg: &[f64], rows: usize, cols: usize) -> f64 {
-    let gram = nalgebra::DMatrix::from_row_slice(rows, rows, &gram_rows(jg, rows, cols));
-    let ev = gram.symmetric_eigenvalues();
-    let (min, max) = (ev.min(), ev.max());
-    if max > 0.0 && min.is_finite() { (min.max(0.0) / max).sqrt() } else { 0.0 }
 }

@@ -52,6 +52,14 @@ pub struct Target {
 }
 
 /// `[plan]`: what every planner shares.
+/// Default `plan.jacobian_threshold`: on the row-scaled σ_min/σ_max of an arm's attitude-fixed
+/// linear rows (docs/planners.md "Singularities").
+pub const DEFAULT_JACOBIAN_THRESHOLD: f64 = 5e-3;
+/// Default `plan.dependent_threshold`: on the row-scaled σ_min/σ_max of C = [J_v; Ĩ_bm].
+pub const DEFAULT_DEPENDENT_THRESHOLD: f64 = 2e-3;
+/// Default `plan.zeta_law_threshold`: on σ_min(J_ω N)/σ_max(J_ω).
+pub const DEFAULT_ZETA_LAW_THRESHOLD: f64 = 1e-2;
+
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanSettings {
     /// s, capture time T
@@ -62,10 +70,14 @@ pub struct PlanSettings {
     pub zeta: Vec<f64>,
     /// 1/s, drift-free tracking gain K (default 2)
     pub feedback_gain: f64,
-    /// threshold on σ_min(J_g)/σ_max(J_g) (`plan.jacobian_threshold`, default 1e-4)
+    /// threshold on each arm's row-scaled attitude-fixed linear-row σ ratio
+    /// (`plan.jacobian_threshold`, default [`DEFAULT_JACOBIAN_THRESHOLD`])
     pub jacobian_threshold: f64,
-    /// threshold on |Ĩ^d|/|Ĩ_be| (`plan.dependent_threshold`, default 1e-6)
+    /// threshold on the row-scaled σ ratio of C (`plan.dependent_threshold`, default
+    /// [`DEFAULT_DEPENDENT_THRESHOLD`])
     pub dependent_threshold: f64,
+    /// threshold on σ_min(J_ω N)/σ_max(J_ω) (`plan.zeta_law_threshold`)
+    pub zeta_law_threshold: f64,
 }
 
 /// `[optimal]`: the optimal-control planner's problem and solver settings; the bounds also bind

@@ -37,6 +37,7 @@ const PLAN_KEYS: &[&str] = &[
     "feedback_gain",
     "jacobian_threshold",
     "dependent_threshold",
+    "zeta_law_threshold",
 ];
 const OPTIMAL_KEYS: &[&str] = &[
     "smoothing",
@@ -398,8 +399,9 @@ fn plan(fields: &Fields, n_arms: usize) -> Result<PlanSettings> {
         }
         None => 2.0,
     };
-    let jacobian_threshold = fraction(fields, "jacobian_threshold", 1e-4)?;
-    let dependent_threshold = fraction(fields, "dependent_threshold", 1e-6)?;
+    let jacobian_threshold = fraction(fields, "jacobian_threshold", super::DEFAULT_JACOBIAN_THRESHOLD)?;
+    let dependent_threshold = fraction(fields, "dependent_threshold", super::DEFAULT_DEPENDENT_THRESHOLD)?;
+    let zeta_law_threshold = fraction(fields, "zeta_law_threshold", super::DEFAULT_ZETA_LAW_THRESHOLD)?;
     Ok(PlanSettings {
         horizon,
         samples,
@@ -407,6 +409,7 @@ fn plan(fields: &Fields, n_arms: usize) -> Result<PlanSettings> {
         feedback_gain,
         jacobian_threshold,
         dependent_threshold,
+        zeta_law_threshold,
     })
 }
 

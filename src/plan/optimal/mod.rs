@@ -42,7 +42,7 @@ use super::metrics::{self, Objective};
 use super::{PlanOptions, PlanOutput, Planner};
 use crate::config::Verbosity;
 use crate::error::{Error, Result};
-use crate::reactionless::{Problem, Stepping, ZetaLaw, integrate_times, partition_error, plan_law};
+use crate::reactionless::{Control, NullReference, Problem, Stepping, ZetaLaw, integrate_times, partition_error, plan_law};
 use crate::trajectory::Trajectory;
 use spline::{Spline, SplineLaw};
 use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
@@ -351,7 +351,32 @@ fn with_note(result: Result<OptimalSolution>, note: &str) -> Result<OptimalSolut
 /// taking part, instead of being injected into the pool from outside while the caller sleeps,
 /// which cost two thread wake-ups per parallel section (some 50 sections per solve).
 pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl FnMut(&IterInfo) + Send) -> Result<OptimalSolution> {
+    let problem = &with_control(problem);
     rayon::scope(|_| solve_here(problem, intervals, degree, report))
+}
+
+/// Intervals of the grid on which the reference null-space basis is taken.
+const REFERENCE_INTERVALS: usize = 60;
+
+/// The problem with the optimal planner's control (docs/planners.md "The optimal planner's
+/// control"): the paper's ζ̇ where J_ω N cannot lose rank on ordinary paths (d ≠ A); where it is
+/// square (d = A), so that det(J_ω N) = 0 lies on ordinary paths, coordinates on a reference
+/// null-space basis taken along the local plan ([`Control::Reference`]). When the local plan
+/// cannot be integrated, the paper's ζ̇.
+pub fn with_control<'a>(problem: &Problem<'a>) -> Problem<'a> {
+    let (n, a) = (problem.model.n_joints(), problem.model.n_arms());
+    if n != 3 * a + 1 {
+        return problem.clone();
+    }
+
+    let times: Vec<f64> = (0..=REFERENCE_INTERVALS).map(|i| problem.horizon * i as f64 / REFERENCE_INTERVALS as f64).collect();
+    let reference = integrate_with_step(problem, &LocalMin, &times, transcription::PROJECTION_STEP)
+        .ok()
+        .and_then(|thetas| NullReference::through(problem, &times, &thetas).ok());
+    match reference {
+        Some(reference) => problem.with_control(Control::Reference(std::sync::Arc::new(reference))),
+        None => problem.clone(),
+    }
 }
 
 /// [`solve`] on the calling thread.

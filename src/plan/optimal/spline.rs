@@ -15,7 +15,7 @@
 //!   on the whole interval, not only at sample points.
 
 use crate::model::Scalar;
-use crate::reactionless::{Affine, Problem, ZetaLaw};
+use crate::reactionless::ZetaLaw;
 
 /// 3-point Gauss–Legendre nodes and weights on [0, 1].
 pub const GAUSS3: [(f64, f64); 3] = [
@@ -143,12 +143,6 @@ impl Spline {
 pub struct SplineLaw<'a>(pub &'a Spline);
 
 impl ZetaLaw for SplineLaw<'_> {
-    fn zeta<D: Scalar>(&self, _: &Problem, _: &Affine<D>, t: D) -> Vec<D> {
-        let mut zeta = Vec::new();
-        self.open_loop_into(t, &mut zeta);
-        zeta
-    }
-
     fn open_loop_into<D: Scalar>(&self, t: D, zeta: &mut Vec<D>) -> bool {
         // ζ̇ and ζ̈ at t's real part from one interval lookup: ζ̇(t0) + (t − t0) ζ̈(t0) carries
         // the exact first derivative when t is a dual number

@@ -177,7 +177,7 @@ type PointParts<D> = (Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>);
 /// (ζ̇ a constant).
 fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], scratch: &mut Partition<D>) -> Option<PointParts<D>> {
     problem.partition_into(scratch, theta, D::c(t), Extent::Full).ok()?;
-    let affine = std::mem::take(scratch).affine();
+    let affine = std::mem::take(scratch).affine().ok()?;
     let n = theta.len();
     let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
     let f = affine.rates(&z);
@@ -225,7 +225,7 @@ impl PointLagrangian<'_> {
     fn eval<D: Scalar>(&self, theta: &[D], part: &mut Partition<D>, f: &mut Vec<D>) -> Option<D> {
         self.problem.partition_into(part, theta, D::c(self.t), Extent::Rates).ok()?;
         let z: Vec<D> = self.zeta.iter().map(|&v| D::c(v)).collect();
-        part.rates_into(&z, f);
+        part.rates_into(&z, f).ok()?;
         let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, f) * self.c;
         for (&fi, &m) in f.iter().zip(self.mu) {
             v += fi * m;
@@ -334,7 +334,7 @@ impl PointEval {
         let part = &mut scratch.values;
         problem.partition_into(part, th, t, Extent::Rates).ok()?;
         let mut f = Vec::with_capacity(th.len());
-        part.rates_into(zeta, &mut f);
+        part.rates_into(zeta, &mut f).ok()?;
         let half_r2 = part.inertia.joint_ke_from_rates(problem.model, &part.kin, &f);
         (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval { f, half_r2, r: vec![], g: vec![], ltg: vec![], df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
     }
