@@ -42,8 +42,9 @@ pub fn scenario_for(model: Model, initial: Initial, grapple: Vec<[f64; 2]>, cent
             samples: 3001,
             zeta: vec![0.0; a],
             feedback_gain: 2.0,
-            jacobian_threshold: 1e-4,
-            dependent_threshold: 1e-6,
+            jacobian_threshold: rpl::scenario::DEFAULT_JACOBIAN_THRESHOLD,
+            dependent_threshold: rpl::scenario::DEFAULT_DEPENDENT_THRESHOLD,
+            zeta_law_threshold: rpl::scenario::DEFAULT_ZETA_LAW_THRESHOLD,
         },
         optimal: OptimalSettings {
             smoothing: 10.0,
