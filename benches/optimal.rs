@@ -36,7 +36,8 @@ fn main() {
         "intervals", "points", "solve_ms", "guess", "sqp", "lin", "qp", "search", "output", "iters", "objective", "sqp_us/pt/it"
     );
     let mut per_point = Vec::new();
-    // about 20, 40, 80 and 160 collocation points (the scaling check), and the default 30 intervals
+    // about 20, 40, 80 and 160 collocation points (to see how the cost scales), and the default
+    // 30 intervals
     for intervals in [7, 13, 27, 30, 53] {
         let mut cols: Vec<Vec<f64>> = vec![Vec::new(); 7];
         let mut last = None;
