@@ -1,6 +1,6 @@
 //! A planned (or simulated) motion sampled on the output grid, and the per-run summary figures.
 //! Planners fill these; the output layer writes them as `trajectory.csv` and `summary.csv`
-//! (interface.md), and reads them back for `compare`, `plot` and `simulate`.
+//! (docs/outputs.md), and reads them back for `compare`, `plot` and `simulate`.
 
 /// One row of trajectory.csv. SI units: s, rad, rad/s, rad/s², N·m, m, m/s, J, W.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,8 +37,8 @@ pub struct Trajectory {
     pub samples: Vec<Sample>,
 }
 
-/// One row of summary.csv (interface.md). Numeric fields are `None` for a run that failed before
-/// it produced a plan; they are written as empty fields, never as NaN.
+/// One row of summary.csv (docs/outputs.md#summarycsv). Numeric fields are `None` for a run that
+/// failed before it produced a plan; they are written as empty fields, never as NaN.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
     pub scenario: String,
@@ -48,7 +48,7 @@ pub struct Summary {
     pub status: String,
     /// s
     pub horizon: f64,
-    /// the planner's cost: J of physics.md §6 for optimal, ke_integral otherwise
+    /// the planner's cost: J of docs/model.md §6 for optimal, ke_integral otherwise
     pub objective: Option<f64>,
     /// J·s
     pub ke_integral: Option<f64>,
@@ -114,7 +114,8 @@ impl Summary {
     ];
 }
 
-/// The column names of trajectory.csv for `n` joints and `a` arms, in order (interface.md).
+/// The column names of trajectory.csv for `n` joints and `a` arms, in order
+/// (docs/outputs.md#trajectorycsv).
 pub fn trajectory_columns(n: usize, a: usize) -> Vec<String> {
     let mut c = vec!["t".to_string()];
     for p in ["q", "dq", "ddq", "tau"] {

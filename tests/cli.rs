@@ -1,6 +1,6 @@
-//! `rpl plan` end to end through the real binary, in temporary folders (interface.md): every
+//! `rpl plan` end to end through the real binary, in temporary folders (docs/outputs.md): every
 //! validation failure exits 2 naming its key and writes nothing; the output layout, headers,
-//! `--quiet` and the default output folder; and the singular scenario (physics.md §4).
+//! `--quiet` and the default output folder; and the singular scenario (docs/model.md §4.5).
 
 mod common;
 use common::files_under;
@@ -62,7 +62,7 @@ fn bad_text(body: &str, needle_is_key: Option<&str>) {
     assert_bad_input(&file, &["--planner", "nominal"], &needle);
 }
 
-// --- interface.md's validation list: exit 2, the key named, nothing written -----------------
+// --- the validation rules of docs/scenario.md: exit 2, the key named, nothing written ------
 
 #[test]
 fn syntax_error_names_the_file() {
@@ -245,7 +245,7 @@ fn nominal_on_paper_writes_trajectory_and_summary() {
     assert!(capture < 1e-9, "capture_pos_err {capture}");
 }
 
-/// The planners `all` runs today, in interface.md's order (optimal once it exists).
+/// The planners `all` runs, in the order of docs/outputs.md#rpl-plan.
 fn all_planners() -> Vec<&'static str> {
     rpl::commands::plan::ALL_PLANNERS.iter().copied().filter(|n| rpl::plan::by_name(n).is_some()).collect()
 }
@@ -270,7 +270,7 @@ fn all_writes_the_folder_layout() {
         assert_eq!(own.len(), 1, "{p}");
         assert_eq!(own[0][..column("solve_seconds")], row[..column("solve_seconds")], "{p}: its row matches the combined one");
     }
-    // nothing else but the files interface.md names (and the effective scenario.toml)
+    // nothing else but the files docs/outputs.md names (the effective scenario.toml among them)
     let mut files: Vec<String> = files_under(&out)
         .iter()
         .map(|p| p.strip_prefix(&out).unwrap().to_string_lossy().into_owned())
@@ -403,10 +403,10 @@ fn singular_local_steers_around_it() {
 
 // --- regressions: bugs the property tests found ------------------------------------------------
 
-/// physics.md §5 expects capture errors below 1e-9 m and §4 says a singularity must never be
+/// docs/model.md §5 expects capture errors below 1e-9 m and §4.5 says a singularity must never be
 /// silently integrated through. With arm 1 of the paper starting at [28, −7, −8]° the local plan
-/// crosses a J_g singularity between two steps (peak joint rate ≈ 500 rad/s, a 0.54 m capture
-/// miss before the crossing check existed): it must fail, not be written with status `ok`.
+/// crosses a J_g singularity between two steps (without the crossing check: a peak joint rate of
+/// ≈ 500 rad/s and a 0.54 m capture miss): it must fail, not be written with status `ok`.
 #[test]
 fn local_status_ok_only_when_it_reaches_the_grapple_points() {
     let tmp = TempDir::new().unwrap();

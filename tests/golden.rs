@@ -56,7 +56,7 @@ fn paper_plans_match_the_golden_files() {
 }
 
 #[test]
-fn golden_files_hold_the_figures_of_physics_md() {
+fn golden_files_hold_the_reference_figures() {
     // the golden summary is itself checked against the contract, so a refresh cannot silently
     // move it away from the paper's figures
     let t = rpl::output::csv_io::read_summary(&root().join("tests/golden/paper/summary.csv")).unwrap();

@@ -1,4 +1,4 @@
-//! The optimal-control planner (Section IV-B, physics.md §6, §8).
+//! The optimal-control planner (Section IV-B, docs/model.md §6, §8).
 mod common;
 
 use rpl::plan::optimal::transcription::{Margins, Nlp, Transcription};
@@ -397,10 +397,10 @@ fn joint_rate_limits_that_do_not_bind_or_just_bind_converge() {
     }
 }
 
-/// Two cases that used to fail: a 35 s horizon (an exact-Hessian step of 43 rad blew the merit
-/// weight up and the SQP stalled at max_iterations) and a tumble of 0.03 rad/s, where the local
-/// plan — the usual initial guess — runs into a singular J_g at 12.6 s (the nominal plan is the
-/// guess then). Both must converge, reactionless, and cost less than the nominal plan.
+/// Two hard cases: a 35 s horizon (without the step cap, an exact-Hessian step of 43 rad blows
+/// the merit weight up and the SQP stalls at max_iterations) and a tumble of 0.03 rad/s, where the
+/// local plan — the usual initial guess — runs into a singular J_g at 12.6 s (the nominal plan is
+/// the guess then). Both must converge, reactionless, and cost less than the nominal plan.
 #[test]
 fn long_horizon_and_singular_local_plan_converge() {
     for (horizon, tumble) in [(35.0, 0.02), (30.0, 0.03)] {

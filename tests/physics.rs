@@ -1,4 +1,4 @@
-//! Physics identities of the model (physics.md §2–3), each derived two ways.
+//! Physics identities of the model (docs/model.md §2–3), each derived two ways.
 mod common;
 
 use rpl::model::{Inertia, Kinematics, Model, generalized_jacobian, inverse_dynamics};

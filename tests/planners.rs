@@ -1,4 +1,4 @@
-//! Nominal and local plans (physics.md §4–8): reactionless to round-off, capture met, outputs
+//! Nominal and local plans (docs/model.md §4–8): reactionless to round-off, capture met, outputs
 //! consistent with one another, and the paper's figures.
 mod common;
 
@@ -108,7 +108,7 @@ fn ddq_matches_finite_differences_of_dq_to_second_order() {
 }
 
 #[test]
-fn paper_figures_match_physics_md_section_8() {
+fn paper_figures_match_the_reference_table() {
     let sc = scenario("paper.toml", &[]);
     let nominal = plan(&sc, "nominal").summary;
     let local = plan(&sc, "local").summary;

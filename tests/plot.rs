@@ -1,6 +1,6 @@
 //! `rpl plot`: every expected figure is written, is SVG with one polyline per drawn curve (plus
 //! its legend sample), carries its axis labels and legend names; PNG output is a PNG; the robot
-//! figure's joint chain follows physics.md §1.
+//! figure's joint chain follows docs/model.md §1.
 
 mod common;
 

@@ -164,7 +164,7 @@ fn list(xs: &[f64]) -> String {
 }
 
 impl ScenarioSpec {
-    /// The scenario as interface.md's TOML.
+    /// The scenario as TOML (docs/scenario.md).
     fn toml(&self) -> String {
         let mut s = String::from("name = \"random\"\n\n[base]\n");
         s += &format!("mass = {}\n", f(self.base_mass));
@@ -578,7 +578,8 @@ proptest! {
                 if c == 1 {
                     prop_assert!(stderr.starts_with("error: "), "exit 1 without a reason: {stderr:?}");
                 }
-                // a planning run, failed or not, always leaves its summary row (interface.md)
+                // a planning run, failed or not, always leaves its summary row
+                // (docs/outputs.md#failed-planners)
                 let summary = std::fs::read_to_string(out.join("summary.csv"));
                 prop_assert!(summary.is_ok(), "exit {c} without summary.csv\n{stderr}\n{shown}");
                 let summary = summary.unwrap_or_default();

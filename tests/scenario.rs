@@ -1,5 +1,5 @@
-//! The scenario layer against interface.md: the shipped scenarios, defaults, `--set` semantics and
-//! the exact message of every validation failure.
+//! The scenario layer against docs/scenario.md: the shipped scenarios, defaults, `--set` semantics
+//! and the exact message of every validation failure.
 
 use std::path::{Path, PathBuf};
 

@@ -22,7 +22,7 @@ fn link(mass: f64) -> Link {
     Link { mass, length: 1.0, inertia: 1.05, com: 0.5 }
 }
 
-/// The paper's robot (physics.md §8), with an optional change to one link mass.
+/// The paper's robot (docs/model.md §8), with an optional change to one link mass.
 fn paper_model_with(mass_change: Option<(usize, usize, f64)>) -> Model {
     let mut arms = vec![
         Arm { name: "arm1".into(), mount: [0.5, 0.5], mount_angle: 0.0, links: vec![link(10.0), link(10.0), link(10.0)] },
@@ -329,7 +329,7 @@ fn prescribed_motion_is_reproduced_and_wrong_torques_deviate() {
 
 // ---------------------------------------------------------------- reactionless plans
 
-/// Ĩ_b and Ĩ_bm (physics.md §2) from the full mass matrix with p = 0 eliminated.
+/// Ĩ_b and Ĩ_bm (docs/model.md §2) from the full mass matrix with p = 0 eliminated.
 fn reduced_inertia(model: &Model, theta: &[f64]) -> (f64, Vec<f64>) {
     let nc = n_coords(model);
     let mut q = vec![0.0; nc];
@@ -491,7 +491,8 @@ fn a_plan_that_does_not_fit_the_robot_is_bad_input() {
 
 // ---------------------------------------------------------------- files
 
-/// Writes a plan as trajectory.csv (interface.md columns) for the reader under test.
+/// Writes a plan as trajectory.csv (the columns of docs/outputs.md#trajectorycsv) for the reader
+/// under test.
 fn write_trajectory_csv(plan: &Trajectory, path: &std::path::Path) {
     let cols = rpl::trajectory::trajectory_columns(plan.n_joints, plan.n_arms);
     let mut text = cols.join(",") + "\n";

@@ -1,4 +1,4 @@
-//! Free-floating inverse dynamics (physics.md §7): the joint torques that produce θ̈ with zero
+//! Free-floating inverse dynamics (docs/model.md §7): the joint torques that produce θ̈ with zero
 //! external base wrench, valid for any base rate ω0.
 //!
 //! With the system CoM fixed, the motion is Lagrangian in q = (φ0, θ) with

@@ -1,5 +1,5 @@
 //! The generalized Jacobian J_g of eq. (5): ṫ_e = J_g θ̇ with the base motion that momentum
-//! conservation imposes (r_c fixed, L = 0) already substituted (physics.md §3).
+//! conservation imposes (r_c fixed, L = 0) already substituted (docs/model.md §3).
 //!
 //! End-effector k at s_e = e_k − r_c moves with ė = ẑ×s_e·ω0 + (J_e − J_c)θ̇ and
 //! ω_e = ω0 + a_e θ̇; substituting ω0 = −Ĩ_bm θ̇ / Ĩ_b gives the rows

@@ -1,4 +1,4 @@
-//! Forward kinematics (physics.md §1): body CoM positions relative to the base CoM, absolute
+//! Forward kinematics (docs/model.md §1): body CoM positions relative to the base CoM, absolute
 //! angles, joint positions, end-effector poses, and the body Jacobians they imply.
 
 use super::Model;

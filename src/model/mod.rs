@@ -1,8 +1,8 @@
-//! The robot: an immutable [`Model`] of bodies, arms and links (physics.md §1), and the
+//! The robot: an immutable [`Model`] of bodies, arms and links (docs/model.md §1), and the
 //! per-configuration algorithms that read it. Each algorithm lives in its own file and is a pure
 //! function of the model and a configuration.
 
-/// One rigid link of an arm (physics.md §1). SI units.
+/// One rigid link of an arm (docs/model.md §1). SI units.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Link {
     /// kg
@@ -21,7 +21,7 @@ pub struct Arm {
     pub name: String,
     /// m, joint 1 in the base frame
     pub mount: [f64; 2],
-    /// rad, β_k of physics.md §1
+    /// rad, β_k of docs/model.md §1
     pub mount_angle: f64,
     pub links: Vec<Link>,
 }

@@ -1,4 +1,4 @@
-//! Momentum and inertia of the CoM-fixed system (physics.md §2): Ĩ_b, Ĩ_bm (eq. 2), the joint
+//! Momentum and inertia of the CoM-fixed system (docs/model.md §2): Ĩ_b, Ĩ_bm (eq. 2), the joint
 //! inertia matrix H of the attitude-fixed system, and the CoM Jacobian J_c.
 //!
 //! With s_i = ρ_i − ρ_c (body CoM relative to the system CoM), body velocities are

@@ -1,4 +1,4 @@
-//! `trajectory.csv` and `summary.csv` (interface.md): writing them, reading them back typed, and
+//! `trajectory.csv` and `summary.csv` (docs/outputs.md): writing them, reading them back typed, and
 //! reading any CSV as a plain [`Table`] of strings for `compare` and `plot`.
 //!
 //! This module and the simulation output are the only users of the `csv` crate.

@@ -1,5 +1,5 @@
-//! The figures every run reports (physics.md §7): trapezoid integrals over the output samples,
-//! peaks over the samples, capture errors at T, and the bound checks of physics.md §6.
+//! The figures every run reports (docs/model.md §7): trapezoid integrals over the output samples,
+//! peaks over the samples, capture errors at T, and the bound checks of docs/model.md §6.
 
 use crate::reactionless::Problem;
 use crate::trajectory::{Summary, Trajectory};
@@ -118,12 +118,12 @@ pub fn failed(problem: &Problem, planner: &str, status: &str, iterations: usize,
     Summary::failed(&problem.scenario.name, planner, status, problem.horizon, iterations, solve_seconds)
 }
 
-/// Slack allowed on every bound (physics.md §6): 1e-9 + 1e-6·bound.
+/// Slack allowed on every bound (docs/model.md §6): 1e-9 + 1e-6·bound.
 pub fn bound_slack(bound: f64) -> f64 {
     1e-9 + 1e-6 * bound.abs()
 }
 
-/// The first bound the plan breaks beyond the slack of physics.md §6, described for the user:
+/// The first bound the plan breaks beyond the slack of docs/model.md §6, described for the user:
 /// joint angle limits, `optimal.zeta_bound` and `optimal.joint_rate_limit`, at every sample.
 pub fn bound_violation(problem: &Problem, traj: &Trajectory) -> Option<String> {
     let sc = problem.scenario;

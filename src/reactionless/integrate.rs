@@ -1,4 +1,4 @@
-//! Drift-free integration of θ (physics.md §5): classical fixed-step RK4 on
+//! Drift-free integration of θ (docs/model.md §5): classical fixed-step RK4 on
 //! θ̇ = J_g⁺ ṫ_e(ṫ^i(θ, t), ζ̇), with ṫ^i carrying the tracking feedback K (x_ref − x_e), so
 //! integration error does not accumulate. Between two output times the step is their spacing
 //! divided into the fewest equal substeps of at most `max_step` ([`MAX_STEP`] for written plans).
@@ -7,7 +7,8 @@
 use super::{Extent, Partition, Problem, SingularityMonitor, ZetaLaw, partition_error};
 use crate::error::{Error, Result};
 
-/// s, the largest integration step of a written plan whatever `samples` asks for (physics.md §5).
+/// s, the largest integration step of a written plan whatever `samples` asks for
+/// (docs/model.md §5).
 pub const MAX_STEP: f64 = 0.01;
 
 /// rad, the largest change of any joint angle over one RK4 step. Beyond it the fixed step no

@@ -1,5 +1,5 @@
 //! The task-space reference of eqs. (10)–(11): one quintic per end-effector coordinate with
-//! given end positions and velocities and zero end accelerations (physics.md §5).
+//! given end positions and velocities and zero end accelerations (docs/model.md §5).
 //!
 //! x(t) = x_I + T [a s + b s³ + c s⁴ + d s⁵],  s = t/T, v = (x_F − x_I)/T,
 //! a = ẋ_I, b = 10v − (6ẋ_I + 4ẋ_F), c = −15v + (8ẋ_I + 7ẋ_F), d = 6v − (3ẋ_I + 3ẋ_F);

@@ -1,4 +1,4 @@
-//! Turns integrated joint angles into the rows of trajectory.csv (physics.md §7): rates,
+//! Turns integrated joint angles into the rows of trajectory.csv (docs/model.md §7): rates,
 //! exact accelerations, torques, base and end-effector motion, energy and power.
 //!
 //! Each sample costs one forward-mode dual evaluation of the law at (θ + ε θ̇, t + ε): its real
@@ -84,7 +84,7 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
 pub const PIPELINE_BLOCK: usize = 64;
 
 /// m, the largest end-effector position error at capture a written plan may have. The
-/// drift-free integration reaches 1e-12 m on smooth plans (physics.md §5 expects < 1e-9 m); a
+/// drift-free integration reaches 1e-12 m on smooth plans (docs/model.md §5 expects < 1e-9 m); a
 /// larger error means the fixed step could not follow the motion.
 pub const CAPTURE_TOLERANCE: f64 = 1e-6;
 

@@ -1,5 +1,5 @@
 //! Planar kinematics of the free-floating robot in the simulator's full coordinates
-//! `q = (x0, y0, φ0, θ1 … θn)` (physics.md §1).
+//! `q = (x0, y0, φ0, θ1 … θn)` (docs/model.md §1).
 //!
 //! This is the simulator's own implementation, deliberately independent of `crate::model`'s
 //! algorithms (which the planner uses), so that a bug in one cannot hide in the other. It reads

@@ -1,6 +1,6 @@
 //! Independent verification of a plan: integrate the full free-floating dynamics — base x, y,
 //! attitude and all joints — driven open-loop by the plan's joint torques, and measure how far the
-//! result is from the plan and from the physics (`rpl simulate`, interface.md).
+//! result is from the plan and from the physics (`rpl simulate`, docs/outputs.md#rpl-simulate).
 //!
 //! * [`kinematics`]: the simulator's own planar kinematics and body Jacobians.
 //! * [`dynamics`]: full (x0, y0, φ0, θ) mass matrix from body Jacobians, bias forces from a

@@ -1,4 +1,4 @@
-//! Shared test fixtures: the paper scenario of physics.md §8 built in code (independent of the
+//! Shared test fixtures: the paper scenario of docs/model.md §8 built in code (independent of the
 //! TOML loader), and small numeric helpers.
 #![allow(dead_code)]
 
@@ -22,7 +22,7 @@ pub fn scenario_with(arms: Vec<([f64; 2], Vec<f64>, Vec<Link>)>, grapple: Vec<[f
     scenario_for(model, initial, grapple, center, tumble)
 }
 
-/// A scenario for `model` starting at `initial`, with the default settings of interface.md
+/// A scenario for `model` starting at `initial`, with the default settings of docs/scenario.md
 /// (T = 30 s, 3001 samples, ζ̇ = 0, K = 2, no bounds) and tumble-derived capture velocities.
 pub fn scenario_for(model: Model, initial: Initial, grapple: Vec<[f64; 2]>, center: [f64; 2], tumble: f64) -> Scenario {
     let n = model.n_joints();
@@ -57,7 +57,7 @@ pub fn scenario_for(model: Model, initial: Initial, grapple: Vec<[f64; 2]>, cent
     }
 }
 
-/// The paper's scenario (physics.md §8).
+/// The paper's scenario (docs/model.md §8).
 pub fn paper() -> Scenario {
     scenario_with(
         vec![
