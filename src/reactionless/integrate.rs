@@ -8,7 +8,8 @@
 use super::{Extent, Partition, Problem, SingularityMonitor, ZetaLaw, partition_error};
 use crate::error::{Error, Result};
 
-/// s, the largest integration step of a written plan whatever `samples` asks for (docs/model.md §5).
+/// s, the largest integration step of a written plan whatever `samples` asks for
+/// (docs/model.md §5).
 pub const MAX_STEP: f64 = 0.01;
 
 /// rad, the largest change of any joint angle over one RK4 step. Beyond it the fixed step no
