@@ -54,11 +54,11 @@ pub struct Target {
 /// `[plan]`: what every planner shares.
 /// Default `plan.jacobian_threshold`: on the row-scaled σ_min/σ_max of an arm's attitude-fixed
 /// linear rows (docs/planners.md "Singularities").
-pub const DEFAULT_JACOBIAN_THRESHOLD: f64 = 5e-3;
+pub const DEFAULT_JACOBIAN_THRESHOLD: f64 = 4e-2;
 /// Default `plan.dependent_threshold`: on the row-scaled σ_min/σ_max of C = [J_v; Ĩ_bm].
 pub const DEFAULT_DEPENDENT_THRESHOLD: f64 = 2e-3;
 /// Default `plan.zeta_law_threshold`: on σ_min(J_ω N)/σ_max(J_ω).
-pub const DEFAULT_ZETA_LAW_THRESHOLD: f64 = 1e-2;
+pub const DEFAULT_ZETA_LAW_THRESHOLD: f64 = 1e-3;
 
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlanSettings {
