@@ -79,7 +79,7 @@ fn main() {
             b.0
         );
     }
-    let options = PlanOptions { verbosity: rpl::config::Verbosity::Quiet };
+    let options = PlanOptions::default();
     let mut times = Vec::new();
     for _ in 0..repeats {
         let t = Instant::now();

@@ -18,14 +18,6 @@ pub struct Cli {
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum PlannerArg {
-    Nominal,
-    Local,
-    Optimal,
-    All,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
 pub enum FormatArg {
     Svg,
     Png,
@@ -39,7 +31,7 @@ pub enum Command {
         scenario: PathBuf,
         /// which planner to run
         #[arg(long, value_enum, default_value = "all")]
-        planner: PlannerArg,
+        planner: PlannerChoice,
         /// output folder (default out/<scenario name>[/<planner>])
         #[arg(long)]
         out: Option<PathBuf>,
@@ -97,7 +89,7 @@ pub enum Command {
     Sweep {
         scenario: PathBuf,
         #[arg(long, value_enum)]
-        planner: PlannerArg,
+        planner: PlannerChoice,
         /// KEY=START:STOP:STEP or KEY=V1,V2,… (repeatable; the first is the outermost loop)
         #[arg(long, value_name = "KEY=RANGE", required = true)]
         vary: Vec<String>,
@@ -133,15 +125,6 @@ fn verbosity(quiet: bool, verbose: bool) -> Verbosity {
     }
 }
 
-fn planner(p: PlannerArg) -> PlannerChoice {
-    match p {
-        PlannerArg::Nominal => PlannerChoice::Nominal,
-        PlannerArg::Local => PlannerChoice::Local,
-        PlannerArg::Optimal => PlannerChoice::Optimal,
-        PlannerArg::All => PlannerChoice::All,
-    }
-}
-
 fn overrides(set: &[String]) -> rpl::Result<Vec<Override>> {
     set.iter().map(|s| Override::parse(s)).collect()
 }
@@ -158,10 +141,10 @@ pub enum Config {
 impl Command {
     pub fn into_config(self) -> rpl::Result<Config> {
         Ok(match self {
-            Command::Plan { scenario, planner: p, out, set, verify, quiet, verbose, accept_unconverged } => {
+            Command::Plan { scenario, planner, out, set, verify, quiet, verbose, accept_unconverged } => {
                 Config::Plan(PlanConfig {
                     scenario,
-                    planner: planner(p),
+                    planner,
                     out,
                     overrides: overrides(&set)?,
                     verify,
@@ -179,9 +162,9 @@ impl Command {
             Command::Compare { golden, new, rtol, atol, columns, quiet, verbose } => {
                 Config::Compare(CompareConfig { golden, new, rtol, atol, columns, verbosity: verbosity(quiet, verbose) })
             }
-            Command::Sweep { scenario, planner: p, vary, set, out, jobs, quiet, verbose } => Config::Sweep(SweepConfig {
+            Command::Sweep { scenario, planner, vary, set, out, jobs, quiet, verbose } => Config::Sweep(SweepConfig {
                 scenario,
-                planner: planner(p),
+                planner,
                 vary: vary.into_iter().map(|text| VarySpec { text }).collect(),
                 overrides: overrides(&set)?,
                 out,

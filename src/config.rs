@@ -1,17 +1,71 @@
-//! Plain option structs, one per command. The binary's clap layer fills them; nothing past
-//! `src/cli.rs` sees clap types, so Rust code and tests can drive every command directly.
+//! Plain option structs, one per command. The binary's clap layer fills them; no clap parser
+//! type gets past `src/cli.rs`, so Rust code and tests can drive every command directly. The
+//! choices the command line offers ([`PlannerKind`], [`PlannerChoice`]) implement clap's
+//! `ValueEnum` here, so their names are those of the planner registry.
 
 use std::path::PathBuf;
 
+use clap::builder::PossibleValue;
+
+pub use crate::plan::PlannerKind;
 use crate::scenario::Override;
 
-/// Which planner(s) `rpl plan` runs.
+/// Which planner(s) a command runs: `--planner NAME`, or `--planner all`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PlannerChoice {
-    Nominal,
-    Local,
-    Optimal,
+    /// one planner
+    One(PlannerKind),
+    /// every planner, in [`PlannerKind::ALL`] order
     All,
+}
+
+impl PlannerChoice {
+    /// The planners chosen, in the order they run.
+    pub fn kinds(self) -> Vec<PlannerKind> {
+        match self {
+            PlannerChoice::One(kind) => vec![kind],
+            PlannerChoice::All => PlannerKind::ALL.to_vec(),
+        }
+    }
+
+    /// The `--planner` value: the planner's name, or `all`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PlannerChoice::One(kind) => kind.as_str(),
+            PlannerChoice::All => "all",
+        }
+    }
+}
+
+/// `--planner` values in help order: every planner, then `all`.
+static CHOICES: [PlannerChoice; PlannerKind::ALL.len() + 1] = {
+    let mut out = [PlannerChoice::All; PlannerKind::ALL.len() + 1];
+    let mut i = 0;
+    while i < PlannerKind::ALL.len() {
+        out[i] = PlannerChoice::One(PlannerKind::ALL[i]);
+        i += 1;
+    }
+    out
+};
+
+impl clap::ValueEnum for PlannerChoice {
+    fn value_variants<'a>() -> &'a [Self] {
+        &CHOICES
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.as_str()))
+    }
+}
+
+impl clap::ValueEnum for PlannerKind {
+    fn value_variants<'a>() -> &'a [Self] {
+        PlannerKind::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        Some(PossibleValue::new(self.as_str()))
+    }
 }
 
 /// How much a command prints.
@@ -97,4 +151,28 @@ pub struct PlotConfig {
     pub dir: PathBuf,
     pub format: PlotFormat,
     pub verbosity: Verbosity,
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::ValueEnum;
+
+    use super::*;
+
+    #[test]
+    fn planner_values_are_the_registry_names_then_all() {
+        let names: Vec<String> = PlannerChoice::value_variants()
+            .iter()
+            .filter_map(|c| c.to_possible_value().map(|v| v.get_name().to_string()))
+            .collect();
+        assert_eq!(names, ["nominal", "local", "optimal", "all"]);
+        assert_eq!(PlannerChoice::from_str("all", false), Ok(PlannerChoice::All));
+        let local = PlannerChoice::from_str("local", false);
+        assert_eq!(local, Ok(PlannerChoice::One(PlannerKind::Local)));
+        assert!(PlannerChoice::from_str("newton", false).is_err());
+        assert_eq!(PlannerChoice::All.kinds(), PlannerKind::ALL);
+        assert_eq!(PlannerChoice::One(PlannerKind::Optimal).kinds(), [PlannerKind::Optimal]);
+        assert_eq!(PlannerKind::value_variants(), PlannerKind::ALL);
+        assert_eq!(PlannerKind::from_str("optimal", false), Ok(PlannerKind::Optimal));
+    }
 }

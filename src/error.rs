@@ -1,30 +1,35 @@
 //! The library's one error type.
 //!
-//! Two families, which the binary maps to exit codes (interface.md "Exit status"):
+//! Two families, which the binary maps to exit codes (docs/outputs.md, exit status):
 //! * bad input (file, TOML, schema, value, arguments): exit 2 — [`Error::is_bad_input`];
 //! * failed work (a singularity, no convergence, a limit that cannot be met, a failed verification): exit 1.
 //!
-//! Every bad-input variant names the offending key in the dotted form of interface.md
+//! Every bad-input variant names the offending key in the dotted form of docs/scenario.md
 //! (`arms.1.links.2.mass`), so a user can find it in the file.
 
 use std::path::PathBuf;
 
-/// The kind of singularity met while planning (physics.md §4).
+use crate::trajectory::Status;
+
+/// The kind of singularity met while planning (docs/model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SingularKind {
-    /// σ_min(J_g)/σ_max(J_g) fell below its threshold: an arm is stretched or folded.
+    /// An arm's attitude-fixed linear rows (row-scaled) lost rank: the arm is stretched or folded.
     Jacobian,
-    /// |Ĩ^d|/|Ĩ_be| fell below its threshold: the end-effector angular velocities can no longer
-    /// absorb the momentum.
+    /// The row-scaled C = [J_v; Ĩ_bm] lost rank while the arms' rows did not: no joint motion
+    /// that moves the end-effectors as asked is reactionless.
     Dependent,
+    /// W = J_ω N lost rank: ζ̇ no longer fixes the motion (the robot itself is regular).
+    ZetaLaw,
 }
 
 impl SingularKind {
-    /// The status word written to `summary.csv`.
-    pub fn status(self) -> &'static str {
+    /// The status written to `summary.csv`.
+    pub fn status(self) -> Status {
         match self {
-            SingularKind::Jacobian => "singular_jacobian",
-            SingularKind::Dependent => "singular_dependent",
+            SingularKind::Jacobian => Status::SingularJacobian,
+            SingularKind::Dependent => Status::SingularDependent,
+            SingularKind::ZetaLaw => Status::DegenerateZetaLaw,
         }
     }
 }
@@ -48,7 +53,7 @@ pub enum Error {
     /// A command-line argument is malformed (e.g. a `--set` without `=`).
     #[error("{0}")]
     Argument(String),
-    /// The planner met a singularity (physics.md §4) at time `t`.
+    /// The planner met a singularity (docs/model.md §4) at time `t`.
     #[error("{} at t = {t:.4} s: {detail}", kind.status())]
     Singular { kind: SingularKind, t: f64, detail: String },
     /// Planning failed for another reason (no convergence, an impossible bound set, a
@@ -85,19 +90,62 @@ impl Error {
         )
     }
 
-    /// The process exit status interface.md assigns to this error.
+    /// The process exit status docs/outputs.md assigns to this error.
     pub fn exit_code(&self) -> i32 {
         if self.is_bad_input() { 2 } else { 1 }
     }
 
-    /// The summary.csv status word for a failed plan, when there is one.
+    /// The status word of failed work (`singular_jacobian`, `differ`, `sweep_failed`, …), when
+    /// there is one.
     pub fn status(&self) -> Option<&str> {
         match self {
-            Error::Singular { kind, .. } => Some(kind.status()),
+            Error::Singular { kind, .. } => Some(kind.status().as_str()),
             Error::Failed { status, .. } => Some(status),
             _ => None,
+        }
+    }
+
+    /// The summary.csv status of a planner run that failed with this error, when its word is
+    /// one of [`Status`]'s.
+    pub fn plan_status(&self) -> Option<Status> {
+        match self {
+            Error::Singular { kind, .. } => Some(kind.status()),
+            Error::Failed { status, .. } => Status::parse(status),
+            _ => None,
+        }
+    }
+
+    /// [`Error::Failed`] with a summary.csv status.
+    pub fn failed(status: Status, message: impl Into<String>) -> Self {
+        Error::Failed {
+            status: status.as_str().into(),
+            message: message.into(),
         }
     }
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failure_carries_its_summary_status() {
+        let detail = "W lost rank".to_string();
+        let e = Error::Singular { kind: SingularKind::ZetaLaw, t: 1.5, detail };
+        assert_eq!(e.to_string(), "degenerate_zeta_law at t = 1.5000 s: W lost rank");
+        assert_eq!(e.status(), Some("degenerate_zeta_law"));
+        assert_eq!(e.plan_status(), Some(Status::DegenerateZetaLaw));
+        assert_eq!(SingularKind::Jacobian.status(), Status::SingularJacobian);
+        assert_eq!(SingularKind::Dependent.status(), Status::SingularDependent);
+        let e = Error::failed(Status::Infeasible, "no ζ̇ meets the bounds");
+        assert_eq!(e.to_string(), "infeasible: no ζ̇ meets the bounds");
+        assert_eq!((e.status(), e.plan_status()), (Some("infeasible"), Some(Status::Infeasible)));
+        assert_eq!(e.exit_code(), 1);
+        // words of failed work that are not a plan's status
+        let e = Error::Failed { status: "differ".into(), message: "2 values differ".into() };
+        assert_eq!((e.status(), e.plan_status()), (Some("differ"), None));
+        assert_eq!(Error::Argument("--jobs must be at least 1".into()).plan_status(), None);
+    }
+}

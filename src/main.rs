@@ -1,5 +1,5 @@
 //! The `rpl` binary: parse arguments, run the library command, map errors to exit codes
-//! (0 success, 1 failed work, 2 bad input; interface.md).
+//! (0 success, 1 failed work, 2 bad input; docs/outputs.md).
 
 mod cli;
 

@@ -48,7 +48,7 @@ use rayon::prelude::*;
 use crate::plan::run::run_planner;
 use crate::config::{PlannerChoice, VarySpec};
 use crate::error::{Error, Result};
-use crate::plan::{self, PlanOptions};
+use crate::plan::{PlanOptions, PlannerKind};
 use crate::scenario::{self, Override, Scenario};
 use crate::trajectory::Summary;
 
@@ -299,27 +299,16 @@ pub fn grid(axes: &[Axis]) -> Result<Vec<Vec<String>>> {
     Ok((0..n).map(|i| point_values(axes, i)).collect())
 }
 
-/// The planner a sweep runs. `all` is rejected (a sweep has one row per point, so one planner),
-/// and so is a planner this build does not have.
-pub fn planner_name(choice: PlannerChoice) -> Result<&'static str> {
-    let name = match choice {
-        PlannerChoice::All => {
-            return Err(Error::Argument(
-                "rpl sweep runs one planner (one row per point): choose --planner nominal, local or optimal, \
-                 or run one sweep per planner"
-                    .into(),
-            ));
-        }
-        PlannerChoice::Nominal => "nominal",
-        PlannerChoice::Local => "local",
-        PlannerChoice::Optimal => "optimal",
-    };
-    if plan::by_name(name).is_none() {
-        return Err(Error::Argument(format!(
-            "planner {name} is not available in this build"
-        )));
+/// The planner a sweep runs. `all` is rejected (a sweep has one row per point, so one planner).
+pub fn planner_name(choice: PlannerChoice) -> Result<PlannerKind> {
+    match choice {
+        PlannerChoice::All => Err(Error::Argument(
+            "rpl sweep runs one planner (one row per point): choose --planner nominal, local or optimal, \
+             or run one sweep per planner"
+                .into(),
+        )),
+        PlannerChoice::One(kind) => Ok(kind),
     }
-    Ok(name)
 }
 
 /// The outcome of one grid point.
@@ -437,14 +426,14 @@ impl Sweep {
         })
     }
 
-    /// Runs `planner` (a name from [`planner_name`]) on every point on `pool` (see
+    /// Runs `planner` (from [`planner_name`]) on every point on `pool` (see
     /// [`thread_pool`]), calling `progress` after each point. Returns
     /// the outcomes in grid order. A point whose plan fails is an outcome with its failure; an
     /// error that is not a planning failure (none is expected) aborts the sweep, the first in grid
     /// order being returned.
     pub fn run(
         &self,
-        planner: &str,
+        planner: PlannerKind,
         options: &PlanOptions,
         pool: &rayon::ThreadPool,
         progress: &(dyn Fn() + Sync),
@@ -465,7 +454,7 @@ impl Sweep {
     fn run_point(
         &self,
         index: usize,
-        planner: &str,
+        planner: PlannerKind,
         options: &PlanOptions,
     ) -> Result<PointOutcome> {
         let scenario = self.scenario(index)?;

@@ -1,6 +1,10 @@
 //! A planned (or simulated) motion sampled on the output grid, and the per-run summary figures.
 //! Planners fill these; the output layer writes them as `trajectory.csv` and `summary.csv`
-//! (interface.md), and reads them back for `compare`, `plot` and `simulate`.
+//! (docs/outputs.md), and reads them back for `compare`, `plot` and `simulate`.
+
+use std::fmt;
+
+use crate::plan::PlannerKind;
 
 /// One row of trajectory.csv. SI units: s, rad, rad/s, rad/s², N·m, m, m/s, J, W.
 #[derive(Debug, Clone, PartialEq)]
@@ -37,18 +41,95 @@ pub struct Trajectory {
     pub samples: Vec<Sample>,
 }
 
-/// One row of summary.csv (interface.md). Numeric fields are `None` for a run that failed before
-/// it produced a plan; they are written as empty fields, never as NaN.
+/// The outcome of a planner run: the `status` column of summary.csv (docs/outputs.md, "Status
+/// words and exit codes"). [`Status::as_str`] is the word written; [`Status::parse`] reads it
+/// back.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Status {
+    /// planned, every bound met (nominal, local)
+    Ok,
+    /// the SQP met its tolerance and the written plan meets every bound (optimal)
+    Converged,
+    /// `optimal.max_iterations` reached before convergence
+    MaxIterations,
+    /// the bounds cannot all be met
+    Infeasible,
+    /// a numerical breakdown, or a non-finite figure in the plan
+    NumericalError,
+    /// the generalized Jacobian became singular
+    SingularJacobian,
+    /// the dependent inertia could no longer absorb the momentum
+    SingularDependent,
+    /// the ζ̇ law gave no usable value
+    DegenerateZetaLaw,
+    /// the written plan breaks a joint limit, `zeta_bound` or `joint_rate_limit`
+    LimitViolated,
+}
+
+impl Status {
+    /// Every status, in the order of docs/outputs.md's table.
+    pub const ALL: [Status; 9] = [
+        Status::Ok,
+        Status::Converged,
+        Status::MaxIterations,
+        Status::Infeasible,
+        Status::NumericalError,
+        Status::SingularJacobian,
+        Status::SingularDependent,
+        Status::DegenerateZetaLaw,
+        Status::LimitViolated,
+    ];
+
+    /// The word written to summary.csv and printed in messages.
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Status::Ok => "ok",
+            Status::Converged => "converged",
+            Status::MaxIterations => "max_iterations",
+            Status::Infeasible => "infeasible",
+            Status::NumericalError => "numerical_error",
+            Status::SingularJacobian => "singular_jacobian",
+            Status::SingularDependent => "singular_dependent",
+            Status::DegenerateZetaLaw => "degenerate_zeta_law",
+            Status::LimitViolated => "limit_violated",
+        }
+    }
+
+    /// The status written as `word`, if `word` is one.
+    pub fn parse(word: &str) -> Option<Status> {
+        Status::ALL.into_iter().find(|s| s.as_str() == word)
+    }
+
+    /// True for a plan that met everything asked of it (`ok`, `converged`).
+    pub fn is_success(self) -> bool {
+        matches!(self, Status::Ok | Status::Converged)
+    }
+}
+
+impl fmt::Display for Status {
+    /// The word, padded like a string (`{:<18}`).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
+/// Compares with the word (`status == "ok"`), as a script reading summary.csv would.
+impl PartialEq<&str> for Status {
+    fn eq(&self, word: &&str) -> bool {
+        self.as_str() == *word
+    }
+}
+
+/// One row of summary.csv (docs/outputs.md). Numeric fields are `None` for a run that failed
+/// before it produced a plan; they are written as empty fields, never as NaN.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
     pub scenario: String,
-    pub planner: String,
-    /// `ok`, `converged`, `max_iterations`, `infeasible`, `numerical_error`, `singular_jacobian`,
-    /// `singular_dependent` or `limit_violated`
-    pub status: String,
+    pub planner: PlannerKind,
+    pub status: Status,
     /// s
     pub horizon: f64,
-    /// the planner's cost: J of physics.md §6 for optimal, ke_integral otherwise
+    /// the planner's cost: J of docs/model.md §6 for optimal, ke_integral otherwise
     pub objective: Option<f64>,
     /// J·s
     pub ke_integral: Option<f64>,
@@ -74,11 +155,18 @@ pub struct Summary {
 
 impl Summary {
     /// The row of a run that produced no figures: its status, empty numeric fields.
-    pub fn failed(scenario: &str, planner: &str, status: &str, horizon: f64, iterations: usize, solve_seconds: f64) -> Summary {
+    pub fn failed(
+        scenario: &str,
+        planner: PlannerKind,
+        status: Status,
+        horizon: f64,
+        iterations: usize,
+        solve_seconds: f64,
+    ) -> Summary {
         Summary {
             scenario: scenario.to_string(),
-            planner: planner.to_string(),
-            status: status.to_string(),
+            planner,
+            status,
             horizon,
             objective: None,
             ke_integral: None,
@@ -114,7 +202,7 @@ impl Summary {
     ];
 }
 
-/// The column names of trajectory.csv for `n` joints and `a` arms, in order (interface.md).
+/// The column names of trajectory.csv for `n` joints and `a` arms, in order (docs/outputs.md).
 pub fn trajectory_columns(n: usize, a: usize) -> Vec<String> {
     let mut c = vec!["t".to_string()];
     for p in ["q", "dq", "ddq", "tau"] {
@@ -131,4 +219,38 @@ pub fn trajectory_columns(n: usize, a: usize) -> Vec<String> {
     }
     c.extend(["ke", "power", "energy"].map(String::from));
     c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Status;
+
+    #[test]
+    fn status_words_read_back_as_written() {
+        let words = Status::ALL.map(Status::as_str);
+        assert_eq!(
+            words,
+            [
+                "ok",
+                "converged",
+                "max_iterations",
+                "infeasible",
+                "numerical_error",
+                "singular_jacobian",
+                "singular_dependent",
+                "degenerate_zeta_law",
+                "limit_violated",
+            ]
+        );
+        for s in Status::ALL {
+            assert_eq!(Status::parse(s.as_str()), Some(s));
+            assert_eq!(s.to_string(), s.as_str());
+            assert_eq!(s.is_success(), matches!(s, Status::Ok | Status::Converged), "{s}");
+        }
+        for word in ["OK", "ok ", "", "differ", "sweep_failed"] {
+            assert_eq!(Status::parse(word), None, "{word:?}");
+        }
+        assert_eq!(format!("{:<18}|", Status::LimitViolated), "limit_violated    |");
+        assert!(Status::Converged == "converged" && Status::Converged != "ok");
+    }
 }

@@ -245,9 +245,9 @@ fn nominal_on_paper_writes_trajectory_and_summary() {
     assert!(capture < 1e-9, "capture_pos_err {capture}");
 }
 
-/// The planners `all` runs today, in interface.md's order (optimal once it exists).
+/// The planners `all` runs, in order.
 fn all_planners() -> Vec<&'static str> {
-    rpl::commands::plan::ALL_PLANNERS.iter().copied().filter(|n| rpl::plan::by_name(n).is_some()).collect()
+    rpl::plan::PlannerKind::ALL.iter().map(|k| k.as_str()).collect()
 }
 
 #[test]
@@ -421,4 +421,63 @@ fn local_status_ok_only_when_it_reaches_the_grapple_points() {
         assert_eq!(res.status.code(), Some(1));
         assert!(status.starts_with("singular_"), "{status}");
     }
+}
+
+// --- what the planners report on stderr ----------------------------------------------------------
+
+const ZETA_WARNING: &str = "warning: plan.zeta is not zero: the nominal plan starts the arms with a velocity step\n";
+
+#[test]
+fn nominal_with_a_non_zero_zeta_warns_on_stderr_unless_quiet() {
+    let tmp = TempDir::new().unwrap();
+    let out = tmp.path().join("out");
+    let zeta = |args: &[&str]| {
+        let args = [args, &["--set", "plan.zeta=[0.001, 0.0]"]].concat();
+        plan(&scenario("paper"), &out, &args)
+    };
+    let res = zeta(&["--planner", "nominal"]);
+    assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
+    assert_eq!(text(&res.stderr), ZETA_WARNING);
+    let quiet = zeta(&["--planner", "nominal", "--quiet"]);
+    assert_eq!(quiet.status.code(), Some(0));
+    assert!(quiet.stderr.is_empty(), "{}", text(&quiet.stderr));
+    // the local planner follows no plan.zeta: no warning
+    let local = zeta(&["--planner", "local"]);
+    assert_eq!(local.status.code(), Some(0));
+    assert!(local.stderr.is_empty(), "{}", text(&local.stderr));
+}
+
+#[test]
+fn verbose_prints_the_sqp_table_then_why_it_did_not_converge() {
+    let tmp = TempDir::new().unwrap();
+    let args = ["--planner", "optimal", "--verbose", "--accept-unconverged", "--set", "optimal.max_iterations=2"];
+    let res = plan(&scenario("paper"), &tmp.path().join("out"), &args);
+    assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
+    let stderr = text(&res.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 6, "{stderr}");
+    assert_eq!(lines[0], "optimal: 30 intervals x 3 LGR points, tolerance 1.0e-8");
+    assert_eq!(lines[1], " iter        objective      primal        dual       compl     step            merit");
+    for (i, row) in lines[2..5].iter().enumerate() {
+        assert_eq!(row.len(), lines[1].len(), "{row:?}");
+        assert_eq!(row.split_whitespace().next(), Some(i.to_string().as_str()), "{row:?}");
+    }
+    assert!(lines[5].starts_with("optimal: max_iterations: no convergence in 2 SQP iterations (KKT residual "), "{stderr}");
+    // without --verbose only the reason
+    let res = plan(&scenario("paper"), &tmp.path().join("out"), &args.map(|a| if a == "--verbose" { "--quiet" } else { a }));
+    assert!(res.stderr.is_empty(), "{}", text(&res.stderr));
+}
+
+#[test]
+fn a_sweep_warns_once_for_all_its_points() {
+    let tmp = TempDir::new().unwrap();
+    let res = rpl()
+        .args(["sweep"])
+        .arg(scenario("paper"))
+        .args(["--planner", "nominal", "--vary", "plan.horizon=20,25,30", "--set", "plan.zeta=[0.001, 0.0]", "--out"])
+        .arg(tmp.path().join("sweep"))
+        .output()
+        .unwrap();
+    assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
+    assert_eq!(text(&res.stderr), ZETA_WARNING);
 }

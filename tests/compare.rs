@@ -8,7 +8,8 @@ use rpl::Error;
 use rpl::config::{CompareConfig, Verbosity};
 use rpl::output::compare::{Alignment, CompareOptions, compare_paths};
 use rpl::output::csv_io::{summary_bytes, trajectory_bytes};
-use rpl::trajectory::{Sample, Summary, Trajectory};
+use rpl::plan::PlannerKind;
+use rpl::trajectory::{Sample, Status, Summary, Trajectory};
 
 fn trajectory(rows: usize) -> Trajectory {
     let (n, a) = (6, 2);
@@ -39,13 +40,13 @@ fn trajectory(rows: usize) -> Trajectory {
 }
 
 fn summary_rows() -> Vec<Summary> {
-    ["nominal", "local", "optimal"]
+    [PlannerKind::Nominal, PlannerKind::Local, PlannerKind::Optimal]
         .iter()
         .enumerate()
-        .map(|(i, p)| Summary {
+        .map(|(i, &planner)| Summary {
             scenario: "paper".into(),
-            planner: p.to_string(),
-            status: if i == 2 { "converged" } else { "ok" }.into(),
+            planner,
+            status: if i == 2 { Status::Converged } else { Status::Ok },
             horizon: 30.0,
             objective: Some(2.7 + i as f64 * 0.1),
             ke_integral: Some(2.7 + i as f64 * 0.1),

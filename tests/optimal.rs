@@ -8,7 +8,7 @@ use rpl::reactionless::Problem;
 use rpl::scenario::Scenario;
 
 fn quiet() -> PlanOptions {
-    PlanOptions { verbosity: rpl::config::Verbosity::Quiet }
+    PlanOptions::default()
 }
 
 fn solve(sc: &Scenario, intervals: usize) -> OptimalSolution {

@@ -8,7 +8,8 @@ use rpl::Error;
 use rpl::output::csv_io::{
     format_f64, read_summary, read_table, read_trajectory, summary_bytes, trajectory_bytes,
 };
-use rpl::trajectory::{Sample, Summary, Trajectory, trajectory_columns};
+use rpl::plan::PlannerKind;
+use rpl::trajectory::{Sample, Status, Summary, Trajectory, trajectory_columns};
 
 /// A trajectory with awkward values: -0, subnormals, tiny and huge magnitudes, integers.
 fn awkward(n: usize, a: usize, rows: usize) -> Trajectory {
@@ -80,8 +81,8 @@ fn summary(planner: &str, status: &str, failed: bool) -> Summary {
     let v = |x: f64| if failed { None } else { Some(x) };
     Summary {
         scenario: "paper".into(),
-        planner: planner.into(),
-        status: status.into(),
+        planner: PlannerKind::parse(planner).expect("a planner"),
+        status: Status::parse(status).expect("a status"),
         horizon: 30.0,
         objective: v(2.775835123456789),
         ke_integral: v(2.775835123456789),
@@ -254,6 +255,22 @@ fn reading_errors_are_bad_input_naming_file_line_and_column() {
     let p = write(dir.path(), "s2.csv", s.replacen(",17\n", ",1.5\n", 1).as_bytes());
     let m = read_summary(&p).unwrap_err().to_string();
     assert!(m.contains("iterations") && m.contains("line 2"), "{m}");
+
+    // summary: a planner or a status word this build does not know
+    let p = write(dir.path(), "s3.csv", s.replacen("paper,nominal,ok", "paper,newton,ok", 1).as_bytes());
+    let e = read_summary(&p).unwrap_err();
+    let want = format!("{}: line 2, column planner: `newton` is not one of nominal, local, optimal", p.display());
+    assert!(e.is_bad_input());
+    assert_eq!(e.to_string(), want);
+    let p = write(dir.path(), "s4.csv", s.replacen("paper,nominal,ok", "paper,nominal,OK", 1).as_bytes());
+    assert_eq!(
+        read_summary(&p).unwrap_err().to_string(),
+        format!(
+            "{}: line 2, column status: `OK` is not one of ok, converged, max_iterations, infeasible, \
+             numerical_error, singular_jacobian, singular_dependent, degenerate_zeta_law, limit_violated",
+            p.display()
+        )
+    );
 }
 
 #[test]

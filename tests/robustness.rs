@@ -257,7 +257,7 @@ fn check_planner(scenario: &Scenario, name: &str) -> Result<Outcome, String> {
     match planner.plan(&problem, &PlanOptions::default()) {
         Ok(out) => {
             let t = &out.trajectory;
-            let status = out.summary.status.clone();
+            let status = out.summary.status.to_string();
             if !["ok", "limit_violated"].contains(&status.as_str()) {
                 return Err(format!("{name}: unexpected status {status} for a written plan"));
             }

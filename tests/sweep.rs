@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 
 use rpl::config::VarySpec;
 use rpl::output::csv_io::{Table, read_table};
-use rpl::plan::PlanOptions;
+use rpl::plan::{PlanOptions, PlannerKind};
 use rpl::scenario::Override;
 use rpl::sweep::{self, Sweep};
 use rpl::trajectory::Summary;
@@ -330,7 +330,7 @@ fn library_sweep_matches_run_planner_in_grid_order() {
     for jobs in [1, 2] {
         let pool = sweep::thread_pool(Some(jobs)).expect("pool");
         let outcomes = sweep
-            .run("nominal", &options, &pool, &|| {
+            .run(PlannerKind::Nominal, &options, &pool, &|| {
                 counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             })
             .expect("sweep runs");
@@ -339,7 +339,7 @@ fn library_sweep_matches_run_planner_in_grid_order() {
             assert_eq!(o.values, sweep::point_values(&sweep.axes, i));
             let scenario = sweep.scenario(i).expect("valid point");
             assert_eq!(scenario.plan.horizon, 10.0, "--set applies to every point");
-            let run = rpl::commands::plan::run_planner(&scenario, "nominal", &options, false)
+            let run = rpl::commands::plan::run_planner(&scenario, PlannerKind::Nominal, &options, false)
                 .expect("plans");
             let mut expected = run.summary;
             expected.solve_seconds = o.summary.solve_seconds;

@@ -1,6 +1,6 @@
-//! `rpl compare GOLDEN NEW [--rtol R] [--atol A] [--columns C,…]` (interface.md): the rules are
-//! those of [`crate::output::compare`]. Prints a table of the differing columns on stdout, and
-//! returns `Failed { status: "differ" }` (exit 1) when any value differs; bad input exits 2.
+//! `rpl compare GOLDEN NEW [--rtol R] [--atol A] [--columns C,…]` (docs/scripting.md): the rules
+//! are those of [`crate::output::compare`]. Prints a table of the differing columns on stdout,
+//! and returns `Failed { status: "differ" }` (exit 1) when any value differs; bad input exits 2.
 
 use crate::config::{CompareConfig, Verbosity};
 use crate::error::{Error, Result};

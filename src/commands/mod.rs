@@ -4,5 +4,6 @@
 pub mod compare;
 pub mod plan;
 pub mod plot;
+pub mod progress;
 pub mod simulate;
 pub mod sweep;

@@ -1,5 +1,6 @@
 //! `rpl plan`: load the scenario, run the chosen planners, write each plan atomically, print a
-//! short summary, and exit 1 when any planner failed (interface.md).
+//! short summary, and exit 1 when any planner failed (docs/outputs.md). The planners' progress
+//! and messages go to stderr through [`Console`].
 //!
 //! Layout: a single planner writes `DIR/trajectory.csv`, `DIR/summary.csv` and
 //! `DIR/scenario.toml` (the effective scenario after `--set`, so the run can be reproduced and
@@ -8,13 +9,15 @@
 //! no plan (singularity, no convergence) gets its summary row and no trajectory.csv.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
+use super::progress::Console;
 use crate::config::{PlanConfig, PlannerChoice, Verbosity};
 use crate::error::{Error, Result};
 use crate::output::atomic::Batch;
 use crate::output::csv_io;
-use crate::plan::{self, PlanOptions};
-pub use crate::plan::run::{ALL_PLANNERS, Run, run_planner};
+use crate::plan::PlanOptions;
+pub use crate::plan::run::{Run, run_planner};
 use crate::scenario::{self, Scenario};
 use crate::trajectory::Summary;
 
@@ -22,41 +25,26 @@ fn default_out(scenario: &Scenario, choice: PlannerChoice) -> PathBuf {
     let base = Path::new("out").join(&scenario.name);
     match choice {
         PlannerChoice::All => base,
-        PlannerChoice::Nominal => base.join("nominal"),
-        PlannerChoice::Local => base.join("local"),
-        PlannerChoice::Optimal => base.join("optimal"),
-    }
-}
-
-/// The planner names a choice stands for.
-pub fn planner_names(choice: PlannerChoice) -> Vec<&'static str> {
-    match choice {
-        PlannerChoice::All => ALL_PLANNERS.iter().copied().filter(|n| plan::by_name(n).is_some()).collect(),
-        PlannerChoice::Nominal => vec!["nominal"],
-        PlannerChoice::Local => vec!["local"],
-        PlannerChoice::Optimal => vec!["optimal"],
+        PlannerChoice::One(kind) => base.join(kind.as_str()),
     }
 }
 
 pub fn run(config: &PlanConfig) -> Result<()> {
     let scenario = scenario::load(&config.scenario, &config.overrides)?;
-    let names = planner_names(config.planner);
+    let kinds = config.planner.kinds();
     let dir = config.out.clone().unwrap_or_else(|| default_out(&scenario, config.planner));
-    let options = PlanOptions { verbosity: config.verbosity };
-    if names.contains(&"nominal") && scenario.plan.zeta.iter().any(|&z| z != 0.0) && config.verbosity != Verbosity::Quiet {
-        eprintln!("warning: plan.zeta is not zero: the nominal plan starts the arms with a velocity step");
-    }
+    let options = PlanOptions::observed(Arc::new(Console::new(config.verbosity)));
 
-    let mut runs = Vec::with_capacity(names.len());
-    for name in &names {
-        runs.push(run_planner(&scenario, name, &options, config.accept_unconverged)?);
+    let mut runs = Vec::with_capacity(kinds.len());
+    for &kind in &kinds {
+        runs.push(run_planner(&scenario, kind, &options, config.accept_unconverged)?);
     }
 
     let mut batch = Batch::new();
     let mut stale = Vec::new();
     let single = config.planner != PlannerChoice::All;
     for run in &runs {
-        let sub = if single { dir.clone() } else { dir.join(&run.summary.planner) };
+        let sub = if single { dir.clone() } else { dir.join(run.summary.planner.as_str()) };
         match &run.output {
             Some(out) => batch.add(sub.join("trajectory.csv"), csv_io::trajectory_bytes(&out.trajectory)?),
             None => stale.push(sub.join("trajectory.csv")),
@@ -83,7 +71,7 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     if config.verify {
         for run in &runs {
             if let Some(out) = &run.output {
-                let sub = if single { dir.clone() } else { dir.join(&run.summary.planner) };
+                let sub = if single { dir.clone() } else { dir.join(run.summary.planner.as_str()) };
                 if let Err(e) = super::simulate::verify(&scenario, &out.trajectory, &sub, config.verbosity) {
                     if e.is_bad_input() {
                         return Err(e);

@@ -1,4 +1,4 @@
-//! `rpl plot DIR [--format svg|png]` (interface.md): draws the figures of every plan found under
+//! `rpl plot DIR [--format svg|png]` (docs/outputs.md): draws the figures of every plan found under
 //! DIR next to its CSVs (see [`crate::output::plot`] for the list). Lists the files written on
 //! stdout (silenced by `--quiet`) and notes skipped figures on stderr. DIR without any
 //! `trajectory.csv` is bad input (exit 2).

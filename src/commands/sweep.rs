@@ -1,4 +1,4 @@
-//! `rpl sweep SCENARIO.toml --planner P --vary … [--set …] [--out DIR] [--jobs N]` (interface.md):
+//! `rpl sweep SCENARIO.toml --planner P --vary … [--set …] [--out DIR] [--jobs N]` (docs/scripting.md):
 //! one planner over the grid of all combinations of the `--vary` values, in parallel.
 //!
 //! * The grid, the range rules and the validation of points are [`crate::sweep`]'s: every point is
@@ -13,22 +13,25 @@
 //!   the row `rpl plan --planner P --set KEY=VALUE…` writes for it (`solve_seconds` aside): a point
 //!   that produced no plan (a singularity) has its status and empty result fields.
 //! * A progress bar on stderr, unless `--quiet` or stderr is not a terminal; a one-line report on
-//!   stdout unless `--quiet`. `--verbose` is passed to the planners.
+//!   stdout unless `--quiet`. The planners' messages and (`--verbose`) iterations go to stderr
+//!   through [`Console`].
 //! * Exit 0 when every point succeeded; 1 (status `sweep_failed`) naming the failed points
 //!   otherwise, after summary.csv is written.
 
 use std::io::IsTerminal;
 use std::path::Path;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::progress::Console;
 use crate::config::{SweepConfig, Verbosity};
 use crate::error::{Error, Result};
 use crate::output::{atomic, csv_io};
 use crate::plan::PlanOptions;
 use crate::sweep::{self, PointOutcome, Sweep};
-use crate::trajectory::Summary;
+use crate::trajectory::{Status, Summary};
 
 /// Failed points listed by name in the error message; the rest are counted.
 const LISTED_FAILURES: usize = 10;
@@ -44,9 +47,7 @@ pub fn run(config: &SweepConfig) -> Result<()> {
         .unwrap_or_else(|| Path::new("out").join(&sweep.name).join("sweep"));
 
     let bar = progress_bar(sweep.len as u64, config.verbosity);
-    let options = PlanOptions {
-        verbosity: config.verbosity,
-    };
+    let options = PlanOptions::observed(Arc::new(Console::under(bar.clone(), config.verbosity)));
     let outcomes = sweep.run(planner, &options, &pool, &|| bar.inc(1));
     bar.finish_and_clear();
     let mut outcomes = outcomes?;
@@ -124,11 +125,11 @@ fn progress_bar(len: u64, verbosity: Verbosity) -> ProgressBar {
 
 /// The summary row with its result fields emptied and `status` set: for a point whose row
 /// cannot be written (a non-finite figure).
-fn blank(summary: &Summary, status: &str) -> Summary {
+fn blank(summary: &Summary, status: Status) -> Summary {
     let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
     Summary::failed(
         &summary.scenario,
-        &summary.planner,
+        summary.planner,
         status,
         finite(summary.horizon),
         summary.iterations,
@@ -143,16 +144,16 @@ fn summary_bytes(sweep: &Sweep, outcomes: &mut [PointOutcome]) -> Result<Vec<u8>
     header.extend(Summary::COLUMNS.iter().map(|c| c.to_string()));
     let mut records = Vec::with_capacity(outcomes.len());
     for outcome in outcomes.iter_mut() {
-        // a failed point keeps its row with its status and empty numeric fields (interface.md),
+        // a failed point keeps its row with its status and empty numeric fields (docs/outputs.md),
         // also when it produced a plan (limit_violated, an unconverged optimal)
         if outcome.failure.is_some() {
-            outcome.summary = blank(&outcome.summary, &outcome.summary.status.clone());
+            outcome.summary = blank(&outcome.summary, outcome.summary.status);
         }
         let fields = match csv_io::summary_record(&outcome.summary) {
             Ok(fields) => fields,
             Err(e) => {
-                let status = e.status().unwrap_or("numerical_error").to_string();
-                outcome.summary = blank(&outcome.summary, &status);
+                let status = e.plan_status().unwrap_or(Status::NumericalError);
+                outcome.summary = blank(&outcome.summary, status);
                 outcome.failure.get_or_insert_with(|| e.to_string());
                 csv_io::summary_record(&outcome.summary)?
             }

@@ -1,4 +1,4 @@
-//! Outputs appear whole or not at all (interface.md): every file is written to a temporary
+//! Outputs appear whole or not at all (docs/outputs.md): every file is written to a temporary
 //! sibling and renamed into place, and a group of files is renamed only once all are written.
 
 use std::fs;

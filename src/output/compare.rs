@@ -1,5 +1,5 @@
 //! `rpl compare GOLDEN NEW`: value-by-value comparison of two CSV files, or of two folders file by
-//! file, within tolerances (interface.md).
+//! file, within tolerances (docs/scripting.md).
 //!
 //! # Rules
 //! * A value passes when |new − golden| ≤ atol + rtol·|golden|. Both fields are parsed as f64;

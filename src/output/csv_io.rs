@@ -1,4 +1,4 @@
-//! `trajectory.csv` and `summary.csv` (interface.md): writing them, reading them back typed, and
+//! `trajectory.csv` and `summary.csv` (docs/outputs.md): writing them, reading them back typed, and
 //! reading any CSV as a plain [`Table`] of strings for `compare` and `plot`.
 //!
 //! This module and the simulation output are the only users of the `csv` crate.
@@ -15,7 +15,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::trajectory::{Sample, Summary, Trajectory, trajectory_columns};
+use crate::plan::PlannerKind;
+use crate::trajectory::{Sample, Status, Summary, Trajectory, trajectory_columns};
 
 /// A CSV file as text: its header and its data rows, every row as long as the header.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -44,10 +45,7 @@ pub fn format_f64(x: f64) -> String {
 }
 
 fn numerical(message: String) -> Error {
-    Error::Failed {
-        status: "numerical_error".into(),
-        message,
-    }
+    Error::failed(Status::NumericalError, message)
 }
 
 fn in_memory(e: csv::Error) -> Error {
@@ -142,8 +140,8 @@ pub fn summary_record(r: &Summary) -> Result<Vec<String>> {
     let opt = |col: &str, x: Option<f64>| -> Result<String> { x.map_or(Ok(String::new()), |x| num(col, x)) };
     Ok(vec![
         r.scenario.clone(),
-        r.planner.clone(),
-        r.status.clone(),
+        r.planner.as_str().to_string(),
+        r.status.as_str().to_string(),
         num("horizon", r.horizon)?,
         opt("objective", r.objective)?,
         opt("ke_integral", r.ke_integral)?,
@@ -316,7 +314,8 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
 
 /// Reads a `summary.csv` (or a sweep's, whose leading varied-key columns are skipped) into
 /// [`Summary`] rows. Every column of [`Summary::COLUMNS`] must be present; other columns are
-/// ignored. Empty optional fields are `None`.
+/// ignored. Empty optional fields are `None`. `planner` must name a planner of this build and
+/// `status` be a status word.
 pub fn read_summary(path: &Path) -> Result<Vec<Summary>> {
     let table = read_table(path)?;
     let mut idx = [0usize; 15];
@@ -325,6 +324,8 @@ pub fn read_summary(path: &Path) -> Result<Vec<Summary>> {
             .column(name)
             .ok_or_else(|| syntax(path, format!("column {name} is missing")))?;
     }
+    let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
+    let words = Status::ALL.map(Status::as_str);
     let mut out = Vec::with_capacity(table.rows.len());
     for (i, row) in table.rows.iter().enumerate() {
         let line = i + 2;
@@ -336,10 +337,16 @@ pub fn read_summary(path: &Path) -> Result<Vec<Summary>> {
         let iterations = field(14).trim().parse::<usize>().map_err(|_| {
             syntax(path, format!("line {line}, column iterations: `{}` is not a non-negative integer", field(14)))
         })?;
+        let unknown = |k: usize, list: &[&str]| {
+            let (col, list) = (Summary::COLUMNS[k], list.join(", "));
+            syntax(path, format!("line {line}, column {col}: `{}` is not one of {list}", field(k)))
+        };
+        let planner = PlannerKind::parse(field(1)).ok_or_else(|| unknown(1, &names))?;
+        let status = Status::parse(field(2)).ok_or_else(|| unknown(2, &words))?;
         out.push(Summary {
             scenario: field(0).to_string(),
-            planner: field(1).to_string(),
-            status: field(2).to_string(),
+            planner,
+            status,
             horizon: num(3)?,
             objective: opt(4)?,
             ke_integral: opt(5)?,

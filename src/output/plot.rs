@@ -30,6 +30,7 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::output::atomic::{Batch, write};
 use crate::output::csv_io::read_trajectory;
+use crate::plan::PlannerKind;
 use crate::scenario::Scenario;
 use crate::trajectory::{Sample, Trajectory};
 
@@ -422,7 +423,7 @@ fn rot(a: f64, p: [f64; 2]) -> [f64; 2] {
     [c * p[0] - s * p[1], s * p[0] + c * p[1]]
 }
 
-/// The joint chain of every arm at one sample (physics.md §1): joint 1 at r0 + R(φ0)·mount, then
+/// The joint chain of every arm at one sample (docs/model.md §1): joint 1 at r0 + R(φ0)·mount, then
 /// each link's tip, the absolute link angle being φ0 + β + θ1 + … + θj. Arm k's list has
 /// `links + 1` points, the last one the end-effector. `sample.q` must have the model's n joints.
 pub fn joint_positions(model: &Model, sample: &Sample) -> Vec<Vec<[f64; 2]>> {
@@ -606,7 +607,7 @@ pub fn robot_figure_bytes(scenario: &Scenario, traj: &Trajectory, path: PathBuf,
 }
 
 /// Draws the robot figure (Fig. 1) at `path`: the base square (1 m side, centred on base_x/base_y,
-/// rotated by base_angle) and each arm's links at t = 0 and t = T (joint chain of physics.md §1
+/// rotated by base_angle) and each arm's links at t = 0 and t = T (joint chain of docs/model.md §1
 /// from `scenario.model` and the trajectory's base pose and q), the end-effector paths, the target
 /// centre and the grapple points. A scenario whose joints or arms do not match the trajectory is
 /// bad input.
@@ -645,10 +646,10 @@ pub fn find_trajectories(dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(out)
 }
 
-/// The planners' usual order first, then the other names alphabetically.
+/// The planners in `--planner all` order first, then the other names alphabetically.
 fn planner_rank(name: &str) -> (usize, String) {
-    let known = ["nominal", "local", "optimal"];
-    (known.iter().position(|k| *k == name).unwrap_or(known.len()), name.to_string())
+    let rank = PlannerKind::parse(name).map_or(PlannerKind::ALL.len(), PlannerKind::rank);
+    (rank, name.to_string())
 }
 
 /// The `scenario.toml` for a trajectory in `folder`: in that folder or one above it, up to `root`.

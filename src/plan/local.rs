@@ -1,7 +1,7 @@
 //! The local planner (Section IV-A, eq. 13): at each instant ζ̇ minimizes the kinetic energy.
 //! θ̇ = b + Gζ̇ is affine in ζ̇, so KE = ½ζ̇ᵀMζ̇ + cᵀζ̇ + const (M = GᵀHG, c = GᵀHb) and the
 //! minimizer has a closed form, the minimum-norm one. With `optimal.zeta_bound` or
-//! `optimal.joint_rate_limit` it is a small QP (physics.md §6):
+//! `optimal.joint_rate_limit` it is a small QP (docs/model.md §6):
 //! minimize ½ζ̇ᵀMζ̇ + cᵀζ̇ subject to |ζ̇_k| ≤ B and |b_i + (Gζ̇)_i| ≤ L, solved by clarabel,
 //! then the minimum-norm minimizer is taken along d̂ (the only direction that leaves KE and θ̇
 //! unchanged). So that θ̈ stays exact, the solution is recomputed from the KKT system of its
@@ -12,12 +12,13 @@
 use std::time::Instant;
 
 use super::metrics::{self, Objective};
-use super::{PlanOptions, PlanOutput, Planner};
+use super::{PlanOptions, PlanOutput, Planner, PlannerKind};
 use crate::error::Result;
 use crate::linalg::Lu;
 use crate::model::Scalar;
 use crate::qp::{Qp, QpStatus};
 use crate::reactionless::{Affine, Problem, ZetaLaw, plan_law};
+use crate::trajectory::Status;
 
 /// Instantaneous KE minimum.
 #[derive(Debug, Clone, Copy, Default)]
@@ -172,14 +173,14 @@ impl Local {
         let start = Instant::now();
         let trajectory = plan_law(problem, law)?;
         let seconds = start.elapsed().as_secs_f64();
-        let summary = metrics::summarize(problem, self.name(), "ok", &trajectory, Objective::KeIntegral, 0, seconds);
+        let summary = metrics::summarize(problem, self.kind(), Status::Ok, &trajectory, Objective::KeIntegral, 0, seconds);
         Ok(PlanOutput { trajectory, summary })
     }
 }
 
 impl Planner for Local {
-    fn name(&self) -> &'static str {
-        "local"
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Local
     }
 
     fn plan(&self, problem: &Problem, _options: &PlanOptions) -> Result<PlanOutput> {

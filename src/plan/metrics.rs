@@ -1,8 +1,9 @@
-//! The figures every run reports (physics.md §7): trapezoid integrals over the output samples,
-//! peaks over the samples, capture errors at T, and the bound checks of physics.md §6.
+//! The figures every run reports (docs/model.md §7): trapezoid integrals over the output samples,
+//! peaks over the samples, capture errors at T, and the bound checks of docs/model.md §6.
 
+use super::PlannerKind;
 use crate::reactionless::Problem;
-use crate::trajectory::{Summary, Trajectory};
+use crate::trajectory::{Status, Summary, Trajectory};
 
 /// Which cost the `objective` column holds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,11 +60,12 @@ pub fn trapezoid(t: &Trajectory, f: impl Fn(&crate::trajectory::Sample) -> f64) 
     t.samples.windows(2).map(|w| 0.5 * (w[1].t - w[0].t) * (f(&w[0]) + f(&w[1]))).sum()
 }
 
-/// The summary row of a written plan.
+/// The summary row of a written plan. A plan that breaks a bound has status `limit_violated`
+/// whatever its planner's own `status` (when that was a success).
 pub fn summarize(
     problem: &Problem,
-    planner: &str,
-    status: &str,
+    planner: PlannerKind,
+    status: Status,
     traj: &Trajectory,
     objective: Objective,
     iterations: usize,
@@ -91,12 +93,12 @@ pub fn summarize(
         Objective::Plus(extra) => ke_integral + extra,
     };
     let status = match bound_violation(problem, traj) {
-        Some(_) if status == "ok" || status == "converged" => "limit_violated".to_string(),
-        _ => status.to_string(),
+        Some(_) if status.is_success() => Status::LimitViolated,
+        _ => status,
     };
     Summary {
         scenario: problem.scenario.name.clone(),
-        planner: planner.to_string(),
+        planner,
         status,
         horizon: problem.horizon,
         objective: Some(objective),
@@ -114,16 +116,23 @@ pub fn summarize(
 }
 
 /// The summary row of a run that produced no plan.
-pub fn failed(problem: &Problem, planner: &str, status: &str, iterations: usize, solve_seconds: f64) -> Summary {
-    Summary::failed(&problem.scenario.name, planner, status, problem.horizon, iterations, solve_seconds)
+pub fn failed(
+    problem: &Problem,
+    planner: PlannerKind,
+    status: Status,
+    iterations: usize,
+    solve_seconds: f64,
+) -> Summary {
+    let name = &problem.scenario.name;
+    Summary::failed(name, planner, status, problem.horizon, iterations, solve_seconds)
 }
 
-/// Slack allowed on every bound (physics.md §6): 1e-9 + 1e-6·bound.
+/// Slack allowed on every bound (docs/model.md §6): 1e-9 + 1e-6·bound.
 pub fn bound_slack(bound: f64) -> f64 {
     1e-9 + 1e-6 * bound.abs()
 }
 
-/// The first bound the plan breaks beyond the slack of physics.md §6, described for the user:
+/// The first bound the plan breaks beyond the slack of docs/model.md §6, described for the user:
 /// joint angle limits, `optimal.zeta_bound` and `optimal.joint_rate_limit`, at every sample.
 pub fn bound_violation(problem: &Problem, traj: &Trajectory) -> Option<String> {
     let sc = problem.scenario;

@@ -1,22 +1,118 @@
 //! The planners, behind one [`Planner`] interface, all built on the reactionless core:
 //! [`nominal`] (ζ̇ = `plan.zeta`), [`local`] (instantaneous KE minimum, Section IV-A) and the
 //! optimal-control planner (Section IV-B).
+//!
+//! [`PlannerKind`] names the planners of this build; its registry (the `registry!` table below)
+//! is the one place a planner is listed. Planners print nothing: what they report while they work
+//! goes to the [`Observer`] of their [`PlanOptions`].
 
 pub mod local;
 pub mod metrics;
 pub mod nominal;
-pub mod run;
+pub mod observe;
 pub mod optimal;
+pub mod run;
 
-use crate::config::Verbosity;
+use std::fmt;
+use std::sync::Arc;
+
 use crate::error::Result;
 use crate::reactionless::Problem;
 use crate::trajectory::{Summary, Trajectory};
+pub use observe::{Iteration, Message, Observer, Silent, SolveSetup};
+
+/// Declares [`PlannerKind`] from the registry's rows: `Kind = "name" => constructor`.
+macro_rules! registry {
+    ($($(#[$doc:meta])* $kind:ident = $name:literal => $planner:expr,)+) => {
+        /// A planner of this build. Its name ([`PlannerKind::as_str`]) is the `planner` column
+        /// of summary.csv, the planner's output folder and its `--planner` value.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum PlannerKind {
+            $($(#[$doc])* $kind,)+
+        }
+
+        impl PlannerKind {
+            /// Every planner, in the order `--planner all` runs them and summary.csv lists them.
+            pub const ALL: &'static [PlannerKind] = &[$(PlannerKind::$kind),+];
+
+            /// The planner's name.
+            pub const fn as_str(self) -> &'static str {
+                match self {
+                    $(PlannerKind::$kind => $name,)+
+                }
+            }
+
+            /// The planner itself.
+            pub fn planner(self) -> Box<dyn Planner + Send + Sync> {
+                match self {
+                    $(PlannerKind::$kind => Box::new($planner),)+
+                }
+            }
+        }
+    };
+}
+
+// The registry: one row per planner, in `--planner all` order. Registering a planner is a row
+// here and the planner's own module.
+registry! {
+    /// ζ̇ = `plan.zeta` (Section III)
+    Nominal = "nominal" => nominal::Nominal,
+    /// the instantaneous kinetic-energy minimum (Section IV-A)
+    Local = "local" => local::Local,
+    /// optimal control of ζ̇(t) (Section IV-B)
+    Optimal = "optimal" => optimal::Optimal,
+}
+
+impl PlannerKind {
+    /// The planner called `name`, if this build has one.
+    pub fn parse(name: &str) -> Option<PlannerKind> {
+        PlannerKind::ALL.iter().copied().find(|k| k.as_str() == name)
+    }
+
+    /// Its position in `--planner all` order.
+    pub fn rank(self) -> usize {
+        PlannerKind::ALL.iter().position(|&k| k == self).unwrap_or(PlannerKind::ALL.len())
+    }
+}
+
+impl fmt::Display for PlannerKind {
+    /// The name, padded like a string (`{:<8}`).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
+/// Compares with the name (`planner == "local"`), as a script reading summary.csv would.
+impl PartialEq<&str> for PlannerKind {
+    fn eq(&self, name: &&str) -> bool {
+        self.as_str() == *name
+    }
+}
 
 /// What every planner is told besides the problem.
-#[derive(Debug, Clone, Default)]
+#[derive(Clone)]
 pub struct PlanOptions {
-    pub verbosity: Verbosity,
+    /// sees the planner's progress and messages ([`Silent`] by default)
+    pub observer: Arc<dyn Observer>,
+}
+
+impl PlanOptions {
+    /// Options whose progress and messages go to `observer`.
+    pub fn observed(observer: Arc<dyn Observer>) -> PlanOptions {
+        PlanOptions { observer }
+    }
+}
+
+impl Default for PlanOptions {
+    fn default() -> PlanOptions {
+        PlanOptions::observed(Arc::new(Silent))
+    }
+}
+
+impl fmt::Debug for PlanOptions {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("PlanOptions").finish_non_exhaustive()
+    }
 }
 
 /// A written plan: its samples and its summary row (status included).
@@ -30,17 +126,36 @@ pub struct PlanOutput {
 /// (a singularity, a numerical breakdown); a plan with a bad status (limit_violated,
 /// max_iterations) is an `Ok` whose summary carries the status.
 pub trait Planner {
-    /// The planner's name in summary.csv and folder names.
-    fn name(&self) -> &'static str;
+    /// Which planner this is (its name in summary.csv and folder names).
+    fn kind(&self) -> PlannerKind;
     fn plan(&self, problem: &Problem, options: &PlanOptions) -> Result<PlanOutput>;
 }
 
 /// The planner called `name`, if there is one.
 pub fn by_name(name: &str) -> Option<Box<dyn Planner + Send + Sync>> {
-    match name {
-        "nominal" => Some(Box::new(nominal::Nominal)),
-        "local" => Some(Box::new(local::Local)),
-        "optimal" => Some(Box::new(optimal::Optimal)),
-        _ => None,
+    PlannerKind::parse(name).map(PlannerKind::planner)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_registry_lists_each_planner_once_and_builds_it() {
+        use PlannerKind::{Local, Nominal, Optimal};
+        assert_eq!(PlannerKind::ALL, [Nominal, Local, Optimal]);
+        for (i, &kind) in PlannerKind::ALL.iter().enumerate() {
+            assert_eq!(kind.planner().kind(), kind, "the row of {kind} builds its own planner");
+            assert_eq!(PlannerKind::parse(kind.as_str()), Some(kind));
+            assert_eq!(by_name(kind.as_str()).map(|p| p.kind()), Some(kind));
+            assert_eq!(kind.rank(), i);
+        }
+        let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
+        assert_eq!(names, ["nominal", "local", "optimal"]);
+        assert_eq!(PlannerKind::parse("all"), None);
+        assert_eq!(PlannerKind::parse("Nominal"), None);
+        assert!(by_name("newton").is_none());
+        assert_eq!(format!("{Local:<8}|{Optimal}"), "local   |optimal");
+        assert!(Local == "local" && Local != "optimal");
     }
 }

@@ -3,10 +3,11 @@
 use std::time::Instant;
 
 use super::metrics::{self, Objective};
-use super::{PlanOptions, PlanOutput, Planner};
+use super::{Message, PlanOptions, PlanOutput, Planner, PlannerKind};
 use crate::error::Result;
 use crate::model::Scalar;
 use crate::reactionless::{Affine, Problem, ZetaLaw, plan_law};
+use crate::trajectory::Status;
 
 /// ζ̇ = `plan.zeta` at every instant.
 #[derive(Debug, Clone, Copy, Default)]
@@ -27,17 +28,26 @@ impl ZetaLaw for Constant<'_> {
     }
 }
 
+/// The warning of a nominal plan whose ζ̇ is not zero.
+pub const ZETA_STEP: &str =
+    "plan.zeta is not zero: the nominal plan starts the arms with a velocity step";
+
 impl Planner for Nominal {
-    fn name(&self) -> &'static str {
-        "nominal"
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Nominal
     }
 
-    fn plan(&self, problem: &Problem, _options: &PlanOptions) -> Result<PlanOutput> {
+    fn plan(&self, problem: &Problem, options: &PlanOptions) -> Result<PlanOutput> {
+        let zeta = &problem.scenario.plan.zeta;
+        if zeta.iter().any(|&z| z != 0.0) {
+            options.observer.message(self.kind(), &Message::Warning(ZETA_STEP));
+        }
         let start = Instant::now();
-        let law = Constant(&problem.scenario.plan.zeta);
-        let trajectory = plan_law(problem, &law)?;
+        let trajectory = plan_law(problem, &Constant(zeta))?;
         let seconds = start.elapsed().as_secs_f64();
-        let summary = metrics::summarize(problem, self.name(), "ok", &trajectory, Objective::KeIntegral, 0, seconds);
+        let ke = Objective::KeIntegral;
+        let summary =
+            metrics::summarize(problem, self.kind(), Status::Ok, &trajectory, ke, 0, seconds);
         Ok(PlanOutput { trajectory, summary })
     }
 }

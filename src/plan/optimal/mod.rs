@@ -1,4 +1,4 @@
-//! The optimal-control planner (Section IV-B, physics.md §6): ζ̇(t) minimizes
+//! The optimal-control planner (Section IV-B, docs/model.md §6): ζ̇(t) minimizes
 //! J = ∫₀ᵀ KE dt + w ∫₀ᵀ ‖ζ̈‖² dt subject to the reactionless kinematics (eqs. 9, 14), θ(0) = θ0,
 //! ζ̇(0) = 0, joint limits, ‖ζ̇‖∞ ≤ `zeta_bound` and |θ̇_i| ≤ `joint_rate_limit`.
 //!
@@ -30,20 +30,17 @@ pub mod spline;
 pub mod sqp;
 pub mod transcription;
 
-use std::io::IsTerminal;
 use std::time::Instant;
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use num_dual::Dual64;
 
 use super::local::LocalMin;
 use super::nominal::Constant;
 use super::metrics::{self, Objective};
-use super::{PlanOptions, PlanOutput, Planner};
-use crate::config::Verbosity;
+use super::{Iteration, Message, PlanOptions, PlanOutput, Planner, PlannerKind, SolveSetup};
 use crate::error::{Error, Result};
 use crate::reactionless::{Problem, Stepping, ZetaLaw, integrate_times, partition_error, plan_law};
-use crate::trajectory::Trajectory;
+use crate::trajectory::{Status, Trajectory};
 use spline::{Spline, SplineLaw};
 use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
 use transcription::{Margins, Nlp, Transcription};
@@ -498,62 +495,56 @@ fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
     }
 }
 
+/// The summary.csv status of an SQP outcome.
+impl From<SqpStatus> for Status {
+    fn from(s: SqpStatus) -> Status {
+        match s {
+            SqpStatus::Converged => Status::Converged,
+            SqpStatus::MaxIterations => Status::MaxIterations,
+            SqpStatus::Infeasible => Status::Infeasible,
+            SqpStatus::NumericalError => Status::NumericalError,
+        }
+    }
+}
+
+/// The observer's row of an SQP iteration.
+fn iteration(info: &IterInfo) -> Iteration {
+    Iteration {
+        iter: info.iter,
+        objective: info.objective,
+        primal: info.kkt.primal,
+        dual: info.kkt.stationarity,
+        complementarity: info.kkt.complementarity,
+        step: info.step,
+        merit: info.merit,
+        elastic: info.elastic,
+        kkt: info.kkt.max(),
+    }
+}
+
 impl Planner for Optimal {
-    fn name(&self) -> &'static str {
-        "optimal"
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Optimal
     }
 
     fn plan(&self, problem: &Problem, options: &PlanOptions) -> Result<PlanOutput> {
         let start = Instant::now();
         let opt = &problem.scenario.optimal;
-        let verbosity = options.verbosity;
-        let bar = if verbosity == Verbosity::Normal && std::io::stderr().is_terminal() {
-            let b = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-            if let Ok(style) = ProgressStyle::with_template("{spinner} optimal: {msg} [{elapsed}]") {
-                b.set_style(style);
-            }
-            b
-        } else {
-            ProgressBar::hidden()
-        };
-        if verbosity == Verbosity::Verbose {
-            eprintln!(
-                "optimal: {} intervals x {} LGR points, tolerance {:.1e}",
-                opt.intervals, opt.degree, opt.tolerance
-            );
-            eprintln!("{:>5} {:>16} {:>11} {:>11} {:>11} {:>8} {:>16}", "iter", "objective", "primal", "dual", "compl", "step", "merit");
-        }
-        let report = |info: &IterInfo| {
-            if verbosity == Verbosity::Verbose {
-                eprintln!(
-                    "{:>5} {:>16.10} {:>11.3e} {:>11.3e} {:>11.3e} {:>8.4} {:>16.10}{}",
-                    info.iter,
-                    info.objective,
-                    info.kkt.primal,
-                    info.kkt.stationarity,
-                    info.kkt.complementarity,
-                    info.step,
-                    info.merit,
-                    if info.elastic { " elastic" } else { "" }
-                );
-            }
-            bar.set_message(format!("SQP iteration {}  J = {:.8}  KKT = {:.2e}", info.iter, info.objective, info.kkt.max()));
-            bar.tick();
-        };
-        let result = solve(problem, opt.intervals, opt.degree, report);
-        bar.finish_and_clear();
-        let sol = result?;
-        if let Some(reason) = &sol.reason
-            && verbosity != Verbosity::Quiet
-        {
-            eprintln!("optimal: {}: {reason}", sol.status.word());
+        let (kind, observer) = (self.kind(), &options.observer);
+        let (intervals, degree, tolerance) = (opt.intervals, opt.degree, opt.tolerance);
+        observer.solve_started(kind, &SolveSetup { intervals, degree, tolerance });
+        let report = |info: &IterInfo| observer.iteration(kind, &iteration(info));
+        let sol = solve(problem, opt.intervals, opt.degree, report)?;
+        let status = Status::from(sol.status);
+        if let Some(reason) = &sol.reason {
+            observer.message(kind, &Message::Unconverged { status, reason });
         }
         let seconds = start.elapsed().as_secs_f64();
         let extra = opt.smoothing * sol.spline.slope_energy();
         let summary = metrics::summarize(
             problem,
-            self.name(),
-            sol.status.word(),
+            kind,
+            status,
             &sol.trajectory,
             Objective::Plus(extra),
             sol.iterations,
