@@ -27,7 +27,7 @@ use plotters::prelude::*;
 
 use crate::config::PlotFormat;
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::{Kinematics, Model};
 use crate::output::atomic::{Batch, write};
 use crate::output::csv_io::read_trajectory;
 use crate::plan::PlannerKind;
@@ -423,26 +423,25 @@ fn rot(a: f64, p: [f64; 2]) -> [f64; 2] {
     [c * p[0] - s * p[1], s * p[0] + c * p[1]]
 }
 
-/// The joint chain of every arm at one sample (docs/model.md §1): joint 1 at r0 + R(φ0)·mount, then
-/// each link's tip, the absolute link angle being φ0 + β + θ1 + … + θj. Arm k's list has
-/// `links + 1` points, the last one the end-effector. `sample.q` must have the model's n joints.
+/// The joint chain of every arm at one sample, from the model's forward kinematics
+/// ([`Kinematics`], docs/model.md §1) placed at the sample's base position: joint 1 at
+/// r0 + R(φ0)·mount, then each link's tip, the absolute link angle being φ0 + β + θ1 + … + θj.
+/// Arm k's list has `links + 1` points, the last one the end-effector. Joints missing from
+/// `sample.q` are taken at 0.
 pub fn joint_positions(model: &Model, sample: &Sample) -> Vec<Vec<[f64; 2]>> {
     let (r0, phi0) = ([sample.base[0], sample.base[1]], sample.base[2]);
+    let q = |j: usize| sample.q.get(j).copied().unwrap_or(0.0);
+    let theta: Vec<f64> = (0..model.n_joints()).map(q).collect();
+    let kin = Kinematics::new(model, phi0, &theta);
+    let at = |p: [f64; 2]| [r0[0] + p[0], r0[1] + p[1]];
     model
         .arms
         .iter()
         .enumerate()
         .map(|(k, arm)| {
-            let m = rot(phi0, arm.mount);
-            let mut p = [r0[0] + m[0], r0[1] + m[1]];
-            let mut phi = phi0 + arm.mount_angle;
-            let mut pts = vec![p];
-            for (j, link) in arm.links.iter().enumerate() {
-                phi += sample.q.get(model.offset(k) + j).copied().unwrap_or(0.0);
-                p = [p[0] + link.length * phi.cos(), p[1] + link.length * phi.sin()];
-                pts.push(p);
-            }
-            pts
+            let first = model.offset(k);
+            let joints = kin.joint[first..first + arm.links.len()].iter().copied();
+            joints.chain([kin.ee[k]]).map(at).collect()
         })
         .collect()
 }
@@ -607,8 +606,8 @@ pub fn robot_figure_bytes(scenario: &Scenario, traj: &Trajectory, path: PathBuf,
 }
 
 /// Draws the robot figure (Fig. 1) at `path`: the base square (1 m side, centred on base_x/base_y,
-/// rotated by base_angle) and each arm's links at t = 0 and t = T (joint chain of docs/model.md §1
-/// from `scenario.model` and the trajectory's base pose and q), the end-effector paths, the target
+/// rotated by base_angle) and each arm's links at t = 0 and t = T ([`joint_positions`] of
+/// `scenario.model` at the trajectory's base pose and q), the end-effector paths, the target
 /// centre and the grapple points. A scenario whose joints or arms do not match the trajectory is
 /// bad input.
 pub fn robot_figure(scenario: &Scenario, traj: &Trajectory, path: &Path, fmt: PlotFormat) -> Result<()> {
