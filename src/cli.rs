@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
+use clap_complete::Shell;
 use rpl::config::{
     CompareConfig, PlanConfig, PlannerChoice, PlotConfig, PlotFormat, SimulateConfig, SweepConfig,
     VarySpec, Verbosity,
@@ -113,6 +114,12 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Print a shell completion script for rpl on stdout
+    Completions {
+        /// the shell to complete for
+        #[arg(value_enum)]
+        shell: Shell,
+    },
 }
 
 fn verbosity(quiet: bool, verbose: bool) -> Verbosity {
@@ -136,6 +143,13 @@ pub enum Config {
     Compare(CompareConfig),
     Sweep(SweepConfig),
     Plot(PlotConfig),
+    /// `rpl completions SHELL`: handled by the binary, as it needs the clap command itself
+    Completions(Shell),
+}
+
+/// Writes the completion script of `rpl` for `shell` to `out`.
+pub fn completions(shell: Shell, out: &mut dyn std::io::Write) {
+    clap_complete::generate(shell, &mut Cli::command(), "rpl", out);
 }
 
 impl Command {
@@ -179,6 +193,7 @@ impl Command {
                 },
                 verbosity: verbosity(quiet, false),
             }),
+            Command::Completions { shell } => Config::Completions(shell),
         })
     }
 }

@@ -15,6 +15,10 @@ fn run(config: Config) -> rpl::Result<()> {
         Config::Compare(c) => rpl::commands::compare::run(&c),
         Config::Sweep(c) => rpl::commands::sweep::run(&c),
         Config::Plot(c) => rpl::commands::plot::run(&c),
+        Config::Completions(shell) => {
+            cli::completions(shell, &mut std::io::stdout());
+            Ok(())
+        }
     }
 }
 

@@ -468,6 +468,33 @@ fn verbose_prints_the_sqp_table_then_why_it_did_not_converge() {
     assert!(res.stderr.is_empty(), "{}", text(&res.stderr));
 }
 
+// --- completions -------------------------------------------------------------------------------
+
+#[test]
+fn completions_print_a_script_for_each_shell() {
+    let res = rpl().args(["completions", "bash"]).output().unwrap();
+    assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
+    let script = text(&res.stdout);
+    assert!(script.contains("complete -F _rpl"), "not a bash completion script: {script:.200}");
+    for word in ["plan", "simulate", "compare", "sweep", "plot", "--planner", "nominal local optimal all"] {
+        assert!(script.contains(word), "the script does not mention {word:?}");
+    }
+    let zsh = rpl().args(["completions", "zsh"]).output().unwrap();
+    assert_eq!(zsh.status.code(), Some(0));
+    assert!(text(&zsh.stdout).starts_with("#compdef rpl"), "{:.100}", text(&zsh.stdout));
+}
+
+#[test]
+fn completions_for_an_unknown_shell_exit_2() {
+    let res = rpl().args(["completions", "tcsh"]).output().unwrap();
+    assert_eq!(res.status.code(), Some(2));
+    assert!(res.stdout.is_empty(), "{}", text(&res.stdout));
+    let stderr = text(&res.stderr);
+    assert!(stderr.starts_with("error: invalid value 'tcsh' for '<SHELL>'"), "{stderr}");
+    assert!(stderr.contains("[possible values: bash, elvish, fish, powershell, zsh]"), "{stderr}");
+    assert_eq!(rpl().arg("completions").output().unwrap().status.code(), Some(2), "the shell is required");
+}
+
 #[test]
 fn a_sweep_warns_once_for_all_its_points() {
     let tmp = TempDir::new().unwrap();
