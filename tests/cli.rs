@@ -1,6 +1,7 @@
-//! `rpl plan` end to end through the real binary, in temporary folders (interface.md): every
+//! `rpl plan` end to end through the real binary, in temporary folders (docs/outputs.md): every
 //! validation failure exits 2 naming its key and writes nothing; the output layout, headers,
-//! `--quiet` and the default output folder; and the singular scenario (physics.md §4).
+//! `--quiet` and the default output folder; the singular scenario (docs/model.md §4); what the
+//! planners report on stderr; `rpl completions`.
 
 mod common;
 use common::files_under;
@@ -62,7 +63,7 @@ fn bad_text(body: &str, needle_is_key: Option<&str>) {
     assert_bad_input(&file, &["--planner", "nominal"], &needle);
 }
 
-// --- interface.md's validation list: exit 2, the key named, nothing written -----------------
+// --- docs/scenario.md's validation list: exit 2, the key named, nothing written ------------
 
 #[test]
 fn syntax_error_names_the_file() {
@@ -270,7 +271,7 @@ fn all_writes_the_folder_layout() {
         assert_eq!(own.len(), 1, "{p}");
         assert_eq!(own[0][..column("solve_seconds")], row[..column("solve_seconds")], "{p}: its row matches the combined one");
     }
-    // nothing else but the files interface.md names (and the effective scenario.toml)
+    // nothing else but the files docs/outputs.md names (and the effective scenario.toml)
     let mut files: Vec<String> = files_under(&out)
         .iter()
         .map(|p| p.strip_prefix(&out).unwrap().to_string_lossy().into_owned())
@@ -403,7 +404,7 @@ fn singular_local_steers_around_it() {
 
 // --- regressions: bugs the property tests found ------------------------------------------------
 
-/// physics.md §5 expects capture errors below 1e-9 m and §4 says a singularity must never be
+/// docs/model.md §5 expects capture errors below 1e-9 m and §4 says a singularity must never be
 /// silently integrated through. With arm 1 of the paper starting at [28, −7, −8]° the local plan
 /// crosses a J_g singularity between two steps (peak joint rate ≈ 500 rad/s, a 0.54 m capture
 /// miss before the crossing check existed): it must fail, not be written with status `ok`.

@@ -279,7 +279,7 @@ fn summary_rows_align_by_sweep_keys_and_planner() {
     let c = compare_paths(&g, &n, &opts()).unwrap();
     assert_eq!(c.diff(None, "objective").unwrap().first.row, "plan.horizon=30,planner=local");
     // a key with no partner (same row count): rows align by position and the key column
-    // differs like any other value (exit 1, interface.md), it is not bad input
+    // differs like any other value (exit 1, docs/scripting.md), it is not bad input
     let n = write(
         &d.path().join("n3.csv"),
         b"plan.horizon,scenario,planner,status,objective\n35,paper,local,ok,2.5\n25,paper,local,ok,1.5\n",
