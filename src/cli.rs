@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{CommandFactory, Parser, Subcommand, ValueEnum};
+use clap_complete::Shell;
 use rpl::config::{
     CompareConfig, PlanConfig, PlannerChoice, PlotConfig, PlotFormat, SimulateConfig, SweepConfig,
     VarySpec, Verbosity,
@@ -15,14 +16,6 @@ use rpl::scenario::Override;
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
-}
-
-#[derive(Clone, Copy, Debug, ValueEnum)]
-pub enum PlannerArg {
-    Nominal,
-    Local,
-    Optimal,
-    All,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -39,7 +32,7 @@ pub enum Command {
         scenario: PathBuf,
         /// which planner to run
         #[arg(long, value_enum, default_value = "all")]
-        planner: PlannerArg,
+        planner: PlannerChoice,
         /// output folder (default out/<scenario name>[/<planner>])
         #[arg(long)]
         out: Option<PathBuf>,
@@ -97,7 +90,7 @@ pub enum Command {
     Sweep {
         scenario: PathBuf,
         #[arg(long, value_enum)]
-        planner: PlannerArg,
+        planner: PlannerChoice,
         /// KEY=START:STOP:STEP or KEY=V1,V2,… (repeatable; the first is the outermost loop)
         #[arg(long, value_name = "KEY=RANGE", required = true)]
         vary: Vec<String>,
@@ -121,6 +114,12 @@ pub enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Print a shell completion script for rpl on stdout
+    Completions {
+        /// the shell to complete for
+        #[arg(value_enum)]
+        shell: Shell,
+    },
 }
 
 fn verbosity(quiet: bool, verbose: bool) -> Verbosity {
@@ -130,15 +129,6 @@ fn verbosity(quiet: bool, verbose: bool) -> Verbosity {
         Verbosity::Verbose
     } else {
         Verbosity::Normal
-    }
-}
-
-fn planner(p: PlannerArg) -> PlannerChoice {
-    match p {
-        PlannerArg::Nominal => PlannerChoice::Nominal,
-        PlannerArg::Local => PlannerChoice::Local,
-        PlannerArg::Optimal => PlannerChoice::Optimal,
-        PlannerArg::All => PlannerChoice::All,
     }
 }
 
@@ -153,15 +143,22 @@ pub enum Config {
     Compare(CompareConfig),
     Sweep(SweepConfig),
     Plot(PlotConfig),
+    /// `rpl completions SHELL`: handled by the binary, as it needs the clap command itself
+    Completions(Shell),
+}
+
+/// Writes the completion script of `rpl` for `shell` to `out`.
+pub fn completions(shell: Shell, out: &mut dyn std::io::Write) {
+    clap_complete::generate(shell, &mut Cli::command(), "rpl", out);
 }
 
 impl Command {
     pub fn into_config(self) -> rpl::Result<Config> {
         Ok(match self {
-            Command::Plan { scenario, planner: p, out, set, verify, quiet, verbose, accept_unconverged } => {
+            Command::Plan { scenario, planner, out, set, verify, quiet, verbose, accept_unconverged } => {
                 Config::Plan(PlanConfig {
                     scenario,
-                    planner: planner(p),
+                    planner,
                     out,
                     overrides: overrides(&set)?,
                     verify,
@@ -179,9 +176,9 @@ impl Command {
             Command::Compare { golden, new, rtol, atol, columns, quiet, verbose } => {
                 Config::Compare(CompareConfig { golden, new, rtol, atol, columns, verbosity: verbosity(quiet, verbose) })
             }
-            Command::Sweep { scenario, planner: p, vary, set, out, jobs, quiet, verbose } => Config::Sweep(SweepConfig {
+            Command::Sweep { scenario, planner, vary, set, out, jobs, quiet, verbose } => Config::Sweep(SweepConfig {
                 scenario,
-                planner: planner(p),
+                planner,
                 vary: vary.into_iter().map(|text| VarySpec { text }).collect(),
                 overrides: overrides(&set)?,
                 out,
@@ -196,6 +193,7 @@ impl Command {
                 },
                 verbosity: verbosity(quiet, false),
             }),
+            Command::Completions { shell } => Config::Completions(shell),
         })
     }
 }

@@ -9,6 +9,8 @@
 
 use std::path::PathBuf;
 
+use crate::trajectory::Status;
+
 /// The kind of singularity met while planning (docs/model.md §4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum SingularKind {
@@ -22,12 +24,12 @@ pub enum SingularKind {
 }
 
 impl SingularKind {
-    /// The status word written to `summary.csv`.
-    pub fn status(self) -> &'static str {
+    /// The status written to `summary.csv`.
+    pub fn status(self) -> Status {
         match self {
-            SingularKind::Jacobian => "singular_jacobian",
-            SingularKind::Dependent => "singular_dependent",
-            SingularKind::ZetaLaw => "degenerate_zeta_law",
+            SingularKind::Jacobian => Status::SingularJacobian,
+            SingularKind::Dependent => Status::SingularDependent,
+            SingularKind::ZetaLaw => Status::DegenerateZetaLaw,
         }
     }
 }
@@ -93,14 +95,57 @@ impl Error {
         if self.is_bad_input() { 2 } else { 1 }
     }
 
-    /// The summary.csv status word for a failed plan, when there is one.
+    /// The status word of failed work (`singular_jacobian`, `differ`, `sweep_failed`, …), when
+    /// there is one.
     pub fn status(&self) -> Option<&str> {
         match self {
-            Error::Singular { kind, .. } => Some(kind.status()),
+            Error::Singular { kind, .. } => Some(kind.status().as_str()),
             Error::Failed { status, .. } => Some(status),
             _ => None,
+        }
+    }
+
+    /// The summary.csv status of a planner run that failed with this error, when its word is
+    /// one of [`Status`]'s.
+    pub fn plan_status(&self) -> Option<Status> {
+        match self {
+            Error::Singular { kind, .. } => Some(kind.status()),
+            Error::Failed { status, .. } => Status::parse(status),
+            _ => None,
+        }
+    }
+
+    /// [`Error::Failed`] with a summary.csv status.
+    pub fn failed(status: Status, message: impl Into<String>) -> Self {
+        Error::Failed {
+            status: status.as_str().into(),
+            message: message.into(),
         }
     }
 }
 
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failure_carries_its_summary_status() {
+        let detail = "W lost rank".to_string();
+        let e = Error::Singular { kind: SingularKind::ZetaLaw, t: 1.5, detail };
+        assert_eq!(e.to_string(), "degenerate_zeta_law at t = 1.5000 s: W lost rank");
+        assert_eq!(e.status(), Some("degenerate_zeta_law"));
+        assert_eq!(e.plan_status(), Some(Status::DegenerateZetaLaw));
+        assert_eq!(SingularKind::Jacobian.status(), Status::SingularJacobian);
+        assert_eq!(SingularKind::Dependent.status(), Status::SingularDependent);
+        let e = Error::failed(Status::Infeasible, "no ζ̇ meets the bounds");
+        assert_eq!(e.to_string(), "infeasible: no ζ̇ meets the bounds");
+        assert_eq!((e.status(), e.plan_status()), (Some("infeasible"), Some(Status::Infeasible)));
+        assert_eq!(e.exit_code(), 1);
+        // words of failed work that are not a plan's status
+        let e = Error::Failed { status: "differ".into(), message: "2 values differ".into() };
+        assert_eq!((e.status(), e.plan_status()), (Some("differ"), None));
+        assert_eq!(Error::Argument("--jobs must be at least 1".into()).plan_status(), None);
+    }
+}

@@ -21,11 +21,12 @@
 use std::time::Instant;
 
 use super::metrics::{self, Objective};
-use super::{PlanOptions, PlanOutput, Planner};
+use super::{PlanOptions, PlanOutput, Planner, PlannerKind};
 use crate::error::Result;
 use crate::linalg::Lu;
 use crate::model::Scalar;
 use crate::qp::{Qp, QpStatus};
+use crate::trajectory::Status;
 use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw, plan_law};
 
 /// Instantaneous KE minimum.
@@ -360,14 +361,14 @@ impl Local {
         let start = Instant::now();
         let trajectory = plan_law(problem, law)?;
         let seconds = start.elapsed().as_secs_f64();
-        let summary = metrics::summarize(problem, self.name(), "ok", &trajectory, Objective::KeIntegral, 0, seconds);
+        let summary = metrics::summarize(problem, self.kind(), Status::Ok, &trajectory, Objective::KeIntegral, 0, seconds);
         Ok(PlanOutput { trajectory, summary })
     }
 }
 
 impl Planner for Local {
-    fn name(&self) -> &'static str {
-        "local"
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Local
     }
 
     fn plan(&self, problem: &Problem, _options: &PlanOptions) -> Result<PlanOutput> {
