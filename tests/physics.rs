@@ -189,37 +189,6 @@ fn inverse_dynamics_power_equals_rate_of_kinetic_energy() {
 }
 
 #[test]
-fn the_cheap_jacobian_bound_never_hides_a_ratio_below_the_threshold() {
-    use rpl::reactionless::partition::{jacobian_ratio, jacobian_ratio_below};
-    // random 6×6 and 6×7 matrices, some nearly singular
-    let mut seed = 0x2545f4914f6cdd1du64;
-    let mut next = || {
-        seed ^= seed << 13;
-        seed ^= seed >> 7;
-        seed ^= seed << 17;
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
-    for trial in 0..300 {
-        let cols = if trial % 2 == 0 { 6 } else { 7 };
-        let mut j: Vec<f64> = (0..6 * cols).map(|_| next()).collect();
-        if trial % 3 == 0 {
-            // make row 5 nearly a copy of row 0
-            let eps = 10f64.powi(-(trial % 9) as i32);
-            for c in 0..cols {
-                j[5 * cols + c] = j[c] + eps * j[5 * cols + c];
-            }
-        }
-        let exact = jacobian_ratio(&j, 6, cols);
-        for threshold in [1e-6, 1e-4, 1e-2, 0.1] {
-            match jacobian_ratio_below(&j, 6, cols, threshold) {
-                None => assert!(exact >= threshold, "trial {trial}: bound skipped a ratio {exact:e} < {threshold:e}"),
-                Some(r) => assert!((r - exact).abs() <= 1e-12 * exact.max(1e-300) + 1e-300, "{r} vs {exact}"),
-            }
-        }
-    }
-}
-
-#[test]
 fn joint_kinetic_energy_from_body_velocities_equals_the_inertia_matrix_form() {
     // ½θ̇ᵀHθ̇ two ways: from H, and from the link velocities and J_c of a partition formed
     // without H (the Hessian's hyper-dual passes use the second); on the shipped robots

@@ -146,9 +146,14 @@ fn local_minimizes_kinetic_energy_at_every_instant() {
             let z = [x.zeta[0] + dz[0], x.zeta[1] + dz[1]];
             assert!(ke(&z) >= best - 1e-15, "KE lower off the local minimizer at t = {}", x.t);
         }
-        // minimum norm: ζ̇ ⟂ d̂ (the direction P removes)
-        let along: f64 = x.zeta.iter().zip(&affine.d_hat).map(|(a, b)| a * b).sum();
-        assert!(along.abs() < 1e-12, "ζ̇·d̂ = {along:e}");
+        // minimum norm: ζ̇ ⟂ the direction that does not move the robot (G's kernel)
+        let g = nalgebra::DMatrix::from_fn(6, 2, |i, c| affine.g[c][i]);
+        let svd = g.svd(false, true);
+        let v = svd.v_t.unwrap();
+        let k = if svd.singular_values[0] < svd.singular_values[1] { 0 } else { 1 };
+        assert!(svd.singular_values[k] < 1e-12 * svd.singular_values[1 - k]);
+        let along = x.zeta[0] * v[(k, 0)] + x.zeta[1] * v[(k, 1)];
+        assert!(along.abs() < 1e-12, "ζ̇ along the kernel = {along:e}");
     }
 }
 
@@ -215,20 +220,22 @@ fn one_arm_has_no_free_degree_of_freedom() {
 }
 
 #[test]
-fn four_link_arm_uses_the_minimum_norm_pseudo_inverse() {
-    // J_g is 6 × 7: θ̇ = J_g⁺ ṫ_e is the minimum-norm solution, so it has no component in null(J_g)
+fn four_link_arm_local_plan_has_the_least_kinetic_energy_over_the_whole_null_space() {
+    // J_g is 6 × 7 and d = dim null(C) = 2: no reactionless motion that moves the hands as the
+    // reference asks has less kinetic energy than the local plan's at any instant
     let sc = scenario("four_links.toml", &[]);
     assert_eq!(sc.model.n_joints(), 7);
     let problem = Problem::new(&sc);
     let out = plan(&sc, "local");
     for x in out.trajectory.samples.iter().step_by(500).skip(1) {
-        let affine = problem.affine(&x.q, x.t).unwrap();
-        let jg = nalgebra::DMatrix::from_row_slice(6, 7, &affine.jg);
-        let dq = nalgebra::DVector::from_column_slice(&x.dq);
-        // θ̇ in the row space of J_g: θ̇ = J_gᵀ y for some y
-        let y = (&jg * jg.transpose()).lu().solve(&(&jg * &dq)).unwrap();
-        let back = jg.transpose() * y;
-        assert!((back - &dq).norm() < 1e-10 * dq.norm().max(1e-12), "θ̇ has a null-space component at t = {}", x.t);
+        let part = problem.partition(&x.q, x.t).unwrap();
+        assert_eq!(part.nullity(), 2);
+        let ke = |dq: &[f64]| part.inertia.joint_ke(dq);
+        let best = ke(&x.dq);
+        for (c, eps) in [(0, 1e-3), (1, 1e-3), (0, -2e-3), (1, -5e-4)] {
+            let dq: Vec<f64> = (0..7).map(|i| x.dq[i] + eps * part.null[i * 2 + c]).collect();
+            assert!(ke(&dq) > best, "KE lower along the null space at t = {}", x.t);
+        }
     }
 }
 
