@@ -158,6 +158,13 @@ fn defaults_fill_every_optional_key() {
     assert_eq!(s.plan.feedback_gain, 2.0);
     assert_eq!(s.plan.jacobian_threshold, 1e-4);
     assert_eq!(s.plan.dependent_threshold, 1e-6);
+    assert_eq!(
+        (s.plan.jacobian_threshold, s.plan.dependent_threshold),
+        (
+            scenario::DEFAULT_JACOBIAN_THRESHOLD,
+            scenario::DEFAULT_DEPENDENT_THRESHOLD
+        )
+    );
     let o = &s.optimal;
     assert_eq!(o.smoothing, 10.0);
     assert_eq!((o.zeta_bound, o.joint_rate_limit), (None, None));
@@ -699,6 +706,47 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             "a mount that is a number",
             Set(&["arms.0.mount=0.5"]),
             "arms.0.mount must be a pair [x, y], got a float",
+        ),
+        (
+            "a link mass that is a string",
+            Set(&["arms.1.links.2.mass=\"heavy\""]),
+            "arms.1.links.2.mass must be a number, got a string",
+        ),
+        (
+            "a coordinate that is a boolean",
+            Set(&["target.grapple.0.1=true"]),
+            "target.grapple.0.1 must be a number, got a boolean",
+        ),
+        (
+            "a date-time",
+            Set(&["base.mass=1979-05-27T07:32:00Z"]),
+            "base.mass must be a number, got a date-time",
+        ),
+        (
+            "no [base] table",
+            Text(|t| {
+                replace(
+                    t,
+                    "[base]\nmass = 500.0\ninertia = 83.61\nposition = [0.0, 0.0]\nattitude_deg = 0.0\n",
+                    "",
+                )
+            }),
+            "base.mass is missing",
+        ),
+        (
+            "unknown keys come before the table's other errors",
+            Set(&["base.mass=\"heavy\"", "base.zzz=1"]),
+            "base.zzz is not a known key (expected one of: mass, inertia, position, attitude_deg)",
+        ),
+        (
+            "tables are read in the documented order (base before arms)",
+            Set(&["arms.0.mount=1", "base.mass=\"heavy\""]),
+            "base.mass must be a number, got a string",
+        ),
+        (
+            "a table's keys are read in the documented order (zeta before feedback_gain)",
+            Set(&["plan.feedback_gain=\"high\"", "plan.zeta=1"]),
+            "plan.zeta must be an array of numbers, got an integer",
         ),
         (
             "a name that is a path",

@@ -1,15 +1,19 @@
-//! The scenario layer: the TOML file of interface.md, `--set KEY=VALUE` overrides, and validation
-//! into a typed [`Scenario`]. This is the only layer that touches serde and toml.
+//! The scenario layer: the TOML file of docs/scenario.md, `--set KEY=VALUE` overrides, and
+//! validation into a typed [`Scenario`]. This is the only layer that touches serde and toml.
 //!
 //! Every error names the offending key in dotted form (`arms.1.links.2.mass must be > 0`).
 //! All angles in the typed scenario are radians; only the TOML keys ending in `_deg` hold degrees.
 //!
 //! Pipeline: read bytes ([`Error::Read`]) → UTF-8 ([`Error::Syntax`]) → TOML table
 //! ([`Error::Syntax`], with the parser's line and column) → `--set` overrides on the value tree
-//! → validation ([`Error::Invalid`]).
+//! (`overrides.rs`) → serde deserialization into the raw structs of `raw.rs`, which checks the
+//! shape: unknown keys, missing keys and value types (`de.rs` names the dotted key of each
+//! error) → validation of the values into the typed scenario (`validate.rs`). Both of the last
+//! two report [`Error::Invalid`].
 //!
-//! Keys beyond interface.md's listing, with their defaults:
-//! * `plan.jacobian_threshold` (1e-4) and `plan.dependent_threshold` (1e-6), both in (0, 1);
+//! Keys docs/scenario.md marks as rpl additions, with their defaults:
+//! * `plan.jacobian_threshold` ([`DEFAULT_JACOBIAN_THRESHOLD`]) and `plan.dependent_threshold`
+//!   ([`DEFAULT_DEPENDENT_THRESHOLD`]), both in (0, 1);
 //! * `optimal.intervals` (30, ≥ 1), `optimal.degree` (3, 1..=8), `optimal.max_iterations`
 //!   (100, ≥ 1), `optimal.tolerance` (1e-8, > 0).
 //!
@@ -18,13 +22,22 @@
 //! keys also accept a float with an integral value (`samples = 3001.0`). `name` must be a plain
 //! file name (it names the output folder).
 
+mod de;
 mod overrides;
+mod raw;
 mod validate;
 
 use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
+
+/// Default of `plan.jacobian_threshold`, the singularity threshold on σ_min(J_g)/σ_max(J_g)
+/// (docs/scenario.md, docs/planners.md "Singularities").
+pub const DEFAULT_JACOBIAN_THRESHOLD: f64 = 1e-4;
+/// Default of `plan.dependent_threshold`, the singularity threshold on |Ĩ^d|/|Ĩ_be|
+/// (docs/scenario.md, docs/planners.md "Singularities").
+pub const DEFAULT_DEPENDENT_THRESHOLD: f64 = 1e-6;
 
 /// The state at t = 0 (the system starts at rest).
 #[derive(Debug, Clone, PartialEq)]
@@ -37,7 +50,7 @@ pub struct Initial {
     pub joint_angles: Vec<f64>,
 }
 
-/// The tumbling target (physics.md §5), inertial coordinates.
+/// The tumbling target (docs/scenario.md `[target]`), inertial coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Target {
     /// m
@@ -62,9 +75,11 @@ pub struct PlanSettings {
     pub zeta: Vec<f64>,
     /// 1/s, drift-free tracking gain K (default 2)
     pub feedback_gain: f64,
-    /// threshold on σ_min(J_g)/σ_max(J_g) (`plan.jacobian_threshold`, default 1e-4)
+    /// threshold on σ_min(J_g)/σ_max(J_g) (`plan.jacobian_threshold`, default
+    /// [`DEFAULT_JACOBIAN_THRESHOLD`])
     pub jacobian_threshold: f64,
-    /// threshold on |Ĩ^d|/|Ĩ_be| (`plan.dependent_threshold`, default 1e-6)
+    /// threshold on |Ĩ^d|/|Ĩ_be| (`plan.dependent_threshold`, default
+    /// [`DEFAULT_DEPENDENT_THRESHOLD`])
     pub dependent_threshold: f64,
 }
 
@@ -179,7 +194,7 @@ pub fn from_str(
     for ov in overrides {
         overrides::apply(&mut table, ov)?;
     }
-    let mut scenario = validate::scenario(&table, default_name)?;
+    let mut scenario = validate::scenario(raw::read(&table)?, default_name)?;
     if !table.contains_key("name") {
         table.insert(
             "name".to_string(),
@@ -191,4 +206,15 @@ pub fn from_str(
         message: format!("cannot write the effective scenario back as TOML: {e}"),
     })?;
     Ok(scenario)
+}
+
+/// `1 link`, `3 links`, `2 velocities`.
+fn plural(n: usize, word: &str) -> String {
+    if n == 1 {
+        format!("{n} {word}")
+    } else if let Some(stem) = word.strip_suffix('y') {
+        format!("{n} {stem}ies")
+    } else {
+        format!("{n} {word}s")
+    }
 }

@@ -1,5 +1,5 @@
 //! `--set KEY=VALUE`: parsing one override and applying it to the raw TOML value tree, before
-//! validation (interface.md "--set").
+//! deserialization and validation (docs/scenario.md "`--set KEY=VALUE`").
 
 use toml::{Table, Value};
 

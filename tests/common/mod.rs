@@ -4,6 +4,7 @@
 
 use rpl::model::{Arm, Base, Link, Model};
 use rpl::scenario::{Initial, OptimalSettings, PlanSettings, Scenario, Target};
+use rpl::scenario::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD};
 
 pub fn link() -> Link {
     Link { mass: 10.0, length: 1.0, inertia: 1.05, com: 0.5 }
@@ -42,8 +43,8 @@ pub fn scenario_for(model: Model, initial: Initial, grapple: Vec<[f64; 2]>, cent
             samples: 3001,
             zeta: vec![0.0; a],
             feedback_gain: 2.0,
-            jacobian_threshold: 1e-4,
-            dependent_threshold: 1e-6,
+            jacobian_threshold: DEFAULT_JACOBIAN_THRESHOLD,
+            dependent_threshold: DEFAULT_DEPENDENT_THRESHOLD,
         },
         optimal: OptimalSettings {
             smoothing: 10.0,
