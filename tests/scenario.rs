@@ -109,6 +109,7 @@ fn paper_scenario_has_the_exact_values() {
     assert_eq!(s.plan.feedback_gain, 2.0);
     assert_eq!(s.plan.jacobian_threshold, 1e-4);
     assert_eq!(s.plan.dependent_threshold, 1e-6);
+    assert_eq!(s.plan.zeta_law_threshold, 1e-3);
     assert_eq!(s.optimal.smoothing, 10.0);
     assert_eq!(s.optimal.zeta_bound, None);
     assert_eq!(s.optimal.joint_rate_limit, None);
@@ -158,11 +159,17 @@ fn defaults_fill_every_optional_key() {
     assert_eq!(s.plan.feedback_gain, 2.0);
     assert_eq!(s.plan.jacobian_threshold, 1e-4);
     assert_eq!(s.plan.dependent_threshold, 1e-6);
+    assert_eq!(s.plan.zeta_law_threshold, 1e-3);
     assert_eq!(
-        (s.plan.jacobian_threshold, s.plan.dependent_threshold),
+        (
+            s.plan.jacobian_threshold,
+            s.plan.dependent_threshold,
+            s.plan.zeta_law_threshold
+        ),
         (
             scenario::DEFAULT_JACOBIAN_THRESHOLD,
-            scenario::DEFAULT_DEPENDENT_THRESHOLD
+            scenario::DEFAULT_DEPENDENT_THRESHOLD,
+            scenario::DEFAULT_ZETA_LAW_THRESHOLD
         )
     );
     let o = &s.optimal;
@@ -204,6 +211,7 @@ fn optional_keys_are_read_and_converted() {
             "optimal.tolerance=1e-10",
             "plan.jacobian_threshold=1e-3",
             "plan.dependent_threshold=1e-5",
+            "plan.zeta_law_threshold=2e-2",
         ]),
     )
     .expect("valid");
@@ -233,6 +241,7 @@ fn optional_keys_are_read_and_converted() {
     assert_eq!(s.plan.feedback_gain, 0.0);
     assert_eq!(s.plan.jacobian_threshold, 1e-3);
     assert_eq!(s.plan.dependent_threshold, 1e-5);
+    assert_eq!(s.plan.zeta_law_threshold, 2e-2);
     let o = &s.optimal;
     assert_eq!((o.zeta_bound, o.joint_rate_limit), (Some(1.0), Some(0.5)));
     assert_eq!((o.intervals, o.degree, o.max_iterations), (120, 8, 7));
@@ -706,6 +715,26 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             "a mount that is a number",
             Set(&["arms.0.mount=0.5"]),
             "arms.0.mount must be a pair [x, y], got a float",
+        ),
+        (
+            "unknown key in [plan]",
+            Set(&["plan.foo=1"]),
+            "plan.foo is not a known key (expected one of: horizon, samples, zeta, feedback_gain, jacobian_threshold, dependent_threshold, zeta_law_threshold)",
+        ),
+        (
+            "zeta_law_threshold not above 0",
+            Set(&["plan.zeta_law_threshold=0"]),
+            "plan.zeta_law_threshold must be > 0 and < 1",
+        ),
+        (
+            "zeta_law_threshold not below 1",
+            Set(&["plan.zeta_law_threshold=1.5"]),
+            "plan.zeta_law_threshold must be > 0 and < 1",
+        ),
+        (
+            "zeta_law_threshold a string",
+            Set(&["plan.zeta_law_threshold=small"]),
+            "plan.zeta_law_threshold must be a number, got a string",
         ),
         (
             "a link mass that is a string",

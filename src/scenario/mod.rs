@@ -12,8 +12,9 @@
 //! two report [`Error::Invalid`].
 //!
 //! Keys docs/scenario.md marks as rpl additions, with their defaults:
-//! * `plan.jacobian_threshold` ([`DEFAULT_JACOBIAN_THRESHOLD`]) and `plan.dependent_threshold`
-//!   ([`DEFAULT_DEPENDENT_THRESHOLD`]), both in (0, 1);
+//! * `plan.jacobian_threshold` ([`DEFAULT_JACOBIAN_THRESHOLD`]), `plan.dependent_threshold`
+//!   ([`DEFAULT_DEPENDENT_THRESHOLD`]) and `plan.zeta_law_threshold`
+//!   ([`DEFAULT_ZETA_LAW_THRESHOLD`]), each in (0, 1);
 //! * `optimal.intervals` (30, ≥ 1), `optimal.degree` (3, 1..=8), `optimal.max_iterations`
 //!   (100, ≥ 1), `optimal.tolerance` (1e-8, > 0).
 //!
@@ -38,6 +39,9 @@ pub const DEFAULT_JACOBIAN_THRESHOLD: f64 = 1e-4;
 /// Default of `plan.dependent_threshold`, the singularity threshold on |Ĩ^d|/|Ĩ_be|
 /// (docs/scenario.md, docs/planners.md "Singularities").
 pub const DEFAULT_DEPENDENT_THRESHOLD: f64 = 1e-6;
+/// Default of `plan.zeta_law_threshold`, the threshold on the ζ̇ law's degeneracy measure
+/// σ_min(J_ω N)/σ_max(J_ω) (docs/scenario.md).
+pub const DEFAULT_ZETA_LAW_THRESHOLD: f64 = 1e-3;
 
 /// The state at t = 0 (the system starts at rest).
 #[derive(Debug, Clone, PartialEq)]
@@ -81,6 +85,9 @@ pub struct PlanSettings {
     /// threshold on |Ĩ^d|/|Ĩ_be| (`plan.dependent_threshold`, default
     /// [`DEFAULT_DEPENDENT_THRESHOLD`])
     pub dependent_threshold: f64,
+    /// threshold on the ζ̇ law's degeneracy measure σ_min(J_ω N)/σ_max(J_ω)
+    /// (`plan.zeta_law_threshold`, default [`DEFAULT_ZETA_LAW_THRESHOLD`])
+    pub zeta_law_threshold: f64,
 }
 
 /// `[optimal]`: the optimal-control planner's problem and solver settings; the bounds also bind

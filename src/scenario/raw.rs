@@ -105,6 +105,7 @@ pub(super) struct RawPlan {
     pub feedback_gain: Option<Number>,
     pub jacobian_threshold: Option<Number>,
     pub dependent_threshold: Option<Number>,
+    pub zeta_law_threshold: Option<Number>,
 }
 
 /// `[optimal]`, all absent when the table is.

@@ -8,7 +8,7 @@
 
 use super::raw::{Count, List, Number, Pair, RawArm, RawBase, RawLink, RawOptimal, RawPlan};
 use super::raw::{RawScenario, RawTarget};
-use super::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD};
+use super::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD, DEFAULT_ZETA_LAW_THRESHOLD};
 use super::{Initial, OptimalSettings, PlanSettings, Scenario, Target, plural};
 use crate::error::{Error, Result};
 use crate::model::{Arm, Base, Link, Model};
@@ -315,6 +315,11 @@ fn plan(raw: &RawPlan, n_arms: usize) -> Result<PlanSettings> {
             raw.dependent_threshold,
             "plan.dependent_threshold",
             DEFAULT_DEPENDENT_THRESHOLD,
+        )?,
+        zeta_law_threshold: fraction(
+            raw.zeta_law_threshold,
+            "plan.zeta_law_threshold",
+            DEFAULT_ZETA_LAW_THRESHOLD,
         )?,
     })
 }

@@ -4,7 +4,9 @@
 
 use rpl::model::{Arm, Base, Link, Model};
 use rpl::scenario::{Initial, OptimalSettings, PlanSettings, Scenario, Target};
-use rpl::scenario::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD};
+use rpl::scenario::{
+    DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD, DEFAULT_ZETA_LAW_THRESHOLD,
+};
 
 pub fn link() -> Link {
     Link { mass: 10.0, length: 1.0, inertia: 1.05, com: 0.5 }
@@ -45,6 +47,7 @@ pub fn scenario_for(model: Model, initial: Initial, grapple: Vec<[f64; 2]>, cent
             feedback_gain: 2.0,
             jacobian_threshold: DEFAULT_JACOBIAN_THRESHOLD,
             dependent_threshold: DEFAULT_DEPENDENT_THRESHOLD,
+            zeta_law_threshold: DEFAULT_ZETA_LAW_THRESHOLD,
         },
         optimal: OptimalSettings {
             smoothing: 10.0,
