@@ -107,8 +107,9 @@ fn paper_scenario_has_the_exact_values() {
     assert_eq!(s.plan.samples, 3001);
     assert_eq!(s.plan.zeta, vec![0.0, 0.0]);
     assert_eq!(s.plan.feedback_gain, 2.0);
-    assert_eq!(s.plan.jacobian_threshold, 1e-4);
-    assert_eq!(s.plan.dependent_threshold, 1e-6);
+    assert_eq!(s.plan.jacobian_threshold, rpl::scenario::DEFAULT_JACOBIAN_THRESHOLD);
+    assert_eq!(s.plan.dependent_threshold, rpl::scenario::DEFAULT_DEPENDENT_THRESHOLD);
+    assert_eq!(s.plan.zeta_law_threshold, 1e-3);
     assert_eq!(s.optimal.smoothing, 10.0);
     assert_eq!(s.optimal.zeta_bound, None);
     assert_eq!(s.optimal.joint_rate_limit, None);
@@ -156,8 +157,21 @@ fn defaults_fill_every_optional_key() {
     assert_eq!(s.plan.samples, 3001);
     assert_eq!(s.plan.zeta, vec![0.0, 0.0]);
     assert_eq!(s.plan.feedback_gain, 2.0);
-    assert_eq!(s.plan.jacobian_threshold, 1e-4);
-    assert_eq!(s.plan.dependent_threshold, 1e-6);
+    assert_eq!(s.plan.jacobian_threshold, rpl::scenario::DEFAULT_JACOBIAN_THRESHOLD);
+    assert_eq!(s.plan.dependent_threshold, rpl::scenario::DEFAULT_DEPENDENT_THRESHOLD);
+    assert_eq!(s.plan.zeta_law_threshold, 1e-3);
+    assert_eq!(
+        (
+            s.plan.jacobian_threshold,
+            s.plan.dependent_threshold,
+            s.plan.zeta_law_threshold
+        ),
+        (
+            scenario::DEFAULT_JACOBIAN_THRESHOLD,
+            scenario::DEFAULT_DEPENDENT_THRESHOLD,
+            scenario::DEFAULT_ZETA_LAW_THRESHOLD
+        )
+    );
     let o = &s.optimal;
     assert_eq!(o.smoothing, 10.0);
     assert_eq!((o.zeta_bound, o.joint_rate_limit), (None, None));
@@ -197,6 +211,7 @@ fn optional_keys_are_read_and_converted() {
             "optimal.tolerance=1e-10",
             "plan.jacobian_threshold=1e-3",
             "plan.dependent_threshold=1e-5",
+            "plan.zeta_law_threshold=2e-2",
         ]),
     )
     .expect("valid");
@@ -226,6 +241,7 @@ fn optional_keys_are_read_and_converted() {
     assert_eq!(s.plan.feedback_gain, 0.0);
     assert_eq!(s.plan.jacobian_threshold, 1e-3);
     assert_eq!(s.plan.dependent_threshold, 1e-5);
+    assert_eq!(s.plan.zeta_law_threshold, 2e-2);
     let o = &s.optimal;
     assert_eq!((o.zeta_bound, o.joint_rate_limit), (Some(1.0), Some(0.5)));
     assert_eq!((o.intervals, o.degree, o.max_iterations), (120, 8, 7));
@@ -699,6 +715,67 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             "a mount that is a number",
             Set(&["arms.0.mount=0.5"]),
             "arms.0.mount must be a pair [x, y], got a float",
+        ),
+        (
+            "unknown key in [plan]",
+            Set(&["plan.foo=1"]),
+            "plan.foo is not a known key (expected one of: horizon, samples, zeta, feedback_gain, jacobian_threshold, dependent_threshold, zeta_law_threshold)",
+        ),
+        (
+            "zeta_law_threshold not above 0",
+            Set(&["plan.zeta_law_threshold=0"]),
+            "plan.zeta_law_threshold must be > 0 and < 1",
+        ),
+        (
+            "zeta_law_threshold not below 1",
+            Set(&["plan.zeta_law_threshold=1.5"]),
+            "plan.zeta_law_threshold must be > 0 and < 1",
+        ),
+        (
+            "zeta_law_threshold a string",
+            Set(&["plan.zeta_law_threshold=small"]),
+            "plan.zeta_law_threshold must be a number, got a string",
+        ),
+        (
+            "a link mass that is a string",
+            Set(&["arms.1.links.2.mass=\"heavy\""]),
+            "arms.1.links.2.mass must be a number, got a string",
+        ),
+        (
+            "a coordinate that is a boolean",
+            Set(&["target.grapple.0.1=true"]),
+            "target.grapple.0.1 must be a number, got a boolean",
+        ),
+        (
+            "a date-time",
+            Set(&["base.mass=1979-05-27T07:32:00Z"]),
+            "base.mass must be a number, got a date-time",
+        ),
+        (
+            "no [base] table",
+            Text(|t| {
+                replace(
+                    t,
+                    "[base]\nmass = 500.0\ninertia = 83.61\nposition = [0.0, 0.0]\nattitude_deg = 0.0\n",
+                    "",
+                )
+            }),
+            "base.mass is missing",
+        ),
+        (
+            "unknown keys come before the table's other errors",
+            Set(&["base.mass=\"heavy\"", "base.zzz=1"]),
+            "base.zzz is not a known key (expected one of: mass, inertia, position, attitude_deg)",
+        ),
+        (
+            "tables are read in the documented order (base before arms)",
+            Set(&["arms.0.mount=1", "base.mass=\"heavy\""]),
+            "base.mass must be a number, got a string",
+        ),
+        (
+            "a table's keys are read in the documented order (zeta before feedback_gain)",
+            Set(&["plan.feedback_gain=\"high\"", "plan.zeta=1"]),
+            "plan.zeta must be an array of numbers, got an integer",
         ),
         (
             "a name that is a path",
