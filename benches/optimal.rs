@@ -13,6 +13,7 @@ mod common;
 
 use std::time::Instant;
 
+use rpl::plan::optimal::sqp::Phase;
 use rpl::plan::optimal::{self, Optimal};
 use rpl::plan::{PlanOptions, Planner};
 use rpl::reactionless::Problem;
@@ -49,9 +50,9 @@ fn main() {
                 for (c, v) in cols[1..].iter_mut().zip([
                     t.guess,
                     t.sqp,
-                    t.sqp_detail.linearize,
-                    t.sqp_detail.qp,
-                    t.sqp_detail.search,
+                    t.sqp_detail.seconds(Phase::Linearize),
+                    t.sqp_detail.seconds(Phase::Qp),
+                    t.sqp_detail.seconds(Phase::Search),
                     t.output,
                 ]) {
                     c.push(v * 1e3);

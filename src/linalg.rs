@@ -195,6 +195,62 @@ fn permute_inverse<D: Copy>(v: &mut [D], perm: &[usize]) {
     }
 }
 
+/// a · b, summed in order from 0.
+#[inline]
+pub fn dot<D: Scalar>(a: &[D], b: &[D]) -> D {
+    a.iter().zip(b).fold(D::c(0.0), |acc, (&x, &y)| acc + x * y)
+}
+
+/// max that keeps a NaN (f64::max drops it), so a broken figure cannot hide behind a peak.
+pub fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
+}
+
+/// In-place Cholesky factorization A = L·Lᵀ of a symmetric positive definite n×n row-major
+/// matrix: the lower triangle (diagonal included) is overwritten with L, the strict upper
+/// triangle is left as it was. Entry (i, j) of L is (a_ij − Σ_{k<j} l_ik l_jk) / l_jj, summed in
+/// increasing k. Err((j, d)) names the first pivot j whose value d (its real part) is not
+/// positive and finite; the factor is then unusable.
+pub fn cholesky<D: Scalar>(a: &mut [D], n: usize) -> Result<(), (usize, f64)> {
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if !(d.val() > 0.0 && d.val().is_finite()) {
+            return Err((j, d.val()));
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    Ok(())
+}
+
+/// Solves L·Lᵀ·x = b in place (`b` becomes x) with the factor of [`cholesky`].
+pub fn cholesky_solve<D: Scalar>(l: &[D], n: usize, b: &mut [D]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * n + k] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= l[k * n + i] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+}
+
 /// A (rows×cols, row-major) times x.
 pub fn mat_vec<D: Scalar>(a: &[D], rows: usize, cols: usize, x: &[D]) -> Vec<D> {
     (0..rows)
@@ -282,6 +338,31 @@ mod tests {
         assert!((d2 + det).abs() < 1e-10 * det.abs());
         // an exactly zero pivot column has no factorization
         assert!(Lu::new(vec![0.0, 1.0, 0.0, 2.0], 2).is_none());
+    }
+
+    /// L·Lᵀ reproduces an SPD matrix, the solve inverts it, and the first bad pivot is named.
+    #[test]
+    fn cholesky_factors_solves_and_names_the_failing_pivot() {
+        let n = 3;
+        let a = vec![4.0, 2.0, -2.0, 2.0, 5.0, 1.0, -2.0, 1.0, 6.0];
+        let mut l = a.clone();
+        cholesky(&mut l, n).expect("SPD");
+        for i in 0..n {
+            for j in 0..=i {
+                let s: f64 = (0..=j).map(|k| l[i * n + k] * l[j * n + k]).sum();
+                assert!((s - a[i * n + j]).abs() < 1e-14, "({i}, {j}): {s}");
+            }
+        }
+        let b = [1.0, -2.0, 0.5];
+        let mut x = b;
+        cholesky_solve(&l, n, &mut x);
+        let ax = mat_vec(&a, n, n, &x);
+        assert!(ax.iter().zip(&b).all(|(u, v)| (u - v).abs() < 1e-14), "{ax:?}");
+        // the second pivot is 1 − 4 = −3
+        let mut bad = vec![1.0, 2.0, 2.0, 1.0];
+        assert_eq!(cholesky(&mut bad, 2), Err((1, -3.0)));
+        assert_eq!(nan_max(1.0, f64::NAN).is_nan(), true);
+        assert_eq!((nan_max(1.0, 2.0), dot(&[1.0, 2.0], &[3.0, -4.0])), (2.0, -5.0));
     }
 
     #[test]

@@ -1,8 +1,9 @@
-//! The optimal-control planner (Section IV-B, physics.md §6, §8).
+//! The optimal-control planner (Section IV-B, docs/model.md §6, §8).
 mod common;
 
-use rpl::plan::optimal::transcription::{Margins, Nlp, Transcription};
-use rpl::plan::optimal::{self, Optimal, OptimalSolution, spline::Spline};
+use rpl::plan::optimal::nlp::{Curvature, Linearization, Nlp, Values};
+use rpl::plan::optimal::transcription::{Margins, Transcription};
+use rpl::plan::optimal::{self, Optimal, OptimalSolution, PreparedPlan, spline::Spline};
 use rpl::plan::{PlanOptions, Planner, local::Local, nominal::Nominal};
 use rpl::reactionless::Problem;
 use rpl::scenario::Scenario;
@@ -50,6 +51,20 @@ fn kkt_residual_and_objectives_agree() {
     assert!(common::rel(sol.objective, sol.collocation_objective) < 1e-3);
 }
 
+/// The linearization of `tr` at x (with the Gauss–Newton matrix unless `first_order`).
+fn linearize(tr: &Transcription, x: &[f64], first_order: bool) -> Linearization {
+    let curvature = if first_order { Curvature::None } else { Curvature::GaussNewton };
+    let mut lin = Linearization::default();
+    assert!(tr.linearize(x, curvature, &mut tr.workspace(), &mut lin), "linearization");
+    lin
+}
+
+fn values(tr: &Transcription, x: &[f64]) -> Values {
+    let mut v = Values::default();
+    assert!(tr.values(x, &mut v), "values");
+    v
+}
+
 /// A point near the initial guess (the local plan on `tr`'s mesh), shifted off it smoothly so
 /// that no constraint is exactly satisfied.
 fn perturbed_guess(problem: &Problem, tr: &Transcription) -> Vec<f64> {
@@ -83,7 +98,7 @@ fn check_derivatives(sc: &Scenario) {
     let problem = Problem::new(sc);
     let tr = Transcription::new(&problem, 10, 3, Margins::default());
     let x = perturbed_guess(&problem, &tr);
-    let lin = tr.linearize(&x).unwrap();
+    let lin = linearize(&tr, &x, false);
     let s = tr.structure();
     let mut jeq = vec![vec![0.0; s.n]; s.m_eq];
     for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&lin.a_eq) {
@@ -94,7 +109,7 @@ fn check_derivatives(sc: &Scenario) {
         let (mut xp, mut xm) = (x.clone(), x.clone());
         xp[j] += h;
         xm[j] -= h;
-        let (vp, vm) = (tr.values(&xp).unwrap(), tr.values(&xm).unwrap());
+        let (vp, vm) = (values(&tr, &xp), values(&tr, &xm));
         for r in 0..s.m_eq {
             let fd = (vp.c_eq[r] - vm.c_eq[r]) / (2.0 * h);
             assert!((fd - jeq[r][j]).abs() < 1e-6 * (1.0 + fd.abs()), "defect {r} var {j}: {fd} vs {}", jeq[r][j]);
@@ -112,11 +127,11 @@ fn first_order_linearization_is_the_full_one_without_its_gauss_newton_matrix() {
     let problem = Problem::new(&sc);
     let tr = Transcription::new(&problem, 10, 3, Margins::default());
     let x = perturbed_guess(&problem, &tr);
-    let full = tr.linearize(&x).unwrap();
-    let first = tr.linearize_first_order(&x).unwrap();
-    assert_eq!(full.p.len(), tr.structure().p_rows.len());
-    assert!(full.p.iter().any(|v| *v != 0.0));
-    assert!(first.p.is_empty() && first.p_convex.is_empty());
+    let full = linearize(&tr, &x, false);
+    let first = linearize(&tr, &x, true);
+    assert_eq!(full.gauss_newton.len(), tr.structure().p_rows.len());
+    assert!(full.gauss_newton.iter().any(|v| *v != 0.0));
+    assert!(first.gauss_newton.is_empty());
     assert_eq!((full.values.f, &full.values.c_eq, &full.values.c_in), (first.values.f, &first.values.c_eq, &first.values.c_in));
     assert_eq!((&full.grad, &full.a_eq, &full.a_in), (&first.grad, &first.a_eq, &first.a_in));
 }
@@ -328,14 +343,20 @@ fn check_hessian(sc: &Scenario) {
     let y: Vec<f64> = (0..s.m_eq).map(|i| (i as f64 * 1.3).cos()).collect();
     let z = vec![0.0; s.m_in];
     let grad_l = |x: &[f64]| -> Vec<f64> {
-        let lin = tr.linearize(x).unwrap();
+        let lin = linearize(&tr, x, false);
         let mut g = lin.grad.clone();
         for ((&r, &c), &v) in s.eq_rows.iter().zip(&s.eq_cols).zip(&lin.a_eq) {
             g[c] += v * y[r];
         }
         g
     };
-    let p = tr.hessian(&x, &y, &z, false).unwrap();
+    let mut ws = tr.workspace();
+    let hessian = |convex: bool, ws: &mut _| {
+        let mut p = Vec::new();
+        assert!(tr.hessian(&x, &y, &z, convex, ws, &mut p), "Hessian");
+        p
+    };
+    let p = hessian(false, &mut ws);
     let mut hess = vec![vec![0.0; s.n]; s.n];
     for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(&p) {
         hess[r][c] += v;
@@ -367,7 +388,7 @@ fn check_hessian(sc: &Scenario) {
         m
     };
     let exact = full(&p).symmetric_eigenvalues();
-    let convex = full(&tr.hessian(&x, &y, &z, true).unwrap()).symmetric_eigenvalues();
+    let convex = full(&hessian(true, &mut ws)).symmetric_eigenvalues();
     let scale = convex.amax();
     assert!(convex.min() >= -1e-10 * scale, "convexified Hessian: smallest eigenvalue {:e} of {scale:e}", convex.min());
     assert!(exact.min() < -1e-6 * scale, "exact Hessian: smallest eigenvalue {:e}", exact.min());
@@ -422,7 +443,7 @@ fn long_horizon_and_singular_local_plan_converge() {
 }
 
 #[test]
-fn an_anticipated_written_plan_serves_only_the_iterate_it_was_written_for() {
+fn a_prepared_written_plan_serves_only_the_iterate_it_was_prepared_for() {
     let sc = common::paper();
     let problem = Problem::new(&sc);
     let tr = Transcription::new(&problem, 6, 3, Margins::default());
@@ -434,13 +455,14 @@ fn an_anticipated_written_plan_serves_only_the_iterate_it_was_written_for() {
     let (plan1, j1) = fresh(&x1);
     let (plan2, j2) = fresh(&x2);
     assert_ne!(j1, j2);
+    let mut prepared = PreparedPlan::default();
     // prepared for x1, asked for x2: written afresh for x2
-    tr.anticipate(&x1);
-    let (p, j) = tr.written_plan(&x2).unwrap();
+    prepared.prepare(&tr, &x1);
+    let (p, j) = prepared.take(&tr, &x2).unwrap();
     assert_eq!((j, p.samples.len()), (j2, plan2.samples.len()));
     // prepared for x1, asked for x1: the same plan, bit for bit
-    tr.anticipate(&x1);
-    let (p, j) = tr.written_plan(&x1).unwrap();
+    prepared.prepare(&tr, &x1);
+    let (p, j) = prepared.take(&tr, &x1).unwrap();
     assert_eq!(j, j1);
     assert!(p.samples.iter().zip(&plan1.samples).all(|(a, b)| a.q == b.q && a.tau == b.tau && a.energy == b.energy));
 }

@@ -172,8 +172,4 @@ fn dot_col<D: Scalar>(j: &[[D; 2]], axis: usize, v: &[D]) -> D {
     j.iter().zip(v).fold(D::c(0.0), |acc, (c, &x)| acc + c[axis] * x)
 }
 
-/// a · b
-#[inline]
-pub fn dot<D: Scalar>(a: &[D], b: &[D]) -> D {
-    a.iter().zip(b).fold(D::c(0.0), |acc, (&x, &y)| acc + x * y)
-}
+pub use crate::linalg::dot;

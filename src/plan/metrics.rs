@@ -13,10 +13,7 @@ pub enum Objective {
     Plus(f64),
 }
 
-/// max that keeps a NaN (f64::max drops it), so a broken plan cannot hide behind a peak.
-pub fn nan_max(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
-}
+pub use crate::linalg::nan_max;
 
 /// The first non-finite value of a plan or its summary, described (column and time), if any.
 pub fn non_finite(out: &super::PlanOutput) -> Option<String> {

@@ -154,49 +154,17 @@ pub fn mass_matrix_rnea(model: &Model, q: &[f64]) -> Vec<f64> {
 }
 
 /// In-place Cholesky factorization `A = L·Lᵀ` of a row-major n × n SPD matrix (lower triangle
-/// overwritten with L). Fails with `numerical_error` when a pivot is not positive and finite.
+/// overwritten with L, [`crate::linalg::cholesky`]). Fails with `numerical_error` when a pivot is
+/// not positive and finite.
 pub fn cholesky(a: &mut [f64], n: usize) -> Result<()> {
-    for j in 0..n {
-        let mut d = a[j * n + j];
-        for k in 0..j {
-            d -= a[j * n + k] * a[j * n + k];
-        }
-        if !(d > 0.0 && d.is_finite()) {
-            return Err(Error::Failed {
-                status: "numerical_error".into(),
-                message: format!("simulation: the mass matrix is not positive definite (pivot {j} = {d:e})"),
-            });
-        }
-        let d = d.sqrt();
-        a[j * n + j] = d;
-        for i in j + 1..n {
-            let mut s = a[i * n + j];
-            for k in 0..j {
-                s -= a[i * n + k] * a[j * n + k];
-            }
-            a[i * n + j] = s / d;
-        }
-    }
-    Ok(())
+    crate::linalg::cholesky(a, n).map_err(|(j, d)| Error::Failed {
+        status: "numerical_error".into(),
+        message: format!("simulation: the mass matrix is not positive definite (pivot {j} = {d:e})"),
+    })
 }
 
 /// Solves `L·Lᵀ·x = b` in place (`b` becomes x) with the factor of [`cholesky`].
-pub fn cholesky_solve(l: &[f64], n: usize, b: &mut [f64]) {
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= l[i * n + k] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= l[k * n + i] * b[k];
-        }
-        b[i] = s / l[i * n + i];
-    }
-}
+pub use crate::linalg::cholesky_solve;
 
 /// Scratch space for allocation-free forward dynamics.
 #[derive(Debug, Clone)]

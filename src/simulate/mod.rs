@@ -20,6 +20,7 @@ pub mod kinematics;
 pub mod verify;
 
 use crate::error::{Error, Result};
+use crate::linalg::nan_max;
 use crate::model::Model;
 use crate::scenario::{Initial, Scenario};
 use crate::trajectory::Trajectory;
@@ -263,10 +264,6 @@ pub fn figures(sim: &Simulation, plan: &Trajectory, initial: &Initial, grapple: 
     }
 }
 
-/// max that propagates NaN (a NaN figure must fail its check).
-fn nan_max(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
-}
 
 /// Simulates `plan` on `scenario`'s robot from its initial state at rest, driven by the plan's
 /// torques (linear between samples) scaled by `torque_scale` (1 for verification), and checks the

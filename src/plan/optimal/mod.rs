@@ -1,9 +1,10 @@
-//! The optimal-control planner (Section IV-B, physics.md §6): ζ̇(t) minimizes
+//! The optimal-control planner (Section IV-B, docs/model.md §6): ζ̇(t) minimizes
 //! J = ∫₀ᵀ KE dt + w ∫₀ᵀ ‖ζ̈‖² dt subject to the reactionless kinematics (eqs. 9, 14), θ(0) = θ0,
 //! ζ̇(0) = 0, joint limits, ‖ζ̇‖∞ ≤ `zeta_bound` and |θ̇_i| ≤ `joint_rate_limit`.
 //!
 //! * [`collocation`]: LGR nodes, weights and differentiation matrices;
 //! * [`spline`]: the C¹ control (cubic Hermite ζ̇, exact ∫‖ζ̈‖², Bernstein bounds);
+//! * [`nlp`]: what an NLP is to the SQP (sizes, sparsity, evaluations into caller-owned storage);
 //! * [`transcription`]: hp-LGR direct collocation of the problem as a sparse NLP;
 //! * [`sqp`]: SQP with the exact Lagrangian Hessian (convexified by an augmented Lagrangian), an
 //!   ℓ1 merit line search and an elastic mode, QPs by clarabel;
@@ -26,6 +27,7 @@
 
 pub mod certificate;
 pub mod collocation;
+pub mod nlp;
 pub mod spline;
 pub mod sqp;
 pub mod transcription;
@@ -45,8 +47,9 @@ use crate::error::{Error, Result};
 use crate::reactionless::{Problem, Stepping, ZetaLaw, integrate_times, partition_error, plan_law};
 use crate::trajectory::Trajectory;
 use spline::{Spline, SplineLaw};
-use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
-use transcription::{Margins, Nlp, Transcription};
+use nlp::Nlp;
+use sqp::{IterInfo, Kkt, Phase, SqpSettings, SqpStatus, SqpTimings};
+use transcription::{Margins, Transcription};
 
 /// How often the bounds are tightened and the SQP resumed when the written plan breaks one.
 pub const REFINEMENTS: usize = 4;
@@ -64,8 +67,8 @@ pub struct SolveTimings {
     pub sqp: f64,
     pub sqp_detail: SqpTimings,
     /// re-integration and sampling of the written plan (all refinements), including the plans
-    /// prepared beside the SQP's last linearizations (`sqp_detail.anticipated`, which overlap
-    /// the SQP's time)
+    /// prepared beside the SQP's last linearizations (`sqp_detail` on [`Phase::Beside`], which
+    /// overlap the SQP's time)
     pub output: f64,
 }
 
@@ -232,6 +235,27 @@ fn excess(problem: &Problem, traj: &Trajectory) -> (f64, f64) {
     (angle, rate)
 }
 
+/// The written plan of an iterate prepared ahead (beside the SQP's linearization of a likely
+/// solution), kept for that iterate only.
+#[derive(Default)]
+pub struct PreparedPlan(Option<(Vec<f64>, Result<(Trajectory, f64)>)>);
+
+impl PreparedPlan {
+    /// Writes the plan of x ([`written_plan`] of its spline) in place of any other.
+    pub fn prepare(&mut self, tr: &Transcription, x: &[f64]) {
+        self.0 = Some((x.to_vec(), written_plan(tr.problem, &tr.spline(x))));
+    }
+
+    /// The written plan of x and its J: the prepared one when it was prepared for x, else
+    /// computed now. Nothing stays prepared.
+    pub fn take(&mut self, tr: &Transcription, x: &[f64]) -> Result<(Trajectory, f64)> {
+        match self.0.take().filter(|(at, _)| at == x) {
+            Some((_, plan)) => plan,
+            None => written_plan(tr.problem, &tr.spline(x)),
+        }
+    }
+}
+
 /// Runs the SQP and books its time and iterations.
 struct Runner<F> {
     report: F,
@@ -239,22 +263,25 @@ struct Runner<F> {
     iterations: usize,
     /// the SQP's structure-only work, done ahead for the first solve whose structure it fits
     prepared: Option<sqp::Prepared>,
+    /// the written plan of the last solve's likely solution
+    written: PreparedPlan,
 }
 
 impl<F: FnMut(&IterInfo)> Runner<F> {
     fn run(&mut self, tr: &Transcription, x: Vec<f64>, warm: Option<(Vec<f64>, Vec<f64>)>, settings: SqpSettings) -> sqp::SqpResult {
         let clock = Instant::now();
         let prepared = self.prepared.take_if(|p| p.matches(tr.structure()));
-        let res = sqp::solve(tr, x, warm, settings, prepared, &mut self.report);
+        let mut ws = tr.workspace();
+        let written = &mut self.written;
+        *written = PreparedPlan::default();
+        // a new iterate that is feasible to tolerance is likely the solution: its written plan
+        // is prepared beside the linearization that decides; a wasted preparation costs only
+        // the core the linearization leaves idle
+        let beside = |x: &[f64]| written.prepare(tr, x);
+        let res = sqp::solve(tr, &mut ws, x, warm, settings, prepared, &mut self.report, beside);
         self.timings.sqp += clock.elapsed().as_secs_f64();
-        let d = &mut self.timings.sqp_detail;
-        d.linearize += res.timings.linearize;
-        d.qp += res.timings.qp;
-        d.search += res.timings.search;
-        d.qp_solves += res.timings.qp_solves;
-        d.projections += res.timings.projections;
-        d.anticipated += res.timings.anticipated;
-        self.timings.output += res.timings.anticipated;
+        self.timings.sqp_detail.accumulate(&res.timings);
+        self.timings.output += res.timings.seconds(Phase::Beside);
         self.iterations += res.iterations;
         res
     }
@@ -361,7 +388,8 @@ fn solve_here(problem: &Problem, intervals: usize, degree: usize, report: impl F
     if let Some(reason) = certificate::rate_limit_infeasible(problem) {
         return Err(Error::Failed { status: "infeasible".into(), message: reason });
     }
-    let mut runner = Runner { report, timings: SolveTimings::default(), iterations: 0, prepared: None };
+    let mut runner =
+        Runner { report, timings: SolveTimings::default(), iterations: 0, prepared: None, written: PreparedPlan::default() };
     let clock = Instant::now();
     let tr = Transcription::new(problem, intervals, degree, Margins::default());
     // the SQP's structure-only work beside the initial guess (its QP ordering goes beside the
@@ -464,10 +492,10 @@ fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
                 message: res.reason.unwrap_or_else(|| "the bounds cannot all be met".into()),
             });
         }
-        // prepared beside the SQP's last linearization when x was anticipated (its time is then
-        // part of the SQP's)
+        // prepared beside the SQP's last linearization when x was likely the solution (its time
+        // is then part of the SQP's)
         let clock = Instant::now();
-        let written = tr.written_plan(&x);
+        let written = runner.written.take(&tr, &x);
         runner.timings.output += clock.elapsed().as_secs_f64();
         let (trajectory, objective) = match written {
             Ok(p) => p,

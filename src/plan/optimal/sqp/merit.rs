@@ -1,0 +1,34 @@
+//! The ℓ1 merit function φ = f + ν(‖c_eq‖₁ + ‖max(0, c_in)‖₁) and its Armijo test.
+
+use crate::plan::optimal::nlp::Values;
+
+/// ‖c_eq‖₁ + ‖max(0, c_in)‖₁.
+pub(super) fn violation(v: &Values) -> f64 {
+    v.c_eq.iter().map(|c| c.abs()).sum::<f64>() + v.c_in.iter().map(|c| c.max(0.0)).sum::<f64>()
+}
+
+/// φ at the iterate and its directional derivative along the step, for weight ν.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Merit {
+    pub(super) nu: f64,
+    pub(super) phi0: f64,
+    pub(super) dphi: f64,
+}
+
+impl Merit {
+    /// The merit of the iterate with values `v0`, gradient `grad` and step `p`: the
+    /// directional derivative is ∇fᵀp − ν‖c‖₁ (clipped at 0).
+    pub(super) fn new(nu: f64, v0: &Values, grad: &[f64], p: &[f64]) -> Merit {
+        let viol0 = violation(v0);
+        let phi0 = v0.f + nu * viol0;
+        let gp: f64 = grad.iter().zip(p).map(|(g, p)| g * p).sum();
+        Merit { nu, phi0, dphi: (gp - nu * viol0).min(0.0) }
+    }
+
+    /// Whether a trial point with values `v` at step length `alpha` decreases φ enough
+    /// (Armijo, c = 1e-4), or leaves it unchanged to round-off.
+    pub(super) fn accepts(&self, v: &Values, alpha: f64) -> bool {
+        let phi = v.f + self.nu * violation(v);
+        phi <= self.phi0 + 1e-4 * alpha * self.dphi || (phi - self.phi0).abs() <= 1e-14 * self.phi0.abs().max(1.0)
+    }
+}
