@@ -19,7 +19,11 @@ use super::{Qp, QpSolution, QpStatus, QpStructure, Triplets};
 /// pattern stays fixed.
 fn settings(presolve: bool) -> Option<DefaultSettings<f64>> {
     let mut b = DefaultSettingsBuilder::default();
-    b.verbose(false).tol_gap_abs(1e-12).tol_gap_rel(1e-12).tol_feas(1e-12).max_iter(200);
+    b.verbose(false)
+        .tol_gap_abs(1e-12)
+        .tol_gap_rel(1e-12)
+        .tol_feas(1e-12)
+        .max_iter(200);
     if !presolve {
         b.presolve_enable(false).input_sparse_dropzeros(false);
     }
@@ -74,7 +78,9 @@ pub(super) fn solve_once(qp: &Qp) -> QpSolution {
     let mut b = qp.b_eq.clone();
     b.extend_from_slice(&qp.b_in);
     let failed = || QpSolution::failed(QpStatus::NumericalError, n, meq, min);
-    let Some(settings) = settings(true) else { return failed() };
+    let Some(settings) = settings(true) else {
+        return failed();
+    };
     let mut solver = match DefaultSolver::new(&pm, &qp.q, &am, &b, &cones(meq, min), settings) {
         Ok(s) => s,
         Err(_) => return failed(),
@@ -86,7 +92,13 @@ pub(super) fn solve_once(qp: &Qp) -> QpSolution {
 /// The compressed matrix of `pattern` for values listed in its order.
 fn matrix(pattern: &Pattern, vals: &[f64]) -> CscMatrix<f64> {
     let (colptr, rowval) = (pattern.colptr.clone(), pattern.rowval.clone());
-    CscMatrix::new(pattern.rows, pattern.cols, colptr, rowval, pattern.values(vals))
+    CscMatrix::new(
+        pattern.rows,
+        pattern.cols,
+        colptr,
+        rowval,
+        pattern.values(vals),
+    )
 }
 
 /// A reusable clarabel solver for one [`QpStructure`]: the first solve builds it (presolve off,
@@ -109,7 +121,14 @@ impl Reusable {
         let mut cols = s.eq_cols.clone();
         cols.extend_from_slice(&s.in_cols);
         let a_pat = Pattern::new(s.m_eq + s.m_in, s.n, &rows, &cols);
-        Reusable { p_pat, a_pat, n: s.n, m_eq: s.m_eq, m_in: s.m_in, solver: None }
+        Reusable {
+            p_pat,
+            a_pat,
+            n: s.n,
+            m_eq: s.m_eq,
+            m_in: s.m_in,
+            solver: None,
+        }
     }
 
     fn failed(&self) -> QpSolution {
@@ -128,7 +147,9 @@ impl Reusable {
                 && solver.update_b(&b.to_vec()).is_ok();
         }
         if !updated {
-            let Some(settings) = settings(false) else { return self.failed() };
+            let Some(settings) = settings(false) else {
+                return self.failed();
+            };
             let pm = matrix(&self.p_pat, p);
             let am = matrix(&self.a_pat, a);
             match DefaultSolver::new(&pm, q, &am, b, &cones(self.m_eq, self.m_in), settings) {
@@ -136,14 +157,18 @@ impl Reusable {
                 Err(_) => return self.failed(),
             }
         }
-        let Some(solver) = self.solver.as_mut() else { return self.failed() };
+        let Some(solver) = self.solver.as_mut() else {
+            return self.failed();
+        };
         solver.solve();
         solution(solver, self.m_eq)
     }
 
     /// Solves again with the P and A of the last solve and new q and b.
     pub(super) fn resolve(&mut self, q: &[f64], b: &[f64]) -> QpSolution {
-        let Some(solver) = self.solver.as_mut() else { return self.failed() };
+        let Some(solver) = self.solver.as_mut() else {
+            return self.failed();
+        };
         if solver.update_q(&q.to_vec()).is_err() || solver.update_b(&b.to_vec()).is_err() {
             return self.failed();
         }
@@ -187,7 +212,9 @@ fn map_status(s: SolverStatus) -> QpStatus {
     match s {
         SolverStatus::Solved => QpStatus::Solved,
         SolverStatus::AlmostSolved => QpStatus::AlmostSolved,
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => QpStatus::Infeasible,
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            QpStatus::Infeasible
+        }
         SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => QpStatus::Unbounded,
         SolverStatus::MaxIterations | SolverStatus::MaxTime => QpStatus::MaxIterations,
         _ => QpStatus::NumericalError,

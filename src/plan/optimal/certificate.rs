@@ -1,7 +1,7 @@
 //! A proof, before any solve, that `optimal.joint_rate_limit` cannot be met.
 //!
 //! Along a reactionless plan the end-effectors follow the task reference of eqs. (10)–(11)
-//! (the drift-free tracking of physics.md §5 starts on it and stays on it), so at every t the
+//! (the drift-free tracking of docs/model.md §5 starts on it and stays on it), so at every t the
 //! linear velocity of end-effector k is v_k(t) = ẋ_ref,k(t), whatever ζ̇ the planner picks.
 //! That velocity is J_g θ̇ (eq. 5) with the system CoM fixed and ω0 = 0:
 //! x_e,k = r_c + e_k(θ) − Σ_i (m_i/M) ρ_i(θ), all relative to the base CoM, so

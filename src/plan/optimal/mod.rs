@@ -375,8 +375,8 @@ fn with_note(result: Result<OptimalSolution>, note: &str) -> Result<OptimalSolut
 ///
 /// The whole solve runs on a worker thread of rayon's pool (the caller waits): its parallel
 /// point evaluations and joins are then pushed to that worker's own queue, with the worker
-/// taking part, instead of being injected into the pool from outside while the caller sleeps,
-/// which cost two thread wake-ups per parallel section (some 50 sections per solve).
+/// taking part, so that a parallel section starts without a sleeping thread having to be woken
+/// for work injected from outside the pool.
 pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl FnMut(&IterInfo) + Send) -> Result<OptimalSolution> {
     rayon::scope(|_| solve_here(problem, intervals, degree, report))
 }

@@ -1,5 +1,5 @@
 //! The C¹ control: ζ̇(t) ∈ R^A as a cubic Hermite spline on the collocation mesh
-//! (physics.md §6, Section IV-B).
+//! (docs/model.md §6, Section IV-B).
 //!
 //! On interval k = [t_k, t_{k+1}], h = t_{k+1} − t_k, s = (t − t_k)/h:
 //! ζ̇(t) = h00(s) z_k + h·h10(s) u_k + h01(s) z_{k+1} + h·h11(s) u_{k+1},

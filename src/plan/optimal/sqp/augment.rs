@@ -118,7 +118,21 @@ impl Augment {
         }
         pair_start.push(pair_rows.len());
         let pairs = pair_rows.len();
-        Augment { cols, start, slot, col_start, col_slots, slot_row, sorted, sorted_cols, rank, pair_rows, pair_cols, pair_start, pairs }
+        Augment {
+            cols,
+            start,
+            slot,
+            col_start,
+            col_slots,
+            slot_row,
+            sorted,
+            sorted_cols,
+            rank,
+            pair_rows,
+            pair_cols,
+            pair_start,
+            pairs,
+        }
     }
 
     /// Appends the pattern of A_eqᵀA_eq to P's.
@@ -146,9 +160,13 @@ impl Augment {
                 place[self.pair_rows[k]] = k;
             }
             for &kh in &self.col_slots[self.col_start[hi]..self.col_start[hi + 1]] {
-                let lows = self.start[self.slot_row[kh]]..self.start[self.slot_row[kh]] + self.rank[kh] + 1;
+                let lows = self.start[self.slot_row[kh]]
+                    ..self.start[self.slot_row[kh]] + self.rank[kh] + 1;
                 let vh = merged[kh];
-                for (&kl, &lo) in self.sorted[lows.clone()].iter().zip(&self.sorted_cols[lows]) {
+                for (&kl, &lo) in self.sorted[lows.clone()]
+                    .iter()
+                    .zip(&self.sorted_cols[lows])
+                {
                     let vl = merged[kl];
                     let (a, b) = if kl <= kh { (vl, vh) } else { (vh, vl) };
                     sums[place[lo]] += rho * a * b;

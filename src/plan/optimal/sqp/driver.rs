@@ -16,7 +16,12 @@ use crate::qp::{QpSolver, QpStatus, QpStructure};
 
 /// Values that mark an iterate the model cannot be evaluated at.
 fn not_evaluated() -> Values {
-    Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] }
+    Values {
+        f: f64::NAN,
+        ke: f64::NAN,
+        c_eq: vec![],
+        c_in: vec![],
+    }
 }
 
 /// The state of one SQP solve.
@@ -85,7 +90,12 @@ pub fn solve<N: Nlp + Sync>(
 ) -> SqpResult {
     let s0 = nlp.structure();
     let prepared = prepared.filter(|p| p.matches(s0));
-    let Prepared { aug, qp: ready, augmented: s, .. } = prepared.unwrap_or_else(|| Prepared::new(s0));
+    let Prepared {
+        aug,
+        qp: ready,
+        augmented: s,
+        ..
+    } = prepared.unwrap_or_else(|| Prepared::new(s0));
     let (y, z) = match warm {
         Some((y, z)) if y.len() == s.m_eq && z.len() == s.m_in => (y, z),
         _ => (vec![0.0; s.m_eq], vec![0.0; s.m_in]),
@@ -131,12 +141,25 @@ pub fn solve<N: Nlp + Sync>(
 
 impl<N: Nlp + Sync> Sqp<'_, N> {
     /// The iterations, from the first linearization.
-    fn run(mut self, warm_started: bool, report: &mut impl FnMut(&IterInfo), mut beside: impl FnMut(&[f64]) + Send) -> SqpResult {
+    fn run(
+        mut self,
+        warm_started: bool,
+        report: &mut impl FnMut(&IterInfo),
+        mut beside: impl FnMut(&[f64]) + Send,
+    ) -> SqpResult {
         let max = self.settings.max_iterations;
         let mut last = LastStep::default();
-        let first_kkt = Kkt { stationarity: f64::INFINITY, primal: primal(&self.lin.values), complementarity: 0.0 };
+        let first_kkt = Kkt {
+            stationarity: f64::INFINITY,
+            primal: primal(&self.lin.values),
+            complementarity: 0.0,
+        };
         for iter in 0..=max {
-            let k = if iter == 0 { first_kkt } else { kkt(&self.s, &self.lin, &self.y, &self.z) };
+            let k = if iter == 0 {
+                first_kkt
+            } else {
+                kkt(&self.s, &self.lin, &self.y, &self.z)
+            };
             let merit = self.lin.values.f + self.nu * violation(&self.lin.values);
             report(&IterInfo {
                 iter,
@@ -165,17 +188,32 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             }
         }
         let k = kkt(&self.s, &self.lin, &self.y, &self.z);
-        let reason = format!("no convergence in {max} SQP iterations (KKT residual {:.3e})", k.max());
+        let reason = format!(
+            "no convergence in {max} SQP iterations (KKT residual {:.3e})",
+            k.max()
+        );
         self.finish(SqpStatus::MaxIterations, max, k, Some(reason))
     }
 
     /// One iteration from x (KKT residuals `k`): the QP step, the line search, the new iterate
     /// and its linearization.
-    fn iterate(&mut self, iter: usize, exact: bool, k: Kkt, last: &mut LastStep, beside: &mut (impl FnMut(&[f64]) + Send)) -> Flow {
+    fn iterate(
+        &mut self,
+        iter: usize,
+        exact: bool,
+        k: Kkt,
+        last: &mut LastStep,
+        beside: &mut (impl FnMut(&[f64]) + Send),
+    ) -> Flow {
         let b_eq: Vec<f64> = self.lin.values.c_eq.iter().map(|c| -c).collect();
         let b_in: Vec<f64> = self.lin.values.c_in.iter().map(|c| -c).collect();
         let Some(mut model) = self.model(exact) else {
-            return Flow::Done(self.fail(SqpStatus::NumericalError, iter, k, "the model's curvature cannot be evaluated"));
+            return Flow::Done(self.fail(
+                SqpStatus::NumericalError,
+                iter,
+                k,
+                "the model's curvature cannot be evaluated",
+            ));
         };
         let mut step = self.step(&mut model, &b_eq, &b_in);
         if step.sol.status == QpStatus::Infeasible {
@@ -187,9 +225,21 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
                 let reason = "the linearized constraints are infeasible";
                 return Flow::Done(self.fail(SqpStatus::Infeasible, iter, k, reason));
             }
-            _ => return Flow::Done(self.fail(SqpStatus::NumericalError, iter, k, "the QP subproblem could not be solved")),
+            _ => {
+                return Flow::Done(self.fail(
+                    SqpStatus::NumericalError,
+                    iter,
+                    k,
+                    "the QP subproblem could not be solved",
+                ));
+            }
         }
-        let lam_max = step.sol.y.iter().chain(&step.sol.z).fold(0.0f64, |m, v| m.max(v.abs()));
+        let lam_max = step
+            .sol
+            .y
+            .iter()
+            .chain(&step.sol.z)
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         if !step.elastic {
             self.nu = self.nu.max(1.5 * lam_max);
         }
@@ -219,7 +269,15 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         if let Some(result) = self.advance(accepted, &step, iter, k, last, beside) {
             return Flow::Done(result);
         }
-        if step.elastic && self.elastic.stalled(viol_before, &self.lin.values, pmax, alpha, self.settings.tolerance) {
+        if step.elastic
+            && self.elastic.stalled(
+                viol_before,
+                &self.lin.values,
+                pmax,
+                alpha,
+                self.settings.tolerance,
+            )
+        {
             let reason = self.infeasibility_reason();
             let k = kkt(&self.s, &self.lin, &self.y, &self.z);
             return Flow::Done(self.finish(SqpStatus::Infeasible, iter + 1, k, Some(reason)));
@@ -239,7 +297,13 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         last: &mut LastStep,
         beside: &mut (impl FnMut(&[f64]) + Send),
     ) -> Option<SqpResult> {
-        let Accepted { x, primal: trial_primal, alpha, restored, corrected } = accepted;
+        let Accepted {
+            x,
+            primal: trial_primal,
+            alpha,
+            restored,
+            corrected,
+        } = accepted;
         self.x = x;
         for (yi, qi) in self.y.iter_mut().zip(&step.sol.y) {
             *yi += alpha * (qi - *yi);
@@ -247,9 +311,20 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         for (zi, qi) in self.z.iter_mut().zip(&step.sol.z) {
             *zi += alpha * (qi - *zi);
         }
-        *last = LastStep { alpha, restored, corrected };
+        *last = LastStep {
+            alpha,
+            restored,
+            corrected,
+        };
         let likely_solution = !step.elastic && trial_primal <= self.settings.tolerance;
-        let Sqp { nlp, ws, x, lin, timers, .. } = &mut *self;
+        let Sqp {
+            nlp,
+            ws,
+            x,
+            lin,
+            timers,
+            ..
+        } = &mut *self;
         let ((ok, t_lin), ((), t_beside)) = rayon::join(
             // the next iteration takes the exact Hessian: no Gauss–Newton matrix
             || timed(|| nlp.linearize(x, Curvature::None, ws, lin)),
@@ -274,7 +349,13 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
     }
 
     /// A result at the present iterate with its multipliers.
-    fn finish(&mut self, status: SqpStatus, iterations: usize, kkt: Kkt, reason: Option<String>) -> SqpResult {
+    fn finish(
+        &mut self,
+        status: SqpStatus,
+        iterations: usize,
+        kkt: Kkt,
+        reason: Option<String>,
+    ) -> SqpResult {
         SqpResult {
             timings: self.timers,
             x: std::mem::take(&mut self.x),

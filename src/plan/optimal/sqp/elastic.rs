@@ -47,7 +47,14 @@ impl Elastic {
     /// After an elastic step from a violation `viol_before` (step length α, largest component
     /// `pmax`) to an iterate with values `v`: whether the elastic iterations have stalled for
     /// good (the weight was raised as often as it may be).
-    pub(super) fn stalled(&mut self, viol_before: f64, v: &Values, pmax: f64, alpha: f64, tol: f64) -> bool {
+    pub(super) fn stalled(
+        &mut self,
+        viol_before: f64,
+        v: &Values,
+        pmax: f64,
+        alpha: f64,
+        tol: f64,
+    ) -> bool {
         // stationary in the elastic problem but still violated: the bounds cannot all hold
         let viol = violation(v);
         if primal(v) > tol && (viol_before - viol) <= 1e-6 * viol_before.max(1e-12) {
@@ -72,8 +79,16 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
     pub(super) fn elastic_step(&mut self, step: &mut Step, b_eq: &[f64], b_in: &[f64]) {
         let m_in = self.s.m_in;
         let rho_el = *self.elastic.rho.get_or_insert(self.nu.max(1.0) * 10.0);
-        let Sqp { elastic, s, lin, timers, .. } = &mut *self;
-        let eqp = elastic.qp.get_or_insert_with(|| QpSolver::new(&elastic_structure(s)));
+        let Sqp {
+            elastic,
+            s,
+            lin,
+            timers,
+            ..
+        } = &mut *self;
+        let eqp = elastic
+            .qp
+            .get_or_insert_with(|| QpSolver::new(&elastic_structure(s)));
         let mut q = qp_linear(s, lin, step.rho, &lin.values.c_eq);
         q.extend(std::iter::repeat_n(rho_el, m_in));
         let mut ain = lin.a_in.clone();
@@ -91,13 +106,16 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
 
     /// The reason the bounds cannot all be met: the worst inequality at the iterate.
     pub(super) fn infeasibility_reason(&self) -> String {
-        let worst = self
-            .lin
-            .values
-            .c_in
-            .iter()
-            .enumerate()
-            .fold((0, f64::NEG_INFINITY), |b, (i, &c)| if c > b.1 { (i, c) } else { b });
+        let worst =
+            self.lin
+                .values
+                .c_in
+                .iter()
+                .enumerate()
+                .fold(
+                    (0, f64::NEG_INFINITY),
+                    |b, (i, &c)| if c > b.1 { (i, c) } else { b },
+                );
         format!(
             "the bounds cannot all be met: {} is still exceeded by {:.3e} where the elastic iterations stalled",
             self.nlp.describe_inequality(worst.0),

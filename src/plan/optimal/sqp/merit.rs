@@ -22,13 +22,18 @@ impl Merit {
         let viol0 = violation(v0);
         let phi0 = v0.f + nu * viol0;
         let gp: f64 = grad.iter().zip(p).map(|(g, p)| g * p).sum();
-        Merit { nu, phi0, dphi: (gp - nu * viol0).min(0.0) }
+        Merit {
+            nu,
+            phi0,
+            dphi: (gp - nu * viol0).min(0.0),
+        }
     }
 
     /// Whether a trial point with values `v` at step length `alpha` decreases φ enough
     /// (Armijo, c = 1e-4), or leaves it unchanged to round-off.
     pub(super) fn accepts(&self, v: &Values, alpha: f64) -> bool {
         let phi = v.f + self.nu * violation(v);
-        phi <= self.phi0 + 1e-4 * alpha * self.dphi || (phi - self.phi0).abs() <= 1e-14 * self.phi0.abs().max(1.0)
+        phi <= self.phi0 + 1e-4 * alpha * self.dphi
+            || (phi - self.phi0).abs() <= 1e-14 * self.phi0.abs().max(1.0)
     }
 }

@@ -1,5 +1,6 @@
 //! The NLP's values and first derivatives at x (and the Gauss–Newton matrix JᵣᵀJᵣ): the cost's
-//! residual blocks, the defects and the bounded rows, from the point evaluations of [`super::point`].
+//! residual blocks, the defects and the bounded rows, from the point evaluations of
+//! [`super::point`].
 
 use rayon::prelude::*;
 
@@ -54,7 +55,9 @@ impl Transcription<'_, '_> {
                 d.gauss_newton.reserve(self.structure.p_rows.len());
             }
         }
-        let mut gn = derivs.as_mut().map(|d| (&mut *d.grad, &mut *d.gauss_newton));
+        let mut gn = derivs
+            .as_mut()
+            .map(|d| (&mut *d.grad, &mut *d.gauss_newton));
         // KE blocks, in point order
         for (half, block) in ke_blocks.into_iter().take(self.intervals * self.d) {
             values.f += half;
@@ -64,7 +67,12 @@ impl Transcription<'_, '_> {
             }
         }
         self.smoothing_blocks(x, order == Order::GaussNewton, &mut values.f, gn);
-        self.defects(x, &evals, &mut values.c_eq, derivs.as_mut().map(|d| &mut *d.a_eq));
+        self.defects(
+            x,
+            &evals,
+            &mut values.c_eq,
+            derivs.as_mut().map(|d| &mut *d.a_eq),
+        );
         self.inequalities(x, &evals, &mut values.c_in, derivs.map(|d| d.a_in));
         Some(evals)
     }
@@ -86,8 +94,11 @@ impl Transcription<'_, '_> {
                     (true, _) => Detail::Jacobians,
                 };
                 let e = self.eval_point(x, p, detail, scratch)?;
-                let block =
-                    if p < ke_points { self.ke_block(&e, p, derivs, gauss_newton) } else { (0.0, None) };
+                let block = if p < ke_points {
+                    self.ke_block(&e, p, derivs, gauss_newton)
+                } else {
+                    (0.0, None)
+                };
                 Some((e, block))
             })
             .collect::<Option<Vec<_>>>()?;
@@ -128,7 +139,12 @@ impl Transcription<'_, '_> {
 
     /// The residuals and Jacobian (3 × 4, row-major) of the smoothing term of component c on
     /// interval k: √(2 w h ω_g) ζ̈(s_g) at the 3 Gauss points.
-    pub(super) fn smoothing_residuals(&self, x: Option<&[f64]>, k: usize, c: usize) -> ([f64; 3], [f64; 12]) {
+    pub(super) fn smoothing_residuals(
+        &self,
+        x: Option<&[f64]>,
+        k: usize,
+        c: usize,
+    ) -> ([f64; 3], [f64; 12]) {
         let h = self.h(k);
         let mut res = [0.0; 3];
         let mut jac = [0.0; 12];
@@ -170,7 +186,13 @@ impl Transcription<'_, '_> {
 
     /// The defects Σ_l D_jl θ_l − (h/2)F_p at every collocation point into `c_eq` and, when
     /// given, their Jacobian in the order of `list_defects` into `a_eq`.
-    fn defects(&self, x: &[f64], evals: &[PointEval], c_eq: &mut Vec<f64>, mut a_eq: Option<&mut Vec<f64>>) {
+    fn defects(
+        &self,
+        x: &[f64],
+        evals: &[PointEval],
+        c_eq: &mut Vec<f64>,
+        mut a_eq: Option<&mut Vec<f64>>,
+    ) {
         let (n, a, d) = (self.n, self.a, self.d);
         c_eq.clear();
         c_eq.resize(self.intervals * d * n, 0.0);
@@ -223,7 +245,13 @@ impl Transcription<'_, '_> {
 
     /// Both sides of every bounded row (value − ub ≤ 0, lb − value ≤ 0) into `c_in` and, when
     /// given, their Jacobian into `a_in`.
-    fn inequalities(&self, x: &[f64], evals: &[PointEval], c_in: &mut Vec<f64>, mut a_in: Option<&mut Vec<f64>>) {
+    fn inequalities(
+        &self,
+        x: &[f64],
+        evals: &[PointEval],
+        c_in: &mut Vec<f64>,
+        mut a_in: Option<&mut Vec<f64>>,
+    ) {
         c_in.clear();
         c_in.reserve(2 * self.rows.len());
         if let Some(ain) = a_in.as_mut() {
@@ -241,11 +269,24 @@ impl Transcription<'_, '_> {
     }
 
     /// Value, bounds and Jacobian (in `row_vars` order) of one bounded quantity.
-    fn row_value(&self, x: &[f64], row: Row, bound: f64, evals: &[PointEval], derivs: bool) -> (f64, f64, f64, Vec<f64>) {
+    fn row_value(
+        &self,
+        x: &[f64],
+        row: Row,
+        bound: f64,
+        evals: &[PointEval],
+        derivs: bool,
+    ) -> (f64, f64, f64, Vec<f64>) {
         match row {
             Row::Zeta { k, c, q } => {
                 let w = self.bernstein(k)[q];
-                let jac = self.ctrl_vars(k, c).iter().zip(w).filter(|(v, _)| v.is_some()).map(|(_, w)| w).collect();
+                let jac = self
+                    .ctrl_vars(k, c)
+                    .iter()
+                    .zip(w)
+                    .filter(|(v, _)| v.is_some())
+                    .map(|(_, w)| w)
+                    .collect();
                 (self.ctrl_value(x, k, c, w), -bound, bound, jac)
             }
             Row::Angle { p, i } => {
@@ -286,7 +327,13 @@ pub(super) struct Block {
 
 impl Block {
     /// The gradient terms, and with `pairs` the JᵀJ values (else `pv` stays empty).
-    pub(super) fn new(vars: &[Option<usize>], jac: &[f64], r: &[f64], rows: usize, pairs: bool) -> Block {
+    pub(super) fn new(
+        vars: &[Option<usize>],
+        jac: &[f64],
+        r: &[f64],
+        rows: usize,
+        pairs: bool,
+    ) -> Block {
         let cols = vars.len();
         let mut grad = Vec::with_capacity(cols);
         let mut pv = Vec::with_capacity(if pairs { cols * (cols + 1) / 2 } else { 0 });
@@ -300,7 +347,9 @@ impl Block {
             for (y0, vy) in vars[x..].iter().enumerate() {
                 let y = x + y0;
                 if vx.is_some() && vy.is_some() {
-                    let mut s: f64 = (0..rows).map(|q| jac[q * cols + x] * jac[q * cols + y]).sum();
+                    let mut s: f64 = (0..rows)
+                        .map(|q| jac[q * cols + x] * jac[q * cols + y])
+                        .sum();
                     // a diagonal entry listed for i == j once; an off-diagonal pair whose two
                     // variables coincide cannot occur (variables are distinct within a block)
                     if x != y && vx == vy {

@@ -42,10 +42,15 @@ struct PointLagrangian<'a> {
 impl PointLagrangian<'_> {
     /// ℓ at θ in the scalar `D` (the partition and F buffers reused).
     fn eval<D: Scalar>(&self, theta: &[D], part: &mut Partition<D>, f: &mut Vec<D>) -> Option<D> {
-        self.problem.partition_into(part, theta, D::c(self.t), Extent::Rates).ok()?;
+        self.problem
+            .partition_into(part, theta, D::c(self.t), Extent::Rates)
+            .ok()?;
         let z: Vec<D> = self.zeta.iter().map(|&v| D::c(v)).collect();
         part.rates_into(&z, f);
-        let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, f) * self.c;
+        let mut v = part
+            .inertia
+            .joint_ke_from_rates(self.problem.model, &part.kin, f)
+            * self.c;
         for (&fi, &m) in f.iter().zip(self.mu) {
             v += fi * m;
         }
@@ -64,9 +69,17 @@ impl PointLagrangian<'_> {
 
     /// In one pass of [`Dual2Sym`] over N lanes (n ≤ N): θ seeds the first n, any others stay
     /// zero and are not read.
-    fn hessian_lanes<const N: usize, const H: usize>(&self, th: &[f64], part: &mut Partition<Dual2Sym<N, H>>) -> Option<Vec<f64>> {
+    fn hessian_lanes<const N: usize, const H: usize>(
+        &self,
+        th: &[f64],
+        part: &mut Partition<Dual2Sym<N, H>>,
+    ) -> Option<Vec<f64>> {
         let n = th.len();
-        let seeded: Vec<Dual2Sym<N, H>> = th.iter().enumerate().map(|(q, &v)| Dual2Sym::variable(v, q)).collect();
+        let seeded: Vec<Dual2Sym<N, H>> = th
+            .iter()
+            .enumerate()
+            .map(|(q, &v)| Dual2Sym::variable(v, q))
+            .collect();
         let v = self.eval(&seeded, part, &mut Vec::with_capacity(n))?;
         Some((0..n * n).map(|k| v.hess(k / n, k % n)).collect())
     }
@@ -81,7 +94,14 @@ impl PointLagrangian<'_> {
                 let hd: Vec<HyperDual64> = th
                     .iter()
                     .enumerate()
-                    .map(|(q, &v)| HyperDual64::new(v, if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0))
+                    .map(|(q, &v)| {
+                        HyperDual64::new(
+                            v,
+                            if q == i { 1.0 } else { 0.0 },
+                            if q == j { 1.0 } else { 0.0 },
+                            0.0,
+                        )
+                    })
                     .collect();
                 let v = self.eval(&hd, part, &mut f)?.eps1eps2;
                 out[i * n + j] = v;
@@ -109,19 +129,32 @@ impl Transcription<'_, '_> {
         let key: Vec<f64> = x.iter().chain(y).chain(z).copied().collect();
         if ws.curvature.as_ref().is_none_or(|(at, _)| *at != key) {
             // the jets of the linearization at this same x, when that was the last one
-            let cached = ws.jets.as_ref().filter(|(at, _)| at == x).map(|(_, e)| e.as_slice());
+            let cached = ws
+                .jets
+                .as_ref()
+                .filter(|(at, _)| at == x)
+                .map(|(_, e)| e.as_slice());
             let rate_mult = self.rate_multipliers(z);
             let blocks: Vec<DMatrix<f64>> = (0..self.intervals * self.d)
                 .into_par_iter()
                 .map_init(HessianScratch::default, |scratch, p| {
-                    self.point_curvature(x, y, &rate_mult[p], cached.and_then(|c| c.get(p)), scratch, p)
+                    self.point_curvature(
+                        x,
+                        y,
+                        &rate_mult[p],
+                        cached.and_then(|c| c.get(p)),
+                        scratch,
+                        p,
+                    )
                 })
                 .collect::<Option<_>>()?;
             ws.curvature = Some((key, blocks));
         }
         let hessians = &ws.curvature.as_ref()?.1;
-        let blocks: Vec<Vec<f64>> =
-            (0..self.intervals * self.d).into_par_iter().map(|p| self.mapped_block(&hessians[p], p, convex)).collect();
+        let blocks: Vec<Vec<f64>> = (0..self.intervals * self.d)
+            .into_par_iter()
+            .map(|p| self.mapped_block(&hessians[p], p, convex))
+            .collect();
         out.clear();
         out.reserve(self.structure.p_rows.len());
         for b in blocks {
@@ -164,7 +197,9 @@ impl Transcription<'_, '_> {
         let zeta = self.zeta_at(x, p);
         let t = self.time(p);
         // μ: the multipliers of F at this point (rate rows and the defects' −(h/2)F)
-        let mu: Vec<f64> = (0..n).map(|i| rate_mult[i] - 0.5 * h * y[p * n + i]).collect();
+        let mu: Vec<f64> = (0..n)
+            .map(|i| rate_mult[i] - 0.5 * h * y[p * n + i])
+            .collect();
         let mut hess = DMatrix::<f64>::zeros(m, m);
         // ζ̇ enters F = b + Gζ̇ linearly, so every block but θθ needs first derivatives only:
         // ∂²ℓ/∂ζ_c∂ζ_e = c (LᵀG_c)·(LᵀG_e),
@@ -197,7 +232,8 @@ impl Transcription<'_, '_> {
                     let mut v = 0.0;
                     for i in 0..n {
                         let ij = i * n + j;
-                        v += c * (jet.dr[ij] * jet.ltg[e][i] + jet.r[i] * jet.dltg[e][ij]) + mu[i] * jet.dg[e][ij];
+                        v += c * (jet.dr[ij] * jet.ltg[e][i] + jet.r[i] * jet.dltg[e][ij])
+                            + mu[i] * jet.dg[e][ij];
                     }
                     hess[(j, n + e)] = v;
                     hess[(n + e, j)] = v;
@@ -205,7 +241,14 @@ impl Transcription<'_, '_> {
             }
             // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF, from the bodies' velocities:
             // neither H nor its Cholesky factor is formed here
-            let block = PointLagrangian { problem: self.problem, t, zeta: &zeta, c, mu: &mu }.hessian(th, scratch)?;
+            let block = PointLagrangian {
+                problem: self.problem,
+                t,
+                zeta: &zeta,
+                c,
+                mu: &mu,
+            }
+            .hessian(th, scratch)?;
             for i in 0..n {
                 for j in 0..n {
                     hess[(i, j)] = block[i * n + j];
@@ -226,7 +269,8 @@ impl Transcription<'_, '_> {
             let eig = hess.clone().symmetric_eigen();
             let mut vals = eig.eigenvalues.clone();
             vals.iter_mut().for_each(|v| *v = v.max(0.0));
-            clipped = &eig.eigenvectors * DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose();
+            clipped =
+                &eig.eigenvectors * DMatrix::from_diagonal(&vals) * eig.eigenvectors.transpose();
             &clipped
         } else {
             hess
@@ -235,7 +279,13 @@ impl Transcription<'_, '_> {
         // enters ζ̇_p,c with weight w[q]: entry (x, y) of TᵀHT is w_x H[r_x][r_y] w_y
         let vars = self.ke_block_vars(p);
         let w = value_weights(s, h);
-        let role = |x: usize| if x < n { (x, 1.0) } else { (n + (x - n) / 4, w[(x - n) % 4]) };
+        let role = |x: usize| {
+            if x < n {
+                (x, 1.0)
+            } else {
+                (n + (x - n) / 4, w[(x - n) % 4])
+            }
+        };
         let mut pv = Vec::with_capacity(vars.len() * (vars.len() + 1) / 2);
         for (xi, vx) in vars.iter().enumerate() {
             let (rx, wx) = role(xi);
@@ -270,23 +320,51 @@ mod tests {
     /// passes: entrywise to 1e-12 relative, away from a common configuration.
     #[test]
     fn theta_hessian_matches_hyper_dual_passes() {
-        for (file, n) in [("paper.toml", 6), ("one_arm.toml", 3), ("four_links.toml", 7), ("three_arms.toml", 9)] {
-            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file);
+        for (file, n) in [
+            ("paper.toml", 6),
+            ("one_arm.toml", 3),
+            ("four_links.toml", 7),
+            ("three_arms.toml", 9),
+        ] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("scenarios")
+                .join(file);
             let sc = crate::scenario::load(&path, &[]).expect("scenario");
             let problem = Problem::new(&sc);
             assert_eq!(sc.model.n_joints(), n);
-            let theta: Vec<f64> = sc.initial.joint_angles.iter().enumerate().map(|(i, a)| a + 0.05 * (i as f64 - 2.5)).collect();
-            let zeta: Vec<f64> = (0..sc.model.n_arms()).map(|c| 0.004 - 0.011 * c as f64).collect();
+            let theta: Vec<f64> = sc
+                .initial
+                .joint_angles
+                .iter()
+                .enumerate()
+                .map(|(i, a)| a + 0.05 * (i as f64 - 2.5))
+                .collect();
+            let zeta: Vec<f64> = (0..sc.model.n_arms())
+                .map(|c| 0.004 - 0.011 * c as f64)
+                .collect();
             let mu: Vec<f64> = (0..n).map(|i| (1.7 * i as f64 + 0.3).sin()).collect();
             let (t, c) = (11.3, 0.37);
-            let ell = PointLagrangian { problem: &problem, t, zeta: &zeta, c, mu: &mu };
+            let ell = PointLagrangian {
+                problem: &problem,
+                t,
+                zeta: &zeta,
+                c,
+                mu: &mu,
+            };
             let mut scratch = HessianScratch::default();
             let fast = ell.hessian(&theta, &mut scratch).expect("partition");
-            let reference = ell.hessian_hyper(&theta, &mut scratch.hyper).expect("partition");
+            let reference = ell
+                .hessian_hyper(&theta, &mut scratch.hyper)
+                .expect("partition");
             let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             assert!(scale > 0.0, "{file}");
             for (k, (a, b)) in fast.iter().zip(&reference).enumerate() {
-                assert!((a - b).abs() <= 1e-12 * b.abs().max(1e-3 * scale), "{file}: entry ({}, {}) {a} vs {b}", k / n, k % n);
+                assert!(
+                    (a - b).abs() <= 1e-12 * b.abs().max(1e-3 * scale),
+                    "{file}: entry ({}, {}) {a} vs {b}",
+                    k / n,
+                    k % n
+                );
             }
         }
     }

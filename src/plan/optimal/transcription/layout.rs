@@ -56,7 +56,11 @@ impl Transcription<'_, '_> {
     }
 
     fn z_var(&self, k: usize, c: usize) -> Option<usize> {
-        if k == 0 { None } else { Some(self.intervals * self.d * self.n + (k - 1) * self.a + c) }
+        if k == 0 {
+            None
+        } else {
+            Some(self.intervals * self.d * self.n + (k - 1) * self.a + c)
+        }
     }
 
     fn u_var(&self, k: usize, c: usize) -> usize {
@@ -65,7 +69,12 @@ impl Transcription<'_, '_> {
 
     /// The control variables (z_k, u_k, z_{k+1}, u_{k+1}) of component c on interval k.
     pub(super) fn ctrl_vars(&self, k: usize, c: usize) -> [Option<usize>; 4] {
-        [self.z_var(k, c), Some(self.u_var(k, c)), self.z_var(k + 1, c), Some(self.u_var(k + 1, c))]
+        [
+            self.z_var(k, c),
+            Some(self.u_var(k, c)),
+            self.z_var(k + 1, c),
+            Some(self.u_var(k + 1, c)),
+        ]
     }
 
     /// θ at point p.
@@ -78,7 +87,11 @@ impl Transcription<'_, '_> {
 
     /// Σ_q w_q (control variable q of component c on interval k).
     pub(super) fn ctrl_value(&self, x: &[f64], k: usize, c: usize, w: [f64; 4]) -> f64 {
-        self.ctrl_vars(k, c).iter().zip(w).map(|(v, w)| v.map_or(0.0, |i| w * x[i])).sum()
+        self.ctrl_vars(k, c)
+            .iter()
+            .zip(w)
+            .map(|(v, w)| v.map_or(0.0, |i| w * x[i]))
+            .sum()
     }
 
     /// ζ̇ at point p.
@@ -91,10 +104,20 @@ impl Transcription<'_, '_> {
     /// The control of x as a spline.
     pub fn spline(&self, x: &[f64]) -> Spline {
         let z = (0..=self.intervals)
-            .map(|k| (0..self.a).map(|c| self.z_var(k, c).map_or(0.0, |i| x[i])).collect())
+            .map(|k| {
+                (0..self.a)
+                    .map(|c| self.z_var(k, c).map_or(0.0, |i| x[i]))
+                    .collect()
+            })
             .collect();
-        let u = (0..=self.intervals).map(|k| (0..self.a).map(|c| x[self.u_var(k, c)]).collect()).collect();
-        Spline { mesh: self.mesh.clone(), z, u }
+        let u = (0..=self.intervals)
+            .map(|k| (0..self.a).map(|c| x[self.u_var(k, c)]).collect())
+            .collect();
+        Spline {
+            mesh: self.mesh.clone(),
+            z,
+            u,
+        }
     }
 
     /// The initial guess x for a control spline and θ at every point.
@@ -147,7 +170,12 @@ impl Transcription<'_, '_> {
     /// Bernstein weights of interval k's coefficients 0..4 on (z_k, u_k, z_{k+1}, u_{k+1}).
     pub(super) fn bernstein(&self, k: usize) -> [[f64; 4]; 4] {
         let h = self.h(k);
-        [[1.0, 0.0, 0.0, 0.0], [1.0, h / 3.0, 0.0, 0.0], [0.0, 0.0, 1.0, -h / 3.0], [0.0, 0.0, 1.0, 0.0]]
+        [
+            [1.0, 0.0, 0.0, 0.0],
+            [1.0, h / 3.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, -h / 3.0],
+            [0.0, 0.0, 1.0, 0.0],
+        ]
     }
 
     /// The (lower, upper) limits of joint i (±∞ where unlimited).

@@ -15,16 +15,31 @@ type PointParts<D> = (Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>);
 
 /// F = b + Gζ̇, r = LᵀF, the columns of G and of LᵀG at one point, all in the scalar `D`
 /// (ζ̇ a constant).
-fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], scratch: &mut Partition<D>) -> Option<PointParts<D>> {
-    problem.partition_into(scratch, theta, D::c(t), Extent::Full).ok()?;
+fn point_parts<D: Scalar>(
+    problem: &Problem,
+    theta: &[D],
+    t: f64,
+    zeta: &[f64],
+    scratch: &mut Partition<D>,
+) -> Option<PointParts<D>> {
+    problem
+        .partition_into(scratch, theta, D::c(t), Extent::Full)
+        .ok()?;
     let affine = std::mem::take(scratch).affine();
     let n = theta.len();
     let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
     let f = affine.rates(&z);
     let mut l = affine.inertia.h.clone();
     let parts = cholesky(&mut l, n).ok().map(|()| {
-        let lt = |v: &[D]| -> Vec<D> { (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k])).collect() };
-        (lt(&f), affine.g.iter().map(|col| lt(col)).collect::<Vec<_>>())
+        let lt = |v: &[D]| -> Vec<D> {
+            (0..n)
+                .map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k]))
+                .collect()
+        };
+        (
+            lt(&f),
+            affine.g.iter().map(|col| lt(col)).collect::<Vec<_>>(),
+        )
     });
     let Affine { part, g, .. } = affine;
     *scratch = part;
@@ -82,25 +97,65 @@ impl PointEval {
     /// F and ½|r|² only: θ̇ for the given ζ̇ with one solve (J_g⁺(ṫ_e⁰ + Pζ̇), as an integration
     /// stage forms it) and ½FᵀHF from the bodies' velocities, with neither H nor its Cholesky
     /// factor (the same values as [`PointEval::values`] to round-off).
-    pub(super) fn lean(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
+    pub(super) fn lean(
+        problem: &Problem,
+        th: &[f64],
+        t: f64,
+        zeta: &[f64],
+        scratch: &mut PointScratch,
+    ) -> Option<PointEval> {
         let part = &mut scratch.values;
         problem.partition_into(part, th, t, Extent::Rates).ok()?;
         let mut f = Vec::with_capacity(th.len());
         part.rates_into(zeta, &mut f);
-        let half_r2 = part.inertia.joint_ke_from_rates(problem.model, &part.kin, &f);
-        (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval { f, half_r2, r: vec![], g: vec![], ltg: vec![], df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
+        let half_r2 = part
+            .inertia
+            .joint_ke_from_rates(problem.model, &part.kin, &f);
+        (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval {
+            f,
+            half_r2,
+            r: vec![],
+            g: vec![],
+            ltg: vec![],
+            df: vec![],
+            dr: vec![],
+            dg: vec![],
+            dltg: vec![],
+        })
     }
 
     /// Values only (one f64 evaluation).
-    pub(super) fn values(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
+    pub(super) fn values(
+        problem: &Problem,
+        th: &[f64],
+        t: f64,
+        zeta: &[f64],
+        scratch: &mut PointScratch,
+    ) -> Option<PointEval> {
         let (f, r, g, ltg) = point_parts::<f64>(problem, th, t, zeta, &mut scratch.values)?;
         let half_r2 = 0.5 * r.iter().map(|v| v * v).sum::<f64>();
-        Some(PointEval { f, half_r2, r, g, ltg, df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
+        Some(PointEval {
+            f,
+            half_r2,
+            r,
+            g,
+            ltg,
+            df: vec![],
+            dr: vec![],
+            dg: vec![],
+            dltg: vec![],
+        })
     }
 
     /// Values and exact θ-Jacobians: forward-mode passes of vector duals seeded with the unit
     /// directions of θ, 6 lanes in one pass for n ≤ 6, else [`LANES`] at a time.
-    pub(super) fn with_jacobians(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
+    pub(super) fn with_jacobians(
+        problem: &Problem,
+        th: &[f64],
+        t: f64,
+        zeta: &[f64],
+        scratch: &mut PointScratch,
+    ) -> Option<PointEval> {
         if th.len() <= 6 {
             Self::with_lanes::<6>(problem, th, t, zeta, &mut scratch.six)
         } else {
@@ -109,7 +164,13 @@ impl PointEval {
     }
 
     /// [`PointEval::with_jacobians`] in passes of `L` lanes.
-    fn with_lanes<const L: usize>(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], part: &mut Partition<DualSVec64<L>>) -> Option<PointEval> {
+    fn with_lanes<const L: usize>(
+        problem: &Problem,
+        th: &[f64],
+        t: f64,
+        zeta: &[f64],
+        part: &mut Partition<DualSVec64<L>>,
+    ) -> Option<PointEval> {
         let n = th.len();
         let mut out: Option<PointEval> = None;
         for first in (0..n).step_by(L) {
@@ -144,7 +205,8 @@ impl PointEval {
             let put = |dst: &mut [f64], src: &[DualSVec64<L>]| {
                 for (i, v) in src.iter().enumerate() {
                     let d = v.eps.unwrap_generic(Const::<L>, U1);
-                    dst[i * n + first..i * n + first + lanes].copy_from_slice(&d.as_slice()[..lanes]);
+                    dst[i * n + first..i * n + first + lanes]
+                        .copy_from_slice(&d.as_slice()[..lanes]);
                 }
             };
             put(&mut e.df, &f);
@@ -160,7 +222,13 @@ impl PointEval {
 
 impl Transcription<'_, '_> {
     /// Point p of x evaluated to `detail`.
-    pub(super) fn eval_point(&self, x: &[f64], p: usize, detail: Detail, scratch: &mut PointScratch) -> Option<PointEval> {
+    pub(super) fn eval_point(
+        &self,
+        x: &[f64],
+        p: usize,
+        detail: Detail,
+        scratch: &mut PointScratch,
+    ) -> Option<PointEval> {
         let th = self.theta(x, p);
         let t = self.time(p);
         let zeta = self.zeta_at(x, p);

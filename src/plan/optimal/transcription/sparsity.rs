@@ -60,8 +60,10 @@ impl Transcription<'_, '_> {
             Row::Angle { p, i } => self.theta_var(p).map(|v| vec![v + i]).unwrap_or_default(),
             Row::Rate { p, .. } => {
                 let (k, _) = self.locate(p);
-                let mut v: Vec<usize> =
-                    self.theta_var(p).map(|t| (0..self.n).map(|m| t + m).collect()).unwrap_or_default();
+                let mut v: Vec<usize> = self
+                    .theta_var(p)
+                    .map(|t| (0..self.n).map(|m| t + m).collect())
+                    .unwrap_or_default();
                 for c in 0..self.a {
                     v.extend(self.ctrl_vars(k, c).into_iter().flatten());
                 }
