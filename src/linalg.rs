@@ -361,7 +361,7 @@ mod tests {
         // the second pivot is 1 − 4 = −3
         let mut bad = vec![1.0, 2.0, 2.0, 1.0];
         assert_eq!(cholesky(&mut bad, 2), Err((1, -3.0)));
-        assert_eq!(nan_max(1.0, f64::NAN).is_nan(), true);
+        assert!(nan_max(1.0, f64::NAN).is_nan());
         assert_eq!((nan_max(1.0, 2.0), dot(&[1.0, 2.0], &[3.0, -4.0])), (2.0, -5.0));
     }
 

@@ -126,16 +126,16 @@ pub struct QpSolver {
 
 /// How a [`QpSolver`] solves.
 enum Path {
-    Kkt(kkt::KktSystem),
-    Clarabel(clarabel::Reusable),
+    Kkt(Box<kkt::KktSystem>),
+    Clarabel(Box<clarabel::Reusable>),
 }
 
 impl QpSolver {
     pub fn new(s: &QpStructure) -> QpSolver {
         let path = if s.m_in == 0 {
-            Path::Kkt(kkt::KktSystem::new(s))
+            Path::Kkt(Box::new(kkt::KktSystem::new(s)))
         } else {
-            Path::Clarabel(clarabel::Reusable::new(s))
+            Path::Clarabel(Box::new(clarabel::Reusable::new(s)))
         };
         QpSolver {
             n: s.n,

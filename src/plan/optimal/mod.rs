@@ -238,7 +238,10 @@ fn excess(problem: &Problem, traj: &Trajectory) -> (f64, f64) {
 /// The written plan of an iterate prepared ahead (beside the SQP's linearization of a likely
 /// solution), kept for that iterate only.
 #[derive(Default)]
-pub struct PreparedPlan(Option<(Vec<f64>, Result<(Trajectory, f64)>)>);
+pub struct PreparedPlan(Option<(Vec<f64>, Result<WrittenPlan>)>);
+
+/// A written plan and its J.
+pub type WrittenPlan = (Trajectory, f64);
 
 impl PreparedPlan {
     /// Writes the plan of x ([`written_plan`] of its spline) in place of any other.
@@ -248,7 +251,7 @@ impl PreparedPlan {
 
     /// The written plan of x and its J: the prepared one when it was prepared for x, else
     /// computed now. Nothing stays prepared.
-    pub fn take(&mut self, tr: &Transcription, x: &[f64]) -> Result<(Trajectory, f64)> {
+    pub fn take(&mut self, tr: &Transcription, x: &[f64]) -> Result<WrittenPlan> {
         match self.0.take().filter(|(at, _)| at == x) {
             Some((_, plan)) => plan,
             None => written_plan(tr.problem, &tr.spline(x)),

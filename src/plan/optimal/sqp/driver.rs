@@ -53,7 +53,7 @@ enum Flow {
     Next,
     /// the step was negligible and no trial decreased the merit: the last iterate stands
     Stop,
-    Done(SqpResult),
+    Done(Box<SqpResult>),
 }
 
 /// What the table reports of the last step.
@@ -184,7 +184,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             match self.iterate(iter, exact, k, &mut last, &mut beside) {
                 Flow::Next => {}
                 Flow::Stop => break,
-                Flow::Done(result) => return result,
+                Flow::Done(result) => return *result,
             }
         }
         let k = kkt(&self.s, &self.lin, &self.y, &self.z);
@@ -208,12 +208,12 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         let b_eq: Vec<f64> = self.lin.values.c_eq.iter().map(|c| -c).collect();
         let b_in: Vec<f64> = self.lin.values.c_in.iter().map(|c| -c).collect();
         let Some(mut model) = self.model(exact) else {
-            return Flow::Done(self.fail(
+            return Flow::Done(Box::new(self.fail(
                 SqpStatus::NumericalError,
                 iter,
                 k,
                 "the model's curvature cannot be evaluated",
-            ));
+            )));
         };
         let mut step = self.step(&mut model, &b_eq, &b_in);
         if step.sol.status == QpStatus::Infeasible {
@@ -223,15 +223,15 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             QpStatus::Solved | QpStatus::AlmostSolved => {}
             QpStatus::Infeasible => {
                 let reason = "the linearized constraints are infeasible";
-                return Flow::Done(self.fail(SqpStatus::Infeasible, iter, k, reason));
+                return Flow::Done(Box::new(self.fail(SqpStatus::Infeasible, iter, k, reason)));
             }
             _ => {
-                return Flow::Done(self.fail(
+                return Flow::Done(Box::new(self.fail(
                     SqpStatus::NumericalError,
                     iter,
                     k,
                     "the QP subproblem could not be solved",
-                ));
+                )));
             }
         }
         let lam_max = step
@@ -263,11 +263,16 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
                 return Flow::Stop;
             }
             let reason = "the line search found no decrease of the merit function";
-            return Flow::Done(self.fail(SqpStatus::NumericalError, iter, k, reason));
+            return Flow::Done(Box::new(self.fail(
+                SqpStatus::NumericalError,
+                iter,
+                k,
+                reason,
+            )));
         };
         let alpha = accepted.alpha;
         if let Some(result) = self.advance(accepted, &step, iter, k, last, beside) {
-            return Flow::Done(result);
+            return Flow::Done(Box::new(result));
         }
         if step.elastic
             && self.elastic.stalled(
@@ -280,7 +285,12 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         {
             let reason = self.infeasibility_reason();
             let k = kkt(&self.s, &self.lin, &self.y, &self.z);
-            return Flow::Done(self.finish(SqpStatus::Infeasible, iter + 1, k, Some(reason)));
+            return Flow::Done(Box::new(self.finish(
+                SqpStatus::Infeasible,
+                iter + 1,
+                k,
+                Some(reason),
+            )));
         }
         Flow::Next
     }

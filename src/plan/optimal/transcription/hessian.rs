@@ -42,15 +42,10 @@ struct PointLagrangian<'a> {
 impl PointLagrangian<'_> {
     /// ℓ at θ in the scalar `D` (the partition and F buffers reused).
     fn eval<D: Scalar>(&self, theta: &[D], part: &mut Partition<D>, f: &mut Vec<D>) -> Option<D> {
-        self.problem
-            .partition_into(part, theta, D::c(self.t), Extent::Rates)
-            .ok()?;
+        self.problem.partition_into(part, theta, D::c(self.t), Extent::Rates).ok()?;
         let z: Vec<D> = self.zeta.iter().map(|&v| D::c(v)).collect();
         part.rates_into(&z, f);
-        let mut v = part
-            .inertia
-            .joint_ke_from_rates(self.problem.model, &part.kin, f)
-            * self.c;
+        let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, f) * self.c;
         for (&fi, &m) in f.iter().zip(self.mu) {
             v += fi * m;
         }

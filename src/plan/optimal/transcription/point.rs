@@ -15,31 +15,16 @@ type PointParts<D> = (Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>);
 
 /// F = b + Gζ̇, r = LᵀF, the columns of G and of LᵀG at one point, all in the scalar `D`
 /// (ζ̇ a constant).
-fn point_parts<D: Scalar>(
-    problem: &Problem,
-    theta: &[D],
-    t: f64,
-    zeta: &[f64],
-    scratch: &mut Partition<D>,
-) -> Option<PointParts<D>> {
-    problem
-        .partition_into(scratch, theta, D::c(t), Extent::Full)
-        .ok()?;
+fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], scratch: &mut Partition<D>) -> Option<PointParts<D>> {
+    problem.partition_into(scratch, theta, D::c(t), Extent::Full).ok()?;
     let affine = std::mem::take(scratch).affine();
     let n = theta.len();
     let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
     let f = affine.rates(&z);
     let mut l = affine.inertia.h.clone();
     let parts = cholesky(&mut l, n).ok().map(|()| {
-        let lt = |v: &[D]| -> Vec<D> {
-            (0..n)
-                .map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k]))
-                .collect()
-        };
-        (
-            lt(&f),
-            affine.g.iter().map(|col| lt(col)).collect::<Vec<_>>(),
-        )
+        let lt = |v: &[D]| -> Vec<D> { (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k])).collect() };
+        (lt(&f), affine.g.iter().map(|col| lt(col)).collect::<Vec<_>>())
     });
     let Affine { part, g, .. } = affine;
     *scratch = part;
@@ -97,31 +82,13 @@ impl PointEval {
     /// F and ½|r|² only: θ̇ for the given ζ̇ with one solve (J_g⁺(ṫ_e⁰ + Pζ̇), as an integration
     /// stage forms it) and ½FᵀHF from the bodies' velocities, with neither H nor its Cholesky
     /// factor (the same values as [`PointEval::values`] to round-off).
-    pub(super) fn lean(
-        problem: &Problem,
-        th: &[f64],
-        t: f64,
-        zeta: &[f64],
-        scratch: &mut PointScratch,
-    ) -> Option<PointEval> {
+    pub(super) fn lean(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
         let part = &mut scratch.values;
         problem.partition_into(part, th, t, Extent::Rates).ok()?;
         let mut f = Vec::with_capacity(th.len());
         part.rates_into(zeta, &mut f);
-        let half_r2 = part
-            .inertia
-            .joint_ke_from_rates(problem.model, &part.kin, &f);
-        (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval {
-            f,
-            half_r2,
-            r: vec![],
-            g: vec![],
-            ltg: vec![],
-            df: vec![],
-            dr: vec![],
-            dg: vec![],
-            dltg: vec![],
-        })
+        let half_r2 = part.inertia.joint_ke_from_rates(problem.model, &part.kin, &f);
+        (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval { f, half_r2, r: vec![], g: vec![], ltg: vec![], df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
     }
 
     /// Values only (one f64 evaluation).
