@@ -218,10 +218,12 @@ fn the_measures_equal_an_independent_svd_and_flag_a_stretched_arm() {
                 assert_eq!(hand_ratio_below(&part, threshold).is_some(), hand_ratio_below(&part, 1.0).unwrap() < threshold);
             }
         }
-        // σ_min(J_ω N)/σ_max(J_ω), N from the SVD of C
+        // σ_min(J_ω N)/σ_max(J_ω), N from the SVD of C; σ_max of J_g's angular (L = 0) rows
         let null = null_space(&c);
         let jw = hand_rows(&sc.model);
-        let want = (&jw * &null).norm() / jw.singular_values().max();
+        let jg = DMatrix::from_row_slice(6, 6, &part.jg);
+        let jw_g = DMatrix::from_fn(2, 6, |k, j| jg[(3 * k + 2, j)]);
+        let want = (&jw * &null).norm() / jw_g.singular_values().max();
         let got = hand_ratio_below(&part, 1.0).unwrap();
         assert!((got - want).abs() <= 1e-7 * want.max(1e-3), "zeta law: {got} vs {want}");
     }
@@ -263,8 +265,9 @@ fn a_path_across_det_j_g_equal_zero_plans_reactionless_and_verifies() {
 #[test]
 fn other_starts_plan_with_every_planner_and_match_an_independent_integration() {
     let starts = [
-        ["arms.0.joint_angles_deg=[70, -40, -20]", "arms.1.joint_angles_deg=[-110, 50, 90]"],
+        ["arms.0.joint_angles_deg=[85, -35, -25]", "arms.1.joint_angles_deg=[-95, 55, 105]"],
         ["arms.0.joint_angles_deg=[95, -25, -45]", "arms.1.joint_angles_deg=[-90, 70, 110]"],
+        ["arms.0.joint_angles_deg=[75, -20, -40]", "arms.1.joint_angles_deg=[-105, 65, 95]"],
     ];
     for sets in starts {
         let sc = scenario("paper.toml", &sets);

@@ -119,6 +119,9 @@ pub fn integrate_each<L: ZetaLaw>(
             for j in 0..n {
                 let step = h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
                 if !(step.abs() <= max_joint_step) {
+                    // a narrow dip of a measure between the stages shows as a jump in the rates:
+                    // look for it inside the step before calling the step unresolved
+                    locate_singularity(problem, law, &theta, t, h, zeta_law, REFINE_DEPTH)?;
                     return Err(Error::Failed {
                         status: "numerical_error".into(),
                         message: format!(
@@ -132,6 +135,51 @@ pub fn integrate_each<L: ZetaLaw>(
                 theta[j] += step;
             }
         }
+    }
+    Ok(())
+}
+
+/// Pieces a step is cut into when looking for a singularity inside it, and how many times a
+/// piece that still moves a joint too far is cut again.
+const REFINE_PIECES: usize = 64;
+const REFINE_DEPTH: usize = 2;
+
+/// Integrates the step [t, t + h] from θ again in [`REFINE_PIECES`] RK4 pieces with every stage's
+/// measures checked (a piece that still moves a joint by more than [`MAX_JOINT_STEP`] / pieces
+/// is cut again, `depth` more times), so that a measure that dips below its threshold between
+/// the stages of the step is reported with its status, time and value. Ok when none does.
+fn locate_singularity<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    theta: &[f64],
+    t: f64,
+    h: f64,
+    zeta_law: bool,
+    depth: usize,
+) -> Result<()> {
+    let n = theta.len();
+    let mut theta = theta.to_vec();
+    let mut part = Partition::empty();
+    let mut zeta = Vec::new();
+    let mut rate = |th: &[f64], t: f64| -> Result<Vec<f64>> {
+        let mut k = Vec::with_capacity(n);
+        problem.rates_into(law, th, t, &mut part, &mut k, &mut zeta, Extent::Rates).map_err(|f| partition_error(f, t))?;
+        SingularityMonitor::check_stage(problem, &part, t, zeta_law)?;
+        Ok(k)
+    };
+    let dt = h / REFINE_PIECES as f64;
+    let along = |th: &[f64], k: &[f64], s: f64| -> Vec<f64> { th.iter().zip(k).map(|(a, b)| a + s * b).collect() };
+    for piece in 0..REFINE_PIECES {
+        let tp = t + dt * piece as f64;
+        let k1 = rate(&theta, tp)?;
+        let k2 = rate(&along(&theta, &k1, 0.5 * dt), tp + 0.5 * dt)?;
+        let k3 = rate(&along(&theta, &k2, 0.5 * dt), tp + 0.5 * dt)?;
+        let k4 = rate(&along(&theta, &k3, dt), tp + dt)?;
+        let inc: Vec<f64> = (0..n).map(|j| dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])).collect();
+        if depth > 0 && inc.iter().any(|x| !(x.abs() <= MAX_JOINT_STEP / REFINE_PIECES as f64)) {
+            locate_singularity(problem, law, &theta, tp, dt, zeta_law, depth - 1)?;
+        }
+        theta.iter_mut().zip(&inc).for_each(|(a, b)| *a += b);
     }
     Ok(())
 }
