@@ -56,11 +56,11 @@ pub enum Status {
     Infeasible,
     /// a numerical breakdown, or a non-finite figure in the plan
     NumericalError,
-    /// the generalized Jacobian became singular
+    /// an arm is stretched or folded (its attitude-fixed linear rows near rank loss)
     SingularJacobian,
-    /// the dependent inertia could no longer absorb the momentum
+    /// no reactionless joint motion moves the end-effectors as asked (C near rank loss)
     SingularDependent,
-    /// the ζ̇ law gave no usable value
+    /// ζ̇ no longer fixes the motion (J_ω N near rank loss); the robot itself is regular
     DegenerateZetaLaw,
     /// the written plan breaks a joint limit, `zeta_bound` or `joint_rate_limit`
     LimitViolated,

@@ -343,7 +343,7 @@ fn redundant_arm_nominal_reports_the_zeta_law_local_and_optimal_plan_through() {
     // four_links.toml: d = A = 2, so det(J_ω N) changes sign on the nominal path
     let sc = scenario("four_links.toml", &[]);
     let err = plan(&sc, "nominal").unwrap_err().to_string();
-    assert!(err.starts_with("degenerate_zeta_law at t = 26.0"), "{err}");
+    assert!(err.starts_with("degenerate_zeta_law at t = 25.99"), "{err}");
     // with the measure's threshold out of the way, the sign of det(J_ω N) finds the crossing
     let low = scenario("four_links.toml", &["plan.zeta_law_threshold=1e-6"]);
     let err = plan(&low, "nominal").unwrap_err().to_string();
@@ -363,9 +363,37 @@ fn redundant_arm_nominal_reports_the_zeta_law_local_and_optimal_plan_through() {
 fn singular_scenario_reports_the_zeta_law_where_the_hands_stop_turning() {
     let sc = scenario("singular.toml", &[]);
     let err = plan(&sc, "nominal").unwrap_err().to_string();
-    assert!(err.starts_with("degenerate_zeta_law at t = 23.9"), "{err}");
+    assert!(err.starts_with("degenerate_zeta_law at t = 22.56"), "{err}");
     for p in ["local", "optimal"] {
         let out = plan(&sc, p).unwrap();
         assert!(out.summary.max_base_rate.unwrap() <= 1e-12, "{p}");
+    }
+}
+
+/// The sweep users hit the paper's false singularities with: 11 horizons × 11 tumble rates.
+fn sweep_statuses(planner: &str) -> Vec<String> {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rpl"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["sweep", "scenarios/paper.toml", "--planner", planner, "--quiet", "--out"])
+        .arg(dir.path())
+        .args(["--vary", "plan.horizon=20:40:2", "--vary", "target.tumble_rate=0:0.05:0.005"])
+        .output()
+        .unwrap();
+    let text = std::fs::read_to_string(dir.path().join("summary.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = header.iter().position(|c| *c == "status").unwrap();
+    let statuses: Vec<String> = lines.map(|l| l.split(',').nth(col).unwrap().to_string()).collect();
+    assert_eq!(statuses.len(), 121, "{}", String::from_utf8_lossy(&out.stderr));
+    statuses
+}
+
+#[test]
+fn the_121_point_sweep_plans_every_point_with_nominal_and_local() {
+    for planner in ["nominal", "local"] {
+        let statuses = sweep_statuses(planner);
+        let bad: Vec<(usize, &String)> = statuses.iter().enumerate().filter(|(_, s)| *s != "ok").collect();
+        assert!(bad.is_empty(), "{planner}: {bad:?}");
     }
 }

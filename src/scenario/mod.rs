@@ -41,7 +41,7 @@ pub const DEFAULT_JACOBIAN_THRESHOLD: f64 = 4e-2;
 pub const DEFAULT_DEPENDENT_THRESHOLD: f64 = 2e-3;
 /// Default of `plan.zeta_law_threshold`, on the ζ̇ law's degeneracy measure
 /// σ_min(J_ω N)/σ_max(J_ω) (docs/scenario.md, docs/planners.md "Singularities").
-pub const DEFAULT_ZETA_LAW_THRESHOLD: f64 = 1e-3;
+pub const DEFAULT_ZETA_LAW_THRESHOLD: f64 = 1e-2;
 
 /// The state at t = 0 (the system starts at rest).
 #[derive(Debug, Clone, PartialEq)]
