@@ -29,12 +29,24 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     // as the rpl binary does at start-up
     rpl::runtime::keep_freed_memory();
-    let repeats: usize = std::env::var("RPL_BENCH_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(7).max(1);
+    let repeats: usize =
+        std::env::var("RPL_BENCH_REPEATS").ok().and_then(|v| v.parse().ok()).unwrap_or(7).max(1);
     let sc = common::paper();
     let problem = Problem::new(&sc);
     println!(
         "{:>9} {:>6} {:>9} {:>7} {:>8} {:>7} {:>7} {:>7} {:>8} {:>5} {:>13} {:>11}",
-        "intervals", "points", "solve_ms", "guess", "sqp", "lin", "qp", "search", "output", "iters", "objective", "sqp_us/pt/it"
+        "intervals",
+        "points",
+        "solve_ms",
+        "guess",
+        "sqp",
+        "lin",
+        "qp",
+        "search",
+        "output",
+        "iters",
+        "objective",
+        "sqp_us/pt/it"
     );
     let mut per_point = Vec::new();
     // about 20, 40, 80 and 160 collocation points (to see how the cost scales), and the default
@@ -88,5 +100,9 @@ fn main() {
         let _ = Optimal.plan(&problem, &options);
         times.push(t.elapsed().as_secs_f64() * 1e3);
     }
-    println!("planner (default settings, {} intervals): median {:.1} ms", sc.optimal.intervals, median(times));
+    println!(
+        "planner (default settings, {} intervals): median {:.1} ms",
+        sc.optimal.intervals,
+        median(times)
+    );
 }

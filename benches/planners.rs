@@ -11,7 +11,8 @@ use rpl::reactionless::Problem;
 fn main() {
     // as the rpl binary does at start-up
     rpl::runtime::keep_freed_memory();
-    let repeats: usize = std::env::var("RPL_BENCH_REPEATS").ok().and_then(|s| s.parse().ok()).unwrap_or(21);
+    let repeats: usize =
+        std::env::var("RPL_BENCH_REPEATS").ok().and_then(|s| s.parse().ok()).unwrap_or(21);
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
     let scenario = match rpl::scenario::load(&path, &[]) {
         Ok(s) => s,
@@ -42,6 +43,12 @@ fn main() {
             continue;
         }
         times.sort_by(f64::total_cmp);
-        println!("{:<8} {:>12.2} {:>12.2} {:>12.2}", name, times[times.len() / 2], times[0], times[times.len() - 1]);
+        println!(
+            "{:<8} {:>12.2} {:>12.2} {:>12.2}",
+            name,
+            times[times.len() / 2],
+            times[0],
+            times[times.len() - 1]
+        );
     }
 }

@@ -12,7 +12,11 @@ use rpl::config::{
 use rpl::scenario::Override;
 
 #[derive(Parser, Debug)]
-#[command(name = "rpl", version, about = "Reactionless, energy-optimal path planning for free-floating multi-arm space robots")]
+#[command(
+    name = "rpl",
+    version,
+    about = "Reactionless, energy-optimal path planning for free-floating multi-arm space robots"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
@@ -155,36 +159,54 @@ pub fn completions(shell: Shell, out: &mut dyn std::io::Write) {
 impl Command {
     pub fn into_config(self) -> rpl::Result<Config> {
         Ok(match self {
-            Command::Plan { scenario, planner, out, set, verify, quiet, verbose, accept_unconverged } => {
-                Config::Plan(PlanConfig {
-                    scenario,
-                    planner,
-                    out,
-                    overrides: overrides(&set)?,
-                    verify,
-                    verbosity: verbosity(quiet, verbose),
-                    accept_unconverged,
-                })
-            }
-            Command::Simulate { scenario, trajectory, out, set, quiet, verbose } => Config::Simulate(SimulateConfig {
-                scenario,
-                trajectory,
-                out,
-                overrides: overrides(&set)?,
-                verbosity: verbosity(quiet, verbose),
-            }),
-            Command::Compare { golden, new, rtol, atol, columns, quiet, verbose } => {
-                Config::Compare(CompareConfig { golden, new, rtol, atol, columns, verbosity: verbosity(quiet, verbose) })
-            }
-            Command::Sweep { scenario, planner, vary, set, out, jobs, quiet, verbose } => Config::Sweep(SweepConfig {
+            Command::Plan {
                 scenario,
                 planner,
-                vary: vary.into_iter().map(|text| VarySpec { text }).collect(),
-                overrides: overrides(&set)?,
                 out,
-                jobs,
+                set,
+                verify,
+                quiet,
+                verbose,
+                accept_unconverged,
+            } => Config::Plan(PlanConfig {
+                scenario,
+                planner,
+                out,
+                overrides: overrides(&set)?,
+                verify,
                 verbosity: verbosity(quiet, verbose),
+                accept_unconverged,
             }),
+            Command::Simulate { scenario, trajectory, out, set, quiet, verbose } => {
+                Config::Simulate(SimulateConfig {
+                    scenario,
+                    trajectory,
+                    out,
+                    overrides: overrides(&set)?,
+                    verbosity: verbosity(quiet, verbose),
+                })
+            }
+            Command::Compare { golden, new, rtol, atol, columns, quiet, verbose } => {
+                Config::Compare(CompareConfig {
+                    golden,
+                    new,
+                    rtol,
+                    atol,
+                    columns,
+                    verbosity: verbosity(quiet, verbose),
+                })
+            }
+            Command::Sweep { scenario, planner, vary, set, out, jobs, quiet, verbose } => {
+                Config::Sweep(SweepConfig {
+                    scenario,
+                    planner,
+                    vary: vary.into_iter().map(|text| VarySpec { text }).collect(),
+                    overrides: overrides(&set)?,
+                    out,
+                    jobs,
+                    verbosity: verbosity(quiet, verbose),
+                })
+            }
             Command::Plot { dir, format, quiet } => Config::Plot(PlotConfig {
                 dir,
                 format: match format {

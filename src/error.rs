@@ -76,10 +76,7 @@ pub enum Error {
 impl Error {
     /// Shorthand for [`Error::Invalid`].
     pub fn invalid(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Invalid {
-            key: key.into(),
-            message: message.into(),
-        }
+        Error::Invalid { key: key.into(), message: message.into() }
     }
 
     /// True for bad input (exit status 2); false for failed work (exit status 1).
@@ -117,10 +114,7 @@ impl Error {
 
     /// [`Error::Failed`] with a summary.csv status.
     pub fn failed(status: Status, message: impl Into<String>) -> Self {
-        Error::Failed {
-            status: status.as_str().into(),
-            message: message.into(),
-        }
+        Error::Failed { status: status.as_str().into(), message: message.into() }
     }
 }
 

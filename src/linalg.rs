@@ -253,9 +253,7 @@ pub fn cholesky_solve<D: Scalar>(l: &[D], n: usize, b: &mut [D]) {
 
 /// A (rows×cols, row-major) times x.
 pub fn mat_vec<D: Scalar>(a: &[D], rows: usize, cols: usize, x: &[D]) -> Vec<D> {
-    (0..rows)
-        .map(|r| (0..cols).fold(D::c(0.0), |acc, c| acc + a[r * cols + c] * x[c]))
-        .collect()
+    (0..rows).map(|r| (0..cols).fold(D::c(0.0), |acc, c| acc + a[r * cols + c] * x[c])).collect()
 }
 
 /// Aᵀ (A is rows×cols, row-major) times y.
@@ -294,7 +292,11 @@ mod tests {
         (0..25)
             .map(|k| {
                 let (r, c) = (k / 5, k % 5);
-                if r == 0 && c == 0 { 0.0 } else { ((r * 7 + c * 3) % 11) as f64 - 4.0 + if r == c { 3.0 } else { 0.0 } }
+                if r == 0 && c == 0 {
+                    0.0
+                } else {
+                    ((r * 7 + c * 3) % 11) as f64 - 4.0 + if r == c { 3.0 } else { 0.0 }
+                }
             })
             .collect()
     }
@@ -305,7 +307,9 @@ mod tests {
         }
         (0..n)
             .map(|c| {
-                let minor: Vec<f64> = (1..n).flat_map(|r| (0..n).filter(move |&k| k != c).map(move |k| a[r * n + k])).collect();
+                let minor: Vec<f64> = (1..n)
+                    .flat_map(|r| (0..n).filter(move |&k| k != c).map(move |k| a[r * n + k]))
+                    .collect();
                 let sign = if c % 2 == 0 { 1.0 } else { -1.0 };
                 sign * a[c] * cofactor_det(&minor, n - 1)
             })

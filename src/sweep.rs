@@ -45,9 +45,9 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
-use crate::plan::run::run_planner;
 use crate::config::{PlannerChoice, VarySpec};
 use crate::error::{Error, Result};
+use crate::plan::run::run_planner;
 use crate::plan::{PlanOptions, PlannerKind};
 use crate::scenario::{self, Override, Scenario};
 use crate::trajectory::Summary;
@@ -68,9 +68,7 @@ pub struct Axis {
 }
 
 fn bad_spec(spec: &str, why: impl std::fmt::Display) -> Error {
-    Error::Argument(format!(
-        "--vary {spec:?}: {why} (expected KEY=START:STOP:STEP or KEY=V1,V2,…)"
-    ))
+    Error::Argument(format!("--vary {spec:?}: {why} (expected KEY=START:STOP:STEP or KEY=V1,V2,…)"))
 }
 
 /// Byte offsets of `sep` in `text` outside brackets, braces and quotes.
@@ -116,11 +114,7 @@ fn split_at(text: &str, at: &[usize]) -> Vec<String> {
 /// A float as TOML float text: shortest round-trip digits, always with a `.` or an exponent.
 fn float_text(x: f64) -> String {
     let s = crate::output::csv_io::format_f64(x);
-    if s.contains(['.', 'e', 'E']) {
-        s
-    } else {
-        format!("{s}.0")
-    }
+    if s.contains(['.', 'e', 'E']) { s } else { format!("{s}.0") }
 }
 
 fn range_values(spec: &str, parts: &[String]) -> Result<Vec<String>> {
@@ -130,36 +124,26 @@ fn range_values(spec: &str, parts: &[String]) -> Result<Vec<String>> {
             format!("a range has 3 parts START:STOP:STEP, not {}", parts.len()),
         ));
     };
-    let ints: Option<Vec<i64>> = [start, stop, step]
-        .iter()
-        .map(|p| p.parse::<i64>().ok())
-        .collect();
+    let ints: Option<Vec<i64>> =
+        [start, stop, step].iter().map(|p| p.parse::<i64>().ok()).collect();
     if let Some(v) = ints {
         let (a, b, s) = (i128::from(v[0]), i128::from(v[1]), i128::from(v[2]));
         if s <= 0 {
             return Err(bad_spec(spec, "STEP must be > 0"));
         }
         if a > b {
-            return Err(bad_spec(
-                spec,
-                "START is greater than STOP (the range is empty)",
-            ));
+            return Err(bad_spec(spec, "START is greater than STOP (the range is empty)"));
         }
         let count = (b - a) / s + 1;
         if count > MAX_POINTS as i128 {
-            return Err(bad_spec(
-                spec,
-                format!("{count} values (more than {MAX_POINTS})"),
-            ));
+            return Err(bad_spec(spec, format!("{count} values (more than {MAX_POINTS})")));
         }
         return Ok((0..count).map(|i| (a + i * s).to_string()).collect());
     }
     let mut nums = [0.0f64; 3];
-    for (slot, (part, name)) in nums.iter_mut().zip(
-        [start, stop, step]
-            .into_iter()
-            .zip(["START", "STOP", "STEP"]),
-    ) {
+    for (slot, (part, name)) in
+        nums.iter_mut().zip([start, stop, step].into_iter().zip(["START", "STOP", "STEP"]))
+    {
         *slot = match part.parse::<f64>() {
             Ok(x) if x.is_finite() => x,
             Ok(_) => return Err(bad_spec(spec, format!("{name} {part:?} is not finite"))),
@@ -172,10 +156,7 @@ fn range_values(spec: &str, parts: &[String]) -> Result<Vec<String>> {
     }
     let limit = b + STOP_TOLERANCE * s.abs();
     if a > limit {
-        return Err(bad_spec(
-            spec,
-            "START is greater than STOP (the range is empty)",
-        ));
+        return Err(bad_spec(spec, "START is greater than STOP (the range is empty)"));
     }
     let estimate = ((limit - a) / s).floor() + 1.0;
     if !estimate.is_finite() || estimate > MAX_POINTS as f64 {
@@ -227,17 +208,11 @@ pub fn parse_vary(spec: &str) -> Result<Axis> {
             return Err(bad_spec(spec, "empty list of values"));
         }
         if let Some(k) = items.iter().position(String::is_empty) {
-            return Err(bad_spec(
-                spec,
-                format!("value {} of the list is empty", k + 1),
-            ));
+            return Err(bad_spec(spec, format!("value {} of the list is empty", k + 1)));
         }
         items
     };
-    Ok(Axis {
-        key: key.to_string(),
-        values,
-    })
+    Ok(Axis { key: key.to_string(), values })
 }
 
 /// The key with its dotted segments trimmed, for detecting the same key spelled twice.
@@ -256,10 +231,7 @@ pub fn parse_axes(specs: &[VarySpec]) -> Result<Vec<Axis>> {
     let mut axes: Vec<Axis> = Vec::with_capacity(specs.len());
     for spec in specs {
         let axis = parse_vary(&spec.text)?;
-        if let Some(first) = axes
-            .iter()
-            .position(|a| normalized(&a.key) == normalized(&axis.key))
-        {
+        if let Some(first) = axes.iter().position(|a| normalized(&a.key) == normalized(&axis.key)) {
             return Err(Error::Argument(format!(
                 "--vary {:?}: key {} is already varied by --vary {:?}",
                 spec.text, axis.key, specs[first].text
@@ -274,9 +246,7 @@ pub fn parse_axes(specs: &[VarySpec]) -> Result<Vec<Axis>> {
 /// The number of grid points (the product of the axes' lengths), capped at [`MAX_POINTS`].
 pub fn grid_len(axes: &[Axis]) -> Result<usize> {
     axes.iter()
-        .try_fold(1usize, |n, a| {
-            n.checked_mul(a.values.len()).filter(|&n| n <= MAX_POINTS)
-        })
+        .try_fold(1usize, |n, a| n.checked_mul(a.values.len()).filter(|&n| n <= MAX_POINTS))
         .ok_or_else(|| Error::Argument(format!("the sweep grid has more than {MAX_POINTS} points")))
 }
 
@@ -366,10 +336,8 @@ impl Sweep {
             len,
             name: String::new(),
         };
-        let checked: Vec<Result<String>> = (0..len)
-            .into_par_iter()
-            .map(|i| sweep.scenario(i).map(|s| s.name))
-            .collect();
+        let checked: Vec<Result<String>> =
+            (0..len).into_par_iter().map(|i| sweep.scenario(i).map(|s| s.name)).collect();
         for (i, result) in checked.into_iter().enumerate() {
             let name = result?;
             if i == 0 {
@@ -396,10 +364,7 @@ impl Sweep {
             self.axes
                 .iter()
                 .zip(point_values(&self.axes, index))
-                .map(|(a, value)| Override {
-                    key: a.key.clone(),
-                    value,
-                }),
+                .map(|(a, value)| Override { key: a.key.clone(), value }),
         );
         all
     }
@@ -409,17 +374,12 @@ impl Sweep {
     pub fn scenario(&self, index: usize) -> Result<Scenario> {
         let overrides = self.overrides(index);
         scenario::from_str(&self.text, &self.default_name, &self.origin, &overrides).map_err(|e| {
-            let at = format!(
-                "(sweep point {} of {}: {})",
-                index + 1,
-                self.len,
-                self.describe(index)
-            );
+            let at =
+                format!("(sweep point {} of {}: {})", index + 1, self.len, self.describe(index));
             match e {
-                Error::Invalid { key, message } => Error::Invalid {
-                    key,
-                    message: format!("{message} {at}"),
-                },
+                Error::Invalid { key, message } => {
+                    Error::Invalid { key, message: format!("{message} {at}") }
+                }
                 Error::Argument(message) => Error::Argument(format!("{message} {at}")),
                 other => other,
             }
@@ -461,11 +421,7 @@ impl Sweep {
         let run = run_planner(&scenario, planner, options, false).map_err(|e| match e {
             Error::Failed { status, message } => Error::Failed {
                 status,
-                message: format!(
-                    "{message} (sweep point {}: {})",
-                    index + 1,
-                    self.describe(index)
-                ),
+                message: format!("{message} (sweep point {}: {})", index + 1, self.describe(index)),
             },
             other => other,
         })?;
@@ -483,13 +439,12 @@ pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
     if jobs == Some(0) {
         return Err(Error::Argument("--jobs must be at least 1".into()));
     }
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| Error::Failed {
+    rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().map_err(|e| {
+        Error::Failed {
             status: "failed".into(),
             message: format!("cannot start the sweep's threads: {e}"),
-        })
+        }
+    })
 }
 
 #[cfg(test)]
@@ -505,10 +460,7 @@ mod tests {
 
     #[test]
     fn ranges() {
-        assert_eq!(
-            values("plan.horizon=20:40:5"),
-            ["20", "25", "30", "35", "40"]
-        );
+        assert_eq!(values("plan.horizon=20:40:5"), ["20", "25", "30", "35", "40"]);
         assert_eq!(values("k=20:41:5"), ["20", "25", "30", "35", "40"]);
         assert_eq!(values("k=0:1:0.1").len(), 11);
         assert_eq!(values("k=0:0.3:0.1").len(), 4);
@@ -522,10 +474,7 @@ mod tests {
     #[test]
     fn lists() {
         assert_eq!(values("k=0.01, 0.02,0.03"), ["0.01", "0.02", "0.03"]);
-        assert_eq!(
-            values("k=[80,-30,-30],[70,-20,-20]"),
-            ["[80,-30,-30]", "[70,-20,-20]"]
-        );
+        assert_eq!(values("k=[80,-30,-30],[70,-20,-20]"), ["[80,-30,-30]", "[70,-20,-20]"]);
         assert_eq!(values("name=\"a:b\",\"c,d\""), ["\"a:b\"", "\"c,d\""]);
         assert_eq!(values("k=x"), ["x"]);
     }
@@ -549,18 +498,10 @@ mod tests {
             "k=0:1e9:1e-9",
             "k=1:2,3",
         ] {
-            assert!(
-                matches!(parse_vary(spec), Err(Error::Argument(_))),
-                "{spec}"
-            );
+            assert!(matches!(parse_vary(spec), Err(Error::Argument(_))), "{spec}");
         }
-        let specs = |s: &[&str]| {
-            s.iter()
-                .map(|t| VarySpec {
-                    text: t.to_string(),
-                })
-                .collect::<Vec<_>>()
-        };
+        let specs =
+            |s: &[&str]| s.iter().map(|t| VarySpec { text: t.to_string() }).collect::<Vec<_>>();
         assert!(parse_axes(&specs(&["a.b=1,2", "a. b=3"])).is_err());
         assert!(parse_axes(&specs(&[])).is_err());
         assert!(parse_axes(&specs(&["a=0:999:1", "b=0:999:1"])).is_err());
@@ -569,14 +510,8 @@ mod tests {
     #[test]
     fn grid_order() {
         let axes = vec![
-            Axis {
-                key: "a".into(),
-                values: vec!["1".into(), "2".into()],
-            },
-            Axis {
-                key: "b".into(),
-                values: vec!["x".into(), "y".into(), "z".into()],
-            },
+            Axis { key: "a".into(), values: vec!["1".into(), "2".into()] },
+            Axis { key: "b".into(), values: vec!["x".into(), "y".into(), "z".into()] },
         ];
         let g = grid(&axes).unwrap_or_default();
         let flat: Vec<String> = g.iter().map(|p| p.join("")).collect();

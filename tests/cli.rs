@@ -101,9 +101,17 @@ fn unknown_key_names_the_key() {
 
 #[test]
 fn missing_key_names_the_key() {
-    let body: String = paper_text().lines().filter(|l| !l.starts_with("horizon")).map(|l| format!("{l}\n")).collect();
+    let body: String = paper_text()
+        .lines()
+        .filter(|l| !l.starts_with("horizon"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     bad_text(&body, Some("plan.horizon"));
-    let body: String = paper_text().lines().filter(|l| !l.starts_with("center")).map(|l| format!("{l}\n")).collect();
+    let body: String = paper_text()
+        .lines()
+        .filter(|l| !l.starts_with("center"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     bad_text(&body, Some("target.center"));
 }
 
@@ -156,8 +164,14 @@ fn unreachable_grapple_names_the_key() {
 #[test]
 fn initial_angle_outside_limits_names_the_key() {
     // arms.0 starts at [80, -30, -30]: joint 2 lies outside [-20, 20]
-    bad_set("arms.0.joint_limits_deg=[[-170, 170], [-20, 20], [-170, 170]]", "arms.0.joint_angles_deg.1");
-    bad_set("arms.1.joint_limits_deg=[[10, 10], [-170, 170], [-170, 170]]", "arms.1.joint_limits_deg.0");
+    bad_set(
+        "arms.0.joint_limits_deg=[[-170, 170], [-20, 20], [-170, 170]]",
+        "arms.0.joint_angles_deg.1",
+    );
+    bad_set(
+        "arms.1.joint_limits_deg=[[10, 10], [-170, 170], [-170, 170]]",
+        "arms.1.joint_limits_deg.0",
+    );
 }
 
 #[test]
@@ -192,7 +206,9 @@ fn expected_trajectory_header(n: usize, a: usize) -> String {
         c.extend((1..=n).map(|i| format!("{p}{i}")));
     }
     c.extend((1..=a).map(|k| format!("zeta{k}")));
-    c.extend(["base_x", "base_y", "base_angle", "base_vx", "base_vy", "base_rate"].map(String::from));
+    c.extend(
+        ["base_x", "base_y", "base_angle", "base_vx", "base_vy", "base_rate"].map(String::from),
+    );
     for k in 1..=a {
         c.extend(["x", "y", "angle", "vx", "vy", "rate"].map(|s| format!("ee{k}_{s}")));
     }
@@ -269,7 +285,11 @@ fn all_writes_the_folder_layout() {
         let (h, own) = read_summary(&out.join(p).join("summary.csv"));
         assert_eq!(h, SUMMARY_HEADER, "{p}");
         assert_eq!(own.len(), 1, "{p}");
-        assert_eq!(own[0][..column("solve_seconds")], row[..column("solve_seconds")], "{p}: its row matches the combined one");
+        assert_eq!(
+            own[0][..column("solve_seconds")],
+            row[..column("solve_seconds")],
+            "{p}: its row matches the combined one"
+        );
     }
     // nothing else but the files docs/outputs.md names (the effective scenario.toml among them)
     let mut files: Vec<String> = files_under(&out)
@@ -289,12 +309,14 @@ fn all_writes_the_folder_layout() {
 #[test]
 fn quiet_prints_nothing_on_stdout() {
     let tmp = TempDir::new().unwrap();
-    let res = plan(&scenario("paper"), &tmp.path().join("out"), &["--planner", "nominal", "--quiet"]);
+    let res =
+        plan(&scenario("paper"), &tmp.path().join("out"), &["--planner", "nominal", "--quiet"]);
     assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
     assert!(res.stdout.is_empty(), "stdout: {:?}", text(&res.stdout));
     assert!(res.stderr.is_empty(), "stderr: {:?}", text(&res.stderr));
     // and a failing run stays quiet on stdout too
-    let res = plan(&scenario("singular"), &tmp.path().join("out2"), &["--planner", "nominal", "--quiet"]);
+    let res =
+        plan(&scenario("singular"), &tmp.path().join("out2"), &["--planner", "nominal", "--quiet"]);
     assert_eq!(res.status.code(), Some(1));
     assert!(res.stdout.is_empty(), "stdout: {:?}", text(&res.stdout));
 }
@@ -312,9 +334,17 @@ fn default_output_folder_is_out_name_planner() {
     assert!(tmp.path().join("out/paper/nominal/trajectory.csv").is_file());
     assert!(tmp.path().join("out/paper/nominal/summary.csv").is_file());
 
-    let res = rpl().args(["plan", "--quiet"]).arg(scenario("paper")).current_dir(tmp.path()).output().unwrap();
+    let res = rpl()
+        .args(["plan", "--quiet"])
+        .arg(scenario("paper"))
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
     assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
-    assert!(tmp.path().join("out/paper/summary.csv").is_file(), "the default planner is all, in out/<name>");
+    assert!(
+        tmp.path().join("out/paper/summary.csv").is_file(),
+        "the default planner is all, in out/<name>"
+    );
     for p in all_planners() {
         assert!(tmp.path().join("out/paper").join(p).join("trajectory.csv").is_file(), "{p}");
     }
@@ -334,7 +364,17 @@ fn assert_failed_row(row: &[String], planner: &str) {
     assert_eq!(row[column("planner")], planner);
     assert!(row[column("status")].starts_with("singular_"), "{row:?}");
     assert_eq!(row[column("horizon")], "30");
-    for col in ["objective", "ke_integral", "actuator_energy", "peak_power", "final_ke", "max_base_rate", "capture_pos_err", "capture_vel_err", "peak_joint_rate"] {
+    for col in [
+        "objective",
+        "ke_integral",
+        "actuator_energy",
+        "peak_power",
+        "final_ke",
+        "max_base_rate",
+        "capture_pos_err",
+        "capture_vel_err",
+        "peak_joint_rate",
+    ] {
         assert_eq!(row[column(col)], "", "{planner}: {col} should be empty for a failed plan");
     }
 }
@@ -346,7 +386,11 @@ fn singular_nominal_fails_cleanly_with_time_and_kind() {
     let res = plan(&scenario("singular"), &out, &["--planner", "nominal"]);
     let stderr = text(&res.stderr);
     assert_eq!(res.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("singular_jacobian at t = ") || stderr.contains("singular_dependent at t = "), "{stderr}");
+    assert!(
+        stderr.contains("singular_jacobian at t = ")
+            || stderr.contains("singular_dependent at t = "),
+        "{stderr}"
+    );
     let t = singular_time(&stderr);
     assert!(t > 0.0 && t < 30.0, "partway along the 30 s plan, got t = {t}");
     assert!(!stderr.contains("panicked"), "{stderr}");
@@ -380,7 +424,10 @@ fn singular_all_gives_every_planner_its_row_and_exits_1() {
             let capture: f64 = row[column("capture_pos_err")].parse().unwrap();
             assert!(capture < 1e-9, "{p}: status {status} but capture_pos_err {capture}");
         } else {
-            assert!(stderr.contains(&format!("{p}: ")), "{p}: status {status} not reported on stderr: {stderr}");
+            assert!(
+                stderr.contains(&format!("{p}: ")),
+                "{p}: status {status} not reported on stderr: {stderr}"
+            );
         }
     }
 }
@@ -412,7 +459,11 @@ fn singular_local_steers_around_it() {
 fn local_status_ok_only_when_it_reaches_the_grapple_points() {
     let tmp = TempDir::new().unwrap();
     let out = tmp.path().join("out");
-    let res = plan(&scenario("paper"), &out, &["--planner", "local", "--quiet", "--set", "arms.0.joint_angles_deg=[28, -7, -8]"]);
+    let res = plan(
+        &scenario("paper"),
+        &out,
+        &["--planner", "local", "--quiet", "--set", "arms.0.joint_angles_deg=[28, -7, -8]"],
+    );
     let (_, rows) = read_summary(&out.join("summary.csv"));
     let status = &rows[0][column("status")];
     if res.status.code() == Some(0) {
@@ -426,7 +477,8 @@ fn local_status_ok_only_when_it_reaches_the_grapple_points() {
 
 // --- what the planners report on stderr ----------------------------------------------------------
 
-const ZETA_WARNING: &str = "warning: plan.zeta is not zero: the nominal plan starts the arms with a velocity step\n";
+const ZETA_WARNING: &str =
+    "warning: plan.zeta is not zero: the nominal plan starts the arms with a velocity step\n";
 
 #[test]
 fn nominal_with_a_non_zero_zeta_warns_on_stderr_unless_quiet() {
@@ -451,21 +503,40 @@ fn nominal_with_a_non_zero_zeta_warns_on_stderr_unless_quiet() {
 #[test]
 fn verbose_prints_the_sqp_table_then_why_it_did_not_converge() {
     let tmp = TempDir::new().unwrap();
-    let args = ["--planner", "optimal", "--verbose", "--accept-unconverged", "--set", "optimal.max_iterations=2"];
+    let args = [
+        "--planner",
+        "optimal",
+        "--verbose",
+        "--accept-unconverged",
+        "--set",
+        "optimal.max_iterations=2",
+    ];
     let res = plan(&scenario("paper"), &tmp.path().join("out"), &args);
     assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
     let stderr = text(&res.stderr);
     let lines: Vec<&str> = stderr.lines().collect();
     assert_eq!(lines.len(), 6, "{stderr}");
     assert_eq!(lines[0], "optimal: 30 intervals x 3 LGR points, tolerance 1.0e-8");
-    assert_eq!(lines[1], " iter        objective      primal        dual       compl     step            merit");
+    assert_eq!(
+        lines[1],
+        " iter        objective      primal        dual       compl     step            merit"
+    );
     for (i, row) in lines[2..5].iter().enumerate() {
         assert_eq!(row.len(), lines[1].len(), "{row:?}");
         assert_eq!(row.split_whitespace().next(), Some(i.to_string().as_str()), "{row:?}");
     }
-    assert!(lines[5].starts_with("optimal: max_iterations: no convergence in 2 SQP iterations (KKT residual "), "{stderr}");
+    assert!(
+        lines[5].starts_with(
+            "optimal: max_iterations: no convergence in 2 SQP iterations (KKT residual "
+        ),
+        "{stderr}"
+    );
     // without --verbose only the reason
-    let res = plan(&scenario("paper"), &tmp.path().join("out"), &args.map(|a| if a == "--verbose" { "--quiet" } else { a }));
+    let res = plan(
+        &scenario("paper"),
+        &tmp.path().join("out"),
+        &args.map(|a| if a == "--verbose" { "--quiet" } else { a }),
+    );
     assert!(res.stderr.is_empty(), "{}", text(&res.stderr));
 }
 
@@ -477,7 +548,9 @@ fn completions_print_a_script_for_each_shell() {
     assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
     let script = text(&res.stdout);
     assert!(script.contains("complete -F _rpl"), "not a bash completion script: {script:.200}");
-    for word in ["plan", "simulate", "compare", "sweep", "plot", "--planner", "nominal local optimal all"] {
+    for word in
+        ["plan", "simulate", "compare", "sweep", "plot", "--planner", "nominal local optimal all"]
+    {
         assert!(script.contains(word), "the script does not mention {word:?}");
     }
     let zsh = rpl().args(["completions", "zsh"]).output().unwrap();
@@ -493,7 +566,11 @@ fn completions_for_an_unknown_shell_exit_2() {
     let stderr = text(&res.stderr);
     assert!(stderr.starts_with("error: invalid value 'tcsh' for '<SHELL>'"), "{stderr}");
     assert!(stderr.contains("[possible values: bash, elvish, fish, powershell, zsh]"), "{stderr}");
-    assert_eq!(rpl().arg("completions").output().unwrap().status.code(), Some(2), "the shell is required");
+    assert_eq!(
+        rpl().arg("completions").output().unwrap().status.code(),
+        Some(2),
+        "the shell is required"
+    );
 }
 
 #[test]
@@ -502,7 +579,15 @@ fn a_sweep_warns_once_for_all_its_points() {
     let res = rpl()
         .args(["sweep"])
         .arg(scenario("paper"))
-        .args(["--planner", "nominal", "--vary", "plan.horizon=20,25,30", "--set", "plan.zeta=[0.001, 0.0]", "--out"])
+        .args([
+            "--planner",
+            "nominal",
+            "--vary",
+            "plan.horizon=20,25,30",
+            "--set",
+            "plan.zeta=[0.001, 0.0]",
+            "--out",
+        ])
         .arg(tmp.path().join("sweep"))
         .output()
         .unwrap();

@@ -25,18 +25,16 @@ fn trajectory(rows: usize) -> Trajectory {
                 tau: (0..n).map(|k| f(k + 30)).collect(),
                 zeta: (0..a).map(|k| f(k + 40)).collect(),
                 base: [f(50), f(51), 0.0, f(53), f(54), 1e-14 * f(55)],
-                ee: (0..a).map(|k| [f(60 + k), f(62 + k), f(64 + k), f(66 + k), f(68 + k), f(70 + k)]).collect(),
+                ee: (0..a)
+                    .map(|k| [f(60 + k), f(62 + k), f(64 + k), f(66 + k), f(68 + k), f(70 + k)])
+                    .collect(),
                 ke: 0.1 + 0.01 * f(80),
                 power: 0.01 * f(81),
                 energy: 0.05 * t,
             }
         })
         .collect();
-    Trajectory {
-        n_joints: n,
-        n_arms: a,
-        samples,
-    }
+    Trajectory { n_joints: n, n_arms: a, samples }
 }
 
 fn summary_rows() -> Vec<Summary> {
@@ -77,7 +75,8 @@ fn opts() -> CompareOptions {
 
 /// Rewrites field (`row`, `col`) of a CSV text (row 0 is the header).
 fn edit(text: &str, row: usize, col: &str, f: impl Fn(&str) -> String) -> String {
-    let mut lines: Vec<Vec<String>> = text.lines().map(|l| l.split(',').map(String::from).collect()).collect();
+    let mut lines: Vec<Vec<String>> =
+        text.lines().map(|l| l.split(',').map(String::from).collect()).collect();
     let c = lines[0].iter().position(|h| h == col).unwrap();
     lines[row][c] = f(&lines[row][c]);
     lines.iter().map(|l| l.join(",")).collect::<Vec<_>>().join("\n") + "\n"
@@ -130,14 +129,21 @@ fn a_relative_change_of_1e_6_in_energy_fails_naming_column_and_row() {
     assert!((diff.max_rel - 1e-6).abs() < 1e-9, "{}", diff.max_rel);
     let msg = c.failure_message().unwrap();
     assert!(msg.contains("rtol=1e-9, atol=1e-12"), "{msg}");
-    assert!(msg.contains("1 values in 1 columns") && msg.contains("energy") && msg.contains("t=12"), "{msg}");
+    assert!(
+        msg.contains("1 values in 1 columns") && msg.contains("energy") && msg.contains("t=12"),
+        "{msg}"
+    );
     assert!(msg.contains(&diff.first.golden) && msg.contains(&diff.first.new), "{msg}");
     let report = c.report();
-    assert!(report.lines().count() == 2 && report.contains("energy") && report.contains("t=12"), "{report}");
+    assert!(
+        report.lines().count() == 2 && report.contains("energy") && report.contains("t=12"),
+        "{report}"
+    );
     // within a looser tolerance it passes
     assert!(compare_paths(&g, &n, &CompareOptions { rtol: 1e-5, ..opts() }).unwrap().passed());
     // and a change below the default rtol passes
-    let tiny = edit(&text, 41, "energy", |v| format!("{}", v.parse::<f64>().unwrap() * (1.0 + 1e-11)));
+    let tiny =
+        edit(&text, 41, "energy", |v| format!("{}", v.parse::<f64>().unwrap() * (1.0 + 1e-11)));
     let n2 = write(&d.path().join("n2/trajectory.csv"), tiny.as_bytes());
     assert!(compare_paths(&g, &n2, &opts()).unwrap().passed());
 }
@@ -147,9 +153,13 @@ fn atol_covers_values_near_zero() {
     let d = tempfile::tempdir().unwrap();
     let text = traj_text();
     let g = write(&d.path().join("g.csv"), text.as_bytes());
-    let n = write(&d.path().join("n.csv"), edit(&text, 1, "base_angle", |_| "5e-13".into()).as_bytes());
+    let n =
+        write(&d.path().join("n.csv"), edit(&text, 1, "base_angle", |_| "5e-13".into()).as_bytes());
     assert!(compare_paths(&g, &n, &opts()).unwrap().passed()); // 5e-13 ≤ atol 1e-12
-    let n = write(&d.path().join("n3.csv"), edit(&text, 1, "base_angle", |_| "2e-12".into()).as_bytes());
+    let n = write(
+        &d.path().join("n3.csv"),
+        edit(&text, 1, "base_angle", |_| "2e-12".into()).as_bytes(),
+    );
     let c = compare_paths(&g, &n, &opts()).unwrap();
     assert_eq!(c.diff(None, "base_angle").unwrap().max_rel, f64::INFINITY);
 }
@@ -190,12 +200,18 @@ fn a_status_text_mismatch_fails() {
     let d = tempfile::tempdir().unwrap();
     let text = summary_text();
     let g = write(&d.path().join("g.csv"), text.as_bytes());
-    let n = write(&d.path().join("n.csv"), edit(&text, 3, "status", |_| "max_iterations".into()).as_bytes());
+    let n = write(
+        &d.path().join("n.csv"),
+        edit(&text, 3, "status", |_| "max_iterations".into()).as_bytes(),
+    );
     let c = compare_paths(&g, &n, &opts()).unwrap();
     assert!(!c.passed());
     let diff = c.diff(None, "status").unwrap();
     assert_eq!(diff.first.row, "planner=optimal");
-    assert_eq!((diff.first.golden.as_str(), diff.first.new.as_str()), ("converged", "max_iterations"));
+    assert_eq!(
+        (diff.first.golden.as_str(), diff.first.new.as_str()),
+        ("converged", "max_iterations")
+    );
     assert!(diff.first.abs_diff.is_nan());
     assert!(c.failure_message().unwrap().contains("golden converged, new max_iterations"));
 }
@@ -211,7 +227,8 @@ fn empty_fields_must_match_empty_and_inf_nan_match_textually() {
     let c = compare_paths(&g, &n, &opts()).unwrap();
     let diff = c.diff(None, "objective").unwrap();
     assert_eq!((diff.first.row.as_str(), diff.first.golden.as_str()), ("planner=local", ""));
-    let special = edit(&edit(&text, 1, "final_ke", |_| "NaN".into()), 2, "final_ke", |_| "inf".into());
+    let special =
+        edit(&edit(&text, 1, "final_ke", |_| "NaN".into()), 2, "final_ke", |_| "inf".into());
     let g = write(&d.path().join("special.csv"), special.as_bytes());
     assert!(compare_paths(&g, &g, &opts()).unwrap().passed());
     let c = compare_paths(&g, &n, &opts()).unwrap();
@@ -224,7 +241,10 @@ fn columns_restricts_the_comparison() {
     let d = tempfile::tempdir().unwrap();
     let text = traj_text();
     let g = write(&d.path().join("g.csv"), text.as_bytes());
-    let n = write(&d.path().join("n.csv"), edit(&text, 10, "ke", |v| format!("{}", v.parse::<f64>().unwrap() + 1.0)).as_bytes());
+    let n = write(
+        &d.path().join("n.csv"),
+        edit(&text, 10, "ke", |v| format!("{}", v.parse::<f64>().unwrap() + 1.0)).as_bytes(),
+    );
     assert!(!compare_paths(&g, &n, &opts()).unwrap().passed());
     let only = |cols: &[&str]| CompareOptions {
         columns: Some(cols.iter().map(|c| c.to_string()).collect()),
@@ -245,15 +265,15 @@ fn solve_seconds_is_ignored_unless_named() {
     let d = tempfile::tempdir().unwrap();
     let text = summary_text();
     let g = write(&d.path().join("g.csv"), text.as_bytes());
-    let n = write(&d.path().join("n.csv"), edit(&text, 1, "solve_seconds", |_| "99.5".into()).as_bytes());
+    let n = write(
+        &d.path().join("n.csv"),
+        edit(&text, 1, "solve_seconds", |_| "99.5".into()).as_bytes(),
+    );
     assert!(compare_paths(&g, &n, &opts()).unwrap().passed());
     let c = compare_paths(
         &g,
         &n,
-        &CompareOptions {
-            columns: Some(vec!["solve_seconds".into()]),
-            ..opts()
-        },
+        &CompareOptions { columns: Some(vec!["solve_seconds".into()]), ..opts() },
     )
     .unwrap();
     assert_eq!(c.diff(None, "solve_seconds").unwrap().first.row, "planner=nominal");
@@ -308,7 +328,8 @@ fn folders_compare_file_by_file() {
     assert!(c.passed());
     assert_eq!(c.files.len(), 4);
     // one changed value in local/trajectory.csv
-    let changed = edit(&traj_text(), 5, "tau3", |v| format!("{}", v.parse::<f64>().unwrap() + 1e-3));
+    let changed =
+        edit(&traj_text(), 5, "tau3", |v| format!("{}", v.parse::<f64>().unwrap() + 1e-3));
     write(&n.join("local/trajectory.csv"), changed.as_bytes());
     let c = compare_paths(&g, &n, &opts()).unwrap();
     assert!(!c.passed());
@@ -317,10 +338,7 @@ fn folders_compare_file_by_file() {
     let msg = c.failure_message().unwrap();
     assert!(msg.contains("local/trajectory.csv") && msg.contains("tau3"), "{msg}");
     // --columns in folder mode: a name found in some file is fine
-    let only = CompareOptions {
-        columns: Some(vec!["objective".into()]),
-        ..opts()
-    };
+    let only = CompareOptions { columns: Some(vec!["objective".into()]), ..opts() };
     assert!(compare_paths(&g, &n, &only).unwrap().passed());
     // a file missing in NEW is bad input naming it
     std::fs::remove_file(n.join("optimal/trajectory.csv")).unwrap();
@@ -371,14 +389,10 @@ fn the_binary_exits_0_1_2() {
     let text = traj_text();
     let g = write(&d.path().join("g.csv"), text.as_bytes());
     let n = write(&d.path().join("n.csv"), edit(&text, 7, "ke", |_| "1".into()).as_bytes());
-    let short = write(&d.path().join("s.csv"), trajectory_bytes(&trajectory(3)).unwrap().as_slice());
+    let short =
+        write(&d.path().join("s.csv"), trajectory_bytes(&trajectory(3)).unwrap().as_slice());
     let run = |args: &[&Path], extra: &[&str]| {
-        Command::new(bin)
-            .arg("compare")
-            .args(args)
-            .args(extra)
-            .output()
-            .unwrap()
+        Command::new(bin).arg("compare").args(args).args(extra).output().unwrap()
     };
     let ok = run(&[&g, &g], &[]);
     assert_eq!(ok.status.code(), Some(0));

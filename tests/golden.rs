@@ -32,9 +32,15 @@ fn plan(out: &Path, sets: &[&str]) {
     assert_eq!(st.code(), Some(0));
 }
 
-fn assert_matches(golden: &Path, new: &Path, (rtol, atol): (f64, f64), columns: Option<Vec<String>>) {
+fn assert_matches(
+    golden: &Path,
+    new: &Path,
+    (rtol, atol): (f64, f64),
+    columns: Option<Vec<String>>,
+) {
     let opts = CompareOptions { rtol, atol, columns };
-    let cmp = compare_paths(golden, new, &opts).unwrap_or_else(|e| panic!("{}: {e}", golden.display()));
+    let cmp =
+        compare_paths(golden, new, &opts).unwrap_or_else(|e| panic!("{}: {e}", golden.display()));
     assert!(cmp.passed(), "{} differs from its golden file:\n{}", new.display(), cmp.report());
 }
 
@@ -59,18 +65,32 @@ fn paper_plans_match_the_golden_files() {
 fn golden_files_hold_the_reference_figures() {
     // the golden summary is itself checked against the contract, so a refresh cannot silently
     // move it away from the paper's figures
-    let t = rpl::output::csv_io::read_summary(&root().join("tests/golden/paper/summary.csv")).unwrap();
-    let want = [("nominal", 2.775835, 0.933035), ("local", 2.986320, 1.108908), ("optimal", 2.248168, 0.559015)];
+    let t =
+        rpl::output::csv_io::read_summary(&root().join("tests/golden/paper/summary.csv")).unwrap();
+    let want = [
+        ("nominal", 2.775835, 0.933035),
+        ("local", 2.986320, 1.108908),
+        ("optimal", 2.248168, 0.559015),
+    ];
     assert_eq!(t.len(), 3);
     for (row, (planner, ke, energy)) in t.iter().zip(want) {
         assert_eq!(row.planner, planner);
         assert!(common::rel(row.ke_integral.unwrap(), ke) < 2e-3, "{planner} ke_integral");
-        assert!(common::rel(row.actuator_energy.unwrap(), energy) < 1e-2, "{planner} actuator_energy");
+        assert!(
+            common::rel(row.actuator_energy.unwrap(), energy) < 1e-2,
+            "{planner} actuator_energy"
+        );
     }
 }
 
 fn compare(golden: &Path, new: &Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_rpl")).arg("compare").arg(golden).arg(new).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_rpl"))
+        .arg("compare")
+        .arg(golden)
+        .arg(new)
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 #[test]
@@ -90,10 +110,12 @@ fn compare_on_the_golden_summary_exits_0_1_2() {
     let mut rows = table.rows.clone();
     rows[1][col] = rpl::output::csv_io::format_f64(changed_value);
     let changed = tmp.path().join("changed.csv");
-    std::fs::write(&changed, rpl::output::csv_io::table_bytes(&table.headers, &rows).unwrap()).unwrap();
+    std::fs::write(&changed, rpl::output::csv_io::table_bytes(&table.headers, &rows).unwrap())
+        .unwrap();
     let out = compare(&golden, &changed, &["--rtol", "1e-9"]);
     assert_eq!(out.status.code(), Some(1));
-    let said = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    let said =
+        format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
     assert!(said.contains("actuator_energy") && said.contains("local"), "{said}");
 
     // a column missing: 2
@@ -102,6 +124,10 @@ fn compare_on_the_golden_summary_exits_0_1_2() {
         l.remove(col);
     }
     let missing = tmp.path().join("missing.csv");
-    std::fs::write(&missing, lines.iter().map(|l| l.join(",")).collect::<Vec<_>>().join("\n") + "\n").unwrap();
+    std::fs::write(
+        &missing,
+        lines.iter().map(|l| l.join(",")).collect::<Vec<_>>().join("\n") + "\n",
+    )
+    .unwrap();
     assert_eq!(compare(&golden, &missing, &[]).status.code(), Some(2));
 }

@@ -43,7 +43,8 @@ fn attitude_fixed_rows(model: &Model, phi0: f64, theta: &[f64]) -> DMatrix<f64> 
         let (mut p, mut m) = (theta.to_vec(), theta.to_vec());
         p[c] += h;
         m[c] -= h;
-        let (kp, km) = (Kinematics::<f64>::new(model, phi0, &p), Kinematics::<f64>::new(model, phi0, &m));
+        let (kp, km) =
+            (Kinematics::<f64>::new(model, phi0, &p), Kinematics::<f64>::new(model, phi0, &m));
         for k in 0..a {
             for axis in 0..2 {
                 let rel = |kin: &Kinematics<f64>| kin.ee[k][axis] - kin.rho_c[axis];
@@ -90,7 +91,13 @@ fn null_space(c: &DMatrix<f64>) -> DMatrix<f64> {
 
 /// An independent implementation of the joint-space law with nalgebra's SVD: θ̇ for ζ̇ (or, for
 /// `ke_minimum`, the motion of least kinetic energy) at (θ, t).
-fn independent_rates(problem: &Problem, theta: &[f64], t: f64, zeta: &[f64], ke_minimum: bool) -> DVector<f64> {
+fn independent_rates(
+    problem: &Problem,
+    theta: &[f64],
+    t: f64,
+    zeta: &[f64],
+    ke_minimum: bool,
+) -> DVector<f64> {
     let model = problem.model;
     let n = model.n_joints();
     let kin = Kinematics::<f64>::new(model, problem.phi0, theta);
@@ -125,14 +132,21 @@ fn independent_rates(problem: &Problem, theta: &[f64], t: f64, zeta: &[f64], ke_
 
 /// ∫KE dt (trapezoid over the plan's sample times) of an independent RK4 integration of the law
 /// with steps of at most 0.01 s, ζ̇ at each time given by `zeta`.
-fn independent_ke_integral(problem: &Problem, zeta: impl Fn(f64) -> Vec<f64>, ke_minimum: bool) -> f64 {
+fn independent_ke_integral(
+    problem: &Problem,
+    zeta: impl Fn(f64) -> Vec<f64>,
+    ke_minimum: bool,
+) -> f64 {
     let model = problem.model;
     let times = problem.sample_times();
     let mut theta = DVector::from_vec(problem.scenario.initial.joint_angles.clone());
-    let rate = |th: &DVector<f64>, t: f64| independent_rates(problem, th.as_slice(), t, &zeta(t), ke_minimum);
+    let rate = |th: &DVector<f64>, t: f64| {
+        independent_rates(problem, th.as_slice(), t, &zeta(t), ke_minimum)
+    };
     let ke = |th: &DVector<f64>, t: f64| {
         let dq = rate(th, t);
-        Inertia::new(model, &Kinematics::<f64>::new(model, problem.phi0, th.as_slice())).joint_ke(dq.as_slice())
+        Inertia::new(model, &Kinematics::<f64>::new(model, problem.phi0, th.as_slice()))
+            .joint_ke(dq.as_slice())
     };
     let mut integral = 0.0;
     let mut prev = ke(&theta, 0.0);
@@ -201,7 +215,11 @@ fn the_measures_equal_an_independent_svd_and_flag_a_stretched_arm() {
         let jv = attitude_fixed_rows(&sc.model, 0.0, &theta);
         for k in 0..2 {
             let want = row_scaled_ratio(&jv.rows(2 * k, 2).into_owned());
-            assert!((part.arm_ratio(k) - want).abs() <= 1e-7 * want.max(1e-3), "arm {k}: {} vs {want}", part.arm_ratio(k));
+            assert!(
+                (part.arm_ratio(k) - want).abs() <= 1e-7 * want.max(1e-3),
+                "arm {k}: {} vs {want}",
+                part.arm_ratio(k)
+            );
         }
         let mut c = DMatrix::zeros(5, 6);
         c.rows_mut(0, 4).copy_from(&jv);
@@ -214,8 +232,15 @@ fn the_measures_equal_an_independent_svd_and_flag_a_stretched_arm() {
         // the cheap bound never hides a ratio below the threshold
         for threshold in [1e-3, 1e-2, 3e-2, 0.1] {
             if (want - threshold).abs() > 1e-6 {
-                assert_eq!(constraint_ratio_below(&part, threshold).is_some(), want < threshold, "{want} vs {threshold}");
-                assert_eq!(hand_ratio_below(&part, threshold).is_some(), hand_ratio_below(&part, 1.0).unwrap() < threshold);
+                assert_eq!(
+                    constraint_ratio_below(&part, threshold).is_some(),
+                    want < threshold,
+                    "{want} vs {threshold}"
+                );
+                assert_eq!(
+                    hand_ratio_below(&part, threshold).is_some(),
+                    hand_ratio_below(&part, 1.0).unwrap() < threshold
+                );
             }
         }
         // σ_min(J_ω N)/σ_max(J_ω), N from the SVD of C; σ_max of J_g's angular (L = 0) rows
@@ -252,11 +277,22 @@ fn a_path_across_det_j_g_equal_zero_plans_reactionless_and_verifies() {
         .trajectory
         .samples
         .iter()
-        .map(|s| (s.t, DMatrix::from_row_slice(6, 6, &problem.partition(&s.q, s.t).unwrap().jg).determinant()))
+        .map(|s| {
+            (
+                s.t,
+                DMatrix::from_row_slice(6, 6, &problem.partition(&s.q, s.t).unwrap().jg)
+                    .determinant(),
+            )
+        })
         .collect();
-    let crossings: Vec<f64> = signs.windows(2).filter(|w| w[0].1.signum() != w[1].1.signum()).map(|w| w[1].0).collect();
-    assert!(crossings.iter().any(|t| (t - 12.58).abs() < 0.1), "det J_g crossings at {crossings:?}");
-    let peak_rate = out.trajectory.samples.iter().flat_map(|s| s.dq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+    let crossings: Vec<f64> =
+        signs.windows(2).filter(|w| w[0].1.signum() != w[1].1.signum()).map(|w| w[1].0).collect();
+    assert!(
+        crossings.iter().any(|t| (t - 12.58).abs() < 0.1),
+        "det J_g crossings at {crossings:?}"
+    );
+    let peak_rate =
+        out.trajectory.samples.iter().flat_map(|s| s.dq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(peak_rate < 0.5, "peak joint rate {peak_rate}");
     let report = simulate(&sc, &out.trajectory, &SimulationSettings::default()).unwrap();
     assert!(report.passed, "{}", report.failure_message());
@@ -281,7 +317,9 @@ fn other_starts_plan_with_every_planner_and_match_an_independent_integration() {
                 let h = samples[1].t - samples[0].t;
                 let i = ((t / h) as usize).min(samples.len() - 2);
                 let s = (t - samples[i].t) / h;
-                (0..2).map(|c| samples[i].zeta[c] * (1.0 - s) + samples[i + 1].zeta[c] * s).collect()
+                (0..2)
+                    .map(|c| samples[i].zeta[c] * (1.0 - s) + samples[i + 1].zeta[c] * s)
+                    .collect()
             };
             let independent = independent_ke_integral(&problem, zeta, p == "local");
             let ke = out.summary.ke_integral.unwrap();
@@ -305,7 +343,11 @@ fn random_starts_fail_only_with_a_real_singularity_and_its_measure_below_its_thr
         ];
         let overrides: Vec<Override> = sets.iter().map(|s| Override::parse(s).unwrap()).collect();
         // starts from which a grapple point is out of reach are bad input, not planning failures
-        let Ok(sc) = load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml"), &overrides) else { continue };
+        let Ok(sc) =
+            load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml"), &overrides)
+        else {
+            continue;
+        };
         for p in ["nominal", "local"] {
             match plan(&sc, p) {
                 Ok(out) => {
@@ -320,15 +362,26 @@ fn random_starts_fail_only_with_a_real_singularity_and_its_measure_below_its_thr
                         "singular_jacobian" => "plan.jacobian_threshold",
                         "singular_dependent" => "plan.dependent_threshold",
                         "degenerate_zeta_law" => {
-                            assert_eq!(p, "nominal", "{sets:?}: the local planner does not use the ζ̇ law: {msg}");
+                            assert_eq!(
+                                p, "nominal",
+                                "{sets:?}: the local planner does not use the ζ̇ law: {msg}"
+                            );
                             "plan.zeta_law_threshold"
                         }
                         other => panic!("{sets:?} {p}: not a real singularity: {other}: {msg}"),
                     };
                     // "… = 1.234e-3 is below plan.KEY = 1.0e-2 …"
-                    let (before, after) = msg.split_once(&format!(" is below {key} = ")).unwrap_or_else(|| panic!("{msg}"));
+                    let (before, after) = msg
+                        .split_once(&format!(" is below {key} = "))
+                        .unwrap_or_else(|| panic!("{msg}"));
                     let measure: f64 = before.rsplit("= ").next().unwrap().parse().unwrap();
-                    let threshold: f64 = after.split_whitespace().next().unwrap().trim_end_matches(':').parse().unwrap();
+                    let threshold: f64 = after
+                        .split_whitespace()
+                        .next()
+                        .unwrap()
+                        .trim_end_matches(':')
+                        .parse()
+                        .unwrap();
                     assert!(measure < threshold, "{msg}");
                     assert!(msg.contains(" at t = "), "{msg}");
                 }
@@ -393,7 +446,8 @@ fn sweep_statuses(planner: &str) -> Vec<String> {
 fn the_121_point_sweep_plans_every_point_with_nominal_and_local() {
     for planner in ["nominal", "local"] {
         let statuses = sweep_statuses(planner);
-        let bad: Vec<(usize, &String)> = statuses.iter().enumerate().filter(|(_, s)| *s != "ok").collect();
+        let bad: Vec<(usize, &String)> =
+            statuses.iter().enumerate().filter(|(_, s)| *s != "ok").collect();
         assert!(bad.is_empty(), "{planner}: {bad:?}");
     }
 }

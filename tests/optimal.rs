@@ -45,7 +45,10 @@ fn paper_scenario_beats_nominal_and_local() {
 fn kkt_residual_and_objectives_agree() {
     let sc = common::paper();
     let sol = solve(&sc, sc.optimal.intervals);
-    eprintln!("kkt {:?} iterations {} J {} J_coll {}", sol.kkt, sol.iterations, sol.objective, sol.collocation_objective);
+    eprintln!(
+        "kkt {:?} iterations {} J {} J_coll {}",
+        sol.kkt, sol.iterations, sol.objective, sol.collocation_objective
+    );
     assert_eq!(sol.status, optimal::sqp::SqpStatus::Converged);
     assert!(sol.kkt.max() <= sc.optimal.tolerance);
     assert!(common::rel(sol.objective, sol.collocation_objective) < 1e-3);
@@ -71,7 +74,8 @@ fn perturbed_guess(problem: &Problem, tr: &Transcription) -> Vec<f64> {
     let guess = optimal::local_spline(problem, &tr.mesh).unwrap();
     let law = optimal::spline::SplineLaw(&guess);
     let stepping = rpl::reactionless::Stepping::coarse(rpl::reactionless::MAX_STEP);
-    let thetas = rpl::reactionless::integrate_times(problem, &law, &tr.times(), stepping).unwrap().theta;
+    let thetas =
+        rpl::reactionless::integrate_times(problem, &law, &tr.times(), stepping).unwrap().theta;
     let mut x = tr.pack(&guess, &thetas);
     for (i, v) in x.iter_mut().enumerate() {
         *v += 1e-3 * (i as f64 * 0.7).sin();
@@ -82,7 +86,8 @@ fn perturbed_guess(problem: &Problem, tr: &Transcription) -> Vec<f64> {
 /// The paper robot (n = 6: one vector-dual pass per point) and three arms (n = 9: two passes of
 /// 8 directions each).
 fn derivative_scenarios() -> Vec<Scenario> {
-    let three = rpl::scenario::load(std::path::Path::new("scenarios/three_arms.toml"), &[]).expect("three_arms.toml");
+    let three = rpl::scenario::load(std::path::Path::new("scenarios/three_arms.toml"), &[])
+        .expect("three_arms.toml");
     assert!(three.model.n_joints() > 8);
     vec![common::paper(), three]
 }
@@ -112,10 +117,18 @@ fn check_derivatives(sc: &Scenario) {
         let (vp, vm) = (values(&tr, &xp), values(&tr, &xm));
         for r in 0..s.m_eq {
             let fd = (vp.c_eq[r] - vm.c_eq[r]) / (2.0 * h);
-            assert!((fd - jeq[r][j]).abs() < 1e-6 * (1.0 + fd.abs()), "defect {r} var {j}: {fd} vs {}", jeq[r][j]);
+            assert!(
+                (fd - jeq[r][j]).abs() < 1e-6 * (1.0 + fd.abs()),
+                "defect {r} var {j}: {fd} vs {}",
+                jeq[r][j]
+            );
         }
         let fd = (vp.f - vm.f) / (2.0 * h);
-        assert!((fd - lin.grad[j]).abs() < 1e-6 * (1.0 + fd.abs()), "grad {j}: {fd} vs {}", lin.grad[j]);
+        assert!(
+            (fd - lin.grad[j]).abs() < 1e-6 * (1.0 + fd.abs()),
+            "grad {j}: {fd} vs {}",
+            lin.grad[j]
+        );
     }
 }
 
@@ -132,7 +145,10 @@ fn first_order_linearization_is_the_full_one_without_its_gauss_newton_matrix() {
     assert_eq!(full.gauss_newton.len(), tr.structure().p_rows.len());
     assert!(full.gauss_newton.iter().any(|v| *v != 0.0));
     assert!(first.gauss_newton.is_empty());
-    assert_eq!((full.values.f, &full.values.c_eq, &full.values.c_in), (first.values.f, &first.values.c_eq, &first.values.c_in));
+    assert_eq!(
+        (full.values.f, &full.values.c_eq, &full.values.c_in),
+        (first.values.f, &first.values.c_eq, &first.values.c_in)
+    );
     assert_eq!((&full.grad, &full.a_eq, &full.a_in), (&first.grad, &first.a_eq, &first.a_in));
 }
 
@@ -148,7 +164,8 @@ fn mesh_doubling_and_smooth_perturbations() {
     assert!(change < 5e-4);
     let tol = change.max(1e-6);
     let t = problem.horizon;
-    let dirs: Vec<Box<dyn Fn(f64) -> (f64, f64)>> = vec![
+    type Direction = Box<dyn Fn(f64) -> (f64, f64)>;
+    let dirs: Vec<Direction> = vec![
         Box::new(|s: f64| ((std::f64::consts::PI * s).sin(), 0.0)),
         Box::new(|s: f64| (0.0, (2.0 * std::f64::consts::PI * s).sin())),
         Box::new(|s: f64| (s * s, -s)),
@@ -176,7 +193,11 @@ fn mesh_doubling_and_smooth_perturbations() {
             let pert = Spline { mesh: sp.mesh.clone(), z, u };
             let (_, j) = optimal::written_plan(&problem, &pert).unwrap();
             eprintln!("direction {di} eps {eps}: J {j} vs {}", a.objective);
-            assert!(j >= a.objective * (1.0 - tol), "direction {di} lowers J: {j} < {}", a.objective);
+            assert!(
+                j >= a.objective * (1.0 - tol),
+                "direction {di} lowers J: {j} < {}",
+                a.objective
+            );
         }
     }
 }
@@ -185,7 +206,12 @@ fn mesh_doubling_and_smooth_perturbations() {
 fn active_zeta_bound_holds_everywhere() {
     let sc = common::paper();
     let free = solve(&sc, sc.optimal.intervals);
-    let peak = free.trajectory.samples.iter().flat_map(|s| s.zeta.iter().map(|v| v.abs())).fold(0.0, f64::max);
+    let peak = free
+        .trajectory
+        .samples
+        .iter()
+        .flat_map(|s| s.zeta.iter().map(|v| v.abs()))
+        .fold(0.0, f64::max);
     let bound = 0.6 * peak;
     let mut sc2 = sc.clone();
     sc2.optimal.zeta_bound = Some(bound);
@@ -273,7 +299,9 @@ fn joint_limit_that_cannot_be_met_fails_cleanly() {
         Ok(out) => {
             // should a plan ever be found, it must hold the limit
             assert_eq!(out.summary.status, "converged", "{:?}", out.summary);
-            assert!(out.trajectory.samples.iter().all(|s| s.q[joint] <= hi + 1e-9 + 1e-6 * hi.abs()));
+            assert!(
+                out.trajectory.samples.iter().all(|s| s.q[joint] <= hi + 1e-9 + 1e-6 * hi.abs())
+            );
         }
     }
 }
@@ -306,7 +334,11 @@ fn rate_limit_below_the_reachable_peak_is_infeasible() {
         Err(e) => {
             eprintln!("{e}");
             assert_eq!(e.status(), Some("infeasible"), "{e}");
-            assert!(e.to_string().contains("joint_rate_limit") && e.to_string().contains("met it only down to"), "{e}");
+            assert!(
+                e.to_string().contains("joint_rate_limit")
+                    && e.to_string().contains("met it only down to"),
+                "{e}"
+            );
         }
         Ok(out) => panic!("expected infeasible, got {:?}", out.summary),
     }
@@ -320,7 +352,13 @@ fn active_zeta_bound_written_and_collocation_objectives_agree() {
     let mut sc2 = sc.clone();
     sc2.optimal.zeta_bound = Some(0.6 * peak);
     let sol = solve(&sc2, sc.optimal.intervals);
-    eprintln!("bound {}: J {} J_coll {} iterations {}", 0.6 * peak, sol.objective, sol.collocation_objective, sol.iterations);
+    eprintln!(
+        "bound {}: J {} J_coll {} iterations {}",
+        0.6 * peak,
+        sol.objective,
+        sol.collocation_objective,
+        sol.iterations
+    );
     assert_eq!(sol.status, optimal::sqp::SqpStatus::Converged);
     // the bound is active: the bounded plan costs more than the free one
     assert!(sol.objective > free.objective * (1.0 + 1e-6));
@@ -372,7 +410,11 @@ fn check_hessian(sc: &Scenario) {
         let (gp, gm) = (grad_l(&xp), grad_l(&xm));
         for i in 0..s.n {
             let fd = (gp[i] - gm[i]) / (2.0 * h);
-            assert!((fd - hess[i][j]).abs() < 1e-5 * (1.0 + fd.abs()), "H[{i}][{j}]: {fd} vs {}", hess[i][j]);
+            assert!(
+                (fd - hess[i][j]).abs() < 1e-5 * (1.0 + fd.abs()),
+                "H[{i}][{j}]: {fd} vs {}",
+                hess[i][j]
+            );
         }
     }
     // the convexified Hessian (blocks with their negative eigenvalues clipped) is positive
@@ -390,7 +432,11 @@ fn check_hessian(sc: &Scenario) {
     let exact = full(&p).symmetric_eigenvalues();
     let convex = full(&hessian(true, &mut ws)).symmetric_eigenvalues();
     let scale = convex.amax();
-    assert!(convex.min() >= -1e-10 * scale, "convexified Hessian: smallest eigenvalue {:e} of {scale:e}", convex.min());
+    assert!(
+        convex.min() >= -1e-10 * scale,
+        "convexified Hessian: smallest eigenvalue {:e} of {scale:e}",
+        convex.min()
+    );
     assert!(exact.min() < -1e-6 * scale, "exact Hessian: smallest eigenvalue {:e}", exact.min());
 }
 
@@ -399,21 +445,37 @@ fn joint_rate_limits_that_do_not_bind_or_just_bind_converge() {
     // the unbounded optimum peaks at about 0.1366 rad/s; the local plan (the guess) at 0.214
     let base = common::paper();
     let problem = Problem::new(&base);
-    let free = optimal::solve(&problem, base.optimal.intervals, base.optimal.degree, |_| {}).unwrap();
+    let free =
+        optimal::solve(&problem, base.optimal.intervals, base.optimal.degree, |_| {}).unwrap();
     for limit in [0.3, 0.2, 0.15, 0.13] {
         let mut sc = common::paper();
         sc.optimal.joint_rate_limit = Some(limit);
         let problem = Problem::new(&sc);
-        let sol = optimal::solve(&problem, sc.optimal.intervals, sc.optimal.degree, |_| {}).unwrap();
+        let sol =
+            optimal::solve(&problem, sc.optimal.intervals, sc.optimal.degree, |_| {}).unwrap();
         assert_eq!(sol.status, optimal::sqp::SqpStatus::Converged, "limit {limit}");
-        let peak = sol.trajectory.samples.iter().flat_map(|s| s.dq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+        let peak = sol
+            .trajectory
+            .samples
+            .iter()
+            .flat_map(|s| s.dq.iter())
+            .fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(peak <= limit + 1e-9 + 1e-6 * limit, "limit {limit}: peak joint rate {peak}");
         if limit > 0.137 {
             // not binding: the same optimum as without the limit
-            assert!(common::rel(sol.objective, free.objective) < 1e-9, "limit {limit}: {} vs {}", sol.objective, free.objective);
+            assert!(
+                common::rel(sol.objective, free.objective) < 1e-9,
+                "limit {limit}: {} vs {}",
+                sol.objective,
+                free.objective
+            );
         } else {
             // binding: dearer than the unbounded optimum, cheaper than the nominal plan
-            assert!(sol.objective > free.objective && sol.objective < 2.775835, "limit {limit}: {}", sol.objective);
+            assert!(
+                sol.objective > free.objective && sol.objective < 2.775835,
+                "limit {limit}: {}",
+                sol.objective
+            );
         }
     }
 }
@@ -426,8 +488,10 @@ fn joint_rate_limits_that_do_not_bind_or_just_bind_converge() {
 fn long_horizon_and_singular_local_plan_converge() {
     for (horizon, tumble) in [(35.0, 0.02), (30.0, 0.03)] {
         let sets = [format!("plan.horizon={horizon}"), format!("target.tumble_rate={tumble}")];
-        let overrides: Vec<_> = sets.iter().map(|s| rpl::scenario::Override::parse(s).expect("override")).collect();
-        let sc = rpl::scenario::load(std::path::Path::new("scenarios/paper.toml"), &overrides).expect("paper.toml");
+        let overrides: Vec<_> =
+            sets.iter().map(|s| rpl::scenario::Override::parse(s).expect("override")).collect();
+        let sc = rpl::scenario::load(std::path::Path::new("scenarios/paper.toml"), &overrides)
+            .expect("paper.toml");
         let problem = Problem::new(&sc);
         let local = Local.plan(&problem, &quiet());
         if tumble > 0.025 {
@@ -464,5 +528,10 @@ fn a_prepared_written_plan_serves_only_the_iterate_it_was_prepared_for() {
     prepared.prepare(&tr, &x1);
     let (p, j) = prepared.take(&tr, &x1).unwrap();
     assert_eq!(j, j1);
-    assert!(p.samples.iter().zip(&plan1.samples).all(|(a, b)| a.q == b.q && a.tau == b.tau && a.energy == b.energy));
+    assert!(
+        p.samples
+            .iter()
+            .zip(&plan1.samples)
+            .all(|(a, b)| a.q == b.q && a.tau == b.tau && a.energy == b.energy)
+    );
 }

@@ -49,11 +49,7 @@ fn awkward(n: usize, a: usize, rows: usize) -> Trajectory {
             energy: next(),
         })
         .collect();
-    Trajectory {
-        n_joints: n,
-        n_arms: a,
-        samples,
-    }
+    Trajectory { n_joints: n, n_arms: a, samples }
 }
 
 fn bits(t: &Trajectory) -> Vec<u64> {
@@ -170,10 +166,7 @@ fn summary_round_trip_keeps_none_as_empty() {
     let text = String::from_utf8(bytes.clone()).unwrap();
     let mut lines = text.lines();
     assert_eq!(lines.next().unwrap(), Summary::COLUMNS.join(","));
-    assert_eq!(
-        lines.nth(2).unwrap(),
-        "paper,optimal,singular_jacobian,30,,,,,,,,,,0.0123,0"
-    );
+    assert_eq!(lines.nth(2).unwrap(), "paper,optimal,singular_jacobian,30,,,,,,,,,,0.0123,0");
     let dir = tempfile::tempdir().unwrap();
     let p = write(dir.path(), "summary.csv", &bytes);
     let back = read_summary(&p).unwrap();
@@ -192,11 +185,7 @@ fn read_summary_skips_leading_sweep_columns() {
     let dir = tempfile::tempdir().unwrap();
     let body = String::from_utf8(summary_bytes(&[summary("local", "ok", false)]).unwrap()).unwrap();
     let mut lines = body.lines();
-    let text = format!(
-        "plan.horizon,{}\n25,{}\n",
-        lines.next().unwrap(),
-        lines.next().unwrap()
-    );
+    let text = format!("plan.horizon,{}\n25,{}\n", lines.next().unwrap(), lines.next().unwrap());
     let p = write(dir.path(), "summary.csv", text.as_bytes());
     let back = read_summary(&p).unwrap();
     assert_eq!(back, vec![summary("local", "ok", false)]);
@@ -216,7 +205,13 @@ fn reading_errors_are_bad_input_naming_file_line_and_column() {
     let e = read_trajectory(&p).unwrap_err();
     assert!(e.is_bad_input());
     let m = e.to_string();
-    assert!(m.contains("bad_value.csv") && m.contains("line 4") && m.contains("q2") && m.contains("abc"), "{m}");
+    assert!(
+        m.contains("bad_value.csv")
+            && m.contains("line 4")
+            && m.contains("q2")
+            && m.contains("abc"),
+        "{m}"
+    );
 
     // NaN is refused on reading too
     let p = write(dir.path(), "nan.csv", good.replacen("\n0.01,", "\nNaN,", 1).as_bytes());
@@ -257,12 +252,23 @@ fn reading_errors_are_bad_input_naming_file_line_and_column() {
     assert!(m.contains("iterations") && m.contains("line 2"), "{m}");
 
     // summary: a planner or a status word this build does not know
-    let p = write(dir.path(), "s3.csv", s.replacen("paper,nominal,ok", "paper,newton,ok", 1).as_bytes());
+    let p = write(
+        dir.path(),
+        "s3.csv",
+        s.replacen("paper,nominal,ok", "paper,newton,ok", 1).as_bytes(),
+    );
     let e = read_summary(&p).unwrap_err();
-    let want = format!("{}: line 2, column planner: `newton` is not one of nominal, local, optimal", p.display());
+    let want = format!(
+        "{}: line 2, column planner: `newton` is not one of nominal, local, optimal",
+        p.display()
+    );
     assert!(e.is_bad_input());
     assert_eq!(e.to_string(), want);
-    let p = write(dir.path(), "s4.csv", s.replacen("paper,nominal,ok", "paper,nominal,OK", 1).as_bytes());
+    let p = write(
+        dir.path(),
+        "s4.csv",
+        s.replacen("paper,nominal,ok", "paper,nominal,OK", 1).as_bytes(),
+    );
     assert_eq!(
         read_summary(&p).unwrap_err().to_string(),
         format!(

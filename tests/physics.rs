@@ -1,8 +1,8 @@
 //! Physics identities of the model (docs/model.md §2–3), each derived two ways.
 mod common;
 
-use rpl::model::{Inertia, Kinematics, Model, generalized_jacobian, inverse_dynamics};
 use rpl::model::momentum::dot;
+use rpl::model::{Inertia, Kinematics, Model, generalized_jacobian, inverse_dynamics};
 
 /// A few configurations: the paper start and some arbitrary ones (rad).
 fn configurations() -> Vec<Vec<f64>> {
@@ -53,14 +53,20 @@ fn generalized_jacobian_equals_finite_differences_under_momentum_consistent_base
             let up: Vec<f64> = theta.iter().zip(&v).map(|(a, b)| a + eps * b).collect();
             let dn: Vec<f64> = theta.iter().zip(&v).map(|(a, b)| a - eps * b).collect();
             let dphi_up = attitude_change(model, 0.1, &theta, &v, eps);
-            let dphi_dn = attitude_change(model, 0.1, &theta, &v.iter().map(|x| -x).collect::<Vec<_>>(), eps);
+            let dphi_dn =
+                attitude_change(model, 0.1, &theta, &v.iter().map(|x| -x).collect::<Vec<_>>(), eps);
             let xu = ee_inertial(model, 0.1 + dphi_up, &up, r_c);
             let xd = ee_inertial(model, 0.1 + dphi_dn, &dn, r_c);
-            let col_norm: f64 = (0..3 * model.n_arms()).map(|r| jg[r * n + j].powi(2)).sum::<f64>().sqrt();
+            let col_norm: f64 =
+                (0..3 * model.n_arms()).map(|r| jg[r * n + j].powi(2)).sum::<f64>().sqrt();
             for r in 0..3 * model.n_arms() {
                 let fd = (xu[r] - xd[r]) / (2.0 * eps);
                 let err = (fd - jg[r * n + j]).abs() / col_norm;
-                assert!(err < 1e-7, "J_g[{r}][{j}] = {} vs finite difference {fd} (rel {err:e})", jg[r * n + j]);
+                assert!(
+                    err < 1e-7,
+                    "J_g[{r}][{j}] = {} vs finite difference {fd} (rel {err:e})",
+                    jg[r * n + j]
+                );
             }
         }
     }
@@ -80,7 +86,8 @@ fn coupling_momentum_equals_angular_momentum_summed_body_by_body() {
             let at = |s: f64| {
                 let th: Vec<f64> = theta.iter().zip(&theta_dot).map(|(a, b)| a + s * b).collect();
                 let k = Kinematics::<f64>::new(model, 0.2 + s * omega0, &th);
-                let pos: Vec<[f64; 2]> = k.rho.iter().map(|r| [r[0] - k.rho_c[0], r[1] - k.rho_c[1]]).collect();
+                let pos: Vec<[f64; 2]> =
+                    k.rho.iter().map(|r| [r[0] - k.rho_c[0], r[1] - k.rho_c[1]]).collect();
                 (pos, k.angle)
             };
             let (p0, _) = at(0.0);
@@ -99,7 +106,10 @@ fn coupling_momentum_equals_angular_momentum_summed_body_by_body() {
                 py += m * v[1];
             }
             let model_l = inertia.angular_momentum(omega0, &theta_dot);
-            assert!((model_l - l).abs() < 1e-8 * l.abs().max(1.0), "L: model {model_l} vs bodies {l}");
+            assert!(
+                (model_l - l).abs() < 1e-8 * l.abs().max(1.0),
+                "L: model {model_l} vs bodies {l}"
+            );
             assert!((inertia.ib * omega0 + dot(&inertia.ibm, &theta_dot) - l).abs() < 1e-8);
             // finite-difference velocities carry round-off ~1e-10 m/s on 520 kg
             assert!(px.abs() < 1e-7 && py.abs() < 1e-7, "linear momentum ({px}, {py})");
@@ -126,7 +136,8 @@ fn inertia_matrix_is_symmetric_positive_definite_and_gives_the_body_kinetic_ener
         let at = |s: f64| {
             let th: Vec<f64> = theta.iter().zip(&theta_dot).map(|(a, b)| a + s * b).collect();
             let k = Kinematics::<f64>::new(model, 0.0, &th);
-            let pos: Vec<[f64; 2]> = k.rho.iter().map(|r| [r[0] - k.rho_c[0], r[1] - k.rho_c[1]]).collect();
+            let pos: Vec<[f64; 2]> =
+                k.rho.iter().map(|r| [r[0] - k.rho_c[0], r[1] - k.rho_c[1]]).collect();
             (pos, k.angle)
         };
         let (pu, au) = at(eps);
@@ -176,7 +187,10 @@ fn inverse_dynamics_power_equals_rate_of_kinetic_energy() {
         let h = 1e-5;
         let dke = (ke_at(h) - ke_at(-h)) / (2.0 * h);
         let power = dot(&id.tau, &dq);
-        assert!((dke - power).abs() < 1e-8 * power.abs().max(1e-3), "power {power} vs dKE/dt {dke}");
+        assert!(
+            (dke - power).abs() < 1e-8 * power.abs().max(1e-3),
+            "power {power} vs dKE/dt {dke}"
+        );
         // and L stays constant: dL/dt = 0
         let l_at = |t: f64| {
             let (th, dq, _) = state(t);
@@ -194,7 +208,9 @@ fn joint_kinetic_energy_from_body_velocities_equals_the_inertia_matrix_form() {
     // without H (the Hessian's hyper-dual passes use the second); on the shipped robots
     let mut scenarios = vec![common::paper()];
     for file in ["three_arms.toml", "four_links.toml", "one_arm.toml"] {
-        scenarios.push(rpl::scenario::load(&std::path::Path::new("scenarios").join(file), &[]).expect(file));
+        scenarios.push(
+            rpl::scenario::load(&std::path::Path::new("scenarios").join(file), &[]).expect(file),
+        );
     }
     for sc in &scenarios {
         let model = &sc.model;

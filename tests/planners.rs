@@ -24,8 +24,16 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
     let s = &out.summary;
     assert_eq!(traj.samples.len(), sc.plan.samples);
     assert!(s.max_base_rate.unwrap() <= 1e-12, "max |ω0| = {:e}", s.max_base_rate.unwrap());
-    assert!(s.capture_pos_err.unwrap() <= 1e-9, "capture position error {:e}", s.capture_pos_err.unwrap());
-    assert!(s.capture_vel_err.unwrap() <= 1e-8, "capture velocity error {:e}", s.capture_vel_err.unwrap());
+    assert!(
+        s.capture_pos_err.unwrap() <= 1e-9,
+        "capture position error {:e}",
+        s.capture_pos_err.unwrap()
+    );
+    assert!(
+        s.capture_vel_err.unwrap() <= 1e-8,
+        "capture velocity error {:e}",
+        s.capture_vel_err.unwrap()
+    );
     // θ̇(0) = 0 (start at rest, ζ̇ = 0)
     assert!(traj.samples[0].dq.iter().all(|v| v.abs() < 1e-14));
 
@@ -37,7 +45,8 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
     let h = traj.samples[1].t - traj.samples[0].t;
     let peak_power = s.peak_power.unwrap();
     let mut max_ddq_err: f64 = 0.0;
-    let peak_ddq = traj.samples.iter().flat_map(|x| x.ddq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+    let peak_ddq =
+        traj.samples.iter().flat_map(|x| x.ddq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
     for (i, x) in traj.samples.iter().enumerate() {
         // linear momentum summed from the body velocities: ṙ_i = ṙ0 + d/ds ρ_i(φ0 + s ω0, θ + s θ̇)
         let eps = 1e-6;
@@ -55,27 +64,52 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
         // the base position follows from the fixed CoM
         let k0 = Kinematics::<f64>::new(model, x.base[2], &x.q);
         let r_c = Problem::new(sc).r_c;
-        assert!((x.base[0] + k0.rho_c[0] - r_c[0]).abs() < 1e-12 && (x.base[1] + k0.rho_c[1] - r_c[1]).abs() < 1e-12);
+        assert!(
+            (x.base[0] + k0.rho_c[0] - r_c[0]).abs() < 1e-12
+                && (x.base[1] + k0.rho_c[1] - r_c[1]).abs() < 1e-12
+        );
 
         // an active bound switching on or off is a kink of ζ̇ (ζ̈ jumps): central differences
         // across it are not O(h²), so skip those samples
         let at_bound = |k: usize| -> Vec<i8> {
             let b = sc.optimal.zeta_bound.unwrap_or(f64::INFINITY);
-            traj.samples[k].zeta.iter().map(|&z| if z > b - 1e-6 { 1 } else if z < -b + 1e-6 { -1 } else { 0 }).collect()
+            traj.samples[k]
+                .zeta
+                .iter()
+                .map(|&z| {
+                    if z > b - 1e-6 {
+                        1
+                    } else if z < -b + 1e-6 {
+                        -1
+                    } else {
+                        0
+                    }
+                })
+                .collect()
         };
-        let kink = i > 0 && i + 1 < traj.samples.len() && (at_bound(i - 1) != at_bound(i) || at_bound(i) != at_bound(i + 1));
+        let kink = i > 0
+            && i + 1 < traj.samples.len()
+            && (at_bound(i - 1) != at_bound(i) || at_bound(i) != at_bound(i + 1));
         if i > 0 && i + 1 < traj.samples.len() && !kink {
             let (a, b) = (&traj.samples[i - 1], &traj.samples[i + 1]);
             // power = dKE/dt (central differences of ke, O(h²))
             let dke = (b.ke - a.ke) / (2.0 * h);
-            assert!((dke - x.power).abs() <= 1e-4 * peak_power, "power {} vs dKE/dt {dke} at t = {}", x.power, x.t);
+            assert!(
+                (dke - x.power).abs() <= 1e-4 * peak_power,
+                "power {} vs dKE/dt {dke} at t = {}",
+                x.power,
+                x.t
+            );
             // ddq = d(dq)/dt
             for j in 0..x.dq.len() {
                 max_ddq_err = max_ddq_err.max(((b.dq[j] - a.dq[j]) / (2.0 * h) - x.ddq[j]).abs());
             }
         }
     }
-    assert!(max_ddq_err <= 1e-3 * peak_ddq, "ddq vs finite differences of dq: {max_ddq_err:e} (peak {peak_ddq:e})");
+    assert!(
+        max_ddq_err <= 1e-3 * peak_ddq,
+        "ddq vs finite differences of dq: {max_ddq_err:e} (peak {peak_ddq:e})"
+    );
 }
 
 #[test]
@@ -114,7 +148,11 @@ fn paper_figures_match_the_reference_table() {
     let local = plan(&sc, "local").summary;
     let check = |name: &str, got: Option<f64>, want: f64, tol: f64| {
         let got = got.unwrap();
-        assert!(common::rel(got, want) <= tol, "{name}: {got} vs {want} (rel {:e})", common::rel(got, want));
+        assert!(
+            common::rel(got, want) <= tol,
+            "{name}: {got} vs {want} (rel {:e})",
+            common::rel(got, want)
+        );
     };
     // the issue's tolerances are 0.2 % (ke_integral) and 1 % (torque figures); rpl meets the
     // six-digit references to 1e-7 and ~3e-5, and is held much closer than the issue asks
@@ -181,17 +219,23 @@ fn eq_10_11_reference_end_conditions() {
     for t in [3.0f64, 11.0, 26.5] {
         let h = 1e-4;
         assert!(((q.position(t + h) - q.position(t - h)) / (2.0 * h) - q.velocity(t)).abs() < 1e-9);
-        assert!(((q.velocity(t + h) - q.velocity(t - h)) / (2.0 * h) - q.acceleration(t)).abs() < 1e-9);
+        assert!(
+            ((q.velocity(t + h) - q.velocity(t - h)) / (2.0 * h) - q.acceleration(t)).abs() < 1e-9
+        );
     }
     // tumble-derived capture velocities of the paper scenario, and the reference ends on them
     let sc = scenario("paper.toml", &[]);
     assert_eq!(sc.target.capture_velocity, vec![[-0.01, 0.0], [0.01, 0.0]]);
     let p = Problem::new(&sc);
-    let ends: Vec<(f64, f64)> = p.reference.iter().map(|r| (r.position(30.0f64), r.velocity(30.0f64))).collect();
+    let ends: Vec<(f64, f64)> =
+        p.reference.iter().map(|r| (r.position(30.0f64), r.velocity(30.0f64))).collect();
     assert_eq!(ends.len(), 4);
     let want = [(2.0, -0.01), (1.5, 0.0), (2.0, 0.01), (0.5, 0.0)];
     for (got, want) in ends.iter().zip(want) {
-        assert!((got.0 - want.0).abs() < 1e-14 && (got.1 - want.1).abs() < 1e-15, "{got:?} vs {want:?}");
+        assert!(
+            (got.0 - want.0).abs() < 1e-14 && (got.1 - want.1).abs() < 1e-15,
+            "{got:?} vs {want:?}"
+        );
     }
 }
 
@@ -244,7 +288,12 @@ fn bounded_local_keeps_zeta_within_its_bound_and_stays_consistent() {
     let sc = scenario("paper.toml", &["optimal.zeta_bound=0.02"]);
     let out = plan(&sc, "local");
     assert_eq!(out.summary.status, "ok");
-    let worst = out.trajectory.samples.iter().flat_map(|s| s.zeta.iter()).fold(0.0f64, |m, z| m.max(z.abs()));
+    let worst = out
+        .trajectory
+        .samples
+        .iter()
+        .flat_map(|s| s.zeta.iter())
+        .fold(0.0f64, |m, z| m.max(z.abs()));
     assert!(worst <= 0.02 + 1e-9 + 1e-6 * 0.02, "max |ζ̇| = {worst}");
     // the bound is active (the unbounded local plan reaches 0.055 rad/s)
     assert!(worst > 0.02 - 1e-9);

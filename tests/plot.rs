@@ -20,7 +20,9 @@ fn synthetic(phase: f64) -> Trajectory {
         .map(|i| {
             let t = horizon * i as f64 / (rows - 1) as f64;
             let w = std::f64::consts::PI / horizon;
-            let f = |k: usize, amp: f64| amp * (w * t * (1.0 + 0.2 * k as f64) + phase + k as f64).sin();
+            let f = |k: usize, amp: f64| {
+                amp * (w * t * (1.0 + 0.2 * k as f64) + phase + k as f64).sin()
+            };
             let q: Vec<f64> = (0..n).map(|k| 0.5 + f(k, 0.8)).collect();
             let dq: Vec<f64> = (0..n).map(|k| f(k + 1, 0.05)).collect();
             let power: f64 = (0..n).map(|k| f(k, 0.2) * dq[k]).sum();
@@ -31,7 +33,14 @@ fn synthetic(phase: f64) -> Trajectory {
                 ddq: (0..n).map(|k| f(k + 2, 0.01)).collect(),
                 tau: (0..n).map(|k| f(k + 3, 0.2)).collect(),
                 zeta: (0..a).map(|k| f(k + 4, 0.03)).collect(),
-                base: [0.01 * f(0, 1.0), 0.01 * f(1, 1.0), 0.0, 1e-3 * f(2, 1.0), 1e-3 * f(3, 1.0), 1e-13 * f(4, 1.0)],
+                base: [
+                    0.01 * f(0, 1.0),
+                    0.01 * f(1, 1.0),
+                    0.0,
+                    1e-3 * f(2, 1.0),
+                    1e-3 * f(3, 1.0),
+                    1e-13 * f(4, 1.0),
+                ],
                 ee: (0..a)
                     .map(|k| {
                         let sgn = if k == 0 { 1.0 } else { -1.0 };
@@ -51,11 +60,7 @@ fn synthetic(phase: f64) -> Trajectory {
             }
         })
         .collect();
-    Trajectory {
-        n_joints: n,
-        n_arms: a,
-        samples,
-    }
+    Trajectory { n_joints: n, n_arms: a, samples }
 }
 
 fn write_traj(dir: &Path, t: &Trajectory) {
@@ -77,15 +82,21 @@ fn read(p: &Path) -> String {
 
 /// The text contents of an SVG written by plotters (each `<text …>` element's content, trimmed).
 fn svg_texts(s: &str) -> Vec<String> {
-    s.split("<text").skip(1).filter_map(|t| {
-        let body = &t[t.find('>')? + 1..];
-        Some(body[..body.find("</text>")?].trim().to_string())
-    }).collect()
+    s.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim().to_string())
+        })
+        .collect()
 }
 
 /// Coloured polylines: the drawn curves and their legend samples (axis ticks are black).
 fn curves(s: &str) -> usize {
-    s.split("<polyline").skip(1).filter(|p| !p[..p.find('>').unwrap_or(p.len())].contains("stroke=\"#000000\"")).count()
+    s.split("<polyline")
+        .skip(1)
+        .filter(|p| !p[..p.find('>').unwrap_or(p.len())].contains("stroke=\"#000000\""))
+        .count()
 }
 
 /// Checks an SVG figure: well-formed enough, one coloured `<polyline` per curve and one per legend
@@ -103,12 +114,28 @@ fn check_svg(p: &Path, n_curves: usize, texts: &[&str]) {
 }
 
 fn expect_trajectory_figures(dir: &Path) {
-    check_svg(&dir.join("velocities.svg"), 4, &["t (s)", "velocity (m/s)", "ee1_vx", "ee1_vy", "ee2_vx", "ee2_vy"]);
-    check_svg(&dir.join("zeta.svg"), 4, &["t (s)", "rate (rad/s)", "zeta1", "zeta2", "ee1_rate", "ee2_rate"]);
-    check_svg(&dir.join("base_rate.svg"), 1, &["t (s)", "base rate (rad/s)", "base_rate", "1.00e-13", "0"]);
+    check_svg(
+        &dir.join("velocities.svg"),
+        4,
+        &["t (s)", "velocity (m/s)", "ee1_vx", "ee1_vy", "ee2_vx", "ee2_vy"],
+    );
+    check_svg(
+        &dir.join("zeta.svg"),
+        4,
+        &["t (s)", "rate (rad/s)", "zeta1", "zeta2", "ee1_rate", "ee2_rate"],
+    );
+    check_svg(
+        &dir.join("base_rate.svg"),
+        1,
+        &["t (s)", "base rate (rad/s)", "base_rate", "1.00e-13", "0"],
+    );
     check_svg(&dir.join("energy.svg"), 2, &["t (s)", "energy (J)", "ke", "energy"]);
     check_svg(&dir.join("power.svg"), 1, &["t (s)", "power (W)", "power"]);
-    check_svg(&dir.join("joints.svg"), 12, &["t (s)", "joint angle (rad)", "joint rate (rad/s)", "q1", "q6", "dq1", "dq6"]);
+    check_svg(
+        &dir.join("joints.svg"),
+        12,
+        &["t (s)", "joint angle (rad)", "joint rate (rad/s)", "q1", "q6", "dq1", "dq6"],
+    );
 }
 
 #[test]
@@ -139,9 +166,21 @@ fn plots_several_planners_with_comparison_figures() {
     for p in ["nominal", "local", "optimal"] {
         expect_trajectory_figures(&d.join(p));
     }
-    check_svg(&d.join("compare_ke.svg"), 3, &["kinetic energy (J)", "t (s)", "nominal", "local", "optimal"]);
-    check_svg(&d.join("compare_power.svg"), 3, &["t (s)", "power (W)", "nominal", "local", "optimal"]);
-    check_svg(&d.join("compare_energy.svg"), 3, &["t (s)", "actuator energy (J)", "nominal", "local", "optimal"]);
+    check_svg(
+        &d.join("compare_ke.svg"),
+        3,
+        &["kinetic energy (J)", "t (s)", "nominal", "local", "optimal"],
+    );
+    check_svg(
+        &d.join("compare_power.svg"),
+        3,
+        &["t (s)", "power (W)", "nominal", "local", "optimal"],
+    );
+    check_svg(
+        &d.join("compare_energy.svg"),
+        3,
+        &["t (s)", "actuator energy (J)", "nominal", "local", "optimal"],
+    );
     // planners in their usual order in the legend
     let texts = svg_texts(&read(&d.join("compare_ke.svg")));
     let at = |name: &str| texts.iter().position(|t| t == name).unwrap();
@@ -189,14 +228,14 @@ fn a_folder_without_trajectories_is_bad_input() {
 fn the_command_and_binary_plot() {
     let d = fresh("cmd");
     write_traj(&d, &synthetic(0.0));
-    let cfg = PlotConfig {
-        dir: d.clone(),
-        format: PlotFormat::Svg,
-        verbosity: Verbosity::Quiet,
-    };
+    let cfg = PlotConfig { dir: d.clone(), format: PlotFormat::Svg, verbosity: Verbosity::Quiet };
     rpl::commands::plot::run(&cfg).unwrap();
     assert!(d.join("joints.svg").exists());
-    let out = Command::new(env!("CARGO_BIN_EXE_rpl")).args(["plot", "--format", "png"]).arg(&d).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_rpl"))
+        .args(["plot", "--format", "png"])
+        .arg(&d)
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(String::from_utf8_lossy(&out.stdout).contains("velocities.png"));
     assert!(String::from_utf8_lossy(&out.stderr).contains("robot.png skipped"));
@@ -222,7 +261,8 @@ fn joint_chain_follows_physics_section_1() {
     let j = joint_positions(&sc.model, &s);
     assert_eq!(j.len(), 2);
     assert_eq!(j[0].len(), 4);
-    let close = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12;
+    let close =
+        |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).abs() < 1e-12 && (p[1] - q[1]).abs() < 1e-12;
     assert!(close(j[0][0], [0.5, 2.5]), "{:?}", j[0]);
     assert!(close(j[0][1], [0.5, 3.5]), "{:?}", j[0]); // link 1 along φ0 = 90°
     assert!(close(j[0][2], [-0.5, 3.5]), "{:?}", j[0]); // link 2 at 180°
@@ -247,7 +287,23 @@ fn robot_figure_draws_base_arms_paths_and_target() {
     let path = d.join("robot.svg");
     robot_figure(&sc, &t, &path, PlotFormat::Svg).unwrap();
     // 2 base squares + 2 arms × 2 poses + 2 end-effector paths = 8 curves
-    check_svg(&path, 8, &["x (m)", "y (m)", "base t=0", "base t=30", "arm1 t=0", "arm2 t=30", "ee1 path", "ee2 path", "arm1 joints", "target centre", "grapple points"]);
+    check_svg(
+        &path,
+        8,
+        &[
+            "x (m)",
+            "y (m)",
+            "base t=0",
+            "base t=30",
+            "arm1 t=0",
+            "arm2 t=30",
+            "ee1 path",
+            "ee2 path",
+            "arm1 joints",
+            "target centre",
+            "grapple points",
+        ],
+    );
     let s = read(&path);
     // joint markers: 2 arms × 4 joints × 2 poses + 2 legend samples
     assert_eq!(s.matches("<circle").count(), 2 * 4 * 2 + 2);
@@ -278,19 +334,41 @@ fn plots_the_paper_scenario_planned_by_rpl() {
     for p in ["nominal", "local", "optimal"] {
         let dir = d.join(p);
         check_svg(&dir.join("velocities.svg"), 4, &["t (s)", "velocity (m/s)", "ee1_vx", "ee2_vy"]);
-        check_svg(&dir.join("zeta.svg"), 4, &["t (s)", "rate (rad/s)", "zeta1", "zeta2", "ee1_rate", "ee2_rate"]);
+        check_svg(
+            &dir.join("zeta.svg"),
+            4,
+            &["t (s)", "rate (rad/s)", "zeta1", "zeta2", "ee1_rate", "ee2_rate"],
+        );
         check_svg(&dir.join("base_rate.svg"), 1, &["t (s)", "base rate (rad/s)", "base_rate"]);
         check_svg(&dir.join("energy.svg"), 2, &["t (s)", "energy (J)", "ke", "energy"]);
         check_svg(&dir.join("power.svg"), 1, &["t (s)", "power (W)", "power"]);
-        check_svg(&dir.join("joints.svg"), 12, &["joint angle (rad)", "joint rate (rad/s)", "q1", "dq6"]);
+        check_svg(
+            &dir.join("joints.svg"),
+            12,
+            &["joint angle (rad)", "joint rate (rad/s)", "q1", "dq6"],
+        );
         // Fig. 1: base, both arms at t = 0 and at capture, both end-effector paths
         check_svg(
             &dir.join("robot.svg"),
             8,
-            &["x (m)", "y (m)", "base t=0", "arm1 t=30", "arm2 t=0", "ee1 path", "ee2 path", "grapple points", "target centre"],
+            &[
+                "x (m)",
+                "y (m)",
+                "base t=0",
+                "arm1 t=30",
+                "arm2 t=0",
+                "ee1 path",
+                "ee2 path",
+                "grapple points",
+                "target centre",
+            ],
         );
     }
     check_svg(&d.join("compare_ke.svg"), 3, &["kinetic energy (J)", "nominal", "local", "optimal"]);
     check_svg(&d.join("compare_power.svg"), 3, &["power (W)", "nominal", "local", "optimal"]);
-    check_svg(&d.join("compare_energy.svg"), 3, &["actuator energy (J)", "nominal", "local", "optimal"]);
+    check_svg(
+        &d.join("compare_energy.svg"),
+        3,
+        &["actuator energy (J)", "nominal", "local", "optimal"],
+    );
 }

@@ -105,12 +105,8 @@ fn arm_spec() -> impl Strategy<Value = ArmSpec> {
             -std::f64::consts::PI..std::f64::consts::PI,
             prop_oneof![3 => Just(None), 1 => (160.0..179.0f64).prop_map(Some)],
         )
-            .prop_map(|(links, angles_deg, reach_fraction, direction, limit_deg)| ArmSpec {
-                links,
-                angles_deg,
-                reach_fraction,
-                direction,
-                limit_deg,
+            .prop_map(|(links, angles_deg, reach_fraction, direction, limit_deg)| {
+                ArmSpec { links, angles_deg, reach_fraction, direction, limit_deg }
             })
     })
 }
@@ -118,7 +114,12 @@ fn arm_spec() -> impl Strategy<Value = ArmSpec> {
 fn scenario_spec() -> impl Strategy<Value = ScenarioSpec> {
     (1..=4usize).prop_flat_map(|a| {
         (
-            (log_uniform(50.0, 5000.0), 0.5..3.0f64, [-1.0..1.0f64, -1.0..1.0f64], -180.0..180.0f64),
+            (
+                log_uniform(50.0, 5000.0),
+                0.5..3.0f64,
+                [-1.0..1.0f64, -1.0..1.0f64],
+                -180.0..180.0f64,
+            ),
             (0.3..1.5f64, -std::f64::consts::PI..std::f64::consts::PI),
             vec(arm_spec(), a),
             ([-1.0..1.0f64, -1.0..1.0f64], -0.05..0.05f64),
@@ -182,7 +183,8 @@ impl ScenarioSpec {
             s += &format!("mount_angle_deg = {}\n", f(phi.to_degrees()));
             s += &format!("joint_angles_deg = {}\n", list(&arm.angles_deg));
             if let Some(lim) = arm.limit_deg {
-                let pairs: Vec<String> = arm.links.iter().map(|_| format!("[{}, {}]", f(-lim), f(lim))).collect();
+                let pairs: Vec<String> =
+                    arm.links.iter().map(|_| format!("[{}, {}]", f(-lim), f(lim))).collect();
                 s += &format!("joint_limits_deg = [{}]\n", pairs.join(", "));
             }
             s += "links = [\n";
@@ -243,7 +245,13 @@ fn all_finite(t: &Trajectory) -> Option<String> {
     for s in &t.samples {
         let scalars = [s.t, s.ke, s.power, s.energy];
         let vectors = [&s.q, &s.dq, &s.ddq, &s.tau, &s.zeta];
-        if scalars.iter().chain(vectors.iter().flat_map(|v| v.iter())).chain(s.base.iter()).chain(s.ee.iter().flatten()).any(|x| !x.is_finite()) {
+        if scalars
+            .iter()
+            .chain(vectors.iter().flat_map(|v| v.iter()))
+            .chain(s.base.iter())
+            .chain(s.ee.iter().flatten())
+            .any(|x| !x.is_finite())
+        {
             return Some(format!("non-finite value in the sample at t = {}", s.t));
         }
     }
@@ -262,26 +270,37 @@ fn check_planner(scenario: &Scenario, name: &str) -> Result<Outcome, String> {
                 return Err(format!("{name}: unexpected status {status} for a written plan"));
             }
             if t.samples.len() != scenario.plan.samples {
-                return Err(format!("{name}: {} samples, expected {}", t.samples.len(), scenario.plan.samples));
+                return Err(format!(
+                    "{name}: {} samples, expected {}",
+                    t.samples.len(),
+                    scenario.plan.samples
+                ));
             }
             if let Some(e) = all_finite(t) {
                 return Err(format!("{name}: {e}"));
             }
             let last = t.samples.last().expect("at least 2 samples");
             if t.samples[0].t != 0.0 || last.t != scenario.plan.horizon {
-                return Err(format!("{name}: samples span {} … {}, expected 0 … {}", t.samples[0].t, last.t, scenario.plan.horizon));
+                return Err(format!(
+                    "{name}: samples span {} … {}, expected 0 … {}",
+                    t.samples[0].t, last.t, scenario.plan.horizon
+                ));
             }
-            let peak_rate = t.samples.iter().flat_map(|s| s.dq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+            let peak_rate =
+                t.samples.iter().flat_map(|s| s.dq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
             let max_base_rate = t.samples.iter().fold(0.0f64, |m, s| m.max(s.base[5].abs()));
             if max_base_rate > BASE_RATE_TOL * peak_rate.max(1.0) {
-                return Err(format!("{name}: not reactionless: max |base_rate| = {max_base_rate:e} (peak joint rate {peak_rate:e})"));
+                return Err(format!(
+                    "{name}: not reactionless: max |base_rate| = {max_base_rate:e} (peak joint rate {peak_rate:e})"
+                ));
             }
             let mut capture = 0.0f64;
             for (k, ee) in last.ee.iter().enumerate() {
                 let g = scenario.target.grapple[k];
                 capture = capture.max((ee[0] - g[0]).hypot(ee[1] - g[1]));
             }
-            rpl::output::csv_io::trajectory_bytes(t).map_err(|e| format!("{name}: the plan cannot be written: {e}"))?;
+            rpl::output::csv_io::trajectory_bytes(t)
+                .map_err(|e| format!("{name}: the plan cannot be written: {e}"))?;
             rpl::output::csv_io::summary_bytes(std::slice::from_ref(&out.summary))
                 .map_err(|e| format!("{name}: the summary cannot be written: {e}"))?;
             if capture > CAPTURE_TOL {
@@ -289,19 +308,27 @@ fn check_planner(scenario: &Scenario, name: &str) -> Result<Outcome, String> {
             }
             Ok(Outcome::Plan(status))
         }
-        Err(e) if e.is_bad_input() => Err(format!("{name}: a valid scenario was refused as bad input: {e}")),
+        Err(e) if e.is_bad_input() => {
+            Err(format!("{name}: a valid scenario was refused as bad input: {e}"))
+        }
         Err(e @ Error::Singular { .. }) => {
             let Error::Singular { t, ref detail, .. } = e else { unreachable!() };
             if !(t.is_finite() && (0.0..=scenario.plan.horizon).contains(&t)) {
                 return Err(format!("{name}: singularity reported at t = {t}, outside [0, T]"));
             }
             // the reason is either a measure below its threshold or a crossing between steps
-            if !(detail.contains("is below plan.") || detail.contains("changed sign") || detail.contains("exactly singular") || detail.contains("vanished")) {
+            if !(detail.contains("is below plan.")
+                || detail.contains("changed sign")
+                || detail.contains("exactly singular")
+                || detail.contains("vanished"))
+            {
                 return Err(format!("{name}: singularity reported without a reason: {detail}"));
             }
             Ok(Outcome::Failed(e.status().expect("a singularity has a status").to_string()))
         }
-        Err(e @ Error::Failed { .. }) => Ok(Outcome::Failed(e.status().expect("Failed has a status").to_string())),
+        Err(e @ Error::Failed { .. }) => {
+            Ok(Outcome::Failed(e.status().expect("Failed has a status").to_string()))
+        }
         Err(e) => Err(format!("{name}: unexpected error {e:?}")),
     }
 }
@@ -403,11 +430,37 @@ enum Mutation {
 }
 
 const VALUES: &[&str] = &[
-    "\"x\"", "true", "[]", "[1.0, 2.0, 3.0]", "{}", "{ a = 1 }", "1979-05-27T07:32:00Z", "[[1.0, 2.0]]", "\"\"",
+    "\"x\"",
+    "true",
+    "[]",
+    "[1.0, 2.0, 3.0]",
+    "{}",
+    "{ a = 1 }",
+    "1979-05-27T07:32:00Z",
+    "[[1.0, 2.0]]",
+    "\"\"",
 ];
 const NUMBERS: &[&str] = &[
-    "1e308", "-1e308", "1e-308", "-1e-308", "-1.0", "0", "0.0", "-0.0", "nan", "+nan", "-nan", "inf", "-inf",
-    "9223372036854775807", "-9223372036854775808", "5e-324", "1.7976931348623157e308", "1e400", "2.5", "-3",
+    "1e308",
+    "-1e308",
+    "1e-308",
+    "-1e-308",
+    "-1.0",
+    "0",
+    "0.0",
+    "-0.0",
+    "nan",
+    "+nan",
+    "-nan",
+    "inf",
+    "-inf",
+    "9223372036854775807",
+    "-9223372036854775808",
+    "5e-324",
+    "1.7976931348623157e308",
+    "1e400",
+    "2.5",
+    "-3",
 ];
 
 fn mutation() -> impl Strategy<Value = Mutation> {
@@ -433,8 +486,13 @@ fn assignment_lines(text: &[u8]) -> Vec<(usize, usize)> {
         if b == b'\n' || i + 1 == text.len() {
             let end = if b == b'\n' { i } else { i + 1 };
             let line = &text[start..end];
-            let trimmed: Vec<u8> = line.iter().copied().skip_while(|c| c.is_ascii_whitespace()).collect();
-            if !trimmed.is_empty() && trimmed[0] != b'#' && trimmed[0] != b'[' && line.contains(&b'=') {
+            let trimmed: Vec<u8> =
+                line.iter().copied().skip_while(|c| c.is_ascii_whitespace()).collect();
+            if !trimmed.is_empty()
+                && trimmed[0] != b'#'
+                && trimmed[0] != b'['
+                && line.contains(&b'=')
+            {
                 out.push((start, end));
             }
             start = i + 1;
@@ -448,7 +506,10 @@ fn apply(text: &mut Vec<u8>, m: &Mutation) {
     let pick = |i: usize| lines[i % lines.len()];
     let needs_line = matches!(
         m,
-        Mutation::ReplaceValue(..) | Mutation::ReplaceNumber(..) | Mutation::DuplicateKey(_) | Mutation::RenameKey(..)
+        Mutation::ReplaceValue(..)
+            | Mutation::ReplaceNumber(..)
+            | Mutation::DuplicateKey(_)
+            | Mutation::RenameKey(..)
     );
     if needs_line && lines.is_empty() {
         return; // an earlier mutation left no `key = value` line
@@ -457,7 +518,8 @@ fn apply(text: &mut Vec<u8>, m: &Mutation) {
         Mutation::DeleteLine(i) => {
             let all: Vec<&[u8]> = text.split(|&b| b == b'\n').collect();
             let i = i % all.len();
-            let kept: Vec<&[u8]> = all.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, l)| *l).collect();
+            let kept: Vec<&[u8]> =
+                all.iter().enumerate().filter(|&(k, _)| k != i).map(|(_, l)| *l).collect();
             *text = kept.join(&b'\n');
         }
         Mutation::ReplaceValue(i, v) => {
@@ -476,7 +538,9 @@ fn apply(text: &mut Vec<u8>, m: &Mutation) {
             while k < line.len() {
                 if line[k].is_ascii_digit() || line[k] == b'-' || line[k] == b'.' {
                     let st = k;
-                    while k < line.len() && (line[k].is_ascii_alphanumeric() || b"+-.".contains(&line[k])) {
+                    while k < line.len()
+                        && (line[k].is_ascii_alphanumeric() || b"+-.".contains(&line[k]))
+                    {
                         k += 1;
                     }
                     if line[st..k].iter().any(u8::is_ascii_digit) {
@@ -509,19 +573,25 @@ fn apply(text: &mut Vec<u8>, m: &Mutation) {
         Mutation::RenameKey(i, k) => {
             let (s, e) = pick(*i);
             let eq = s + text[s..e].iter().position(|&b| b == b'=').unwrap();
-            let key_start = s + text[s..eq].iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(0);
+            let key_start =
+                s + text[s..eq].iter().position(|b| !b.is_ascii_whitespace()).unwrap_or(0);
             text.splice(key_start..eq, format!("{k} ").into_bytes());
         }
     }
 }
 
 fn paper_bytes() -> Vec<u8> {
-    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml")).expect("paper.toml")
+    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml"))
+        .expect("paper.toml")
 }
 
 /// A field that reads as a NaN or an infinity (`NaN`, `inf`, `-inf`, `infinity`, …).
 fn non_finite_field(csv_text: &str) -> Option<String> {
-    csv_text.lines().flat_map(|l| l.split(',')).find(|f| f.trim().parse::<f64>().is_ok_and(|x| !x.is_finite())).map(str::to_string)
+    csv_text
+        .lines()
+        .flat_map(|l| l.split(','))
+        .find(|f| f.trim().parse::<f64>().is_ok_and(|x| !x.is_finite()))
+        .map(str::to_string)
 }
 
 /// The first word of an `error:` message is the file or a dotted key (`arms.0.links.2.mass`).
@@ -532,7 +602,9 @@ fn names_key_or_file(stderr: &str, file: &Path) -> bool {
     }
     let word = msg.split_whitespace().next().unwrap_or("");
     !word.is_empty()
-        && word.split('.').all(|seg| !seg.is_empty() && seg.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'))
+        && word.split('.').all(|seg| {
+            !seg.is_empty() && seg.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        })
 }
 
 static MUTATION_TALLY: Mutex<BTreeMap<String, usize>> = Mutex::new(BTreeMap::new());

@@ -7,9 +7,7 @@ use rpl::Error;
 use rpl::scenario::{self, Override, Scenario};
 
 fn scenario_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join(format!("{name}.toml"))
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(format!("{name}.toml"))
 }
 
 fn paper_text() -> String {
@@ -17,9 +15,7 @@ fn paper_text() -> String {
 }
 
 fn sets(list: &[&str]) -> Vec<Override> {
-    list.iter()
-        .map(|s| Override::parse(s).expect("test override parses"))
-        .collect()
+    list.iter().map(|s| Override::parse(s).expect("test override parses")).collect()
 }
 
 fn parse(text: &str, overrides: &[Override]) -> rpl::Result<Scenario> {
@@ -73,20 +69,15 @@ fn paper_scenario_has_the_exact_values() {
         assert_eq!(arm.mount_angle, 0.0);
         assert_eq!(arm.links.len(), 3);
         for link in &arm.links {
-            assert_eq!(
-                (link.mass, link.length, link.inertia, link.com),
-                (10.0, 1.0, 1.05, 0.5)
-            );
+            assert_eq!((link.mass, link.length, link.inertia, link.com), (10.0, 1.0, 1.05, 0.5));
         }
     }
     assert_eq!(s.model.arms[0].name, "arm1");
     assert_eq!(s.model.arms[1].name, "arm2");
     assert_eq!(s.initial.base_position, [0.0, 0.0]);
     assert_eq!(s.initial.base_attitude, 0.0);
-    let expected: Vec<f64> = [80.0f64, -30.0, -30.0, -100.0, 60.0, 100.0]
-        .iter()
-        .map(|d| d.to_radians())
-        .collect();
+    let expected: Vec<f64> =
+        [80.0f64, -30.0, -30.0, -100.0, 60.0, 100.0].iter().map(|d| d.to_radians()).collect();
     assert_eq!(s.initial.joint_angles, expected);
     assert!((s.initial.joint_angles[0] - 80.0 * std::f64::consts::PI / 180.0).abs() < 1e-15);
     assert_eq!(s.joint_limits, vec![None; 6]);
@@ -95,14 +86,8 @@ fn paper_scenario_has_the_exact_values() {
     assert_eq!(s.target.grapple, vec![[2.0, 1.5], [2.0, 0.5]]);
     let v = &s.target.capture_velocity;
     assert_eq!(v.len(), 2);
-    assert!(
-        (v[0][0] + 0.01).abs() < 1e-15 && v[0][1].abs() < 1e-15,
-        "{v:?}"
-    );
-    assert!(
-        (v[1][0] - 0.01).abs() < 1e-15 && v[1][1].abs() < 1e-15,
-        "{v:?}"
-    );
+    assert!((v[0][0] + 0.01).abs() < 1e-15 && v[0][1].abs() < 1e-15, "{v:?}");
+    assert!((v[1][0] - 0.01).abs() < 1e-15 && v[1][1].abs() < 1e-15, "{v:?}");
     assert_eq!(s.plan.horizon, 30.0);
     assert_eq!(s.plan.samples, 3001);
     assert_eq!(s.plan.zeta, vec![0.0, 0.0]);
@@ -117,12 +102,9 @@ fn paper_scenario_has_the_exact_values() {
 
 #[test]
 fn every_shipped_scenario_is_valid() {
-    for (name, arms, joints) in [
-        ("paper", 2, 6),
-        ("one_arm", 1, 3),
-        ("three_arms", 3, 9),
-        ("four_links", 2, 7),
-    ] {
+    for (name, arms, joints) in
+        [("paper", 2, 6), ("one_arm", 1, 3), ("three_arms", 3, 9), ("four_links", 2, 7)]
+    {
         let s = scenario::load(&scenario_path(name), &[])
             .unwrap_or_else(|e| panic!("scenarios/{name}.toml: {e}"));
         assert_eq!(s.name, name);
@@ -161,11 +143,7 @@ fn defaults_fill_every_optional_key() {
     assert_eq!(s.plan.dependent_threshold, rpl::scenario::DEFAULT_DEPENDENT_THRESHOLD);
     assert_eq!(s.plan.zeta_law_threshold, 1e-3);
     assert_eq!(
-        (
-            s.plan.jacobian_threshold,
-            s.plan.dependent_threshold,
-            s.plan.zeta_law_threshold
-        ),
+        (s.plan.jacobian_threshold, s.plan.dependent_threshold, s.plan.zeta_law_threshold),
         (
             scenario::DEFAULT_JACOBIAN_THRESHOLD,
             scenario::DEFAULT_DEPENDENT_THRESHOLD,
@@ -252,27 +230,15 @@ fn optional_keys_are_read_and_converted() {
 fn override_parse_splits_at_the_first_equals_sign() {
     assert_eq!(
         Override::parse("plan.horizon=25").expect("valid"),
-        Override {
-            key: "plan.horizon".into(),
-            value: "25".into()
-        }
+        Override { key: "plan.horizon".into(), value: "25".into() }
     );
     assert_eq!(
         Override::parse("description=a=b").expect("valid"),
-        Override {
-            key: "description".into(),
-            value: "a=b".into()
-        }
+        Override { key: "description".into(), value: "a=b".into() }
     );
     for (text, message) in [
-        (
-            "plan.horizon",
-            "--set \"plan.horizon\": expected KEY=VALUE (e.g. plan.horizon=25)",
-        ),
-        (
-            "=25",
-            "--set: empty KEY in KEY=VALUE (e.g. plan.horizon=25)",
-        ),
+        ("plan.horizon", "--set \"plan.horizon\": expected KEY=VALUE (e.g. plan.horizon=25)"),
+        ("=25", "--set: empty KEY in KEY=VALUE (e.g. plan.horizon=25)"),
         (
             "plan..horizon=25",
             "--set plan..horizon: KEY has an empty segment (use e.g. arms.0.links.2.mass)",
@@ -328,11 +294,8 @@ fn set_creates_a_missing_table() {
 #[test]
 fn set_takes_an_unparsable_value_as_a_bare_string() {
     let text = paper_text();
-    let s = parse(
-        &text,
-        &sets(&["name=my_run", "description=not TOML, just words"]),
-    )
-    .expect("valid");
+    let s =
+        parse(&text, &sets(&["name=my_run", "description=not TOML, just words"])).expect("valid");
     assert_eq!(s.name, "my_run");
     assert_eq!(s.description.as_deref(), Some("not TOML, just words"));
     // a quoted value is a TOML string
@@ -340,10 +303,7 @@ fn set_takes_an_unparsable_value_as_a_bare_string() {
     assert_eq!(s.model.arms[0].name, "left arm");
     // a bare string where a number is expected is a type error
     let err = parse(&text, &sets(&["plan.horizon=long"])).expect_err("invalid");
-    assert_eq!(
-        err.to_string(),
-        "plan.horizon must be a number, got a string"
-    );
+    assert_eq!(err.to_string(), "plan.horizon must be a number, got a string");
     // VALUE holding more than one TOML value stays one bare string
     let s = parse(&text, &sets(&["description=1\nplan.horizon = 5"])).expect("valid");
     assert_eq!(s.plan.horizon, 30.0);
@@ -358,14 +318,8 @@ fn set_errors_name_the_key() {
             "target.grapple.2.0=1",
             "target.grapple.2.0 index 2 is past the end of the array (length 2)",
         ),
-        (
-            "arms.5.mount=[0, 0]",
-            "arms.5.mount index 5 is past the end of the array (length 2)",
-        ),
-        (
-            "arms.0.links.3=1",
-            "arms.0.links.3 index 3 is past the end of the array (length 3)",
-        ),
+        ("arms.5.mount=[0, 0]", "arms.5.mount index 5 is past the end of the array (length 2)"),
+        ("arms.0.links.3=1", "arms.0.links.3 index 3 is past the end of the array (length 3)"),
         (
             "arms.first.mount=[0, 0]",
             "arms.first.mount cannot be set: arms is an array and `first` is not a 0-based index",
@@ -384,11 +338,7 @@ fn set_errors_name_the_key() {
 
 #[test]
 fn source_reproduces_the_effective_scenario() {
-    let overrides = sets(&[
-        "plan.horizon=25",
-        "arms.0.links.2.mass=12",
-        "optimal.degree=4",
-    ]);
+    let overrides = sets(&["plan.horizon=25", "arms.0.links.2.mass=12", "optimal.degree=4"]);
     let s = scenario::load(&scenario_path("paper"), &overrides).expect("valid");
     let again = parse(&s.source, &[]).expect("the source re-reads");
     assert_eq!(again, s);
@@ -409,10 +359,7 @@ fn read_and_encoding_errors() {
     let err = scenario::load(&missing, &[]).expect_err("missing file");
     assert!(matches!(err, Error::Read { .. }), "{err:?}");
     assert!(err.is_bad_input());
-    assert!(
-        err.to_string()
-            .starts_with(&format!("cannot read {}: ", missing.display()))
-    );
+    assert!(err.to_string().starts_with(&format!("cannot read {}: ", missing.display())));
 
     let latin1 = dir.path().join("latin1.toml");
     let mut bytes = paper_text().into_bytes();
@@ -433,10 +380,7 @@ fn read_and_encoding_errors() {
     // the file stem is the default name
     let renamed = dir.path().join("renamed.toml");
     std::fs::write(&renamed, MINIMAL).expect("write");
-    assert_eq!(
-        scenario::load(&renamed, &[]).expect("valid").name,
-        "renamed"
-    );
+    assert_eq!(scenario::load(&renamed, &[]).expect("valid").name, "renamed");
 }
 
 /// How one malformed case is made from a valid scenario.
@@ -466,11 +410,7 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             Set(&["plan.horizon=\"30\""]),
             "plan.horizon must be a number, got a string",
         ),
-        (
-            "wrong type for a table",
-            Set(&["plan=3"]),
-            "plan must be a table, got an integer",
-        ),
+        ("wrong type for a table", Set(&["plan=3"]), "plan must be a table, got an integer"),
         (
             "unknown top-level key",
             Set(&["plans.horizon=3"]),
@@ -478,13 +418,7 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         ),
         (
             "unknown nested key",
-            Text(|t| {
-                replace(
-                    t,
-                    "joint_angles_deg = [80.0",
-                    "linkz = 1\njoint_angles_deg = [80.0",
-                )
-            }),
+            Text(|t| replace(t, "joint_angles_deg = [80.0", "linkz = 1\njoint_angles_deg = [80.0")),
             "arms.0.linkz is not a known key (expected one of: name, mount, mount_angle_deg, joint_angles_deg, joint_limits_deg, links)",
         ),
         (
@@ -492,11 +426,7 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             Set(&["arms.1.links.0.colour=\"red\""]),
             "arms.1.links.0.colour is not a known key (expected one of: mass, length, inertia, com)",
         ),
-        (
-            "missing base.mass",
-            Text(|t| replace(t, "mass = 500.0\n", "")),
-            "base.mass is missing",
-        ),
+        ("missing base.mass", Text(|t| replace(t, "mass = 500.0\n", "")), "base.mass is missing"),
         (
             "missing [plan]",
             Text(|t| replace(t, "[plan]\nhorizon = 30.0\n", "[plan]\n")),
@@ -527,46 +457,22 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             Text(|t| t.replace("[[arms]]", "[[robots]]")),
             "robots is not a known key (expected one of: name, description, base, arms, target, plan, optimal)",
         ),
-        (
-            "zero mass",
-            Set(&["arms.1.links.2.mass=0"]),
-            "arms.1.links.2.mass must be > 0",
-        ),
-        (
-            "negative base mass",
-            Set(&["base.mass=-500"]),
-            "base.mass must be > 0",
-        ),
+        ("zero mass", Set(&["arms.1.links.2.mass=0"]), "arms.1.links.2.mass must be > 0"),
+        ("negative base mass", Set(&["base.mass=-500"]), "base.mass must be > 0"),
         (
             "negative length",
             Set(&["arms.0.links.1.length=-1"]),
             "arms.0.links.1.length must be > 0",
         ),
-        (
-            "zero inertia",
-            Set(&["base.inertia=0"]),
-            "base.inertia must be > 0",
-        ),
+        ("zero inertia", Set(&["base.inertia=0"]), "base.inertia must be > 0"),
         (
             "zero link inertia",
             Set(&["arms.0.links.0.inertia=0.0"]),
             "arms.0.links.0.inertia must be > 0",
         ),
-        (
-            "zero horizon",
-            Set(&["plan.horizon=0"]),
-            "plan.horizon must be > 0",
-        ),
-        (
-            "negative smoothing",
-            Set(&["optimal.smoothing=-1"]),
-            "optimal.smoothing must be > 0",
-        ),
-        (
-            "zero zeta_bound",
-            Set(&["optimal.zeta_bound=0"]),
-            "optimal.zeta_bound must be > 0",
-        ),
+        ("zero horizon", Set(&["plan.horizon=0"]), "plan.horizon must be > 0"),
+        ("negative smoothing", Set(&["optimal.smoothing=-1"]), "optimal.smoothing must be > 0"),
+        ("zero zeta_bound", Set(&["optimal.zeta_bound=0"]), "optimal.zeta_bound must be > 0"),
         (
             "negative joint_rate_limit",
             Set(&["optimal.joint_rate_limit=-0.5"]),
@@ -577,17 +483,9 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             Set(&["plan.feedback_gain=-2"]),
             "plan.feedback_gain must be ≥ 0",
         ),
-        (
-            "NaN",
-            Set(&["arms.0.links.1.length=nan"]),
-            "arms.0.links.1.length must be finite",
-        ),
+        ("NaN", Set(&["arms.0.links.1.length=nan"]), "arms.0.links.1.length must be finite"),
         ("inf", Set(&["base.mass=inf"]), "base.mass must be finite"),
-        (
-            "-inf in a point",
-            Set(&["target.center.1=-inf"]),
-            "target.center.1 must be finite",
-        ),
+        ("-inf in a point", Set(&["target.center.1=-inf"]), "target.center.1 must be finite"),
         (
             "joint count differs from link count",
             Set(&["arms.1.joint_angles_deg=[-100, 60]"]),
@@ -608,11 +506,7 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             Set(&["plan.zeta=[0, 0, 0]"]),
             "plan.zeta has 3 values but there are 2 arms",
         ),
-        (
-            "samples = 1",
-            Set(&["plan.samples=1"]),
-            "plan.samples must be an integer ≥ 2, got 1",
-        ),
+        ("samples = 1", Set(&["plan.samples=1"]), "plan.samples must be an integer ≥ 2, got 1"),
         (
             "samples = 2.5",
             Set(&["plan.samples=2.5"]),
@@ -678,13 +572,7 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         ),
         (
             "an arm with 2 links",
-            Text(|t| {
-                replace(
-                    t,
-                    "    { mass = 10.0, length = 1.0, inertia = 1.05 },\n]",
-                    "]",
-                )
-            }),
+            Text(|t| replace(t, "    { mass = 10.0, length = 1.0, inertia = 1.05 },\n]", "]")),
             "arms.0.links has 2 links but an arm needs at least 3",
         ),
         (
@@ -797,15 +685,9 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         };
         assert!(err.is_bad_input(), "{description}: {err:?}");
         if description == "TOML syntax" {
-            assert!(
-                matches!(err, Error::Syntax { .. }),
-                "{description}: {err:?}"
-            );
+            assert!(matches!(err, Error::Syntax { .. }), "{description}: {err:?}");
         } else {
-            assert!(
-                matches!(err, Error::Invalid { .. }),
-                "{description}: {err:?}"
-            );
+            assert!(matches!(err, Error::Invalid { .. }), "{description}: {err:?}");
         }
         assert_eq!(err.to_string(), expected, "{description}");
     }

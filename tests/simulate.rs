@@ -9,11 +9,13 @@ use std::time::Instant;
 
 use rpl::model::{Arm, Base, Link, Model};
 use rpl::scenario::{Initial, Scenario};
-use rpl::simulate::dynamics::{self, cholesky, inverse_dynamics_zero_momentum, mass_matrix, mass_matrix_rnea, rnea};
-use rpl::simulate::integrator::{tableau, Dop853, Dop853Settings};
-use rpl::simulate::kinematics::{n_coords, point_jacobian, Frames};
+use rpl::simulate::dynamics::{
+    self, cholesky, inverse_dynamics_zero_momentum, mass_matrix, mass_matrix_rnea, rnea,
+};
+use rpl::simulate::integrator::{Dop853, Dop853Settings, tableau};
+use rpl::simulate::kinematics::{Frames, n_coords, point_jacobian};
 use rpl::simulate::verify::Figures;
-use rpl::simulate::{integrate, simulate, simulate_scaled, SimulationSettings};
+use rpl::simulate::{SimulationSettings, integrate, simulate, simulate_scaled};
 use rpl::trajectory::{Sample, Trajectory};
 
 // ---------------------------------------------------------------- fixtures
@@ -25,8 +27,18 @@ fn link(mass: f64) -> Link {
 /// The paper's robot (docs/model.md §8), with an optional change to one link mass.
 fn paper_model_with(mass_change: Option<(usize, usize, f64)>) -> Model {
     let mut arms = vec![
-        Arm { name: "arm1".into(), mount: [0.5, 0.5], mount_angle: 0.0, links: vec![link(10.0), link(10.0), link(10.0)] },
-        Arm { name: "arm2".into(), mount: [0.5, -0.5], mount_angle: 0.0, links: vec![link(10.0), link(10.0), link(10.0)] },
+        Arm {
+            name: "arm1".into(),
+            mount: [0.5, 0.5],
+            mount_angle: 0.0,
+            links: vec![link(10.0), link(10.0), link(10.0)],
+        },
+        Arm {
+            name: "arm2".into(),
+            mount: [0.5, -0.5],
+            mount_angle: 0.0,
+            links: vec![link(10.0), link(10.0), link(10.0)],
+        },
     ];
     if let Some((k, j, m)) = mass_change {
         arms[k].links[j].mass = m;
@@ -48,9 +60,29 @@ fn odd_model() -> Model {
     Model::new(
         Base { mass: 120.0, inertia: 30.0 },
         vec![
-            Arm { name: "a".into(), mount: [0.4, 0.3], mount_angle: 0.3, links: vec![l(5.0, 0.8, 0.4, 0.3), l(3.0, 1.2, 0.5, 0.7), l(2.0, 0.5, 0.1, 0.25)] },
-            Arm { name: "b".into(), mount: [-0.5, 0.1], mount_angle: 2.5, links: vec![l(4.0, 1.0, 0.3, 0.5), l(4.0, 0.9, 0.3, 0.2), l(1.0, 0.4, 0.05, 0.4)] },
-            Arm { name: "c".into(), mount: [0.0, -0.6], mount_angle: -1.2, links: vec![l(6.0, 0.7, 0.2, 0.35), l(2.0, 0.6, 0.1, 0.0), l(2.0, 0.6, 0.1, 0.6), l(1.0, 0.3, 0.02, 0.15)] },
+            Arm {
+                name: "a".into(),
+                mount: [0.4, 0.3],
+                mount_angle: 0.3,
+                links: vec![l(5.0, 0.8, 0.4, 0.3), l(3.0, 1.2, 0.5, 0.7), l(2.0, 0.5, 0.1, 0.25)],
+            },
+            Arm {
+                name: "b".into(),
+                mount: [-0.5, 0.1],
+                mount_angle: 2.5,
+                links: vec![l(4.0, 1.0, 0.3, 0.5), l(4.0, 0.9, 0.3, 0.2), l(1.0, 0.4, 0.05, 0.4)],
+            },
+            Arm {
+                name: "c".into(),
+                mount: [0.0, -0.6],
+                mount_angle: -1.2,
+                links: vec![
+                    l(6.0, 0.7, 0.2, 0.35),
+                    l(2.0, 0.6, 0.1, 0.0),
+                    l(2.0, 0.6, 0.1, 0.6),
+                    l(1.0, 0.3, 0.02, 0.15),
+                ],
+            },
         ],
     )
 }
@@ -75,7 +107,19 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn sample(t: f64, q: Vec<f64>, dq: Vec<f64>, ddq: Vec<f64>, tau: Vec<f64>, a: usize) -> Sample {
-    Sample { t, q, dq, ddq, tau, zeta: vec![0.0; a], base: [0.0; 6], ee: vec![[0.0; 6]; a], ke: 0.0, power: 0.0, energy: 0.0 }
+    Sample {
+        t,
+        q,
+        dq,
+        ddq,
+        tau,
+        zeta: vec![0.0; a],
+        base: [0.0; 6],
+        ee: vec![[0.0; 6]; a],
+        ke: 0.0,
+        power: 0.0,
+        energy: 0.0,
+    }
 }
 
 // ---------------------------------------------------------------- integrator
@@ -137,7 +181,11 @@ fn mass_matrix_from_rnea_equals_analytic_and_is_spd() {
             let m = mass_matrix(&model, &q);
             let mr = mass_matrix_rnea(&model, &q);
             let scale = m.iter().fold(0.0f64, |s, x| s.max(x.abs()));
-            assert!(max_abs_diff(&m, &mr) < 1e-12 * scale, "RNEA columns differ: {}", max_abs_diff(&m, &mr));
+            assert!(
+                max_abs_diff(&m, &mr) < 1e-12 * scale,
+                "RNEA columns differ: {}",
+                max_abs_diff(&m, &mr)
+            );
             for r in 0..nc {
                 for c in 0..nc {
                     assert!((m[r * nc + c] - m[c * nc + r]).abs() <= 1e-14 * scale);
@@ -146,7 +194,10 @@ fn mass_matrix_from_rnea_equals_analytic_and_is_spd() {
             let mut l = m.clone();
             cholesky(&mut l, nc).expect("positive definite");
             // and the totals: M_xx = M_yy = total mass
-            assert!((m[0] - model.total_mass()).abs() < 1e-12 && (m[nc + 1] - model.total_mass()).abs() < 1e-12);
+            assert!(
+                (m[0] - model.total_mass()).abs() < 1e-12
+                    && (m[nc + 1] - model.total_mass()).abs() < 1e-12
+            );
         }
     }
 }
@@ -171,7 +222,11 @@ fn jacobians_match_finite_differences() {
             let dx = (fp.tip[k][0] - fm.tip[k][0]) / (2.0 * eps);
             let dy = (fp.tip[k][1] - fm.tip[k][1]) / (2.0 * eps);
             let dw = (fp.tip_angle[k] - fm.tip_angle[k]) / (2.0 * eps);
-            assert!((dx - jac[c]).abs() < 1e-8 && (dy - jac[nc + c]).abs() < 1e-8 && (dw - jac[2 * nc + c]).abs() < 1e-8);
+            assert!(
+                (dx - jac[c]).abs() < 1e-8
+                    && (dy - jac[nc + c]).abs() < 1e-8
+                    && (dw - jac[2 * nc + c]).abs() < 1e-8
+            );
         }
     }
 }
@@ -227,10 +282,12 @@ fn paper_initial() -> Initial {
 #[test]
 fn zero_torques_nothing_moves() {
     let model = paper_model();
-    let init = Initial { base_position: [0.3, -0.2], base_attitude: 0.4, joint_angles: paper_angles() };
+    let init =
+        Initial { base_position: [0.3, -0.2], base_attitude: 0.4, joint_angles: paper_angles() };
     let times: Vec<f64> = (0..=300).map(|i| i as f64 * 0.01).collect();
     let zero = |_t: f64, out: &mut [f64]| out.fill(0.0);
-    let sim = integrate(&model, &init, &times, &zero, &Dop853Settings::default()).expect("simulates");
+    let sim =
+        integrate(&model, &init, &times, &zero, &Dop853Settings::default()).expect("simulates");
     for s in &sim.samples {
         assert_eq!(s.q, init.joint_angles);
         assert!(s.dq.iter().all(|&x| x == 0.0));
@@ -245,26 +302,46 @@ fn random_smooth_torques_conserve_momentum_and_energy() {
     for model in [paper_model(), odd_model()] {
         let n = model.n_joints();
         let mut rng = Rng(4242);
-        let coef: Vec<[f64; 4]> = (0..n).map(|_| [rng.next(), rng.next(), rng.next(), rng.next()]).collect();
+        let coef: Vec<[f64; 4]> =
+            (0..n).map(|_| [rng.next(), rng.next(), rng.next(), rng.next()]).collect();
         let torque = move |t: f64, out: &mut [f64]| {
             for (o, c) in out.iter_mut().zip(&coef) {
-                *o = 0.5 * (c[0] * (0.7 * t + c[1]).sin() + c[2] * (1.9 * t + c[3]).cos() - c[2] * c[3].cos());
+                *o = 0.5
+                    * (c[0] * (0.7 * t + c[1]).sin() + c[2] * (1.9 * t + c[3]).cos()
+                        - c[2] * c[3].cos());
             }
         };
-        let init = Initial { base_position: [0.1, 0.2], base_attitude: -0.3, joint_angles: (0..n).map(|_| rng.next()).collect() };
+        let init = Initial {
+            base_position: [0.1, 0.2],
+            base_attitude: -0.3,
+            joint_angles: (0..n).map(|_| rng.next()).collect(),
+        };
         let times: Vec<f64> = (0..=1000).map(|i| i as f64 * 0.01).collect();
-        let sim = integrate(&model, &init, &times, &torque, &Dop853Settings::default()).expect("simulates");
+        let sim = integrate(&model, &init, &times, &torque, &Dop853Settings::default())
+            .expect("simulates");
         let ke_peak = sim.samples.iter().fold(0.0f64, |m, s| m.max(s.ke));
         let mut max_rate = 0.0f64;
         for s in &sim.samples {
-            assert!(s.angular_momentum.abs() < 1e-12 * ke_peak.max(1.0), "L = {}", s.angular_momentum);
+            assert!(
+                s.angular_momentum.abs() < 1e-12 * ke_peak.max(1.0),
+                "L = {}",
+                s.angular_momentum
+            );
             assert!(s.linear_momentum[0].hypot(s.linear_momentum[1]) < 1e-12 * ke_peak.max(1.0));
             assert!((s.work - s.ke).abs() < 1e-10 * ke_peak, "W = {} KE = {}", s.work, s.ke);
             max_rate = max_rate.max(s.base[5].abs());
         }
-        assert!(ke_peak > 1e-2 && max_rate > 1e-4, "the test must move the robot: KE {ke_peak}, ω0 {max_rate}");
+        assert!(
+            ke_peak > 1e-2 && max_rate > 1e-4,
+            "the test must move the robot: KE {ke_peak}, ω0 {max_rate}"
+        );
         // the system CoM stays put
-        let c0 = dynamics::momentum(&model, &[0.1, 0.2, -0.3].iter().copied().chain(init.joint_angles.clone()).collect::<Vec<_>>(), &vec![0.0; n_coords(&model)]).com;
+        let c0 = dynamics::momentum(
+            &model,
+            &[0.1, 0.2, -0.3].iter().copied().chain(init.joint_angles.clone()).collect::<Vec<_>>(),
+            &vec![0.0; n_coords(&model)],
+        )
+        .com;
         let last = sim.samples.last().expect("samples");
         let q: Vec<f64> = last.base[..3].iter().copied().chain(last.q.clone()).collect();
         let c1 = dynamics::momentum(&model, &q, &vec![0.0; n_coords(&model)]).com;
@@ -296,7 +373,10 @@ fn prescribed_motion_is_reproduced_and_wrong_torques_deviate() {
         inverse_dynamics_zero_momentum(&model, &q, &dq, &ddq).expect("inverse dynamics")
     };
     let deviation = |sim: &rpl::simulate::Simulation| {
-        sim.samples.iter().map(|s| max_abs_diff(&s.q, &quintic(&th0, &delta, t_end, s.t).0)).fold(0.0, f64::max)
+        sim.samples
+            .iter()
+            .map(|s| max_abs_diff(&s.q, &quintic(&th0, &delta, t_end, s.t).0))
+            .fold(0.0, f64::max)
     };
     let settings = Dop853Settings::default();
     // exact torques as a continuous function
@@ -320,7 +400,9 @@ fn prescribed_motion_is_reproduced_and_wrong_torques_deviate() {
         deviation(&integrate(&model, &init, &times, &src, &settings).expect("simulates"))
     };
     let (d100, d1k, wrong) = (sampled(100, 1.0), sampled(1000, 1.0), sampled(100, 1.01));
-    println!("prescribed motion: base turn {turn:.3e} rad; joint deviation exact {dev_exact:.3e}, 100 Hz {d100:.3e}, 1 kHz {d1k:.3e}, ×1.01 {wrong:.3e}");
+    println!(
+        "prescribed motion: base turn {turn:.3e} rad; joint deviation exact {dev_exact:.3e}, 100 Hz {d100:.3e}, 1 kHz {d1k:.3e}, ×1.01 {wrong:.3e}"
+    );
     assert!(turn > 1e-3);
     assert!(dev_exact < 1e-10, "{dev_exact:e}");
     assert!(d100 < 1e-5 && d1k < d100 / 50.0, "h² convergence: {d100:e} {d1k:e}");
@@ -352,7 +434,13 @@ fn reactionless_rate(model: &Model, theta: &[f64], u: &[f64]) -> Vec<f64> {
 /// A reactionless rest-to-rest plan of `model` from `theta0`: θ̇ = N(θ)·u0·sin²(πt/T), integrated
 /// with DOP853 at 1e-13; θ̈ = d/dt of that with a central difference of N along θ̇; torques from
 /// the free-floating inverse dynamics. Returns the plan and the end-effector positions at T.
-fn reactionless_plan(model: &Model, init: &Initial, u0: &[f64], t_end: f64, hz: usize) -> (Trajectory, Vec<[f64; 2]>) {
+fn reactionless_plan(
+    model: &Model,
+    init: &Initial,
+    u0: &[f64],
+    t_end: f64,
+    hz: usize,
+) -> (Trajectory, Vec<[f64; 2]>) {
     let n = model.n_joints();
     let a = model.n_arms();
     let u = |t: f64| -> (Vec<f64>, Vec<f64>) {
@@ -364,14 +452,17 @@ fn reactionless_plan(model: &Model, init: &Initial, u0: &[f64], t_end: f64, hz: 
         dy.copy_from_slice(&reactionless_rate(model, y, &u(t).0));
         Ok(())
     };
-    let mut stepper = Dop853::new(n, Dop853Settings { rtol: 1e-13, atol: 1e-15, ..Default::default() });
+    let mut stepper =
+        Dop853::new(n, Dop853Settings { rtol: 1e-13, atol: 1e-15, ..Default::default() });
     let mut theta = init.joint_angles.clone();
     let count = (t_end * hz as f64).round() as usize;
     let mut samples = Vec::with_capacity(count + 1);
     for i in 0..=count {
         let t = t_end * i as f64 / count as f64;
         if i > 0 {
-            stepper.integrate(&mut f, t_end * (i - 1) as f64 / count as f64, t, &mut theta).expect("integrates");
+            stepper
+                .integrate(&mut f, t_end * (i - 1) as f64 / count as f64, t, &mut theta)
+                .expect("integrates");
         }
         let (ut, dut) = u(t);
         let dq = reactionless_rate(model, &theta, &ut);
@@ -384,7 +475,8 @@ fn reactionless_plan(model: &Model, init: &Initial, u0: &[f64], t_end: f64, hz: 
         let (p, m) = (shifted(1.0), shifted(-1.0));
         let ndu = reactionless_rate(model, &theta, &dut);
         let ddq: Vec<f64> = (0..n).map(|j| (p[j] - m[j]) / (2.0 * eps) + ndu[j]).collect();
-        let tau = inverse_dynamics_zero_momentum(model, &theta, &dq, &ddq).expect("inverse dynamics");
+        let tau =
+            inverse_dynamics_zero_momentum(model, &theta, &dq, &ddq).expect("inverse dynamics");
         samples.push(sample(t, theta.clone(), dq, ddq, tau, a));
     }
     // end-effectors at T: attitude unchanged, base placed so that the system CoM stays put
@@ -430,7 +522,10 @@ fn reactionless_plans_pass_and_wrong_plans_fail() {
         let report = simulate(&sc, &plan, &settings).expect("simulates");
         let secs = start.elapsed().as_secs_f64();
         let st = report.simulation.stats;
-        println!("{hz} Hz: plan built in {built:.3} s, simulated in {secs:.3} s ({} steps, {} rejected, {} evaluations)", st.accepted, st.rejected, st.evaluations);
+        println!(
+            "{hz} Hz: plan built in {built:.3} s, simulated in {secs:.3} s ({} steps, {} rejected, {} evaluations)",
+            st.accepted, st.rejected, st.evaluations
+        );
         show(&format!("{hz} Hz correct"), &report.figures);
         show(&format!("{hz} Hz tolerance"), &report.tolerances);
         assert!(report.passed, "{}", report.failure_message());
@@ -461,7 +556,9 @@ fn reactionless_plans_pass_and_wrong_plans_fail() {
         assert!(msg.contains("max_base_rate") && msg.contains("attitude_drift"), "{msg}");
         // momentum and energy figures stay at round-off even for wrong plans
         for r in [&wrong, &heavy] {
-            assert!(r.figures.angular_momentum_drift < 1e-10 && r.figures.energy_balance_err < 1e-8);
+            assert!(
+                r.figures.angular_momentum_drift < 1e-10 && r.figures.energy_balance_err < 1e-8
+            );
         }
     }
 }
@@ -473,20 +570,30 @@ fn a_plan_that_does_not_fit_the_robot_is_bad_input() {
     let plan = Trajectory {
         n_joints: 5,
         n_arms: 2,
-        samples: (0..3).map(|i| sample(i as f64, vec![0.0; 5], vec![0.0; 5], vec![0.0; 5], vec![0.0; 5], 2)).collect(),
+        samples: (0..3)
+            .map(|i| sample(i as f64, vec![0.0; 5], vec![0.0; 5], vec![0.0; 5], vec![0.0; 5], 2))
+            .collect(),
     };
     let err = simulate(&sc, &plan, &SimulationSettings::default()).expect_err("rejected");
     assert_eq!(err.exit_code(), 2, "{err}");
     let mut plan6 = Trajectory {
         n_joints: 6,
         n_arms: 2,
-        samples: (0..3).map(|i| sample(i as f64, vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], 2)).collect(),
+        samples: (0..3)
+            .map(|i| sample(i as f64, vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], 2))
+            .collect(),
     };
     plan6.samples[2].t = 1.0;
-    assert_eq!(simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected").exit_code(), 2);
+    assert_eq!(
+        simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected").exit_code(),
+        2
+    );
     plan6.samples[2].t = 2.0;
     plan6.samples[1].tau[3] = f64::NAN;
-    assert_eq!(simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected").exit_code(), 2);
+    assert_eq!(
+        simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected").exit_code(),
+        2
+    );
 }
 
 // ---------------------------------------------------------------- files
@@ -523,14 +630,17 @@ fn outputs_have_the_documented_columns_and_round_trip() {
     assert_eq!(read, plan, "trajectory.csv must round-trip");
 
     for (scale, passed) in [(1.0, "true"), (1.01, "false")] {
-        let report = simulate_scaled(&sc, &read, scale, &SimulationSettings::default()).expect("simulates");
+        let report =
+            simulate_scaled(&sc, &read, scale, &SimulationSettings::default()).expect("simulates");
         let out = dir.path().join(format!("out{scale}"));
         rpl::output::simulation::write_simulation(&out, &report).expect("writes");
         let ver = std::fs::read_to_string(out.join("verification.csv")).expect("verification.csv");
         let mut lines = ver.lines();
         assert_eq!(
             lines.next(),
-            Some("attitude_drift,max_base_rate,angular_momentum_drift,linear_momentum_drift,energy_balance_err,capture_pos_err,max_joint_deviation,passed")
+            Some(
+                "attitude_drift,max_base_rate,angular_momentum_drift,linear_momentum_drift,energy_balance_err,capture_pos_err,max_joint_deviation,passed"
+            )
         );
         let row: Vec<&str> = lines.next().expect("one row").split(',').collect();
         assert_eq!(row.len(), 8);
@@ -543,9 +653,16 @@ fn outputs_have_the_documented_columns_and_round_trip() {
         let header = sim.lines().next().expect("header");
         assert!(header.starts_with("t,q1,q2,q3,q4,q5,q6,dq1,"), "{header}");
         assert!(header.contains(",base_x,base_y,base_angle,base_vx,base_vy,base_rate,ee1_x,ee1_y,ee1_angle,ee2_x,ee2_y,ee2_angle,"));
-        assert!(header.ends_with(",angular_momentum,linear_momentum_x,linear_momentum_y,ke,work"), "{header}");
+        assert!(
+            header.ends_with(",angular_momentum,linear_momentum_x,linear_momentum_y,ke,work"),
+            "{header}"
+        );
         assert_eq!(sim.lines().count(), plan.samples.len() + 1);
-        let leftovers: Vec<_> = std::fs::read_dir(&out).expect("dir").filter_map(|e| e.ok()).map(|e| e.file_name()).collect();
+        let leftovers: Vec<_> = std::fs::read_dir(&out)
+            .expect("dir")
+            .filter_map(|e| e.ok())
+            .map(|e| e.file_name())
+            .collect();
         assert_eq!(leftovers.len(), 2, "no temporaries left: {leftovers:?}");
     }
 }
@@ -553,12 +670,20 @@ fn outputs_have_the_documented_columns_and_round_trip() {
 #[test]
 fn reading_a_broken_trajectory_is_bad_input() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let missing = rpl::output::csv_io::read_trajectory(&dir.path().join("none.csv")).expect_err("missing file");
+    let missing = rpl::output::csv_io::read_trajectory(&dir.path().join("none.csv"))
+        .expect_err("missing file");
     assert_eq!(missing.exit_code(), 2);
     let path = dir.path().join("t.csv");
     std::fs::write(&path, "t,q1\n0,1\n").expect("write");
-    assert_eq!(rpl::output::csv_io::read_trajectory(&path).expect_err("columns missing").exit_code(), 2);
-    let plan = Trajectory { n_joints: 1, n_arms: 1, samples: vec![sample(0.0, vec![0.0], vec![0.0], vec![0.0], vec![0.0], 1)] };
+    assert_eq!(
+        rpl::output::csv_io::read_trajectory(&path).expect_err("columns missing").exit_code(),
+        2
+    );
+    let plan = Trajectory {
+        n_joints: 1,
+        n_arms: 1,
+        samples: vec![sample(0.0, vec![0.0], vec![0.0], vec![0.0], vec![0.0], 1)],
+    };
     write_trajectory_csv(&plan, &path);
     let text = std::fs::read_to_string(&path).expect("read").replace("0e0\n", "x\n");
     std::fs::write(&path, text).expect("write");

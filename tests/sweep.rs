@@ -13,17 +13,11 @@ use rpl::sweep::{self, Sweep};
 use rpl::trajectory::Summary;
 
 fn paper() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenarios")
-        .join("paper.toml")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join("paper.toml")
 }
 
 fn rpl(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rpl"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("rpl runs")
+    Command::new(env!("CARGO_BIN_EXE_rpl")).current_dir(dir).args(args).output().expect("rpl runs")
 }
 
 fn text(bytes: &[u8]) -> String {
@@ -37,29 +31,19 @@ fn code(out: &Output) -> i32 {
 /// `rpl sweep paper.toml --planner nominal --quiet ARGS…` in `dir`.
 fn sweep_cmd(dir: &Path, args: &[&str]) -> Output {
     let scenario = paper();
-    let mut all = vec![
-        "sweep",
-        scenario.to_str().expect("utf-8 path"),
-        "--planner",
-        "nominal",
-        "--quiet",
-    ];
+    let mut all =
+        vec!["sweep", scenario.to_str().expect("utf-8 path"), "--planner", "nominal", "--quiet"];
     all.extend_from_slice(args);
     rpl(dir, &all)
 }
 
 /// The table without the timing column.
 fn untimed(t: &Table) -> Table {
-    let keep: Vec<usize> = (0..t.headers.len())
-        .filter(|&i| t.headers[i] != "solve_seconds")
-        .collect();
+    let keep: Vec<usize> =
+        (0..t.headers.len()).filter(|&i| t.headers[i] != "solve_seconds").collect();
     Table {
         headers: keep.iter().map(|&i| t.headers[i].clone()).collect(),
-        rows: t
-            .rows
-            .iter()
-            .map(|r| keep.iter().map(|&i| r[i].clone()).collect())
-            .collect(),
+        rows: t.rows.iter().map(|r| keep.iter().map(|&i| r[i].clone()).collect()).collect(),
     }
 }
 
@@ -100,12 +84,7 @@ fn grid_order_jobs_and_rows_identical_to_plan() {
     }
 
     // --jobs 1 gives the same file (timings aside)
-    let out = sweep_cmd(
-        d,
-        &[
-            "--vary", HORIZON, "--vary", TUMBLE, "--jobs", "1", "--out", "one",
-        ],
-    );
+    let out = sweep_cmd(d, &["--vary", HORIZON, "--vary", TUMBLE, "--jobs", "1", "--out", "one"]);
     assert_eq!(code(&out), 0, "{}", text(&out.stderr));
     let one = read_table(&d.join("one/summary.csv")).expect("summary.csv");
     assert_eq!(untimed(&one), untimed(&two));
@@ -116,10 +95,7 @@ fn grid_order_jobs_and_rows_identical_to_plan() {
     let summary_cols = &two.headers[2..];
     for (i, row) in two.rows.iter().enumerate() {
         let dir = format!("plan{i}");
-        let (h, r) = (
-            format!("plan.horizon={}", row[0]),
-            format!("target.tumble_rate={}", row[1]),
-        );
+        let (h, r) = (format!("plan.horizon={}", row[0]), format!("target.tumble_rate={}", row[1]));
         let out = rpl(
             d,
             &[
@@ -142,11 +118,7 @@ fn grid_order_jobs_and_rows_identical_to_plan() {
         assert_eq!(plan.rows.len(), 1);
         for (k, col) in summary_cols.iter().enumerate() {
             if col != "solve_seconds" {
-                assert_eq!(
-                    row[k + 2],
-                    plan.rows[0][k],
-                    "point {i} ({h}, {r}), column {col}"
-                );
+                assert_eq!(row[k + 2], plan.rows[0][k], "point {i} ({h}, {r}), column {col}");
             }
         }
     }
@@ -161,17 +133,7 @@ fn a_failing_point_keeps_its_row_and_exits_1() {
     let tmp = tempfile::tempdir().expect("temp dir");
     let d = tmp.path();
     let grapple = format!("target.grapple.0=[2.0,1.5],{STRETCHED}");
-    let out = sweep_cmd(
-        d,
-        &[
-            "--vary",
-            &grapple,
-            "--vary",
-            "plan.horizon=20,30",
-            "--out",
-            "s",
-        ],
-    );
+    let out = sweep_cmd(d, &["--vary", &grapple, "--vary", "plan.horizon=20,30", "--out", "s"]);
     assert_eq!(code(&out), 1, "{}", text(&out.stderr));
     let err = text(&out.stderr);
     assert!(err.contains("sweep_failed"), "{err}");
@@ -200,11 +162,7 @@ fn a_failing_point_keeps_its_row_and_exits_1() {
             "capture_vel_err",
             "peak_joint_rate",
         ] {
-            assert_eq!(
-                row[t.column(col).expect("column")],
-                "",
-                "{col} of a failed point is empty"
-            );
+            assert_eq!(row[t.column(col).expect("column")], "", "{col} of a failed point is empty");
         }
     }
 }
@@ -216,31 +174,19 @@ fn bad_input_exits_2_and_writes_nothing() {
     let cases: &[(&[&str], &str)] = &[
         (&["--vary", "plan.horizon=20:40:0"], "STEP must be > 0"),
         (&["--vary", "plan.horizon=20:40:-5"], "STEP must be > 0"),
-        (
-            &["--vary", "plan.horizon=40:20:5"],
-            "START is greater than STOP",
-        ),
+        (&["--vary", "plan.horizon=40:20:5"], "START is greater than STOP"),
         (&["--vary", "plan.horizon=20:40"], "3 parts"),
         (&["--vary", "plan.horizon="], "empty list"),
-        (
-            &["--vary", "plan.horizon=20,30", "--vary", "plan.horizon=1,2"],
-            "already varied",
-        ),
+        (&["--vary", "plan.horizon=20,30", "--vary", "plan.horizon=1,2"], "already varied"),
         (&["--vary", "plan.horizon=20,-1,30"], "plan.horizon=-1"),
         (&["--vary", "plan.horizon=20", "--jobs", "0"], "--jobs"),
-        (
-            &["--vary", "target.grapple.0=[2.0,1.5],[9.0,0.5]"],
-            "sweep point 2 of 2",
-        ),
+        (&["--vary", "target.grapple.0=[2.0,1.5],[9.0,0.5]"], "sweep point 2 of 2"),
     ];
     for (args, message) in cases {
         let out = sweep_cmd(d, &[args, &["--out", "o"][..]].concat());
         let err = text(&out.stderr);
         assert_eq!(code(&out), 2, "{args:?}: {err}");
-        assert!(
-            err.contains(message),
-            "{args:?}: {err:?} should contain {message:?}"
-        );
+        assert!(err.contains(message), "{args:?}: {err:?} should contain {message:?}");
         assert!(!err.contains("panicked"), "{err}");
     }
     let scenario = paper();
@@ -256,26 +202,15 @@ fn bad_input_exits_2_and_writes_nothing() {
         ],
     );
     assert_eq!(code(&out), 2);
-    assert!(
-        text(&out.stderr).contains("one planner"),
-        "{}",
-        text(&out.stderr)
-    );
-    assert!(
-        !d.join("o").exists() && !d.join("out").exists(),
-        "bad input writes nothing"
-    );
+    assert!(text(&out.stderr).contains("one planner"), "{}", text(&out.stderr));
+    assert!(!d.join("o").exists() && !d.join("out").exists(), "bad input writes nothing");
 }
 
 #[test]
 fn range_semantics() {
     let values = |spec: &str| sweep::parse_vary(spec).expect("spec parses").values;
     let tenths = values("k=0:1:0.1");
-    assert_eq!(
-        tenths.len(),
-        11,
-        "STOP is included within 1e-9·STEP: {tenths:?}"
-    );
+    assert_eq!(tenths.len(), 11, "STOP is included within 1e-9·STEP: {tenths:?}");
     assert_eq!(tenths[0], "0.0");
     assert_eq!(tenths[10], "1.0");
     assert_eq!(
@@ -284,27 +219,16 @@ fn range_semantics() {
         "0 + 3·0.1 = 0.30000000000000004 is within the tolerance"
     );
     assert_eq!(values("k=0:0.35:0.1").len(), 4);
-    assert_eq!(
-        values("k=20:40:5"),
-        ["20", "25", "30", "35", "40"],
-        "integers stay integers"
-    );
+    assert_eq!(values("k=20:40:5"), ["20", "25", "30", "35", "40"], "integers stay integers");
     assert_eq!(
         values("k=20:40:5.0"),
         ["20.0", "25.0", "30.0", "35.0", "40.0"],
         "one float makes floats"
     );
     assert_eq!(values("k=1:10:4"), ["1", "5", "9"]);
-    assert_eq!(
-        values("k=a,\"b\",[1, 2]"),
-        ["a", "\"b\"", "[1, 2]"],
-        "lists keep their text"
-    );
+    assert_eq!(values("k=a,\"b\",[1, 2]"), ["a", "\"b\"", "[1, 2]"], "lists keep their text");
     for spec in ["k=0:1:0", "k=0:1:-0.1", "k=1:0:1"] {
-        assert!(
-            matches!(sweep::parse_vary(spec), Err(rpl::Error::Argument(_))),
-            "{spec}"
-        );
+        assert!(matches!(sweep::parse_vary(spec), Err(rpl::Error::Argument(_))), "{spec}");
         assert_eq!(rpl::Error::Argument(String::new()).exit_code(), 2);
     }
 }
@@ -313,12 +237,8 @@ fn range_semantics() {
 fn library_sweep_matches_run_planner_in_grid_order() {
     let text = std::fs::read_to_string(paper()).expect("paper.toml");
     let specs = [
-        VarySpec {
-            text: "plan.samples=201,301".into(),
-        },
-        VarySpec {
-            text: "plan.zeta.0=0.0:0.02:0.01".into(),
-        },
+        VarySpec { text: "plan.samples=201,301".into() },
+        VarySpec { text: "plan.zeta.0=0.0:0.02:0.01".into() },
     ];
     let sets = [Override::parse("plan.horizon=10").expect("override")];
     let sweep = Sweep::from_text(&text, "paper", &paper(), &sets, &specs).expect("valid sweep");
@@ -339,19 +259,16 @@ fn library_sweep_matches_run_planner_in_grid_order() {
             assert_eq!(o.values, sweep::point_values(&sweep.axes, i));
             let scenario = sweep.scenario(i).expect("valid point");
             assert_eq!(scenario.plan.horizon, 10.0, "--set applies to every point");
-            let run = rpl::commands::plan::run_planner(&scenario, PlannerKind::Nominal, &options, false)
-                .expect("plans");
+            let run =
+                rpl::commands::plan::run_planner(&scenario, PlannerKind::Nominal, &options, false)
+                    .expect("plans");
             let mut expected = run.summary;
             expected.solve_seconds = o.summary.solve_seconds;
             assert_eq!(o.summary, expected, "point {i}");
             assert_eq!(o.failure, run.failure);
         }
     }
-    assert_eq!(
-        counter.into_inner(),
-        12,
-        "progress is called once per point"
-    );
+    assert_eq!(counter.into_inner(), 12, "progress is called once per point");
 }
 
 #[test]
@@ -372,18 +289,10 @@ fn report_on_stdout_and_no_progress_bar_off_a_terminal() {
         ],
     );
     assert_eq!(code(&out), 0, "{}", text(&out.stderr));
-    assert_eq!(
-        text(&out.stderr),
-        "",
-        "stderr is not a terminal: no progress bar"
-    );
+    assert_eq!(text(&out.stderr), "", "stderr is not a terminal: no progress bar");
     let stdout = text(&out.stdout);
     assert_eq!(stdout.lines().count(), 1, "{stdout}");
     assert!(stdout.contains("2 points, 0 failed"), "{stdout}");
     let t = read_table(&tmp.path().join("s/summary.csv")).expect("summary.csv");
-    assert!(
-        t.rows
-            .iter()
-            .all(|r| r[t.column("planner").expect("planner")] == "local")
-    );
+    assert!(t.rows.iter().all(|r| r[t.column("planner").expect("planner")] == "local"));
 }

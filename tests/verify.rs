@@ -32,7 +32,11 @@ fn every_plan_at_1_khz_passes_the_strict_figures() {
         assert!(report.passed, "{name}: {}", report.failure_message());
         assert!(f.attitude_drift <= 1e-8, "{name}: attitude drift {:e}", f.attitude_drift);
         assert!(f.max_base_rate <= 1e-9, "{name}: max |ω0| {:e}", f.max_base_rate);
-        assert!(f.angular_momentum_drift <= 1e-10, "{name}: L drift {:e}", f.angular_momentum_drift);
+        assert!(
+            f.angular_momentum_drift <= 1e-10,
+            "{name}: L drift {:e}",
+            f.angular_momentum_drift
+        );
         assert!(f.capture_pos_err <= 1e-6, "{name}: capture {:e}", f.capture_pos_err);
         assert!(f.energy_balance_err <= 1e-8, "{name}: energy balance {:e}", f.energy_balance_err);
     }
@@ -48,7 +52,9 @@ fn every_plan_at_100_hz_passes_its_documented_tolerances() {
         let (f, tol) = (&report.figures, &report.tolerances);
         assert!(report.passed, "{name}: {}", report.failure_message());
         // the documented 100 Hz tolerances are no looser than the issue allows
-        assert!(tol.max_base_rate <= 5e-8 && tol.attitude_drift <= 5e-7 && tol.capture_pos_err <= 2e-5);
+        assert!(
+            tol.max_base_rate <= 5e-8 && tol.attitude_drift <= 5e-7 && tol.capture_pos_err <= 2e-5
+        );
         assert!(f.max_base_rate <= tol.max_base_rate && f.attitude_drift <= tol.attitude_drift);
     }
 }
@@ -62,12 +68,25 @@ fn simulate_catches_scaled_torques_and_a_changed_link_mass() {
     let tmp = TempDir::new().unwrap();
     let dir = tmp.path().join("nominal");
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
-    let st = rpl().arg("plan").arg(&scenario).args(["--planner", "nominal", "--quiet", "--out"]).arg(&dir).status().unwrap();
+    let st = rpl()
+        .arg("plan")
+        .arg(&scenario)
+        .args(["--planner", "nominal", "--quiet", "--out"])
+        .arg(&dir)
+        .status()
+        .unwrap();
     assert_eq!(st.code(), Some(0));
     let traj = dir.join("trajectory.csv");
 
     // the plan as written passes
-    let ok = rpl().arg("simulate").arg(&scenario).arg("--trajectory").arg(&traj).arg("--quiet").output().unwrap();
+    let ok = rpl()
+        .arg("simulate")
+        .arg(&scenario)
+        .arg("--trajectory")
+        .arg(&traj)
+        .arg("--quiet")
+        .output()
+        .unwrap();
     assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
     let v = read_table(&dir.join("verification.csv")).unwrap();
     assert_eq!(
@@ -110,7 +129,14 @@ fn simulate_catches_scaled_torques_and_a_changed_link_mass() {
     let scaled = tmp.path().join("scaled");
     std::fs::create_dir_all(&scaled).unwrap();
     std::fs::write(scaled.join("trajectory.csv"), trajectory_bytes(&plan).unwrap()).unwrap();
-    let bad = rpl().arg("simulate").arg(&scenario).arg("--trajectory").arg(scaled.join("trajectory.csv")).arg("--quiet").output().unwrap();
+    let bad = rpl()
+        .arg("simulate")
+        .arg(&scenario)
+        .arg("--trajectory")
+        .arg(scaled.join("trajectory.csv"))
+        .arg("--quiet")
+        .output()
+        .unwrap();
     assert_eq!(bad.status.code(), Some(1));
     let v = read_table(&scaled.join("verification.csv")).unwrap();
     assert_eq!(v.rows[0][7], "false");
@@ -120,7 +146,13 @@ fn simulate_catches_scaled_torques_and_a_changed_link_mass() {
 fn plan_verify_simulates_each_written_plan() {
     let tmp = TempDir::new().unwrap();
     let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
-    let out = rpl().arg("plan").arg(&scenario).args(["--verify", "--out"]).arg(tmp.path()).output().unwrap();
+    let out = rpl()
+        .arg("plan")
+        .arg(&scenario)
+        .args(["--verify", "--out"])
+        .arg(tmp.path())
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     for p in ["nominal", "local", "optimal"] {
         let v = read_table(&tmp.path().join(p).join("verification.csv")).unwrap();

@@ -9,11 +9,8 @@ use crate::output::compare::{CompareOptions, compare_paths};
 /// Runs the comparison and prints its report (the pass note is silenced by `--quiet`; the table
 /// of differences is always printed).
 pub fn run(config: &CompareConfig) -> Result<()> {
-    let opts = CompareOptions {
-        rtol: config.rtol,
-        atol: config.atol,
-        columns: config.columns.clone(),
-    };
+    let opts =
+        CompareOptions { rtol: config.rtol, atol: config.atol, columns: config.columns.clone() };
     let cmp = compare_paths(&config.golden, &config.new, &opts)?;
     match cmp.failure_message() {
         None => {
@@ -24,10 +21,7 @@ pub fn run(config: &CompareConfig) -> Result<()> {
         }
         Some(message) => {
             print!("{}", cmp.report());
-            Err(Error::Failed {
-                status: "differ".into(),
-                message,
-            })
+            Err(Error::Failed { status: "differ".into(), message })
         }
     }
 }

@@ -46,11 +46,16 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     for run in &runs {
         let sub = if single { dir.clone() } else { dir.join(run.summary.planner.as_str()) };
         match &run.output {
-            Some(out) => batch.add(sub.join("trajectory.csv"), csv_io::trajectory_bytes(&out.trajectory)?),
+            Some(out) => {
+                batch.add(sub.join("trajectory.csv"), csv_io::trajectory_bytes(&out.trajectory)?)
+            }
             None => stale.push(sub.join("trajectory.csv")),
         }
         if !single {
-            batch.add(sub.join("summary.csv"), csv_io::summary_bytes(std::slice::from_ref(&run.summary))?);
+            batch.add(
+                sub.join("summary.csv"),
+                csv_io::summary_bytes(std::slice::from_ref(&run.summary))?,
+            );
         }
     }
     let rows: Vec<Summary> = runs.iter().map(|r| r.summary.clone()).collect();
@@ -60,7 +65,8 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     for path in stale {
         // a failed planner must not leave an earlier run's plan looking current
         if path.exists() {
-            std::fs::remove_file(&path).map_err(|source| Error::Write { path: path.clone(), source })?;
+            std::fs::remove_file(&path)
+                .map_err(|source| Error::Write { path: path.clone(), source })?;
         }
     }
 
@@ -72,7 +78,9 @@ pub fn run(config: &PlanConfig) -> Result<()> {
         for run in &runs {
             if let Some(out) = &run.output {
                 let sub = if single { dir.clone() } else { dir.join(run.summary.planner.as_str()) };
-                if let Err(e) = super::simulate::verify(&scenario, &out.trajectory, &sub, config.verbosity) {
+                if let Err(e) =
+                    super::simulate::verify(&scenario, &out.trajectory, &sub, config.verbosity)
+                {
                     if e.is_bad_input() {
                         return Err(e);
                     }
@@ -93,10 +101,23 @@ fn fmt_e(x: Option<f64>) -> String {
 }
 
 fn print_summary(scenario: &Scenario, rows: &[Summary], dir: &Path) {
-    println!("scenario {} (T = {} s, {} samples)", scenario.name, csv_io::format_f64(scenario.plan.horizon), scenario.plan.samples);
+    println!(
+        "scenario {} (T = {} s, {} samples)",
+        scenario.name,
+        csv_io::format_f64(scenario.plan.horizon),
+        scenario.plan.samples
+    );
     println!(
         "{:<8} {:<18} {:>10} {:>12} {:>10} {:>10} {:>9} {:>9} {:>8}",
-        "planner", "status", "objective", "ke_integral", "energy_J", "peak_W", "max|w0|", "capture", "time_s"
+        "planner",
+        "status",
+        "objective",
+        "ke_integral",
+        "energy_J",
+        "peak_W",
+        "max|w0|",
+        "capture",
+        "time_s"
     );
     for r in rows {
         println!(

@@ -30,12 +30,7 @@ impl Console {
     /// For `rpl plan`: a spinner while each planner runs.
     pub fn new(verbosity: Verbosity) -> Console {
         let spinners = verbosity == Verbosity::Normal && std::io::stderr().is_terminal();
-        Console {
-            verbosity,
-            spinners,
-            bar: Mutex::new(None),
-            warned: Mutex::new(Vec::new()),
-        }
+        Console { verbosity, spinners, bar: Mutex::new(None), warned: Mutex::new(Vec::new()) }
     }
 
     /// For planner runs under the caller's own progress bar (`rpl sweep`): no spinners, and

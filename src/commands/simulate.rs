@@ -9,8 +9,8 @@ use crate::config::{SimulateConfig, Verbosity};
 use crate::error::Result;
 use crate::output::{csv_io, simulation};
 use crate::scenario::{self, Scenario};
-use crate::trajectory::Trajectory;
 use crate::simulate::{self, SimulationSettings};
+use crate::trajectory::Trajectory;
 
 pub fn run(config: &SimulateConfig) -> Result<()> {
     let scenario = scenario::load(&config.scenario, &config.overrides)?;
@@ -24,7 +24,12 @@ pub fn run(config: &SimulateConfig) -> Result<()> {
 
 /// Simulates `plan`, writes `dir/simulation.csv` and `dir/verification.csv`, prints the checks
 /// (unless quiet) and fails when one does not pass. `rpl plan --verify` calls this on each plan.
-pub fn verify(scenario: &Scenario, plan: &Trajectory, dir: &Path, verbosity: Verbosity) -> Result<()> {
+pub fn verify(
+    scenario: &Scenario,
+    plan: &Trajectory,
+    dir: &Path,
+    verbosity: Verbosity,
+) -> Result<()> {
     let start = std::time::Instant::now();
     let report = simulate::simulate(scenario, plan, &SimulationSettings::default())?;
     let seconds = start.elapsed().as_secs_f64();

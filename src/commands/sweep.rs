@@ -41,10 +41,8 @@ pub fn run(config: &SweepConfig) -> Result<()> {
     let planner = sweep::planner_name(config.planner)?;
     let pool = sweep::thread_pool(config.jobs)?;
     let sweep = pool.install(|| Sweep::load(&config.scenario, &config.overrides, &config.vary))?;
-    let dir = config
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("out").join(&sweep.name).join("sweep"));
+    let dir =
+        config.out.clone().unwrap_or_else(|| Path::new("out").join(&sweep.name).join("sweep"));
 
     let bar = progress_bar(sweep.len as u64, config.verbosity);
     let options = PlanOptions::observed(Arc::new(Console::under(bar.clone(), config.verbosity)));
@@ -56,9 +54,8 @@ pub fn run(config: &SweepConfig) -> Result<()> {
     let bytes = summary_bytes(&sweep, &mut outcomes)?;
     atomic::write(&path, bytes)?;
 
-    let failed: Vec<usize> = (0..outcomes.len())
-        .filter(|&i| outcomes[i].failure.is_some())
-        .collect();
+    let failed: Vec<usize> =
+        (0..outcomes.len()).filter(|&i| outcomes[i].failure.is_some()).collect();
     if config.verbosity != Verbosity::Quiet {
         println!(
             "sweep {} ({planner}): {} points, {} failed, {} wall on {} threads; wrote {}",

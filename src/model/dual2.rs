@@ -18,7 +18,9 @@
 
 use std::fmt;
 use std::iter::{Product, Sum};
-use std::ops::{Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign};
+use std::ops::{
+    Add, AddAssign, Div, DivAssign, Mul, MulAssign, Neg, Rem, RemAssign, Sub, SubAssign,
+};
 
 use num_dual::{DualNum, DualStruct, Mappable};
 use num_traits::{FromPrimitive, Inv, Num, One, Signed, Zero};
@@ -872,7 +874,10 @@ mod tests {
     }
 
     /// Value, gradient and Hessian of `f` at `x` from n(n+1)/2 hyper-dual passes.
-    fn hyper_reference(x: &[f64], f: impl Fn(&[HyperDual64]) -> HyperDual64) -> (f64, Vec<f64>, Vec<Vec<f64>>) {
+    fn hyper_reference(
+        x: &[f64],
+        f: impl Fn(&[HyperDual64]) -> HyperDual64,
+    ) -> (f64, Vec<f64>, Vec<Vec<f64>>) {
         let n = x.len();
         let mut g = vec![0.0; n];
         let mut h = vec![vec![0.0; n]; n];
@@ -880,7 +885,14 @@ mod tests {
         for i in 0..n {
             for j in i..n {
                 let hd: Vec<HyperDual64> = (0..n)
-                    .map(|q| HyperDual64::new(x[q], if q == i { 1.0 } else { 0.0 }, if q == j { 1.0 } else { 0.0 }, 0.0))
+                    .map(|q| {
+                        HyperDual64::new(
+                            x[q],
+                            if q == i { 1.0 } else { 0.0 },
+                            if q == j { 1.0 } else { 0.0 },
+                            0.0,
+                        )
+                    })
                     .collect();
                 let v = f(&hd);
                 re = v.re;
@@ -901,7 +913,8 @@ mod tests {
         hd: impl Fn(&[HyperDual64]) -> HyperDual64,
     ) {
         assert_eq!(x.len(), N);
-        let vars: Vec<Dual2Sym<N, H>> = x.iter().enumerate().map(|(i, &v)| Dual2Sym::variable(v, i)).collect();
+        let vars: Vec<Dual2Sym<N, H>> =
+            x.iter().enumerate().map(|(i, &v)| Dual2Sym::variable(v, i)).collect();
         let v = d2(&vars);
         let (re, g, h) = hyper_reference(x, hd);
         assert!(close(v.re, re, tol, 0.0), "{name}: value {} vs {re}", v.re);
@@ -912,7 +925,12 @@ mod tests {
         let hmax = h.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
         for i in 0..N {
             for j in 0..N {
-                assert!(close(v.hess(i, j), h[i][j], tol, 1e-3 * hmax), "{name}: h[{i}][{j}] {} vs {}", v.hess(i, j), h[i][j]);
+                assert!(
+                    close(v.hess(i, j), h[i][j], tol, 1e-3 * hmax),
+                    "{name}: h[{i}][{j}] {} vs {}",
+                    v.hess(i, j),
+                    h[i][j]
+                );
             }
         }
         // not vacuous: something of second order is there
@@ -929,7 +947,9 @@ mod tests {
             2 => (a + 2.0) * (b - 3.0) - (c * 1.5) / 0.7 + a * c,
             3 => -(a * b) + (-c) * a,
             4 => (a * b + c).recip() + (a + c).inv(),
-            5 => a.powi(3) * b + (a + b).powi(-2) + c.powi(2) * a + c.powi(1) * b + b.powi(0) * a * c,
+            5 => {
+                a.powi(3) * b + (a + b).powi(-2) + c.powi(2) * a + c.powi(1) * b + b.powi(0) * a * c
+            }
             6 => (a * b).powf(2.5) + c.powf(-0.5) * a + (a + c).powf(2.0) * b + c.powf(1.0) * a,
             7 => (a * a + b * b + c).sqrt() * c,
             8 => (a * b).sin() + (b - c).cos() * a,
@@ -940,10 +960,21 @@ mod tests {
             10 => (a * b * 0.3).tan() + c.tan() * a,
             11 => (a * b).atan2(c + a) + c.atan2(-b) * a,
             12 => (a * b - c).exp() + (a * 0.1).exp2() * c + (b * c * 0.2).exp_m1(),
-            13 => (a * b + c).ln() + c.log(3.0) * a + b.log2() * c + (a * c).log10() + (b * 0.5).ln_1p() * a,
+            13 => {
+                (a * b + c).ln()
+                    + c.log(3.0) * a
+                    + b.log2() * c
+                    + (a * c).log10()
+                    + (b * 0.5).ln_1p() * a
+            }
             14 => (a - b).abs() * c + (b - a).abs() * a * b + (c * a).abs(),
             15 => a.mul_add(b, c) * c + b.mul_add(a * c, a),
-            16 => (a * b).cbrt() + (a * 0.3 * c).asin() * b + (b * 0.2 * c).acos() * a + (a * c).atan(),
+            16 => {
+                (a * b).cbrt()
+                    + (a * 0.3 * c).asin() * b
+                    + (b * 0.2 * c).acos() * a
+                    + (a * c).atan()
+            }
             17 => (a * b * 0.5).sinh() + (b * c * 0.5).cosh() * a + (a * c * 0.5).tanh() * b,
             18 => (a * b).asinh() + (b * c + 1.5).acosh() * a + (a * c * 0.4).atanh() * b,
             // j2's formula cancels ~x⁵/15 out of O(1) terms for small x, and the two types divide
@@ -962,7 +993,10 @@ mod tests {
                 v /= 7.0;
                 v
             }
-            22 => [a, b, c, a * b].iter().copied().sum::<D>() * [a, b + 1.0, c].iter().copied().product::<D>(),
+            22 => {
+                [a, b, c, a * b].iter().copied().sum::<D>()
+                    * [a, b + 1.0, c].iter().copied().product::<D>()
+            }
             23 => a.signum() * b * c + c.abs_sub(&a) * b + (-c).signum() * a * a,
             24 => {
                 // branches on comparisons of the real part, as the model code does
@@ -980,7 +1014,13 @@ mod tests {
     fn every_case_matches_hyper_dual() {
         for x in [[0.7, 1.3, 0.6], [1.1, 0.45, 0.8], [0.35, 0.9, 1.7]] {
             for k in 0..CASES {
-                check::<3, 6>(&format!("case {k} at {x:?}"), &x, 1e-13, |v| case(k, v), |v| case(k, v));
+                check::<3, 6>(
+                    &format!("case {k} at {x:?}"),
+                    &x,
+                    1e-13,
+                    |v| case(k, v),
+                    |v| case(k, v),
+                );
             }
         }
     }
@@ -1002,7 +1042,8 @@ mod tests {
     #[allow(clippy::op_ref)]
     fn f64_on_either_side() {
         type D = Dual2Sym<3, 6>;
-        let x: Vec<D> = [0.7, 1.3, 0.6].iter().enumerate().map(|(i, &v)| D::variable(v, i)).collect();
+        let x: Vec<D> =
+            [0.7, 1.3, 0.6].iter().enumerate().map(|(i, &v)| D::variable(v, i)).collect();
         let y = x[0] * x[1] + x[2].sin();
         let same = |p: D, q: D| p.re == q.re && p.g == q.g && p.h == q.h;
         assert!(same(2.5 + y, y + 2.5));
@@ -1016,7 +1057,9 @@ mod tests {
             assert!((q.h[k] - r.h[k]).abs() <= 1e-13 * r.h[k].abs().max(1e-3));
         }
         // the reference forms agree with the value forms
-        assert!(same(&y + &x[0], y + x[0]) && same(&y * x[1], y * x[1]) && same(y / &x[2], y / x[2]));
+        assert!(
+            same(&y + &x[0], y + x[0]) && same(&y * x[1], y * x[1]) && same(y / &x[2], y / x[2])
+        );
     }
 
     /// HyperDual64's `%` panics (num-dual leaves it unimplemented), so the remainder is checked
@@ -1024,7 +1067,8 @@ mod tests {
     #[test]
     fn remainder() {
         type D = Dual2Sym<3, 6>;
-        let x: Vec<D> = [0.7, 1.3, 0.6].iter().enumerate().map(|(i, &v)| D::variable(v, i)).collect();
+        let x: Vec<D> =
+            [0.7, 1.3, 0.6].iter().enumerate().map(|(i, &v)| D::variable(v, i)).collect();
         let (a, b) = (x[0] * x[1] * 3.0, x[2] + 0.1);
         let r = a % b;
         let q = (a.re / b.re).trunc();

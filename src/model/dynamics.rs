@@ -74,13 +74,16 @@ pub fn inverse_dynamics_along(
         }
     }
     // Ṁ q̇ (dual parts of Ĩ_b, Ĩ_bm and H), then ω̇0 and τ from the real parts
-    let dot_with = |part: fn(&Dual64) -> f64, v: &[f64]| dm.ibm.iter().zip(v).fold(0.0, |acc, (x, y)| acc + part(x) * y);
+    let dot_with = |part: fn(&Dual64) -> f64, v: &[f64]| {
+        dm.ibm.iter().zip(v).fold(0.0, |acc, (x, y)| acc + part(x) * y)
+    };
     let mdot_q0 = dib * omega0 + dot_with(|x| x.eps, theta_dot);
     let base_accel = -(dot_with(|x| x.re, theta_ddot) + mdot_q0) / ib;
     let tau = (0..n)
         .map(|r| {
             let row = &dm.h[r * n..(r + 1) * n];
-            let mdot_q = dm.ibm[r].eps * omega0 + row.iter().zip(theta_dot).map(|(h, v)| h.eps * v).sum::<f64>();
+            let mdot_q = dm.ibm[r].eps * omega0
+                + row.iter().zip(theta_dot).map(|(h, v)| h.eps * v).sum::<f64>();
             let h_ddot: f64 = row.iter().zip(theta_ddot).map(|(h, a)| h.re * a).sum();
             dm.ibm[r].re * base_accel + h_ddot + mdot_q - grad_t[r]
         })

@@ -11,14 +11,23 @@ use super::momentum::Inertia;
 use super::scalar::{Scalar, perp};
 
 /// J_g, 3A × n row-major; rows per arm: v_x, v_y, ω.
-pub fn generalized_jacobian<D: Scalar>(model: &Model, kin: &Kinematics<D>, inertia: &Inertia<D>) -> Vec<D> {
+pub fn generalized_jacobian<D: Scalar>(
+    model: &Model,
+    kin: &Kinematics<D>,
+    inertia: &Inertia<D>,
+) -> Vec<D> {
     let mut jg = Vec::new();
     generalized_jacobian_into(model, kin, inertia, &mut jg);
     jg
 }
 
 /// [`generalized_jacobian`] into `jg`, reusing its storage.
-pub fn generalized_jacobian_into<D: Scalar>(model: &Model, kin: &Kinematics<D>, inertia: &Inertia<D>, jg: &mut Vec<D>) {
+pub fn generalized_jacobian_into<D: Scalar>(
+    model: &Model,
+    kin: &Kinematics<D>,
+    inertia: &Inertia<D>,
+    jg: &mut Vec<D>,
+) {
     let n = model.n_joints();
     super::momentum::refill(jg, 3 * model.n_arms() * n, D::c(0.0));
     for (k, arm) in model.arms.iter().enumerate() {

@@ -34,7 +34,14 @@ impl<D: Scalar> Kinematics<D> {
     /// No bodies yet: storage for [`Kinematics::update`] to fill.
     pub fn empty() -> Kinematics<D> {
         let zero = D::c(0.0);
-        Kinematics { rho: Vec::new(), angle: Vec::new(), joint: Vec::new(), ee: Vec::new(), ee_angle: Vec::new(), rho_c: [zero, zero] }
+        Kinematics {
+            rho: Vec::new(),
+            angle: Vec::new(),
+            joint: Vec::new(),
+            ee: Vec::new(),
+            ee_angle: Vec::new(),
+            rho_c: [zero, zero],
+        }
     }
 
     /// Recomputes the kinematics at (`phi0`, `theta`) in place, reusing the storage (the values

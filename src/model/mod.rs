@@ -60,14 +60,7 @@ impl Model {
             n += arm.links.len();
             total_mass += arm.links.iter().map(|l| l.mass).sum::<f64>();
         }
-        Model {
-            base,
-            arms,
-            offsets,
-            starts,
-            n_joints: n,
-            total_mass,
-        }
+        Model { base, arms, offsets, starts, n_joints: n, total_mass }
     }
 
     /// n = Σ n_k, the length of θ.

@@ -91,7 +91,8 @@ impl<D: Scalar> Inertia<D> {
         }
         for row in (0..n).filter(|_| with_h) {
             for col in row..n {
-                let v = h[row * n + col] - (jc[row][0] * jc[col][0] + jc[row][1] * jc[col][1]) * m_total;
+                let v = h[row * n + col]
+                    - (jc[row][0] * jc[col][0] + jc[row][1] * jc[col][1]) * m_total;
                 h[row * n + col] = v;
                 h[col * n + row] = v;
             }

@@ -53,11 +53,7 @@ pub struct CompareOptions {
 
 impl Default for CompareOptions {
     fn default() -> Self {
-        CompareOptions {
-            rtol: 1e-9,
-            atol: 1e-12,
-            columns: None,
-        }
+        CompareOptions { rtol: 1e-9, atol: 1e-12, columns: None }
     }
 }
 
@@ -168,7 +164,8 @@ impl Comparison {
                 format_f64(self.atol)
             );
         }
-        let header = ["file", "column", "differ", "max_abs_diff", "max_rel_diff", "where", "golden", "new"];
+        let header =
+            ["file", "column", "differ", "max_abs_diff", "max_rel_diff", "where", "golden", "new"];
         let mut rows: Vec<[String; 8]> = Vec::new();
         for f in &self.files {
             for d in &f.diffs {
@@ -192,11 +189,8 @@ impl Comparison {
         }
         let mut out = String::new();
         let mut line = |cells: &[String]| {
-            let parts: Vec<String> = cells
-                .iter()
-                .zip(width)
-                .map(|(c, w)| format!("{c:<w$}"))
-                .collect();
+            let parts: Vec<String> =
+                cells.iter().zip(width).map(|(c, w)| format!("{c:<w$}")).collect();
             let _ = writeln!(out, "{}", parts.join("  ").trim_end());
         };
         line(&header.map(String::from));
@@ -209,11 +203,8 @@ impl Comparison {
     /// The one-line failure reason, when some value differs: counts, tolerances, and the first
     /// differing value (file, column, row and both values).
     pub fn failure_message(&self) -> Option<String> {
-        let (file, d) = self
-            .files
-            .iter()
-            .flat_map(|f| f.diffs.iter().map(move |d| (f, d)))
-            .next()?;
+        let (file, d) =
+            self.files.iter().flat_map(|f| f.diffs.iter().map(move |d| (f, d))).next()?;
         Some(format!(
             "{} values in {} columns differ beyond rtol={}, atol={}: first {}: column {}, {}: golden {}, new {}",
             self.differing_values(),
@@ -276,13 +267,12 @@ pub fn compare_paths(golden: &Path, new: &Path, opts: &CompareOptions) -> Result
         } else {
             format!("any compared file under {}", golden.display())
         };
-        return Err(Error::invalid(c.as_str(), format!("(named in --columns) is not a column of {where_}")));
+        return Err(Error::invalid(
+            c.as_str(),
+            format!("(named in --columns) is not a column of {where_}"),
+        ));
     }
-    Ok(Comparison {
-        rtol: opts.rtol,
-        atol: opts.atol,
-        files,
-    })
+    Ok(Comparison { rtol: opts.rtol, atol: opts.atol, files })
 }
 
 /// Every compared file name under `golden`, recursively, paired with its path under `new`.
@@ -315,15 +305,10 @@ fn folder_pairs(golden: &Path, new: &Path) -> Result<Vec<(PathBuf, PathBuf)>> {
 }
 
 fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
-    let rd = std::fs::read_dir(dir).map_err(|source| Error::Read {
-        path: dir.to_path_buf(),
-        source,
-    })?;
+    let rd =
+        std::fs::read_dir(dir).map_err(|source| Error::Read { path: dir.to_path_buf(), source })?;
     for entry in rd {
-        let entry = entry.map_err(|source| Error::Read {
-            path: dir.to_path_buf(),
-            source,
-        })?;
+        let entry = entry.map_err(|source| Error::Read { path: dir.to_path_buf(), source })?;
         let p = entry.path();
         if p.is_dir() {
             walk(&p, out)?;
@@ -339,7 +324,11 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 }
 
 /// Compares one GOLDEN file with one NEW file. Also returns which `--columns` names GOLDEN has.
-pub fn compare_files(golden: &Path, new: &Path, opts: &CompareOptions) -> Result<(FileComparison, Vec<String>)> {
+pub fn compare_files(
+    golden: &Path,
+    new: &Path,
+    opts: &CompareOptions,
+) -> Result<(FileComparison, Vec<String>)> {
     let g = read_table(golden)?;
     let n = read_table(new)?;
     compare_tables(golden, &g, new, &n, opts)
@@ -435,7 +424,11 @@ fn compare_tables(
         let ni = n.column(c).ok_or_else(|| {
             Error::invalid(
                 c.as_str(),
-                format!("is a column of GOLDEN {} but missing in NEW {}", gpath.display(), npath.display()),
+                format!(
+                    "is a column of GOLDEN {} but missing in NEW {}",
+                    gpath.display(),
+                    npath.display()
+                ),
             )
         })?;
         index.push((gi, ni));
@@ -444,7 +437,12 @@ fn compare_tables(
     if g.rows.len() != n.rows.len() {
         return Err(Error::Syntax {
             path: npath.to_path_buf(),
-            message: format!("has {} data rows, GOLDEN {} has {}", n.rows.len(), gpath.display(), g.rows.len()),
+            message: format!(
+                "has {} data rows, GOLDEN {} has {}",
+                n.rows.len(),
+                gpath.display(),
+                g.rows.len()
+            ),
         });
     }
     // Row alignment: for each GOLDEN row, its NEW row and its label.
@@ -510,7 +508,13 @@ fn compare_tables(
                 && y.is_finite()
             {
                 let a = (y - x).abs();
-                let r = if a == 0.0 { 0.0 } else if x == 0.0 { f64::INFINITY } else { a / x.abs() };
+                let r = if a == 0.0 {
+                    0.0
+                } else if x == 0.0 {
+                    f64::INFINITY
+                } else {
+                    a / x.abs()
+                };
                 max_abs = if max_abs.is_nan() { a } else { max_abs.max(a) };
                 max_rel = if max_rel.is_nan() { r } else { max_rel.max(r) };
             }
@@ -538,14 +542,7 @@ fn compare_tables(
             }
         }
         if let (Some(first), Some(worst)) = (first, worst) {
-            diffs.push(ColumnDiff {
-                column: c.clone(),
-                count,
-                max_abs,
-                max_rel,
-                first,
-                worst,
-            });
+            diffs.push(ColumnDiff { column: c.clone(), count, max_abs, max_rel, first, worst });
         }
     }
     Ok((

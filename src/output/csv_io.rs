@@ -49,10 +49,7 @@ fn numerical(message: String) -> Error {
 }
 
 fn in_memory(e: csv::Error) -> Error {
-    Error::Write {
-        path: PathBuf::from("<memory>"),
-        source: std::io::Error::other(e.to_string()),
-    }
+    Error::Write { path: PathBuf::from("<memory>"), source: std::io::Error::other(e.to_string()) }
 }
 
 fn finish(w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
@@ -99,7 +96,11 @@ pub fn trajectory_bytes(t: &Trajectory) -> Result<Vec<u8>> {
         let mut record = Vec::with_capacity(values.len());
         for (col, &x) in columns.iter().zip(&values) {
             if !x.is_finite() {
-                return Err(numerical(format!("trajectory column {col} is {x} at t = {} (row {})", s.t, i + 1)));
+                return Err(numerical(format!(
+                    "trajectory column {col} is {x} at t = {} (row {})",
+                    s.t,
+                    i + 1
+                )));
             }
             record.push(format_f64(x));
         }
@@ -137,7 +138,9 @@ pub fn summary_record(r: &Summary) -> Result<Vec<String>> {
             Err(numerical(format!("summary column {col} of planner {} is {x}", r.planner)))
         }
     };
-    let opt = |col: &str, x: Option<f64>| -> Result<String> { x.map_or(Ok(String::new()), |x| num(col, x)) };
+    let opt = |col: &str, x: Option<f64>| -> Result<String> {
+        x.map_or(Ok(String::new()), |x| num(col, x))
+    };
     Ok(vec![
         r.scenario.clone(),
         r.planner.as_str().to_string(),
@@ -158,20 +161,14 @@ pub fn summary_record(r: &Summary) -> Result<Vec<String>> {
 }
 
 fn syntax(path: &Path, message: String) -> Error {
-    Error::Syntax {
-        path: path.to_path_buf(),
-        message,
-    }
+    Error::Syntax { path: path.to_path_buf(), message }
 }
 
 /// Maps a csv error while reading `path` to a bad-input error that names the line.
 fn read_error(path: &Path, e: csv::Error) -> Error {
     let line = e.position().map(|p| p.line());
     match e.into_kind() {
-        csv::ErrorKind::Io(source) => Error::Read {
-            path: path.to_path_buf(),
-            source,
-        },
+        csv::ErrorKind::Io(source) => Error::Read { path: path.to_path_buf(), source },
         csv::ErrorKind::Utf8 { pos, err } => syntax(
             path,
             format!(
@@ -200,17 +197,11 @@ fn read_error(path: &Path, e: csv::Error) -> Error {
 /// Reads any CSV file with a header row as text. Every row must have as many fields as the header;
 /// the header must not be empty. Surrounding whitespace is kept (compare sees fields as written).
 pub fn read_table(path: &Path) -> Result<Table> {
-    let file = std::fs::File::open(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let file = std::fs::File::open(path)
+        .map_err(|source| Error::Read { path: path.to_path_buf(), source })?;
     let mut r = csv::ReaderBuilder::new().has_headers(true).from_reader(file);
-    let headers: Vec<String> = r
-        .headers()
-        .map_err(|e| read_error(path, e))?
-        .iter()
-        .map(String::from)
-        .collect();
+    let headers: Vec<String> =
+        r.headers().map_err(|e| read_error(path, e))?.iter().map(String::from).collect();
     if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
         return Err(syntax(path, "has no header row".into()));
     }
@@ -235,7 +226,9 @@ fn count_numbered(headers: &[String], prefix: &str) -> usize {
 fn parse_field(path: &Path, line: usize, col: &str, text: &str) -> Result<f64> {
     match text.trim().parse::<f64>() {
         Ok(x) if x.is_finite() => Ok(x),
-        Ok(_) => Err(syntax(path, format!("line {line}, column {col}: `{text}` is not a finite number"))),
+        Ok(_) => {
+            Err(syntax(path, format!("line {line}, column {col}: `{text}` is not a finite number")))
+        }
         Err(_) => Err(syntax(path, format!("line {line}, column {col}: `{text}` is not a number"))),
     }
 }
@@ -255,7 +248,8 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
             .zip(&expected)
             .position(|(h, e)| h != e)
             .unwrap_or(table.headers.len().min(expected.len()));
-        let found = table.headers.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
+        let found =
+            table.headers.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
         let wanted = expected.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
         return Err(syntax(
             path,
@@ -305,11 +299,7 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
             energy: tail[2],
         });
     }
-    Ok(Trajectory {
-        n_joints: n,
-        n_arms: a,
-        samples,
-    })
+    Ok(Trajectory { n_joints: n, n_arms: a, samples })
 }
 
 /// Reads a `summary.csv` (or a sweep's, whose leading varied-key columns are skipped) into
@@ -320,9 +310,8 @@ pub fn read_summary(path: &Path) -> Result<Vec<Summary>> {
     let table = read_table(path)?;
     let mut idx = [0usize; 15];
     for (slot, name) in idx.iter_mut().zip(Summary::COLUMNS) {
-        *slot = table
-            .column(name)
-            .ok_or_else(|| syntax(path, format!("column {name} is missing")))?;
+        *slot =
+            table.column(name).ok_or_else(|| syntax(path, format!("column {name} is missing")))?;
     }
     let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
     let words = Status::ALL.map(Status::as_str);
@@ -335,7 +324,13 @@ pub fn read_summary(path: &Path) -> Result<Vec<Summary>> {
             if field(k).trim().is_empty() { Ok(None) } else { num(k).map(Some) }
         };
         let iterations = field(14).trim().parse::<usize>().map_err(|_| {
-            syntax(path, format!("line {line}, column iterations: `{}` is not a non-negative integer", field(14)))
+            syntax(
+                path,
+                format!(
+                    "line {line}, column iterations: `{}` is not a non-negative integer",
+                    field(14)
+                ),
+            )
         })?;
         let unknown = |k: usize, list: &[&str]| {
             let (col, list) = (Summary::COLUMNS[k], list.join(", "));

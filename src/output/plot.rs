@@ -65,10 +65,7 @@ fn ensure_font() -> Result<()> {
 }
 
 fn plot_error(message: impl Into<String>) -> Error {
-    Error::Failed {
-        status: "plot_error".into(),
-        message: message.into(),
-    }
+    Error::Failed { status: "plot_error".into(), message: message.into() }
 }
 
 fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
@@ -176,7 +173,9 @@ fn render(fmt: PlotFormat, size: (u32, u32), painter: &impl Painter) -> Result<V
                 let mut enc = png::Encoder::new(&mut out, w, h);
                 enc.set_color(png::ColorType::Rgb);
                 enc.set_depth(png::BitDepth::Eight);
-                let mut wr = enc.write_header().map_err(|e| plot_error(format!("PNG encoding failed: {e}")))?;
+                let mut wr = enc
+                    .write_header()
+                    .map_err(|e| plot_error(format!("PNG encoding failed: {e}")))?;
                 wr.write_image_data(&buf)
                     .map_err(|e| plot_error(format!("PNG encoding failed: {e}")))?;
             }
@@ -305,37 +304,37 @@ pub fn chart_figure(path: PathBuf, panels: Vec<Panel>, fmt: PlotFormat) -> Resul
 }
 
 fn series(t: &Trajectory, name: String, f: impl Fn(&Sample) -> f64) -> Series {
-    Series {
-        name,
-        points: t.samples.iter().map(|s| (s.t, f(s))).collect(),
-    }
+    Series { name, points: t.samples.iter().map(|s| (s.t, f(s))).collect() }
 }
 
 fn panel(caption: &str, y_label: &str, series: Vec<Series>) -> Panel {
-    Panel {
-        caption: caption.into(),
-        x_label: "t (s)".into(),
-        y_label: y_label.into(),
-        series,
-    }
+    Panel { caption: caption.into(), x_label: "t (s)".into(), y_label: y_label.into(), series }
 }
 
 /// The panels of the per-trajectory figures, by file stem, in the order they are written.
 pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
     let (n, a) = (t.n_joints, t.n_arms);
-    let ee = |k: usize, j: usize, name: String| series(t, name, move |s| s.ee.get(k).map_or(f64::NAN, |e| e[j]));
+    let ee = |k: usize, j: usize, name: String| {
+        series(t, name, move |s| s.ee.get(k).map_or(f64::NAN, |e| e[j]))
+    };
     let mut vel = Vec::new();
     for k in 0..a {
         vel.push(ee(k, 3, format!("ee{}_vx", k + 1)));
         vel.push(ee(k, 4, format!("ee{}_vy", k + 1)));
     }
     let mut zeta: Vec<Series> = (0..a)
-        .map(|k| series(t, format!("zeta{}", k + 1), move |s| s.zeta.get(k).copied().unwrap_or(f64::NAN)))
+        .map(|k| {
+            series(t, format!("zeta{}", k + 1), move |s| s.zeta.get(k).copied().unwrap_or(f64::NAN))
+        })
         .collect();
     zeta.extend((0..a).map(|k| ee(k, 5, format!("ee{}_rate", k + 1))));
     let joint = |prefix: &str, f: fn(&Sample) -> &Vec<f64>| -> Vec<Series> {
         (0..n)
-            .map(|i| series(t, format!("{prefix}{}", i + 1), move |s| f(s).get(i).copied().unwrap_or(f64::NAN)))
+            .map(|i| {
+                series(t, format!("{prefix}{}", i + 1), move |s| {
+                    f(s).get(i).copied().unwrap_or(f64::NAN)
+                })
+            })
             .collect()
     };
     vec![
@@ -389,22 +388,25 @@ pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
 pub fn trajectory_figures(t: &Trajectory, dir: &Path, fmt: PlotFormat) -> Result<Vec<Figure>> {
     trajectory_panels(t)
         .into_iter()
-        .map(|(stem, panels)| chart_figure(dir.join(format!("{stem}.{}", fmt.extension())), panels, fmt))
+        .map(|(stem, panels)| {
+            chart_figure(dir.join(format!("{stem}.{}", fmt.extension())), panels, fmt)
+        })
         .collect()
 }
 
 /// `compare_ke`, `compare_power` and `compare_energy` in `dir`, one curve per named run.
-pub fn comparison_figures(runs: &[(String, &Trajectory)], dir: &Path, fmt: PlotFormat) -> Result<Vec<Figure>> {
+pub fn comparison_figures(
+    runs: &[(String, &Trajectory)],
+    dir: &Path,
+    fmt: PlotFormat,
+) -> Result<Vec<Figure>> {
     type Spec = (&'static str, &'static str, &'static str, fn(&Sample) -> f64);
     let figs: [Spec; 3] = [
         ("compare_ke", "Kinetic energy by planner", "kinetic energy (J)", |s| s.ke),
         ("compare_power", "Joint power by planner", "power (W)", |s| s.power),
-        (
-            "compare_energy",
-            "Cumulative actuator energy by planner",
-            "actuator energy (J)",
-            |s| s.energy,
-        ),
+        ("compare_energy", "Cumulative actuator energy by planner", "actuator energy (J)", |s| {
+            s.energy
+        }),
     ];
     figs.iter()
         .map(|(stem, caption, y, f)| {
@@ -521,17 +523,17 @@ fn robot_drawing(scenario: &Scenario, traj: &Trajectory) -> Result<RobotDrawing>
     Ok(RobotDrawing { lines, markers })
 }
 
-fn draw_robot<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, title: &str, d: &RobotDrawing) -> Result<()>
+fn draw_robot<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    d: &RobotDrawing,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     let area = root.titled(title, (FONT, 22)).map_err(draw_err)?;
-    let all = || {
-        d.lines
-            .iter()
-            .flat_map(|l| l.1.iter())
-            .chain(d.markers.iter().flat_map(|m| m.1.iter()))
-    };
+    let all =
+        || d.lines.iter().flat_map(|l| l.1.iter()).chain(d.markers.iter().flat_map(|m| m.1.iter()));
     let (x0, x1) = extent(all().map(|p| p.0));
     let (y0, y1) = extent(all().map(|p| p.1));
     let build = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
@@ -597,11 +599,17 @@ where
 }
 
 /// The robot figure (the paper's Fig. 1) as a [`Figure`] to be written at `path`.
-pub fn robot_figure_bytes(scenario: &Scenario, traj: &Trajectory, path: PathBuf, fmt: PlotFormat) -> Result<Figure> {
+pub fn robot_figure_bytes(
+    scenario: &Scenario,
+    traj: &Trajectory,
+    path: PathBuf,
+    fmt: PlotFormat,
+) -> Result<Figure> {
     let d = robot_drawing(scenario, traj)?;
     let title = format!("Robot and target: {}", scenario.name);
     let bytes = render(fmt, (900, 900), &Robot(&title, &d))?;
-    let series = d.lines.iter().map(|l| l.0.clone()).chain(d.markers.iter().map(|m| m.0.clone())).collect();
+    let series =
+        d.lines.iter().map(|l| l.0.clone()).chain(d.markers.iter().map(|m| m.0.clone())).collect();
     Ok(Figure { path, series, bytes })
 }
 
@@ -610,16 +618,18 @@ pub fn robot_figure_bytes(scenario: &Scenario, traj: &Trajectory, path: PathBuf,
 /// `scenario.model` at the trajectory's base pose and q), the end-effector paths, the target
 /// centre and the grapple points. A scenario whose joints or arms do not match the trajectory is
 /// bad input.
-pub fn robot_figure(scenario: &Scenario, traj: &Trajectory, path: &Path, fmt: PlotFormat) -> Result<()> {
+pub fn robot_figure(
+    scenario: &Scenario,
+    traj: &Trajectory,
+    path: &Path,
+    fmt: PlotFormat,
+) -> Result<()> {
     let fig = robot_figure_bytes(scenario, traj, path.to_path_buf(), fmt)?;
     write(&fig.path, fig.bytes)
 }
 
 fn read_dir_sorted(dir: &Path) -> Result<Vec<PathBuf>> {
-    let err = |source| Error::Read {
-        path: dir.to_path_buf(),
-        source,
-    };
+    let err = |source| Error::Read { path: dir.to_path_buf(), source };
     let mut v = Vec::new();
     for e in std::fs::read_dir(dir).map_err(err)? {
         v.push(e.map_err(err)?.path());
@@ -668,10 +678,8 @@ fn find_scenario(folder: &Path, root: &Path) -> Option<PathBuf> {
 }
 
 fn load_scenario(path: &Path) -> Result<Scenario> {
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|source| Error::Read { path: path.to_path_buf(), source })?;
     let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
     crate::scenario::from_str(&text, &stem, path, &[])
 }
@@ -708,7 +716,8 @@ pub fn plot_dir(dir: &Path, fmt: PlotFormat) -> Result<PlotReport> {
         }
     }
     // Comparison figures in every folder with two or more planner subfolders.
-    let mut parents: Vec<PathBuf> = runs.iter().filter_map(|(f, _)| f.parent().map(Path::to_path_buf)).collect();
+    let mut parents: Vec<PathBuf> =
+        runs.iter().filter_map(|(f, _)| f.parent().map(Path::to_path_buf)).collect();
     parents.sort();
     parents.dedup();
     for parent in parents {
@@ -718,7 +727,9 @@ pub fn plot_dir(dir: &Path, fmt: PlotFormat) -> Result<PlotReport> {
         let mut group: Vec<(String, &Trajectory)> = runs
             .iter()
             .filter(|(f, _)| f.parent() == Some(parent.as_path()))
-            .map(|(f, t)| (f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), t))
+            .map(|(f, t)| {
+                (f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), t)
+            })
             .collect();
         if group.len() >= 2 {
             group.sort_by_key(|(name, _)| planner_rank(name));

@@ -29,7 +29,10 @@ pub fn simulation_columns(n: usize, a: usize) -> Vec<String> {
             c.push(format!("ee{k}_{s}"));
         }
     }
-    c.extend(["angular_momentum", "linear_momentum_x", "linear_momentum_y", "ke", "work"].map(String::from));
+    c.extend(
+        ["angular_momentum", "linear_momentum_x", "linear_momentum_y", "ke", "work"]
+            .map(String::from),
+    );
     c
 }
 
@@ -56,7 +59,8 @@ pub fn simulation_csv(report: &SimulationReport) -> Result<Vec<u8>> {
         r.extend(s.q.iter().chain(&s.dq).chain(&s.base).map(|&x| format_number(x)));
         r.extend(s.ee.iter().flatten().map(|&x| format_number(x)));
         r.extend(
-            [s.angular_momentum, s.linear_momentum[0], s.linear_momentum[1], s.ke, s.work].map(format_number),
+            [s.angular_momentum, s.linear_momentum[0], s.linear_momentum[1], s.ke, s.work]
+                .map(format_number),
         );
         r
     });
@@ -65,7 +69,8 @@ pub fn simulation_csv(report: &SimulationReport) -> Result<Vec<u8>> {
 
 /// The bytes of verification.csv.
 pub fn verification_csv(report: &SimulationReport) -> Result<Vec<u8>> {
-    let mut row: Vec<String> = report.figures.named().iter().map(|&(_, v)| format_number(v)).collect();
+    let mut row: Vec<String> =
+        report.figures.named().iter().map(|&(_, v)| format_number(v)).collect();
     row.push(report.passed.to_string());
     let header: Vec<String> = VERIFICATION_COLUMNS.iter().map(|s| s.to_string()).collect();
     table_bytes(&header, &[row])

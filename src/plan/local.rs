@@ -26,8 +26,8 @@ use crate::error::Result;
 use crate::linalg::Lu;
 use crate::model::Scalar;
 use crate::qp::{Qp, QpStatus};
-use crate::trajectory::Status;
 use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw, plan_law};
+use crate::trajectory::Status;
 
 /// Instantaneous KE minimum.
 #[derive(Debug, Clone, Copy, Default)]
@@ -58,14 +58,17 @@ impl<D: Scalar> Coordinates<D> {
         let (n, a, d) = (part.inertia.n, part.arms(), part.nullity());
         let w = part.hand_null();
         let wtp = part.hand_particular();
-        let columns: Vec<Vec<D>> = (0..d).map(|c| (0..n).map(|i| part.null[i * d + c]).collect()).collect();
+        let columns: Vec<Vec<D>> =
+            (0..d).map(|c| (0..n).map(|i| part.null[i * d + c]).collect()).collect();
         let w_col = |c: usize| -> Vec<D> { (0..a).map(|k| w[k * d + c]).collect() };
         let (z0, mut z, kernel) = match part.control() {
             ControlKind::Basis => {
                 // y = y* + NᵀB u, so u = (NᵀB)⁻¹ (y − y*) (d = A)
                 let inv = inverse(part.control_gain_matrix(), a);
                 let offset = part.control_offset();
-                let z0 = (0..a).map(|k| -(0..d).fold(zero, |s, c| s + inv[k * a + c] * offset[c])).collect();
+                let z0 = (0..a)
+                    .map(|k| -(0..d).fold(zero, |s, c| s + inv[k * a + c] * offset[c]))
+                    .collect();
                 let z = (0..d).map(|c| (0..a).map(|k| inv[k * a + c]).collect()).collect();
                 (z0, z, None)
             }
@@ -156,8 +159,12 @@ fn kernel_vector<D: Scalar>(w: &[D], a: usize, d: usize) -> Vec<D> {
     let zero = D::c(0.0);
     let mut k: Vec<D> = (0..a)
         .map(|i| {
-            let minor: Vec<D> = (0..a).filter(|&r| r != i).flat_map(|r| w[r * d..(r + 1) * d].iter().copied()).collect();
-            let det = if d == 0 { D::c(1.0) } else { Lu::new(minor, d).map_or(zero, |lu| lu.det()) };
+            let minor: Vec<D> = (0..a)
+                .filter(|&r| r != i)
+                .flat_map(|r| w[r * d..(r + 1) * d].iter().copied())
+                .collect();
+            let det =
+                if d == 0 { D::c(1.0) } else { Lu::new(minor, d).map_or(zero, |lu| lu.det()) };
             if i % 2 == 0 { det } else { -det }
         })
         .collect();
@@ -243,7 +250,11 @@ impl LocalBounded {
 
     /// The QP's solution on the real parts, shifted along κ to the minimum-norm ζ̇ the bounds
     /// allow, and whether a ζ̇ bound stopped that shift. None when no v meets the bounds.
-    fn solve_values<D: Scalar>(&self, coords: &Coordinates<D>, rows: &[Row<D>]) -> Option<(Vec<f64>, bool)> {
+    fn solve_values<D: Scalar>(
+        &self,
+        coords: &Coordinates<D>,
+        rows: &[Row<D>],
+    ) -> Option<(Vec<f64>, bool)> {
         let nv = coords.len();
         let mut qp = Qp { n: nv, q: coords.c.iter().map(|x| x.val()).collect(), ..Qp::default() };
         for r in 0..nv {
@@ -269,7 +280,8 @@ impl LocalBounded {
         if let Some(b) = self.zeta_bound {
             for (k, dk) in coords.z[kappa].iter().map(|x| x.val()).enumerate() {
                 if dk.abs() > 1e-14 {
-                    let zk = coords.z0[k].val() + coords.z.iter().zip(&v).map(|(col, x)| col[k].val() * x).sum::<f64>();
+                    let zk = coords.z0[k].val()
+                        + coords.z.iter().zip(&v).map(|(col, x)| col[k].val() * x).sum::<f64>();
                     let (p, q) = ((-b - zk) / dk, (b - zk) / dk);
                     lo = lo.max(p.min(q));
                     hi = hi.min(p.max(q));
@@ -312,7 +324,9 @@ impl LocalBounded {
         let rows = self.rows(coords);
         // no v meets the bounds here: take the unbounded minimizer; the written plan's bound
         // check then reports limit_violated
-        let Some((z, clamped)) = self.solve_values(coords, &rows) else { return coords.minimizer() };
+        let Some((z, clamped)) = self.solve_values(coords, &rows) else {
+            return coords.minimizer();
+        };
         // the same point from the KKT system of its active set, in D
         let active: Vec<&Row<D>> = rows
             .iter()
@@ -351,7 +365,8 @@ impl LocalBounded {
             let lhs = row.coef.iter().zip(&exact).fold(0.0, |s, (c, x)| s + c.val() * x.val());
             lhs <= row.rhs.val() + 1e-10 * (1.0 + row.rhs.val().abs())
         });
-        let close = exact.iter().zip(&z).all(|(e, q)| (e.val() - q).abs() <= 1e-6 * (1.0 + q.abs()));
+        let close =
+            exact.iter().zip(&z).all(|(e, q)| (e.val() - q).abs() <= 1e-6 * (1.0 + q.abs()));
         if feasible && close { exact } else { fallback() }
     }
 }
@@ -361,7 +376,15 @@ impl Local {
         let start = Instant::now();
         let trajectory = plan_law(problem, law)?;
         let seconds = start.elapsed().as_secs_f64();
-        let summary = metrics::summarize(problem, self.kind(), Status::Ok, &trajectory, Objective::KeIntegral, 0, seconds);
+        let summary = metrics::summarize(
+            problem,
+            self.kind(),
+            Status::Ok,
+            &trajectory,
+            Objective::KeIntegral,
+            0,
+            seconds,
+        );
         Ok(PlanOutput { trajectory, summary })
     }
 }
@@ -374,7 +397,13 @@ impl Planner for Local {
     fn plan(&self, problem: &Problem, _options: &PlanOptions) -> Result<PlanOutput> {
         let opt = &problem.scenario.optimal;
         if opt.zeta_bound.is_some() || opt.joint_rate_limit.is_some() {
-            self.run(problem, &LocalBounded { zeta_bound: opt.zeta_bound, joint_rate_limit: opt.joint_rate_limit })
+            self.run(
+                problem,
+                &LocalBounded {
+                    zeta_bound: opt.zeta_bound,
+                    joint_rate_limit: opt.joint_rate_limit,
+                },
+            )
         } else {
             self.run(problem, &LocalMin)
         }

@@ -49,7 +49,9 @@ pub fn non_finite(out: &super::PlanOutput) -> Option<String> {
         ("capture_vel_err", r.capture_vel_err),
         ("peak_joint_rate", r.peak_joint_rate),
     ];
-    figures.iter().find_map(|(name, v)| v.filter(|x| !x.is_finite()).map(|x| format!("{name} is {x}")))
+    figures
+        .iter()
+        .find_map(|(name, v)| v.filter(|x| !x.is_finite()).map(|x| format!("{name} is {x}")))
 }
 
 /// Trapezoid integral of `f` over the samples.
@@ -70,7 +72,9 @@ pub fn summarize(
 ) -> Summary {
     let ke_integral = trapezoid(traj, |s| s.ke);
     let actuator_energy = traj.samples.last().map_or(0.0, |s| s.energy);
-    let peak = |f: &dyn Fn(&crate::trajectory::Sample) -> f64| traj.samples.iter().map(f).fold(0.0, nan_max);
+    let peak = |f: &dyn Fn(&crate::trajectory::Sample) -> f64| {
+        traj.samples.iter().map(f).fold(0.0, nan_max)
+    };
     let peak_power = peak(&|s| s.power.abs());
     let max_base_rate = peak(&|s| s.base[5].abs());
     let peak_joint_rate = peak(&|s| s.dq.iter().fold(0.0, |m: f64, v| nan_max(m, v.abs())));
@@ -152,7 +156,11 @@ pub fn bound_violation(problem: &Problem, traj: &Trajectory) -> Option<String> {
         if let Some(b) = sc.optimal.zeta_bound {
             for (k, z) in s.zeta.iter().enumerate() {
                 if z.abs() > b + bound_slack(b) {
-                    return Some(format!("zeta{} = {z:.9} breaks optimal.zeta_bound = {b} at t = {:.4} s", k + 1, s.t));
+                    return Some(format!(
+                        "zeta{} = {z:.9} breaks optimal.zeta_bound = {b} at t = {:.4} s",
+                        k + 1,
+                        s.t
+                    ));
                 }
             }
         }

@@ -145,13 +145,16 @@ mod tests {
         assert_eq!(run.summary.status, Status::MaxIterations);
         assert!(run.failure.is_none() && run.output.is_some(), "accepted");
         assert_eq!(events.len(), 7, "{events:#?}");
-        assert_eq!(events[..5], [
-            "started optimal",
-            "optimal: 30 x 3, 1e-8",
-            "optimal: iteration 0",
-            "optimal: iteration 1",
-            "optimal: iteration 2",
-        ]);
+        assert_eq!(
+            events[..5],
+            [
+                "started optimal",
+                "optimal: 30 x 3, 1e-8",
+                "optimal: iteration 0",
+                "optimal: iteration 1",
+                "optimal: iteration 2",
+            ]
+        );
         let reason = "optimal: max_iterations no convergence in 2 SQP iterations (KKT residual ";
         assert!(events[5].starts_with(reason), "{events:#?}");
         assert_eq!(events[6], "finished optimal");

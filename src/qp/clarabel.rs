@@ -19,11 +19,7 @@ use super::{Qp, QpSolution, QpStatus, QpStructure, Triplets};
 /// pattern stays fixed.
 fn settings(presolve: bool) -> Option<DefaultSettings<f64>> {
     let mut b = DefaultSettingsBuilder::default();
-    b.verbose(false)
-        .tol_gap_abs(1e-12)
-        .tol_gap_rel(1e-12)
-        .tol_feas(1e-12)
-        .max_iter(200);
+    b.verbose(false).tol_gap_abs(1e-12).tol_gap_rel(1e-12).tol_feas(1e-12).max_iter(200);
     if !presolve {
         b.presolve_enable(false).input_sparse_dropzeros(false);
     }
@@ -92,13 +88,7 @@ pub(super) fn solve_once(qp: &Qp) -> QpSolution {
 /// The compressed matrix of `pattern` for values listed in its order.
 fn matrix(pattern: &Pattern, vals: &[f64]) -> CscMatrix<f64> {
     let (colptr, rowval) = (pattern.colptr.clone(), pattern.rowval.clone());
-    CscMatrix::new(
-        pattern.rows,
-        pattern.cols,
-        colptr,
-        rowval,
-        pattern.values(vals),
-    )
+    CscMatrix::new(pattern.rows, pattern.cols, colptr, rowval, pattern.values(vals))
 }
 
 /// A reusable clarabel solver for one [`QpStructure`]: the first solve builds it (presolve off,
@@ -121,14 +111,7 @@ impl Reusable {
         let mut cols = s.eq_cols.clone();
         cols.extend_from_slice(&s.in_cols);
         let a_pat = Pattern::new(s.m_eq + s.m_in, s.n, &rows, &cols);
-        Reusable {
-            p_pat,
-            a_pat,
-            n: s.n,
-            m_eq: s.m_eq,
-            m_in: s.m_in,
-            solver: None,
-        }
+        Reusable { p_pat, a_pat, n: s.n, m_eq: s.m_eq, m_in: s.m_in, solver: None }
     }
 
     fn failed(&self) -> QpSolution {

@@ -36,13 +36,7 @@ impl Pattern {
         for j in 0..cols {
             colptr[j + 1] += colptr[j];
         }
-        Pattern {
-            rows,
-            cols,
-            colptr,
-            rowval,
-            map,
-        }
+        Pattern { rows, cols, colptr, rowval, map }
     }
 
     /// Number of listed entries.

@@ -49,12 +49,7 @@ impl KktSystem {
         cols.extend(0..n + m);
         let pattern = Pattern::new(n + m, n + m, &rows, &cols);
         let all = (0..pattern.nnz()).collect();
-        let p_diagonal = s
-            .p_rows
-            .iter()
-            .zip(&s.p_cols)
-            .map(|(r, c)| r == c)
-            .collect();
+        let p_diagonal = s.p_rows.iter().zip(&s.p_cols).map(|(r, c)| r == c).collect();
         KktSystem {
             pattern,
             factor: None,
@@ -72,11 +67,7 @@ impl KktSystem {
     /// The ordering and symbolic factorization, done on [P = I, A = 0] (quasi-definite whatever
     /// the pattern), so that the first solve only refactors. Leaves nothing to reuse.
     pub(super) fn prepare(&mut self, n: usize, m: usize) {
-        let p: Vec<f64> = self
-            .p_diagonal
-            .iter()
-            .map(|&d| if d { 1.0 } else { 0.0 })
-            .collect();
+        let p: Vec<f64> = self.p_diagonal.iter().map(|&d| if d { 1.0 } else { 0.0 }).collect();
         let a = vec![0.0; self.a_len];
         self.factor(n, m, &p, &a);
         // a factor of [P = I, A = 0] is no QP's
@@ -92,8 +83,7 @@ impl KktSystem {
         }
         // the factorization depends on the compressed values only: unchanged values (a
         // second-order correction changes only q and b) keep the factor
-        self.pattern
-            .values_into(&[p, a, &self.diagonal], &mut self.next_nz);
+        self.pattern.values_into(&[p, a, &self.diagonal], &mut self.next_nz);
         if self.factor.is_some() && self.factored && self.next_nz == self.nz {
             return true;
         }
@@ -146,11 +136,7 @@ impl KktSystem {
             r.clear();
             r.extend(rhs.iter().zip(&kx).map(|(a, b)| a - b));
             let norm = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if norm.is_finite() {
-                norm
-            } else {
-                f64::INFINITY
-            }
+            if norm.is_finite() { norm } else { f64::INFINITY }
         };
         let mut r = Vec::with_capacity(rhs.len());
         let mut r_new = Vec::with_capacity(rhs.len());

@@ -137,12 +137,7 @@ impl QpSolver {
         } else {
             Path::Clarabel(Box::new(clarabel::Reusable::new(s)))
         };
-        QpSolver {
-            n: s.n,
-            m_eq: s.m_eq,
-            m_in: s.m_in,
-            path,
-        }
+        QpSolver { n: s.n, m_eq: s.m_eq, m_in: s.m_in, path }
     }
 
     fn failed(&self) -> QpSolution {
@@ -212,13 +207,7 @@ impl QpSolver {
             return self.failed();
         };
         match kkt.solve(n, q, b_eq) {
-            Some((x, y, status)) => QpSolution {
-                status,
-                x,
-                y,
-                z: vec![],
-                iterations: 0,
-            },
+            Some((x, y, status)) => QpSolution { status, x, y, z: vec![], iterations: 0 },
             None => self.failed(),
         }
     }
@@ -249,10 +238,7 @@ mod tests {
             let mut reused = QpSolver::new(&s);
             reused.prepare();
             // nothing solved yet (a prepared ordering is no solve): nothing to reuse
-            assert_eq!(
-                reused.resolve(&[0.0; 3], &[1.0], &b_in).status,
-                QpStatus::NumericalError
-            );
+            assert_eq!(reused.resolve(&[0.0; 3], &[1.0], &b_in).status, QpStatus::NumericalError);
             let first = reused.solve(&p, &[1.0, -1.0, 0.5], &[1.0; 3], &[1.0], &a_in, &b_in);
             assert_eq!(first.status, QpStatus::Solved);
             let (q, b) = ([-0.3, 0.8, 0.1], [-2.0]);
@@ -294,13 +280,8 @@ mod tests {
             ([-1.0, 2.0], -1.0, 3.0, 0.0),
         ] {
             let sol = solver.solve(&[1.0, 1.0, off], &q, &[1.0, 1.0], &[b], &[1.0], &[c]);
-            let mut one = Qp {
-                n: 2,
-                q: q.to_vec(),
-                b_eq: vec![b],
-                b_in: vec![c],
-                ..Default::default()
-            };
+            let mut one =
+                Qp { n: 2, q: q.to_vec(), b_eq: vec![b], b_in: vec![c], ..Default::default() };
             one.p.push(0, 0, 1.0);
             one.p.push(1, 1, 1.0);
             one.p.push(0, 1, off);
@@ -310,12 +291,7 @@ mod tests {
             let fresh = one.solve();
             assert_eq!(sol.status, QpStatus::Solved);
             for i in 0..2 {
-                assert!(
-                    (sol.x[i] - fresh.x[i]).abs() < 1e-8,
-                    "{:?} vs {:?}",
-                    sol.x,
-                    fresh.x
-                );
+                assert!((sol.x[i] - fresh.x[i]).abs() < 1e-8, "{:?} vs {:?}", sol.x, fresh.x);
             }
         }
     }
@@ -340,17 +316,9 @@ mod tests {
         let a = [1.0, 1.0, 1.0, 1.0, -1.0];
         let p = [2.0, 1.0, 3.0, 0.5, -0.2];
         let mut solver = QpSolver::new(&s);
-        for (q, b) in [
-            ([1.0, -1.0, 0.5], [1.0, 0.3]),
-            ([0.0, 2.0, -1.0], [-0.5, 0.0]),
-        ] {
+        for (q, b) in [([1.0, -1.0, 0.5], [1.0, 0.3]), ([0.0, 2.0, -1.0], [-0.5, 0.0])] {
             let sol = solver.solve(&p, &q, &a, &b, &[], &[]);
-            let mut one = Qp {
-                n: 3,
-                q: q.to_vec(),
-                b_eq: b.to_vec(),
-                ..Default::default()
-            };
+            let mut one = Qp { n: 3, q: q.to_vec(), b_eq: b.to_vec(), ..Default::default() };
             for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(&p) {
                 one.p.push(r, c, v);
             }
@@ -361,20 +329,10 @@ mod tests {
             assert_eq!(sol.status, QpStatus::Solved);
             assert_eq!(fresh.status, QpStatus::Solved);
             for i in 0..3 {
-                assert!(
-                    (sol.x[i] - fresh.x[i]).abs() < 1e-8,
-                    "{:?} vs {:?}",
-                    sol.x,
-                    fresh.x
-                );
+                assert!((sol.x[i] - fresh.x[i]).abs() < 1e-8, "{:?} vs {:?}", sol.x, fresh.x);
             }
             for i in 0..2 {
-                assert!(
-                    (sol.y[i] - fresh.y[i]).abs() < 1e-8,
-                    "{:?} vs {:?}",
-                    sol.y,
-                    fresh.y
-                );
+                assert!((sol.y[i] - fresh.y[i]).abs() < 1e-8, "{:?} vs {:?}", sol.y, fresh.y);
             }
             // stationarity Px + q + Aᵀy = 0 and feasibility Ax = b, to round-off
             let mut g = q.to_vec();
@@ -396,14 +354,7 @@ mod tests {
             );
         }
         // negative curvature along the null space of A, (−2, 1, 1): 4·(−3) + 1 + 1 < 0
-        let sol = solver.solve(
-            &[-3.0, 1.0, 1.0, 0.0, 0.0],
-            &[0.0; 3],
-            &a,
-            &[1.0, 0.0],
-            &[],
-            &[],
-        );
+        let sol = solver.solve(&[-3.0, 1.0, 1.0, 0.0, 0.0], &[0.0; 3], &a, &[1.0, 0.0], &[], &[]);
         assert_eq!(sol.status, QpStatus::NumericalError);
     }
 }

@@ -53,7 +53,12 @@ pub fn integrate<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Vec<Vec<f64>>
 }
 
 /// θ and θ̇ at each of `times` (increasing, `times[0]` = 0), RK4 with steps as `stepping` says.
-pub fn integrate_times<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], stepping: Stepping) -> Result<Integrated> {
+pub fn integrate_times<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    times: &[f64],
+    stepping: Stepping,
+) -> Result<Integrated> {
     let mut out = Integrated {
         times: times.to_vec(),
         theta: Vec::with_capacity(times.len()),
@@ -85,7 +90,9 @@ pub fn integrate_each<L: ZetaLaw>(
     let (mut zeta, mut zeta_stage) = (Vec::new(), Vec::new());
     let zeta_law = law.needs_zeta_law();
     let mut rate = |th: &[f64], t: f64, k: &mut Vec<f64>| -> Result<()> {
-        problem.rates_into(law, th, t, &mut stage, k, &mut zeta_stage, Extent::Rates).map_err(|f| partition_error(f, t))?;
+        problem
+            .rates_into(law, th, t, &mut stage, k, &mut zeta_stage, Extent::Rates)
+            .map_err(|f| partition_error(f, t))?;
         SingularityMonitor::check_stage(problem, &stage, t, zeta_law)
     };
     let mut monitor = SingularityMonitor::new();
@@ -96,7 +103,9 @@ pub fn integrate_each<L: ZetaLaw>(
         let h = t1.map_or(0.0, |t1| (t1 - t0) / substeps as f64);
         for s in 0..substeps {
             let t = t0 + h * s as f64;
-            problem.rates_into(law, &theta, t, &mut first, &mut k1, &mut zeta, Extent::Rates).map_err(|f| partition_error(f, t))?;
+            problem
+                .rates_into(law, &theta, t, &mut first, &mut k1, &mut zeta, Extent::Rates)
+                .map_err(|f| partition_error(f, t))?;
             monitor.check(problem, &first, t, zeta_law)?;
             if s == 0 {
                 sink(i, &theta, &k1);
@@ -163,19 +172,24 @@ fn locate_singularity<L: ZetaLaw>(
     let mut zeta = Vec::new();
     let mut rate = |th: &[f64], t: f64| -> Result<Vec<f64>> {
         let mut k = Vec::with_capacity(n);
-        problem.rates_into(law, th, t, &mut part, &mut k, &mut zeta, Extent::Rates).map_err(|f| partition_error(f, t))?;
+        problem
+            .rates_into(law, th, t, &mut part, &mut k, &mut zeta, Extent::Rates)
+            .map_err(|f| partition_error(f, t))?;
         SingularityMonitor::check_stage(problem, &part, t, zeta_law)?;
         Ok(k)
     };
     let dt = h / REFINE_PIECES as f64;
-    let along = |th: &[f64], k: &[f64], s: f64| -> Vec<f64> { th.iter().zip(k).map(|(a, b)| a + s * b).collect() };
+    let along = |th: &[f64], k: &[f64], s: f64| -> Vec<f64> {
+        th.iter().zip(k).map(|(a, b)| a + s * b).collect()
+    };
     for piece in 0..REFINE_PIECES {
         let tp = t + dt * piece as f64;
         let k1 = rate(&theta, tp)?;
         let k2 = rate(&along(&theta, &k1, 0.5 * dt), tp + 0.5 * dt)?;
         let k3 = rate(&along(&theta, &k2, 0.5 * dt), tp + 0.5 * dt)?;
         let k4 = rate(&along(&theta, &k3, dt), tp + dt)?;
-        let inc: Vec<f64> = (0..n).map(|j| dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])).collect();
+        let inc: Vec<f64> =
+            (0..n).map(|j| dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])).collect();
         if depth > 0 && inc.iter().any(|x| !(x.abs() <= MAX_JOINT_STEP / REFINE_PIECES as f64)) {
             locate_singularity(problem, law, &theta, tp, dt, zeta_law, depth - 1)?;
         }

@@ -13,9 +13,13 @@ use crate::linalg::Lu;
 use crate::model::{Kinematics, Model, Scalar};
 use crate::scenario::Scenario;
 
-pub use integrate::{Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times};
+pub use integrate::{
+    Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times,
+};
 pub use null_basis::NullReference;
-pub use partition::{Affine, ControlKind, Extent, Partition, PartitionFailure, affine_rates, partition};
+pub use partition::{
+    Affine, ControlKind, Extent, Partition, PartitionFailure, affine_rates, partition,
+};
 pub use reference::Quintic;
 pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, sample_plan};
 
@@ -53,6 +57,9 @@ pub trait ZetaLaw: Sync {
         true
     }
 }
+
+/// The partitioning, ζ̇ and θ̇ under a law at one configuration ([`Problem::rates`]).
+pub type LawRates<D> = (Partition<D>, Vec<D>, Vec<D>);
 
 /// How ζ̇ sets the null-space motion of a problem (docs/planners.md "The reactionless law").
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -126,7 +133,11 @@ impl<'a> Problem<'a> {
 
     /// Output sample times t_i = i·T/(samples − 1).
     pub fn sample_time(&self, i: usize) -> f64 {
-        if i + 1 == self.samples { self.horizon } else { self.horizon * i as f64 / (self.samples - 1) as f64 }
+        if i + 1 == self.samples {
+            self.horizon
+        } else {
+            self.horizon * i as f64 / (self.samples - 1) as f64
+        }
     }
 
     /// All output sample times.
@@ -145,7 +156,11 @@ impl<'a> Problem<'a> {
     }
 
     /// The partitioning at (θ, t).
-    pub fn partition<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Partition<D>, PartitionFailure> {
+    pub fn partition<D: Scalar>(
+        &self,
+        theta: &[D],
+        t: D,
+    ) -> std::result::Result<Partition<D>, PartitionFailure> {
         let mut part = Partition::empty();
         self.partition_into(&mut part, theta, t, Extent::Full)?;
         Ok(part)
@@ -178,11 +193,22 @@ impl<'a> Problem<'a> {
         extent: Extent,
         basis: Option<&[D]>,
     ) -> std::result::Result<(), PartitionFailure> {
-        part.update(self.model, D::c(self.phi0), theta, |kin, v| self.independent(kin, t, v), extent, basis)
+        part.update(
+            self.model,
+            D::c(self.phi0),
+            theta,
+            |kin, v| self.independent(kin, t, v),
+            extent,
+            basis,
+        )
     }
 
     /// The affine rate map at (θ, t).
-    pub fn affine<D: Scalar>(&self, theta: &[D], t: D) -> std::result::Result<Affine<D>, PartitionFailure> {
+    pub fn affine<D: Scalar>(
+        &self,
+        theta: &[D],
+        t: D,
+    ) -> std::result::Result<Affine<D>, PartitionFailure> {
         self.partition(theta, t)?.affine()
     }
 
@@ -192,7 +218,7 @@ impl<'a> Problem<'a> {
         law: &L,
         theta: &[D],
         t: D,
-    ) -> std::result::Result<(Partition<D>, Vec<D>, Vec<D>), PartitionFailure> {
+    ) -> std::result::Result<LawRates<D>, PartitionFailure> {
         let mut part = Partition::empty();
         let (mut dq, mut zeta) = (Vec::new(), Vec::new());
         self.rates_into(law, theta, t, &mut part, &mut dq, &mut zeta, Extent::Full)?;
@@ -252,7 +278,12 @@ impl SingularityMonitor {
     }
 
     /// The three measures at the configuration of `part`, reached at time `t`.
-    pub fn check_stage<D: Scalar>(problem: &Problem, part: &Partition<D>, t: f64, zeta_law: bool) -> Result<()> {
+    pub fn check_stage<D: Scalar>(
+        problem: &Problem,
+        part: &Partition<D>,
+        t: f64,
+        zeta_law: bool,
+    ) -> Result<()> {
         use crate::SingularKind::{Dependent, Jacobian, ZetaLaw};
         let plan = &problem.scenario.plan;
         for k in 0..problem.model.n_arms() {
@@ -275,23 +306,30 @@ impl SingularityMonitor {
             );
             return Err(Error::Singular { kind: Dependent, t, detail });
         }
-        if zeta_law && part.control() == ControlKind::Zeta {
-            if let Some(ratio) = hand_ratio_below(part, plan.zeta_law_threshold) {
-                let detail = format!(
-                    "sigma_min(J_w N)/sigma_max(J_w) = {ratio:.3e} is below plan.zeta_law_threshold = {:.1e}: \
+        if zeta_law
+            && part.control() == ControlKind::Zeta
+            && let Some(ratio) = hand_ratio_below(part, plan.zeta_law_threshold)
+        {
+            let detail = format!(
+                "sigma_min(J_w N)/sigma_max(J_w) = {ratio:.3e} is below plan.zeta_law_threshold = {:.1e}: \
                      the null-space motion barely turns the hands, so zeta no longer fixes the motion \
                      (this stops the planners that set the motion through zeta; the local planner is unaffected)",
-                    plan.zeta_law_threshold
-                );
-                return Err(Error::Singular { kind: ZetaLaw, t, detail });
-            }
+                plan.zeta_law_threshold
+            );
+            return Err(Error::Singular { kind: ZetaLaw, t, detail });
         }
         Ok(())
     }
 
     /// The measures and the determinant signs at the configuration of `part`, the first stage of
     /// the step that starts at time `t`.
-    pub fn check<D: Scalar>(&mut self, problem: &Problem, part: &Partition<D>, t: f64, zeta_law: bool) -> Result<()> {
+    pub fn check<D: Scalar>(
+        &mut self,
+        problem: &Problem,
+        part: &Partition<D>,
+        t: f64,
+        zeta_law: bool,
+    ) -> Result<()> {
         Self::check_stage(problem, part, t, zeta_law)?;
         if let Some(now) = part.constraint_det_sign() {
             if self.constraint_sign.is_some_and(|prev| prev != now) {
@@ -302,23 +340,24 @@ impl SingularityMonitor {
             }
             self.constraint_sign = Some(now);
         }
-        if zeta_law && part.control() == ControlKind::Zeta {
-            if let Some(det) = part.hand_det_sign() {
-                let null = part.null_values();
-                if let Some(prev) = &self.null {
-                    self.orientation *= basis_orientation(prev, &null, part.nullity());
-                }
-                let now = det * self.orientation;
-                if self.hand_sign.is_some_and(|prev| prev != now) {
-                    let detail = "det(J_w N) changed sign within the step ending here (N carried continuously): \
+        if zeta_law
+            && part.control() == ControlKind::Zeta
+            && let Some(det) = part.hand_det_sign()
+        {
+            let null = part.null_values();
+            if let Some(prev) = &self.null {
+                self.orientation *= basis_orientation(prev, &null, part.nullity());
+            }
+            let now = det * self.orientation;
+            if self.hand_sign.is_some_and(|prev| prev != now) {
+                let detail = "det(J_w N) changed sign within the step ending here (N carried continuously): \
                                   zeta no longer fixes the motion there (this stops the planners that set the \
                                   motion through zeta; the local planner is unaffected)"
                         .to_string();
-                    return Err(Error::Singular { kind: crate::SingularKind::ZetaLaw, t, detail });
-                }
-                self.null = Some(null);
-                self.hand_sign = Some(now);
+                return Err(Error::Singular { kind: crate::SingularKind::ZetaLaw, t, detail });
             }
+            self.null = Some(null);
+            self.hand_sign = Some(now);
         }
         Ok(())
     }
@@ -406,10 +445,13 @@ fn sym_extremes(g: &[f64], k: usize) -> (f64, f64) {
 pub fn partition_error(failure: PartitionFailure, t: f64) -> Error {
     use crate::SingularKind::{Dependent, Jacobian, ZetaLaw};
     let (kind, detail) = match failure {
-        PartitionFailure::Jacobian => (Jacobian, "an arm's attitude-fixed linear rows are exactly rank-deficient"),
+        PartitionFailure::Jacobian => {
+            (Jacobian, "an arm's attitude-fixed linear rows are exactly rank-deficient")
+        }
         PartitionFailure::Dependent => (Dependent, "C = [J_v; I_bm] is exactly rank-deficient"),
-        PartitionFailure::ZetaLaw => (ZetaLaw, "J_w N is exactly rank-deficient: zeta does not fix the motion"),
+        PartitionFailure::ZetaLaw => {
+            (ZetaLaw, "J_w N is exactly rank-deficient: zeta does not fix the motion")
+        }
     };
     Error::Singular { kind, t, detail: detail.to_string() }
 }
-

@@ -17,7 +17,11 @@ pub struct NullReference {
 
 impl NullReference {
     /// The reference through the configurations `thetas` at `times` (increasing, at least two).
-    pub fn through(problem: &Problem, times: &[f64], thetas: &[Vec<f64>]) -> Result<NullReference, PartitionFailure> {
+    pub fn through(
+        problem: &Problem,
+        times: &[f64],
+        thetas: &[Vec<f64>],
+    ) -> Result<NullReference, PartitionFailure> {
         let mut nodes: Vec<Vec<f64>> = Vec::with_capacity(times.len());
         let mut part = Partition::<f64>::empty();
         for (theta, &t) in thetas.iter().zip(times) {
@@ -34,7 +38,11 @@ impl NullReference {
             .map(|i| {
                 let (lo, hi) = (i.saturating_sub(1), (i + 1).min(k - 1));
                 let dt = times[hi] - times[lo];
-                nodes[hi].iter().zip(&nodes[lo]).map(|(a, b)| if dt > 0.0 { (a - b) / dt } else { 0.0 }).collect()
+                nodes[hi]
+                    .iter()
+                    .zip(&nodes[lo])
+                    .map(|(a, b)| if dt > 0.0 { (a - b) / dt } else { 0.0 })
+                    .collect()
             })
             .collect();
         Ok(NullReference { times: times.to_vec(), nodes, slopes })

@@ -367,7 +367,8 @@ impl<D: Scalar> Partition<D> {
         if let Some(b) = basis {
             for r in 0..d {
                 for c in 0..a {
-                    self.gain[r * a + c] = (0..n).fold(zero, |acc, i| acc + self.null[i * d + r] * b[i * a + c]);
+                    self.gain[r * a + c] =
+                        (0..n).fold(zero, |acc, i| acc + self.null[i * d + r] * b[i * a + c]);
                 }
             }
             // the offset: the motion of least kinetic energy, y* = −(NᵀHN)⁻¹NᵀHθ_p
@@ -398,7 +399,9 @@ impl<D: Scalar> Partition<D> {
                     self.gain[r * a + c] = col[r];
                 }
             } else {
-                col.iter_mut().enumerate().for_each(|(k, x)| *x = if k == c { D::c(1.0) } else { zero });
+                col.iter_mut()
+                    .enumerate()
+                    .for_each(|(k, x)| *x = if k == c { D::c(1.0) } else { zero });
                 self.wlu.solve_in_place(&mut col);
                 for r in 0..d {
                     self.gain[r * a + c] = (0..a).fold(zero, |acc, k| acc + w[k * d + r] * col[k]);
@@ -415,7 +418,8 @@ impl<D: Scalar> Partition<D> {
     pub fn null_inertia(&self) -> (Vec<D>, Vec<D>) {
         let (n, d) = (self.inertia.n, self.nullity());
         let zero = D::c(0.0);
-        let cols: Vec<Vec<D>> = (0..d).map(|c| (0..n).map(|i| self.null[i * d + c]).collect()).collect();
+        let cols: Vec<Vec<D>> =
+            (0..d).map(|c| (0..n).map(|i| self.null[i * d + c]).collect()).collect();
         let hn: Vec<Vec<D>> = cols.iter().map(|col| self.inertia.h_times(col)).collect();
         let dot = |x: &[D], y: &[D]| x.iter().zip(y).fold(zero, |s, (&p, &q)| s + p * q);
         let mut nhn = vec![zero; d * d];
@@ -488,9 +492,12 @@ impl<D: Scalar> Partition<D> {
         }
         let a = self.arms();
         y.clear();
-        y.extend(self.offset.iter().enumerate().map(|(r, &o)| {
-            (0..a).fold(o, |acc, c| acc + self.gain[r * a + c] * zeta[c])
-        }));
+        y.extend(
+            self.offset
+                .iter()
+                .enumerate()
+                .map(|(r, &o)| (0..a).fold(o, |acc, c| acc + self.gain[r * a + c] * zeta[c])),
+        );
         Ok(())
     }
 
@@ -595,7 +602,9 @@ impl<D: Scalar> Partition<D> {
         for r in 0..a {
             for c in 0..a {
                 gj[r * a + c] = (0..n)
-                    .map(|i| self.jg[(3 * r + 2) * n + i].val() * self.jg[(3 * c + 2) * n + i].val())
+                    .map(|i| {
+                        self.jg[(3 * r + 2) * n + i].val() * self.jg[(3 * c + 2) * n + i].val()
+                    })
                     .sum();
             }
         }

@@ -10,11 +10,16 @@
 use num_dual::Dual64;
 use rayon::prelude::*;
 
-use super::{Extent, Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_each, partition_error};
+use super::{
+    Extent, Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_each, partition_error,
+};
 use crate::error::Result;
 use crate::model::inverse_dynamics_along;
 use crate::model::momentum::dot;
 use crate::trajectory::{Sample, Trajectory};
+
+/// One block of sampled rows (each with Σ|τ_i θ̇_i|), filled by the thread that samples it.
+type SampledBlock = std::sync::Mutex<Option<Result<Vec<(Sample, f64)>>>>;
 
 /// Integrates `law` and samples the plan at the output times: the whole planning pipeline
 /// shared by every planner.
@@ -25,15 +30,16 @@ use crate::trajectory::{Sample, Trajectory};
 pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
     let times = problem.sample_times();
     let blocks = times.len().div_ceil(PIPELINE_BLOCK);
-    let sampled: Vec<std::sync::Mutex<Option<Result<Vec<(Sample, f64)>>>>> =
-        (0..blocks).map(|_| std::sync::Mutex::new(None)).collect();
+    let sampled: Vec<SampledBlock> = (0..blocks).map(|_| std::sync::Mutex::new(None)).collect();
     let times = &times[..];
     let n = problem.model.n_joints();
     let integrated = rayon::scope(|scope| {
         let sampled = &sampled;
         // a block: the index of its first output time, then θ and θ̇ of each of its times, one
         // after the other (n values each)
-        let fresh = || (0usize, Vec::with_capacity(PIPELINE_BLOCK * n), Vec::with_capacity(PIPELINE_BLOCK * n));
+        let fresh = || {
+            (0usize, Vec::with_capacity(PIPELINE_BLOCK * n), Vec::with_capacity(PIPELINE_BLOCK * n))
+        };
         let mut block = fresh();
         let send = &|(first, thetas, rates): (usize, Vec<f64>, Vec<f64>)| {
             scope.spawn(move |_| {
@@ -45,7 +51,9 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
                     .chunks(n)
                     .zip(rates.chunks(n))
                     .enumerate()
-                    .map(|(j, (theta, rates))| sample_one(problem, law, theta, rates, times[first + j], &mut scratch))
+                    .map(|(j, (theta, rates))| {
+                        sample_one(problem, law, theta, rates, times[first + j], &mut scratch)
+                    })
                     .collect();
                 if let Ok(mut slot) = sampled[first / PIPELINE_BLOCK].lock() {
                     *slot = Some(rows);
@@ -72,7 +80,12 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
     for slot in sampled {
         match slot.into_inner().ok().flatten() {
             Some(block) => rows.extend(block?),
-            None => return Err(crate::Error::Failed { status: "numerical_error".into(), message: "a block of samples was lost".into() }),
+            None => {
+                return Err(crate::Error::Failed {
+                    status: "numerical_error".into(),
+                    message: "a block of samples was lost".into(),
+                });
+            }
         }
     }
     let trajectory = accumulate_energy(problem, rows);
@@ -128,7 +141,11 @@ pub fn check_capture(problem: &Problem, trajectory: &Trajectory) -> Result<()> {
 }
 
 /// Samples a plan whose joint angles at the output times are `thetas`.
-pub fn sample_plan<L: ZetaLaw>(problem: &Problem, law: &L, thetas: &[Vec<f64>]) -> Result<Trajectory> {
+pub fn sample_plan<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    thetas: &[Vec<f64>],
+) -> Result<Trajectory> {
     let times = problem.sample_times();
     let mut rates = Vec::with_capacity(thetas.len());
     for (theta, &t) in thetas.iter().zip(&times) {
@@ -140,11 +157,22 @@ pub fn sample_plan<L: ZetaLaw>(problem: &Problem, law: &L, thetas: &[Vec<f64>]) 
 /// Samples an integrated plan (θ and θ̇ at the output times). The samples are independent of
 /// one another, so they are computed in parallel; only the running actuator energy (a trapezoid
 /// sum) is accumulated afterwards, in time order.
-pub fn sample_integrated<L: ZetaLaw>(problem: &Problem, law: &L, integrated: &Integrated) -> Result<Trajectory> {
+pub fn sample_integrated<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    integrated: &Integrated,
+) -> Result<Trajectory> {
     let rows: Vec<(Sample, f64)> = (0..integrated.theta.len())
         .into_par_iter()
         .map_init(Scratch::default, |scratch, i| {
-            sample_one(problem, law, &integrated.theta[i], &integrated.rates[i], integrated.times[i], scratch)
+            sample_one(
+                problem,
+                law,
+                &integrated.theta[i],
+                &integrated.rates[i],
+                integrated.times[i],
+                scratch,
+            )
         })
         .collect::<Result<_>>()?;
     Ok(accumulate_energy(problem, rows))
@@ -194,7 +222,9 @@ fn sample_one<L: ZetaLaw>(
     let Scratch { part: affine, theta: th_d, rates: dq_d, zeta: zeta_d } = scratch;
     th_d.clear();
     th_d.extend(theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)));
-    problem.rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, zeta_d, Extent::Full).map_err(|f| partition_error(f, t))?;
+    problem
+        .rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, zeta_d, Extent::Full)
+        .map_err(|f| partition_error(f, t))?;
     let affine = &*affine;
     let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
     let dq = re(dq_d);
@@ -222,7 +252,9 @@ fn sample_one<L: ZetaLaw>(
         omega0,
     ];
     // end-effector velocities ṫ_e = J_g θ̇ (L = 0 substituted), angular rates ω0 + a_e θ̇
-    let te = |row: usize| affine.jg[row * n..(row + 1) * n].iter().zip(&dq).fold(0.0, |acc, (j, v)| acc + j.re * v);
+    let te = |row: usize| {
+        affine.jg[row * n..(row + 1) * n].iter().zip(&dq).fold(0.0, |acc, (j, v)| acc + j.re * v)
+    };
     let mut ee = Vec::with_capacity(a);
     for k in 0..a {
         let first = model.offset(k);
@@ -238,6 +270,18 @@ fn sample_one<L: ZetaLaw>(
         ]);
     }
     let ke = inertia.kinetic_energy(omega0_d, dq_d).re;
-    let sample = Sample { t, q: theta.to_vec(), ke, dq, ddq, tau: id.tau, zeta: re(zeta_d), base, ee, power, energy: 0.0 };
+    let sample = Sample {
+        t,
+        q: theta.to_vec(),
+        ke,
+        dq,
+        ddq,
+        tau: id.tau,
+        zeta: re(zeta_d),
+        base,
+        ee,
+        power,
+        energy: 0.0,
+    };
     Ok((sample, abs_power))
 }

@@ -38,10 +38,7 @@ enum Kind {
     /// a required key of the table is absent
     Missing(&'static str),
     /// a key the table does not have, and the keys it has (in declaration order)
-    Unknown {
-        field: String,
-        expected: &'static [&'static str],
-    },
+    Unknown { field: String, expected: &'static [&'static str] },
 }
 
 /// A deserialization error: its kind and, once known, the dotted key of the value that raised
@@ -77,10 +74,7 @@ impl DeError {
             Kind::Missing(field) => Error::invalid(join(&key, field), "is missing"),
             Kind::Unknown { field, expected } => Error::invalid(
                 join(&key, &field),
-                format!(
-                    "is not a known key (expected one of: {})",
-                    expected.join(", ")
-                ),
+                format!("is not a known key (expected one of: {})", expected.join(", ")),
             ),
         }
     }
@@ -107,9 +101,7 @@ impl de::Error for DeError {
     /// The TOML type actually found is filled in where the error is located, so `unexpected`
     /// (serde's wording of it) is not used.
     fn invalid_type(_unexpected: Unexpected, expected: &dyn Expected) -> DeError {
-        DeError::new(Kind::Type {
-            expected: expected.to_string(),
-        })
+        DeError::new(Kind::Type { expected: expected.to_string() })
     }
 
     fn missing_field(field: &'static str) -> DeError {
@@ -117,10 +109,7 @@ impl de::Error for DeError {
     }
 
     fn unknown_field(field: &str, expected: &'static [&'static str]) -> DeError {
-        DeError::new(Kind::Unknown {
-            field: field.to_string(),
-            expected,
-        })
+        DeError::new(Kind::Unknown { field: field.to_string(), expected })
     }
 }
 
@@ -174,14 +163,12 @@ impl<'de> de::Deserializer<'de> for ValueDe<'de> {
             Value::Float(x) => visitor.visit_f64(*x),
             Value::Boolean(b) => visitor.visit_bool(*b),
             // no scenario key holds a date-time, so every visitor refuses one
-            Value::Datetime(_) => Err(de::Error::invalid_type(
-                Unexpected::Other("a date-time"),
-                &visitor,
-            )),
-            Value::Array(items) => visitor.visit_seq(SeqDe {
-                items: items.iter().enumerate(),
-                key: &self.key,
-            }),
+            Value::Datetime(_) => {
+                Err(de::Error::invalid_type(Unexpected::Other("a date-time"), &visitor))
+            }
+            Value::Array(items) => {
+                visitor.visit_seq(SeqDe { items: items.iter().enumerate(), key: &self.key })
+            }
             Value::Table(table) => visitor.visit_map(MapDe::new(table, &self.key, &[])),
         };
         self.locate(result)
@@ -205,9 +192,7 @@ impl<'de> de::Deserializer<'de> for ValueDe<'de> {
                 let result = visitor.visit_map(MapDe::new(table, &self.key, fields));
                 self.locate(result)
             }
-            _ => self.locate(Err(DeError::new(Kind::Type {
-                expected: "a table".to_string(),
-            }))),
+            _ => self.locate(Err(DeError::new(Kind::Type { expected: "a table".to_string() }))),
         }
     }
 
@@ -267,11 +252,7 @@ impl<'a, 'de> MapDe<'a, 'de> {
         let mut entries: Vec<(&'de String, &'de Value)> = table.iter().collect();
         // stable: unknown keys (None sorts first) keep the table's order
         entries.sort_by_key(|(name, _)| known(name));
-        MapDe {
-            entries: entries.into_iter(),
-            current: None,
-            key,
-        }
+        MapDe { entries: entries.into_iter(), current: None, key }
     }
 }
 
@@ -286,8 +267,7 @@ impl<'de> MapAccess<'de> for MapDe<'_, 'de> {
             return Ok(None);
         };
         self.current = Some((name, value));
-        seed.deserialize(BorrowedStrDeserializer::new(name))
-            .map(Some)
+        seed.deserialize(BorrowedStrDeserializer::new(name)).map(Some)
     }
 
     fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, DeError> {
@@ -305,9 +285,5 @@ impl<'de> MapAccess<'de> for MapDe<'_, 'de> {
 
 /// `prefix.segment`, or `segment` at the root.
 fn join(prefix: &str, segment: &str) -> String {
-    if prefix.is_empty() {
-        segment.to_string()
-    } else {
-        format!("{prefix}.{segment}")
-    }
+    if prefix.is_empty() { segment.to_string() } else { format!("{prefix}.{segment}") }
 }

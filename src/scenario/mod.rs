@@ -168,10 +168,8 @@ pub fn load(path: &Path, overrides: &[Override]) -> Result<Scenario> {
 ///
 /// Errors: [`Error::Read`] when the file cannot be read, [`Error::Syntax`] when it is not UTF-8.
 pub fn read_text(path: &Path) -> Result<(String, String)> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let bytes =
+        std::fs::read(path).map_err(|source| Error::Read { path: path.to_path_buf(), source })?;
     let text = String::from_utf8(bytes).map_err(|e| Error::Syntax {
         path: path.to_path_buf(),
         message: format!("not valid UTF-8 ({})", e.utf8_error()),
@@ -203,10 +201,7 @@ pub fn from_str(
     }
     let mut scenario = validate::scenario(raw::read(&table)?, default_name)?;
     if !table.contains_key("name") {
-        table.insert(
-            "name".to_string(),
-            toml::Value::String(scenario.name.clone()),
-        );
+        table.insert("name".to_string(), toml::Value::String(scenario.name.clone()));
     }
     scenario.source = toml::to_string(&table).map_err(|e| Error::Syntax {
         path: origin.to_path_buf(),

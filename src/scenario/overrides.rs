@@ -15,10 +15,7 @@ pub(super) fn parse(text: &str) -> Result<Override> {
     };
     let key = key.trim();
     check_key(key)?;
-    Ok(Override {
-        key: key.to_string(),
-        value: value.to_string(),
-    })
+    Ok(Override { key: key.to_string(), value: value.to_string() })
 }
 
 /// A key must be non-empty and made of non-empty dot-separated segments.
@@ -97,15 +94,13 @@ impl<'a> Node<'a> {
     /// Steps into `segment`, creating a missing table.
     fn child(self, segment: &str, key: &str, walked: &str) -> Result<Node<'a>> {
         let next: &'a mut Value = match self {
-            Node::Table(table) => table
-                .entry(segment.to_string())
-                .or_insert_with(|| Value::Table(Table::new())),
+            Node::Table(table) => {
+                table.entry(segment.to_string()).or_insert_with(|| Value::Table(Table::new()))
+            }
             Node::Array(array) => {
                 let index = index(segment, key, walked)?;
                 let len = array.len();
-                array
-                    .get_mut(index)
-                    .ok_or_else(|| past_end(key, index, len))?
+                array.get_mut(index).ok_or_else(|| past_end(key, index, len))?
             }
         };
         match next {
@@ -132,9 +127,7 @@ impl<'a> Node<'a> {
             Node::Array(array) => {
                 let index = index(segment, key, walked)?;
                 let len = array.len();
-                let slot = array
-                    .get_mut(index)
-                    .ok_or_else(|| past_end(key, index, len))?;
+                let slot = array.get_mut(index).ok_or_else(|| past_end(key, index, len))?;
                 *slot = value;
                 Ok(())
             }
@@ -152,16 +145,9 @@ fn index(segment: &str, key: &str, walked: &str) -> Result<usize> {
 }
 
 fn past_end(key: &str, index: usize, len: usize) -> Error {
-    Error::invalid(
-        key,
-        format!("index {index} is past the end of the array (length {len})"),
-    )
+    Error::invalid(key, format!("index {index} is past the end of the array (length {len})"))
 }
 
 fn join(prefix: &str, segment: &str) -> String {
-    if prefix.is_empty() {
-        segment.to_string()
-    } else {
-        format!("{prefix}.{segment}")
-    }
+    if prefix.is_empty() { segment.to_string() } else { format!("{prefix}.{segment}") }
 }

@@ -32,9 +32,7 @@ pub(super) fn read(root: &Table) -> Result<RawScenario> {
     }
     let mut filled = root.clone();
     for key in REQUIRED_TABLES {
-        filled
-            .entry(key.to_string())
-            .or_insert_with(|| Value::Table(Table::new()));
+        filled.entry(key.to_string()).or_insert_with(|| Value::Table(Table::new()));
     }
     super::de::from_table(&filled)
 }
@@ -165,11 +163,7 @@ impl Element for RawLink {
 
 /// A float that is not NaN or an infinity.
 fn finite<E: de::Error>(x: f64) -> std::result::Result<f64, E> {
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(E::custom("must be finite"))
-    }
+    if x.is_finite() { Ok(x) } else { Err(E::custom("must be finite")) }
 }
 
 impl<'de> Deserialize<'de> for Number {
@@ -200,16 +194,10 @@ impl<'de> Deserialize<'de> for Count {
                 f.write_str("an integer")
             }
             fn visit_i64<E: de::Error>(self, i: i64) -> std::result::Result<Count, E> {
-                Ok(Count {
-                    value: i as f64,
-                    shown: i.to_string(),
-                })
+                Ok(Count { value: i as f64, shown: i.to_string() })
             }
             fn visit_f64<E: de::Error>(self, x: f64) -> std::result::Result<Count, E> {
-                Ok(Count {
-                    value: finite(x)?,
-                    shown: x.to_string(),
-                })
+                Ok(Count { value: finite(x)?, shown: x.to_string() })
             }
         }
         d.deserialize_i64(CountVisitor)

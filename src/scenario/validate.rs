@@ -49,11 +49,7 @@ pub(super) fn scenario(raw: RawScenario, default_name: &str) -> Result<Scenario>
         name,
         description: raw.description,
         model: Model::new(base, model_arms),
-        initial: Initial {
-            base_position,
-            base_attitude,
-            joint_angles,
-        },
+        initial: Initial { base_position, base_attitude, joint_angles },
         joint_limits,
         target,
         plan,
@@ -85,11 +81,7 @@ fn arms(raw: List<RawArm>) -> Result<Vec<ParsedArm>> {
     if raw.0.is_empty() {
         return Err(Error::invalid("arms", "must hold at least one arm"));
     }
-    raw.0
-        .into_iter()
-        .enumerate()
-        .map(|(k, arm)| self::arm(arm, k))
-        .collect()
+    raw.0.into_iter().enumerate().map(|(k, arm)| self::arm(arm, k)).collect()
 }
 
 /// `arms.k`: its links, then its initial joint angles and their limits.
@@ -156,12 +148,7 @@ fn link(raw: &RawLink, key: &str) -> Result<Link> {
         Some(Number(com)) => com,
         None => length / 2.0,
     };
-    Ok(Link {
-        mass,
-        length,
-        inertia,
-        com,
-    })
+    Ok(Link { mass, length, inertia, com })
 }
 
 /// `arms.k.joint_limits_deg` (degrees), one pair per joint with lower < upper, each holding the
@@ -214,30 +201,15 @@ fn target(raw: &RawTarget, n_arms: usize) -> Result<Target> {
     let capture_velocity = match &raw.capture_velocity {
         Some(velocities) => {
             let velocities = pairs(velocities);
-            per_arm(
-                velocities.len(),
-                n_arms,
-                "target.capture_velocity",
-                "velocity",
-            )?;
+            per_arm(velocities.len(), n_arms, "target.capture_velocity", "velocity")?;
             velocities
         }
         None => grapple
             .iter()
-            .map(|g| {
-                [
-                    -tumble_rate * (g[1] - center[1]),
-                    tumble_rate * (g[0] - center[0]),
-                ]
-            })
+            .map(|g| [-tumble_rate * (g[1] - center[1]), tumble_rate * (g[0] - center[0])])
             .collect(),
     };
-    Ok(Target {
-        center,
-        tumble_rate,
-        grapple,
-        capture_velocity,
-    })
+    Ok(Target { center, tumble_rate, grapple, capture_velocity })
 }
 
 /// Each grapple point must lie within its arm's total length of the arm's joint 1 at t = 0
@@ -251,10 +223,8 @@ fn check_reach(
     let (sin, cos) = base_attitude.sin_cos();
     for (k, (arm, g)) in arms.iter().zip(grapple).enumerate() {
         let [mx, my] = arm.mount;
-        let joint1 = [
-            base_position[0] + cos * mx - sin * my,
-            base_position[1] + sin * mx + cos * my,
-        ];
+        let joint1 =
+            [base_position[0] + cos * mx - sin * my, base_position[1] + sin * mx + cos * my];
         let distance = (g[0] - joint1[0]).hypot(g[1] - joint1[1]);
         let reach: f64 = arm.links.iter().map(|l| l.length).sum();
         if distance > reach {
@@ -386,16 +356,10 @@ fn fraction(x: Option<Number>, key: &str, default: f64) -> Result<f64> {
 fn integer(n: &Count, key: &str, min: usize, cap: usize) -> Result<usize> {
     let x = n.value;
     if x.fract() != 0.0 || x < min as f64 {
-        return Err(Error::invalid(
-            key,
-            format!("must be an integer ≥ {min}, got {}", n.shown),
-        ));
+        return Err(Error::invalid(key, format!("must be an integer ≥ {min}, got {}", n.shown)));
     }
     if x > cap as f64 {
-        return Err(Error::invalid(
-            key,
-            format!("must be at most {cap}, got {}", n.shown),
-        ));
+        return Err(Error::invalid(key, format!("must be at most {cap}, got {}", n.shown)));
     }
     // Integral and within [min, cap], so the conversion is exact.
     Ok(x as usize)

@@ -14,7 +14,9 @@
 
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::simulate::kinematics::{cross, n_coords, perp, point_jacobian, point_velocity, sub, unit, Frames, BASE_DOF};
+use crate::simulate::kinematics::{
+    BASE_DOF, Frames, cross, n_coords, perp, point_jacobian, point_velocity, sub, unit,
+};
 
 /// Adds `m·(J_xᵀJ_x + J_yᵀJ_y) + I·J_ωᵀJ_ω` of one body to the row-major N × N matrix `m_out`.
 fn add_body(nc: usize, jac: &[f64], mass: f64, inertia: f64, m_out: &mut [f64]) {
@@ -32,7 +34,13 @@ fn add_body(nc: usize, jac: &[f64], mass: f64, inertia: f64, m_out: &mut [f64]) 
 
 /// The full mass matrix at `q`, row-major N × N into `out` (N = 3 + n). `frames` and `jac`
 /// (length ≥ 3N) are scratch space.
-pub fn mass_matrix_with(model: &Model, q: &[f64], frames: &mut Frames, jac: &mut [f64], out: &mut [f64]) {
+pub fn mass_matrix_with(
+    model: &Model,
+    q: &[f64],
+    frames: &mut Frames,
+    jac: &mut [f64],
+    out: &mut [f64],
+) {
     let nc = n_coords(model);
     frames.update(model, q);
     out[..nc * nc].fill(0.0);
@@ -159,7 +167,9 @@ pub fn mass_matrix_rnea(model: &Model, q: &[f64]) -> Vec<f64> {
 pub fn cholesky(a: &mut [f64], n: usize) -> Result<()> {
     crate::linalg::cholesky(a, n).map_err(|(j, d)| Error::Failed {
         status: "numerical_error".into(),
-        message: format!("simulation: the mass matrix is not positive definite (pivot {j} = {d:e})"),
+        message: format!(
+            "simulation: the mass matrix is not positive definite (pivot {j} = {d:e})"
+        ),
     })
 }
 
@@ -191,7 +201,14 @@ impl ForwardDynamics {
     }
 
     /// Generalized acceleration `a = M(q)⁻¹((0, 0, 0, τ) − b(q, v))` into `a` (length N).
-    pub fn accel(&mut self, model: &Model, q: &[f64], v: &[f64], tau: &[f64], a: &mut [f64]) -> Result<()> {
+    pub fn accel(
+        &mut self,
+        model: &Model,
+        q: &[f64],
+        v: &[f64],
+        tau: &[f64],
+        a: &mut [f64],
+    ) -> Result<()> {
         let nc = self.nc;
         mass_matrix_with(model, q, &mut self.frames, &mut self.jac, &mut self.m);
         rnea(model, q, v, &self.zero, &mut self.b);
@@ -255,7 +272,12 @@ pub fn momentum(model: &Model, q: &[f64], v: &[f64]) -> Momentum {
 /// The result does not depend on the base pose (no gravity), which is set to the origin.
 ///
 /// Used to build reference plans in tests; not part of the simulation itself.
-pub fn inverse_dynamics_zero_momentum(model: &Model, theta: &[f64], dtheta: &[f64], ddtheta: &[f64]) -> Result<Vec<f64>> {
+pub fn inverse_dynamics_zero_momentum(
+    model: &Model,
+    theta: &[f64],
+    dtheta: &[f64],
+    ddtheta: &[f64],
+) -> Result<Vec<f64>> {
     let nc = n_coords(model);
     let mut q = vec![0.0; nc];
     q[BASE_DOF..].copy_from_slice(theta);

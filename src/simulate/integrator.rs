@@ -119,7 +119,8 @@ pub fn tableau() -> ([f64; 12], [[f64; 12]; 12], [f64; 12]) {
     a[8][..8].copy_from_slice(&[A91, 0.0, 0.0, A94, A95, A96, A97, A98]);
     a[9][..9].copy_from_slice(&[A101, 0.0, 0.0, A104, A105, A106, A107, A108, A109]);
     a[10][..10].copy_from_slice(&[A111, 0.0, 0.0, A114, A115, A116, A117, A118, A119, A1110]);
-    a[11][..11].copy_from_slice(&[A121, 0.0, 0.0, A124, A125, A126, A127, A128, A129, A1210, A1211]);
+    a[11][..11]
+        .copy_from_slice(&[A121, 0.0, 0.0, A124, A125, A126, A127, A128, A129, A1210, A1211]);
     let b = [B1, 0.0, 0.0, 0.0, 0.0, B6, B7, B8, B9, B10, B11, B12];
     (c, a, b)
 }
@@ -200,7 +201,10 @@ impl Dop853 {
         let mut last_rejected = false;
         while t < t1 {
             if self.stats.accepted + self.stats.rejected >= s.max_steps {
-                return Err(failed(format!("integrator: more than {} steps before t = {t1}", s.max_steps)));
+                return Err(failed(format!(
+                    "integrator: more than {} steps before t = {t1}",
+                    s.max_steps
+                )));
             }
             let remaining = t1 - t;
             let hs = if h >= remaining * (1.0 - 1e-12) { remaining } else { h };
@@ -255,14 +259,50 @@ impl Dop853 {
         stage!(6, C7, [(A71, 0), (A74, 3), (A75, 4), (A76, 5)]);
         stage!(7, C8, [(A81, 0), (A84, 3), (A85, 4), (A86, 5), (A87, 6)]);
         stage!(8, C9, [(A91, 0), (A94, 3), (A95, 4), (A96, 5), (A97, 6), (A98, 7)]);
-        stage!(9, C10, [(A101, 0), (A104, 3), (A105, 4), (A106, 5), (A107, 6), (A108, 7), (A109, 8)]);
-        stage!(10, C11, [(A111, 0), (A114, 3), (A115, 4), (A116, 5), (A117, 6), (A118, 7), (A119, 8), (A1110, 9)]);
-        stage!(11, 1.0, [(A121, 0), (A124, 3), (A125, 4), (A126, 5), (A127, 6), (A128, 7), (A129, 8), (A1210, 9), (A1211, 10)]);
+        stage!(
+            9,
+            C10,
+            [(A101, 0), (A104, 3), (A105, 4), (A106, 5), (A107, 6), (A108, 7), (A109, 8)]
+        );
+        stage!(
+            10,
+            C11,
+            [
+                (A111, 0),
+                (A114, 3),
+                (A115, 4),
+                (A116, 5),
+                (A117, 6),
+                (A118, 7),
+                (A119, 8),
+                (A1110, 9)
+            ]
+        );
+        stage!(
+            11,
+            1.0,
+            [
+                (A121, 0),
+                (A124, 3),
+                (A125, 4),
+                (A126, 5),
+                (A127, 6),
+                (A128, 7),
+                (A129, 8),
+                (A1210, 9),
+                (A1211, 10)
+            ]
+        );
         self.stats.evaluations += 12;
         let s = self.settings;
         let (mut e5, mut e3) = (0.0, 0.0);
         for i in 0..n {
-            let incr = B1 * k[0][i] + B6 * k[5][i] + B7 * k[6][i] + B8 * k[7][i] + B9 * k[8][i] + B10 * k[9][i]
+            let incr = B1 * k[0][i]
+                + B6 * k[5][i]
+                + B7 * k[6][i]
+                + B8 * k[7][i]
+                + B9 * k[8][i]
+                + B10 * k[9][i]
                 + B11 * k[10][i]
                 + B12 * k[11][i];
             let yn = y[i] + h * incr;
@@ -272,7 +312,11 @@ impl Dop853 {
             self.ynew[i] = yn;
             let sk = s.atol + s.rtol * y[i].abs().max(yn.abs());
             let err3 = incr - BHH1 * k[0][i] - BHH2 * k[8][i] - BHH3 * k[11][i];
-            let err5 = ER1 * k[0][i] + ER6 * k[5][i] + ER7 * k[6][i] + ER8 * k[7][i] + ER9 * k[8][i]
+            let err5 = ER1 * k[0][i]
+                + ER6 * k[5][i]
+                + ER7 * k[6][i]
+                + ER8 * k[7][i]
+                + ER9 * k[8][i]
                 + ER10 * k[9][i]
                 + ER11 * k[10][i]
                 + ER12 * k[11][i];

@@ -106,7 +106,13 @@ impl Frames {
 /// The 3 × N Jacobian (rows: ẋ, ẏ, ω; row-major in `out`, N = [`n_coords`]) of a point rigidly
 /// attached to a body: the base when `link` is `None`, otherwise link `(arm, j)` (0-based local
 /// index j). `point` is the point's current world position.
-pub fn point_jacobian(model: &Model, frames: &Frames, link: Option<(usize, usize)>, point: [f64; 2], out: &mut [f64]) {
+pub fn point_jacobian(
+    model: &Model,
+    frames: &Frames,
+    link: Option<(usize, usize)>,
+    point: [f64; 2],
+    out: &mut [f64],
+) {
     let nc = n_coords(model);
     out[..3 * nc].fill(0.0);
     out[0] = 1.0;

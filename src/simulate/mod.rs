@@ -26,7 +26,7 @@ use crate::scenario::{Initial, Scenario};
 use crate::trajectory::Trajectory;
 use dynamics::ForwardDynamics;
 use integrator::{Dop853, Dop853Settings, Stats};
-use kinematics::{n_coords, point_jacobian, point_velocity, Frames, BASE_DOF};
+use kinematics::{BASE_DOF, Frames, n_coords, point_jacobian, point_velocity};
 use verify::{Check, Figures, Tolerances};
 
 /// Settings of a simulation.
@@ -84,7 +84,12 @@ impl SimulationReport {
     /// The failing checks, e.g. `max_joint_deviation = 1.234e-2 exceeds its tolerance 1.000e-4`,
     /// joined by `; `. Empty when the report passed.
     pub fn failure_message(&self) -> String {
-        self.checks.iter().filter(|c| !c.passed).map(|c| c.to_string()).collect::<Vec<_>>().join("; ")
+        self.checks
+            .iter()
+            .filter(|c| !c.passed)
+            .map(|c| c.to_string())
+            .collect::<Vec<_>>()
+            .join("; ")
     }
 
     /// `Ok(())` when passed, else the `verification_failed` error naming each failing figure.
@@ -140,10 +145,17 @@ fn bad_plan(message: String) -> Error {
 pub fn check_plan(model: &Model, plan: &Trajectory) -> Result<()> {
     let n = model.n_joints();
     if plan.n_joints != n {
-        return Err(bad_plan(format!("has {} joints but the scenario's robot has {n}", plan.n_joints)));
+        return Err(bad_plan(format!(
+            "has {} joints but the scenario's robot has {n}",
+            plan.n_joints
+        )));
     }
     if plan.n_arms != model.n_arms() {
-        return Err(bad_plan(format!("has {} arms but the scenario's robot has {}", plan.n_arms, model.n_arms())));
+        return Err(bad_plan(format!(
+            "has {} arms but the scenario's robot has {}",
+            plan.n_arms,
+            model.n_arms()
+        )));
     }
     if plan.samples.len() < 2 {
         return Err(bad_plan(format!("has {} samples; at least 2 are needed", plan.samples.len())));
@@ -214,7 +226,9 @@ fn record(model: &Model, t: f64, y: &[f64], frames: &mut Frames, jac: &mut [f64]
     let (q, rest) = y.split_at(nc);
     let v = &rest[..nc];
     frames.update(model, q);
-    let ee = (0..model.n_arms()).map(|k| [frames.tip[k][0], frames.tip[k][1], frames.tip_angle[k]]).collect();
+    let ee = (0..model.n_arms())
+        .map(|k| [frames.tip[k][0], frames.tip[k][1], frames.tip_angle[k]])
+        .collect();
     // (the Jacobian of the base CoM is the identity on its own coordinates)
     point_jacobian(model, frames, None, frames.base, jac);
     let vb = point_velocity(jac, v);
@@ -233,7 +247,12 @@ fn record(model: &Model, t: f64, y: &[f64], frames: &mut Frames, jac: &mut [f64]
 }
 
 /// The figures of a simulation against its plan and the grapple points (one per arm).
-pub fn figures(sim: &Simulation, plan: &Trajectory, initial: &Initial, grapple: &[[f64; 2]]) -> Figures {
+pub fn figures(
+    sim: &Simulation,
+    plan: &Trajectory,
+    initial: &Initial,
+    grapple: &[[f64; 2]],
+) -> Figures {
     let s = &sim.samples;
     let fold = |f: &dyn Fn(&SimSample) -> f64| s.iter().map(f).fold(0.0, nan_max);
     let ke0 = s.first().map_or(0.0, |x| x.ke);
@@ -263,7 +282,6 @@ pub fn figures(sim: &Simulation, plan: &Trajectory, initial: &Initial, grapple: 
         max_joint_deviation: deviation,
     }
 }
-
 
 /// Simulates `plan` on `scenario`'s robot from its initial state at rest, driven by the plan's
 /// torques (linear between samples) scaled by `torque_scale` (1 for verification), and checks the
@@ -298,6 +316,10 @@ pub fn simulate_scaled(
 
 /// [`simulate_scaled`] with the plan's torques as written: what `rpl simulate` and
 /// `rpl plan --verify` run.
-pub fn simulate(scenario: &Scenario, plan: &Trajectory, settings: &SimulationSettings) -> Result<SimulationReport> {
+pub fn simulate(
+    scenario: &Scenario,
+    plan: &Trajectory,
+    settings: &SimulationSettings,
+) -> Result<SimulationReport> {
     simulate_scaled(scenario, plan, 1.0, settings)
 }

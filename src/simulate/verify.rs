@@ -103,7 +103,12 @@ impl Figures {
         self.named()
             .iter()
             .zip(tolerances.named())
-            .map(|(&(name, value), (_, tolerance))| Check { name, value, tolerance, passed: value <= tolerance })
+            .map(|(&(name, value), (_, tolerance))| Check {
+                name,
+                value,
+                tolerance,
+                passed: value <= tolerance,
+            })
             .collect()
     }
 }

@@ -3,17 +3,22 @@
 #![allow(dead_code)]
 
 use rpl::model::{Arm, Base, Link, Model};
-use rpl::scenario::{Initial, OptimalSettings, PlanSettings, Scenario, Target};
 use rpl::scenario::{
     DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD, DEFAULT_ZETA_LAW_THRESHOLD,
 };
+use rpl::scenario::{Initial, OptimalSettings, PlanSettings, Scenario, Target};
 
 pub fn link() -> Link {
     Link { mass: 10.0, length: 1.0, inertia: 1.05, com: 0.5 }
 }
 
 /// Builds a scenario from arms given as (mount, initial joint angles in degrees, links).
-pub fn scenario_with(arms: Vec<([f64; 2], Vec<f64>, Vec<Link>)>, grapple: Vec<[f64; 2]>, center: [f64; 2], tumble: f64) -> Scenario {
+pub fn scenario_with(
+    arms: Vec<([f64; 2], Vec<f64>, Vec<Link>)>,
+    grapple: Vec<[f64; 2]>,
+    center: [f64; 2],
+    tumble: f64,
+) -> Scenario {
     let mut angles = Vec::new();
     let mut model_arms = Vec::new();
     for (k, (mount, deg, links)) in arms.into_iter().enumerate() {
@@ -27,11 +32,19 @@ pub fn scenario_with(arms: Vec<([f64; 2], Vec<f64>, Vec<Link>)>, grapple: Vec<[f
 
 /// A scenario for `model` starting at `initial`, with the default settings of docs/scenario.md
 /// (T = 30 s, 3001 samples, ζ̇ = 0, K = 2, no bounds) and tumble-derived capture velocities.
-pub fn scenario_for(model: Model, initial: Initial, grapple: Vec<[f64; 2]>, center: [f64; 2], tumble: f64) -> Scenario {
+pub fn scenario_for(
+    model: Model,
+    initial: Initial,
+    grapple: Vec<[f64; 2]>,
+    center: [f64; 2],
+    tumble: f64,
+) -> Scenario {
     let n = model.n_joints();
     let a = model.n_arms();
-    let capture_velocity =
-        grapple.iter().map(|g| [-tumble * (g[1] - center[1]), tumble * (g[0] - center[0])]).collect();
+    let capture_velocity = grapple
+        .iter()
+        .map(|g| [-tumble * (g[1] - center[1]), tumble * (g[0] - center[0])])
+        .collect();
     Scenario {
         name: "test".into(),
         description: None,

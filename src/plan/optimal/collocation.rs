@@ -114,9 +114,13 @@ mod tests {
             let s = Lgr::new(d);
             for k in 0..=d {
                 for (j, &x) in s.points.iter().enumerate() {
-                    let approx: f64 = s.diff[j].iter().zip(&s.support).map(|(w, &y)| w * y.powi(k as i32)).sum();
+                    let approx: f64 =
+                        s.diff[j].iter().zip(&s.support).map(|(w, &y)| w * y.powi(k as i32)).sum();
                     let exact = if k == 0 { 0.0 } else { k as f64 * x.powi(k as i32 - 1) };
-                    assert!((approx - exact).abs() < 1e-10, "d={d} k={k} j={j}: {approx} vs {exact}");
+                    assert!(
+                        (approx - exact).abs() < 1e-10,
+                        "d={d} k={k} j={j}: {approx} vs {exact}"
+                    );
                 }
             }
         }
@@ -127,7 +131,8 @@ mod tests {
         for d in 1..=8 {
             let s = Lgr::new(d);
             for k in 0..=(2 * d - 2) {
-                let approx: f64 = s.weights.iter().zip(&s.points).map(|(w, &x)| w * x.powi(k as i32)).sum();
+                let approx: f64 =
+                    s.weights.iter().zip(&s.points).map(|(w, &x)| w * x.powi(k as i32)).sum();
                 let exact = if k % 2 == 0 { 2.0 / (k as f64 + 1.0) } else { 0.0 };
                 assert!((approx - exact).abs() < 1e-12, "d={d} k={k}: {approx} vs {exact}");
             }

@@ -37,14 +37,16 @@ use std::time::Instant;
 use num_dual::Dual64;
 
 use super::local::LocalMin;
-use super::nominal::Constant;
 use super::metrics::{self, Objective};
+use super::nominal::Constant;
 use super::{Iteration, Message, PlanOptions, PlanOutput, Planner, PlannerKind, SolveSetup};
 use crate::error::{Error, Result};
-use crate::reactionless::{Control, NullReference, Problem, Stepping, ZetaLaw, integrate_times, partition_error, plan_law};
+use crate::reactionless::{
+    Control, NullReference, Problem, Stepping, ZetaLaw, integrate_times, partition_error, plan_law,
+};
 use crate::trajectory::{Status, Trajectory};
-use spline::{Spline, SplineLaw};
 use nlp::Nlp;
+use spline::{Spline, SplineLaw};
 use sqp::{IterInfo, Kkt, Phase, SqpSettings, SqpStatus, SqpTimings};
 use transcription::{Margins, Transcription};
 
@@ -123,7 +125,12 @@ pub struct OptimalSolution {
 /// θ at each of `times` (increasing, `times[0]` = 0) under `law`, by the reactionless core's RK4
 /// with steps of at most `max_step`, singularities watched, no resolution guard (these are
 /// guesses and restorations, not written plans).
-pub fn integrate_with_step<L: ZetaLaw>(problem: &Problem, law: &L, times: &[f64], max_step: f64) -> Result<Vec<Vec<f64>>> {
+pub fn integrate_with_step<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    times: &[f64],
+    max_step: f64,
+) -> Result<Vec<Vec<f64>>> {
     Ok(integrate_times(problem, law, times, Stepping::coarse(max_step))?.theta)
 }
 
@@ -143,28 +150,40 @@ pub fn initial_guess(problem: &Problem, tr: &Transcription) -> Result<(Spline, V
     match guess_from(problem, tr, &LocalMin) {
         Err(Error::Singular { .. }) => {
             let zero = vec![0.0; problem.model.n_arms()];
-            guess_from(problem, tr, &Constant(&zero)).or_else(|_| guess_from(problem, tr, &LocalMin))
+            guess_from(problem, tr, &Constant(&zero))
+                .or_else(|_| guess_from(problem, tr, &LocalMin))
         }
         other => other,
     }
 }
 
-fn guess_from<L: ZetaLaw>(problem: &Problem, tr: &Transcription, law: &L) -> Result<(Spline, Vec<Vec<f64>>)> {
+fn guess_from<L: ZetaLaw>(
+    problem: &Problem,
+    tr: &Transcription,
+    law: &L,
+) -> Result<(Spline, Vec<Vec<f64>>)> {
     let times = tr.times();
     let thetas = integrate_with_step(problem, law, &times, transcription::PROJECTION_STEP)?;
-    let at_nodes: Vec<Vec<f64>> = (0..tr.mesh.len()).map(|k| thetas[(k * tr.d).min(thetas.len() - 1)].clone()).collect();
+    let at_nodes: Vec<Vec<f64>> =
+        (0..tr.mesh.len()).map(|k| thetas[(k * tr.d).min(thetas.len() - 1)].clone()).collect();
     Ok((law_spline(problem, law, &tr.mesh, &at_nodes)?, thetas))
 }
 
 /// A law's ζ̇ as a Hermite spline on `mesh` through the configurations `thetas` at the nodes:
 /// node values and slopes along the motion (one dual evaluation along (θ̇, 1)); z_0 = 0.
-fn law_spline<L: ZetaLaw>(problem: &Problem, law: &L, mesh: &[f64], thetas: &[Vec<f64>]) -> Result<Spline> {
+fn law_spline<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    mesh: &[f64],
+    thetas: &[Vec<f64>],
+) -> Result<Spline> {
     let mut z = Vec::with_capacity(mesh.len());
     let mut u = Vec::with_capacity(mesh.len());
     for (k, (th, &t)) in thetas.iter().zip(mesh).enumerate() {
         let (_, zeta, dq) = problem.rates(law, th, t).map_err(|f| partition_error(f, t))?;
         let thd: Vec<Dual64> = th.iter().zip(&dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
-        let (_, zd, _) = problem.rates(law, &thd, Dual64::new(t, 1.0)).map_err(|f| partition_error(f, t))?;
+        let (_, zd, _) =
+            problem.rates(law, &thd, Dual64::new(t, 1.0)).map_err(|f| partition_error(f, t))?;
         z.push(if k == 0 { vec![0.0; zeta.len()] } else { zeta });
         u.push(zd.iter().map(|v| v.eps).collect());
     }
@@ -175,7 +194,8 @@ fn law_spline<L: ZetaLaw>(problem: &Problem, law: &L, mesh: &[f64], thetas: &[Ve
 pub fn written_plan(problem: &Problem, spline: &Spline) -> Result<(Trajectory, f64)> {
     let law = SplineLaw(spline);
     let traj = plan_law(problem, &law)?;
-    let j = metrics::trapezoid(&traj, |s| s.ke) + problem.scenario.optimal.smoothing * spline.slope_energy();
+    let j = metrics::trapezoid(&traj, |s| s.ke)
+        + problem.scenario.optimal.smoothing * spline.slope_energy();
     Ok((traj, j))
 }
 
@@ -198,7 +218,10 @@ const MIN_STAGE: f64 = 1e-2;
 
 /// How far θ at the given points lies outside the joint limits (rad, 0 within), and the joint
 /// and side ("upper"/"lower") of the worst excess.
-fn angle_excess<'t>(problem: &Problem, thetas: impl IntoIterator<Item = &'t [f64]>) -> (f64, usize, &'static str) {
+fn angle_excess<'t>(
+    problem: &Problem,
+    thetas: impl IntoIterator<Item = &'t [f64]>,
+) -> (f64, usize, &'static str) {
     let mut e = (0.0f64, 0, "upper");
     for th in thetas {
         for (j, (q, lim)) in th.iter().zip(&problem.scenario.joint_limits).enumerate() {
@@ -268,7 +291,13 @@ struct Runner<F> {
 }
 
 impl<F: FnMut(&IterInfo)> Runner<F> {
-    fn run(&mut self, tr: &Transcription, x: Vec<f64>, warm: Option<(Vec<f64>, Vec<f64>)>, settings: SqpSettings) -> sqp::SqpResult {
+    fn run(
+        &mut self,
+        tr: &Transcription,
+        x: Vec<f64>,
+        warm: Option<(Vec<f64>, Vec<f64>)>,
+        settings: SqpSettings,
+    ) -> sqp::SqpResult {
         let clock = Instant::now();
         let prepared = self.prepared.take_if(|p| p.matches(tr.structure()));
         let mut ws = tr.workspace();
@@ -306,7 +335,9 @@ struct Stall {
 
 impl Stall {
     fn describe(&self) -> String {
-        let last = self.objective.map_or("no stage converged".to_string(), |j| format!("J = {j:.4} there"));
+        let last = self
+            .objective
+            .map_or("no stage converged".to_string(), |j| format!("J = {j:.4} there"));
         format!("after {} stages and {} SQP iterations ({last})", self.stages, self.iterations)
     }
 }
@@ -332,7 +363,11 @@ fn continuation<F: FnMut(&IterInfo)>(
     while lambda > 0.0 {
         let target = if lambda - step < 0.1 * step { 0.0 } else { lambda - step };
         stages += 1;
-        let margins = Margins { angle: -target * relax.angle, rate: -target * relax.rate, without_rates: false };
+        let margins = Margins {
+            angle: -target * relax.angle,
+            rate: -target * relax.rate,
+            without_rates: false,
+        };
         let tr = Transcription::new(problem, intervals, degree, margins);
         let res = runner.run(&tr, x.clone(), warm.clone(), stage);
         if res.status == SqpStatus::Converged {
@@ -358,7 +393,9 @@ fn with_note(result: Result<OptimalSolution>, note: &str) -> Result<OptimalSolut
             sol.reason = Some(format!("{}; {note}", sol.reason.unwrap_or_default()));
             Ok(sol)
         }
-        Err(Error::Failed { status, message }) => Err(Error::Failed { status, message: format!("{message}; {note}") }),
+        Err(Error::Failed { status, message }) => {
+            Err(Error::Failed { status, message: format!("{message}; {note}") })
+        }
         other => other,
     }
 }
@@ -377,7 +414,12 @@ fn with_note(result: Result<OptimalSolution>, note: &str) -> Result<OptimalSolut
 /// point evaluations and joins are then pushed to that worker's own queue, with the worker
 /// taking part, so that a parallel section starts without a sleeping thread having to be woken
 /// for work injected from outside the pool.
-pub fn solve(problem: &Problem, intervals: usize, degree: usize, report: impl FnMut(&IterInfo) + Send) -> Result<OptimalSolution> {
+pub fn solve(
+    problem: &Problem,
+    intervals: usize,
+    degree: usize,
+    report: impl FnMut(&IterInfo) + Send,
+) -> Result<OptimalSolution> {
     let problem = &with_control(problem);
     rayon::scope(|_| solve_here(problem, intervals, degree, report))
 }
@@ -396,7 +438,9 @@ pub fn with_control<'a>(problem: &Problem<'a>) -> Problem<'a> {
         return problem.clone();
     }
 
-    let times: Vec<f64> = (0..=REFERENCE_INTERVALS).map(|i| problem.horizon * i as f64 / REFERENCE_INTERVALS as f64).collect();
+    let times: Vec<f64> = (0..=REFERENCE_INTERVALS)
+        .map(|i| problem.horizon * i as f64 / REFERENCE_INTERVALS as f64)
+        .collect();
     let reference = integrate_with_step(problem, &LocalMin, &times, transcription::PROJECTION_STEP)
         .ok()
         .and_then(|thetas| NullReference::through(problem, &times, &thetas).ok());
@@ -407,19 +451,31 @@ pub fn with_control<'a>(problem: &Problem<'a>) -> Problem<'a> {
 }
 
 /// [`solve`] on the calling thread.
-fn solve_here(problem: &Problem, intervals: usize, degree: usize, report: impl FnMut(&IterInfo)) -> Result<OptimalSolution> {
+fn solve_here(
+    problem: &Problem,
+    intervals: usize,
+    degree: usize,
+    report: impl FnMut(&IterInfo),
+) -> Result<OptimalSolution> {
     let opt = &problem.scenario.optimal;
-    let settings = SqpSettings { max_iterations: opt.max_iterations.max(1), tolerance: opt.tolerance };
+    let settings =
+        SqpSettings { max_iterations: opt.max_iterations.max(1), tolerance: opt.tolerance };
     if let Some(reason) = certificate::rate_limit_infeasible(problem) {
         return Err(Error::Failed { status: "infeasible".into(), message: reason });
     }
-    let mut runner =
-        Runner { report, timings: SolveTimings::default(), iterations: 0, prepared: None, written: PreparedPlan::default() };
+    let mut runner = Runner {
+        report,
+        timings: SolveTimings::default(),
+        iterations: 0,
+        prepared: None,
+        written: PreparedPlan::default(),
+    };
     let clock = Instant::now();
     let tr = Transcription::new(problem, intervals, degree, Margins::default());
     // the SQP's structure-only work beside the initial guess (its QP ordering goes beside the
     // first linearization)
-    let (guess, prepared) = rayon::join(|| initial_guess(problem, &tr), || sqp::Prepared::new(tr.structure()));
+    let (guess, prepared) =
+        rayon::join(|| initial_guess(problem, &tr), || sqp::Prepared::new(tr.structure()));
     runner.prepared = Some(prepared);
     let (guess, thetas) = guess?;
     let mut x = tr.pack(&guess, &thetas);
@@ -430,7 +486,12 @@ fn solve_here(problem: &Problem, intervals: usize, degree: usize, report: impl F
     // bounded solve starts from it.
     let mut rate_free = None;
     if opt.joint_rate_limit.is_some() {
-        let free = Transcription::new(problem, intervals, degree, Margins { without_rates: true, ..Margins::default() });
+        let free = Transcription::new(
+            problem,
+            intervals,
+            degree,
+            Margins { without_rates: true, ..Margins::default() },
+        );
         let res = runner.run(&free, x.clone(), None, settings);
         if res.status == SqpStatus::Converged {
             let spline = free.spline(&res.x);
@@ -438,7 +499,15 @@ fn solve_here(problem: &Problem, intervals: usize, degree: usize, report: impl F
                 let (_, rate) = excess(problem, &trajectory);
                 if metrics::bound_violation(problem, &trajectory).is_none() {
                     let iterations = runner.iterations;
-                    return Ok(OptimalSolution::new(res, &free, spline, trajectory, objective, iterations, runner.timings));
+                    return Ok(OptimalSolution::new(
+                        res,
+                        &free,
+                        spline,
+                        trajectory,
+                        objective,
+                        iterations,
+                        runner.timings,
+                    ));
                 }
                 rate_free = Some((res.x.clone(), rate));
             }
@@ -451,7 +520,15 @@ fn solve_here(problem: &Problem, intervals: usize, degree: usize, report: impl F
     let (angle, joint, side) = angle_excess(problem, point_thetas(&tr, &x));
     if angle > CONTINUATION_START {
         let relax = Relaxation { angle, rate: 0.0 };
-        if let Err(stall) = continuation(&mut runner, problem, (intervals, degree), relax, &mut x, &mut warm, settings) {
+        if let Err(stall) = continuation(
+            &mut runner,
+            problem,
+            (intervals, degree),
+            relax,
+            &mut x,
+            &mut warm,
+            settings,
+        ) {
             return Err(Error::Failed {
                 status: SqpStatus::MaxIterations.word().into(),
                 message: format!(
@@ -474,7 +551,15 @@ fn solve_here(problem: &Problem, intervals: usize, degree: usize, report: impl F
     {
         let (mut x, mut warm) = (x_free, None);
         let relax = Relaxation { angle: 0.0, rate: 1.1 * rate + 1e-4 };
-        return match continuation(&mut runner, problem, (intervals, degree), relax, &mut x, &mut warm, settings) {
+        return match continuation(
+            &mut runner,
+            problem,
+            (intervals, degree),
+            relax,
+            &mut x,
+            &mut warm,
+            settings,
+        ) {
             Ok(()) => bounded(&mut runner, problem, (intervals, degree), x, warm, settings, None),
             Err(stall) => {
                 let note = format!(
@@ -527,14 +612,20 @@ fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
             Err(e) if res.status != SqpStatus::Converged => {
                 return Err(Error::Failed {
                     status: res.status.word().into(),
-                    message: format!("{}; its plan cannot be integrated: {e}", res.reason.unwrap_or_default()),
+                    message: format!(
+                        "{}; its plan cannot be integrated: {e}",
+                        res.reason.unwrap_or_default()
+                    ),
                 });
             }
             Err(e) => return Err(e),
         };
         let (angle, rate) = excess(problem, &trajectory);
         let tight = |b: f64| b > metrics::bound_slack(0.0);
-        if res.status == SqpStatus::Converged && round < REFINEMENTS && (tight(angle) || tight(rate)) {
+        if res.status == SqpStatus::Converged
+            && round < REFINEMENTS
+            && (tight(angle) || tight(rate))
+        {
             if tight(angle) {
                 margins.angle += 2.0 * angle;
             }
@@ -547,7 +638,15 @@ fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
         }
         let res = sqp::SqpResult { x, ..res };
         let iterations = runner.iterations;
-        return Ok(OptimalSolution::new(res, &tr, spline, trajectory, objective, iterations, runner.timings));
+        return Ok(OptimalSolution::new(
+            res,
+            &tr,
+            spline,
+            trajectory,
+            objective,
+            iterations,
+            runner.timings,
+        ));
     }
 }
 

@@ -87,7 +87,10 @@ impl Spline {
 
     /// Component c of the combination w of interval k's node values and slopes.
     fn combine_one(&self, k: usize, w: [f64; 4], c: usize) -> f64 {
-        w[0] * self.z[k][c] + w[1] * self.u[k][c] + w[2] * self.z[k + 1][c] + w[3] * self.u[k + 1][c]
+        w[0] * self.z[k][c]
+            + w[1] * self.u[k][c]
+            + w[2] * self.z[k + 1][c]
+            + w[3] * self.u[k + 1][c]
     }
 
     /// ζ̇(t).
@@ -129,7 +132,12 @@ impl Spline {
         for k in 0..self.intervals() {
             let h = self.mesh[k + 1] - self.mesh[k];
             for c in 0..self.z[0].len() {
-                for v in [self.z[k][c], self.z[k][c] + h * self.u[k][c] / 3.0, self.z[k + 1][c] - h * self.u[k + 1][c] / 3.0, self.z[k + 1][c]] {
+                for v in [
+                    self.z[k][c],
+                    self.z[k][c] + h * self.u[k][c] / 3.0,
+                    self.z[k + 1][c] - h * self.u[k + 1][c] / 3.0,
+                    self.z[k + 1][c],
+                ] {
                     m = m.max(v.abs());
                 }
             }
@@ -152,7 +160,11 @@ impl ZetaLaw for SplineLaw<'_> {
         let h = sp.mesh[k + 1] - sp.mesh[k];
         let (wv, wd) = (value_weights(s, h), slope_weights(s, h));
         zeta.clear();
-        zeta.extend((0..sp.z[0].len()).map(|c| D::c(sp.combine_one(k, wv, c)) + (t - D::c(t0)) * sp.combine_one(k, wd, c)));
+        zeta.extend(
+            (0..sp.z[0].len()).map(|c| {
+                D::c(sp.combine_one(k, wv, c)) + (t - D::c(t0)) * sp.combine_one(k, wd, c)
+            }),
+        );
         true
     }
 }

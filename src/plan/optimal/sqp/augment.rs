@@ -163,10 +163,7 @@ impl Augment {
                 let lows = self.start[self.slot_row[kh]]
                     ..self.start[self.slot_row[kh]] + self.rank[kh] + 1;
                 let vh = merged[kh];
-                for (&kl, &lo) in self.sorted[lows.clone()]
-                    .iter()
-                    .zip(&self.sorted_cols[lows])
-                {
+                for (&kl, &lo) in self.sorted[lows.clone()].iter().zip(&self.sorted_cols[lows]) {
                     let vl = merged[kl];
                     let (a, b) = if kl <= kh { (vl, vh) } else { (vh, vl) };
                     sums[place[lo]] += rho * a * b;

@@ -16,12 +16,7 @@ use crate::qp::{QpSolver, QpStatus, QpStructure};
 
 /// Values that mark an iterate the model cannot be evaluated at.
 fn not_evaluated() -> Values {
-    Values {
-        f: f64::NAN,
-        ke: f64::NAN,
-        c_eq: vec![],
-        c_in: vec![],
-    }
+    Values { f: f64::NAN, ke: f64::NAN, c_eq: vec![], c_in: vec![] }
 }
 
 /// The state of one SQP solve.
@@ -90,12 +85,8 @@ pub fn solve<N: Nlp + Sync>(
 ) -> SqpResult {
     let s0 = nlp.structure();
     let prepared = prepared.filter(|p| p.matches(s0));
-    let Prepared {
-        aug,
-        qp: ready,
-        augmented: s,
-        ..
-    } = prepared.unwrap_or_else(|| Prepared::new(s0));
+    let Prepared { aug, qp: ready, augmented: s, .. } =
+        prepared.unwrap_or_else(|| Prepared::new(s0));
     let (y, z) = match warm {
         Some((y, z)) if y.len() == s.m_eq && z.len() == s.m_in => (y, z),
         _ => (vec![0.0; s.m_eq], vec![0.0; s.m_in]),
@@ -155,11 +146,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             complementarity: 0.0,
         };
         for iter in 0..=max {
-            let k = if iter == 0 {
-                first_kkt
-            } else {
-                kkt(&self.s, &self.lin, &self.y, &self.z)
-            };
+            let k = if iter == 0 { first_kkt } else { kkt(&self.s, &self.lin, &self.y, &self.z) };
             let merit = self.lin.values.f + self.nu * violation(&self.lin.values);
             report(&IterInfo {
                 iter,
@@ -188,10 +175,8 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             }
         }
         let k = kkt(&self.s, &self.lin, &self.y, &self.z);
-        let reason = format!(
-            "no convergence in {max} SQP iterations (KKT residual {:.3e})",
-            k.max()
-        );
+        let reason =
+            format!("no convergence in {max} SQP iterations (KKT residual {:.3e})", k.max());
         self.finish(SqpStatus::MaxIterations, max, k, Some(reason))
     }
 
@@ -234,12 +219,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
                 )));
             }
         }
-        let lam_max = step
-            .sol
-            .y
-            .iter()
-            .chain(&step.sol.z)
-            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let lam_max = step.sol.y.iter().chain(&step.sol.z).fold(0.0f64, |m, v| m.max(v.abs()));
         if !step.elastic {
             self.nu = self.nu.max(1.5 * lam_max);
         }
@@ -263,12 +243,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
                 return Flow::Stop;
             }
             let reason = "the line search found no decrease of the merit function";
-            return Flow::Done(Box::new(self.fail(
-                SqpStatus::NumericalError,
-                iter,
-                k,
-                reason,
-            )));
+            return Flow::Done(Box::new(self.fail(SqpStatus::NumericalError, iter, k, reason)));
         };
         let alpha = accepted.alpha;
         if let Some(result) = self.advance(accepted, &step, iter, k, last, beside) {
@@ -307,13 +282,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         last: &mut LastStep,
         beside: &mut (impl FnMut(&[f64]) + Send),
     ) -> Option<SqpResult> {
-        let Accepted {
-            x,
-            primal: trial_primal,
-            alpha,
-            restored,
-            corrected,
-        } = accepted;
+        let Accepted { x, primal: trial_primal, alpha, restored, corrected } = accepted;
         self.x = x;
         for (yi, qi) in self.y.iter_mut().zip(&step.sol.y) {
             *yi += alpha * (qi - *yi);
@@ -321,20 +290,9 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         for (zi, qi) in self.z.iter_mut().zip(&step.sol.z) {
             *zi += alpha * (qi - *zi);
         }
-        *last = LastStep {
-            alpha,
-            restored,
-            corrected,
-        };
+        *last = LastStep { alpha, restored, corrected };
         let likely_solution = !step.elastic && trial_primal <= self.settings.tolerance;
-        let Sqp {
-            nlp,
-            ws,
-            x,
-            lin,
-            timers,
-            ..
-        } = &mut *self;
+        let Sqp { nlp, ws, x, lin, timers, .. } = &mut *self;
         let ((ok, t_lin), ((), t_beside)) = rayon::join(
             // the next iteration takes the exact Hessian: no Gauss–Newton matrix
             || timed(|| nlp.linearize(x, Curvature::None, ws, lin)),

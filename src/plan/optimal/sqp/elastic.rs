@@ -79,16 +79,8 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
     pub(super) fn elastic_step(&mut self, step: &mut Step, b_eq: &[f64], b_in: &[f64]) {
         let m_in = self.s.m_in;
         let rho_el = *self.elastic.rho.get_or_insert(self.nu.max(1.0) * 10.0);
-        let Sqp {
-            elastic,
-            s,
-            lin,
-            timers,
-            ..
-        } = &mut *self;
-        let eqp = elastic
-            .qp
-            .get_or_insert_with(|| QpSolver::new(&elastic_structure(s)));
+        let Sqp { elastic, s, lin, timers, .. } = &mut *self;
+        let eqp = elastic.qp.get_or_insert_with(|| QpSolver::new(&elastic_structure(s)));
         let mut q = qp_linear(s, lin, step.rho, &lin.values.c_eq);
         q.extend(std::iter::repeat_n(rho_el, m_in));
         let mut ain = lin.a_in.clone();
@@ -106,16 +98,13 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
 
     /// The reason the bounds cannot all be met: the worst inequality at the iterate.
     pub(super) fn infeasibility_reason(&self) -> String {
-        let worst =
-            self.lin
-                .values
-                .c_in
-                .iter()
-                .enumerate()
-                .fold(
-                    (0, f64::NEG_INFINITY),
-                    |b, (i, &c)| if c > b.1 { (i, c) } else { b },
-                );
+        let worst = self
+            .lin
+            .values
+            .c_in
+            .iter()
+            .enumerate()
+            .fold((0, f64::NEG_INFINITY), |b, (i, &c)| if c > b.1 { (i, c) } else { b });
         format!(
             "the bounds cannot all be met: {} is still exceeded by {:.3e} where the elastic iterations stalled",
             self.nlp.describe_inequality(worst.0),

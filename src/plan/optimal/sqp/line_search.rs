@@ -63,12 +63,7 @@ impl<N: Nlp + Sync> LineSearch<'_, N> {
     ) -> Option<Accepted> {
         let mut alpha = 1.0;
         for _ in 0..LINE_SEARCH_TRIALS {
-            let trial: Vec<f64> = self
-                .x
-                .iter()
-                .zip(self.p)
-                .map(|(x, p)| x + alpha * p)
-                .collect();
+            let trial: Vec<f64> = self.x.iter().zip(self.p).map(|(x, p)| x + alpha * p).collect();
             let t0 = Instant::now();
             let ((found, soc, t_search, t_qp), speculative) = if speculate {
                 let (a, b) = rayon::join(
@@ -85,28 +80,13 @@ impl<N: Nlp + Sync> LineSearch<'_, N> {
             };
             // the restoration's time (beside the trial when speculative) is the search's
             timers.add(Phase::Qp, t_qp);
-            timers.add(
-                Phase::Search,
-                (t0.elapsed().as_secs_f64() - t_qp).max(t_search),
-            );
+            timers.add(Phase::Search, (t0.elapsed().as_secs_f64() - t_qp).max(t_search));
             timers.projections += usize::from(speculate || restored_trial.is_some());
             if let Some((x, primal)) = found {
-                return Some(Accepted {
-                    x,
-                    primal,
-                    alpha,
-                    restored: false,
-                    corrected: soc,
-                });
+                return Some(Accepted { x, primal, alpha, restored: false, corrected: soc });
             }
             if let Some((x, primal)) = restored_trial.flatten() {
-                return Some(Accepted {
-                    x,
-                    primal,
-                    alpha,
-                    restored: true,
-                    corrected: false,
-                });
+                return Some(Accepted { x, primal, alpha, restored: true, corrected: false });
             }
             alpha *= 0.5;
         }
@@ -146,11 +126,8 @@ impl<N: Nlp + Sync> LineSearch<'_, N> {
             (soc, t_qp) = timed(|| qp.resolve(&qq, &beq, &bin));
             if matches!(soc.status, QpStatus::Solved | QpStatus::AlmostSolved) {
                 let t2: Vec<f64> = self.x.iter().zip(&soc.x).map(|(x, p)| x + p).collect();
-                let (good, t) = timed(|| {
-                    values_at(self.nlp, &t2)
-                        .filter(|v| ok(v))
-                        .map(|v| primal(&v))
-                });
+                let (good, t) =
+                    timed(|| values_at(self.nlp, &t2).filter(|v| ok(v)).map(|v| primal(&v)));
                 t_search += t;
                 if let Some(pr) = good {
                     return (Some((t2, pr)), true, t_search, t_qp);

@@ -22,11 +22,7 @@ impl Merit {
         let viol0 = violation(v0);
         let phi0 = v0.f + nu * viol0;
         let gp: f64 = grad.iter().zip(p).map(|(g, p)| g * p).sum();
-        Merit {
-            nu,
-            phi0,
-            dphi: (gp - nu * viol0).min(0.0),
-        }
+        Merit { nu, phi0, dphi: (gp - nu * viol0).min(0.0) }
     }
 
     /// Whether a trial point with values `v` at step length `alpha` decreases φ enough

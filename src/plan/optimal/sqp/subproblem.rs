@@ -36,12 +36,7 @@ impl Prepared {
         let mut augmented = s.clone();
         aug.extend(&mut augmented);
         let qp = QpSolver::new(&augmented);
-        Prepared {
-            structure: s.clone(),
-            augmented,
-            aug,
-            qp,
-        }
+        Prepared { structure: s.clone(), augmented, aug, qp }
     }
 
     /// Whether it was prepared for the structure `s`.
@@ -74,11 +69,7 @@ pub(super) struct Step {
 fn convex_along(s: &QpStructure, vals: &[f64], p: &[f64]) -> bool {
     let (mut sum, mut scale) = (0.0, 0.0);
     for ((&r, &c), &v) in s.p_rows.iter().zip(&s.p_cols).zip(vals) {
-        let term = if r == c {
-            v * p[r] * p[r]
-        } else {
-            2.0 * v * p[r] * p[c]
-        };
+        let term = if r == c { v * p[r] * p[r] } else { 2.0 * v * p[r] * p[c] };
         sum += term;
         scale += term.abs();
     }
@@ -108,24 +99,9 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
     pub(super) fn model(&mut self, exact: bool) -> Option<Model> {
         // the ρ the QP tries first: the last one that worked, relaxed tenfold (exact Hessian),
         // or none (the convex Gauss–Newton model)
-        let rho_first = if exact {
-            (self.rho / 10.0).max(RHO_MIN)
-        } else {
-            0.0
-        };
+        let rho_first = if exact { (self.rho / 10.0).max(RHO_MIN) } else { 0.0 };
         let aug_first = if exact {
-            let Sqp {
-                nlp,
-                ws,
-                x,
-                y,
-                z,
-                b,
-                aug,
-                lin,
-                timers,
-                ..
-            } = &mut *self;
+            let Sqp { nlp, ws, x, y, z, b, aug, lin, timers, .. } = &mut *self;
             let ((ok, seconds), values) = rayon::join(
                 || timed(|| nlp.hessian(x, y, z, false, ws, b)),
                 || aug_values(aug, &lin.a_eq, rho_first),
@@ -139,12 +115,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             // the convex model takes no augmentation (ρ = 0)
             vec![0.0; self.aug.pairs]
         };
-        Some(Model {
-            exact,
-            rho_first,
-            aug_first,
-            convex: None,
-        })
+        Some(Model { exact, rho_first, aug_first, convex: None })
     }
 
     /// Forms the convexified exact Hessian unless it is there: rare (a capped step, or no ρ
@@ -155,17 +126,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         if model.convex.is_some() {
             return;
         }
-        let Sqp {
-            nlp,
-            ws,
-            x,
-            y,
-            z,
-            lin,
-            timers,
-            b,
-            ..
-        } = &mut *self;
+        let Sqp { nlp, ws, x, y, z, lin, timers, b, .. } = &mut *self;
         let mut convex = Vec::new();
         let (ok, seconds) = timed(|| nlp.hessian(x, y, z, true, ws, &mut convex));
         timers.add(Phase::Linearize, seconds);
@@ -208,16 +169,9 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
     fn convex_solve(&mut self, model: &mut Model, rho: f64, b_eq: &[f64], b_in: &[f64]) -> Step {
         let p = self.qp_hessian(model, rho, true);
         let q = qp_linear(&self.s, &self.lin, rho, &self.lin.values.c_eq);
-        let Sqp {
-            qp, lin, timers, ..
-        } = &mut *self;
+        let Sqp { qp, lin, timers, .. } = &mut *self;
         let sol = timers.qp_solve(|| qp.solve(&p, &q, &lin.a_eq, b_eq, &lin.a_in, b_in));
-        Step {
-            sol,
-            rho,
-            p,
-            elastic: false,
-        }
+        Step { sol, rho, p, elastic: false }
     }
 
     /// The step of the iteration's model; `self.rho` becomes the ρ that worked. An
@@ -232,15 +186,11 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         let rho_first = model.rho_first;
         let mut found = None;
         let mut infeasible = None;
-        for r in [rho_first, RHO_MAX]
-            .into_iter()
-            .filter(|&r| r == rho_first || rho_first < RHO_MAX)
+        for r in [rho_first, RHO_MAX].into_iter().filter(|&r| r == rho_first || rho_first < RHO_MAX)
         {
             let p = self.qp_hessian(model, r, false);
             let q = qp_linear(&self.s, &self.lin, r, &self.lin.values.c_eq);
-            let Sqp {
-                qp, lin, timers, s, ..
-            } = &mut *self;
+            let Sqp { qp, lin, timers, s, .. } = &mut *self;
             let sol = timers.qp_solve(|| qp.solve(&p, &q, &lin.a_eq, b_eq, &lin.a_in, b_in));
             // clarabel does not check convexity: on a nonconvex QP it can return a stationary
             // point that is no minimizer (an uphill step with huge multipliers, which then
@@ -265,12 +215,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         match (found, infeasible) {
             (Some((r, sol, p)), _) if capped(&sol) => {
                 self.rho = r;
-                Step {
-                    sol,
-                    rho: r,
-                    p,
-                    elastic: false,
-                }
+                Step { sol, rho: r, p, elastic: false }
             }
             (Some((r, _, _)), _) => {
                 self.rho = r;
@@ -278,12 +223,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             }
             (None, Some(sol)) => {
                 let p = self.qp_hessian(model, 0.0, true);
-                Step {
-                    sol,
-                    rho: 0.0,
-                    p,
-                    elastic: false,
-                }
+                Step { sol, rho: 0.0, p, elastic: false }
             }
             (None, None) => self.convex_solve(model, 0.0, b_eq, b_in),
         }

@@ -43,15 +43,7 @@ pub(super) fn kkt(s: &QpStructure, lin: &Linearization, y: &[f64], z: &[f64]) ->
     add_transpose_times(&mut g, &s.eq_rows, &s.eq_cols, &lin.a_eq, y);
     add_transpose_times(&mut g, &s.in_rows, &s.in_cols, &lin.a_in, z);
     let stationarity = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let complementarity = lin
-        .values
-        .c_in
-        .iter()
-        .zip(z)
-        .fold(0.0f64, |m, (c, z)| m.max((c * z).abs()));
-    Kkt {
-        stationarity,
-        primal: primal(&lin.values),
-        complementarity,
-    }
+    let complementarity =
+        lin.values.c_in.iter().zip(z).fold(0.0f64, |m, (c, z)| m.max((c * z).abs()));
+    Kkt { stationarity, primal: primal(&lin.values), complementarity }
 }

@@ -55,9 +55,7 @@ impl Transcription<'_, '_> {
                 d.gauss_newton.reserve(self.structure.p_rows.len());
             }
         }
-        let mut gn = derivs
-            .as_mut()
-            .map(|d| (&mut *d.grad, &mut *d.gauss_newton));
+        let mut gn = derivs.as_mut().map(|d| (&mut *d.grad, &mut *d.gauss_newton));
         // KE blocks, in point order
         for (half, block) in ke_blocks.into_iter().take(self.intervals * self.d) {
             values.f += half;
@@ -67,12 +65,7 @@ impl Transcription<'_, '_> {
             }
         }
         self.smoothing_blocks(x, order == Order::GaussNewton, &mut values.f, gn);
-        self.defects(
-            x,
-            &evals,
-            &mut values.c_eq,
-            derivs.as_mut().map(|d| &mut *d.a_eq),
-        );
+        self.defects(x, &evals, &mut values.c_eq, derivs.as_mut().map(|d| &mut *d.a_eq));
         self.inequalities(x, &evals, &mut values.c_in, derivs.map(|d| d.a_in));
         Some(evals)
     }
@@ -347,9 +340,7 @@ impl Block {
             for (y0, vy) in vars[x..].iter().enumerate() {
                 let y = x + y0;
                 if vx.is_some() && vy.is_some() {
-                    let mut s: f64 = (0..rows)
-                        .map(|q| jac[q * cols + x] * jac[q * cols + y])
-                        .sum();
+                    let mut s: f64 = (0..rows).map(|q| jac[q * cols + x] * jac[q * cols + y]).sum();
                     // a diagonal entry listed for i == j once; an off-diagonal pair whose two
                     // variables coincide cannot occur (variables are distinct within a block)
                     if x != y && vx == vy {

@@ -70,11 +70,8 @@ impl PointLagrangian<'_> {
         part: &mut Partition<Dual2Sym<N, H>>,
     ) -> Option<Vec<f64>> {
         let n = th.len();
-        let seeded: Vec<Dual2Sym<N, H>> = th
-            .iter()
-            .enumerate()
-            .map(|(q, &v)| Dual2Sym::variable(v, q))
-            .collect();
+        let seeded: Vec<Dual2Sym<N, H>> =
+            th.iter().enumerate().map(|(q, &v)| Dual2Sym::variable(v, q)).collect();
         let v = self.eval(&seeded, part, &mut Vec::with_capacity(n))?;
         Some((0..n * n).map(|k| v.hess(k / n, k % n)).collect())
     }
@@ -124,11 +121,7 @@ impl Transcription<'_, '_> {
         let key: Vec<f64> = x.iter().chain(y).chain(z).copied().collect();
         if ws.curvature.as_ref().is_none_or(|(at, _)| *at != key) {
             // the jets of the linearization at this same x, when that was the last one
-            let cached = ws
-                .jets
-                .as_ref()
-                .filter(|(at, _)| at == x)
-                .map(|(_, e)| e.as_slice());
+            let cached = ws.jets.as_ref().filter(|(at, _)| at == x).map(|(_, e)| e.as_slice());
             let rate_mult = self.rate_multipliers(z);
             let blocks: Vec<DMatrix<f64>> = (0..self.intervals * self.d)
                 .into_par_iter()
@@ -192,9 +185,7 @@ impl Transcription<'_, '_> {
         let zeta = self.zeta_at(x, p);
         let t = self.time(p);
         // μ: the multipliers of F at this point (rate rows and the defects' −(h/2)F)
-        let mu: Vec<f64> = (0..n)
-            .map(|i| rate_mult[i] - 0.5 * h * y[p * n + i])
-            .collect();
+        let mu: Vec<f64> = (0..n).map(|i| rate_mult[i] - 0.5 * h * y[p * n + i]).collect();
         let mut hess = DMatrix::<f64>::zeros(m, m);
         // ζ̇ enters F = b + Gζ̇ linearly, so every block but θθ needs first derivatives only:
         // ∂²ℓ/∂ζ_c∂ζ_e = c (LᵀG_c)·(LᵀG_e),
@@ -236,14 +227,8 @@ impl Transcription<'_, '_> {
             }
             // ℓ = c·½|r|² + μ·F with ½|r|² = ½|LᵀF|² = ½FᵀHF, from the bodies' velocities:
             // neither H nor its Cholesky factor is formed here
-            let block = PointLagrangian {
-                problem: self.problem,
-                t,
-                zeta: &zeta,
-                c,
-                mu: &mu,
-            }
-            .hessian(th, scratch)?;
+            let block = PointLagrangian { problem: self.problem, t, zeta: &zeta, c, mu: &mu }
+                .hessian(th, scratch)?;
             for i in 0..n {
                 for j in 0..n {
                     hess[(i, j)] = block[i * n + j];
@@ -275,11 +260,7 @@ impl Transcription<'_, '_> {
         let vars = self.ke_block_vars(p);
         let w = value_weights(s, h);
         let role = |x: usize| {
-            if x < n {
-                (x, 1.0)
-            } else {
-                (n + (x - n) / 4, w[(x - n) % 4])
-            }
+            if x < n { (x, 1.0) } else { (n + (x - n) / 4, w[(x - n) % 4]) }
         };
         let mut pv = Vec::with_capacity(vars.len() * (vars.len() + 1) / 2);
         for (xi, vx) in vars.iter().enumerate() {
@@ -315,15 +296,11 @@ mod tests {
     /// passes: entrywise to 1e-12 relative, away from a common configuration.
     #[test]
     fn theta_hessian_matches_hyper_dual_passes() {
-        for (file, n) in [
-            ("paper.toml", 6),
-            ("one_arm.toml", 3),
-            ("four_links.toml", 7),
-            ("three_arms.toml", 9),
-        ] {
-            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-                .join("scenarios")
-                .join(file);
+        for (file, n) in
+            [("paper.toml", 6), ("one_arm.toml", 3), ("four_links.toml", 7), ("three_arms.toml", 9)]
+        {
+            let path =
+                std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file);
             let sc = crate::scenario::load(&path, &[]).expect("scenario");
             let problem = Problem::new(&sc);
             assert_eq!(sc.model.n_joints(), n);
@@ -334,23 +311,13 @@ mod tests {
                 .enumerate()
                 .map(|(i, a)| a + 0.05 * (i as f64 - 2.5))
                 .collect();
-            let zeta: Vec<f64> = (0..sc.model.n_arms())
-                .map(|c| 0.004 - 0.011 * c as f64)
-                .collect();
+            let zeta: Vec<f64> = (0..sc.model.n_arms()).map(|c| 0.004 - 0.011 * c as f64).collect();
             let mu: Vec<f64> = (0..n).map(|i| (1.7 * i as f64 + 0.3).sin()).collect();
             let (t, c) = (11.3, 0.37);
-            let ell = PointLagrangian {
-                problem: &problem,
-                t,
-                zeta: &zeta,
-                c,
-                mu: &mu,
-            };
+            let ell = PointLagrangian { problem: &problem, t, zeta: &zeta, c, mu: &mu };
             let mut scratch = HessianScratch::default();
             let fast = ell.hessian(&theta, &mut scratch).expect("partition");
-            let reference = ell
-                .hessian_hyper(&theta, &mut scratch.hyper)
-                .expect("partition");
+            let reference = ell.hessian_hyper(&theta, &mut scratch.hyper).expect("partition");
             let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             assert!(scale > 0.0, "{file}");
             for (k, (a, b)) in fast.iter().zip(&reference).enumerate() {

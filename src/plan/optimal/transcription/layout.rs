@@ -56,11 +56,7 @@ impl Transcription<'_, '_> {
     }
 
     fn z_var(&self, k: usize, c: usize) -> Option<usize> {
-        if k == 0 {
-            None
-        } else {
-            Some(self.intervals * self.d * self.n + (k - 1) * self.a + c)
-        }
+        if k == 0 { None } else { Some(self.intervals * self.d * self.n + (k - 1) * self.a + c) }
     }
 
     fn u_var(&self, k: usize, c: usize) -> usize {
@@ -69,12 +65,7 @@ impl Transcription<'_, '_> {
 
     /// The control variables (z_k, u_k, z_{k+1}, u_{k+1}) of component c on interval k.
     pub(super) fn ctrl_vars(&self, k: usize, c: usize) -> [Option<usize>; 4] {
-        [
-            self.z_var(k, c),
-            Some(self.u_var(k, c)),
-            self.z_var(k + 1, c),
-            Some(self.u_var(k + 1, c)),
-        ]
+        [self.z_var(k, c), Some(self.u_var(k, c)), self.z_var(k + 1, c), Some(self.u_var(k + 1, c))]
     }
 
     /// θ at point p.
@@ -87,11 +78,7 @@ impl Transcription<'_, '_> {
 
     /// Σ_q w_q (control variable q of component c on interval k).
     pub(super) fn ctrl_value(&self, x: &[f64], k: usize, c: usize, w: [f64; 4]) -> f64 {
-        self.ctrl_vars(k, c)
-            .iter()
-            .zip(w)
-            .map(|(v, w)| v.map_or(0.0, |i| w * x[i]))
-            .sum()
+        self.ctrl_vars(k, c).iter().zip(w).map(|(v, w)| v.map_or(0.0, |i| w * x[i])).sum()
     }
 
     /// ζ̇ at point p.
@@ -104,20 +91,12 @@ impl Transcription<'_, '_> {
     /// The control of x as a spline.
     pub fn spline(&self, x: &[f64]) -> Spline {
         let z = (0..=self.intervals)
-            .map(|k| {
-                (0..self.a)
-                    .map(|c| self.z_var(k, c).map_or(0.0, |i| x[i]))
-                    .collect()
-            })
+            .map(|k| (0..self.a).map(|c| self.z_var(k, c).map_or(0.0, |i| x[i])).collect())
             .collect();
         let u = (0..=self.intervals)
             .map(|k| (0..self.a).map(|c| x[self.u_var(k, c)]).collect())
             .collect();
-        Spline {
-            mesh: self.mesh.clone(),
-            z,
-            u,
-        }
+        Spline { mesh: self.mesh.clone(), z, u }
     }
 
     /// The initial guess x for a control spline and θ at every point.

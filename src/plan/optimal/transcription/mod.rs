@@ -107,13 +107,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
         let intervals = intervals.max(1);
         let t = problem.horizon;
         let mesh: Vec<f64> = (0..=intervals)
-            .map(|k| {
-                if k == intervals {
-                    t
-                } else {
-                    t * k as f64 / intervals as f64
-                }
-            })
+            .map(|k| if k == intervals { t } else { t * k as f64 / intervals as f64 })
             .collect();
         let limits: Vec<Option<(f64, f64)>> = sc
             .joint_limits
@@ -142,9 +136,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
             structure: sparsity::empty(),
             ke_vars: Vec::new(),
         };
-        tr.ke_vars = (0..tr.intervals * tr.d)
-            .map(|p| tr.list_ke_block_vars(p))
-            .collect();
+        tr.ke_vars = (0..tr.intervals * tr.d).map(|p| tr.list_ke_block_vars(p)).collect();
         tr.rows = tr.list_rows();
         tr.structure = tr.build_structure();
         tr
@@ -163,8 +155,7 @@ impl Nlp for Transcription<'_, '_> {
     }
 
     fn values(&self, x: &[f64], out: &mut Values) -> bool {
-        self.evaluate(x, evaluate::Order::Values, out, None)
-            .is_some()
+        self.evaluate(x, evaluate::Order::Values, out, None).is_some()
     }
 
     fn linearize(
@@ -178,19 +169,8 @@ impl Nlp for Transcription<'_, '_> {
             Curvature::None => evaluate::Order::First,
             Curvature::GaussNewton => evaluate::Order::GaussNewton,
         };
-        let Linearization {
-            values,
-            grad,
-            a_eq,
-            a_in,
-            gauss_newton,
-        } = out;
-        let derivatives = evaluate::Derivatives {
-            grad,
-            a_eq,
-            a_in,
-            gauss_newton,
-        };
+        let Linearization { values, grad, a_eq, a_in, gauss_newton } = out;
+        let derivatives = evaluate::Derivatives { grad, a_eq, a_in, gauss_newton };
         match self.evaluate(x, order, values, Some(derivatives)) {
             Some(evals) => {
                 ws.jets = Some((x.to_vec(), evals));
@@ -243,11 +223,7 @@ impl Nlp for Transcription<'_, '_> {
             },
             Row::Rate { p, i } => format!(
                 "optimal.joint_rate_limit = {} rad/s on dq{} at t = {:.4} s",
-                self.problem
-                    .scenario
-                    .optimal
-                    .joint_rate_limit
-                    .unwrap_or(bound),
+                self.problem.scenario.optimal.joint_rate_limit.unwrap_or(bound),
                 i + 1,
                 self.time(p)
             ),

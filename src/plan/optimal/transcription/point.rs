@@ -15,7 +15,13 @@ type PointParts<D> = (Vec<D>, Vec<D>, Vec<Vec<D>>, Vec<Vec<D>>);
 
 /// F = b + Gζ̇, r = LᵀF, the columns of G and of LᵀG at one point, all in the scalar `D`
 /// (ζ̇ a constant).
-fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], scratch: &mut Partition<D>) -> Option<PointParts<D>> {
+fn point_parts<D: Scalar>(
+    problem: &Problem,
+    theta: &[D],
+    t: f64,
+    zeta: &[f64],
+    scratch: &mut Partition<D>,
+) -> Option<PointParts<D>> {
     problem.partition_into(scratch, theta, D::c(t), Extent::Full).ok()?;
     let affine = std::mem::take(scratch).affine().ok()?;
     let n = theta.len();
@@ -23,7 +29,9 @@ fn point_parts<D: Scalar>(problem: &Problem, theta: &[D], t: f64, zeta: &[f64], 
     let f = affine.rates(&z);
     let mut l = affine.inertia.h.clone();
     let parts = cholesky(&mut l, n).ok().map(|()| {
-        let lt = |v: &[D]| -> Vec<D> { (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k])).collect() };
+        let lt = |v: &[D]| -> Vec<D> {
+            (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k])).collect()
+        };
         (lt(&f), affine.g.iter().map(|col| lt(col)).collect::<Vec<_>>())
     });
     let Affine { part, g, .. } = affine;
@@ -82,13 +90,29 @@ impl PointEval {
     /// F and ½|r|² only: θ̇ for the given ζ̇ with one solve (J_g⁺(ṫ_e⁰ + Pζ̇), as an integration
     /// stage forms it) and ½FᵀHF from the bodies' velocities, with neither H nor its Cholesky
     /// factor (the same values as [`PointEval::values`] to round-off).
-    pub(super) fn lean(problem: &Problem, th: &[f64], t: f64, zeta: &[f64], scratch: &mut PointScratch) -> Option<PointEval> {
+    pub(super) fn lean(
+        problem: &Problem,
+        th: &[f64],
+        t: f64,
+        zeta: &[f64],
+        scratch: &mut PointScratch,
+    ) -> Option<PointEval> {
         let part = &mut scratch.values;
         problem.partition_into(part, th, t, Extent::Rates).ok()?;
         let mut f = Vec::with_capacity(th.len());
         part.rates_into(zeta, &mut f).ok()?;
         let half_r2 = part.inertia.joint_ke_from_rates(problem.model, &part.kin, &f);
-        (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval { f, half_r2, r: vec![], g: vec![], ltg: vec![], df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
+        (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval {
+            f,
+            half_r2,
+            r: vec![],
+            g: vec![],
+            ltg: vec![],
+            df: vec![],
+            dr: vec![],
+            dg: vec![],
+            dltg: vec![],
+        })
     }
 
     /// Values only (one f64 evaluation).
@@ -101,17 +125,7 @@ impl PointEval {
     ) -> Option<PointEval> {
         let (f, r, g, ltg) = point_parts::<f64>(problem, th, t, zeta, &mut scratch.values)?;
         let half_r2 = 0.5 * r.iter().map(|v| v * v).sum::<f64>();
-        Some(PointEval {
-            f,
-            half_r2,
-            r,
-            g,
-            ltg,
-            df: vec![],
-            dr: vec![],
-            dg: vec![],
-            dltg: vec![],
-        })
+        Some(PointEval { f, half_r2, r, g, ltg, df: vec![], dr: vec![], dg: vec![], dltg: vec![] })
     }
 
     /// Values and exact θ-Jacobians: forward-mode passes of vector duals seeded with the unit
