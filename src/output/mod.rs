@@ -3,5 +3,6 @@
 pub mod atomic;
 pub mod compare;
 pub mod csv_io;
+pub mod journal;
 pub mod plot;
 pub mod simulation;
