@@ -5,10 +5,11 @@ use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use rpl::config::{
-    CompareConfig, PlanConfig, PlannerChoice, PlotConfig, PlotFormat, SimulateConfig, SweepConfig,
-    VarySpec, Verbosity,
+    CompareConfig, MergeConfig, PlanConfig, PlannerChoice, PlotConfig, PlotFormat, SimulateConfig,
+    SweepConfig, VarySpec, Verbosity,
 };
 use rpl::scenario::Override;
+use rpl::sweep::Shard;
 
 #[derive(Parser, Debug)]
 #[command(name = "rpl", version, about = "Reactionless, energy-optimal path planning for free-floating multi-arm space robots")]
@@ -93,21 +94,39 @@ pub enum Command {
         #[arg(long)]
         verbose: bool,
     },
-    /// Run one planner over a grid of scenario values, in parallel
+    /// Run planners over a grid of scenario values, in parallel, journaling each finished point
     Sweep {
-        scenario: PathBuf,
-        #[arg(long, value_enum)]
-        planner: PlannerArg,
+        /// scenario file (TOML)
+        #[arg(required_unless_present = "merge")]
+        scenario: Option<PathBuf>,
+        /// which planner; all: one row per point and planner (nominal, local, optimal)
+        #[arg(long, value_enum, required_unless_present = "merge")]
+        planner: Option<PlannerArg>,
         /// KEY=START:STOP:STEP or KEY=V1,V2,… (repeatable; the first is the outermost loop)
-        #[arg(long, value_name = "KEY=RANGE", required = true)]
+        #[arg(long, value_name = "KEY=RANGE", required_unless_present = "merge")]
         vary: Vec<String>,
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// output folder (default out/<scenario name>/sweep, …/sweep/shard-I-of-N for a shard)
         #[arg(long)]
         out: Option<PathBuf>,
         /// parallel jobs (default: all cores)
         #[arg(long)]
         jobs: Option<usize>,
+        /// run only the points the output folder's journal (summary.csv.journal) lacks
+        #[arg(long)]
+        resume: bool,
+        /// run shard I of N: the points whose 0-based index i has i mod N = I-1 (I from 1)
+        #[arg(long, value_name = "I/N")]
+        shard: Option<String>,
+        /// join the output folders of the shards of one sweep into one summary.csv
+        #[arg(
+            long,
+            value_name = "DIR",
+            num_args = 1..,
+            conflicts_with_all = ["scenario", "planner", "vary", "set", "jobs", "resume", "shard"]
+        )]
+        merge: Vec<PathBuf>,
         #[arg(long, conflicts_with = "verbose")]
         quiet: bool,
         #[arg(long)]
@@ -152,6 +171,7 @@ pub enum Config {
     Simulate(SimulateConfig),
     Compare(CompareConfig),
     Sweep(SweepConfig),
+    Merge(MergeConfig),
     Plot(PlotConfig),
 }
 
@@ -179,15 +199,38 @@ impl Command {
             Command::Compare { golden, new, rtol, atol, columns, quiet, verbose } => {
                 Config::Compare(CompareConfig { golden, new, rtol, atol, columns, verbosity: verbosity(quiet, verbose) })
             }
-            Command::Sweep { scenario, planner: p, vary, set, out, jobs, quiet, verbose } => Config::Sweep(SweepConfig {
+            Command::Sweep {
                 scenario,
-                planner: planner(p),
-                vary: vary.into_iter().map(|text| VarySpec { text }).collect(),
-                overrides: overrides(&set)?,
+                planner: p,
+                vary,
+                set,
                 out,
                 jobs,
-                verbosity: verbosity(quiet, verbose),
-            }),
+                resume,
+                shard,
+                merge,
+                quiet,
+                verbose,
+            } => {
+                let verbosity = verbosity(quiet, verbose);
+                if !merge.is_empty() {
+                    return Ok(Config::Merge(MergeConfig { dirs: merge, out, verbosity }));
+                }
+                let needs = |what: &str| {
+                    rpl::Error::Argument(format!("rpl sweep needs {what} (or --merge DIR…)"))
+                };
+                Config::Sweep(SweepConfig {
+                    scenario: scenario.ok_or_else(|| needs("a SCENARIO file"))?,
+                    planner: planner(p.ok_or_else(|| needs("--planner"))?),
+                    vary: vary.into_iter().map(|text| VarySpec { text }).collect(),
+                    overrides: overrides(&set)?,
+                    out,
+                    jobs,
+                    verbosity,
+                    resume,
+                    shard: shard.as_deref().map(Shard::parse).transpose()?,
+                })
+            }
             Command::Plot { dir, format, quiet } => Config::Plot(PlotConfig {
                 dir,
                 format: match format {

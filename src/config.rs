@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 use crate::scenario::Override;
+use crate::sweep::Shard;
 
 /// Which planner(s) `rpl plan` runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -73,13 +74,28 @@ pub struct VarySpec {
 #[derive(Debug, Clone)]
 pub struct SweepConfig {
     pub scenario: PathBuf,
+    /// `all` runs nominal, local and optimal on every point (one row each)
     pub planner: PlannerChoice,
     pub vary: Vec<VarySpec>,
     pub overrides: Vec<Override>,
-    /// None means `out/<scenario name>/sweep`
+    /// None means `out/<scenario name>/sweep` (`…/sweep/shard-I-of-N` for a shard)
     pub out: Option<PathBuf>,
     /// None means all cores
     pub jobs: Option<usize>,
+    pub verbosity: Verbosity,
+    /// `--resume`: run only the tasks the output folder's journal lacks
+    pub resume: bool,
+    /// `--shard I/N`; None means the whole grid
+    pub shard: Option<Shard>,
+}
+
+/// `rpl sweep --merge DIR…`
+#[derive(Debug, Clone)]
+pub struct MergeConfig {
+    /// the shards' output folders
+    pub dirs: Vec<PathBuf>,
+    /// None means `out/<scenario name>/sweep`
+    pub out: Option<PathBuf>,
     pub verbosity: Verbosity,
 }
 

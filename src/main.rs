@@ -14,6 +14,7 @@ fn run(config: Config) -> rpl::Result<()> {
         Config::Simulate(c) => rpl::commands::simulate::run(&c),
         Config::Compare(c) => rpl::commands::compare::run(&c),
         Config::Sweep(c) => rpl::commands::sweep::run(&c),
+        Config::Merge(c) => rpl::commands::sweep::merge(&c),
         Config::Plot(c) => rpl::commands::plot::run(&c),
     }
 }

@@ -232,6 +232,30 @@ fn bad_input_exits_2_and_writes_nothing() {
             &["--vary", "target.grapple.0=[2.0,1.5],[9.0,0.5]"],
             "sweep point 2 of 2",
         ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "0/3"],
+            "--shard \"0/3\": I must be between 1 and N = 3 (shards are numbered from 1)",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "4/3"],
+            "I must be between 1 and N = 3",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "1/0"],
+            "--shard \"1/0\": N must be at least 1",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "2"],
+            "--shard \"2\": no '/' (expected I/N with 1 ≤ I ≤ N, e.g. --shard 2/8)",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "one/2"],
+            "I \"one\" is not a whole number",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--resume", "--merge", "x"],
+            "cannot be used with",
+        ),
     ];
     for (args, message) in cases {
         let out = sweep_cmd(d, &[args, &["--out", "o"][..]].concat());
@@ -243,24 +267,6 @@ fn bad_input_exits_2_and_writes_nothing() {
         );
         assert!(!err.contains("panicked"), "{err}");
     }
-    let scenario = paper();
-    let out = rpl(
-        d,
-        &[
-            "sweep",
-            scenario.to_str().expect("utf-8"),
-            "--planner",
-            "all",
-            "--vary",
-            "plan.horizon=20",
-        ],
-    );
-    assert_eq!(code(&out), 2);
-    assert!(
-        text(&out.stderr).contains("one planner"),
-        "{}",
-        text(&out.stderr)
-    );
     assert!(
         !d.join("o").exists() && !d.join("out").exists(),
         "bad input writes nothing"

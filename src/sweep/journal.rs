@@ -1,0 +1,573 @@
+//! The sweep journal, `DIR/summary.csv.journal`: what identifies a sweep, and every finished task
+//! (one planner on one grid point), appended as it completes.
+//!
+//! # Format
+//! A CSV file ([`crate::output::journal`] writes and reads it) whose records are, in order:
+//!
+//! ```text
+//! rpl sweep journal,1                          format and version
+//! scenario,paper,fnv1a64:3f0c…                 name of the first point, hash of the scenario
+//! planner,all,nominal,local,optimal            the --planner value, then the planners it runs
+//! shard,2/3                                    the shard (1/1: the whole grid)
+//! axis,plan.horizon,20,25,30                   one per --vary, in order: key, then its values
+//! axis,target.tumble_rate,0.01,0.02
+//! file,scenarios/paper.toml                    for people: the scenario file, the --set
+//! set,plan.samples=301                         overrides, the merged folders (not checked)
+//! point,plan.horizon,target.tumble_rate,scenario,planner,…,iterations,failure
+//! 2,20,0.02,paper,nominal,ok,…
+//! ```
+//!
+//! then one record per finished task, in completion order: the 1-based grid point, the row that
+//! summary.csv gets for it (the varied values and the summary columns, exactly as written there),
+//! and why it failed (empty when it did not).
+//!
+//! The hash is FNV-1a (64 bits) over the FNV-1a hashes of every grid point's effective scenario
+//! (the file after the `--set`s and the point's values, as its `scenario.toml` would hold it), in
+//! grid order, for the whole grid whatever the shard. It changes when the file or a `--set`
+//! changes anything a point sees, and not for comments, layout or a `--set` of a varied key.
+//!
+//! # Reading
+//! [`Journal::read`] checks every record. Only the last line may be incomplete (the process was
+//! killed while writing it: it does not end with a newline, or it has too few fields); it is
+//! reported as torn, and its task is run again. Anything else that does not fit (a point outside
+//! the grid or the shard, values that are not the grid's, a task twice, an unknown planner) is an
+//! [`Error::Syntax`] naming the line: a journal is never half trusted.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use super::grid::{Shard, grid_len, point_values};
+use super::runner::{PointOutcome, Sweep};
+use super::spec::Axis;
+use crate::error::{Error, Result};
+use crate::output::{csv_io, journal as file};
+use crate::trajectory::Summary;
+
+/// The journal's file name in the output folder.
+pub const FILE_NAME: &str = "summary.csv.journal";
+
+const MAGIC: &str = "rpl sweep journal";
+const VERSION: &str = "1";
+
+/// The journal of the sweep whose output folder is `dir`.
+pub fn path(dir: &Path) -> PathBuf {
+    dir.join(FILE_NAME)
+}
+
+/// FNV-1a, 64 bits: a stable hash (the same in every build, unlike std's `DefaultHasher`).
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv1a64(u64);
+
+impl Default for Fnv1a64 {
+    fn default() -> Self {
+        Fnv1a64::new()
+    }
+}
+
+impl Fnv1a64 {
+    pub fn new() -> Fnv1a64 {
+        Fnv1a64(0xcbf2_9ce4_8422_2325)
+    }
+
+    pub fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+
+    pub fn finish(self) -> u64 {
+        self.0
+    }
+}
+
+/// `1 key`, `2 keys`.
+fn count(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
+fn hash_text(hash: u64) -> String {
+    format!("fnv1a64:{hash:016x}")
+}
+
+/// What a journal belongs to: the scenario (with its `--set`s), the planners, the shard and the
+/// grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Identity {
+    /// the scenario name of the first point
+    pub name: String,
+    /// see the module docs
+    pub scenario_hash: u64,
+    /// the `--planner` value
+    pub planner: String,
+    /// the planners it runs, in the order of their rows within a point
+    pub planners: Vec<String>,
+    pub shard: Shard,
+    pub axes: Vec<Axis>,
+}
+
+impl Identity {
+    /// The identity of `sweep` run with `planner` (the `--planner` value, expanding to
+    /// `planners`) on `shard`.
+    pub fn new(sweep: &Sweep, planner: &str, planners: &[&str], shard: Shard) -> Identity {
+        Identity {
+            name: sweep.name.clone(),
+            scenario_hash: sweep.scenario_hash,
+            planner: planner.to_string(),
+            planners: planners.iter().map(|p| p.to_string()).collect(),
+            shard,
+            axes: sweep.axes.clone(),
+        }
+    }
+
+    /// The number of grid points (the whole grid's, whatever the shard).
+    pub fn grid_len(&self) -> usize {
+        self.axes.iter().map(|a| a.values.len()).product()
+    }
+
+    /// How many rows the shard has: its points times the planners.
+    pub fn rows(&self) -> usize {
+        self.shard.len(self.grid_len()) * self.planners.len()
+    }
+
+    /// The header of summary.csv: the varied keys as spelled, then [`Summary::COLUMNS`].
+    pub fn columns(&self) -> Vec<String> {
+        let mut header: Vec<String> = self.axes.iter().map(|a| a.key.clone()).collect();
+        header.extend(Summary::COLUMNS.iter().map(|c| c.to_string()));
+        header
+    }
+
+    fn journal_columns(&self) -> Vec<String> {
+        let mut header = vec!["point".to_string()];
+        header.extend(self.columns());
+        header.push("failure".to_string());
+        header
+    }
+
+    /// The journal's records before its first row: the identity, then `info` records (for
+    /// people, not checked), then the column header.
+    pub fn header(&self, info: &[Vec<String>]) -> Vec<Vec<String>> {
+        let mut records = vec![
+            vec![MAGIC.to_string(), VERSION.to_string()],
+            vec![
+                "scenario".to_string(),
+                self.name.clone(),
+                hash_text(self.scenario_hash),
+            ],
+        ];
+        let mut planner = vec!["planner".to_string(), self.planner.clone()];
+        planner.extend(self.planners.iter().cloned());
+        records.push(planner);
+        records.push(vec!["shard".to_string(), self.shard.to_string()]);
+        for axis in &self.axes {
+            let mut record = vec!["axis".to_string(), axis.key.clone()];
+            record.extend(axis.values.iter().cloned());
+            records.push(record);
+        }
+        records.extend(info.iter().cloned());
+        records.push(self.journal_columns());
+        records
+    }
+
+    /// Why a journal with identity `journal` cannot be resumed by this sweep (the first
+    /// difference of planner, shard, grid and scenario, in that order), or `None`.
+    pub fn resume_mismatch(&self, journal: &Identity) -> Option<String> {
+        self.planner_mismatch(journal)
+            .or_else(|| {
+                (journal.shard != self.shard).then(|| {
+                    format!(
+                        "journal was written for {}, not {}",
+                        journal.shard.describe(),
+                        if journal.shard.is_whole() || self.shard.is_whole() {
+                            self.shard.describe()
+                        } else {
+                            self.shard.to_string()
+                        }
+                    )
+                })
+            })
+            .or_else(|| self.grid_mismatch(journal))
+            .or_else(|| self.scenario_mismatch(journal))
+    }
+
+    /// Why `other` is not a shard of the same sweep (planner, grid, scenario; the shards
+    /// themselves are [`super::merge`]'s to check), or `None`.
+    pub fn sweep_mismatch(&self, other: &Identity) -> Option<String> {
+        self.planner_mismatch(other)
+            .or_else(|| self.grid_mismatch(other))
+            .or_else(|| self.scenario_mismatch(other))
+    }
+
+    fn planner_mismatch(&self, journal: &Identity) -> Option<String> {
+        (journal.planners != self.planners).then(|| {
+            format!(
+                "journal was written for --planner {}, not {}",
+                journal.planner, self.planner
+            )
+        })
+    }
+
+    fn grid_mismatch(&self, journal: &Identity) -> Option<String> {
+        let keys = |axes: &[Axis]| {
+            axes.iter()
+                .map(|a| a.key.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        if journal.axes.len() != self.axes.len() {
+            return Some(format!(
+                "journal grid differs: it varies {} ({}), not {} ({})",
+                count(journal.axes.len(), "key"),
+                keys(&journal.axes),
+                self.axes.len(),
+                keys(&self.axes)
+            ));
+        }
+        for (k, (theirs, ours)) in journal.axes.iter().zip(&self.axes).enumerate() {
+            if theirs.key != ours.key {
+                return Some(format!(
+                    "journal grid differs at axis {}: {}, not {}",
+                    k + 1,
+                    theirs.key,
+                    ours.key
+                ));
+            }
+            let span = |a: &Axis| {
+                let first = a.values.first().map_or("", String::as_str);
+                let last = a.values.last().map_or("", String::as_str);
+                match a.values.len() {
+                    1 => format!("1 value {first}"),
+                    n => format!("{n} values {first} … {last}"),
+                }
+            };
+            if theirs.values.len() != ours.values.len() {
+                return Some(format!(
+                    "journal grid differs at axis {}: {}, not {}",
+                    ours.key,
+                    span(theirs),
+                    span(ours)
+                ));
+            }
+            if let Some(i) = (0..ours.values.len()).find(|&i| theirs.values[i] != ours.values[i]) {
+                return Some(format!(
+                    "journal grid differs at axis {}: value {} is {}, not {}",
+                    ours.key,
+                    i + 1,
+                    theirs.values[i],
+                    ours.values[i]
+                ));
+            }
+        }
+        None
+    }
+
+    fn scenario_mismatch(&self, journal: &Identity) -> Option<String> {
+        (journal.scenario_hash != self.scenario_hash).then(|| {
+            format!(
+                "journal was written for another scenario: {} {}, not {} {} \
+                 (the file or a --set differs)",
+                journal.name,
+                hash_text(journal.scenario_hash),
+                self.name,
+                hash_text(self.scenario_hash)
+            )
+        })
+    }
+
+    /// The rank of `planner` among the planners (its row's place within a point).
+    fn rank(&self, planner: &str) -> Option<usize> {
+        self.planners.iter().position(|p| p == planner)
+    }
+
+    /// Sorts `rows` into summary.csv order: grid order, then planner order within a point.
+    pub fn sort(&self, rows: &mut [Row]) {
+        rows.sort_by_key(|r| (r.point, self.rank(&r.planner)));
+    }
+}
+
+/// One finished task, as summary.csv and the journal hold it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// 0-based grid index
+    pub point: usize,
+    pub planner: String,
+    /// the summary.csv record: the point's values, then the [`Summary::COLUMNS`] fields
+    pub fields: Vec<String>,
+    /// why the task failed (exit 1), if it did
+    pub failure: Option<String>,
+}
+
+/// The summary row with its result fields emptied and `status` set: for a point whose row
+/// cannot be written (a non-finite figure).
+fn blank(summary: &Summary, status: &str) -> Summary {
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
+    Summary::failed(
+        &summary.scenario,
+        &summary.planner,
+        status,
+        finite(summary.horizon),
+        summary.iterations,
+        finite(summary.solve_seconds),
+    )
+}
+
+impl Row {
+    /// The row of an outcome. A failed task keeps its status with empty numeric fields, also
+    /// when it produced a plan (limit_violated, an unconverged optimal plan); a row with a
+    /// non-finite figure is written the same way with status `numerical_error`, and fails.
+    pub fn new(outcome: PointOutcome) -> Result<Row> {
+        let PointOutcome {
+            point,
+            values,
+            mut summary,
+            mut failure,
+        } = outcome;
+        if failure.is_some() {
+            summary = blank(&summary, &summary.status.clone());
+        }
+        let fields = match csv_io::summary_record(&summary) {
+            Ok(fields) => fields,
+            Err(e) => {
+                let status = e.status().unwrap_or("numerical_error").to_string();
+                summary = blank(&summary, &status);
+                failure.get_or_insert_with(|| e.to_string());
+                csv_io::summary_record(&summary)?
+            }
+        };
+        if failure.as_deref() == Some("") {
+            failure = Some(summary.status.clone());
+        }
+        let mut record = values;
+        record.extend(fields);
+        Ok(Row {
+            point,
+            planner: summary.planner,
+            fields: record,
+            failure,
+        })
+    }
+
+    /// The journal record: the 1-based point, the fields, the failure (empty for none).
+    pub fn journal_record(&self) -> Vec<String> {
+        let mut record = Vec::with_capacity(self.fields.len() + 2);
+        record.push((self.point + 1).to_string());
+        record.extend(self.fields.iter().cloned());
+        record.push(self.failure.clone().unwrap_or_default());
+        record
+    }
+}
+
+/// The records of a whole journal: `identity`'s header with `info`, then `rows`.
+pub fn records(identity: &Identity, info: &[Vec<String>], rows: &[Row]) -> Vec<Vec<String>> {
+    let mut records = identity.header(info);
+    records.extend(rows.iter().map(Row::journal_record));
+    records
+}
+
+/// A journal read back.
+#[derive(Debug, Clone)]
+pub struct Journal {
+    pub path: PathBuf,
+    pub identity: Identity,
+    /// the finished tasks, in file order
+    pub rows: Vec<Row>,
+    /// the line of a torn last record (dropped; its task has to run again)
+    pub torn: Option<u64>,
+    /// the length of the file without the torn record (where appending continues)
+    pub keep: u64,
+}
+
+fn syntax(path: &Path, message: String) -> Error {
+    Error::Syntax {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+impl Journal {
+    /// Reads and checks the journal at `path` (see the module docs); `None` when there is none.
+    pub fn read(path: &Path) -> Result<Option<Journal>> {
+        let Some(contents) = file::read(path)? else {
+            return Ok(None);
+        };
+        let mut records = contents.records.into_iter().peekable();
+        let magic = records.next();
+        match magic.as_ref().map(|r| r.fields.as_slice()) {
+            Some([m, v]) if m == MAGIC && v == VERSION => {}
+            Some([m, v]) if m == MAGIC => {
+                return Err(syntax(
+                    path,
+                    format!("journal format {v}; this rpl reads format {VERSION}"),
+                ));
+            }
+            _ => {
+                return Err(syntax(
+                    path,
+                    format!("not an rpl sweep journal (line 1 is not `{MAGIC},{VERSION}`)"),
+                ));
+            }
+        }
+        let (mut name_hash, mut planner, mut shard) = (None, None, None);
+        let mut axes = Vec::new();
+        let mut columns = None;
+        for record in records.by_ref() {
+            let at = |m: String| syntax(path, format!("line {}: {m}", record.line));
+            let f = &record.fields;
+            match f.first().map(String::as_str) {
+                Some("scenario") => {
+                    let [_, name, hash] = f.as_slice() else {
+                        return Err(at("expected scenario,NAME,HASH".into()));
+                    };
+                    let hash = hash
+                        .strip_prefix("fnv1a64:")
+                        .and_then(|h| u64::from_str_radix(h, 16).ok())
+                        .ok_or_else(|| at(format!("`{hash}` is not an fnv1a64:HEX hash")))?;
+                    name_hash = Some((name.clone(), hash));
+                }
+                Some("planner") if f.len() >= 3 => {
+                    planner = Some((f[1].clone(), f[2..].to_vec()));
+                }
+                Some("shard") => {
+                    let [_, spec] = f.as_slice() else {
+                        return Err(at("expected shard,I/N".into()));
+                    };
+                    shard = Some(Shard::parse(spec).map_err(|e| at(e.to_string()))?);
+                }
+                Some("axis") if f.len() >= 3 => axes.push(Axis {
+                    key: f[1].clone(),
+                    values: f[2..].to_vec(),
+                }),
+                Some("point") => {
+                    columns = Some(record);
+                    break;
+                }
+                Some("planner" | "axis") => {
+                    return Err(at(format!("`{}` has no values", f[0])));
+                }
+                _ => {} // information for people
+            }
+        }
+        let lacks = |what: &str| syntax(path, format!("the journal has no `{what}` line"));
+        let (name, scenario_hash) = name_hash.ok_or_else(|| lacks("scenario"))?;
+        let (planner, planners) = planner.ok_or_else(|| lacks("planner"))?;
+        let shard = shard.ok_or_else(|| lacks("shard"))?;
+        if axes.is_empty() {
+            return Err(lacks("axis"));
+        }
+        let columns = columns.ok_or_else(|| lacks("point"))?;
+        grid_len(&axes).map_err(|e| syntax(path, e.to_string()))?;
+        let identity = Identity {
+            name,
+            scenario_hash,
+            planner,
+            planners,
+            shard,
+            axes,
+        };
+        if columns.fields != identity.journal_columns() {
+            return Err(syntax(
+                path,
+                format!(
+                    "line {}: the column header is not `{}`",
+                    columns.line,
+                    identity.journal_columns().join(",")
+                ),
+            ));
+        }
+
+        let mut journal = Journal {
+            path: path.to_path_buf(),
+            identity,
+            rows: Vec::new(),
+            torn: contents.unterminated,
+            keep: contents.end,
+        };
+        let width = journal.identity.journal_columns().len();
+        let mut seen: HashMap<(usize, String), u64> = HashMap::new();
+        while let Some(record) = records.next() {
+            if record.fields.len() != width {
+                if records.peek().is_none() && journal.torn.is_none() {
+                    journal.torn = Some(record.line);
+                    journal.keep = record.start;
+                    break;
+                }
+                return Err(syntax(
+                    path,
+                    format!(
+                        "line {}: {} fields, not {width}",
+                        record.line,
+                        record.fields.len()
+                    ),
+                ));
+            }
+            let row = journal
+                .check(&record.fields)
+                .map_err(|m| syntax(path, format!("line {}: {m}", record.line)))?;
+            if let Some(first) = seen.insert((row.point, row.planner.clone()), record.line) {
+                return Err(syntax(
+                    path,
+                    format!(
+                        "line {}: point {} ({}) is already on line {first}",
+                        record.line,
+                        row.point + 1,
+                        row.planner
+                    ),
+                ));
+            }
+            journal.rows.push(row);
+        }
+        Ok(Some(journal))
+    }
+
+    /// The row of one journal record of the right width, checked against the identity.
+    fn check(&self, fields: &[String]) -> std::result::Result<Row, String> {
+        let id = &self.identity;
+        let len = id.grid_len();
+        let n = id.axes.len();
+        let point = fields[0]
+            .parse::<usize>()
+            .ok()
+            .filter(|p| (1..=len).contains(p))
+            .ok_or_else(|| {
+                format!(
+                    "point `{}` is not a point of the grid (1 … {len})",
+                    fields[0]
+                )
+            })?
+            - 1;
+        if !id.shard.contains(point) {
+            return Err(format!("point {} is not in shard {}", point + 1, id.shard));
+        }
+        let values = &fields[1..=n];
+        let expected = point_values(&id.axes, point);
+        if let Some(k) = (0..n).find(|&k| values[k] != expected[k]) {
+            return Err(format!(
+                "point {} has {}={}, but the grid's point {} has {}={}",
+                point + 1,
+                id.axes[k].key,
+                values[k],
+                point + 1,
+                id.axes[k].key,
+                expected[k]
+            ));
+        }
+        // the summary columns follow the values: scenario, planner, status, …
+        let planner = fields[n + 2].clone();
+        if id.rank(&planner).is_none() {
+            return Err(format!(
+                "planner `{planner}` is not one of {}",
+                id.planners.join(", ")
+            ));
+        }
+        let failure = fields[fields.len() - 1].clone();
+        Ok(Row {
+            point,
+            planner,
+            fields: fields[1..fields.len() - 1].to_vec(),
+            failure: (!failure.is_empty()).then_some(failure),
+        })
+    }
+}
