@@ -1,22 +1,29 @@
 # shellcheck shell=bash
-# Shared by sweep_loop.sh, sweep_parallel.sh and sweep_slurm.sh (sourced, not run): the grid, one
-# point as one `rpl plan` process, and the merge of the points' summary.csv files into one table
-# laid out like `rpl sweep`'s summary.csv (the varied keys, then the summary columns, one row per
-# point in grid order, KEY1 outermost).
+# Shared by sweep_loop.sh, sweep_parallel.sh and sweep_slurm.sh (sourced, not run): the grid's
+# settings, and the two ways to run it:
+# * sweep_loop.sh: one `rpl plan` process per point (run_point) and a shell merge of their
+#   summary.csv files (merge) into a table laid out like `rpl sweep`'s summary.csv (the varied
+#   keys, then the summary columns, one row per point in grid order, KEY1 outermost);
+# * sweep_parallel.sh and sweep_slurm.sh: SHARDS `rpl sweep --shard I/SHARDS --resume`
+#   processes (run_shard), joined by `rpl sweep --merge` (merge_shards).
 #
 # Settings (environment variables, with the defaults of the 15-point example sweep):
 #   RPL       the rpl binary                          (rpl; e.g. RPL=target/release/rpl)
 #   SCENARIO  the scenario file                       (scenarios/paper.toml)
-#   PLANNER   nominal, local or optimal               (nominal)
+#   PLANNER   nominal, local, optimal or all (all: shard scripts only)    (nominal)
 #   OUT       the output folder                       (out/<scenario file stem>/sweep_sh)
 #   KEY1, VALUES1  the outer axis: a key and its values separated by spaces
 #                                                     (plan.horizon, "20 25 30 35 40")
 #   KEY2, VALUES2  the inner axis                     (target.tumble_rate, "0.01 0.02 0.03")
 #   SETS      extra --set KEY=VALUE overrides for every point, separated by spaces (none)
-# Values are passed to `rpl plan --set KEY=VALUE` as written, so they must not contain spaces.
+#   SHARDS    how many shards (shard scripts)         (4)
+#   THREADS   threads of each shard's `rpl sweep`     (1)
+# Values are passed to rpl as written, so they must not contain spaces.
 #
-# Layout: OUT/points/<i>/summary.csv (and trajectory.csv, scenario.toml) for point i = 0 … N-1,
-# OUT/points/<i>/rc with rpl's exit status, and OUT/summary.csv after the merge.
+# Layout: sweep_loop.sh writes OUT/points/<i>/summary.csv (and trajectory.csv, scenario.toml)
+# for point i = 0 … N-1 and OUT/points/<i>/rc with rpl's exit status; the shard scripts write
+# OUT/shard-<I>/summary.csv and summary.csv.journal for I = 1 … SHARDS. Both end with
+# OUT/summary.csv (the shard scripts also with OUT/summary.csv.journal, the merged journal).
 
 RPL=${RPL:-rpl}
 SCENARIO=${SCENARIO:-scenarios/paper.toml}
@@ -27,6 +34,8 @@ KEY2=${KEY2:-target.tumble_rate}
 VALUES1=${VALUES1:-20 25 30 35 40}
 VALUES2=${VALUES2:-0.01 0.02 0.03}
 SETS=${SETS:-}
+SHARDS=${SHARDS:-4}
+THREADS=${THREADS:-1}
 # The settings stay plain strings (so they can be exported to parallel's and Slurm's jobs); the
 # arrays below are derived from them.
 read -r -a V1 <<<"$VALUES1"
@@ -99,4 +108,33 @@ merge() {
     done
     echo "$N_POINTS points, $failed failed; wrote $OUT/summary.csv"
     [ "$failed" -eq 0 ]
+}
+
+# The shard scripts' `rpl sweep` arguments for the same grid: --set for each of SETS, then
+# --vary KEY1=V1,V2,… and --vary KEY2=…
+SWEEP_ARGS=()
+for s in "${SET_LIST[@]}"; do SWEEP_ARGS+=(--set "$s"); done
+SWEEP_ARGS+=(--vary "$KEY1=$(IFS=,; echo "${V1[*]}")" --vary "$KEY2=$(IFS=,; echo "${V2[*]}")")
+
+# run_shard I: runs shard I of SHARDS with one `rpl sweep --shard I/SHARDS --resume` process on
+# THREADS threads into OUT/shard-I. With --resume, a shard that runs again (a requeued Slurm
+# task, the script run again after an interruption) continues its journal. rpl's exit 1 (a
+# point failed; its row is kept) is not an error here; bad input (2) or anything else is
+# returned.
+run_shard() {
+    local i=$1 rc=0
+    "$RPL" sweep "$SCENARIO" --planner "$PLANNER" "${SWEEP_ARGS[@]}" --jobs "$THREADS" \
+        --shard "$i/$SHARDS" --resume --out "$OUT/shard-$i" || rc=$?
+    if [ "$rc" -gt 1 ]; then
+        echo "shard $i/$SHARDS: rpl sweep exited $rc" >&2
+        return "$rc"
+    fi
+}
+
+# merge_shards: `rpl sweep --merge` of OUT/shard-1 … OUT/shard-SHARDS into OUT (exit 1 when a
+# point failed, 2 when a shard is missing, unfinished or of another sweep).
+merge_shards() {
+    local dirs=() i
+    for ((i = 1; i <= SHARDS; i++)); do dirs+=("$OUT/shard-$i"); done
+    "$RPL" sweep --merge "${dirs[@]}" --out "$OUT"
 }

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The sweep as a plain sequential shell loop: one `rpl plan --set …` process per grid point, then
-# one table like `rpl sweep`'s summary.csv. The reference for `rpl sweep` and for the parallel and
-# Slurm versions; see scripts/sweep_common.sh for the settings (RPL, SCENARIO, PLANNER, OUT,
-# KEY1/VALUES1, KEY2/VALUES2, SETS).
+# one table like `rpl sweep`'s summary.csv. The reference for `rpl sweep` and for its sharded runs
+# (sweep_parallel.sh, sweep_slurm.sh); see scripts/sweep_common.sh for the settings (RPL,
+# SCENARIO, PLANNER, OUT, KEY1/VALUES1, KEY2/VALUES2, SETS).
 #
 #   RPL=target/release/rpl bash scripts/sweep_loop.sh
 #

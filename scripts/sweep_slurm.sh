@@ -1,12 +1,16 @@
 #!/usr/bin/env bash
-# The same points as sweep_loop.sh on a Slurm cluster: a job array with one task per grid point
-# (SLURM_ARRAY_TASK_ID = the point's index in grid order, KEY1 outermost), one `rpl plan` process
-# per task, and a merge job that runs after the whole array and writes the same table.
-# Settings: scripts/sweep_common.sh (exported to the jobs by sbatch's default --export=ALL), plus
-# SBATCH_ARGS (extra sbatch options, e.g. "--partition=short --time=00:10:00").
+# The sweep of sweep_loop.sh on a Slurm cluster in SHARDS shards: a job array with one task per
+# shard (SLURM_ARRAY_TASK_ID = I of `rpl sweep --shard I/SHARDS`), each one `rpl sweep` process
+# on SLURM_CPUS_PER_TASK threads into OUT/shard-I, and a merge job that runs after the whole
+# array (afterany) and joins them with `rpl sweep --merge` into OUT/summary.csv.
+# Tasks run with --resume, so a task that is requeued (preempted, or sbatch --requeue) or run
+# again continues its journal instead of starting over.
+# Settings: scripts/sweep_common.sh (exported to the jobs), plus SBATCH_ARGS (extra sbatch
+# options, e.g. "--partition=short --time=00:10:00 --cpus-per-task=4").
 #
-#   RPL=$PWD/target/release/rpl bash scripts/sweep_slurm.sh          # submits array + merge
-#   bash scripts/sweep_slurm.sh merge                                # (re)merge by hand
+#   RPL=$PWD/target/release/rpl SHARDS=16 bash scripts/sweep_slurm.sh   # submits array + merge
+#   bash scripts/sweep_slurm.sh shard 3                                 # runs shard 3 here
+#   bash scripts/sweep_slurm.sh merge                                   # (re)merges by hand
 #
 # Use absolute paths (or submit from the repository root, where the jobs start by default).
 #SBATCH --job-name=rpl-sweep
@@ -20,24 +24,27 @@ HERE=${SWEEP_SCRIPTS:-"$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"}
 source "$HERE/sweep_common.sh"
 
 if [ "${1:-}" = merge ]; then
-    # the merge step: exit 1 when a point failed, 2 when a point has no result
-    merge
+    # the merge step: exit 1 when a point failed, 2 when a shard is missing or unfinished
+    merge_shards
+elif [ "${1:-}" = shard ]; then
+    run_shard "${2:?usage: sweep_slurm.sh shard I}"
 elif [ -n "${SLURM_ARRAY_TASK_ID:-}" ]; then
-    # one array task: one grid point
-    if [ "$SLURM_ARRAY_TASK_ID" -ge "$N_POINTS" ]; then
-        echo "task $SLURM_ARRAY_TASK_ID is past the grid's $N_POINTS points" >&2
+    # one array task: one shard
+    if [ "$SLURM_ARRAY_TASK_ID" -lt 1 ] || [ "$SLURM_ARRAY_TASK_ID" -gt "$SHARDS" ]; then
+        echo "task $SLURM_ARRAY_TASK_ID is not a shard of 1 … $SHARDS" >&2
         exit 2
     fi
-    run_point "$SLURM_ARRAY_TASK_ID"
+    THREADS=${SLURM_CPUS_PER_TASK:-$THREADS}
+    run_shard "$SLURM_ARRAY_TASK_ID"
 else
     # on the login node: submit the array, then the merge once every task has ended (afterany:
-    # a failed point still has its row)
-    rm -rf "$OUT/points"
+    # a shard with a failed point still has its rows; a missing shard is the merge's message)
     mkdir -p "$OUT"
+    export RPL SCENARIO PLANNER OUT KEY1 KEY2 VALUES1 VALUES2 SETS SHARDS THREADS
     export SWEEP_SCRIPTS="$HERE"
     read -r -a extra <<<"${SBATCH_ARGS:-}"
-    array=$(sbatch --parsable "${extra[@]}" --array="0-$((N_POINTS - 1))" "$HERE/sweep_slurm.sh")
+    array=$(sbatch --parsable "${extra[@]}" --array="1-$SHARDS" "$HERE/sweep_slurm.sh")
     merge_job=$(sbatch --parsable "${extra[@]}" --dependency="afterany:${array%%;*}" \
         --job-name=rpl-sweep-merge --output="$OUT/merge-%j.out" "$HERE/sweep_slurm.sh" merge)
-    echo "submitted array job $array ($N_POINTS points) and merge job $merge_job; result: $OUT/summary.csv"
+    echo "submitted array job $array ($SHARDS shards) and merge job $merge_job; result: $OUT/summary.csv"
 fi
