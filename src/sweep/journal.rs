@@ -243,21 +243,30 @@ impl Identity {
                     n => format!("{n} values {first} … {last}"),
                 }
             };
-            if theirs.values.len() != ours.values.len() {
-                return Some(format!(
-                    "journal grid differs at axis {}: {}, not {}",
-                    ours.key,
-                    span(theirs),
-                    span(ours)
-                ));
-            }
-            if let Some(i) = (0..ours.values.len()).find(|&i| theirs.values[i] != ours.values[i]) {
-                return Some(format!(
-                    "journal grid differs at axis {}: value {} is {}, not {}",
-                    ours.key,
+            let common = theirs.values.len().min(ours.values.len());
+            let first = (0..common).find(|&i| theirs.values[i] != ours.values[i]);
+            let value = |i: usize| {
+                format!(
+                    "value {} is {}, not {}",
                     i + 1,
                     theirs.values[i],
                     ours.values[i]
+                )
+            };
+            if theirs.values.len() != ours.values.len() {
+                return Some(format!(
+                    "journal grid differs at axis {}: {}, not {}{}",
+                    ours.key,
+                    span(theirs),
+                    span(ours),
+                    first.map_or(String::new(), |i| format!(" ({})", value(i)))
+                ));
+            }
+            if let Some(i) = first {
+                return Some(format!(
+                    "journal grid differs at axis {}: {}",
+                    ours.key,
+                    value(i)
                 ));
             }
         }
