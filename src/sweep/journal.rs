@@ -498,7 +498,8 @@ impl Journal {
         let mut seen: HashMap<(usize, String), u64> = HashMap::new();
         while let Some(record) = records.next() {
             if record.fields.len() != width {
-                if records.peek().is_none() && journal.torn.is_none() {
+                let last = records.peek().is_none() && journal.torn.is_none();
+                if last && record.fields.len() < width {
                     journal.torn = Some(record.line);
                     journal.keep = record.start;
                     break;
@@ -578,5 +579,132 @@ impl Journal {
             fields: fields[1..fields.len() - 1].to_vec(),
             failure: (!failure.is_empty()).then_some(failure),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn identity() -> Identity {
+        Identity {
+            name: "paper".into(),
+            scenario_hash: 0x0123_4567_89ab_cdef,
+            planner: "all".into(),
+            planners: vec!["nominal".into(), "local".into()],
+            shard: Shard::new(2, 2).expect("shard"),
+            axes: vec![Axis {
+                key: "plan.horizon".into(),
+                values: vec!["20".into(), "25".into(), "30".into(), "35".into()],
+            }],
+        }
+    }
+
+    /// A journal record of `point` (1-based) and `planner` with made-up summary fields.
+    fn record(point: usize, value: &str, planner: &str, failure: &str) -> Vec<String> {
+        let mut r = vec![
+            point.to_string(),
+            value.to_string(),
+            "paper".into(),
+            planner.into(),
+        ];
+        r.extend(std::iter::repeat_n(
+            "1".to_string(),
+            Summary::COLUMNS.len() - 2,
+        ));
+        r.push(failure.to_string());
+        r
+    }
+
+    fn write(path: &Path, rows: &[Vec<String>], tail: &str) {
+        let mut records = identity().header(&[vec!["file".into(), "x.toml".into()]]);
+        records.extend(rows.iter().cloned());
+        let mut bytes = file::bytes(&records).expect("bytes");
+        bytes.extend_from_slice(tail.as_bytes());
+        std::fs::write(path, bytes).expect("writes");
+    }
+
+    fn message(path: &Path) -> String {
+        match Journal::read(path) {
+            Err(Error::Syntax { message, .. }) => message,
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn reads_back_rows_and_drops_a_torn_last_line() {
+        let tmp = tempfile::tempdir().expect("temp dir");
+        let path = tmp.path().join(FILE_NAME);
+        let rows = [
+            record(2, "25", "local", ""),
+            record(4, "35", "nominal", "why"),
+        ];
+        write(&path, &rows, "");
+        let j = Journal::read(&path).expect("valid").expect("exists");
+        assert_eq!(j.identity, identity());
+        assert_eq!((j.torn, j.rows.len()), (None, 2));
+        assert_eq!((j.rows[0].point, j.rows[0].planner.as_str()), (1, "local"));
+        assert_eq!(j.rows[1].failure.as_deref(), Some("why"));
+        assert_eq!(j.rows[1].journal_record(), rows[1]);
+        let mut sorted = j.rows.clone();
+        sorted.reverse();
+        j.identity.sort(&mut sorted);
+        assert_eq!(sorted, j.rows);
+        let whole = std::fs::metadata(&path).expect("exists").len();
+
+        // cut short without a newline, or with one but too few fields: dropped, and the
+        // file is to be cut where that line starts
+        for tail in ["4,35,paper,lo", "4,35,paper,local\n"] {
+            write(&path, &rows, tail);
+            let j = Journal::read(&path).expect("valid").expect("exists");
+            assert_eq!(
+                (j.torn, j.rows.len(), j.keep),
+                (Some(10), 2, whole),
+                "{tail:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn refuses_rows_that_are_not_the_grids() {
+        let tmp = tempfile::tempdir().expect("temp dir");
+        let path = tmp.path().join(FILE_NAME);
+        let cases = [
+            (
+                record(3, "30", "local", ""),
+                "line 8: point 3 is not in shard 2/2",
+            ),
+            (
+                record(5, "30", "local", ""),
+                "line 8: point `5` is not a point of the grid (1 … 4)",
+            ),
+            (
+                record(2, "30", "local", ""),
+                "line 8: point 2 has plan.horizon=30, but the grid's point 2 has plan.horizon=25",
+            ),
+            (
+                record(2, "25", "optimal", ""),
+                "line 8: planner `optimal` is not one of nominal, local",
+            ),
+            (
+                record(2, "25", "local", ""),
+                "line 9: point 2 (local) is already on line 8",
+            ),
+        ];
+        for (row, expected) in cases {
+            let mut rows = vec![row, record(2, "25", "local", "")];
+            rows.push(record(4, "35", "local", ""));
+            write(&path, &rows, "");
+            assert_eq!(message(&path), expected);
+        }
+        // a short line that is not the last is damage, not a torn write
+        write(
+            &path,
+            &[record(2, "25", "local", "")],
+            "4,35\n4,35,paper,local\n",
+        );
+        assert_eq!(message(&path), "line 9: 2 fields, not 18");
+        std::fs::write(&path, "rpl sweep journal,2\n").expect("writes");
+        assert_eq!(message(&path), "journal format 2; this rpl reads format 1");
     }
 }
