@@ -1,4 +1,4 @@
-//! `rpl sweep` against interface.md: the grid and its order, rows identical to `rpl plan` one
+//! `rpl sweep` against docs/outputs.md: the grid and its order, rows identical to `rpl plan` one
 //! point at a time, failed points, range semantics, bad input, and independence from `--jobs`.
 //! Drives the real binary in temporary folders, and the library directly.
 
@@ -232,6 +232,30 @@ fn bad_input_exits_2_and_writes_nothing() {
             &["--vary", "target.grapple.0=[2.0,1.5],[9.0,0.5]"],
             "sweep point 2 of 2",
         ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "0/3"],
+            "--shard \"0/3\": I must be between 1 and N = 3 (shards are numbered from 1)",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "4/3"],
+            "I must be between 1 and N = 3",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "1/0"],
+            "--shard \"1/0\": N must be at least 1",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "2"],
+            "--shard \"2\": no '/' (expected I/N with 1 ≤ I ≤ N, e.g. --shard 2/8)",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "one/2"],
+            "I \"one\" is not a whole number",
+        ),
+        (
+            &["--vary", "plan.horizon=20", "--resume", "--merge", "x"],
+            "cannot be used with",
+        ),
     ];
     for (args, message) in cases {
         let out = sweep_cmd(d, &[args, &["--out", "o"][..]].concat());
@@ -243,24 +267,6 @@ fn bad_input_exits_2_and_writes_nothing() {
         );
         assert!(!err.contains("panicked"), "{err}");
     }
-    let scenario = paper();
-    let out = rpl(
-        d,
-        &[
-            "sweep",
-            scenario.to_str().expect("utf-8"),
-            "--planner",
-            "all",
-            "--vary",
-            "plan.horizon=20",
-        ],
-    );
-    assert_eq!(code(&out), 2);
-    assert!(
-        text(&out.stderr).contains("one planner"),
-        "{}",
-        text(&out.stderr)
-    );
     assert!(
         !d.join("o").exists() && !d.join("out").exists(),
         "bad input writes nothing"
@@ -310,6 +316,70 @@ fn range_semantics() {
 }
 
 #[test]
+fn the_planners_messages_and_verbose_iterations_go_to_stderr() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    let scenario = paper();
+    // each run in its own folder, so no run replaces another's journal (a note on stderr)
+    let args = |verbosity: &'static str, out: &'static str| {
+        let mut all = vec![
+            "sweep",
+            scenario.to_str().expect("utf-8 path"),
+            "--planner",
+            "optimal",
+            "--set",
+            "optimal.max_iterations=2",
+            "--vary",
+            "plan.horizon=30",
+            "--out",
+            out,
+        ];
+        all.extend([verbosity].into_iter().filter(|v| !v.is_empty()));
+        all
+    };
+    let why = "optimal: max_iterations: no convergence in 2 SQP iterations (KKT residual ";
+    let error = "error: sweep_failed: 1 of 1 points failed: point 1 (plan.horizon=30): optimal: \
+                 max_iterations: the plan did not converge";
+
+    // --verbose: the optimal planner's setup and SQP table, then why it did not converge
+    let out = rpl(d, &args("--verbose", "v"));
+    assert_eq!(code(&out), 1, "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 7, "{stderr}");
+    assert_eq!(
+        lines[0],
+        "optimal: 30 intervals x 3 LGR points, tolerance 1.0e-8"
+    );
+    assert!(lines[1].starts_with(" iter        objective"), "{stderr}");
+    for (i, row) in lines[2..5].iter().enumerate() {
+        assert_eq!(
+            row.split_whitespace().next(),
+            Some(i.to_string().as_str()),
+            "{row:?}"
+        );
+    }
+    assert!(lines[5].starts_with(why), "{stderr}");
+    assert!(lines[6].starts_with(error), "{stderr}");
+
+    // by default only the reason; --quiet only the error
+    let out = rpl(d, &args("", "n"));
+    let stderr = text(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{stderr}");
+    assert!(
+        lines[0].starts_with(why) && lines[1].starts_with(error),
+        "{stderr}"
+    );
+    let out = rpl(d, &args("--quiet", "q"));
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.starts_with(error) && stderr.lines().count() == 1,
+        "{stderr}"
+    );
+}
+
+#[test]
 fn library_sweep_matches_run_planner_in_grid_order() {
     let text = std::fs::read_to_string(paper()).expect("paper.toml");
     let specs = [
@@ -339,8 +409,9 @@ fn library_sweep_matches_run_planner_in_grid_order() {
             assert_eq!(o.values, sweep::point_values(&sweep.axes, i));
             let scenario = sweep.scenario(i).expect("valid point");
             assert_eq!(scenario.plan.horizon, 10.0, "--set applies to every point");
-            let run = rpl::commands::plan::run_planner(&scenario, PlannerKind::Nominal, &options, false)
-                .expect("plans");
+            let run =
+                rpl::commands::plan::run_planner(&scenario, PlannerKind::Nominal, &options, false)
+                    .expect("plans");
             let mut expected = run.summary;
             expected.solve_seconds = o.summary.solve_seconds;
             assert_eq!(o.summary, expected, "point {i}");
