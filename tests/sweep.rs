@@ -313,6 +313,25 @@ fn range_semantics() {
         );
         assert_eq!(rpl::Error::Argument(String::new()).exit_code(), 2);
     }
+    // START, STOP and STEP are read as a --set VALUE is (TOML numbers)
+    assert_eq!(values("k=1_0:20:5"), ["10", "15", "20"]);
+    assert_eq!(values("k=0x10:0x20:8"), ["16", "24", "32"]);
+    assert_eq!(values("k=+1:2:5e-1"), ["1.0", "1.5", "2.0"]);
+    let message = |spec: &str| match sweep::parse_vary(spec) {
+        Err(rpl::Error::Argument(m)) => m,
+        other => panic!("{spec}: {other:?}"),
+    };
+    let expected = "(expected KEY=START:STOP:STEP or KEY=V1,V2,…)";
+    for (spec, why) in [
+        ("k=05:10:1", "START \"05\" is not a number"),
+        ("k=1.:2:1", "START \"1.\" is not a number"),
+        ("k=0:x:1", "STOP \"x\" is not a number"),
+        ("k=0:inf:1", "STOP \"inf\" is not finite"),
+        ("k=0:1:nan", "STEP \"nan\" is not finite"),
+        ("k=0:1:[1]", "STEP \"[1]\" is not a number"),
+    ] {
+        assert_eq!(message(spec), format!("--vary {spec:?}: {why} {expected}"));
+    }
 }
 
 #[test]

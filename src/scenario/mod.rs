@@ -32,6 +32,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
+pub(crate) use overrides::{Number, parse_number};
 
 /// Default of `plan.jacobian_threshold`, on the row-scaled σ_min/σ_max of each arm's
 /// attitude-fixed linear rows (docs/scenario.md, docs/planners.md "Singularities").

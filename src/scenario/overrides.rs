@@ -49,6 +49,26 @@ pub(super) fn parse_value(text: &str) -> Value {
     Value::String(text.to_string())
 }
 
+/// A number as a `--set` VALUE reads it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Number {
+    /// a TOML integer (`20`, `-5`, `1_000`, `0x10`)
+    Integer(i64),
+    /// a TOML float (`0.5`, `1e-6`, `inf`, `nan`)
+    Float(f64),
+}
+
+/// `text` read as [`parse_value`] reads a `--set` VALUE, when that gives a number; `None` for
+/// anything else (a bare string, an array, a boolean, …). `rpl sweep` reads the START, STOP
+/// and STEP of a `--vary` range with it, so a range's numbers are read like `--set` values.
+pub(crate) fn parse_number(text: &str) -> Option<Number> {
+    match parse_value(text) {
+        Value::Integer(i) => Some(Number::Integer(i)),
+        Value::Float(x) => Some(Number::Float(x)),
+        _ => None,
+    }
+}
+
 /// A short description of a TOML value's type, for messages (`a string`, `an array`, …).
 pub(super) fn type_name(value: &Value) -> &'static str {
     match value {

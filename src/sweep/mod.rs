@@ -15,11 +15,12 @@
 //!
 //! # `--vary` specs
 //! * `KEY=START:STOP:STEP`: START + i·STEP for i = 0, 1, … while ≤ STOP + 1e-9·|STEP| (STOP is
-//!   included despite rounding: `0:1:0.1` has 11 values). When START, STOP and STEP are all
-//!   written as integers the values are integers (`20:40:5` → `20, 25, 30, 35, 40`), computed
-//!   exactly; otherwise they are floats, written as the shortest text that reads back to the same
-//!   f64 and always with a `.` or an exponent, so TOML reads them as floats (`0:1:0.5` →
-//!   `0.0, 0.5, 1.0`; `0:0.3:0.1` → `…, 0.30000000000000004`, which is exactly START + 3·STEP).
+//!   included despite rounding: `0:1:0.1` has 11 values). START, STOP and STEP are read like a
+//!   `--set` VALUE (TOML numbers). When all three are integers the values are integers
+//!   (`20:40:5` → `20, 25, 30, 35, 40`), computed exactly; otherwise they are floats, written as
+//!   the shortest text that reads back to the same f64 and always with a `.` or an exponent, so
+//!   TOML reads them as floats (`0:1:0.5` → `0.0, 0.5, 1.0`; `0:0.3:0.1` →
+//!   `…, 0.30000000000000004`, which is exactly START + 3·STEP).
 //!   STEP ≤ 0, a non-finite number, or START > STOP (an empty range) are rejected.
 //! * `KEY=V1,V2,…`: the values as written (trimmed), each read like a `--set` VALUE (a TOML value,
 //!   otherwise a bare string). Commas inside brackets, braces or quotes do not split, so

@@ -4,11 +4,14 @@
 //! The values stay text: each becomes a `--set KEY=VALUE` of its point, so the scenario layer
 //! reads every list item as a TOML value (or a bare string) exactly as it reads `--set`. What is
 //! parsed here is only what `--set` has no notion of: where a list splits (commas outside
-//! brackets, braces and quotes, so an item keeps its text as written) and the numbers of a range.
+//! brackets, braces and quotes, so an item keeps its text as written) and the values of a range,
+//! whose START, STOP and STEP the scenario layer reads as it reads a `--set` VALUE (TOML
+//! numbers: `20`, `-5`, `0.5`, `1e-6`).
 
 use super::grid::{MAX_POINTS, grid_len};
 use crate::config::VarySpec;
 use crate::error::{Error, Result};
+use crate::scenario::{self, Number};
 
 /// Relative tolerance on STOP, in units of |STEP| (docs/scripting.md, "rpl sweep").
 const STOP_TOLERANCE: f64 = 1e-9;
@@ -86,23 +89,31 @@ fn range_values(spec: &str, parts: &[String]) -> Result<Vec<String>> {
             format!("a range has 3 parts START:STOP:STEP, not {}", parts.len()),
         ));
     };
-    let ints: Option<Vec<i64>> = [start, stop, step]
-        .iter()
-        .map(|p| p.parse::<i64>().ok())
-        .collect();
-    if let Some(v) = ints {
-        return integer_range(spec, i128::from(v[0]), i128::from(v[1]), i128::from(v[2]));
+    let numbers = [start, stop, step].map(|part| scenario::parse_number(part));
+    if let [
+        Some(Number::Integer(a)),
+        Some(Number::Integer(b)),
+        Some(Number::Integer(s)),
+    ] = numbers
+    {
+        return integer_range(spec, i128::from(a), i128::from(b), i128::from(s));
     }
     let mut nums = [0.0f64; 3];
-    for (slot, (part, name)) in nums.iter_mut().zip(
-        [start, stop, step]
-            .into_iter()
-            .zip(["START", "STOP", "STEP"]),
+    for (slot, (number, (part, name))) in nums.iter_mut().zip(
+        numbers.into_iter().zip(
+            [start, stop, step]
+                .into_iter()
+                .zip(["START", "STOP", "STEP"]),
+        ),
     ) {
-        *slot = match part.parse::<f64>() {
-            Ok(x) if x.is_finite() => x,
-            Ok(_) => return Err(bad_spec(spec, format!("{name} {part:?} is not finite"))),
-            Err(_) => return Err(bad_spec(spec, format!("{name} {part:?} is not a number"))),
+        // i64 → f64 rounds only beyond 2^53, far past any scenario value
+        *slot = match number {
+            Some(Number::Integer(i)) => i as f64,
+            Some(Number::Float(x)) if x.is_finite() => x,
+            Some(Number::Float(_)) => {
+                return Err(bad_spec(spec, format!("{name} {part:?} is not finite")));
+            }
+            None => return Err(bad_spec(spec, format!("{name} {part:?} is not a number"))),
         };
     }
     let [a, b, s] = nums;
