@@ -9,6 +9,7 @@ use clap::builder::PossibleValue;
 
 pub use crate::plan::PlannerKind;
 use crate::scenario::Override;
+use crate::sweep::Shard;
 
 /// Which planner(s) a command runs: `--planner NAME`, or `--planner all`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -34,6 +35,11 @@ impl PlannerChoice {
             PlannerChoice::One(kind) => kind.as_str(),
             PlannerChoice::All => "all",
         }
+    }
+
+    /// The choice whose `--planner` value is `name`, if there is one.
+    pub fn parse(name: &str) -> Option<PlannerChoice> {
+        CHOICES.iter().copied().find(|c| c.as_str() == name)
     }
 }
 
@@ -127,13 +133,28 @@ pub struct VarySpec {
 #[derive(Debug, Clone)]
 pub struct SweepConfig {
     pub scenario: PathBuf,
+    /// `all` runs every planner ([`PlannerKind::ALL`]) on every point (one row each)
     pub planner: PlannerChoice,
     pub vary: Vec<VarySpec>,
     pub overrides: Vec<Override>,
-    /// None means `out/<scenario name>/sweep`
+    /// None means `out/<scenario name>/sweep` (`…/sweep/shard-I-of-N` for a shard)
     pub out: Option<PathBuf>,
     /// None means all cores
     pub jobs: Option<usize>,
+    pub verbosity: Verbosity,
+    /// `--resume`: run only the tasks the output folder's journal lacks
+    pub resume: bool,
+    /// `--shard I/N`; None means the whole grid
+    pub shard: Option<Shard>,
+}
+
+/// `rpl sweep --merge DIR…`
+#[derive(Debug, Clone)]
+pub struct MergeConfig {
+    /// the shards' output folders
+    pub dirs: Vec<PathBuf>,
+    /// None means `out/<scenario name>/sweep`
+    pub out: Option<PathBuf>,
     pub verbosity: Verbosity,
 }
 
@@ -170,6 +191,10 @@ mod tests {
         let local = PlannerChoice::from_str("local", false);
         assert_eq!(local, Ok(PlannerChoice::One(PlannerKind::Local)));
         assert!(PlannerChoice::from_str("newton", false).is_err());
+        assert_eq!(PlannerChoice::parse("all"), Some(PlannerChoice::All));
+        let optimal = PlannerChoice::parse("optimal");
+        assert_eq!(optimal, Some(PlannerChoice::One(PlannerKind::Optimal)));
+        assert_eq!(PlannerChoice::parse("newton"), None);
         assert_eq!(PlannerChoice::All.kinds(), PlannerKind::ALL);
         assert_eq!(PlannerChoice::One(PlannerKind::Optimal).kinds(), [PlannerKind::Optimal]);
         assert_eq!(PlannerKind::value_variants(), PlannerKind::ALL);

@@ -1,4 +1,4 @@
-//! `rpl sweep` against interface.md: the grid and its order, rows identical to `rpl plan` one
+//! `rpl sweep` against docs/outputs.md: the grid and its order, rows identical to `rpl plan` one
 //! point at a time, failed points, range semantics, bad input, and independence from `--jobs`.
 //! Drives the real binary in temporary folders, and the library directly.
 
@@ -181,6 +181,18 @@ fn bad_input_exits_2_and_writes_nothing() {
         (&["--vary", "plan.horizon=20,-1,30"], "plan.horizon=-1"),
         (&["--vary", "plan.horizon=20", "--jobs", "0"], "--jobs"),
         (&["--vary", "target.grapple.0=[2.0,1.5],[9.0,0.5]"], "sweep point 2 of 2"),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "0/3"],
+            "--shard \"0/3\": I must be between 1 and N = 3 (shards are numbered from 1)",
+        ),
+        (&["--vary", "plan.horizon=20", "--shard", "4/3"], "I must be between 1 and N = 3"),
+        (&["--vary", "plan.horizon=20", "--shard", "1/0"], "--shard \"1/0\": N must be at least 1"),
+        (
+            &["--vary", "plan.horizon=20", "--shard", "2"],
+            "--shard \"2\": no '/' (expected I/N with 1 ≤ I ≤ N, e.g. --shard 2/8)",
+        ),
+        (&["--vary", "plan.horizon=20", "--shard", "one/2"], "I \"one\" is not a whole number"),
+        (&["--vary", "plan.horizon=20", "--resume", "--merge", "x"], "cannot be used with"),
     ];
     for (args, message) in cases {
         let out = sweep_cmd(d, &[args, &["--out", "o"][..]].concat());
@@ -189,20 +201,6 @@ fn bad_input_exits_2_and_writes_nothing() {
         assert!(err.contains(message), "{args:?}: {err:?} should contain {message:?}");
         assert!(!err.contains("panicked"), "{err}");
     }
-    let scenario = paper();
-    let out = rpl(
-        d,
-        &[
-            "sweep",
-            scenario.to_str().expect("utf-8"),
-            "--planner",
-            "all",
-            "--vary",
-            "plan.horizon=20",
-        ],
-    );
-    assert_eq!(code(&out), 2);
-    assert!(text(&out.stderr).contains("one planner"), "{}", text(&out.stderr));
     assert!(!d.join("o").exists() && !d.join("out").exists(), "bad input writes nothing");
 }
 
@@ -231,6 +229,76 @@ fn range_semantics() {
         assert!(matches!(sweep::parse_vary(spec), Err(rpl::Error::Argument(_))), "{spec}");
         assert_eq!(rpl::Error::Argument(String::new()).exit_code(), 2);
     }
+    // START, STOP and STEP are read as a --set VALUE is (TOML numbers)
+    assert_eq!(values("k=1_0:20:5"), ["10", "15", "20"]);
+    assert_eq!(values("k=0x10:0x20:8"), ["16", "24", "32"]);
+    assert_eq!(values("k=+1:2:5e-1"), ["1.0", "1.5", "2.0"]);
+    let message = |spec: &str| match sweep::parse_vary(spec) {
+        Err(rpl::Error::Argument(m)) => m,
+        other => panic!("{spec}: {other:?}"),
+    };
+    let expected = "(expected KEY=START:STOP:STEP or KEY=V1,V2,…)";
+    for (spec, why) in [
+        ("k=05:10:1", "START \"05\" is not a number"),
+        ("k=1.:2:1", "START \"1.\" is not a number"),
+        ("k=0:x:1", "STOP \"x\" is not a number"),
+        ("k=0:inf:1", "STOP \"inf\" is not finite"),
+        ("k=0:1:nan", "STEP \"nan\" is not finite"),
+        ("k=0:1:[1]", "STEP \"[1]\" is not a number"),
+    ] {
+        assert_eq!(message(spec), format!("--vary {spec:?}: {why} {expected}"));
+    }
+}
+
+#[test]
+fn the_planners_messages_and_verbose_iterations_go_to_stderr() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    let scenario = paper();
+    // each run in its own folder, so no run replaces another's journal (a note on stderr)
+    let args = |verbosity: &'static str, out: &'static str| {
+        let mut all = vec![
+            "sweep",
+            scenario.to_str().expect("utf-8 path"),
+            "--planner",
+            "optimal",
+            "--set",
+            "optimal.max_iterations=2",
+            "--vary",
+            "plan.horizon=30",
+            "--out",
+            out,
+        ];
+        all.extend([verbosity].into_iter().filter(|v| !v.is_empty()));
+        all
+    };
+    let why = "optimal: max_iterations: no convergence in 2 SQP iterations (KKT residual ";
+    let error = "error: sweep_failed: 1 of 1 points failed: point 1 (plan.horizon=30): optimal: \
+                 max_iterations: the plan did not converge";
+
+    // --verbose: the optimal planner's setup and SQP table, then why it did not converge
+    let out = rpl(d, &args("--verbose", "v"));
+    assert_eq!(code(&out), 1, "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 7, "{stderr}");
+    assert_eq!(lines[0], "optimal: 30 intervals x 3 LGR points, tolerance 1.0e-8");
+    assert!(lines[1].starts_with(" iter        objective"), "{stderr}");
+    for (i, row) in lines[2..5].iter().enumerate() {
+        assert_eq!(row.split_whitespace().next(), Some(i.to_string().as_str()), "{row:?}");
+    }
+    assert!(lines[5].starts_with(why), "{stderr}");
+    assert!(lines[6].starts_with(error), "{stderr}");
+
+    // by default only the reason; --quiet only the error
+    let out = rpl(d, &args("", "n"));
+    let stderr = text(&out.stderr);
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 2, "{stderr}");
+    assert!(lines[0].starts_with(why) && lines[1].starts_with(error), "{stderr}");
+    let out = rpl(d, &args("--quiet", "q"));
+    let stderr = text(&out.stderr);
+    assert!(stderr.starts_with(error) && stderr.lines().count() == 1, "{stderr}");
 }
 
 #[test]
