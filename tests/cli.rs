@@ -362,7 +362,11 @@ fn singular_time(stderr: &str) -> f64 {
 
 fn assert_failed_row(row: &[String], planner: &str) {
     assert_eq!(row[column("planner")], planner);
-    assert!(row[column("status")].starts_with("singular_"), "{row:?}");
+    let status = row[column("status")].as_str();
+    assert!(
+        matches!(status, "singular_jacobian" | "singular_dependent" | "degenerate_zeta_law"),
+        "{row:?}"
+    );
     assert_eq!(row[column("horizon")], "30");
     for col in [
         "objective",
@@ -386,11 +390,8 @@ fn singular_nominal_fails_cleanly_with_time_and_kind() {
     let res = plan(&scenario("singular"), &out, &["--planner", "nominal"]);
     let stderr = text(&res.stderr);
     assert_eq!(res.status.code(), Some(1), "{stderr}");
-    assert!(
-        stderr.contains("singular_jacobian at t = ")
-            || stderr.contains("singular_dependent at t = "),
-        "{stderr}"
-    );
+    // ζ̇ = 0 stops where the null-space motion barely turns the hands (docs/model.md §4.5)
+    assert!(stderr.contains("degenerate_zeta_law at t = "), "{stderr}");
     let t = singular_time(&stderr);
     assert!(t > 0.0 && t < 30.0, "partway along the 30 s plan, got t = {t}");
     assert!(!stderr.contains("panicked"), "{stderr}");
@@ -432,8 +433,9 @@ fn singular_all_gives_every_planner_its_row_and_exits_1() {
     }
 }
 
-/// What the singular scenario is for: ζ̇ can steer around the singularity the nominal plan meets.
-/// Today's local planner does: a reactionless plan that reaches both grapple points.
+/// What the singular scenario is for: the ζ̇ law degenerates on the nominal path, and the local
+/// planner, which sets the null-space motion directly, plans through: a reactionless plan that
+/// reaches both grapple points.
 #[test]
 fn singular_local_steers_around_it() {
     let tmp = TempDir::new().unwrap();

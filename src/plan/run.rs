@@ -181,9 +181,9 @@ mod tests {
     fn a_run_that_fails_is_finished_too_and_keeps_its_status() {
         let (run, events) = observed(&scenario("singular", &[]), PlannerKind::Nominal, false);
         assert_eq!(events, ["started nominal", "finished nominal"]);
-        assert_eq!(run.summary.status, Status::SingularJacobian);
+        assert_eq!(run.summary.status, Status::DegenerateZetaLaw);
         assert!(run.output.is_none() && run.summary.objective.is_none());
         let failure = run.failure.expect("a failure");
-        assert!(failure.starts_with("nominal: singular_jacobian at t = "), "{failure}");
+        assert!(failure.starts_with("nominal: degenerate_zeta_law at t = "), "{failure}");
     }
 }
