@@ -443,11 +443,11 @@ fn sweep_statuses(planner: &str) -> Vec<String> {
 }
 
 #[test]
-fn the_121_point_sweep_plans_every_point_with_nominal_and_local() {
-    for planner in ["nominal", "local"] {
+fn the_121_point_sweep_plans_every_point_with_every_planner() {
+    for (planner, want) in [("nominal", "ok"), ("local", "ok"), ("optimal", "converged")] {
         let statuses = sweep_statuses(planner);
         let bad: Vec<(usize, &String)> =
-            statuses.iter().enumerate().filter(|(_, s)| *s != "ok").collect();
+            statuses.iter().enumerate().filter(|(_, s)| *s != want).collect();
         assert!(bad.is_empty(), "{planner}: {bad:?}");
     }
 }

@@ -482,8 +482,8 @@ fn joint_rate_limits_that_do_not_bind_or_just_bind_converge() {
 
 /// Two hard cases: a 35 s horizon (without the step cap, an exact-Hessian step of 43 rad blows
 /// the merit weight up and the SQP stalls at max_iterations) and a tumble of 0.03 rad/s, where the
-/// local plan — the usual initial guess — runs into a singular J_g at 12.6 s (the nominal plan is
-/// the guess then). Both must converge, reactionless, and cost less than the nominal plan.
+/// local plan — the initial guess — crosses det J_g = 0 at 12.6 s, which the joint-space law
+/// plans through. Both must converge, reactionless, and cost less than the nominal plan.
 #[test]
 fn long_horizon_and_singular_local_plan_converge() {
     for (horizon, tumble) in [(35.0, 0.02), (30.0, 0.03)] {
@@ -494,9 +494,7 @@ fn long_horizon_and_singular_local_plan_converge() {
             .expect("paper.toml");
         let problem = Problem::new(&sc);
         let local = Local.plan(&problem, &quiet());
-        if tumble > 0.025 {
-            assert!(local.is_err(), "the local plan should be singular here");
-        }
+        assert!(local.is_ok(), "the local plan crosses det J_g = 0 and plans through");
         let out = Optimal.plan(&problem, &quiet()).expect("optimal plan");
         let nom = Nominal.plan(&problem, &quiet()).expect("nominal");
         eprintln!("T {horizon} tumble {tumble}: {:?}", out.summary);
@@ -534,4 +532,26 @@ fn a_prepared_written_plan_serves_only_the_iterate_it_was_prepared_for() {
             .zip(&plan1.samples)
             .all(|(a, b)| a.q == b.q && a.tau == b.tau && a.energy == b.energy)
     );
+}
+
+/// A 20 s horizon at a tumble of 0.04 rad/s: iteration 1 takes a 3.7 rad step whose multipliers
+/// reach 120, so the merit weight ν reaches 180 while the later multipliers stay near 5. Held
+/// there, ν would make the line search refuse the restorations and accept steps of 1/64 and 1/128
+/// until max_iterations; coming back down towards the multipliers (docs/planners.md,
+/// Globalization), it lets the SQP converge in 9 iterations.
+#[test]
+fn merit_weight_comes_back_down_after_a_wild_step() {
+    let overrides: Vec<_> = ["plan.horizon=20", "target.tumble_rate=0.04"]
+        .iter()
+        .map(|s| rpl::scenario::Override::parse(s).expect("override"))
+        .collect();
+    let path = std::path::Path::new("scenarios/paper.toml");
+    let sc = rpl::scenario::load(path, &overrides).expect("paper.toml");
+    let problem = Problem::new(&sc);
+    let out = Optimal.plan(&problem, &quiet()).expect("optimal plan");
+    let nom = Nominal.plan(&problem, &quiet()).expect("nominal");
+    assert_eq!(out.summary.status, "converged");
+    assert!(out.summary.iterations <= 15, "{} SQP iterations", out.summary.iterations);
+    assert!(out.summary.max_base_rate.unwrap() < 1e-12);
+    assert!(out.summary.objective.unwrap() < nom.summary.objective.unwrap());
 }

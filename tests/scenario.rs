@@ -94,7 +94,7 @@ fn paper_scenario_has_the_exact_values() {
     assert_eq!(s.plan.feedback_gain, 2.0);
     assert_eq!(s.plan.jacobian_threshold, rpl::scenario::DEFAULT_JACOBIAN_THRESHOLD);
     assert_eq!(s.plan.dependent_threshold, rpl::scenario::DEFAULT_DEPENDENT_THRESHOLD);
-    assert_eq!(s.plan.zeta_law_threshold, 1e-3);
+    assert_eq!(s.plan.zeta_law_threshold, rpl::scenario::DEFAULT_ZETA_LAW_THRESHOLD);
     assert_eq!(s.optimal.smoothing, 10.0);
     assert_eq!(s.optimal.zeta_bound, None);
     assert_eq!(s.optimal.joint_rate_limit, None);
@@ -141,7 +141,7 @@ fn defaults_fill_every_optional_key() {
     assert_eq!(s.plan.feedback_gain, 2.0);
     assert_eq!(s.plan.jacobian_threshold, rpl::scenario::DEFAULT_JACOBIAN_THRESHOLD);
     assert_eq!(s.plan.dependent_threshold, rpl::scenario::DEFAULT_DEPENDENT_THRESHOLD);
-    assert_eq!(s.plan.zeta_law_threshold, 1e-3);
+    assert_eq!(s.plan.zeta_law_threshold, rpl::scenario::DEFAULT_ZETA_LAW_THRESHOLD);
     assert_eq!(
         (s.plan.jacobian_threshold, s.plan.dependent_threshold, s.plan.zeta_law_threshold),
         (

@@ -7,7 +7,9 @@
 //! orthonormal basis of null(C) (n × d, d = n − 2A − 1). The free velocity ζ̇ ∈ R^A of eq. (9)
 //! fixes y as the solution of
 //!
-//!     minimize ‖J_ω θ̇ − ζ̇‖²  subject to  J_v θ̇ = ṫ^i,  Ĩ_bm θ̇ = 0,
+//! ```text
+//! minimize ‖J_ω θ̇ − ζ̇‖²  subject to  J_v θ̇ = ṫ^i,  Ĩ_bm θ̇ = 0,
+//! ```
 //!
 //! which is eq. (9)/(14) wherever J_g is invertible, and stays regular where J_g is singular as
 //! long as C keeps full row rank and W = J_ω N keeps rank min(d, A). With r = ζ̇ − J_ω θ_p:

@@ -5,7 +5,7 @@
 use super::augment::Augment;
 use super::elastic::Elastic;
 use super::line_search::{Accepted, LineSearch, values_at};
-use super::merit::{Merit, violation};
+use super::merit::{Merit, merit_weight, violation};
 use super::settings::SqpSettings;
 use super::solution::{IterInfo, SqpResult, SqpStatus};
 use super::subproblem::{Prepared, Step};
@@ -37,7 +37,7 @@ pub(super) struct Sqp<'a, N: Nlp> {
     pub(super) lin: Linearization,
     /// the exact Hessian of the Lagrangian at (x, y, z), in the order of the NLP's P
     pub(super) b: Vec<f64>,
-    /// the merit weight ν ≥ 1.5·max|multiplier|
+    /// the merit weight ν ≥ 1.5·max|multiplier| ([`merit_weight`])
     pub(super) nu: f64,
     /// the last augmented-Lagrangian weight that made the exact QP convex
     pub(super) rho: f64,
@@ -221,7 +221,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         }
         let lam_max = step.sol.y.iter().chain(&step.sol.z).fold(0.0f64, |m, v| m.max(v.abs()));
         if !step.elastic {
-            self.nu = self.nu.max(1.5 * lam_max);
+            self.nu = merit_weight(self.nu, lam_max);
         }
         let merit = Merit::new(self.nu, &self.lin.values, &self.lin.grad, &step.sol.x);
         let viol_before = violation(&self.lin.values);

@@ -33,3 +33,14 @@ impl Merit {
             || (phi - self.phi0).abs() <= 1e-14 * self.phi0.abs().max(1.0)
     }
 }
+
+/// The ℓ1 merit weight ν for a step whose multipliers reach `lam_max` in magnitude, given the
+/// last iteration's weight `nu`: 1.5·`lam_max` (so that the step descends on the merit) plus half
+/// of the last weight's excess over that (Powell's update, Lecture Notes in Math. 630, 1978;
+/// docs/planners.md, Globalization). Kept far above the multipliers, ν turns the merit into a
+/// feasibility measure: the line search refuses the restorations (their RK4 states leave defects
+/// of their own) and cuts every step whose defects grow quadratically along it, and the SQP
+/// crawls.
+pub(super) fn merit_weight(nu: f64, lam_max: f64) -> f64 {
+    (1.5 * lam_max).max(0.5 * (nu + 1.5 * lam_max))
+}

@@ -10,7 +10,7 @@
 //! that worked; when clarabel rejects the QP, ρ = 1e4 is tried once; when that fails too, the
 //! reduced Hessian is indefinite, which no ρ mends, and B is replaced by its block-wise PSD
 //! part). The step is globalized by a backtracking (Armijo) line search on the ℓ1 merit
-//! φ = f + ν(‖c_eq‖₁ + ‖max(0, c_in)‖₁), ν ≥ 1.5·max|multiplier|, with a second-order
+//! φ = f + ν(‖c_eq‖₁ + ‖max(0, c_in)‖₁), ν ≥ 1.5·max|multiplier| and otherwise halved towards that, with a second-order
 //! correction of the full step and a feasibility restoration (the states re-simulated under the
 //! trial control, [`Nlp::project`]). When a linearization is infeasible the iteration switches to
 //! the elastic QP (nonnegative slacks v on every inequality, ρ Σ v added to the model, ρ = the
