@@ -17,9 +17,7 @@ pub use integrate::{
     Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times,
 };
 pub use null_basis::NullReference;
-pub use partition::{
-    Affine, ControlKind, Extent, Partition, PartitionFailure, affine_rates, partition,
-};
+pub use partition::{Affine, ControlKind, Extent, Partition, PartitionFailure, partition};
 pub use reference::Quintic;
 pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, sample_plan};
 

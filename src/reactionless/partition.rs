@@ -117,17 +117,6 @@ pub enum PartitionFailure {
     ZetaLaw,
 }
 
-/// Builds θ̇ = b + G ζ̇ for the independent velocities [v1x, v1y, v2x, v2y, …] that
-/// `independent` writes from the configuration's kinematics.
-pub fn affine_rates<D: Scalar>(
-    model: &Model,
-    phi0: D,
-    theta: &[D],
-    independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
-) -> Result<Affine<D>, PartitionFailure> {
-    partition(model, phi0, theta, independent)?.affine()
-}
-
 /// The partitioning at θ for the independent velocities that `independent` writes.
 pub fn partition<D: Scalar>(
     model: &Model,
@@ -543,16 +532,6 @@ impl<D: Scalar> Partition<D> {
             g.push(col);
         }
         Ok(Affine { part: self, b, g })
-    }
-
-    /// End-effector positions relative to the system CoM, [x1, y1, x2, y2, …].
-    pub fn ee_relative(&self) -> Vec<D> {
-        let mut out = Vec::with_capacity(2 * self.kin.ee.len());
-        for e in &self.kin.ee {
-            out.push(e[0] - self.kin.rho_c[0]);
-            out.push(e[1] - self.kin.rho_c[1]);
-        }
-        out
     }
 }
 
