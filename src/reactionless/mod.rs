@@ -9,7 +9,7 @@ pub mod reference;
 pub mod sample;
 
 use crate::error::{Error, Result};
-use crate::linalg::Lu;
+use crate::linalg::{Lu, with_scratch};
 use crate::model::{Kinematics, Model, Scalar};
 use crate::scenario::Scenario;
 
@@ -261,18 +261,35 @@ impl<'a> Problem<'a> {
 /// [`SingularityMonitor::check`] also follows the signs of the determinants that change sign on
 /// ordinary paths (every step): det(J_ω N) when W is square (d = A), with N carried continuously
 /// (the orientation of each new basis against the last one's), and det C when C is square (d = 0).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone)]
 pub struct SingularityMonitor {
-    /// the last step's basis N (d = A only) and the sign of det(J_ω N) for the continuous basis
-    null: Option<Vec<f64>>,
+    /// the last step's basis N (d = A only; empty before the first) and the sign of det(J_ω N)
+    /// for the continuous basis
+    null: Vec<f64>,
     orientation: f64,
     hand_sign: Option<f64>,
     constraint_sign: Option<f64>,
+    /// storage: this step's basis, and the factors of the small determinants
+    now: Vec<f64>,
+    lu: Lu<f64>,
+}
+
+impl Default for SingularityMonitor {
+    fn default() -> SingularityMonitor {
+        SingularityMonitor {
+            null: Vec::new(),
+            orientation: 1.0,
+            hand_sign: None,
+            constraint_sign: None,
+            now: Vec::new(),
+            lu: Lu::empty(),
+        }
+    }
 }
 
 impl SingularityMonitor {
     pub fn new() -> SingularityMonitor {
-        SingularityMonitor { orientation: 1.0, ..SingularityMonitor::default() }
+        SingularityMonitor::default()
     }
 
     /// The three measures at the configuration of `part`, reached at time `t`.
@@ -340,11 +357,12 @@ impl SingularityMonitor {
         }
         if zeta_law
             && part.control() == ControlKind::Zeta
-            && let Some(det) = part.hand_det_sign()
+            && let Some(det) = part.hand_det_sign(&mut self.lu)
         {
-            let null = part.null_values();
-            if let Some(prev) = &self.null {
-                self.orientation *= basis_orientation(prev, &null, part.nullity());
+            part.null_values_into(&mut self.now);
+            if !self.null.is_empty() {
+                self.orientation *=
+                    basis_orientation(&self.null, &self.now, part.nullity(), &mut self.lu);
             }
             let now = det * self.orientation;
             if self.hand_sign.is_some_and(|prev| prev != now) {
@@ -354,7 +372,7 @@ impl SingularityMonitor {
                         .to_string();
                 return Err(Error::Singular { kind: crate::SingularKind::ZetaLaw, t, detail });
             }
-            self.null = Some(null);
+            std::mem::swap(&mut self.null, &mut self.now);
             self.hand_sign = Some(now);
         }
         Ok(())
@@ -363,15 +381,16 @@ impl SingularityMonitor {
 
 /// sign det(N_prevᵀ N): +1 when the new basis keeps the last one's orientation (the bases of
 /// nearby configurations differ by a near-orthogonal d × d matrix).
-fn basis_orientation(prev: &[f64], now: &[f64], d: usize) -> f64 {
+fn basis_orientation(prev: &[f64], now: &[f64], d: usize, lu: &mut Lu<f64>) -> f64 {
     let n = now.len() / d.max(1);
-    let mut m = vec![0.0; d * d];
-    for r in 0..d {
-        for c in 0..d {
-            m[r * d + c] = (0..n).map(|i| prev[i * d + r] * now[i * d + c]).sum();
+    with_scratch(d * d, 0.0, |m| {
+        for r in 0..d {
+            for c in 0..d {
+                m[r * d + c] = (0..n).map(|i| prev[i * d + r] * now[i * d + c]).sum();
+            }
         }
-    }
-    Lu::new(m, d).map_or(1.0, |lu| if lu.det() < 0.0 { -1.0 } else { 1.0 })
+        if lu.refactor(m, d) && lu.det() < 0.0 { -1.0 } else { 1.0 }
+    })
 }
 
 /// σ_min/σ_max of the row-scaled C when it may be below `threshold`, None when it certainly is
@@ -379,23 +398,26 @@ fn basis_orientation(prev: &[f64], now: &[f64], d: usize) -> f64 {
 /// stage, and only below the threshold is the exact ratio computed.
 pub fn constraint_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Option<f64> {
     let (r, m) = part.constraint_factor();
-    let hi2: f64 = r.iter().map(|x| x * x).sum();
+    let r = |i: usize, j: usize| r[i * m + j].val();
+    let hi2: f64 = (0..m * m).map(|k| r(0, k) * r(0, k)).sum();
     // ‖R⁻¹‖_F² by back substitution on the columns of I
-    let mut inv2 = 0.0;
-    let mut x = vec![0.0; m];
-    for c in 0..m {
-        for i in (0..m).rev() {
-            let rhs = if i == c { 1.0 } else { 0.0 };
-            let s = (i + 1..m).fold(rhs, |acc, j| acc - r[i * m + j] * x[j]);
-            x[i] = s / r[i * m + i];
+    let inv2 = with_scratch(m, 0.0, |x| {
+        let mut inv2 = 0.0;
+        for c in 0..m {
+            for i in (0..m).rev() {
+                let rhs = if i == c { 1.0 } else { 0.0 };
+                let s = (i + 1..m).fold(rhs, |acc, j| acc - r(i, j) * x[j]);
+                x[i] = s / r(i, i);
+            }
+            inv2 += x.iter().map(|v| v * v).sum::<f64>();
         }
-        inv2 += x.iter().map(|v| v * v).sum::<f64>();
-    }
+        inv2
+    });
     let lower = 1.0 / (inv2 * hi2).sqrt();
     if lower >= threshold {
         return None;
     }
-    let rr = nalgebra::DMatrix::from_row_slice(m, m, &r);
+    let rr = nalgebra::DMatrix::from_fn(m, m, r);
     let (lo, hi) = sym_extremes((rr.transpose() * &rr).as_slice(), m);
     let ratio = if hi > 0.0 { (lo.max(0.0) / hi).sqrt() } else { 0.0 };
     (!(ratio >= threshold)).then_some(ratio)
@@ -408,16 +430,21 @@ pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Optio
         let (lo, _) = sym_extremes(gw, s);
         if upper > 0.0 { (lo.max(0.0) / upper).sqrt() } else { 0.0 }
     };
-    let (gw, s, gj, a) = part.hand_grams();
+    let (a, d) = (part.arms(), part.nullity());
+    let s = d.min(a);
     if s == 0 {
         return None;
     }
-    let trace: f64 = (0..a).map(|k| gj[k * a + k]).sum();
-    if ratio(trace, &gw, s) >= threshold {
-        return None;
-    }
-    let exact = ratio(sym_extremes(&gj, a).1, &gw, s);
-    (!(exact >= threshold)).then_some(exact)
+    with_scratch(s * s, 0.0, |gw| {
+        part.hand_gram_into(gw);
+        let trace: f64 = (0..a).map(|k| part.hand_rate_gram(k, k)).sum();
+        if ratio(trace, gw, s) >= threshold {
+            return None;
+        }
+        let gj: Vec<f64> = (0..a * a).map(|k| part.hand_rate_gram(k / a, k % a)).collect();
+        let exact = ratio(sym_extremes(&gj, a).1, gw, s);
+        (!(exact >= threshold)).then_some(exact)
+    })
 }
 
 /// The extreme eigenvalues (min, max) of a symmetric k × k matrix (row-major): closed form for

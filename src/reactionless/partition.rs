@@ -20,7 +20,7 @@
 //! and solution set, and R carries the singular values of the row-scaled C that the singularity
 //! measures read.
 
-use crate::linalg::Lu;
+use crate::linalg::{Lu, dot, with_scratch};
 use crate::model::momentum::refill;
 use crate::model::{Inertia, Kinematics, Model, Scalar, generalized_jacobian_into};
 
@@ -77,6 +77,9 @@ pub struct Partition<D> {
     /// the independent velocities ṫ^i, and scratch
     ti: Vec<D>,
     work: Vec<D>,
+    /// the square matrix the control factors (W's Gram matrix, or NᵀHN), and a column of H N
+    gram: Vec<D>,
+    hcol: Vec<D>,
 }
 
 /// The affine joint-rate map θ̇ = b + G ζ̇ at one configuration, and the partitioning it was
@@ -159,6 +162,8 @@ impl<D: Scalar> Partition<D> {
             zeta_regular: false,
             ti: Vec::new(),
             work: Vec::new(),
+            gram: Vec::new(),
+            hcol: Vec::new(),
         }
     }
 
@@ -265,12 +270,12 @@ impl<D: Scalar> Partition<D> {
             let beta = (norm2 - alpha * (v0 + alpha)).recip();
             self.beta[j] = beta;
             self.r[j * m + j] = alpha;
+            let v = &v[j..];
             for (k, col) in rest.chunks_exact_mut(n).enumerate() {
-                let s = (j..n).fold(zero, |acc, i| acc + v[i] * col[i]) * beta;
-                for i in j..n {
-                    col[i] -= s * v[i];
-                }
-                self.r[j * m + j + 1 + k] = col[j];
+                let col = &mut col[j..];
+                let s = dot(v, col) * beta;
+                col.iter_mut().zip(v).for_each(|(c, &vi)| *c -= s * vi);
+                self.r[j * m + j + 1 + k] = col[0];
             }
         }
         Ok(())
@@ -285,11 +290,9 @@ impl<D: Scalar> Partition<D> {
     /// x ← H_j x for the reflector j.
     fn reflect(&self, j: usize, x: &mut [D]) {
         let n = x.len();
-        let v = &self.qr[j * n..(j + 1) * n];
-        let s = (j..n).fold(D::c(0.0), |acc, i| acc + v[i] * x[i]) * self.beta[j];
-        for i in j..n {
-            x[i] -= s * v[i];
-        }
+        let (v, x) = (&self.qr[j * n + j..(j + 1) * n], &mut x[j..]);
+        let s = dot(v, x) * self.beta[j];
+        x.iter_mut().zip(v).for_each(|(xi, &vi)| *xi -= s * vi);
     }
 
     /// x ← Q x.
@@ -363,89 +366,93 @@ impl<D: Scalar> Partition<D> {
                 }
             }
             // the offset: the motion of least kinetic energy, y* = −(NᵀHN)⁻¹NᵀHθ_p
-            let (nhn, nhp) = self.null_inertia();
+            let (mut nhn, mut nhp) = (std::mem::take(&mut self.gram), std::mem::take(&mut self.work));
+            self.null_inertia_into(&mut nhn, &mut nhp);
             self.zeta_regular = self.wlu.refactor(&nhn, d);
             if self.zeta_regular {
                 self.offset.iter_mut().zip(&nhp).for_each(|(o, &x)| *o = -x);
                 self.wlu.solve_in_place(&mut self.offset);
             }
+            (self.gram, self.work) = (nhn, nhp);
             return;
         }
-        let gram = self.w_gram();
-        let size = d.min(a);
-        self.zeta_regular = size == 0 || self.wlu.refactor(&gram, size);
+        let size = w_gram_into(&self.w, a, d, &mut self.gram);
+        self.zeta_regular = size == 0 || self.wlu.refactor(&self.gram, size);
         if !self.zeta_regular {
             return;
         }
-        let w = &self.w;
-        let mut col = vec![zero; size];
-        for c in 0..a {
-            // S e_c: (WᵀW)⁻¹ (row c of W)ᵀ, or Wᵀ (WWᵀ)⁻¹ e_c
-            if d <= a {
-                col.iter_mut().enumerate().for_each(|(r, x)| *x = w[c * d + r]);
-                if d > 0 {
-                    self.wlu.solve_in_place(&mut col);
-                }
-                for r in 0..d {
-                    self.gain[r * a + c] = col[r];
-                }
-            } else {
-                col.iter_mut()
-                    .enumerate()
-                    .for_each(|(k, x)| *x = if k == c { D::c(1.0) } else { zero });
-                self.wlu.solve_in_place(&mut col);
-                for r in 0..d {
-                    self.gain[r * a + c] = (0..a).fold(zero, |acc, k| acc + w[k * d + r] * col[k]);
+        let Partition { w, wlu, gain, offset, wtp, .. } = self;
+        with_scratch(size, zero, |col| {
+            for c in 0..a {
+                // S e_c: (WᵀW)⁻¹ (row c of W)ᵀ, or Wᵀ (WWᵀ)⁻¹ e_c
+                if d <= a {
+                    col.iter_mut().enumerate().for_each(|(r, x)| *x = w[c * d + r]);
+                    if d > 0 {
+                        wlu.solve_in_place(col);
+                    }
+                    for r in 0..d {
+                        gain[r * a + c] = col[r];
+                    }
+                } else {
+                    col.iter_mut()
+                        .enumerate()
+                        .for_each(|(k, x)| *x = if k == c { D::c(1.0) } else { zero });
+                    wlu.solve_in_place(col);
+                    for r in 0..d {
+                        gain[r * a + c] = (0..a).fold(zero, |acc, k| acc + w[k * d + r] * col[k]);
+                    }
                 }
             }
-        }
+        });
         for r in 0..d {
-            self.offset[r] = -(0..a).fold(zero, |acc, c| acc + self.gain[r * a + c] * self.wtp[c]);
+            offset[r] = -(0..a).fold(zero, |acc, c| acc + gain[r * a + c] * wtp[c]);
         }
     }
 
-    /// NᵀHN (d × d, row-major) and NᵀHθ_p: the kinetic energy ½yᵀ(NᵀHN)y + yᵀNᵀHθ_p + const
-    /// of the motions θ_p + N y (needs H: [`Extent::Full`]).
-    pub fn null_inertia(&self) -> (Vec<D>, Vec<D>) {
+    /// NᵀHN (d × d, row-major) into `nhn` and NᵀHθ_p into `nhp`: the kinetic energy
+    /// ½yᵀ(NᵀHN)y + yᵀNᵀHθ_p + const of the motions θ_p + N y (needs H: [`Extent::Full`]).
+    fn null_inertia_into(&mut self, nhn: &mut Vec<D>, nhp: &mut Vec<D>) {
         let (n, d) = (self.inertia.n, self.nullity());
         let zero = D::c(0.0);
-        let cols: Vec<Vec<D>> =
-            (0..d).map(|c| (0..n).map(|i| self.null[i * d + c]).collect()).collect();
-        let hn: Vec<Vec<D>> = cols.iter().map(|col| self.inertia.h_times(col)).collect();
-        let dot = |x: &[D], y: &[D]| x.iter().zip(y).fold(zero, |s, (&p, &q)| s + p * q);
-        let mut nhn = vec![zero; d * d];
+        refill(nhn, d * d, zero);
+        refill(nhp, d, zero);
+        let Partition { inertia, null, tp, hcol, .. } = self;
+        refill(hcol, n, zero);
+        for c in 0..d {
+            // (H N)'s column c
+            for (r, h) in hcol.iter_mut().enumerate() {
+                let row = &inertia.h[r * n..(r + 1) * n];
+                *h = row.iter().enumerate().fold(zero, |acc, (i, &x)| acc + x * null[i * d + c]);
+            }
+            for r in 0..d {
+                nhn[r * d + c] =
+                    (0..n).fold(zero, |acc, i| acc + null[i * d + r] * hcol[i]);
+            }
+            nhp[c] = dot(hcol, tp);
+        }
+    }
+}
+
+/// WᵀW (d ≤ A, d × d) or WWᵀ (d > A, A × A), row-major, of W (A × d row-major) into `g`;
+/// returns its size min(d, A).
+fn w_gram_into<D: Scalar>(w: &[D], a: usize, d: usize, g: &mut Vec<D>) -> usize {
+    let zero = D::c(0.0);
+    let size = d.min(a);
+    refill(g, size * size, zero);
+    if d <= a {
         for r in 0..d {
             for c in 0..d {
-                nhn[r * d + c] = dot(&cols[r], &hn[c]);
+                g[r * d + c] = (0..a).fold(zero, |acc, k| acc + w[k * d + r] * w[k * d + c]);
             }
         }
-        let nhp = hn.iter().map(|col| dot(col, &self.tp)).collect();
-        (nhn, nhp)
-    }
-
-    /// WᵀW (d ≤ A, d × d) or WWᵀ (d > A, A × A), row-major.
-    fn w_gram(&self) -> Vec<D> {
-        let (a, d) = (self.arms(), self.nullity());
-        let zero = D::c(0.0);
-        let w = &self.w;
-        if d <= a {
-            let mut g = vec![zero; d * d];
-            for r in 0..d {
-                for c in 0..d {
-                    g[r * d + c] = (0..a).fold(zero, |acc, k| acc + w[k * d + r] * w[k * d + c]);
-                }
+    } else {
+        for r in 0..a {
+            for c in 0..a {
+                g[r * a + c] = dot(&w[r * d..(r + 1) * d], &w[c * d..(c + 1) * d]);
             }
-            g
-        } else {
-            let mut g = vec![zero; a * a];
-            for r in 0..a {
-                for c in 0..a {
-                    g[r * a + c] = (0..d).fold(zero, |acc, i| acc + w[r * d + i] * w[c * d + i]);
-                }
-            }
-            g
         }
     }
+    size
 }
 
 impl<D: Scalar> Partition<D> {
@@ -466,6 +473,7 @@ impl<D: Scalar> Partition<D> {
 
     /// θ_p + N y.
     pub fn null_motion_into(&self, y: &[D], dq: &mut Vec<D>) {
+        debug_assert!(y.len() >= self.nullity());
         let (n, d) = (self.inertia.n, self.nullity());
         dq.clear();
         dq.extend_from_slice(&self.tp);
@@ -476,19 +484,16 @@ impl<D: Scalar> Partition<D> {
         }
     }
 
-    /// y = offset + gain ζ̇ for the free velocity ζ̇ under the partition's control, into `y`.
-    fn null_coordinates(&self, zeta: &[D], y: &mut Vec<D>) -> Result<(), PartitionFailure> {
+    /// y = offset + gain ζ̇ for the free velocity ζ̇ under the partition's control, into `y`
+    /// (length d).
+    fn null_coordinates(&self, zeta: &[D], y: &mut [D]) -> Result<(), PartitionFailure> {
         if !self.zeta_regular {
             return Err(PartitionFailure::ZetaLaw);
         }
         let a = self.arms();
-        y.clear();
-        y.extend(
-            self.offset
-                .iter()
-                .enumerate()
-                .map(|(r, &o)| (0..a).fold(o, |acc, c| acc + self.gain[r * a + c] * zeta[c])),
-        );
+        for (r, (yr, &o)) in y.iter_mut().zip(&self.offset).enumerate() {
+            *yr = (0..a).fold(o, |acc, c| acc + self.gain[r * a + c] * zeta[c]);
+        }
         Ok(())
     }
 
@@ -511,10 +516,11 @@ impl<D: Scalar> Partition<D> {
 
     /// [`Partition::rates`] into `dq`, reusing its storage.
     pub fn rates_into(&self, zeta: &[D], dq: &mut Vec<D>) -> Result<(), PartitionFailure> {
-        let mut y = Vec::with_capacity(self.nullity());
-        self.null_coordinates(zeta, &mut y)?;
-        self.null_motion_into(&y, dq);
-        Ok(())
+        with_scratch(self.nullity(), D::c(0.0), |y| {
+            self.null_coordinates(zeta, y)?;
+            self.null_motion_into(y, dq);
+            Ok(())
+        })
     }
 
     /// The affine map θ̇ = b + Gζ̇: G's columns N·y(e_c) − N·y(0) and b = θ̇(ζ̇ = 0).
@@ -552,52 +558,56 @@ impl<D: Scalar> Affine<D> {
 /// the real parts of a partition. Each is scale-free, in [0, 1].
 impl<D: Scalar> Partition<D> {
     /// σ_min/σ_max of arm k's attitude-fixed linear rows, row-scaled: with unit rows of cosine c,
-    /// the 2 × 2 Gram matrix has eigenvalues 1 ± |c|.
+    /// the 2 × 2 Gram matrix has eigenvalues 1 ± |c|. Rows i of C_s have the Gram products of
+    /// columns i of R (C_s = Rᵀ Q₁ᵀ), read in place.
     pub fn arm_ratio(&self, k: usize) -> f64 {
-        let (x, y) = (&self.cs_row(2 * k), &self.cs_row(2 * k + 1));
-        let dot: f64 = x.iter().zip(y).map(|(a, b)| a * b).sum();
-        let nx: f64 = x.iter().map(|a| a * a).sum::<f64>().sqrt();
-        let ny: f64 = y.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let m = self.m();
+        let (x, y) = (2 * k, 2 * k + 1);
+        let r = |j: usize, i: usize| self.r[j * m + i].val();
+        let dot: f64 = (0..=x).map(|j| r(j, x) * r(j, y)).sum();
+        let nx: f64 = (0..=x).map(|j| r(j, x) * r(j, x)).sum::<f64>().sqrt();
+        let ny: f64 = (0..=y).map(|j| r(j, y) * r(j, y)).sum::<f64>().sqrt();
         let c = (dot / (nx * ny)).abs().min(1.0);
         ((1.0 - c) / (1.0 + c)).sqrt()
     }
 
-    /// Row `i` of C_s (real parts), rebuilt from R: C_s = Rᵀ Q₁ᵀ, so row i of C_s has the
-    /// same Gram products as column i of R.
-    fn cs_row(&self, i: usize) -> Vec<f64> {
-        let m = self.m();
-        (0..=i).map(|j| self.r[j * m + i].val()).collect()
+    /// R (m × m upper triangular row-major, C_sᵀ = Q [R; 0]) and m: C_s has R's singular values.
+    pub fn constraint_factor(&self) -> (&[D], usize) {
+        (&self.r, self.m())
     }
 
-    /// R's real parts (m × m, upper triangular): C_s has the singular values of R.
-    pub fn constraint_factor(&self) -> (Vec<f64>, usize) {
-        (self.r.iter().map(|x| x.val()).collect(), self.m())
-    }
-
-    /// The Gram matrix of W = J_ω N (WᵀW when d ≤ A, WWᵀ otherwise; min(d, A) square) and
-    /// J_ωJ_ωᵀ (A × A), real parts.
-    pub fn hand_grams(&self) -> (Vec<f64>, usize, Vec<f64>, usize) {
-        let (a, d, n) = (self.arms(), self.nullity(), self.inertia.n);
-        let gw: Vec<f64> = self.w_gram().iter().map(|x| x.val()).collect();
-        let mut gj = vec![0.0; a * a];
-        for r in 0..a {
-            for c in 0..a {
-                gj[r * a + c] = (0..n)
-                    .map(|i| {
-                        self.jg[(3 * r + 2) * n + i].val() * self.jg[(3 * c + 2) * n + i].val()
-                    })
-                    .sum();
+    /// The Gram matrix of W = J_ω N, real parts: WᵀW when d ≤ A, WWᵀ otherwise, into `g`
+    /// (row-major, at least min(d, A)² long); returns its size min(d, A).
+    pub fn hand_gram_into(&self, g: &mut [f64]) -> usize {
+        let (a, d) = (self.arms(), self.nullity());
+        let w = |k: usize, c: usize| self.w[k * d + c].val();
+        let size = d.min(a);
+        for r in 0..size {
+            for c in 0..size {
+                g[r * size + c] = if d <= a {
+                    (0..a).fold(0.0, |acc, k| acc + w(k, r) * w(k, c))
+                } else {
+                    (0..d).fold(0.0, |acc, i| acc + w(r, i) * w(c, i))
+                };
             }
         }
-        (gw, d.min(a), gj, a)
+        size
     }
 
-    /// det W's sign when W is square (d = A), None otherwise.
-    pub fn hand_det_sign(&self) -> Option<f64> {
+    /// Entry (r, c) of J_ωJ_ωᵀ (A × A), real parts.
+    pub fn hand_rate_gram(&self, r: usize, c: usize) -> f64 {
+        let n = self.inertia.n;
+        (0..n).map(|i| self.jg[(3 * r + 2) * n + i].val() * self.jg[(3 * c + 2) * n + i].val()).sum()
+    }
+
+    /// det W's sign when W is square (d = A), None otherwise; `lu` is storage for the factors.
+    pub fn hand_det_sign(&self, lu: &mut Lu<f64>) -> Option<f64> {
         let (a, d) = (self.arms(), self.nullity());
         (d == a && a > 0).then(|| {
-            let w: Vec<f64> = self.w.iter().map(|x| x.val()).collect();
-            Lu::new(w, a).map_or(0.0, |lu| lu.det().signum())
+            with_scratch(a * a, 0.0, |w| {
+                w.iter_mut().zip(&self.w).for_each(|(x, v)| *x = v.val());
+                if lu.refactor(w, a) { lu.det().signum() } else { 0.0 }
+            })
         })
     }
 
@@ -611,5 +621,11 @@ impl<D: Scalar> Partition<D> {
     /// N's real parts, n × d row-major.
     pub fn null_values(&self) -> Vec<f64> {
         self.null.iter().map(|x| x.val()).collect()
+    }
+
+    /// [`Partition::null_values`] into `out`, reusing its storage.
+    pub fn null_values_into(&self, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend(self.null.iter().map(|x| x.val()));
     }
 }
