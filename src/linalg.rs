@@ -283,6 +283,21 @@ pub fn gram_rows<D: Scalar>(a: &[D], rows: usize, cols: usize) -> Vec<D> {
     g
 }
 
+/// Entries a stack buffer of [`with_scratch`] holds; longer buffers go to the heap.
+const STACK_SCRATCH: usize = 8;
+
+/// Runs `f` on a scratch slice of `len` copies of `fill`: on the stack when it is short (the
+/// small robots of every hot loop), on the heap otherwise, so per-stage work does not allocate.
+#[inline]
+pub fn with_scratch<T: Copy, R>(len: usize, fill: T, f: impl FnOnce(&mut [T]) -> R) -> R {
+    if len <= STACK_SCRATCH {
+        let mut buf = [fill; STACK_SCRATCH];
+        f(&mut buf[..len])
+    } else {
+        f(&mut vec![fill; len])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -406,20 +421,5 @@ mod tests {
         lu.solve_in_place(&mut y);
         assert_eq!(y, fresh.solve(&b));
         assert_eq!(lu.det(), fresh.det());
-    }
-}
-
-/// Entries a stack buffer of [`with_scratch`] holds; longer buffers go to the heap.
-const STACK_SCRATCH: usize = 32;
-
-/// Runs `f` on a scratch slice of `len` copies of `fill`: on the stack when it is short (the
-/// small robots of every hot loop), on the heap otherwise, so per-stage work does not allocate.
-#[inline]
-pub fn with_scratch<T: Copy, R>(len: usize, fill: T, f: impl FnOnce(&mut [T]) -> R) -> R {
-    if len <= STACK_SCRATCH {
-        let mut buf = [fill; STACK_SCRATCH];
-        f(&mut buf[..len])
-    } else {
-        f(&mut vec![fill; len])
     }
 }

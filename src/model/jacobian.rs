@@ -29,23 +29,28 @@ pub fn generalized_jacobian_into<D: Scalar>(
     jg: &mut Vec<D>,
 ) {
     let n = model.n_joints();
-    super::momentum::refill(jg, 3 * model.n_arms() * n, D::c(0.0));
-    for (k, arm) in model.arms.iter().enumerate() {
+    // every entry is written before it is read
+    jg.resize(3 * model.n_arms() * n, D::c(0.0));
+    for ((k, arm), rows) in model.arms.iter().enumerate().zip(jg.chunks_exact_mut(3 * n)) {
         let e = kin.ee[k];
         let se = perp([e[0] - kin.rho_c[0], e[1] - kin.rho_c[1]]);
-        let (r0, r1, r2) = (3 * k * n, (3 * k + 1) * n, (3 * k + 2) * n);
-        for m in 0..n {
-            let w = inertia.ibm[m] / inertia.ib;
-            jg[r0 + m] = -inertia.jc[m][0] - se[0] * w;
-            jg[r1 + m] = -inertia.jc[m][1] - se[1] * w;
-            jg[r2 + m] = -w;
+        let (r0, rest) = rows.split_at_mut(n);
+        let (r1, r2) = rest.split_at_mut(n);
+        let per_joint = inertia.ibm.iter().zip(&inertia.jc);
+        for (((x, y), z), (&ibm, jc)) in
+            r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()).zip(per_joint)
+        {
+            let w = ibm / inertia.ib;
+            *x = -jc[0] - se[0] * w;
+            *y = -jc[1] - se[1] * w;
+            *z = -w;
         }
         let first = model.offset(k);
         for m in first..first + arm.links.len() {
             let col = kin.column(e, m);
-            jg[r0 + m] += col[0];
-            jg[r1 + m] += col[1];
-            jg[r2 + m] += D::c(1.0);
+            r0[m] += col[0];
+            r1[m] += col[1];
+            r2[m] += D::c(1.0);
         }
     }
 }

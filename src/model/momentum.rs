@@ -24,6 +24,8 @@ pub struct Inertia<D> {
     pub h: Vec<D>,
     /// J_c = ∂ρ_c/∂θ, one 2-vector per joint
     pub jc: Vec<[D; 2]>,
+    /// scratch: one body's Jacobian columns
+    cols: Vec<[D; 2]>,
 }
 
 impl<D: Scalar> Inertia<D> {
@@ -35,7 +37,14 @@ impl<D: Scalar> Inertia<D> {
 
     /// No joints yet: storage for [`Inertia::update`] to fill.
     pub fn empty() -> Inertia<D> {
-        Inertia { n: 0, ib: D::c(0.0), ibm: Vec::new(), h: Vec::new(), jc: Vec::new() }
+        Inertia {
+            n: 0,
+            ib: D::c(0.0),
+            ibm: Vec::new(),
+            h: Vec::new(),
+            jc: Vec::new(),
+            cols: Vec::new(),
+        }
     }
 
     /// Recomputes the inertial quantities of `kin` in place, reusing the storage (the values are
@@ -55,7 +64,7 @@ impl<D: Scalar> Inertia<D> {
         let zero = D::c(0.0);
         let m_total = model.total_mass();
         let s = |i: usize| [kin.rho[i][0] - kin.rho_c[0], kin.rho[i][1] - kin.rho_c[1]];
-        let Inertia { n: n_out, ib, ibm, h, jc } = self;
+        let Inertia { n: n_out, ib, ibm, h, jc, cols } = self;
         *n_out = n;
         refill(ibm, n, zero);
         refill(h, if with_h { n * n } else { 0 }, zero);
@@ -73,26 +82,30 @@ impl<D: Scalar> Inertia<D> {
                 let si = s(body);
                 *ib += D::c(inertia) + (si[0] * si[0] + si[1] * si[1]) * m;
                 let first = model.arm_start(b);
+                let share = m / m_total;
+                // the body's Jacobian columns ∂ρ_i/∂θ_j so far (j = first ..= col), for H
+                cols.clear();
                 for col in first..=b {
                     let jx = kin.column(kin.rho[body], col);
                     ibm[col] += cross(si, jx) * m + inertia;
-                    jc[col][0] += jx[0] * (m / m_total);
-                    jc[col][1] += jx[1] * (m / m_total);
+                    jc[col][0] += jx[0] * share;
+                    jc[col][1] += jx[1] * share;
                     if !with_h {
                         continue;
                     }
-                    for row in first..=col {
-                        let jy = kin.column(kin.rho[body], row);
-                        h[row * n + col] += (jx[0] * jy[0] + jx[1] * jy[1]) * m + inertia;
+                    cols.push(jx);
+                    let h_col = h[first * n + col..].iter_mut().step_by(n);
+                    for (hv, jy) in h_col.zip(cols.iter()) {
+                        *hv += (jx[0] * jy[0] + jx[1] * jy[1]) * m + inertia;
                     }
                 }
                 b += 1;
             }
         }
         for row in (0..n).filter(|_| with_h) {
-            for col in row..n {
-                let v = h[row * n + col]
-                    - (jc[row][0] * jc[col][0] + jc[row][1] * jc[col][1]) * m_total;
+            let jr = jc[row];
+            for (col, jcc) in jc.iter().enumerate().skip(row) {
+                let v = h[row * n + col] - (jr[0] * jcc[0] + jr[1] * jcc[1]) * m_total;
                 h[row * n + col] = v;
                 h[col * n + row] = v;
             }

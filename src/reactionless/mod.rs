@@ -400,16 +400,17 @@ pub fn constraint_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) ->
     let (r, m) = part.constraint_factor();
     let r = |i: usize, j: usize| r[i * m + j].val();
     let hi2: f64 = (0..m * m).map(|k| r(0, k) * r(0, k)).sum();
-    // ‖R⁻¹‖_F² by back substitution on the columns of I
+    // ‖R⁻¹‖_F² by back substitution on the columns of I; column c of the upper triangular R⁻¹
+    // is zero below row c
     let inv2 = with_scratch(m, 0.0, |x| {
         let mut inv2 = 0.0;
         for c in 0..m {
-            for i in (0..m).rev() {
+            for i in (0..=c).rev() {
                 let rhs = if i == c { 1.0 } else { 0.0 };
-                let s = (i + 1..m).fold(rhs, |acc, j| acc - r(i, j) * x[j]);
+                let s = (i + 1..=c).fold(rhs, |acc, j| acc - r(i, j) * x[j]);
                 x[i] = s / r(i, i);
             }
-            inv2 += x.iter().map(|v| v * v).sum::<f64>();
+            inv2 += x[..=c].iter().map(|v| v * v).sum::<f64>();
         }
         inv2
     });

@@ -230,14 +230,16 @@ impl<D: Scalar> Partition<D> {
         let Partition { kin, inertia, jg, qr, scale, .. } = self;
         refill(qr, m * n, zero);
         refill(scale, m, zero);
-        for k in 0..a {
+        for (k, (rows, out)) in jg.chunks_exact(3 * n).zip(qr.chunks_exact_mut(2 * n)).enumerate() {
             let e = kin.ee[k];
             // ẑ × s_e = (−s_y, s_x)
             let se = [kin.rho_c[1] - e[1], e[0] - kin.rho_c[0]];
-            for c in 0..n {
-                let w = inertia.ibm[c] / inertia.ib;
-                qr[2 * k * n + c] = jg[3 * k * n + c] + se[0] * w;
-                qr[(2 * k + 1) * n + c] = jg[(3 * k + 1) * n + c] + se[1] * w;
+            let (x, y) = out.split_at_mut(n);
+            let per_joint = rows[..n].iter().zip(&rows[n..2 * n]).zip(&inertia.ibm);
+            for ((xc, yc), ((&jx, &jy), &ibm)) in x.iter_mut().zip(y.iter_mut()).zip(per_joint) {
+                let w = ibm / inertia.ib;
+                *xc = jx + se[0] * w;
+                *yc = jy + se[1] * w;
             }
         }
         qr[2 * a * n..m * n].copy_from_slice(&inertia.ibm);
@@ -309,7 +311,8 @@ impl<D: Scalar> Partition<D> {
         refill(&mut tp, n, zero);
         for j in 0..m {
             let rhs = if j + 1 < m { self.ti[j] * self.scale[j] } else { zero };
-            let s = (0..j).fold(rhs, |acc, i| acc - self.r[i * m + j] * tp[i]);
+            let col = self.r[j..].iter().step_by(m);
+            let s = col.zip(&tp[..j]).fold(rhs, |acc, (&r, &x)| acc - r * x);
             tp[j] = s / self.r[j * m + j];
         }
         self.apply_q(&mut tp);
@@ -342,12 +345,13 @@ impl<D: Scalar> Partition<D> {
         let Partition { jg, null, tp, w, wtp, .. } = self;
         refill(w, a * d, zero);
         refill(wtp, a, zero);
-        for k in 0..a {
-            let row = &jg[(3 * k + 2) * n..(3 * k + 3) * n];
+        for (k, rows) in jg.chunks_exact(3 * n).enumerate().take(a) {
+            let row = &rows[2 * n..];
             for c in 0..d {
-                w[k * d + c] = (0..n).fold(zero, |acc, i| acc + row[i] * null[i * d + c]);
+                let col = null[c..].iter().step_by(d);
+                w[k * d + c] = row.iter().zip(col).fold(zero, |acc, (&x, &y)| acc + x * y);
             }
-            wtp[k] = row.iter().zip(tp.iter()).fold(zero, |acc, (&x, &y)| acc + x * y);
+            wtp[k] = dot(row, tp);
         }
     }
 
@@ -366,7 +370,8 @@ impl<D: Scalar> Partition<D> {
                 }
             }
             // the offset: the motion of least kinetic energy, y* = −(NᵀHN)⁻¹NᵀHθ_p
-            let (mut nhn, mut nhp) = (std::mem::take(&mut self.gram), std::mem::take(&mut self.work));
+            let (mut nhn, mut nhp) =
+                (std::mem::take(&mut self.gram), std::mem::take(&mut self.work));
             self.null_inertia_into(&mut nhn, &mut nhp);
             self.zeta_regular = self.wlu.refactor(&nhn, d);
             if self.zeta_regular {
@@ -425,8 +430,7 @@ impl<D: Scalar> Partition<D> {
                 *h = row.iter().enumerate().fold(zero, |acc, (i, &x)| acc + x * null[i * d + c]);
             }
             for r in 0..d {
-                nhn[r * d + c] =
-                    (0..n).fold(zero, |acc, i| acc + null[i * d + r] * hcol[i]);
+                nhn[r * d + c] = (0..n).fold(zero, |acc, i| acc + null[i * d + r] * hcol[i]);
             }
             nhp[c] = dot(hcol, tp);
         }
@@ -597,7 +601,9 @@ impl<D: Scalar> Partition<D> {
     /// Entry (r, c) of J_ωJ_ωᵀ (A × A), real parts.
     pub fn hand_rate_gram(&self, r: usize, c: usize) -> f64 {
         let n = self.inertia.n;
-        (0..n).map(|i| self.jg[(3 * r + 2) * n + i].val() * self.jg[(3 * c + 2) * n + i].val()).sum()
+        (0..n)
+            .map(|i| self.jg[(3 * r + 2) * n + i].val() * self.jg[(3 * c + 2) * n + i].val())
+            .sum()
     }
 
     /// det W's sign when W is square (d = A), None otherwise; `lu` is storage for the factors.
