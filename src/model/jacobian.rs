@@ -36,11 +36,10 @@ pub fn generalized_jacobian_into<D: Scalar>(
         let se = perp([e[0] - kin.rho_c[0], e[1] - kin.rho_c[1]]);
         let (r0, rest) = rows.split_at_mut(n);
         let (r1, r2) = rest.split_at_mut(n);
-        let per_joint = inertia.ibm.iter().zip(&inertia.jc);
-        for (((x, y), z), (&ibm, jc)) in
+        let per_joint = inertia.spin.iter().zip(&inertia.jc);
+        for (((x, y), z), (&w, jc)) in
             r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()).zip(per_joint)
         {
-            let w = ibm / inertia.ib;
             *x = -jc[0] - se[0] * w;
             *y = -jc[1] - se[1] * w;
             *z = -w;

@@ -24,6 +24,8 @@ pub struct Inertia<D> {
     pub h: Vec<D>,
     /// J_c = ∂ρ_c/∂θ, one 2-vector per joint
     pub jc: Vec<[D; 2]>,
+    /// Ĩ_bm/Ĩ_b, length n: the base's counter-rotation per unit joint rate (L = 0)
+    pub spin: Vec<D>,
     /// scratch: one body's Jacobian columns
     cols: Vec<[D; 2]>,
 }
@@ -43,6 +45,7 @@ impl<D: Scalar> Inertia<D> {
             ibm: Vec::new(),
             h: Vec::new(),
             jc: Vec::new(),
+            spin: Vec::new(),
             cols: Vec::new(),
         }
     }
@@ -64,7 +67,7 @@ impl<D: Scalar> Inertia<D> {
         let zero = D::c(0.0);
         let m_total = model.total_mass();
         let s = |i: usize| [kin.rho[i][0] - kin.rho_c[0], kin.rho[i][1] - kin.rho_c[1]];
-        let Inertia { n: n_out, ib, ibm, h, jc, cols } = self;
+        let Inertia { n: n_out, ib, ibm, h, jc, spin, cols } = self;
         *n_out = n;
         refill(ibm, n, zero);
         refill(h, if with_h { n * n } else { 0 }, zero);
@@ -102,6 +105,8 @@ impl<D: Scalar> Inertia<D> {
                 b += 1;
             }
         }
+        spin.clear();
+        spin.extend(ibm.iter().map(|&x| x / *ib));
         for row in (0..n).filter(|_| with_h) {
             let jr = jc[row];
             for (col, jcc) in jc.iter().enumerate().skip(row) {

@@ -397,22 +397,32 @@ fn basis_orientation(prev: &[f64], now: &[f64], d: usize, lu: &mut Lu<f64>) -> f
 /// not. C_s has R's singular values; σ_max ≤ ‖R‖_F and σ_min ≥ 1/‖R⁻¹‖_F settle almost every
 /// stage, and only below the threshold is the exact ratio computed.
 pub fn constraint_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Option<f64> {
-    let (r, m) = part.constraint_factor();
-    let r = |i: usize, j: usize| r[i * m + j].val();
-    let hi2: f64 = (0..m * m).map(|k| r(0, k) * r(0, k)).sum();
+    let (factor, m) = part.constraint_factor();
+    let r = |i: usize, j: usize| factor[i * m + j].val();
+    let hi2: f64 = factor.iter().map(|x| x.val() * x.val()).sum();
     // ‖R⁻¹‖_F² by back substitution on the columns of I; column c of the upper triangular R⁻¹
     // is zero below row c
     let inv2 = with_scratch(m, 0.0, |x| {
-        let mut inv2 = 0.0;
-        for c in 0..m {
-            for i in (0..=c).rev() {
-                let rhs = if i == c { 1.0 } else { 0.0 };
-                let s = (i + 1..=c).fold(rhs, |acc, j| acc - r(i, j) * x[j]);
-                x[i] = s / r(i, i);
+        with_scratch(m, 0.0, |inv_diag| {
+            for (i, d) in inv_diag.iter_mut().enumerate() {
+                *d = r(i, i).recip();
             }
-            inv2 += x[..=c].iter().map(|v| v * v).sum::<f64>();
-        }
-        inv2
+            let mut inv2 = 0.0;
+            for c in 0..m {
+                x[c] = inv_diag[c];
+                inv2 += x[c] * x[c];
+                for i in (0..c).rev() {
+                    let row = &factor[i * m + i + 1..=i * m + c];
+                    let s = row
+                        .iter()
+                        .zip(&x[i + 1..=c])
+                        .fold(0.0, |acc, (rij, &xj)| acc - rij.val() * xj);
+                    x[i] = s * inv_diag[i];
+                    inv2 += x[i] * x[i];
+                }
+            }
+            inv2
+        })
     });
     let lower = 1.0 / (inv2 * hi2).sqrt();
     if lower >= threshold {

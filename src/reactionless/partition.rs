@@ -228,23 +228,23 @@ impl<D: Scalar> Partition<D> {
         let m = 2 * a + 1;
         let zero = D::c(0.0);
         let Partition { kin, inertia, jg, qr, scale, .. } = self;
-        refill(qr, m * n, zero);
-        refill(scale, m, zero);
+        // every entry is written before it is read
+        qr.resize(m * n, zero);
+        scale.resize(m, zero);
         for (k, (rows, out)) in jg.chunks_exact(3 * n).zip(qr.chunks_exact_mut(2 * n)).enumerate() {
             let e = kin.ee[k];
             // ẑ × s_e = (−s_y, s_x)
             let se = [kin.rho_c[1] - e[1], e[0] - kin.rho_c[0]];
             let (x, y) = out.split_at_mut(n);
-            let per_joint = rows[..n].iter().zip(&rows[n..2 * n]).zip(&inertia.ibm);
-            for ((xc, yc), ((&jx, &jy), &ibm)) in x.iter_mut().zip(y.iter_mut()).zip(per_joint) {
-                let w = ibm / inertia.ib;
+            let per_joint = rows[..n].iter().zip(&rows[n..2 * n]).zip(&inertia.spin);
+            for ((xc, yc), ((&jx, &jy), &w)) in x.iter_mut().zip(y.iter_mut()).zip(per_joint) {
                 *xc = jx + se[0] * w;
                 *yc = jy + se[1] * w;
             }
         }
         qr[2 * a * n..m * n].copy_from_slice(&inertia.ibm);
         for (row, s) in qr.chunks_exact_mut(n).zip(scale.iter_mut()) {
-            let norm2 = row.iter().fold(zero, |acc, &x| acc + x * x);
+            let norm2 = dot(row, row);
             *s = if norm2.val() > 0.0 { norm2.sqrt().recip() } else { D::c(1.0) };
             row.iter_mut().for_each(|x| *x *= *s);
         }
@@ -254,8 +254,11 @@ impl<D: Scalar> Partition<D> {
     /// `qr`'s rows. An exactly zero pivot is an exactly rank-deficient C.
     fn factor(&mut self, n: usize, m: usize) -> Result<(), PartitionFailure> {
         let zero = D::c(0.0);
-        refill(&mut self.r, m * m, zero);
-        refill(&mut self.beta, m, zero);
+        // R's strict lower triangle stays zero: only the upper one is written below
+        if self.r.len() != m * m {
+            refill(&mut self.r, m * m, zero);
+        }
+        self.beta.resize(m, zero);
         for j in 0..m {
             let (done, rest) = self.qr.split_at_mut((j + 1) * n);
             let v = &mut done[j * n..];
@@ -382,11 +385,21 @@ impl<D: Scalar> Partition<D> {
             return;
         }
         let size = w_gram_into(&self.w, a, d, &mut self.gram);
-        self.zeta_regular = size == 0 || self.wlu.refactor(&self.gram, size);
-        if !self.zeta_regular {
+        let Partition { w, wlu, gain, offset, wtp, gram, zeta_regular, .. } = self;
+        if d == 1 {
+            // one null direction: (WᵀW)⁻¹Wᵀ = Wᵀ/|W|² (the 1 × 1 LU's division, bit for bit)
+            let g = gram[0];
+            *zeta_regular = g.val() != 0.0 && g.val().is_finite();
+            if *zeta_regular {
+                gain.iter_mut().zip(w.iter()).for_each(|(x, &wc)| *x = wc / g);
+                offset[0] = -(0..a).fold(zero, |acc, c| acc + gain[c] * wtp[c]);
+            }
             return;
         }
-        let Partition { w, wlu, gain, offset, wtp, .. } = self;
+        *zeta_regular = size == 0 || wlu.refactor(gram, size);
+        if !*zeta_regular {
+            return;
+        }
         with_scratch(size, zero, |col| {
             for c in 0..a {
                 // S e_c: (WᵀW)⁻¹ (row c of W)ᵀ, or Wᵀ (WWᵀ)⁻¹ e_c
