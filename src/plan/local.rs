@@ -23,7 +23,7 @@ use std::time::Instant;
 use super::metrics::{self, Objective};
 use super::{PlanOptions, PlanOutput, Planner, PlannerKind};
 use crate::error::Result;
-use crate::linalg::Lu;
+use crate::linalg::{Lu, dot};
 use crate::model::Scalar;
 use crate::qp::{Qp, QpStatus};
 use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw, plan_law};
@@ -38,12 +38,12 @@ pub struct Local;
 pub struct Coordinates<D> {
     /// θ̇ at v = 0 (θ_p)
     pub b: Vec<D>,
-    /// columns of ∂θ̇/∂v (n-vectors)
-    pub g: Vec<Vec<D>>,
+    /// G's columns ∂θ̇/∂v_j one after the other (n each)
+    pub g: Vec<D>,
     /// ζ̇ at v = 0
     pub z0: Vec<D>,
-    /// columns of ∂ζ̇/∂v (A-vectors)
-    pub z: Vec<Vec<D>>,
+    /// Z's columns ∂ζ̇/∂v_j one after the other (A each)
+    pub z: Vec<D>,
     /// the coordinate κ that moves ζ̇ only (d < A)
     pub kernel: Option<usize>,
     /// M, row-major (zero row and column for κ), and c
@@ -58,10 +58,18 @@ impl<D: Scalar> Coordinates<D> {
         let (n, a, d) = (part.inertia.n, part.arms(), part.nullity());
         let w = part.hand_null();
         let wtp = part.hand_particular();
-        let columns: Vec<Vec<D>> =
-            (0..d).map(|c| (0..n).map(|i| part.null[i * d + c]).collect()).collect();
-        let w_col = |c: usize| -> Vec<D> { (0..a).map(|k| w[k * d + c]).collect() };
-        let (z0, mut z, kernel) = match part.control() {
+        // G: N's columns, then a zero column for κ
+        let mut g = Vec::with_capacity(n * (d + 1));
+        for c in 0..d {
+            g.extend(part.null[c..].iter().step_by(d).copied());
+        }
+        let w_cols = |z: &mut Vec<D>| {
+            for c in 0..d {
+                z.extend(w[c..].iter().step_by(d).copied());
+            }
+        };
+        let mut z = Vec::with_capacity(a * (d + 1));
+        let (z0, kernel) = match part.control() {
             ControlKind::Basis => {
                 // y = y* + NᵀB u, so u = (NᵀB)⁻¹ (y − y*) (d = A)
                 let inv = inverse(part.control_gain_matrix(), a);
@@ -69,46 +77,59 @@ impl<D: Scalar> Coordinates<D> {
                 let z0 = (0..a)
                     .map(|k| -(0..d).fold(zero, |s, c| s + inv[k * a + c] * offset[c]))
                     .collect();
-                let z = (0..d).map(|c| (0..a).map(|k| inv[k * a + c]).collect()).collect();
-                (z0, z, None)
+                for c in 0..d {
+                    z.extend((0..a).map(|k| inv[k * a + c]));
+                }
+                (z0, None)
             }
             ControlKind::Zeta if d < a => {
                 let k = kernel_vector(w, a, d);
                 let along = k.iter().zip(wtp).fold(zero, |s, (&x, &y)| s + x * y);
                 let z0 = wtp.iter().zip(&k).map(|(&x, &y)| x - y * along).collect();
-                let z: Vec<Vec<D>> = (0..d).map(w_col).collect();
-                (z0, z, Some((d, k)))
+                w_cols(&mut z);
+                z.extend_from_slice(&k);
+                g.resize(n * (d + 1), zero);
+                (z0, Some(d))
             }
-            ControlKind::Zeta => (wtp.to_vec(), (0..d).map(w_col).collect(), None),
+            ControlKind::Zeta => {
+                w_cols(&mut z);
+                (wtp.to_vec(), None)
+            }
         };
-        let mut g = columns;
-        let kernel = kernel.map(|(index, k)| {
-            z.push(k);
-            g.push(vec![zero; n]);
-            index
-        });
-        let nv = g.len();
-        let hg: Vec<Vec<D>> = g.iter().map(|col| part.inertia.h_times(col)).collect();
+        let nv = g.len() / n.max(1);
         let b = part.particular_rates().to_vec();
-        let dot = |x: &[D], y: &[D]| x.iter().zip(y).fold(zero, |s, (&p, &q)| s + p * q);
+        let h = &part.inertia.h;
         let mut m = vec![zero; nv * nv];
-        for r in 0..nv {
-            for k in 0..nv {
-                m[r * nv + k] = dot(&g[r], &hg[k]);
+        let mut c = Vec::with_capacity(nv);
+        let mut hg = vec![zero; n];
+        for k in 0..nv {
+            // H G's column k
+            let gk = &g[k * n..(k + 1) * n];
+            for (r, x) in hg.iter_mut().enumerate() {
+                *x = dot(&h[r * n..(r + 1) * n], gk);
             }
+            for (r, gr) in g.chunks_exact(n).enumerate() {
+                m[r * nv + k] = dot(gr, &hg);
+            }
+            c.push(dot(&hg, &b));
         }
-        let c = hg.iter().map(|col| dot(col, &b)).collect();
         Coordinates { b, g, z0, z, kernel, m, c }
     }
 
     /// Number of coordinates.
     pub fn len(&self) -> usize {
-        self.g.len()
+        self.c.len()
     }
 
     /// Whether there are none (an arm of three links alone: d = 0 and one arm).
     pub fn is_empty(&self) -> bool {
-        self.g.is_empty()
+        self.c.is_empty()
+    }
+
+    /// Column j of G (n) and of Z (A).
+    fn columns(&self, j: usize) -> (&[D], &[D]) {
+        let (n, a) = (self.b.len(), self.z0.len());
+        (&self.g[j * n..(j + 1) * n], &self.z[j * a..(j + 1) * a])
     }
 
     /// M + s e_κe_κᵀ with s = tr(M)/len: regular, and equal to M on the coordinates that move
@@ -127,11 +148,12 @@ impl<D: Scalar> Coordinates<D> {
     /// The unconstrained minimizer: (M + s e_κe_κᵀ) v = −c.
     pub fn minimizer(&self) -> Vec<D> {
         let nv = self.len();
-        let rhs: Vec<D> = self.c.iter().map(|&x| -x).collect();
+        let mut v: Vec<D> = self.c.iter().map(|&x| -x).collect();
         match Lu::new(self.regularized(), nv) {
-            Some(lu) if nv > 0 => lu.solve(&rhs),
-            _ => vec![D::c(0.0); nv],
+            Some(lu) if nv > 0 => lu.solve_in_place(&mut v),
+            _ => v.iter_mut().for_each(|x| *x = D::c(0.0)),
         }
+        v
     }
 
     /// θ̇ and ζ̇ at v.
@@ -141,11 +163,14 @@ impl<D: Scalar> Coordinates<D> {
     }
 }
 
-/// out = base + Σ_j cols[j] v_j.
-fn affine_into<D: Scalar>(base: &[D], cols: &[Vec<D>], v: &[D], out: &mut Vec<D>) {
+/// out = base + Σ_j cols[j] v_j, the columns stored one after the other.
+fn affine_into<D: Scalar>(base: &[D], cols: &[D], v: &[D], out: &mut Vec<D>) {
     out.clear();
     out.extend_from_slice(base);
-    for (col, &x) in cols.iter().zip(v) {
+    if base.is_empty() {
+        return;
+    }
+    for (col, &x) in cols.chunks_exact(base.len()).zip(v) {
         for (o, &c) in out.iter_mut().zip(col) {
             *o += c * x;
         }
@@ -159,12 +184,21 @@ fn kernel_vector<D: Scalar>(w: &[D], a: usize, d: usize) -> Vec<D> {
     let zero = D::c(0.0);
     let mut k: Vec<D> = (0..a)
         .map(|i| {
-            let minor: Vec<D> = (0..a)
-                .filter(|&r| r != i)
-                .flat_map(|r| w[r * d..(r + 1) * d].iter().copied())
-                .collect();
-            let det =
-                if d == 0 { D::c(1.0) } else { Lu::new(minor, d).map_or(zero, |lu| lu.det()) };
+            let det = match d {
+                0 => D::c(1.0),
+                // the 1 × 1 minor is its entry (the LU's determinant 1·w, bit for bit)
+                1 => {
+                    let x = w[1 - i];
+                    if x.val() == 0.0 || !x.val().is_finite() { zero } else { x }
+                }
+                _ => {
+                    let minor: Vec<D> = (0..a)
+                        .filter(|&r| r != i)
+                        .flat_map(|r| w[r * d..(r + 1) * d].iter().copied())
+                        .collect();
+                    Lu::new(minor, d).map_or(zero, |lu| lu.det())
+                }
+            };
             if i % 2 == 0 { det } else { -det }
         })
         .collect();
@@ -231,10 +265,10 @@ impl LocalBounded {
     fn rows<D: Scalar>(&self, coords: &Coordinates<D>) -> Vec<Row<D>> {
         let mut rows = Vec::new();
         // sign·(base_i + Σ_j cols[j]_i v_j) ≤ limit
-        let mut push = |base: &[D], cols: &[Vec<D>], limit: f64| {
+        let mut push = |base: &[D], cols: &[D], limit: f64| {
             for i in 0..base.len() {
                 for sign in [1.0, -1.0] {
-                    let coef = cols.iter().map(|col| col[i] * sign).collect();
+                    let coef = cols[i..].iter().step_by(base.len()).map(|&x| x * sign).collect();
                     rows.push(Row { coef, rhs: D::c(limit) - base[i] * sign });
                 }
             }
@@ -278,10 +312,16 @@ impl LocalBounded {
         let along = v[kappa];
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         if let Some(b) = self.zeta_bound {
-            for (k, dk) in coords.z[kappa].iter().map(|x| x.val()).enumerate() {
+            let a = coords.z0.len();
+            for (k, dk) in coords.columns(kappa).1.iter().map(|x| x.val()).enumerate() {
                 if dk.abs() > 1e-14 {
                     let zk = coords.z0[k].val()
-                        + coords.z.iter().zip(&v).map(|(col, x)| col[k].val() * x).sum::<f64>();
+                        + coords.z[k..]
+                            .iter()
+                            .step_by(a)
+                            .zip(&v)
+                            .map(|(col, x)| col.val() * x)
+                            .sum::<f64>();
                     let (p, q) = ((-b - zk) / dk, (b - zk) / dk);
                     lo = lo.max(p.min(q));
                     hi = hi.min(p.max(q));
