@@ -1,9 +1,16 @@
 //! A planned (or simulated) motion sampled on the output grid, and the per-run summary figures.
 //! Planners fill these; the output layer writes them as `trajectory.csv` and `summary.csv`
 //! (docs/outputs.md), and reads them back for `compare`, `plot` and `simulate`.
+//!
+//! A planner hands its rows, in time order and as they are produced, to a [`SampleSink`] opened
+//! by the [`SinkFactory`] of its options: [`Collect`] keeps them as a [`Trajectory`] (the
+//! library's default), the output layer streams them to trajectory.csv, [`Discard`] drops them
+//! (a sweep wants the summary only). The summary figures are accumulated as the rows pass.
 
+use std::any::Any;
 use std::fmt;
 
+use crate::error::Result;
 use crate::plan::PlannerKind;
 
 /// One row of trajectory.csv. SI units: s, rad, rad/s, rad/s², N·m, m, m/s, J, W.
@@ -39,6 +46,63 @@ pub struct Trajectory {
     pub n_joints: usize,
     pub n_arms: usize,
     pub samples: Vec<Sample>,
+}
+
+/// Where the rows of one plan go, in time order, as they are produced.
+pub trait SampleSink: Send {
+    /// The next row.
+    fn push(&mut self, sample: Sample) -> Result<()>;
+
+    /// The sink itself, for the code that opened it to take it back (a file to commit).
+    fn into_any(self: Box<Self>) -> Box<dyn Any + Send>;
+}
+
+/// Opens a sink for each plan a planner produces. A planner that tries several plans (the
+/// optimal planner's refinements) writes each into a sink of its own and keeps one; the others
+/// are dropped.
+pub trait SinkFactory: Send + Sync {
+    fn open(&self, n_joints: usize, n_arms: usize) -> Result<Box<dyn SampleSink>>;
+}
+
+/// Keeps every row: a [`Trajectory`] (the library's default).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Collect;
+
+/// Keeps no row.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Discard;
+
+impl SampleSink for Trajectory {
+    fn push(&mut self, sample: Sample) -> Result<()> {
+        self.samples.push(sample);
+        Ok(())
+    }
+
+    fn into_any(self: Box<Self>) -> Box<dyn Any + Send> {
+        self
+    }
+}
+
+impl SinkFactory for Collect {
+    fn open(&self, n_joints: usize, n_arms: usize) -> Result<Box<dyn SampleSink>> {
+        Ok(Box::new(Trajectory { n_joints, n_arms, samples: Vec::new() }))
+    }
+}
+
+impl SampleSink for Discard {
+    fn push(&mut self, _: Sample) -> Result<()> {
+        Ok(())
+    }
+
+    fn into_any(self: Box<Self>) -> Box<dyn Any + Send> {
+        self
+    }
+}
+
+impl SinkFactory for Discard {
+    fn open(&self, _: usize, _: usize) -> Result<Box<dyn SampleSink>> {
+        Ok(Box::new(Discard))
+    }
 }
 
 /// The outcome of a planner run: the `status` column of summary.csv (docs/outputs.md, "Status

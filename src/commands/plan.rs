@@ -14,9 +14,9 @@ use std::sync::Arc;
 use super::progress::Console;
 use crate::config::{PlanConfig, PlannerChoice, Verbosity};
 use crate::error::{Error, Result};
-use crate::output::atomic::Batch;
-use crate::output::csv_io;
-use crate::plan::PlanOptions;
+use crate::output::atomic::{Batch, Staged};
+use crate::output::csv_io::{self, TrajectoryFile, TrajectoryFiles};
+use crate::plan::{PlanOptions, PlanOutput, PlannerKind};
 pub use crate::plan::run::{Run, run_planner};
 use crate::scenario::{self, Scenario};
 use crate::trajectory::Summary;
@@ -35,20 +35,23 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     let dir = config.out.clone().unwrap_or_else(|| default_out(&scenario, config.planner));
     let options = PlanOptions::observed(Arc::new(Console::new(config.verbosity)));
 
+    let single = config.planner != PlannerChoice::All;
+    let folder = |kind: PlannerKind| if single { dir.clone() } else { dir.join(kind.as_str()) };
+    // each plan's rows stream to a temporary trajectory.csv as they are produced; the batch
+    // below renames them into place with the summaries once every planner is done
     let mut runs = Vec::with_capacity(kinds.len());
     for &kind in &kinds {
+        let files = TrajectoryFiles { path: folder(kind).join("trajectory.csv") };
+        let options = options.clone().with_sinks(Arc::new(files));
         runs.push(run_planner(&scenario, kind, &options, config.accept_unconverged)?);
     }
 
     let mut batch = Batch::new();
     let mut stale = Vec::new();
-    let single = config.planner != PlannerChoice::All;
-    for run in &runs {
-        let sub = if single { dir.clone() } else { dir.join(run.summary.planner.as_str()) };
-        match &run.output {
-            Some(out) => {
-                batch.add(sub.join("trajectory.csv"), csv_io::trajectory_bytes(&out.trajectory)?)
-            }
+    for run in &mut runs {
+        let sub = folder(run.summary.planner);
+        match &mut run.output {
+            Some(out) => batch.add_staged(staged(out)?),
             None => stale.push(sub.join("trajectory.csv")),
         }
         if !single {
@@ -76,11 +79,11 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     let mut failures: Vec<String> = runs.iter().filter_map(|r| r.failure.clone()).collect();
     if config.verify {
         for run in &runs {
-            if let Some(out) = &run.output {
-                let sub = if single { dir.clone() } else { dir.join(run.summary.planner.as_str()) };
-                if let Err(e) =
-                    super::simulate::verify(&scenario, &out.trajectory, &sub, config.verbosity)
-                {
+            if run.output.is_some() {
+                // the plan as written: its rows went to the file, which reads back exactly
+                let sub = folder(run.summary.planner);
+                let plan = csv_io::read_trajectory(&sub.join("trajectory.csv"))?;
+                if let Err(e) = super::simulate::verify(&scenario, &plan, &sub, config.verbosity) {
                     if e.is_bad_input() {
                         return Err(e);
                     }
@@ -90,6 +93,17 @@ pub fn run(config: &PlanConfig) -> Result<()> {
         }
     }
     if failures.is_empty() { Ok(()) } else { Err(Error::Runs(failures)) }
+}
+
+/// The streamed trajectory.csv of a plan, complete and waiting to be renamed into place.
+fn staged(out: &mut PlanOutput) -> Result<Staged> {
+    match out.rows.take().map(|rows| rows.downcast::<TrajectoryFile>()) {
+        Some(Ok(file)) => file.finish(),
+        _ => Err(Error::Failed {
+            status: "numerical_error".into(),
+            message: "the plan's rows did not go to its trajectory.csv".into(),
+        }),
+    }
 }
 
 fn fmt(x: Option<f64>, prec: usize) -> String {

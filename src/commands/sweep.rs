@@ -46,6 +46,7 @@ use crate::error::{Error, Result};
 use crate::output::journal::Appender;
 use crate::output::{atomic, csv_io, journal as journal_file};
 use crate::plan::{PlanOptions, PlannerKind};
+use crate::trajectory::Discard;
 use crate::sweep::{self, Identity, Journal, Row, Shard, Sweep, Task, journal};
 
 /// Failed points listed by name in the error message; the rest are counted.
@@ -80,7 +81,9 @@ pub fn run(config: &SweepConfig) -> Result<()> {
         .collect();
 
     let bar = progress_bar(tasks.len() as u64, config.verbosity);
-    let options = PlanOptions::observed(Arc::new(Console::under(bar.clone(), config.verbosity)));
+    // a sweep writes summaries only: the plans' rows are dropped as they are produced
+    let console = Arc::new(Console::under(bar.clone(), config.verbosity));
+    let options = PlanOptions::observed(console).with_sinks(Arc::new(Discard));
     let journal = Mutex::new((appender, Vec::with_capacity(tasks.len())));
     let result = sweep.run_tasks(&tasks, &options, &pool, &|outcome| {
         let row = Row::new(outcome)?;

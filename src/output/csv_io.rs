@@ -15,8 +15,11 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
+use crate::output::atomic::{Staged, TempFile};
 use crate::plan::PlannerKind;
-use crate::trajectory::{Sample, Status, Summary, Trajectory, trajectory_columns};
+use crate::trajectory::{
+    SampleSink, SinkFactory, Sample, Status, Summary, Trajectory, trajectory_columns,
+};
 
 /// A CSV file as text: its header and its data rows, every row as long as the header.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -36,12 +39,22 @@ impl Table {
 /// Plain decimal for 1e-5 ≤ |x| < 1e16 (and zero), exponent notation (`1.5e-13`) otherwise.
 /// Non-finite values format as Rust does (`NaN`, `inf`); the writers below refuse them.
 pub fn format_f64(x: f64) -> String {
-    let a = x.abs();
-    if x == 0.0 || !x.is_finite() || (1e-5..1e16).contains(&a) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
+    if !x.is_finite() {
+        return format!("{x}");
     }
+    let mut out = Vec::with_capacity(24);
+    push_f64(&mut out, &mut ryu::Buffer::new(), x);
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// Appends the text of [`format_f64`] of a finite `x` to `out`, through `digits` (reused from
+/// call to call: no allocation). ryu's shortest round-trip digits are those of Rust's `Display`
+/// and its notation switches at the same bounds (plain decimal for 1e-5 ≤ |x| < 1e16, `1.5e-13`
+/// outside); only an integral value differs, `1.0` where `Display` writes `1`, so a trailing
+/// `.0` is dropped.
+pub fn push_f64(out: &mut Vec<u8>, digits: &mut ryu::Buffer, x: f64) {
+    let text = digits.format_finite(x).as_bytes();
+    out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
 }
 
 fn numerical(message: String) -> Error {
@@ -56,32 +69,38 @@ fn finish(w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
     w.into_inner().map_err(|e| in_memory(e.into_error().into()))
 }
 
-/// The values of one sample in [`trajectory_columns`] order.
-fn sample_values(s: &Sample) -> Vec<f64> {
-    let mut v = Vec::with_capacity(1 + 4 * s.q.len() + s.zeta.len() + 6 + 6 * s.ee.len() + 3);
-    v.push(s.t);
-    v.extend_from_slice(&s.q);
-    v.extend_from_slice(&s.dq);
-    v.extend_from_slice(&s.ddq);
-    v.extend_from_slice(&s.tau);
-    v.extend_from_slice(&s.zeta);
-    v.extend_from_slice(&s.base);
-    for e in &s.ee {
-        v.extend_from_slice(e);
-    }
-    v.extend([s.ke, s.power, s.energy]);
-    v
+/// The text of trajectory.csv, line by line, into one reused buffer: the header of
+/// [`trajectory_columns`], then one line per sample (no allocation per field or row).
+struct RowFormat {
+    n: usize,
+    a: usize,
+    columns: Vec<String>,
+    line: Vec<u8>,
+    digits: ryu::Buffer,
+    /// data rows formatted so far
+    rows: usize,
 }
 
-/// The bytes of `trajectory.csv` for `t`: the header of [`trajectory_columns`], then one row per
-/// sample. Fails with status `numerical_error` on a NaN or infinite value (naming the column and
-/// the time), and on a sample whose vectors do not have the trajectory's n joints and A arms.
-pub fn trajectory_bytes(t: &Trajectory) -> Result<Vec<u8>> {
-    let (n, a) = (t.n_joints, t.n_arms);
-    let columns = trajectory_columns(n, a);
-    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
-    w.write_record(&columns).map_err(in_memory)?;
-    for (i, s) in t.samples.iter().enumerate() {
+impl RowFormat {
+    fn new(n: usize, a: usize) -> RowFormat {
+        let columns = trajectory_columns(n, a);
+        let line = Vec::with_capacity(columns.len() * 24);
+        RowFormat { n, a, columns, line, digits: ryu::Buffer::new(), rows: 0 }
+    }
+
+    /// The header line.
+    fn header(&mut self) -> &[u8] {
+        self.line.clear();
+        self.line.extend_from_slice(self.columns.join(",").as_bytes());
+        self.line.push(b'\n');
+        &self.line
+    }
+
+    /// The line of the next sample. Fails with status `numerical_error` on a NaN or infinite
+    /// value (naming the column and the time), and on a sample whose vectors do not have n
+    /// joints and A arms.
+    fn row(&mut self, s: &Sample) -> Result<&[u8]> {
+        let (n, a, i) = (self.n, self.a, self.rows);
         let lens = [s.q.len(), s.dq.len(), s.ddq.len(), s.tau.len()];
         if lens.iter().any(|&l| l != n) || s.zeta.len() != a || s.ee.len() != a {
             return Err(numerical(format!(
@@ -92,9 +111,16 @@ pub fn trajectory_bytes(t: &Trajectory) -> Result<Vec<u8>> {
                 s.ee.len()
             )));
         }
-        let values = sample_values(s);
-        let mut record = Vec::with_capacity(values.len());
-        for (col, &x) in columns.iter().zip(&values) {
+        let groups: [&[f64]; 7] =
+            [std::slice::from_ref(&s.t), &s.q, &s.dq, &s.ddq, &s.tau, &s.zeta, &s.base];
+        let tail = [s.ke, s.power, s.energy];
+        let values = groups
+            .into_iter()
+            .flatten()
+            .chain(s.ee.iter().flatten())
+            .chain(&tail);
+        self.line.clear();
+        for (col, &x) in self.columns.iter().zip(values) {
             if !x.is_finite() {
                 return Err(numerical(format!(
                     "trajectory column {col} is {x} at t = {} (row {})",
@@ -102,11 +128,105 @@ pub fn trajectory_bytes(t: &Trajectory) -> Result<Vec<u8>> {
                     i + 1
                 )));
             }
-            record.push(format_f64(x));
+            push_f64(&mut self.line, &mut self.digits, x);
+            self.line.push(b',');
         }
-        w.write_record(&record).map_err(in_memory)?;
+        if let Some(last) = self.line.last_mut() {
+            *last = b'\n';
+        }
+        self.rows += 1;
+        Ok(&self.line)
     }
-    finish(w)
+}
+
+/// The bytes of `trajectory.csv` for `t`: the header of [`trajectory_columns`], then one row per
+/// sample. Fails with status `numerical_error` on a NaN or infinite value (naming the column and
+/// the time), and on a sample whose vectors do not have the trajectory's n joints and A arms.
+pub fn trajectory_bytes(t: &Trajectory) -> Result<Vec<u8>> {
+    let mut format = RowFormat::new(t.n_joints, t.n_arms);
+    let mut out = format.header().to_vec();
+    for s in &t.samples {
+        out.extend_from_slice(format.row(s)?);
+    }
+    Ok(out)
+}
+
+/// `trajectory.csv` streamed while a plan is produced: the header at creation, each row as it
+/// is pushed, to a temporary sibling of the final path ([`TempFile`]) that
+/// [`TrajectoryFile::finish`] stages for a [`Batch`](crate::output::atomic::Batch). Memory stays
+/// that of one row and the file buffer, whatever the number of samples.
+///
+/// A row that cannot be written as a number (NaN, infinity, wrong lengths) is not an error of
+/// [`SampleSink::push`]: the planner's own checks report the plan as `numerical_error` and drop
+/// it. The file stops there, and [`TrajectoryFile::finish`] refuses it with that row's message.
+#[derive(Debug)]
+pub struct TrajectoryFile {
+    file: TempFile,
+    format: RowFormat,
+    /// the first row that could not be written
+    failure: Option<Error>,
+}
+
+impl std::fmt::Debug for RowFormat {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RowFormat").field("n", &self.n).field("a", &self.a).finish_non_exhaustive()
+    }
+}
+
+impl TrajectoryFile {
+    /// Starts `path` (its temporary) for n joints and A arms, header written.
+    pub fn create(path: &Path, n_joints: usize, n_arms: usize) -> Result<TrajectoryFile> {
+        let mut format = RowFormat::new(n_joints, n_arms);
+        let mut file = TempFile::create(path)?;
+        file.write(format.header())?;
+        Ok(TrajectoryFile { file, format, failure: None })
+    }
+
+    /// The final path.
+    pub fn path(&self) -> &Path {
+        self.file.path()
+    }
+
+    /// The complete file, staged for renaming into place; the first unwritable row's error if
+    /// there was one (the temporary is then removed).
+    pub fn finish(self) -> Result<Staged> {
+        match self.failure {
+            Some(e) => Err(e),
+            None => self.file.finish(),
+        }
+    }
+}
+
+impl SampleSink for TrajectoryFile {
+    fn push(&mut self, sample: Sample) -> Result<()> {
+        if self.failure.is_some() {
+            return Ok(());
+        }
+        match self.format.row(&sample) {
+            Ok(line) => self.file.write(line),
+            Err(e) => {
+                self.failure = Some(e);
+                Ok(())
+            }
+        }
+    }
+
+    fn into_any(self: Box<Self>) -> Box<dyn std::any::Any + Send> {
+        self
+    }
+}
+
+/// Opens a [`TrajectoryFile`] at `path` for each plan a planner produces (a planner that tries
+/// several candidates keeps one; the others' temporaries are removed when dropped).
+#[derive(Debug, Clone)]
+pub struct TrajectoryFiles {
+    pub path: PathBuf,
+}
+
+impl SinkFactory for TrajectoryFiles {
+    fn open(&self, n_joints: usize, n_arms: usize) -> Result<Box<dyn SampleSink>> {
+        Ok(Box::new(TrajectoryFile::create(&self.path, n_joints, n_arms)?))
+    }
 }
 
 /// The bytes of `summary.csv` for `rows`, columns [`Summary::COLUMNS`]. `None` is an empty field.

@@ -20,13 +20,13 @@
 
 use std::time::Instant;
 
-use super::metrics::{self, Objective};
-use super::{PlanOptions, PlanOutput, Planner, PlannerKind};
+use super::metrics::Objective;
+use super::{PlanOptions, PlanOutput, Planner, PlannerKind, Written};
 use crate::error::Result;
 use crate::linalg::Lu;
 use crate::model::Scalar;
 use crate::qp::{Qp, QpStatus};
-use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw, plan_law};
+use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw};
 use crate::trajectory::Status;
 
 /// Instantaneous KE minimum.
@@ -372,20 +372,18 @@ impl LocalBounded {
 }
 
 impl Local {
-    fn run<L: ZetaLaw>(&self, problem: &Problem, law: &L) -> Result<PlanOutput> {
+    fn run<L: ZetaLaw>(
+        &self,
+        problem: &Problem,
+        law: &L,
+        options: &PlanOptions,
+    ) -> Result<PlanOutput> {
         let start = Instant::now();
-        let trajectory = plan_law(problem, law)?;
+        let written = Written::plan(problem, law, &*options.sinks)?;
         let seconds = start.elapsed().as_secs_f64();
-        let summary = metrics::summarize(
-            problem,
-            self.kind(),
-            Status::Ok,
-            &trajectory,
-            Objective::KeIntegral,
-            0,
-            seconds,
-        );
-        Ok(PlanOutput { trajectory, summary })
+        let ke = Objective::KeIntegral;
+        let summary = written.figures.summary(problem, self.kind(), Status::Ok, ke, 0, seconds);
+        Ok(PlanOutput::new(problem, written, summary))
     }
 }
 
@@ -394,7 +392,7 @@ impl Planner for Local {
         PlannerKind::Local
     }
 
-    fn plan(&self, problem: &Problem, _options: &PlanOptions) -> Result<PlanOutput> {
+    fn plan(&self, problem: &Problem, options: &PlanOptions) -> Result<PlanOutput> {
         let opt = &problem.scenario.optimal;
         if opt.zeta_bound.is_some() || opt.joint_rate_limit.is_some() {
             self.run(
@@ -403,9 +401,10 @@ impl Planner for Local {
                     zeta_bound: opt.zeta_bound,
                     joint_rate_limit: opt.joint_rate_limit,
                 },
+                options,
             )
         } else {
-            self.run(problem, &LocalMin)
+            self.run(problem, &LocalMin, options)
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use super::PlannerKind;
 use crate::reactionless::Problem;
-use crate::trajectory::{Status, Summary, Trajectory};
+use crate::trajectory::{Sample, Status, Summary, Trajectory};
 
 /// Which cost the `objective` column holds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,26 +16,198 @@ pub enum Objective {
 
 pub use crate::linalg::nan_max;
 
-/// The first non-finite value of a plan or its summary, described (column and time), if any.
-pub fn non_finite(out: &super::PlanOutput) -> Option<String> {
-    for s in &out.trajectory.samples {
-        let groups: [(&str, &[f64]); 7] = [
-            ("q", &s.q),
-            ("dq", &s.dq),
-            ("ddq", &s.ddq),
-            ("tau", &s.tau),
-            ("zeta", &s.zeta),
-            ("base", &s.base),
-            ("ke/power/energy", &[s.t, s.ke, s.power, s.energy]),
-        ];
-        for (name, values) in groups {
-            if let Some(v) = values.iter().find(|v| !v.is_finite()) {
-                return Some(format!("{name} is {v} at t = {} s", s.t));
+/// The figures of a plan and its checks, accumulated row by row as the rows pass in time order:
+/// the trapezoid ∫KE, the peaks, the last row (capture errors, final KE, actuator energy), the
+/// first non-finite value, the first broken bound and the largest excesses over the joint-angle
+/// and joint-rate bounds. Every figure is computed with the same floating-point operations in
+/// the same order as over the whole [`Trajectory`] ([`summarize`] is this over its samples).
+#[derive(Debug, Clone)]
+pub struct Figures {
+    rows: usize,
+    /// Σ of the trapezoids so far (from −0, as `Iterator::sum`)
+    ke_integral: f64,
+    /// t and KE of the last row
+    prev: Option<(f64, f64)>,
+    peak_power: f64,
+    max_base_rate: f64,
+    peak_joint_rate: f64,
+    final_ke: f64,
+    actuator_energy: f64,
+    last_ee: Vec<[f64; 6]>,
+    non_finite: Option<String>,
+    violation: Option<String>,
+    angle_excess: f64,
+    rate_excess: f64,
+}
+
+impl Default for Figures {
+    fn default() -> Figures {
+        Figures {
+            rows: 0,
+            ke_integral: -0.0,
+            prev: None,
+            peak_power: 0.0,
+            max_base_rate: 0.0,
+            peak_joint_rate: 0.0,
+            final_ke: 0.0,
+            actuator_energy: 0.0,
+            last_ee: Vec::new(),
+            non_finite: None,
+            violation: None,
+            angle_excess: 0.0,
+            rate_excess: 0.0,
+        }
+    }
+}
+
+impl Figures {
+    /// The figures of the samples of `traj`.
+    pub fn of(problem: &Problem, traj: &Trajectory) -> Figures {
+        let mut f = Figures::default();
+        for s in &traj.samples {
+            f.add(problem, s);
+        }
+        f
+    }
+
+    /// Takes in the next row.
+    pub fn add(&mut self, problem: &Problem, s: &Sample) {
+        if let Some((tp, kp)) = self.prev {
+            self.ke_integral += 0.5 * (s.t - tp) * (kp + s.ke);
+        }
+        self.prev = Some((s.t, s.ke));
+        self.rows += 1;
+        self.peak_power = nan_max(self.peak_power, s.power.abs());
+        self.max_base_rate = nan_max(self.max_base_rate, s.base[5].abs());
+        let joint_rate = s.dq.iter().fold(0.0, |m: f64, v| nan_max(m, v.abs()));
+        self.peak_joint_rate = nan_max(self.peak_joint_rate, joint_rate);
+        self.final_ke = s.ke;
+        self.actuator_energy = s.energy;
+        self.last_ee.clone_from(&s.ee);
+        if self.non_finite.is_none() {
+            self.non_finite = sample_non_finite(s);
+        }
+        if self.violation.is_none() {
+            self.violation = sample_violation(problem, s);
+        }
+        for (q, lim) in s.q.iter().zip(&problem.scenario.joint_limits) {
+            if let Some((lo, hi)) = *lim {
+                if q - hi > self.angle_excess {
+                    self.angle_excess = q - hi;
+                }
+                if lo - q > self.angle_excess {
+                    self.angle_excess = lo - q;
+                }
             }
         }
-        if let Some(v) = s.ee.iter().flatten().find(|v| !v.is_finite()) {
-            return Some(format!("an end-effector value is {v} at t = {} s", s.t));
+        if let Some(l) = problem.scenario.optimal.joint_rate_limit {
+            for v in &s.dq {
+                self.rate_excess = self.rate_excess.max(v.abs() - l);
+            }
         }
+    }
+
+    /// Rows taken in.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// The trapezoid ∫KE dt over the rows (J·s).
+    pub fn ke_integral(&self) -> f64 {
+        self.ke_integral
+    }
+
+    /// The first non-finite value of the rows, described (column group and time).
+    pub fn non_finite(&self) -> Option<&str> {
+        self.non_finite.as_deref()
+    }
+
+    /// The first bound the rows break (as [`bound_violation`]).
+    pub fn bound_violation(&self) -> Option<&str> {
+        self.violation.as_deref()
+    }
+
+    /// How far the rows exceed the joint-angle limits (rad) and `optimal.joint_rate_limit`
+    /// (rad/s): 0 when within.
+    pub fn excess(&self) -> (f64, f64) {
+        (self.angle_excess, self.rate_excess)
+    }
+
+    /// The summary row of the plan. A plan that breaks a bound has status `limit_violated`
+    /// whatever its planner's own `status` (when that was a success).
+    pub fn summary(
+        &self,
+        problem: &Problem,
+        planner: PlannerKind,
+        status: Status,
+        objective: Objective,
+        iterations: usize,
+        solve_seconds: f64,
+    ) -> Summary {
+        let ke_integral = self.ke_integral;
+        let (mut pos_err, mut vel_err) = (0.0f64, 0.0f64);
+        let target = &problem.scenario.target;
+        for (k, ee) in self.last_ee.iter().enumerate() {
+            for axis in 0..2 {
+                pos_err = pos_err.max((ee[axis] - target.grapple[k][axis]).abs());
+                vel_err = vel_err.max((ee[3 + axis] - target.capture_velocity[k][axis]).abs());
+            }
+        }
+        let objective = match objective {
+            Objective::KeIntegral => ke_integral,
+            Objective::Plus(extra) => ke_integral + extra,
+        };
+        let status = match self.violation {
+            Some(_) if status.is_success() => Status::LimitViolated,
+            _ => status,
+        };
+        Summary {
+            scenario: problem.scenario.name.clone(),
+            planner,
+            status,
+            horizon: problem.horizon,
+            objective: Some(objective),
+            ke_integral: Some(ke_integral),
+            actuator_energy: Some(self.actuator_energy),
+            peak_power: Some(self.peak_power),
+            final_ke: Some(self.final_ke),
+            max_base_rate: Some(self.max_base_rate),
+            capture_pos_err: Some(pos_err),
+            capture_vel_err: Some(vel_err),
+            peak_joint_rate: Some(self.peak_joint_rate),
+            solve_seconds,
+            iterations,
+        }
+    }
+}
+
+/// The first non-finite value of one row, described (column group and time), if any.
+fn sample_non_finite(s: &Sample) -> Option<String> {
+    let groups: [(&str, &[f64]); 7] = [
+        ("q", &s.q),
+        ("dq", &s.dq),
+        ("ddq", &s.ddq),
+        ("tau", &s.tau),
+        ("zeta", &s.zeta),
+        ("base", &s.base),
+        ("ke/power/energy", &[s.t, s.ke, s.power, s.energy]),
+    ];
+    for (name, values) in groups {
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Some(format!("{name} is {v} at t = {} s", s.t));
+        }
+    }
+    if let Some(v) = s.ee.iter().flatten().find(|v| !v.is_finite()) {
+        return Some(format!("an end-effector value is {v} at t = {} s", s.t));
+    }
+    None
+}
+
+/// The first non-finite value of a plan's rows or its summary, described (column and time), if
+/// any.
+pub fn non_finite(out: &super::PlanOutput) -> Option<String> {
+    if let Some(what) = out.figures.non_finite() {
+        return Some(what.to_string());
     }
     let r = &out.summary;
     let figures = [
@@ -55,12 +227,11 @@ pub fn non_finite(out: &super::PlanOutput) -> Option<String> {
 }
 
 /// Trapezoid integral of `f` over the samples.
-pub fn trapezoid(t: &Trajectory, f: impl Fn(&crate::trajectory::Sample) -> f64) -> f64 {
+pub fn trapezoid(t: &Trajectory, f: impl Fn(&Sample) -> f64) -> f64 {
     t.samples.windows(2).map(|w| 0.5 * (w[1].t - w[0].t) * (f(&w[0]) + f(&w[1]))).sum()
 }
 
-/// The summary row of a written plan. A plan that breaks a bound has status `limit_violated`
-/// whatever its planner's own `status` (when that was a success).
+/// The summary row of a plan held whole ([`Figures::summary`] of its samples).
 pub fn summarize(
     problem: &Problem,
     planner: PlannerKind,
@@ -70,50 +241,14 @@ pub fn summarize(
     iterations: usize,
     solve_seconds: f64,
 ) -> Summary {
-    let ke_integral = trapezoid(traj, |s| s.ke);
-    let actuator_energy = traj.samples.last().map_or(0.0, |s| s.energy);
-    let peak = |f: &dyn Fn(&crate::trajectory::Sample) -> f64| {
-        traj.samples.iter().map(f).fold(0.0, nan_max)
-    };
-    let peak_power = peak(&|s| s.power.abs());
-    let max_base_rate = peak(&|s| s.base[5].abs());
-    let peak_joint_rate = peak(&|s| s.dq.iter().fold(0.0, |m: f64, v| nan_max(m, v.abs())));
-    let (mut pos_err, mut vel_err, mut final_ke) = (0.0f64, 0.0f64, 0.0);
-    if let Some(last) = traj.samples.last() {
-        final_ke = last.ke;
-        let target = &problem.scenario.target;
-        for (k, ee) in last.ee.iter().enumerate() {
-            for axis in 0..2 {
-                pos_err = pos_err.max((ee[axis] - target.grapple[k][axis]).abs());
-                vel_err = vel_err.max((ee[3 + axis] - target.capture_velocity[k][axis]).abs());
-            }
-        }
-    }
-    let objective = match objective {
-        Objective::KeIntegral => ke_integral,
-        Objective::Plus(extra) => ke_integral + extra,
-    };
-    let status = match bound_violation(problem, traj) {
-        Some(_) if status.is_success() => Status::LimitViolated,
-        _ => status,
-    };
-    Summary {
-        scenario: problem.scenario.name.clone(),
+    Figures::of(problem, traj).summary(
+        problem,
         planner,
         status,
-        horizon: problem.horizon,
-        objective: Some(objective),
-        ke_integral: Some(ke_integral),
-        actuator_energy: Some(actuator_energy),
-        peak_power: Some(peak_power),
-        final_ke: Some(final_ke),
-        max_base_rate: Some(max_base_rate),
-        capture_pos_err: Some(pos_err),
-        capture_vel_err: Some(vel_err),
-        peak_joint_rate: Some(peak_joint_rate),
-        solve_seconds,
+        objective,
         iterations,
-    }
+        solve_seconds,
+    )
 }
 
 /// The summary row of a run that produced no plan.
@@ -136,43 +271,46 @@ pub fn bound_slack(bound: f64) -> f64 {
 /// The first bound the plan breaks beyond the slack of docs/model.md §6, described for the user:
 /// joint angle limits, `optimal.zeta_bound` and `optimal.joint_rate_limit`, at every sample.
 pub fn bound_violation(problem: &Problem, traj: &Trajectory) -> Option<String> {
+    traj.samples.iter().find_map(|s| sample_violation(problem, s))
+}
+
+/// The first bound one row breaks ([`bound_violation`]).
+fn sample_violation(problem: &Problem, s: &Sample) -> Option<String> {
     let sc = problem.scenario;
-    for s in &traj.samples {
-        for (j, lim) in sc.joint_limits.iter().enumerate() {
-            if let Some((lo, hi)) = *lim {
-                let q = s.q[j];
-                if q < lo - bound_slack(lo) || q > hi + bound_slack(hi) {
-                    return Some(format!(
-                        "joint q{} = {:.6}° leaves its limits [{:.3}°, {:.3}°] at t = {:.4} s",
-                        j + 1,
-                        q.to_degrees(),
-                        lo.to_degrees(),
-                        hi.to_degrees(),
-                        s.t
-                    ));
-                }
+    for (j, lim) in sc.joint_limits.iter().enumerate() {
+        if let Some((lo, hi)) = *lim {
+            let q = s.q[j];
+            if q < lo - bound_slack(lo) || q > hi + bound_slack(hi) {
+                return Some(format!(
+                    "joint q{} = {:.6}° leaves its limits [{:.3}°, {:.3}°] at t = {:.4} s",
+                    j + 1,
+                    q.to_degrees(),
+                    lo.to_degrees(),
+                    hi.to_degrees(),
+                    s.t
+                ));
             }
         }
-        if let Some(b) = sc.optimal.zeta_bound {
-            for (k, z) in s.zeta.iter().enumerate() {
-                if z.abs() > b + bound_slack(b) {
-                    return Some(format!(
-                        "zeta{} = {z:.9} breaks optimal.zeta_bound = {b} at t = {:.4} s",
-                        k + 1,
-                        s.t
-                    ));
-                }
+    }
+    if let Some(b) = sc.optimal.zeta_bound {
+        for (k, z) in s.zeta.iter().enumerate() {
+            if z.abs() > b + bound_slack(b) {
+                return Some(format!(
+                    "zeta{} = {z:.9} breaks optimal.zeta_bound = {b} at t = {:.4} s",
+                    k + 1,
+                    s.t
+                ));
             }
         }
-        if let Some(b) = sc.optimal.joint_rate_limit {
-            for (j, v) in s.dq.iter().enumerate() {
-                if v.abs() > b + bound_slack(b) {
-                    return Some(format!(
-                        "dq{} = {v:.9} rad/s breaks optimal.joint_rate_limit = {b} at t = {:.4} s",
-                        j + 1,
-                        s.t
-                    ));
-                }
+    }
+    if let Some(b) = sc.optimal.joint_rate_limit {
+        for (j, v) in s.dq.iter().enumerate() {
+            if v.abs() > b + bound_slack(b) {
+                return Some(format!(
+                    "dq{} = {v:.9} rad/s breaks optimal.joint_rate_limit = {b} at t = {:.4} s",
+                    j + 1,
+                    s.t
+                ));
             }
         }
     }

@@ -13,12 +13,14 @@ pub mod observe;
 pub mod optimal;
 pub mod run;
 
+use std::any::Any;
 use std::fmt;
 use std::sync::Arc;
 
 use crate::error::Result;
-use crate::reactionless::Problem;
-use crate::trajectory::{Summary, Trajectory};
+use crate::reactionless::{Problem, ZetaLaw, plan_law_into};
+use crate::trajectory::{Collect, SampleSink, SinkFactory, Summary, Trajectory};
+use metrics::Figures;
 pub use observe::{Iteration, Message, Observer, Silent, SolveSetup};
 
 /// Declares [`PlannerKind`] from the registry's rows: `Kind = "name" => constructor`.
@@ -94,12 +96,19 @@ impl PartialEq<&str> for PlannerKind {
 pub struct PlanOptions {
     /// sees the planner's progress and messages ([`Silent`] by default)
     pub observer: Arc<dyn Observer>,
+    /// where the rows of the plans go ([`Collect`] by default: into [`PlanOutput::trajectory`])
+    pub sinks: Arc<dyn SinkFactory>,
 }
 
 impl PlanOptions {
     /// Options whose progress and messages go to `observer`.
     pub fn observed(observer: Arc<dyn Observer>) -> PlanOptions {
-        PlanOptions { observer }
+        PlanOptions { observer, sinks: Arc::new(Collect) }
+    }
+
+    /// These options with the rows going to sinks of `sinks`.
+    pub fn with_sinks(self, sinks: Arc<dyn SinkFactory>) -> PlanOptions {
+        PlanOptions { sinks, ..self }
     }
 }
 
@@ -115,11 +124,71 @@ impl fmt::Debug for PlanOptions {
     }
 }
 
-/// A written plan: its samples and its summary row (status included).
-#[derive(Debug, Clone)]
+/// A written plan: its rows, its figures and its summary row (status included).
+#[derive(Debug)]
 pub struct PlanOutput {
+    /// the rows, when the sink collected them ([`Collect`], the default); no samples otherwise
     pub trajectory: Trajectory,
+    /// the sink the rows went to when it was not [`Collect`]'s (a trajectory.csv to commit):
+    /// its opener takes it back by downcasting
+    pub rows: Rows,
+    /// the figures and checks accumulated over the rows
+    pub figures: Figures,
     pub summary: Summary,
+}
+
+impl PlanOutput {
+    pub fn new(problem: &Problem, written: Written, summary: Summary) -> PlanOutput {
+        let (trajectory, rows, figures) = written.into_parts(problem);
+        PlanOutput { trajectory, rows, figures, summary }
+    }
+}
+
+/// The sink of a plan's rows, taken back as [`Any`] by the code that opened it.
+pub type Rows = Option<Box<dyn Any + Send>>;
+
+/// The rows of one plan, gone to their sink, and the figures accumulated on the way.
+pub struct Written {
+    pub sink: Box<dyn SampleSink>,
+    pub figures: Figures,
+}
+
+impl fmt::Debug for Written {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Written").field("figures", &self.figures).finish_non_exhaustive()
+    }
+}
+
+impl Written {
+    /// Integrates and samples `law` ([`plan_law_into`]) into a sink of `sinks`, accumulating
+    /// the figures as the rows pass.
+    pub fn plan<L: ZetaLaw>(
+        problem: &Problem,
+        law: &L,
+        sinks: &dyn SinkFactory,
+    ) -> Result<Written> {
+        let model = problem.model;
+        let mut sink = sinks.open(model.n_joints(), model.n_arms())?;
+        let mut figures = Figures::default();
+        plan_law_into(problem, law, &mut |s| {
+            figures.add(problem, &s);
+            sink.push(s)
+        })?;
+        Ok(Written { sink, figures })
+    }
+
+    /// The rows as a [`Trajectory`] when the sink collected them (and no sink), else no
+    /// samples and the sink itself; and the figures.
+    pub fn into_parts(self, problem: &Problem) -> (Trajectory, Rows, Figures) {
+        let (n_joints, n_arms) = (problem.model.n_joints(), problem.model.n_arms());
+        match self.sink.into_any().downcast::<Trajectory>() {
+            Ok(t) => (*t, None, self.figures),
+            Err(sink) => {
+                let none = Trajectory { n_joints, n_arms, samples: Vec::new() };
+                (none, Some(sink), self.figures)
+            }
+        }
+    }
 }
 
 /// A reactionless planner. `plan` returns `Err` only when no plan could be produced at all

@@ -2,11 +2,11 @@
 
 use std::time::Instant;
 
-use super::metrics::{self, Objective};
-use super::{Message, PlanOptions, PlanOutput, Planner, PlannerKind};
+use super::metrics::Objective;
+use super::{Message, PlanOptions, PlanOutput, Planner, PlannerKind, Written};
 use crate::error::Result;
 use crate::model::Scalar;
-use crate::reactionless::{Problem, ZetaLaw, plan_law};
+use crate::reactionless::{Problem, ZetaLaw};
 use crate::trajectory::Status;
 
 /// ζ̇ = `plan.zeta` at every instant.
@@ -39,11 +39,10 @@ impl Planner for Nominal {
             options.observer.message(self.kind(), &Message::Warning(ZETA_STEP));
         }
         let start = Instant::now();
-        let trajectory = plan_law(problem, &Constant(zeta))?;
+        let written = Written::plan(problem, &Constant(zeta), &*options.sinks)?;
         let seconds = start.elapsed().as_secs_f64();
         let ke = Objective::KeIntegral;
-        let summary =
-            metrics::summarize(problem, self.kind(), Status::Ok, &trajectory, ke, 0, seconds);
-        Ok(PlanOutput { trajectory, summary })
+        let summary = written.figures.summary(problem, self.kind(), Status::Ok, ke, 0, seconds);
+        Ok(PlanOutput::new(problem, written, summary))
     }
 }

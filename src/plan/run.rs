@@ -53,7 +53,7 @@ fn run_observed(
                 s if s.is_success() => None,
                 Status::LimitViolated => Some(format!(
                     "{kind}: limit_violated: {}",
-                    metrics::bound_violation(&problem, &out.trajectory).unwrap_or_default()
+                    out.figures.bound_violation().unwrap_or_default()
                 )),
                 _ if accept_unconverged => None,
                 s => Some(format!(

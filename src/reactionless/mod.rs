@@ -19,7 +19,9 @@ pub use integrate::{
 pub use null_basis::NullReference;
 pub use partition::{Affine, ControlKind, Extent, Partition, PartitionFailure, partition};
 pub use reference::Quintic;
-pub use sample::{CAPTURE_TOLERANCE, check_capture, plan_law, sample_integrated, sample_plan};
+pub use sample::{
+    CAPTURE_TOLERANCE, check_capture, plan_law, plan_law_into, sample_integrated, sample_plan,
+};
 
 /// How a planner chooses ζ̇ at each instant. Generic in the scalar so the same law yields exact
 /// time derivatives (θ̈) when evaluated on dual numbers. `Sync`: the samples of a plan are taken in

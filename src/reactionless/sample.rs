@@ -7,6 +7,8 @@
 //! needs (Ṁ, body velocities, Jacobian-column rates). The torques are those of the planned,
 //! reactionless motion (ω0 = 0); the reported base rate is ω0 = −Ĩ_bm θ̇/Ĩ_b, at round-off.
 
+use std::sync::{Condvar, Mutex};
+
 use num_dual::Dual64;
 use rayon::prelude::*;
 
@@ -19,44 +21,80 @@ use crate::model::momentum::dot;
 use crate::trajectory::{Sample, Trajectory};
 
 /// One block of sampled rows (each with Σ|τ_i θ̇_i|), filled by the thread that samples it.
-type SampledBlock = std::sync::Mutex<Option<Result<Vec<(Sample, f64)>>>>;
+type SampledBlock = Mutex<Option<Result<Vec<(Sample, f64)>>>>;
 
 /// Integrates `law` and samples the plan at the output times: the whole planning pipeline
-/// shared by every planner.
+/// shared by every planner, its rows collected ([`plan_law_into`]).
+pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
+    let model = problem.model;
+    let mut trajectory =
+        Trajectory { n_joints: model.n_joints(), n_arms: model.n_arms(), samples: Vec::new() };
+    plan_law_into(problem, law, &mut |s| {
+        trajectory.samples.push(s);
+        Ok(())
+    })?;
+    Ok(trajectory)
+}
+
+/// Integrates `law` and samples the plan at the output times, handing each row to `emit` in
+/// time order as soon as it and every row before it are known (the running actuator energy
+/// filled in): the whole planning pipeline shared by every planner.
 ///
 /// The integration is sequential, the samples are not: while one thread integrates, finished
-/// blocks of [`PIPELINE_BLOCK`] output times are sampled on the others. The rows are those of
-/// integrating first and sampling afterwards ([`sample_integrated`]), bit for bit.
-pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
+/// blocks of [`PIPELINE_BLOCK`] output times are sampled on the others, and the integrating
+/// thread hands on the blocks that are done, in order. At most [`BLOCKS_AHEAD`] blocks are in
+/// flight (the integrating thread helps with the sampling, or waits, beyond that), so the memory
+/// is bounded whatever the number of samples. The rows are those of integrating first and
+/// sampling afterwards ([`sample_integrated`]), bit for bit.
+///
+/// The error is the integration's, else the first of the samples' or `emit`'s in time order;
+/// nothing is handed on after an error. Rows handed on before an error stand: a sink that must
+/// appear whole or not at all is committed only on `Ok`.
+pub fn plan_law_into<L: ZetaLaw>(
+    problem: &Problem,
+    law: &L,
+    emit: &mut (dyn FnMut(Sample) -> Result<()> + Send),
+) -> Result<()> {
     let times = problem.sample_times();
     let blocks = times.len().div_ceil(PIPELINE_BLOCK);
-    let sampled: Vec<SampledBlock> = (0..blocks).map(|_| std::sync::Mutex::new(None)).collect();
+    let sampled: Vec<SampledBlock> = (0..blocks).map(|_| Mutex::new(None)).collect();
+    let ready = Ready::default();
     let times = &times[..];
     let n = problem.model.n_joints();
+    let mut rows = InOrder::default();
     let integrated = rayon::scope(|scope| {
-        let sampled = &sampled;
+        let (sampled, ready) = (&sampled, &ready);
         // a block: the index of its first output time, then θ and θ̇ of each of its times, one
         // after the other (n values each)
         let fresh = || {
             (0usize, Vec::with_capacity(PIPELINE_BLOCK * n), Vec::with_capacity(PIPELINE_BLOCK * n))
         };
         let mut block = fresh();
+        let mut sent = 0usize;
         let send = &|(first, thetas, rates): (usize, Vec<f64>, Vec<f64>)| {
             scope.spawn(move |_| {
-                if thetas.is_empty() {
-                    return;
-                }
-                let mut scratch = Scratch::default();
-                let rows = thetas
-                    .chunks(n)
-                    .zip(rates.chunks(n))
-                    .enumerate()
-                    .map(|(j, (theta, rates))| {
-                        sample_one(problem, law, theta, rates, times[first + j], &mut scratch)
-                    })
-                    .collect();
-                if let Ok(mut slot) = sampled[first / PIPELINE_BLOCK].lock() {
-                    *slot = Some(rows);
+                let rows = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    let mut scratch = Scratch::default();
+                    thetas
+                        .chunks(n)
+                        .zip(rates.chunks(n))
+                        .enumerate()
+                        .map(|(j, (theta, rates))| {
+                            sample_one(problem, law, theta, rates, times[first + j], &mut scratch)
+                        })
+                        .collect()
+                }));
+                let slot = &sampled[first / PIPELINE_BLOCK];
+                match rows {
+                    Ok(rows) => {
+                        *lock(slot) = Some(rows);
+                        ready.notify();
+                    }
+                    Err(panic) => {
+                        *lock(slot) = Some(Err(lost()));
+                        ready.notify();
+                        std::panic::resume_unwind(panic);
+                    }
                 }
             });
         };
@@ -68,29 +106,120 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
             block.2.extend_from_slice(rates);
             if block.1.len() == PIPELINE_BLOCK * n {
                 send(std::mem::replace(&mut block, fresh()));
+                sent += 1;
+                rows.hand_on(sampled, ready, sent, BLOCKS_AHEAD, emit);
             }
         });
         if done.is_ok() {
-            send(block);
+            if !block.1.is_empty() {
+                send(block);
+                sent += 1;
+            }
+            rows.hand_on(sampled, ready, sent, 0, emit);
         }
         done
     });
     integrated?;
-    let mut rows = Vec::with_capacity(times.len());
-    for slot in sampled {
-        match slot.into_inner().ok().flatten() {
-            Some(block) => rows.extend(block?),
-            None => {
-                return Err(crate::Error::Failed {
-                    status: "numerical_error".into(),
-                    message: "a block of samples was lost".into(),
-                });
+    if let Some(e) = rows.error {
+        return Err(e);
+    }
+    if rows.next != blocks {
+        return Err(lost());
+    }
+    capture_check(problem, &rows.last_ee)
+}
+
+fn lost() -> crate::Error {
+    crate::Error::Failed {
+        status: "numerical_error".into(),
+        message: "a block of samples was lost".into(),
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+/// Blocks in flight at most in [`plan_law_into`] (sent for sampling, not yet handed on).
+pub const BLOCKS_AHEAD: usize = 32;
+
+/// Tells the integrating thread that a block was sampled.
+#[derive(Default)]
+struct Ready(Mutex<()>, Condvar);
+
+impl Ready {
+    fn notify(&self) {
+        drop(lock(&self.0));
+        self.1.notify_all();
+    }
+
+    /// Returns once `slot` is filled, or soon after; runs pending work of the pool meanwhile
+    /// (the block may be waiting in this thread's own queue).
+    fn wait(&self, slot: &SampledBlock) {
+        if let Some(rayon::Yield::Executed) = rayon::yield_now() {
+            return;
+        }
+        let guard = lock(&self.0);
+        if lock(slot).is_none() {
+            let _ = self.1.wait_timeout(guard, std::time::Duration::from_millis(5));
+        }
+    }
+}
+
+/// The rows handed on so far: the next block due, the running actuator energy, the last row's
+/// end-effectors (for the capture check) and the first error.
+#[derive(Default)]
+struct InOrder {
+    next: usize,
+    energy: f64,
+    prev_abs_power: Option<(f64, f64)>,
+    last_ee: Vec<[f64; 6]>,
+    error: Option<crate::Error>,
+}
+
+impl InOrder {
+    /// Hands on the sampled blocks due, in order, until the next one is not done yet and no
+    /// more than `ahead` of the `sent` blocks are in flight (`ahead` = 0: all of them).
+    fn hand_on(
+        &mut self,
+        sampled: &[SampledBlock],
+        ready: &Ready,
+        sent: usize,
+        ahead: usize,
+        emit: &mut (dyn FnMut(Sample) -> Result<()> + Send),
+    ) {
+        while self.next < sent {
+            let slot = &sampled[self.next];
+            let Some(block) = lock(slot).take() else {
+                if sent - self.next > ahead {
+                    ready.wait(slot);
+                    continue;
+                }
+                break;
+            };
+            self.next += 1;
+            match block {
+                Err(e) => {
+                    self.error.get_or_insert(e);
+                }
+                Ok(rows) if self.error.is_none() => {
+                    for (mut sample, abs_power) in rows {
+                        if let Some((tp, pp)) = self.prev_abs_power {
+                            self.energy += 0.5 * (sample.t - tp) * (pp + abs_power);
+                        }
+                        self.prev_abs_power = Some((sample.t, abs_power));
+                        sample.energy = self.energy;
+                        self.last_ee.clone_from(&sample.ee);
+                        if let Err(e) = emit(sample) {
+                            self.error = Some(e);
+                            break;
+                        }
+                    }
+                }
+                Ok(_) => {}
             }
         }
     }
-    let trajectory = accumulate_energy(problem, rows);
-    check_capture(problem, &trajectory)?;
-    Ok(trajectory)
 }
 
 /// Output times per block of the pipelined sampling in [`plan_law`].
@@ -109,9 +238,13 @@ pub const CAPTURE_VELOCITY_TOLERANCE: f64 = 1e-6;
 /// [`CAPTURE_TOLERANCE`], or their capture velocities by more than
 /// [`CAPTURE_VELOCITY_TOLERANCE`] (status `numerical_error`).
 pub fn check_capture(problem: &Problem, trajectory: &Trajectory) -> Result<()> {
-    let Some(last) = trajectory.samples.last() else { return Ok(()) };
+    trajectory.samples.last().map_or(Ok(()), |last| capture_check(problem, &last.ee))
+}
+
+/// [`check_capture`] of the end-effectors `last_ee` at T (none: nothing to check).
+fn capture_check(problem: &Problem, last_ee: &[[f64; 6]]) -> Result<()> {
     let target = &problem.scenario.target;
-    for (k, (ee, v)) in last.ee.iter().zip(&target.capture_velocity).enumerate() {
+    for (k, (ee, v)) in last_ee.iter().zip(&target.capture_velocity).enumerate() {
         let err = (ee[3] - v[0]).abs().max((ee[4] - v[1]).abs());
         if !(err <= CAPTURE_VELOCITY_TOLERANCE) {
             return Err(crate::Error::Failed {
@@ -124,7 +257,7 @@ pub fn check_capture(problem: &Problem, trajectory: &Trajectory) -> Result<()> {
             });
         }
     }
-    for (k, (ee, g)) in last.ee.iter().zip(&target.grapple).enumerate() {
+    for (k, (ee, g)) in last_ee.iter().zip(&target.grapple).enumerate() {
         let err = (ee[0] - g[0]).abs().max((ee[1] - g[1]).abs());
         if !(err <= CAPTURE_TOLERANCE) {
             return Err(crate::Error::Failed {

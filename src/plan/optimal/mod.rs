@@ -32,19 +32,23 @@ pub mod spline;
 pub mod sqp;
 pub mod transcription;
 
+use std::any::Any;
+use std::sync::Arc;
 use std::time::Instant;
 
 use num_dual::Dual64;
 
 use super::local::LocalMin;
-use super::metrics::{self, Objective};
+use super::metrics::{self, Figures, Objective};
 use super::nominal::Constant;
-use super::{Iteration, Message, PlanOptions, PlanOutput, Planner, PlannerKind, SolveSetup};
+use super::{
+    Iteration, Message, PlanOptions, PlanOutput, Planner, PlannerKind, SolveSetup, Written,
+};
 use crate::error::{Error, Result};
 use crate::reactionless::{
-    Control, NullReference, Problem, Stepping, ZetaLaw, integrate_times, partition_error, plan_law,
+    Control, NullReference, Problem, Stepping, ZetaLaw, integrate_times, partition_error,
 };
-use crate::trajectory::{Status, Trajectory};
+use crate::trajectory::{Collect, SinkFactory, Status, Trajectory};
 use nlp::Nlp;
 use spline::{Spline, SplineLaw};
 use sqp::{IterInfo, Kkt, Phase, SqpSettings, SqpStatus, SqpTimings};
@@ -76,16 +80,19 @@ impl OptimalSolution {
         res: sqp::SqpResult,
         tr: &Transcription,
         spline: Spline,
-        trajectory: Trajectory,
+        written: Written,
         objective: f64,
         iterations: usize,
         timings: SolveTimings,
     ) -> OptimalSolution {
+        let (trajectory, rows, figures) = written.into_parts(tr.problem);
         OptimalSolution {
             status: res.status,
             reason: res.reason,
             spline,
             trajectory,
+            rows,
+            figures,
             objective,
             collocation_objective: res.values.f,
             iterations,
@@ -99,15 +106,19 @@ impl OptimalSolution {
 }
 
 /// Everything one optimal solve produced.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct OptimalSolution {
     pub status: SqpStatus,
     /// why the solve did not converge
     pub reason: Option<String>,
     pub spline: Spline,
     /// the written plan (re-integrated and sampled; a solve whose plan cannot be integrated
-    /// returns an error instead)
+    /// returns an error instead), when its sink collected the rows ([`Collect`])
     pub trajectory: Trajectory,
+    /// the sink of the written plan's rows when it was not [`Collect`]'s
+    pub rows: Option<Box<dyn Any + Send>>,
+    /// the written plan's figures and checks
+    pub figures: Figures,
     /// J of the written plan: trapezoid ∫KE + w ∫‖ζ̈‖²
     pub objective: f64,
     /// J of the collocation solution (LGR quadrature)
@@ -192,11 +203,20 @@ fn law_spline<L: ZetaLaw>(
 
 /// The written plan of a spline control: re-integrated, sampled, and its J.
 pub fn written_plan(problem: &Problem, spline: &Spline) -> Result<(Trajectory, f64)> {
-    let law = SplineLaw(spline);
-    let traj = plan_law(problem, &law)?;
-    let j = metrics::trapezoid(&traj, |s| s.ke)
+    let (written, j) = written_into(problem, spline, &Collect)?;
+    Ok((written.into_parts(problem).0, j))
+}
+
+/// [`written_plan`] with its rows into a sink of `sinks`.
+pub fn written_into(
+    problem: &Problem,
+    spline: &Spline,
+    sinks: &dyn SinkFactory,
+) -> Result<WrittenPlan> {
+    let written = Written::plan(problem, &SplineLaw(spline), sinks)?;
+    let j = written.figures.ke_integral()
         + problem.scenario.optimal.smoothing * spline.slope_energy();
-    Ok((traj, j))
+    Ok((written, j))
 }
 
 /// Continuation on the joint limits starts when the start point (the initial guess, or the
@@ -243,38 +263,41 @@ fn point_thetas<'x>(tr: &Transcription, x: &'x [f64]) -> impl Iterator<Item = &'
     x[..tr.intervals * tr.d * tr.n].chunks(tr.n.max(1))
 }
 
-/// How far the written plan exceeds the joint-angle and joint-rate bounds (0 when within).
-fn excess(problem: &Problem, traj: &Trajectory) -> (f64, f64) {
-    let (angle, _, _) = angle_excess(problem, traj.samples.iter().map(|s| s.q.as_slice()));
-    let mut rate = 0.0f64;
-    if let Some(l) = problem.scenario.optimal.joint_rate_limit {
-        for v in traj.samples.iter().flat_map(|s| &s.dq) {
-            rate = rate.max(v.abs() - l);
-        }
-    }
-    (angle, rate)
+/// The written plan of an iterate prepared ahead (beside the SQP's linearization of a likely
+/// solution), kept for that iterate only. The rows go to sinks of its factory ([`Collect`] by
+/// default).
+pub struct PreparedPlan {
+    plan: Option<(Vec<f64>, Result<WrittenPlan>)>,
+    sinks: Arc<dyn SinkFactory>,
 }
 
-/// The written plan of an iterate prepared ahead (beside the SQP's linearization of a likely
-/// solution), kept for that iterate only.
-#[derive(Default)]
-pub struct PreparedPlan(Option<(Vec<f64>, Result<WrittenPlan>)>);
+impl Default for PreparedPlan {
+    fn default() -> PreparedPlan {
+        PreparedPlan::new(Arc::new(Collect))
+    }
+}
 
 /// A written plan and its J.
-pub type WrittenPlan = (Trajectory, f64);
+pub type WrittenPlan = (Written, f64);
 
 impl PreparedPlan {
-    /// Writes the plan of x ([`written_plan`] of its spline) in place of any other.
+    /// Nothing prepared; the plans' rows will go to sinks of `sinks`.
+    pub fn new(sinks: Arc<dyn SinkFactory>) -> PreparedPlan {
+        PreparedPlan { plan: None, sinks }
+    }
+
+    /// Writes the plan of x ([`written_into`] of its spline) in place of any other.
     pub fn prepare(&mut self, tr: &Transcription, x: &[f64]) {
-        self.0 = Some((x.to_vec(), written_plan(tr.problem, &tr.spline(x))));
+        self.plan = None;
+        self.plan = Some((x.to_vec(), written_into(tr.problem, &tr.spline(x), &*self.sinks)));
     }
 
     /// The written plan of x and its J: the prepared one when it was prepared for x, else
     /// computed now. Nothing stays prepared.
     pub fn take(&mut self, tr: &Transcription, x: &[f64]) -> Result<WrittenPlan> {
-        match self.0.take().filter(|(at, _)| at == x) {
+        match self.plan.take().filter(|(at, _)| at == x) {
             Some((_, plan)) => plan,
-            None => written_plan(tr.problem, &tr.spline(x)),
+            None => written_into(tr.problem, &tr.spline(x), &*self.sinks),
         }
     }
 }
@@ -302,7 +325,7 @@ impl<F: FnMut(&IterInfo)> Runner<F> {
         let prepared = self.prepared.take_if(|p| p.matches(tr.structure()));
         let mut ws = tr.workspace();
         let written = &mut self.written;
-        *written = PreparedPlan::default();
+        written.plan = None;
         // a new iterate that is feasible to tolerance is likely the solution: its written plan
         // is prepared beside the linearization that decides; a wasted preparation costs only
         // the core the linearization leaves idle
@@ -420,8 +443,20 @@ pub fn solve(
     degree: usize,
     report: impl FnMut(&IterInfo) + Send,
 ) -> Result<OptimalSolution> {
+    solve_into(problem, intervals, degree, report, Arc::new(Collect))
+}
+
+/// [`solve`] with the written plans' rows into sinks of `sinks` (one per plan written; the
+/// solution keeps the last).
+pub fn solve_into(
+    problem: &Problem,
+    intervals: usize,
+    degree: usize,
+    report: impl FnMut(&IterInfo) + Send,
+    sinks: Arc<dyn SinkFactory>,
+) -> Result<OptimalSolution> {
     let problem = &with_control(problem);
-    rayon::scope(|_| solve_here(problem, intervals, degree, report))
+    rayon::scope(|_| solve_here(problem, intervals, degree, report, sinks))
 }
 
 /// Intervals of the grid on which the reference null-space basis is taken.
@@ -456,6 +491,7 @@ fn solve_here(
     intervals: usize,
     degree: usize,
     report: impl FnMut(&IterInfo),
+    sinks: Arc<dyn SinkFactory>,
 ) -> Result<OptimalSolution> {
     let opt = &problem.scenario.optimal;
     let settings =
@@ -468,7 +504,7 @@ fn solve_here(
         timings: SolveTimings::default(),
         iterations: 0,
         prepared: None,
-        written: PreparedPlan::default(),
+        written: PreparedPlan::new(sinks),
     };
     let clock = Instant::now();
     let tr = Transcription::new(problem, intervals, degree, Margins::default());
@@ -495,15 +531,16 @@ fn solve_here(
         let res = runner.run(&free, x.clone(), None, settings);
         if res.status == SqpStatus::Converged {
             let spline = free.spline(&res.x);
-            if let Ok((trajectory, objective)) = written_plan(problem, &spline) {
-                let (_, rate) = excess(problem, &trajectory);
-                if metrics::bound_violation(problem, &trajectory).is_none() {
+            if let Ok((written, objective)) = written_into(problem, &spline, &*runner.written.sinks)
+            {
+                let (_, rate) = written.figures.excess();
+                if written.figures.bound_violation().is_none() {
                     let iterations = runner.iterations;
                     return Ok(OptimalSolution::new(
                         res,
                         &free,
                         spline,
-                        trajectory,
+                        written,
                         objective,
                         iterations,
                         runner.timings,
@@ -607,7 +644,7 @@ fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
         let clock = Instant::now();
         let written = runner.written.take(&tr, &x);
         runner.timings.output += clock.elapsed().as_secs_f64();
-        let (trajectory, objective) = match written {
+        let (written, objective) = match written {
             Ok(p) => p,
             Err(e) if res.status != SqpStatus::Converged => {
                 return Err(Error::Failed {
@@ -620,7 +657,7 @@ fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
             }
             Err(e) => return Err(e),
         };
-        let (angle, rate) = excess(problem, &trajectory);
+        let (angle, rate) = written.figures.excess();
         let tight = |b: f64| b > metrics::bound_slack(0.0);
         if res.status == SqpStatus::Converged
             && round < REFINEMENTS
@@ -642,7 +679,7 @@ fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
             res,
             &tr,
             spline,
-            trajectory,
+            written,
             objective,
             iterations,
             runner.timings,
@@ -689,22 +726,23 @@ impl Planner for Optimal {
         let (intervals, degree, tolerance) = (opt.intervals, opt.degree, opt.tolerance);
         observer.solve_started(kind, &SolveSetup { intervals, degree, tolerance });
         let report = |info: &IterInfo| observer.iteration(kind, &iteration(info));
-        let sol = solve(problem, opt.intervals, opt.degree, report)?;
+        let sinks = options.sinks.clone();
+        let sol = solve_into(problem, opt.intervals, opt.degree, report, sinks)?;
         let status = Status::from(sol.status);
         if let Some(reason) = &sol.reason {
             observer.message(kind, &Message::Unconverged { status, reason });
         }
         let seconds = start.elapsed().as_secs_f64();
         let extra = opt.smoothing * sol.spline.slope_energy();
-        let summary = metrics::summarize(
+        let summary = sol.figures.summary(
             problem,
             kind,
             status,
-            &sol.trajectory,
             Objective::Plus(extra),
             sol.iterations,
             seconds,
         );
-        Ok(PlanOutput { trajectory: sol.trajectory, summary })
+        let OptimalSolution { trajectory, rows, figures, .. } = sol;
+        Ok(PlanOutput { trajectory, rows, figures, summary })
     }
 }
