@@ -521,10 +521,12 @@ fn a_prepared_written_plan_serves_only_the_iterate_it_was_prepared_for() {
     // prepared for x1, asked for x2: written afresh for x2
     prepared.prepare(&tr, &x1);
     let (p, j) = prepared.take(&tr, &x2).unwrap();
+    let p = p.into_parts(&problem).0;
     assert_eq!((j, p.samples.len()), (j2, plan2.samples.len()));
     // prepared for x1, asked for x1: the same plan, bit for bit
     prepared.prepare(&tr, &x1);
     let (p, j) = prepared.take(&tr, &x1).unwrap();
+    let p = p.into_parts(&problem).0;
     assert_eq!(j, j1);
     assert!(
         p.samples

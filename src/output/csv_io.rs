@@ -50,11 +50,79 @@ pub fn format_f64(x: f64) -> String {
 /// Appends the text of [`format_f64`] of a finite `x` to `out`, through `digits` (reused from
 /// call to call: no allocation). ryu's shortest round-trip digits are those of Rust's `Display`
 /// and its notation switches at the same bounds (plain decimal for 1e-5 ≤ |x| < 1e16, `1.5e-13`
-/// outside); only an integral value differs, `1.0` where `Display` writes `1`, so a trailing
-/// `.0` is dropped.
+/// outside); an integral value differs, `1.0` where `Display` writes `1`, so a trailing `.0` is
+/// dropped. The two differ also when x lies exactly halfway between the two closest candidates
+/// (ryu rounds to even, `Display` up): such an x, which has a short exact decimal expansion and
+/// never arises in a plan's figures but at |x| ≳ 1e15, is written by `Display` itself.
 pub fn push_f64(out: &mut Vec<u8>, digits: &mut ryu::Buffer, x: f64) {
     let text = digits.format_finite(x).as_bytes();
+    if halfway(x, significant_digits(text)) {
+        use std::io::Write;
+        let a = x.abs();
+        // writing to a Vec cannot fail
+        let _ = if (1e-5..1e16).contains(&a) { write!(out, "{x}") } else { write!(out, "{x:e}") };
+        return;
+    }
     out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
+}
+
+/// The number of significant digits of a decimal text (`-0.00120`, `1.5e-13`, `1230.0`).
+fn significant_digits(text: &[u8]) -> usize {
+    let mantissa = text.split(|&b| b == b'e').next().unwrap_or_default();
+    let mut digits = mantissa.iter().filter(|b| b.is_ascii_digit());
+    let mut n = 0;
+    let mut zeros = 0;
+    for &b in digits.by_ref().skip_while(|&&b| b == b'0') {
+        if b == b'0' {
+            zeros += 1;
+        } else {
+            n += zeros + 1;
+            zeros = 0;
+        }
+    }
+    n
+}
+
+/// Whether the exact value of x has n + 1 significant digits, the last a 5: x then lies exactly
+/// halfway between two decimals of n digits.
+fn halfway(x: f64, n: usize) -> bool {
+    let bits = x.to_bits();
+    let (biased, fraction) = ((bits >> 52) & 0x7ff, bits & ((1 << 52) - 1));
+    if biased == 0 && fraction == 0 {
+        return false;
+    }
+    // x = ±m·2^e with m odd
+    let (m, e) = match biased {
+        0 => (fraction, -1074),
+        _ => (fraction | (1 << 52), biased as i64 - 1075),
+    };
+    let (m, e) = (m >> m.trailing_zeros(), e + i64::from(m.trailing_zeros()));
+    // the exact decimal significand: m·2^e for e ≥ 0, m·5^-e (x·10^-e) otherwise; beyond 10^18
+    // it has more digits than any n + 1 (n ≤ 17)
+    let exact = if e >= 0 {
+        let Some(s) = u32::try_from(e).ok().and_then(|e| u128::from(m).checked_shl(e)) else {
+            return true; // |x| ≥ 2^75: leave the spelling to Display
+        };
+        if s >> e != u128::from(m) {
+            return true;
+        }
+        let mut s = s;
+        while s % 10 == 0 {
+            s /= 10;
+        }
+        s
+    } else {
+        let Some(s) = u32::try_from(-e)
+            .ok()
+            .filter(|&j| j < 26)
+            .and_then(|j| 5u128.checked_pow(j))
+            .and_then(|p| p.checked_mul(u128::from(m)))
+        else {
+            return false;
+        };
+        s
+    };
+    exact % 10 == 5 && exact >= 10u128.pow(n as u32) && exact < 10u128.pow(n as u32 + 1)
 }
 
 fn numerical(message: String) -> Error {
