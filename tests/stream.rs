@@ -32,6 +32,9 @@ fn display_spelling(x: f64) -> String {
 
 #[test]
 fn numbers_are_spelled_as_display_spells_them_and_read_back_exactly() {
+    // exactly halfway between two 17-digit decimals (…412.2 and …412.3): ryu rounds to even,
+    // Display up
+    let tie = 1147037793880412.0 + 0.25;
     let mut cases = vec![
         0.0,
         -0.0,
@@ -52,10 +55,9 @@ fn numbers_are_spelled_as_display_spells_them_and_read_back_exactly() {
         f64::EPSILON,
         2.0f64.powi(53),
         30.0,
-        // exactly halfway between two 17-digit decimals: ryu rounds to even, Display up
-        -1147037793880412.25,
-        1147037793880412.25,
-        4503599627370497.5,
+        tie,
+        -tie,
+        2.0f64.powi(51) + 0.75,
         2.0f64.powi(60) + 2.0f64.powi(8),
     ];
     // the neighbours of the notation's bounds
@@ -93,8 +95,8 @@ fn numbers_are_spelled_as_display_spells_them_and_read_back_exactly() {
     assert_eq!(format_f64(f64::NAN), "NaN");
     assert_eq!(format_f64(f64::NEG_INFINITY), "-inf");
     assert_eq!([format_f64(1.0), format_f64(-0.0), format_f64(1e-7)], ["1", "-0", "1e-7"]);
-    assert_eq!(format_f64(-1147037793880412.25), "-1147037793880412.3");
-    assert_eq!(ryu::Buffer::new().format(-1147037793880412.25), "-1147037793880412.2");
+    assert_eq!(format_f64(-tie), "-1147037793880412.3");
+    assert_eq!(ryu::Buffer::new().format(-tie), "-1147037793880412.2");
 }
 
 /// `planner` on `sc` with its rows going where `options` says.
@@ -145,7 +147,11 @@ fn a_streamed_plan_is_the_collected_plan_byte_for_byte() {
         batch.add_staged(file.finish().unwrap());
         batch.commit().unwrap();
         assert_eq!(std::fs::read(&path).unwrap(), bytes, "{kind}");
-        assert_eq!(common::files_under(dir.path()), [path.clone()], "{kind}: no temporaries");
+        assert_eq!(
+            common::files_under(dir.path()),
+            std::slice::from_ref(&path),
+            "{kind}: no temporaries"
+        );
         assert_eq!(read_trajectory(&path).unwrap(), collected.trajectory, "{kind}");
 
         // rows dropped as they pass: the same summary

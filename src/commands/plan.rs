@@ -16,8 +16,8 @@ use crate::config::{PlanConfig, PlannerChoice, Verbosity};
 use crate::error::{Error, Result};
 use crate::output::atomic::{Batch, Staged};
 use crate::output::csv_io::{self, TrajectoryFile, TrajectoryFiles};
-use crate::plan::{PlanOptions, PlanOutput, PlannerKind};
 pub use crate::plan::run::{Run, run_planner};
+use crate::plan::{PlanOptions, PlanOutput, PlannerKind};
 use crate::scenario::{self, Scenario};
 use crate::trajectory::Summary;
 

@@ -46,8 +46,8 @@ use crate::error::{Error, Result};
 use crate::output::journal::Appender;
 use crate::output::{atomic, csv_io, journal as journal_file};
 use crate::plan::{PlanOptions, PlannerKind};
-use crate::trajectory::Discard;
 use crate::sweep::{self, Identity, Journal, Row, Shard, Sweep, Task, journal};
+use crate::trajectory::Discard;
 
 /// Failed points listed by name in the error message; the rest are counted.
 const LISTED_FAILURES: usize = 10;

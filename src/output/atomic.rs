@@ -74,7 +74,8 @@ pub fn write(path: &Path, bytes: Vec<u8>) -> Result<()> {
 /// Creates the folder of `path` and returns the temporary sibling `.NAME.tmpPID` + `suffix`.
 fn temp_sibling(path: &Path, suffix: &str) -> Result<PathBuf> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        fs::create_dir_all(dir).map_err(|source| Error::Write { path: path.to_path_buf(), source })?;
+        fs::create_dir_all(dir)
+            .map_err(|source| Error::Write { path: path.to_path_buf(), source })?;
     }
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     Ok(path.with_file_name(format!(".{name}.tmp{}{suffix}", std::process::id())))
@@ -124,7 +125,9 @@ impl TempFile {
 
     /// Appends `bytes`.
     pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
-        self.file.write_all(bytes).map_err(|source| Error::Write { path: self.path.clone(), source })
+        self.file
+            .write_all(bytes)
+            .map_err(|source| Error::Write { path: self.path.clone(), source })
     }
 
     /// Flushes and syncs the temporary: complete, it waits for [`Batch::commit`] to rename it.

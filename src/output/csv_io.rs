@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 use crate::output::atomic::{Staged, TempFile};
 use crate::plan::PlannerKind;
 use crate::trajectory::{
-    SampleSink, SinkFactory, Sample, Status, Summary, Trajectory, trajectory_columns,
+    Sample, SampleSink, SinkFactory, Status, Summary, Trajectory, trajectory_columns,
 };
 
 /// A CSV file as text: its header and its data rows, every row as long as the header.
@@ -182,11 +182,7 @@ impl RowFormat {
         let groups: [&[f64]; 7] =
             [std::slice::from_ref(&s.t), &s.q, &s.dq, &s.ddq, &s.tau, &s.zeta, &s.base];
         let tail = [s.ke, s.power, s.energy];
-        let values = groups
-            .into_iter()
-            .flatten()
-            .chain(s.ee.iter().flatten())
-            .chain(&tail);
+        let values = groups.into_iter().flatten().chain(s.ee.iter().flatten()).chain(&tail);
         self.line.clear();
         for (col, &x) in self.columns.iter().zip(values) {
             if !x.is_finite() {

@@ -214,8 +214,8 @@ pub fn written_into(
     sinks: &dyn SinkFactory,
 ) -> Result<WrittenPlan> {
     let written = Written::plan(problem, &SplineLaw(spline), sinks)?;
-    let j = written.figures.ke_integral()
-        + problem.scenario.optimal.smoothing * spline.slope_energy();
+    let j =
+        written.figures.ke_integral() + problem.scenario.optimal.smoothing * spline.slope_energy();
     Ok((written, j))
 }
 
