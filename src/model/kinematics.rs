@@ -51,35 +51,37 @@ impl<D: Scalar> Kinematics<D> {
         debug_assert_eq!(theta.len(), n);
         let zero = D::c(0.0);
         let Kinematics { rho, angle, joint, ee, ee_angle, rho_c } = self;
-        rho.clear();
-        angle.clear();
-        joint.clear();
-        ee.clear();
-        ee_angle.clear();
-        rho.push([zero, zero]);
-        angle.push(phi0);
+        // every entry is written below
+        let a = model.n_arms();
+        rho.resize(n + 1, [zero, zero]);
+        angle.resize(n + 1, zero);
+        joint.resize(n, [zero, zero]);
+        ee.resize(a, [zero, zero]);
+        ee_angle.resize(a, zero);
+        rho[0] = [zero, zero];
+        angle[0] = phi0;
         let (s0, c0) = phi0.sin_cos();
         let m_total = model.total_mass();
         let mut mc = [zero, zero];
         let mut i = 0;
-        for arm in &model.arms {
+        for (k, arm) in model.arms.iter().enumerate() {
             let [mx, my] = arm.mount;
             let mut p = [c0 * mx - s0 * my, s0 * mx + c0 * my];
             let mut phi = phi0 + arm.mount_angle;
             for link in &arm.links {
                 phi += theta[i];
                 let (s, c) = phi.sin_cos();
-                joint.push(p);
+                joint[i] = p;
                 let r = [p[0] + c * link.com, p[1] + s * link.com];
                 mc[0] += r[0] * link.mass;
                 mc[1] += r[1] * link.mass;
-                rho.push(r);
-                angle.push(phi);
+                rho[i + 1] = r;
+                angle[i + 1] = phi;
                 p = [p[0] + c * link.length, p[1] + s * link.length];
                 i += 1;
             }
-            ee.push(p);
-            ee_angle.push(phi);
+            ee[k] = p;
+            ee_angle[k] = phi;
         }
         *rho_c = [mc[0] / m_total, mc[1] / m_total];
     }
