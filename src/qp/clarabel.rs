@@ -1,5 +1,5 @@
 //! Everything that calls clarabel: one-off QPs, a reusable interior-point solver whose data is
-//! updated in place, and clarabel's QDLDL factorization for the direct KKT path of [`super::kkt`].
+//! updated in place, and QDLDL's ordering for the direct KKT path of [`super::kkt`].
 //!
 //! clarabel reads the upper triangle of P only; its duals follow the convention
 //! Px + q + Aᵀz = 0 over the stacked rows [A_eq; A_in] with the zero cone on the equality rows
@@ -160,35 +160,15 @@ impl Reusable {
     }
 }
 
-/// clarabel's QDLDL factorization of a quasi-definite matrix given by its upper triangle.
-pub(super) struct Ldl(QDLDLFactorisation<f64>);
-
-impl Ldl {
-    /// The ordering, symbolic and numeric factorization of the (n + m)² matrix with the compressed
-    /// upper triangle (`pattern`, `nz`), expecting n positive pivots, then m negative ones.
-    pub(super) fn new(pattern: &Pattern, nz: &[f64], n: usize, m: usize) -> Option<Ldl> {
-        let signs: Vec<i8> = (0..n + m).map(|i| if i < n { 1 } else { -1 }).collect();
-        let settings = QDLDLSettingsBuilder::default().Dsigns(signs).build().ok();
-        let (colptr, rowval) = (pattern.colptr.clone(), pattern.rowval.clone());
-        let csc = CscMatrix::new(n + m, n + m, colptr, rowval, nz.to_vec());
-        QDLDLFactorisation::new(&csc, settings).ok().map(Ldl)
-    }
-
-    /// Refactors with new values at the nonzeros `index` (the same pattern and ordering).
-    pub(super) fn refactor(&mut self, index: &[usize], nz: &[f64]) -> bool {
-        self.0.update_values(index, nz);
-        self.0.refactor().is_ok()
-    }
-
-    /// How many pivots QDLDL had to replace by ±δ (a wrong sign, or a vanishing one).
-    pub(super) fn regularized(&self) -> usize {
-        self.0.regularize_count()
-    }
-
-    /// x ← K⁻¹x with the present factor.
-    pub(super) fn solve(&mut self, x: &mut [f64]) {
-        self.0.solve(x);
-    }
+/// QDLDL's fill-reducing ordering (AMD) of the square matrix with the compressed upper
+/// triangle `pattern`: `perm[k]` is the original index of row k of the permuted matrix. It
+/// depends on the pattern alone (the values are not read).
+pub(super) fn amd_ordering(pattern: &Pattern) -> Option<Vec<usize>> {
+    let settings = QDLDLSettingsBuilder::default().logical(true).build().ok();
+    let (colptr, rowval) = (pattern.colptr.clone(), pattern.rowval.clone());
+    let ones = vec![1.0; rowval.len()];
+    let csc = CscMatrix::new(pattern.rows, pattern.cols, colptr, rowval, ones);
+    QDLDLFactorisation::new(&csc, settings).ok().map(|f| f.perm)
 }
 
 fn map_status(s: SolverStatus) -> QpStatus {

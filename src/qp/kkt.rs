@@ -5,9 +5,12 @@
 //! system, and a factorization is reused while P and A keep their values (an SQP's second-order
 //! correction changes only q and b). A pivot of the wrong sign means P is not positive definite
 //! on the null space of A (the QP is not convex): status `NumericalError`, as clarabel reports it.
+//! The factorization is [`Ldl`]'s: QDLDL's ordering and arithmetic, with the work that depends
+//! on the pattern alone done once per structure.
 
-use super::clarabel::Ldl;
+use super::clarabel::amd_ordering;
 use super::csc::Pattern;
+use super::ldl::Ldl;
 use super::{QpStatus, QpStructure};
 
 /// δ of the quasi-definite KKT matrix [P + δI, Aᵀ; A, −δI] (iterative refinement removes its
@@ -20,6 +23,7 @@ pub(super) struct KktSystem {
     /// upper triangle of the (n + m)² KKT matrix, listed as P's entries, then Aᵀ's, then the
     /// whole diagonal (the ±δ)
     pattern: Pattern,
+    /// the symbolic factorization (once per structure) with the last numeric factor
     factor: Option<Ldl>,
     /// whether `nz` holds the values of a successful factorization
     pub(super) factored: bool,
@@ -31,11 +35,18 @@ pub(super) struct KktSystem {
     /// unregularized one (for refinement)
     nz: Vec<f64>,
     k_nz: Vec<f64>,
-    /// 0, 1, …, nnz − 1: every compressed value is updated at a refactorization
-    all: Vec<usize>,
-    /// per listed P entry: whether it is on the diagonal; the number of listed A entries
-    p_diagonal: Vec<bool>,
-    a_len: usize,
+    /// work vectors of the solve's refinement
+    work: Refinement,
+}
+
+/// The vectors of one solve's iterative refinement, kept between solves.
+#[derive(Default)]
+struct Refinement {
+    rhs: Vec<f64>,
+    kx: Vec<f64>,
+    r: Vec<f64>,
+    r_new: Vec<f64>,
+    trial: Vec<f64>,
 }
 
 impl KktSystem {
@@ -48,8 +59,6 @@ impl KktSystem {
         rows.extend(0..n + m);
         cols.extend(0..n + m);
         let pattern = Pattern::new(n + m, n + m, &rows, &cols);
-        let all = (0..pattern.nnz()).collect();
-        let p_diagonal = s.p_rows.iter().zip(&s.p_cols).map(|(r, c)| r == c).collect();
         KktSystem {
             pattern,
             factor: None,
@@ -58,20 +67,16 @@ impl KktSystem {
             diagonal: vec![],
             nz: vec![],
             k_nz: vec![],
-            all,
-            p_diagonal,
-            a_len: s.eq_rows.len(),
+            work: Refinement::default(),
         }
     }
 
-    /// The ordering and symbolic factorization, done on [P = I, A = 0] (quasi-definite whatever
-    /// the pattern), so that the first solve only refactors. Leaves nothing to reuse.
-    pub(super) fn prepare(&mut self, n: usize, m: usize) {
-        let p: Vec<f64> = self.p_diagonal.iter().map(|&d| if d { 1.0 } else { 0.0 }).collect();
-        let a = vec![0.0; self.a_len];
-        self.factor(n, m, &p, &a);
-        // a factor of [P = I, A = 0] is no QP's
-        self.factored = false;
+    /// The ordering and symbolic factorization, so that the first solve only factors
+    /// numerically. Leaves nothing to reuse.
+    pub(super) fn prepare(&mut self, n: usize) {
+        if self.factor.is_none() {
+            self.factor = amd_ordering(&self.pattern).and_then(|p| Ldl::new(&self.pattern, p, n));
+        }
     }
 
     /// Factors the KKT matrix for (P, A) unless it already is; false when the factorization
@@ -95,18 +100,8 @@ impl KktSystem {
             self.k_nz[slot] -= delta(i);
         }
         self.factored = false;
-        let ok = match self.factor.as_mut() {
-            Some(f) => f.refactor(&self.all, &self.nz),
-            None => match Ldl::new(&self.pattern, &self.nz, n, m) {
-                Some(f) => {
-                    self.factor = Some(f);
-                    true
-                }
-                None => false,
-            },
-        };
-        // QDLDL replaces a pivot of the wrong sign (or a vanishing one) by ±δ and counts it
-        let ok = ok && self.factor.as_ref().is_some_and(|f| f.regularized() == 0);
+        self.prepare(n);
+        let ok = self.factor.as_mut().is_some_and(|f| f.factor(&self.nz));
         if ok {
             self.factored = true;
         }
@@ -121,7 +116,9 @@ impl KktSystem {
         b: &[f64],
     ) -> Option<(Vec<f64>, Vec<f64>, QpStatus)> {
         let factor = self.factor.as_mut()?;
-        let rhs: Vec<f64> = q.iter().map(|v| -v).chain(b.iter().copied()).collect();
+        let Refinement { rhs, kx, r, r_new, trial } = &mut self.work;
+        rhs.clear();
+        rhs.extend(q.iter().map(|v| -v).chain(b.iter().copied()));
         let scale = 1.0 + rhs.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let mut x = rhs.clone();
         factor.solve(&mut x);
@@ -129,33 +126,29 @@ impl KktSystem {
         // (1e-12 + 1e-13‖rhs‖∞, clarabel's tolerances) or stops shrinking (halving at least)
         let tol = 1e-12 + 1e-13 * scale;
         let (pattern, k_nz) = (&self.pattern, &self.k_nz);
-        let mut kx = Vec::with_capacity(rhs.len());
         // r = rhs − K x in place of r, and its ∞-norm
         let mut residual = |x: &[f64], r: &mut Vec<f64>| -> f64 {
-            pattern.sym_mul_into(k_nz, x, &mut kx);
+            pattern.sym_mul_into(k_nz, x, kx);
             r.clear();
-            r.extend(rhs.iter().zip(&kx).map(|(a, b)| a - b));
+            r.extend(rhs.iter().zip(kx.iter()).map(|(a, b)| a - b));
             let norm = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if norm.is_finite() { norm } else { f64::INFINITY }
         };
-        let mut r = Vec::with_capacity(rhs.len());
-        let mut r_new = Vec::with_capacity(rhs.len());
-        let mut trial = Vec::with_capacity(rhs.len());
-        let mut res = residual(&x, &mut r);
+        let mut res = residual(&x, r);
         for _ in 0..10 {
             if res <= tol {
                 break;
             }
-            factor.solve(&mut r);
+            factor.solve(r);
             trial.clear();
-            trial.extend(x.iter().zip(&r).map(|(x, d)| x + d));
-            let res_new = residual(&trial, &mut r_new);
+            trial.extend(x.iter().zip(r.iter()).map(|(x, d)| x + d));
+            let res_new = residual(trial, r_new);
             if !(res_new < res) {
                 break;
             }
             let shrank = res_new <= 0.5 * res;
-            std::mem::swap(&mut x, &mut trial);
-            std::mem::swap(&mut r, &mut r_new);
+            std::mem::swap(&mut x, trial);
+            std::mem::swap(r, r_new);
             res = res_new;
             if !shrank {
                 break;

@@ -2,7 +2,7 @@
 //! minimize ½ xᵀPx + qᵀx  subject to  A_eq x = b_eq,  A_in x ≤ b_in.
 //!
 //! * [`clarabel`]: the only code that calls clarabel (one-off solves, the reusable
-//!   interior-point solver, QDLDL);
+//!   interior-point solver, QDLDL's ordering);
 //! * [`kkt`]: the direct KKT path for QP families without inequality rows;
 //! * [`csc`]: compressed-column patterns refilled with values listed in a fixed order.
 //!
@@ -13,12 +13,13 @@
 //!
 //! A family of QPs without inequality rows ([`QpSolver`] on a structure with `m_in = 0`) is one
 //! linear KKT system per QP, which clarabel's interior-point method solves in zero iterations by
-//! factoring it once. [`QpSolver`] then does that factorization itself with clarabel's QDLDL
-//! ([`kkt`]), and reuses it while P and A keep their values.
+//! factoring it once. [`QpSolver`] then does that factorization itself ([`kkt`], [`ldl`]: QDLDL's
+//! algorithm with its pattern work done once), and reuses it while P and A keep their values.
 
 mod clarabel;
 pub mod csc;
 mod kkt;
+mod ldl;
 
 pub use kkt::KKT_DELTA;
 
@@ -145,11 +146,11 @@ impl QpSolver {
     }
 
     /// Does the work that depends only on the structure ahead of the first solve: on the KKT
-    /// path, QDLDL's ordering and symbolic factorization, on [P = I, A = 0] (quasi-definite
-    /// whatever the pattern); the first solve then only refactors. Nothing on the clarabel path.
+    /// path, the ordering and symbolic factorization of the KKT matrix; the first solve then
+    /// only factors numerically. Nothing on the clarabel path.
     pub fn prepare(&mut self) {
         if let Path::Kkt(kkt) = &mut self.path {
-            kkt.prepare(self.n, self.m_eq);
+            kkt.prepare(self.n);
         }
     }
 
