@@ -81,13 +81,17 @@ impl Pattern {
         y.clear();
         y.resize(self.rows, 0.0);
         for j in 0..self.cols {
-            let (xj, mut yj) = (x[j], 0.0);
             let column = self.colptr[j]..self.colptr[j + 1];
-            for (&i, &v) in self.rowval[column.clone()].iter().zip(&nz[column]) {
+            let (rows, vals) = (&self.rowval[column.clone()], &nz[column]);
+            // rows increase within a column: its diagonal, when there, is its last entry
+            let strict = rows.len() - usize::from(rows.last() == Some(&j));
+            let (xj, mut yj) = (x[j], 0.0);
+            for (&i, &v) in rows[..strict].iter().zip(&vals[..strict]) {
                 y[i] += v * xj;
-                if i != j {
-                    yj += v * x[i];
-                }
+                yj += v * x[i];
+            }
+            if let Some(&v) = vals.get(strict) {
+                y[j] += v * xj;
             }
             y[j] += yj;
         }
