@@ -183,3 +183,21 @@ fn map_status(s: SolverStatus) -> QpStatus {
         _ => QpStatus::NumericalError,
     }
 }
+
+/// QDLDL's factorization and solve of the quasi-definite matrix with the compressed upper
+/// triangle (`pattern`, `nz`), n positive pivots then m negative ones: x = K⁻¹b, or None when
+/// QDLDL fails or regularizes a pivot (the reference of `super::ldl`'s tests).
+#[cfg(test)]
+pub(super) fn qdldl_solve(pattern: &Pattern, nz: &[f64], n: usize, b: &[f64]) -> Option<Vec<f64>> {
+    let signs: Vec<i8> = (0..pattern.cols).map(|i| if i < n { 1 } else { -1 }).collect();
+    let settings = QDLDLSettingsBuilder::default().Dsigns(signs).build().ok();
+    let (colptr, rowval) = (pattern.colptr.clone(), pattern.rowval.clone());
+    let csc = CscMatrix::new(pattern.rows, pattern.cols, colptr, rowval, nz.to_vec());
+    let mut f = QDLDLFactorisation::new(&csc, settings).ok()?;
+    if f.regularize_count() > 0 {
+        return None;
+    }
+    let mut x = b.to_vec();
+    f.solve(&mut x);
+    Some(x)
+}

@@ -234,3 +234,69 @@ impl Ldl {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::qp::clarabel::{amd_ordering, qdldl_solve};
+
+    /// A quasi-definite KKT matrix [P + δI, Aᵀ; A, −δI] with the coupling of a chain of
+    /// collocation intervals (P banded, each constraint row on a window of variables), as the
+    /// compressed upper triangle of its pattern and its values.
+    fn chain_kkt(n: usize, m: usize, wrong_sign: bool) -> (Pattern, Vec<f64>) {
+        let (mut r, mut c, mut v) = (Vec::new(), Vec::new(), Vec::new());
+        let mut push = |i: usize, j: usize, x: f64| {
+            r.push(i.min(j));
+            c.push(i.max(j));
+            v.push(x);
+        };
+        for i in 0..n {
+            // the last variable is in no constraint row: its pivot keeps P's sign
+            let d = if wrong_sign && i == n - 1 { -40.0 } else { 4.0 + (i % 3) as f64 };
+            push(i, i, d);
+            for j in i + 1..(i + 4).min(n) {
+                push(i, j, 0.3 * ((i * 7 + j * 3) % 5) as f64 - 0.6);
+            }
+        }
+        for row in 0..m {
+            for j in 0..5 {
+                let col = (row * (n - 5)) / m.max(1) + j;
+                push(col, n + row, 1.0 + 0.25 * ((row + 2 * j) % 4) as f64);
+            }
+            push(n + row, n + row, -1e-9);
+        }
+        let pattern = Pattern::new(n + m, n + m, &r, &c);
+        let nz = pattern.values(&v);
+        (pattern, nz)
+    }
+
+    /// The schedule's factorization and solve are QDLDL's, bit for bit (the same ordering, the
+    /// same operations in the same order), refactored with new values too; a pivot of the wrong
+    /// sign is refused as QDLDL regularizes it.
+    #[test]
+    fn factor_and_solve_are_qdldls_to_the_bit() {
+        let (n, m) = (40, 24);
+        let (pattern, nz) = chain_kkt(n, m, false);
+        let perm = amd_ordering(&pattern).expect("ordering");
+        let mut ldl = Ldl::new(&pattern, perm, n).expect("symbolic");
+        for scale in [1.0, 2.5] {
+            let nz: Vec<f64> = nz.iter().map(|v| v * scale).collect();
+            assert!(ldl.factor(&nz));
+            let b: Vec<f64> = (0..n + m).map(|i| (0.37 * i as f64).sin()).collect();
+            let mut x = b.clone();
+            ldl.solve(&mut x);
+            let reference = qdldl_solve(&pattern, &nz, n, &b).expect("QDLDL");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&x), bits(&reference), "scale {scale}");
+            // and it is a solution: K x = b to round-off
+            let mut kx = Vec::new();
+            pattern.sym_mul_into(&nz, &x, &mut kx);
+            let err = kx.iter().zip(&b).fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
+            assert!(err < 1e-6, "residual {err:e}");
+        }
+        let (bad, bad_nz) = chain_kkt(n, m, true);
+        let mut ldl = Ldl::new(&bad, amd_ordering(&bad).expect("ordering"), n).expect("symbolic");
+        assert!(!ldl.factor(&bad_nz));
+        assert!(qdldl_solve(&bad, &bad_nz, n, &[0.0; 64]).is_none());
+    }
+}
