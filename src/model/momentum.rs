@@ -171,12 +171,6 @@ impl<D: Scalar> Inertia<D> {
     pub fn kinetic_energy(&self, omega0: D, theta_dot: &[D]) -> D {
         self.joint_ke(theta_dot) + omega0 * (self.ib * omega0 * 0.5 + dot(&self.ibm, theta_dot))
     }
-
-    /// H θ̇.
-    pub fn h_times(&self, v: &[D]) -> Vec<D> {
-        let n = self.n;
-        (0..n).map(|r| (0..n).fold(D::c(0.0), |acc, c| acc + self.h[r * n + c] * v[c])).collect()
-    }
 }
 
 /// Sets `v` to `len` copies of `value`, keeping its allocation.

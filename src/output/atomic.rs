@@ -71,14 +71,41 @@ pub fn write(path: &Path, bytes: Vec<u8>) -> Result<()> {
     b.commit()
 }
 
-/// Creates the folder of `path` and returns the temporary sibling `.NAME.tmpPID` + `suffix`.
+/// Creates the folder of `path` and returns the temporary sibling `.NAME.tmpPID` + `suffix`,
+/// after removing the temporaries of `path` that runs killed midway left behind.
 fn temp_sibling(path: &Path, suffix: &str) -> Result<PathBuf> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         fs::create_dir_all(dir)
             .map_err(|source| Error::Write { path: path.to_path_buf(), source })?;
     }
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    remove_stale_temporaries(path, &name);
     Ok(path.with_file_name(format!(".{name}.tmp{}{suffix}", std::process::id())))
+}
+
+/// Removes `.NAME.tmpPID` and `.NAME.tmpPID-K` beside `path` whose process no longer runs (a
+/// run stopped by Ctrl-C, SIGKILL or the OOM killer does not reach the code that removes its
+/// temporaries). Where processes cannot be looked up (no `/proc`), nothing is removed.
+fn remove_stale_temporaries(path: &Path, name: &str) {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return;
+    }
+    let dir = match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(d) => d.to_path_buf(),
+        None => PathBuf::from("."),
+    };
+    let Ok(entries) = fs::read_dir(&dir) else { return };
+    let prefix = format!(".{name}.tmp");
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(rest) = file.to_str().and_then(|f| f.strip_prefix(&prefix)) else { continue };
+        let pid = rest.split('-').next().unwrap_or_default();
+        let is_pid = !pid.is_empty() && pid.bytes().all(|b| b.is_ascii_digit());
+        if is_pid && pid != std::process::id().to_string() && !proc.join(pid).exists() {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
 }
 
 fn write_temp(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
@@ -160,5 +187,40 @@ impl Drop for Staged {
         if !self.tmp.as_os_str().is_empty() {
             let _ = fs::remove_file(&self.tmp);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_killed_runs_temporaries_are_removed_and_a_live_ones_kept() {
+        let dir = std::env::temp_dir().join(format!("rpl-stale-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("trajectory.csv");
+        // no process has a PID this large (Linux's pid_max is at most 2^22)
+        let dead =
+            [dir.join(".trajectory.csv.tmp999999999-3"), dir.join(".trajectory.csv.tmp999999999")];
+        let live = dir.join(".trajectory.csv.tmp1-0"); // init runs while the test does
+        let other = dir.join(".summary.csv.tmp999999999");
+        for p in dead.iter().chain([&live, &other]) {
+            fs::write(p, b"partial").unwrap();
+        }
+        let mut file = TempFile::create(&path).unwrap();
+        file.write(b"t\n").unwrap();
+        let mut batch = Batch::new();
+        batch.add_staged(file.finish().unwrap());
+        batch.commit().unwrap();
+        assert_eq!(fs::read(&path).unwrap(), b"t\n");
+        if Path::new("/proc/self").exists() {
+            assert!(dead.iter().all(|p| !p.exists()), "stale temporaries left");
+        }
+        assert!(
+            live.exists() && other.exists(),
+            "a live run's or another file's temporary removed"
+        );
+        fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -52,6 +52,8 @@ struct Refinement {
 impl KktSystem {
     pub(super) fn new(s: &QpStructure) -> KktSystem {
         let (n, m) = (s.n, s.m_eq);
+        // P is given by its upper triangle; the factor and K·x read only that one
+        debug_assert!(s.p_rows.iter().zip(&s.p_cols).all(|(r, c)| r <= c));
         let mut rows = s.p_rows.clone();
         let mut cols = s.p_cols.clone();
         rows.extend_from_slice(&s.eq_cols);

@@ -531,8 +531,13 @@ fn solve_here(
         let res = runner.run(&free, x.clone(), None, settings);
         if res.status == SqpStatus::Converged {
             let spline = free.spline(&res.x);
-            if let Ok((written, objective)) = written_into(problem, &spline, &*runner.written.sinks)
-            {
+            // a plan that cannot be written (a full disk, a folder without permission) stops
+            // here; one that cannot be integrated falls through to the bounded solve
+            let written = match written_into(problem, &spline, &*runner.written.sinks) {
+                Err(e @ Error::Write { .. }) => return Err(e),
+                other => other,
+            };
+            if let Ok((written, objective)) = written {
                 let (_, rate) = written.figures.excess();
                 if written.figures.bound_violation().is_none() {
                     let iterations = runner.iterations;
@@ -646,6 +651,7 @@ fn bounded<'a, 'p, F: FnMut(&IterInfo)>(
         runner.timings.output += clock.elapsed().as_secs_f64();
         let (written, objective) = match written {
             Ok(p) => p,
+            Err(e @ Error::Write { .. }) => return Err(e),
             Err(e) if res.status != SqpStatus::Converged => {
                 return Err(Error::Failed {
                     status: res.status.word().into(),
