@@ -50,6 +50,10 @@ pub enum Error {
     /// e.g. `arms.1.links.2.mass must be > 0`.
     #[error("{key} {message}")]
     Invalid { key: String, message: String },
+    /// A URDF robot description is invalid (`src/scenario/urdf.rs`). Displays as
+    /// `FILE: ELEMENT MESSAGE`, e.g. `arm.urdf: joint 'slider' has type `prismatic`; …`.
+    #[error("{}: {element} {message}", path.display())]
+    Urdf { path: PathBuf, element: String, message: String },
     /// A command-line argument is malformed (e.g. a `--set` without `=`).
     #[error("{0}")]
     Argument(String),
@@ -83,7 +87,11 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            Error::Read { .. } | Error::Syntax { .. } | Error::Invalid { .. } | Error::Argument(_)
+            Error::Read { .. }
+                | Error::Syntax { .. }
+                | Error::Invalid { .. }
+                | Error::Urdf { .. }
+                | Error::Argument(_)
         )
     }
 

@@ -26,6 +26,7 @@
 mod de;
 mod overrides;
 mod raw;
+pub mod urdf;
 mod validate;
 
 use std::path::Path;
