@@ -126,10 +126,10 @@ impl<D: Scalar> Coordinates<D> {
         self.c.is_empty()
     }
 
-    /// Column j of G (n) and of Z (A).
-    fn columns(&self, j: usize) -> (&[D], &[D]) {
-        let (n, a) = (self.b.len(), self.z0.len());
-        (&self.g[j * n..(j + 1) * n], &self.z[j * a..(j + 1) * a])
+    /// Column j of Z (A entries).
+    fn z_column(&self, j: usize) -> &[D] {
+        let a = self.z0.len();
+        &self.z[j * a..(j + 1) * a]
     }
 
     /// M + s e_κe_κᵀ with s = tr(M)/len: regular, and equal to M on the coordinates that move
@@ -313,7 +313,7 @@ impl LocalBounded {
         let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
         if let Some(b) = self.zeta_bound {
             let a = coords.z0.len();
-            for (k, dk) in coords.columns(kappa).1.iter().map(|x| x.val()).enumerate() {
+            for (k, dk) in coords.z_column(kappa).iter().map(|x| x.val()).enumerate() {
                 if dk.abs() > 1e-14 {
                     let zk = coords.z0[k].val()
                         + coords.z[k..]

@@ -453,20 +453,25 @@ impl<D: Scalar> Partition<D> {
 /// WᵀW (d ≤ A, d × d) or WWᵀ (d > A, A × A), row-major, of W (A × d row-major) into `g`;
 /// returns its size min(d, A).
 fn w_gram_into<D: Scalar>(w: &[D], a: usize, d: usize, g: &mut Vec<D>) -> usize {
-    let zero = D::c(0.0);
     let size = d.min(a);
-    refill(g, size * size, zero);
-    if d <= a {
-        for r in 0..d {
-            for c in 0..d {
-                g[r * d + c] = (0..a).fold(zero, |acc, k| acc + w[k * d + r] * w[k * d + c]);
-            }
-        }
-    } else {
-        for r in 0..a {
-            for c in 0..a {
-                g[r * a + c] = dot(&w[r * d..(r + 1) * d], &w[c * d..(c + 1) * d]);
-            }
+    refill(g, size * size, D::c(0.0));
+    gram_of(|k, c| w[k * d + c], a, d, D::c(0.0), g)
+}
+
+/// The Gram matrix of the A × d matrix with entries `w(k, c)` into `g` (row-major): WᵀW when
+/// d ≤ A, WWᵀ otherwise, each entry summed in order from a zero; returns its size min(d, A).
+fn gram_of<T>(w: impl Fn(usize, usize) -> T, a: usize, d: usize, zero: T, g: &mut [T]) -> usize
+where
+    T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
+{
+    let size = d.min(a);
+    for r in 0..size {
+        for c in 0..size {
+            g[r * size + c] = if d <= a {
+                (0..a).fold(zero, |acc, k| acc + w(k, r) * w(k, c))
+            } else {
+                (0..d).fold(zero, |acc, i| acc + w(r, i) * w(c, i))
+            };
         }
     }
     size
@@ -597,18 +602,7 @@ impl<D: Scalar> Partition<D> {
     /// (row-major, at least min(d, A)² long); returns its size min(d, A).
     pub fn hand_gram_into(&self, g: &mut [f64]) -> usize {
         let (a, d) = (self.arms(), self.nullity());
-        let w = |k: usize, c: usize| self.w[k * d + c].val();
-        let size = d.min(a);
-        for r in 0..size {
-            for c in 0..size {
-                g[r * size + c] = if d <= a {
-                    (0..a).fold(0.0, |acc, k| acc + w(k, r) * w(k, c))
-                } else {
-                    (0..d).fold(0.0, |acc, i| acc + w(r, i) * w(c, i))
-                };
-            }
-        }
-        size
+        gram_of(|k, c| self.w[k * d + c].val(), a, d, 0.0, g)
     }
 
     /// Entry (r, c) of J_ωJ_ωᵀ (A × A), real parts.
@@ -639,7 +633,9 @@ impl<D: Scalar> Partition<D> {
 
     /// N's real parts, n × d row-major.
     pub fn null_values(&self) -> Vec<f64> {
-        self.null.iter().map(|x| x.val()).collect()
+        let mut out = Vec::with_capacity(self.null.len());
+        self.null_values_into(&mut out);
+        out
     }
 
     /// [`Partition::null_values`] into `out`, reusing its storage.
