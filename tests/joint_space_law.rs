@@ -7,7 +7,7 @@ mod common;
 use std::path::Path;
 
 use nalgebra::{DMatrix, DVector};
-use rpl::model::{Inertia, Kinematics, Model};
+use rpl::model::{Inertia, Kinematics, Model, RobotModel};
 use rpl::plan::{PlanOptions, PlanOutput, by_name};
 use rpl::reactionless::{Problem, constraint_ratio_below, hand_ratio_below};
 use rpl::scenario::{Override, Scenario, load};
@@ -98,11 +98,11 @@ fn independent_rates(
     zeta: &[f64],
     ke_minimum: bool,
 ) -> DVector<f64> {
-    let model = problem.model;
+    let model = problem.robot.planar().unwrap();
     let n = model.n_joints();
-    let kin = Kinematics::<f64>::new(model, problem.phi0, theta);
+    let kin = Kinematics::<f64>::new(model, problem.attitude.angle(), theta);
     let inertia = Inertia::new(model, &kin);
-    let jv = attitude_fixed_rows(model, problem.phi0, theta);
+    let jv = attitude_fixed_rows(model, problem.attitude.angle(), theta);
     let m = jv.nrows() + 1;
     let mut c = DMatrix::zeros(m, n);
     c.rows_mut(0, m - 1).copy_from(&jv);
@@ -110,7 +110,9 @@ fn independent_rates(
         c[(m - 1, j)] = inertia.ibm[j];
     }
     let mut ti = Vec::new();
-    problem.independent(&kin, t, &mut ti);
+    let mut data = problem.robot.empty_data::<f64>();
+    problem.robot.update(&mut data, &problem.attitude, theta, false);
+    problem.independent(&data, t, &mut ti);
     let mut rhs = DVector::zeros(m);
     rhs.rows_mut(0, m - 1).copy_from(&DVector::from_vec(ti));
     let tp = c.clone().svd(true, true).solve(&rhs, 1e-14).unwrap();
@@ -137,7 +139,7 @@ fn independent_ke_integral(
     zeta: impl Fn(f64) -> Vec<f64>,
     ke_minimum: bool,
 ) -> f64 {
-    let model = problem.model;
+    let model = problem.robot.planar().unwrap();
     let times = problem.sample_times();
     let mut theta = DVector::from_vec(problem.scenario.initial.joint_angles.clone());
     let rate = |th: &DVector<f64>, t: f64| {
@@ -145,7 +147,7 @@ fn independent_ke_integral(
     };
     let ke = |th: &DVector<f64>, t: f64| {
         let dq = rate(th, t);
-        Inertia::new(model, &Kinematics::<f64>::new(model, problem.phi0, th.as_slice()))
+        Inertia::new(model, &Kinematics::<f64>::new(model, problem.attitude.angle(), th.as_slice()))
             .joint_ke(dq.as_slice())
     };
     let mut integral = 0.0;
@@ -180,17 +182,17 @@ fn the_joint_space_law_equals_eqs_9_and_14_where_j_g_is_invertible() {
         let zeta = [rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)];
         let t = rng.uniform(0.0, 30.0);
         let Ok(part) = problem.partition(&theta, t) else { continue };
-        let jg = DMatrix::from_row_slice(6, 6, &part.jg);
+        let jg = DMatrix::from_row_slice(6, 6, part.generalized_jacobian());
         let sv = jg.singular_values();
         if sv.max() / sv.min() > 100.0 {
             continue;
         }
         let lu = jg.clone().lu();
-        let ibm = DVector::from_column_slice(&part.inertia.ibm);
+        let ibm = DVector::from_column_slice(&part.data.planar().unwrap().inertia.ibm);
         let ibe = jg.transpose().lu().solve(&ibm).unwrap();
         let d = DVector::from_vec(vec![ibe[2], ibe[5]]);
         let mut ti = Vec::new();
-        problem.independent(&part.kin, t, &mut ti);
+        problem.independent(&part.data, t, &mut ti);
         let ii = ibe[0] * ti[0] + ibe[1] * ti[1] + ibe[3] * ti[2] + ibe[4] * ti[3];
         let dd = d.norm_squared();
         let z = DVector::from_column_slice(&zeta);
@@ -212,7 +214,7 @@ fn the_measures_equal_an_independent_svd_and_flag_a_stretched_arm() {
     for _ in 0..100 {
         let theta: Vec<f64> = (0..6).map(|_| rng.uniform(-3.0, 3.0)).collect();
         let Ok(part) = problem.partition(&theta, 0.0) else { continue };
-        let jv = attitude_fixed_rows(&sc.model, 0.0, &theta);
+        let jv = attitude_fixed_rows(sc.robot.planar().unwrap(), 0.0, &theta);
         for k in 0..2 {
             let want = row_scaled_ratio(&jv.rows(2 * k, 2).into_owned());
             assert!(
@@ -224,7 +226,7 @@ fn the_measures_equal_an_independent_svd_and_flag_a_stretched_arm() {
         let mut c = DMatrix::zeros(5, 6);
         c.rows_mut(0, 4).copy_from(&jv);
         for j in 0..6 {
-            c[(4, j)] = part.inertia.ibm[j];
+            c[(4, j)] = part.data.planar().unwrap().inertia.ibm[j];
         }
         let want = row_scaled_ratio(&c);
         let got = constraint_ratio_below(&part, 1.0).unwrap();
@@ -245,8 +247,8 @@ fn the_measures_equal_an_independent_svd_and_flag_a_stretched_arm() {
         }
         // σ_min(J_ω N)/σ_max(J_ω), N from the SVD of C; σ_max of J_g's angular (L = 0) rows
         let null = null_space(&c);
-        let jw = hand_rows(&sc.model);
-        let jg = DMatrix::from_row_slice(6, 6, &part.jg);
+        let jw = hand_rows(sc.robot.planar().unwrap());
+        let jg = DMatrix::from_row_slice(6, 6, part.generalized_jacobian());
         let jw_g = DMatrix::from_fn(2, 6, |k, j| jg[(3 * k + 2, j)]);
         let want = (&jw * &null).norm() / jw_g.singular_values().max();
         let got = hand_ratio_below(&part, 1.0).unwrap();
@@ -280,8 +282,12 @@ fn a_path_across_det_j_g_equal_zero_plans_reactionless_and_verifies() {
         .map(|s| {
             (
                 s.t,
-                DMatrix::from_row_slice(6, 6, &problem.partition(&s.q, s.t).unwrap().jg)
-                    .determinant(),
+                DMatrix::from_row_slice(
+                    6,
+                    6,
+                    problem.partition(&s.q, s.t).unwrap().generalized_jacobian(),
+                )
+                .determinant(),
             )
         })
         .collect();

@@ -88,7 +88,7 @@ fn perturbed_guess(problem: &Problem, tr: &Transcription) -> Vec<f64> {
 fn derivative_scenarios() -> Vec<Scenario> {
     let three = rpl::scenario::load(std::path::Path::new("scenarios/three_arms.toml"), &[])
         .expect("three_arms.toml");
-    assert!(three.model.n_joints() > 8);
+    assert!(three.robot.planar().unwrap().n_joints() > 8);
     vec![common::paper(), three]
 }
 

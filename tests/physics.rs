@@ -39,7 +39,7 @@ fn attitude_change(model: &Model, phi0: f64, theta: &[f64], v: &[f64], eps: f64)
 #[test]
 fn generalized_jacobian_equals_finite_differences_under_momentum_consistent_base_motion() {
     let sc = common::paper();
-    let model = &sc.model;
+    let model = &sc.robot.planar().unwrap();
     let r_c = [0.3, -0.2];
     let eps = 1e-5;
     for theta in configurations() {
@@ -75,7 +75,7 @@ fn generalized_jacobian_equals_finite_differences_under_momentum_consistent_base
 #[test]
 fn coupling_momentum_equals_angular_momentum_summed_body_by_body() {
     let sc = common::paper();
-    let model = &sc.model;
+    let model = &sc.robot.planar().unwrap();
     let eps = 1e-6;
     let theta_dot = [0.11, -0.05, 0.2, -0.13, 0.07, 0.02];
     for theta in configurations() {
@@ -120,7 +120,7 @@ fn coupling_momentum_equals_angular_momentum_summed_body_by_body() {
 #[test]
 fn inertia_matrix_is_symmetric_positive_definite_and_gives_the_body_kinetic_energy() {
     let sc = common::paper();
-    let model = &sc.model;
+    let model = &sc.robot.planar().unwrap();
     let theta_dot = [0.11, -0.05, 0.2, -0.13, 0.07, 0.02];
     let eps = 1e-6;
     for theta in configurations() {
@@ -163,7 +163,7 @@ fn inertia_matrix_is_symmetric_positive_definite_and_gives_the_body_kinetic_ener
 #[test]
 fn inverse_dynamics_power_equals_rate_of_kinetic_energy() {
     let sc = common::paper();
-    let model = &sc.model;
+    let model = &sc.robot.planar().unwrap();
     // θ(t) = θ0 + a t + b t², φ0(t) from L = 0 is not needed: we feed ω0 and check the torques'
     // power against dT/dt of the full (φ0, θ) system with ω0 following from the returned ω̇0.
     let theta0 = configurations()[1].clone();
@@ -213,7 +213,7 @@ fn joint_kinetic_energy_from_body_velocities_equals_the_inertia_matrix_form() {
         );
     }
     for sc in &scenarios {
-        let model = &sc.model;
+        let model = &sc.robot.planar().unwrap();
         let n = model.n_joints();
         for (k, theta) in configurations().into_iter().enumerate() {
             let theta: Vec<f64> = (0..n).map(|j| theta[j % theta.len()] + 0.1 * j as f64).collect();

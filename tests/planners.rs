@@ -37,7 +37,7 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
     // θ̇(0) = 0 (start at rest, ζ̇ = 0)
     assert!(traj.samples[0].dq.iter().all(|v| v.abs() < 1e-14));
 
-    let model = &sc.model;
+    let model = &sc.robot.planar().unwrap();
     let mut masses = vec![model.base.mass];
     for arm in &model.arms {
         masses.extend(arm.links.iter().map(|l| l.mass));
@@ -178,7 +178,7 @@ fn local_minimizes_kinetic_energy_at_every_instant() {
     let out = plan(&sc, "local");
     for x in out.trajectory.samples.iter().step_by(250) {
         let affine = problem.affine(&x.q, x.t).unwrap();
-        let ke = |z: &[f64]| affine.inertia.joint_ke(&affine.rates(z));
+        let ke = |z: &[f64]| affine.data.planar().unwrap().inertia.joint_ke(&affine.rates(z));
         let best = ke(&x.zeta);
         for dz in [[1e-3, 0.0], [0.0, 1e-3], [-1e-3, 2e-3], [5e-4, -5e-4]] {
             let z = [x.zeta[0] + dz[0], x.zeta[1] + dz[1]];
@@ -272,13 +272,13 @@ fn four_link_arm_local_plan_has_the_least_kinetic_energy_over_the_whole_null_spa
     // J_g is 6 × 7 and d = dim null(C) = 2: no reactionless motion that moves the hands as the
     // reference asks has less kinetic energy than the local plan's at any instant
     let sc = scenario("four_links.toml", &[]);
-    assert_eq!(sc.model.n_joints(), 7);
+    assert_eq!(sc.robot.planar().unwrap().n_joints(), 7);
     let problem = Problem::new(&sc);
     let out = plan(&sc, "local");
     for x in out.trajectory.samples.iter().step_by(500).skip(1) {
         let part = problem.partition(&x.q, x.t).unwrap();
         assert_eq!(part.nullity(), 2);
-        let ke = |dq: &[f64]| part.inertia.joint_ke(dq);
+        let ke = |dq: &[f64]| part.data.planar().unwrap().inertia.joint_ke(dq);
         let best = ke(&x.dq);
         for (c, eps) in [(0, 1e-3), (1, 1e-3), (0, -2e-3), (1, -5e-4)] {
             let dq: Vec<f64> = (0..7).map(|i| x.dq[i] + eps * part.null[i * 2 + c]).collect();

@@ -258,7 +258,7 @@ fn joint_chain_follows_physics_section_1() {
     s.base[1] = 2.0;
     s.base[2] = half_pi;
     s.q = vec![0.0, half_pi, 0.0, 0.0, 0.0, 0.0];
-    let j = joint_positions(&sc.model, &s);
+    let j = joint_positions(sc.robot.planar().unwrap(), &s);
     assert_eq!(j.len(), 2);
     assert_eq!(j[0].len(), 4);
     let close =
@@ -271,8 +271,8 @@ fn joint_chain_follows_physics_section_1() {
     assert!(close(j[1][0], [1.5, 2.5]) && close(j[1][3], [1.5, 5.5]), "{:?}", j[1]);
     // a mount angle adds to every link of that arm
     let mut sc2 = sc.clone();
-    sc2.model.arms[1].mount_angle = -half_pi;
-    let j = joint_positions(&sc2.model, &s);
+    sc2.robot.planar_mut().unwrap().arms[1].mount_angle = -half_pi;
+    let j = joint_positions(sc2.robot.planar().unwrap(), &s);
     assert!(close(j[1][3], [4.5, 2.5]), "{:?}", j[1]);
 }
 

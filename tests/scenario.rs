@@ -58,22 +58,22 @@ horizon = 30
 fn paper_scenario_has_the_exact_values() {
     let s = scenario::load(&scenario_path("paper"), &[]).expect("paper.toml is valid");
     assert_eq!(s.name, "paper");
-    assert_eq!(s.model.base.mass, 500.0);
-    assert_eq!(s.model.base.inertia, 83.61);
-    assert_eq!(s.model.n_arms(), 2);
-    assert_eq!(s.model.n_joints(), 6);
-    assert_eq!(s.model.total_mass(), 560.0);
-    assert_eq!(s.model.arms[0].mount, [0.5, 0.5]);
-    assert_eq!(s.model.arms[1].mount, [0.5, -0.5]);
-    for arm in &s.model.arms {
+    assert_eq!(s.robot.planar().unwrap().base.mass, 500.0);
+    assert_eq!(s.robot.planar().unwrap().base.inertia, 83.61);
+    assert_eq!(s.robot.planar().unwrap().n_arms(), 2);
+    assert_eq!(s.robot.planar().unwrap().n_joints(), 6);
+    assert_eq!(s.robot.planar().unwrap().total_mass(), 560.0);
+    assert_eq!(s.robot.planar().unwrap().arms[0].mount, [0.5, 0.5]);
+    assert_eq!(s.robot.planar().unwrap().arms[1].mount, [0.5, -0.5]);
+    for arm in &s.robot.planar().unwrap().arms {
         assert_eq!(arm.mount_angle, 0.0);
         assert_eq!(arm.links.len(), 3);
         for link in &arm.links {
             assert_eq!((link.mass, link.length, link.inertia, link.com), (10.0, 1.0, 1.05, 0.5));
         }
     }
-    assert_eq!(s.model.arms[0].name, "arm1");
-    assert_eq!(s.model.arms[1].name, "arm2");
+    assert_eq!(s.robot.planar().unwrap().arms[0].name, "arm1");
+    assert_eq!(s.robot.planar().unwrap().arms[1].name, "arm2");
     assert_eq!(s.initial.base_position, [0.0, 0.0]);
     assert_eq!(s.initial.base_attitude, 0.0);
     let expected: Vec<f64> =
@@ -108,17 +108,17 @@ fn every_shipped_scenario_is_valid() {
         let s = scenario::load(&scenario_path(name), &[])
             .unwrap_or_else(|e| panic!("scenarios/{name}.toml: {e}"));
         assert_eq!(s.name, name);
-        assert_eq!(s.model.n_arms(), arms, "{name}");
-        assert_eq!(s.model.n_joints(), joints, "{name}");
+        assert_eq!(s.robot.planar().unwrap().n_arms(), arms, "{name}");
+        assert_eq!(s.robot.planar().unwrap().n_joints(), joints, "{name}");
         // Grapple points well inside reach: between 1 and 2.5 m from joint 1.
-        for (arm, g) in s.model.arms.iter().zip(&s.target.grapple) {
+        for (arm, g) in s.robot.planar().unwrap().arms.iter().zip(&s.target.grapple) {
             let d = (g[0] - arm.mount[0]).hypot(g[1] - arm.mount[1]);
             assert!((1.0..=2.5).contains(&d), "{name} {}: {d} m", arm.name);
         }
     }
     let four = scenario::load(&scenario_path("four_links"), &[]).expect("valid");
-    assert_eq!(four.model.arms[0].links.len(), 4);
-    assert!(four.model.arms[0].links.iter().all(|l| l.length == 0.75));
+    assert_eq!(four.robot.planar().unwrap().arms[0].links.len(), 4);
+    assert!(four.robot.planar().unwrap().arms[0].links.iter().all(|l| l.length == 0.75));
 }
 
 #[test]
@@ -128,11 +128,11 @@ fn defaults_fill_every_optional_key() {
     assert_eq!(s.description, None);
     assert_eq!(s.initial.base_position, [0.0, 0.0]);
     assert_eq!(s.initial.base_attitude, 0.0);
-    assert_eq!(s.model.arms[0].name, "arm1");
-    assert_eq!(s.model.arms[1].name, "arm2");
-    assert_eq!(s.model.arms[1].mount_angle, 0.0);
-    assert_eq!(s.model.arms[0].links[2].com, 0.5);
-    assert_eq!(s.model.base.mass, 500.0); // a TOML integer where a float is expected
+    assert_eq!(s.robot.planar().unwrap().arms[0].name, "arm1");
+    assert_eq!(s.robot.planar().unwrap().arms[1].name, "arm2");
+    assert_eq!(s.robot.planar().unwrap().arms[1].mount_angle, 0.0);
+    assert_eq!(s.robot.planar().unwrap().arms[0].links[2].com, 0.5);
+    assert_eq!(s.robot.planar().unwrap().base.mass, 500.0); // a TOML integer where a float is expected
     assert_eq!(s.joint_limits, vec![None; 6]);
     assert_eq!(s.target.tumble_rate, 0.0);
     assert_eq!(s.target.capture_velocity, vec![[0.0, 0.0], [0.0, 0.0]]);
@@ -197,9 +197,9 @@ fn optional_keys_are_read_and_converted() {
     assert_eq!(s.description.as_deref(), Some("a test run"));
     assert_eq!(s.initial.base_position, [0.1, -0.2]);
     assert_eq!(s.initial.base_attitude, 90f64.to_radians());
-    assert_eq!(s.model.arms[0].name, "left");
-    assert_eq!(s.model.arms[1].mount_angle, (-45f64).to_radians());
-    assert_eq!(s.model.arms[0].links[1].com, 0.25);
+    assert_eq!(s.robot.planar().unwrap().arms[0].name, "left");
+    assert_eq!(s.robot.planar().unwrap().arms[1].mount_angle, (-45f64).to_radians());
+    assert_eq!(s.robot.planar().unwrap().arms[0].links[1].com, 0.25);
     let r = f64::to_radians;
     assert_eq!(
         s.joint_limits,
@@ -267,8 +267,8 @@ fn set_overrides_values_before_validation() {
     assert_eq!(s.plan.horizon, 25.0);
     assert_eq!(s.plan.samples, 3001); // given explicitly in paper.toml
     assert_eq!(&s.initial.joint_angles[3..], &[r(-100.0), r(60.0), r(90.0)]);
-    assert_eq!(s.model.arms[0].links[2].mass, 12.0);
-    assert_eq!(s.model.total_mass(), 562.0);
+    assert_eq!(s.robot.planar().unwrap().arms[0].links[2].mass, 12.0);
+    assert_eq!(s.robot.planar().unwrap().total_mass(), 562.0);
     assert_eq!(s.target.grapple[0], [2.0, 1.4]);
     // the default capture velocity follows the overridden grapple point
     assert!((s.target.capture_velocity[0][0] + 0.02 * 0.4).abs() < 1e-15);
@@ -300,7 +300,7 @@ fn set_takes_an_unparsable_value_as_a_bare_string() {
     assert_eq!(s.description.as_deref(), Some("not TOML, just words"));
     // a quoted value is a TOML string
     let s = parse(&text, &sets(&["arms.0.name=\"left arm\""])).expect("valid");
-    assert_eq!(s.model.arms[0].name, "left arm");
+    assert_eq!(s.robot.planar().unwrap().arms[0].name, "left arm");
     // a bare string where a number is expected is a type error
     let err = parse(&text, &sets(&["plan.horizon=long"])).expect_err("invalid");
     assert_eq!(err.to_string(), "plan.horizon must be a number, got a string");

@@ -548,7 +548,7 @@ fn reactionless_plans_pass_and_wrong_plans_fail() {
         }
         // the distal link of arm 1 made 1 % heavier after planning
         let mut sc_mass = sc.clone();
-        sc_mass.model = paper_model_with(Some((0, 2, 10.1)));
+        sc_mass.robot = rpl::model::Robot::Planar(paper_model_with(Some((0, 2, 10.1))));
         let heavy = simulate(&sc_mass, &plan, &settings).expect("simulates");
         show(&format!("{hz} Hz link mass +1 %"), &heavy.figures);
         assert!(!heavy.passed);

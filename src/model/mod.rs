@@ -95,6 +95,7 @@ pub mod dynamics;
 pub mod jacobian;
 pub mod kinematics;
 pub mod momentum;
+pub mod robot;
 pub mod scalar;
 
 pub use dual2::{Dual2Sym, Dual2Sym6};
@@ -102,4 +103,5 @@ pub use dynamics::{InverseDynamics, inverse_dynamics, inverse_dynamics_along};
 pub use jacobian::{generalized_jacobian, generalized_jacobian_into};
 pub use kinematics::Kinematics;
 pub use momentum::Inertia;
+pub use robot::{Attitude, Dims, Observation, PlanarData, Robot, RobotData, RobotModel};
 pub use scalar::Scalar;

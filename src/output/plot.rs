@@ -471,7 +471,7 @@ struct RobotDrawing {
 }
 
 fn robot_drawing(scenario: &Scenario, traj: &Trajectory) -> Result<RobotDrawing> {
-    let model = &scenario.model;
+    let model = scenario.robot.planar_for("the robot figure of rpl plot")?;
     if traj.n_joints != model.n_joints() || traj.n_arms != model.n_arms() {
         return Err(Error::invalid(
             "scenario.toml",

@@ -55,7 +55,7 @@ impl<D: Scalar> Coordinates<D> {
     /// The coordinates of the configuration of `part` (formed to the full extent).
     pub fn new(part: &Partition<D>) -> Coordinates<D> {
         let zero = D::c(0.0);
-        let (n, a, d) = (part.inertia.n, part.arms(), part.nullity());
+        let (n, a, d) = (part.n_joints(), part.zeta_len(), part.nullity());
         let w = part.hand_null();
         let wtp = part.hand_particular();
         // G: N's columns, then a zero column for κ
@@ -98,7 +98,7 @@ impl<D: Scalar> Coordinates<D> {
         };
         let nv = g.len() / n.max(1);
         let b = part.particular_rates().to_vec();
-        let h = &part.inertia.h;
+        let h = part.joint_inertia();
         let mut m = vec![zero; nv * nv];
         let mut c = Vec::with_capacity(nv);
         let mut hg = vec![zero; n];

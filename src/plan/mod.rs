@@ -18,6 +18,7 @@ use std::fmt;
 use std::sync::Arc;
 
 use crate::error::Result;
+use crate::model::RobotModel;
 use crate::reactionless::{Problem, ZetaLaw, plan_law_into};
 use crate::trajectory::{Collect, SampleSink, SinkFactory, Summary, Trajectory};
 use metrics::Figures;
@@ -167,8 +168,8 @@ impl Written {
         law: &L,
         sinks: &dyn SinkFactory,
     ) -> Result<Written> {
-        let model = problem.model;
-        let mut sink = sinks.open(model.n_joints(), model.n_arms())?;
+        let robot = problem.robot;
+        let mut sink = sinks.open(robot.n_joints(), robot.n_arms())?;
         let mut figures = Figures::default();
         plan_law_into(problem, law, &mut |s| {
             figures.add(problem, &s);
@@ -180,7 +181,7 @@ impl Written {
     /// The rows as a [`Trajectory`] when the sink collected them (and no sink), else no
     /// samples and the sink itself; and the figures.
     pub fn into_parts(self, problem: &Problem) -> (Trajectory, Rows, Figures) {
-        let (n_joints, n_arms) = (problem.model.n_joints(), problem.model.n_arms());
+        let (n_joints, n_arms) = (problem.robot.n_joints(), problem.robot.n_arms());
         match self.sink.into_any().downcast::<Trajectory>() {
             Ok(t) => (*t, None, self.figures),
             Err(sink) => {

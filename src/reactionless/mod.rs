@@ -10,7 +10,7 @@ pub mod sample;
 
 use crate::error::{Error, Result};
 use crate::linalg::{Lu, with_scratch};
-use crate::model::{Kinematics, Model, Scalar};
+use crate::model::{Attitude, Robot, RobotData, RobotModel, Scalar};
 use crate::scenario::Scenario;
 
 pub use integrate::{
@@ -76,12 +76,12 @@ pub enum Control {
 #[derive(Debug, Clone)]
 pub struct Problem<'a> {
     pub scenario: &'a Scenario,
-    pub model: &'a Model,
-    /// rad, the base attitude, constant along a reactionless motion
-    pub phi0: f64,
-    /// m, the system CoM (inertial), fixed for all time
-    pub r_c: [f64; 2],
-    /// eq. (10) per coordinate: [arm 1 x, arm 1 y, arm 2 x, …]
+    pub robot: &'a Robot,
+    /// the base attitude, constant along a reactionless motion
+    pub attitude: Attitude,
+    /// m, the system CoM (inertial), fixed for all time (z = 0 for a planar robot)
+    pub r_c: [f64; 3],
+    /// eq. (10) per coordinate: [arm 1 x, arm 1 y, (arm 1 z,) arm 2 x, …], `dims().lin` per arm
     pub reference: Vec<Quintic>,
     /// 1/s, K of the drift-free tracking law
     pub gain: f64,
@@ -95,17 +95,22 @@ pub struct Problem<'a> {
 
 impl<'a> Problem<'a> {
     pub fn new(scenario: &'a Scenario) -> Problem<'a> {
-        let model = &scenario.model;
-        let phi0 = scenario.initial.base_attitude;
-        let kin = Kinematics::<f64>::new(model, phi0, &scenario.initial.joint_angles);
-        let p0 = scenario.initial.base_position;
-        let r_c = [p0[0] + kin.rho_c[0], p0[1] + kin.rho_c[1]];
+        let robot = &scenario.robot;
+        let attitude = Attitude::Angle(scenario.initial.base_attitude);
+        let mut data = robot.empty_data::<f64>();
+        robot.update(&mut data, &attitude, &scenario.initial.joint_angles, false);
+        let [px, py] = scenario.initial.base_position;
+        let p0 = [px, py, 0.0];
+        let com = robot.system_com(&data);
+        let r_c = [p0[0] + com[0], p0[1] + com[1], p0[2] + com[2]];
         let horizon = scenario.plan.horizon;
-        let mut reference = Vec::with_capacity(2 * model.n_arms());
-        for k in 0..model.n_arms() {
-            for axis in 0..2 {
+        let lin = robot.dims().lin;
+        let mut reference = Vec::with_capacity(lin * robot.n_arms());
+        for k in 0..robot.n_arms() {
+            let grasp = robot.grasp_point(&data, k);
+            for axis in 0..lin {
                 reference.push(Quintic::new(
-                    p0[axis] + kin.ee[k][axis],
+                    p0[axis] + grasp[axis],
                     scenario.target.grapple[k][axis],
                     0.0,
                     scenario.target.capture_velocity[k][axis],
@@ -115,8 +120,8 @@ impl<'a> Problem<'a> {
         }
         Problem {
             scenario,
-            model,
-            phi0,
+            robot,
+            attitude,
             r_c,
             reference,
             gain: scenario.plan.feedback_gain,
@@ -146,13 +151,22 @@ impl<'a> Problem<'a> {
     }
 
     /// Independent velocities ṫ^i = ẋ_ref(t) + K (x_ref(t) − x_e(θ)) (docs/model.md §5).
-    pub fn independent<D: Scalar>(&self, kin: &Kinematics<D>, t: D, v: &mut Vec<D>) {
+    pub fn independent<D: Scalar>(&self, data: &RobotData<D>, t: D, v: &mut Vec<D>) {
         v.clear();
-        for (j, q) in self.reference.iter().enumerate() {
-            let (k, axis) = (j / 2, j % 2);
-            let x_e = kin.ee[k][axis] - kin.rho_c[axis] + self.r_c[axis];
-            v.push(q.velocity(t) + (q.position(t) - x_e) * self.gain);
+        let lin = self.robot.dims().lin;
+        let com = self.robot.system_com(data);
+        for (k, arm) in self.reference.chunks_exact(lin).enumerate() {
+            let grasp = self.robot.grasp_point(data, k);
+            for (axis, q) in arm.iter().enumerate() {
+                let x_e = grasp[axis] - com[axis] + self.r_c[axis];
+                v.push(q.velocity(t) + (q.position(t) - x_e) * self.gain);
+            }
         }
+    }
+
+    /// Z, the length of ζ̇: the robot's angular rows per arm times the arms.
+    pub fn zeta_len(&self) -> usize {
+        self.robot.dims().ang * self.robot.n_arms()
     }
 
     /// The partitioning at (θ, t).
@@ -194,10 +208,10 @@ impl<'a> Problem<'a> {
         basis: Option<&[D]>,
     ) -> std::result::Result<(), PartitionFailure> {
         part.update(
-            self.model,
-            D::c(self.phi0),
+            self.robot,
+            &self.attitude,
             theta,
-            |kin, v| self.independent(kin, t, v),
+            |data, v| self.independent(data, t, v),
             extent,
             basis,
         )
@@ -303,7 +317,7 @@ impl SingularityMonitor {
     ) -> Result<()> {
         use crate::SingularKind::{Dependent, Jacobian, ZetaLaw};
         let plan = &problem.scenario.plan;
-        for k in 0..problem.model.n_arms() {
+        for k in 0..problem.robot.n_arms() {
             let ratio = part.arm_ratio(k);
             if !(ratio >= plan.jacobian_threshold) {
                 let detail = format!(
@@ -443,7 +457,7 @@ pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Optio
         let (lo, _) = sym_extremes(gw, s);
         if upper > 0.0 { (lo.max(0.0) / upper).sqrt() } else { 0.0 }
     };
-    let (a, d) = (part.arms(), part.nullity());
+    let (a, d) = (part.zeta_len(), part.nullity());
     let s = d.min(a);
     if s == 0 {
         return None;
@@ -462,7 +476,7 @@ pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Optio
 
 /// The extreme eigenvalues (min, max) of a symmetric k × k matrix (row-major): closed form for
 /// k ≤ 2, nalgebra's symmetric eigen-decomposition beyond.
-fn sym_extremes(g: &[f64], k: usize) -> (f64, f64) {
+pub(crate) fn sym_extremes(g: &[f64], k: usize) -> (f64, f64) {
     match k {
         0 => (0.0, 0.0),
         1 => (g[0], g[0]),

@@ -22,7 +22,7 @@
 
 use crate::linalg::{Lu, dot, with_scratch};
 use crate::model::momentum::refill;
-use crate::model::{Inertia, Kinematics, Model, Scalar, generalized_jacobian_into};
+use crate::model::{Attitude, Dims, Robot, RobotData, RobotModel, Scalar};
 
 /// How the free velocity ζ̇ ∈ R^A sets the null-space motion y (θ̇ = θ_p + N y).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -44,14 +44,15 @@ pub enum ControlKind {
 /// θ̇ = b + Gζ̇ costs A more ([`Partition::affine`]).
 #[derive(Debug, Clone)]
 pub struct Partition<D> {
-    pub kin: Kinematics<D>,
-    pub inertia: Inertia<D>,
-    /// J_g (L = 0 substituted), 3A × n row-major: the end-effector velocities of the outputs, and
-    /// J_ω (its angular rows)
-    pub jg: Vec<D>,
+    /// the robot's data at the configuration: its kinematics, momentum coupling, J_g (L = 0
+    /// substituted; the end-effector velocities of the outputs, and J_ω, its angular rows) and H
+    pub data: RobotData<D>,
+    /// the task's row counts, and n
+    dims: Dims,
+    n: usize,
     control: ControlKind,
-    /// C_s, m × n row-major (m = 2A + 1): arm k's attitude-fixed linear rows 2k and 2k + 1, then
-    /// Ĩ_bm, each scaled to unit length; after the factorization, the Householder vectors
+    /// C_s, m × n row-major (m = lin·A + mom): each arm's attitude-fixed linear rows, then
+    /// Ĩ_bm's rows, each scaled to unit length; after the factorization, the Householder vectors
     /// (reflector j in row j, entries j..n)
     qr: Vec<D>,
     /// the Householder scalars β_j (H_j = I − β_j v_j v_jᵀ)
@@ -64,11 +65,11 @@ pub struct Partition<D> {
     pub null: Vec<D>,
     /// θ_p, the minimum-norm solution of C θ̇ = [ṫ^i; 0]
     tp: Vec<D>,
-    /// W = J_ω N, A × d row-major
+    /// W = J_ω N, Z × d row-major (Z = ang·A, the length of ζ̇)
     w: Vec<D>,
-    /// J_ω θ_p (length A)
+    /// J_ω θ_p (length Z)
     wtp: Vec<D>,
-    /// y = offset + gain ζ̇: gain d × A row-major; `zeta_regular` is false when the ζ̇ law has
+    /// y = offset + gain ζ̇: gain d × Z row-major; `zeta_regular` is false when the ζ̇ law has
     /// an exactly singular W
     gain: Vec<D>,
     offset: Vec<D>,
@@ -83,7 +84,7 @@ pub struct Partition<D> {
 }
 
 /// The affine joint-rate map θ̇ = b + G ζ̇ at one configuration, and the partitioning it was
-/// built from (reached through `Deref`: `affine.kin`, `affine.jg`, …).
+/// built from (reached through `Deref`: `affine.data`, `affine.nullity()`, …).
 #[derive(Debug, Clone)]
 pub struct Affine<D> {
     pub part: Partition<D>,
@@ -101,8 +102,9 @@ impl<D> std::ops::Deref for Affine<D> {
 }
 
 /// How much of a partitioning to form: all of it, or what θ̇ needs ([`Partition::rates`] and
-/// the singularity measures): the joint inertia matrix H is then not formed (`inertia.h` is
-/// left empty), which an integration stage of an open-loop law does not use.
+/// the singularity measures): the joint inertia matrix H is then not formed
+/// ([`Partition::joint_inertia`] is empty), which an integration stage of an open-loop law does
+/// not use.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Extent {
     Full,
@@ -122,13 +124,13 @@ pub enum PartitionFailure {
 
 /// The partitioning at θ for the independent velocities that `independent` writes.
 pub fn partition<D: Scalar>(
-    model: &Model,
-    phi0: D,
+    robot: &Robot,
+    attitude: &Attitude,
     theta: &[D],
-    independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
+    independent: impl FnOnce(&RobotData<D>, &mut Vec<D>),
 ) -> Result<Partition<D>, PartitionFailure> {
     let mut part = Partition::empty();
-    part.update(model, phi0, theta, independent, Extent::Full, None)?;
+    part.update(robot, attitude, theta, independent, Extent::Full, None)?;
     Ok(part)
 }
 
@@ -144,9 +146,9 @@ impl<D: Scalar> Partition<D> {
     /// so the model's vectors are allocated once.
     pub fn empty() -> Partition<D> {
         Partition {
-            kin: Kinematics::empty(),
-            inertia: Inertia::empty(),
-            jg: Vec::new(),
+            data: RobotData::default(),
+            dims: Dims::PLANAR,
+            n: 0,
             control: ControlKind::Zeta,
             qr: Vec::new(),
             beta: Vec::new(),
@@ -167,19 +169,39 @@ impl<D: Scalar> Partition<D> {
         }
     }
 
-    /// Arms.
-    pub fn arms(&self) -> usize {
+    /// Z = ang·A, the length of ζ̇.
+    pub fn zeta_len(&self) -> usize {
         self.wtp.len()
     }
 
-    /// Rows of C (2A + 1).
+    /// n, the length of θ.
+    pub fn n_joints(&self) -> usize {
+        self.n
+    }
+
+    /// Rows of C (lin·A + mom).
     fn m(&self) -> usize {
         self.scale.len()
     }
 
-    /// d = dim null(C) = n − 2A − 1.
+    /// The task's row counts.
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    /// d = dim null(C) = n − lin·A − mom.
     pub fn nullity(&self) -> usize {
-        self.inertia.n - self.m()
+        self.n - self.m()
+    }
+
+    /// J_g (L = 0 substituted), per arm `lin` linear then `ang` angular rows, each n long.
+    pub fn generalized_jacobian(&self) -> &[D] {
+        self.data.generalized_jacobian()
+    }
+
+    /// H, n × n row-major (empty unless formed to [`Extent::Full`]).
+    pub fn joint_inertia(&self) -> &[D] {
+        self.data.joint_inertia()
     }
 
     /// The control the partition was formed for.
@@ -193,56 +215,38 @@ impl<D: Scalar> Partition<D> {
     /// successful update.
     pub fn update(
         &mut self,
-        model: &Model,
-        phi0: D,
+        robot: &Robot,
+        attitude: &Attitude,
         theta: &[D],
-        independent: impl FnOnce(&Kinematics<D>, &mut Vec<D>),
+        independent: impl FnOnce(&RobotData<D>, &mut Vec<D>),
         extent: Extent,
         basis: Option<&[D]>,
     ) -> Result<(), PartitionFailure> {
-        let n = model.n_joints();
-        let a = model.n_arms();
-        let m = 2 * a + 1;
+        let n = robot.n_joints();
+        let dims = robot.dims();
+        let a = robot.n_arms();
+        let m = dims.lin * a + dims.mom;
+        (self.dims, self.n) = (dims, n);
         self.control = if basis.is_some() { ControlKind::Basis } else { ControlKind::Zeta };
-        self.kin.update(model, phi0, theta);
-        independent(&self.kin, &mut self.ti);
-        match extent {
-            Extent::Full => self.inertia.update(model, &self.kin),
-            Extent::Rates => self.inertia.update_coupling(model, &self.kin),
-        }
-        generalized_jacobian_into(model, &self.kin, &self.inertia, &mut self.jg);
-        self.fill_constraint(model);
+        robot.update(&mut self.data, attitude, theta, extent == Extent::Full);
+        independent(&self.data, &mut self.ti);
+        self.fill_constraint(robot, n, m);
         self.factor(n, m)?;
         self.particular(n, m);
         self.null_basis(n, m);
         self.hand_rows(n, a);
-        self.control_gain(n, a, basis);
+        self.control_gain(n, dims.ang * a, basis);
         Ok(())
     }
 
-    /// C_s: the attitude-fixed linear rows of each arm (J_g's linear rows with the base-rate term
-    /// −ẑ×s_e Ĩ_bm/Ĩ_b taken back out) and Ĩ_bm, each scaled to unit length.
-    fn fill_constraint(&mut self, model: &Model) {
-        let n = model.n_joints();
-        let a = model.n_arms();
-        let m = 2 * a + 1;
+    /// C_s: C = [J_v; Ĩ_bm] from the robot, each row scaled to unit length.
+    fn fill_constraint(&mut self, robot: &Robot, n: usize, m: usize) {
         let zero = D::c(0.0);
-        let Partition { kin, inertia, jg, qr, scale, .. } = self;
+        let Partition { data, qr, scale, .. } = self;
         // every entry is written before it is read
         qr.resize(m * n, zero);
         scale.resize(m, zero);
-        for (k, (rows, out)) in jg.chunks_exact(3 * n).zip(qr.chunks_exact_mut(2 * n)).enumerate() {
-            let e = kin.ee[k];
-            // ẑ × s_e = (−s_y, s_x)
-            let se = [kin.rho_c[1] - e[1], e[0] - kin.rho_c[0]];
-            let (x, y) = out.split_at_mut(n);
-            let per_joint = rows[..n].iter().zip(&rows[n..2 * n]).zip(&inertia.spin);
-            for ((xc, yc), ((&jx, &jy), &w)) in x.iter_mut().zip(y.iter_mut()).zip(per_joint) {
-                *xc = jx + se[0] * w;
-                *yc = jy + se[1] * w;
-            }
-        }
-        qr[2 * a * n..m * n].copy_from_slice(&inertia.ibm);
+        robot.constraint_into(data, qr);
         for (row, s) in qr.chunks_exact_mut(n).zip(scale.iter_mut()) {
             let norm2 = dot(row, row);
             *s = if norm2.val() > 0.0 { norm2.sqrt().recip() } else { D::c(1.0) };
@@ -289,7 +293,11 @@ impl<D: Scalar> Partition<D> {
     /// The failure for a zero pivot at column `j` of C_sᵀ: a stretched arm when that column is
     /// one of an arm's linear rows, which are then parallel; C otherwise.
     fn rank_failure(&self, j: usize) -> PartitionFailure {
-        if j < self.m() - 1 { PartitionFailure::Jacobian } else { PartitionFailure::Dependent }
+        if j < self.m() - self.dims.mom {
+            PartitionFailure::Jacobian
+        } else {
+            PartitionFailure::Dependent
+        }
     }
 
     /// x ← H_j x for the reflector j.
@@ -341,15 +349,18 @@ impl<D: Scalar> Partition<D> {
         self.work = col;
     }
 
-    /// W = J_ω N, J_ω θ_p, and the factor the ζ̇ law solves with.
+    /// W = J_ω N and J_ω θ_p, J_ω the angular rows of J_g.
     fn hand_rows(&mut self, n: usize, a: usize) {
         let zero = D::c(0.0);
         let d = self.nullity();
-        let Partition { jg, null, tp, w, wtp, .. } = self;
-        refill(w, a * d, zero);
-        refill(wtp, a, zero);
-        for (k, rows) in jg.chunks_exact(3 * n).enumerate().take(a) {
-            let row = &rows[2 * n..];
+        let Dims { lin, ang, .. } = self.dims;
+        let Partition { data, null, tp, w, wtp, .. } = self;
+        let jg = data.generalized_jacobian();
+        refill(w, ang * a * d, zero);
+        refill(wtp, ang * a, zero);
+        let hand_rows =
+            jg.chunks_exact((lin + ang) * n).flat_map(|arm| arm[lin * n..].chunks_exact(n));
+        for (k, row) in hand_rows.enumerate() {
             for c in 0..d {
                 let col = null[c..].iter().step_by(d);
                 w[k * d + c] = row.iter().zip(col).fold(zero, |acc, (&x, &y)| acc + x * y);
@@ -430,16 +441,17 @@ impl<D: Scalar> Partition<D> {
     /// NᵀHN (d × d, row-major) into `nhn` and NᵀHθ_p into `nhp`: the kinetic energy
     /// ½yᵀ(NᵀHN)y + yᵀNᵀHθ_p + const of the motions θ_p + N y (needs H: [`Extent::Full`]).
     fn null_inertia_into(&mut self, nhn: &mut Vec<D>, nhp: &mut Vec<D>) {
-        let (n, d) = (self.inertia.n, self.nullity());
+        let (n, d) = (self.n, self.nullity());
         let zero = D::c(0.0);
         refill(nhn, d * d, zero);
         refill(nhp, d, zero);
-        let Partition { inertia, null, tp, hcol, .. } = self;
+        let Partition { data, null, tp, hcol, .. } = self;
+        let hmat = data.joint_inertia();
         refill(hcol, n, zero);
         for c in 0..d {
             // (H N)'s column c
             for (r, h) in hcol.iter_mut().enumerate() {
-                let row = &inertia.h[r * n..(r + 1) * n];
+                let row = &hmat[r * n..(r + 1) * n];
                 *h = row.iter().enumerate().fold(zero, |acc, (i, &x)| acc + x * null[i * d + c]);
             }
             for r in 0..d {
@@ -496,7 +508,7 @@ impl<D: Scalar> Partition<D> {
     /// θ_p + N y.
     pub fn null_motion_into(&self, y: &[D], dq: &mut Vec<D>) {
         debug_assert!(y.len() >= self.nullity());
-        let (n, d) = (self.inertia.n, self.nullity());
+        let (n, d) = (self.n, self.nullity());
         dq.clear();
         dq.extend_from_slice(&self.tp);
         for i in 0..n {
@@ -512,7 +524,7 @@ impl<D: Scalar> Partition<D> {
         if !self.zeta_regular {
             return Err(PartitionFailure::ZetaLaw);
         }
-        let a = self.arms();
+        let a = self.zeta_len();
         for (r, (yr, &o)) in y.iter_mut().zip(&self.offset).enumerate() {
             *yr = (0..a).fold(o, |acc, c| acc + self.gain[r * a + c] * zeta[c]);
         }
@@ -531,7 +543,7 @@ impl<D: Scalar> Partition<D> {
 
     /// θ̇ for the free velocity ζ̇ under the partition's control.
     pub fn rates(&self, zeta: &[D]) -> Result<Vec<D>, PartitionFailure> {
-        let mut dq = Vec::with_capacity(self.inertia.n);
+        let mut dq = Vec::with_capacity(self.n);
         self.rates_into(zeta, &mut dq)?;
         Ok(dq)
     }
@@ -547,7 +559,7 @@ impl<D: Scalar> Partition<D> {
 
     /// The affine map θ̇ = b + Gζ̇: G's columns N·y(e_c) − N·y(0) and b = θ̇(ζ̇ = 0).
     pub fn affine(self) -> Result<Affine<D>, PartitionFailure> {
-        let a = self.arms();
+        let a = self.zeta_len();
         let zero = D::c(0.0);
         let b = self.rates(&vec![zero; a])?;
         let mut g = Vec::with_capacity(a);
@@ -579,18 +591,30 @@ impl<D: Scalar> Affine<D> {
 /// The singularity measures of one configuration (docs/planners.md "Singularities"), read from
 /// the real parts of a partition. Each is scale-free, in [0, 1].
 impl<D: Scalar> Partition<D> {
-    /// σ_min/σ_max of arm k's attitude-fixed linear rows, row-scaled: with unit rows of cosine c,
-    /// the 2 × 2 Gram matrix has eigenvalues 1 ± |c|. Rows i of C_s have the Gram products of
-    /// columns i of R (C_s = Rᵀ Q₁ᵀ), read in place.
+    /// σ_min/σ_max of arm k's attitude-fixed linear rows, row-scaled. Rows i of C_s have the
+    /// Gram products of columns i of R (C_s = Rᵀ Q₁ᵀ), read in place. With two unit rows of
+    /// cosine c the Gram matrix has eigenvalues 1 ± |c|; with more, its extreme eigenvalues.
     pub fn arm_ratio(&self, k: usize) -> f64 {
         let m = self.m();
-        let (x, y) = (2 * k, 2 * k + 1);
+        let lin = self.dims.lin;
         let r = |j: usize, i: usize| self.r[j * m + i].val();
-        let dot: f64 = (0..=x).map(|j| r(j, x) * r(j, y)).sum();
-        let nx: f64 = (0..=x).map(|j| r(j, x) * r(j, x)).sum::<f64>().sqrt();
-        let ny: f64 = (0..=y).map(|j| r(j, y) * r(j, y)).sum::<f64>().sqrt();
-        let c = (dot / (nx * ny)).abs().min(1.0);
-        ((1.0 - c) / (1.0 + c)).sqrt()
+        // Σ_j R_jx R_jy over the rows where both columns can be non-zero (R is upper triangular)
+        let gram = |x: usize, y: usize| (0..=x.min(y)).map(|j| r(j, x) * r(j, y)).sum::<f64>();
+        if lin == 2 {
+            let (x, y) = (2 * k, 2 * k + 1);
+            let (nx, ny) = (gram(x, x).sqrt(), gram(y, y).sqrt());
+            let c = (gram(x, y) / (nx * ny)).abs().min(1.0);
+            return ((1.0 - c) / (1.0 + c)).sqrt();
+        }
+        with_scratch(lin * lin, 0.0, |g| {
+            for a in 0..lin {
+                for b in 0..lin {
+                    g[a * lin + b] = gram(lin * k + a, lin * k + b);
+                }
+            }
+            let (lo, hi) = super::sym_extremes(g, lin);
+            if hi > 0.0 { (lo.max(0.0) / hi).sqrt() } else { 0.0 }
+        })
     }
 
     /// R (m × m upper triangular row-major, C_sᵀ = Q [R; 0]) and m: C_s has R's singular values.
@@ -601,21 +625,23 @@ impl<D: Scalar> Partition<D> {
     /// The Gram matrix of W = J_ω N, real parts: WᵀW when d ≤ A, WWᵀ otherwise, into `g`
     /// (row-major, at least min(d, A)² long); returns its size min(d, A).
     pub fn hand_gram_into(&self, g: &mut [f64]) -> usize {
-        let (a, d) = (self.arms(), self.nullity());
+        let (a, d) = (self.zeta_len(), self.nullity());
         gram_of(|k, c| self.w[k * d + c].val(), a, d, 0.0, g)
     }
 
-    /// Entry (r, c) of J_ωJ_ωᵀ (A × A), real parts.
+    /// Entry (r, c) of J_ωJ_ωᵀ (Z × Z), real parts.
     pub fn hand_rate_gram(&self, r: usize, c: usize) -> f64 {
-        let n = self.inertia.n;
-        (0..n)
-            .map(|i| self.jg[(3 * r + 2) * n + i].val() * self.jg[(3 * c + 2) * n + i].val())
-            .sum()
+        let n = self.n;
+        let Dims { lin, ang, .. } = self.dims;
+        let row = |z: usize| (z / ang * (lin + ang) + lin + z % ang) * n;
+        let jg = self.generalized_jacobian();
+        let (r, c) = (row(r), row(c));
+        (0..n).map(|i| jg[r + i].val() * jg[c + i].val()).sum()
     }
 
     /// det W's sign when W is square (d = A), None otherwise; `lu` is storage for the factors.
     pub fn hand_det_sign(&self, lu: &mut Lu<f64>) -> Option<f64> {
-        let (a, d) = (self.arms(), self.nullity());
+        let (a, d) = (self.zeta_len(), self.nullity());
         (d == a && a > 0).then(|| {
             with_scratch(a * a, 0.0, |w| {
                 w.iter_mut().zip(&self.w).for_each(|(x, v)| *x = v.val());

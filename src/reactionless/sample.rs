@@ -16,7 +16,7 @@ use super::{
     Extent, Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_each, partition_error,
 };
 use crate::error::Result;
-use crate::model::inverse_dynamics_along;
+use crate::model::RobotModel;
 use crate::model::momentum::dot;
 use crate::trajectory::{Sample, Trajectory};
 
@@ -26,9 +26,9 @@ type SampledBlock = Mutex<Option<Result<Vec<(Sample, f64)>>>>;
 /// Integrates `law` and samples the plan at the output times: the whole planning pipeline
 /// shared by every planner, its rows collected ([`plan_law_into`]).
 pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
-    let model = problem.model;
+    let robot = problem.robot;
     let mut trajectory =
-        Trajectory { n_joints: model.n_joints(), n_arms: model.n_arms(), samples: Vec::new() };
+        Trajectory { n_joints: robot.n_joints(), n_arms: robot.n_arms(), samples: Vec::new() };
     plan_law_into(problem, law, &mut |s| {
         trajectory.samples.push(s);
         Ok(())
@@ -60,7 +60,7 @@ pub fn plan_law_into<L: ZetaLaw>(
     let sampled: Vec<SampledBlock> = (0..blocks).map(|_| Mutex::new(None)).collect();
     let ready = Ready::default();
     let times = &times[..];
-    let n = problem.model.n_joints();
+    let n = problem.robot.n_joints();
     let mut rows = InOrder::default();
     let integrated = rayon::scope(|scope| {
         let (sampled, ready) = (&sampled, &ready);
@@ -314,8 +314,7 @@ pub fn sample_integrated<L: ZetaLaw>(
 /// The trajectory of sampled rows in time order, with the running actuator energy (a trapezoid
 /// sum of Σ|τ_i θ̇_i|) filled in.
 fn accumulate_energy(problem: &Problem, rows: Vec<(Sample, f64)>) -> Trajectory {
-    let model = problem.model;
-    let (n, a) = (model.n_joints(), model.n_arms());
+    let (n, a) = (problem.robot.n_joints(), problem.robot.n_arms());
     let mut samples = Vec::with_capacity(rows.len());
     let mut energy = 0.0;
     let mut prev_abs_power: Option<(f64, f64)> = None;
@@ -348,9 +347,6 @@ fn sample_one<L: ZetaLaw>(
     t: f64,
     scratch: &mut Scratch,
 ) -> Result<(Sample, f64)> {
-    let model = problem.model;
-    let n = model.n_joints();
-    let a = model.n_arms();
     let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
     let Scratch { part: affine, theta: th_d, rates: dq_d, zeta: zeta_d } = scratch;
     th_d.clear();
@@ -358,61 +354,23 @@ fn sample_one<L: ZetaLaw>(
     problem
         .rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, zeta_d, Extent::Full)
         .map_err(|f| partition_error(f, t))?;
-    let affine = &*affine;
-    let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
-    let dq = re(dq_d);
-    let (kin, inertia) = (&affine.kin, &affine.inertia);
     // the configuration's values through the model's own formulas: real parts of dual
     // evaluations, which depend on the real parts of their inputs only
-    let omega0_d = inertia.base_rate(dq_d);
-    let omega0 = omega0_d.re;
-    let id = inverse_dynamics_along(model, kin, inertia, 0.0, &dq, &ddq);
-    let power = dot(&id.tau, &dq);
-    let abs_power: f64 = id.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();
-
-    // base: r0 = r_c − ρ_c, ṙ0 = −ẑ×ρ_c ω0 − J_c θ̇
-    let rho_c = [kin.rho_c[0].re, kin.rho_c[1].re];
-    let jc_dq = [
-        inertia.jc.iter().zip(&dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
-        inertia.jc.iter().zip(&dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
-    ];
-    let base = [
-        problem.r_c[0] - rho_c[0],
-        problem.r_c[1] - rho_c[1],
-        problem.phi0,
-        rho_c[1] * omega0 - jc_dq[0],
-        -rho_c[0] * omega0 - jc_dq[1],
-        omega0,
-    ];
-    // end-effector velocities ṫ_e = J_g θ̇ (L = 0 substituted), angular rates ω0 + a_e θ̇
-    let te = |row: usize| {
-        affine.jg[row * n..(row + 1) * n].iter().zip(&dq).fold(0.0, |acc, (j, v)| acc + j.re * v)
-    };
-    let mut ee = Vec::with_capacity(a);
-    for k in 0..a {
-        let first = model.offset(k);
-        let nk = model.arms[k].links.len();
-        let rate = omega0 + dq[first..first + nk].iter().sum::<f64>();
-        ee.push([
-            problem.r_c[0] + kin.ee[k][0].re - rho_c[0],
-            problem.r_c[1] + kin.ee[k][1].re - rho_c[1],
-            kin.ee_angle[k].re,
-            te(3 * k),
-            te(3 * k + 1),
-            rate,
-        ]);
-    }
-    let ke = inertia.kinetic_energy(omega0_d, dq_d).re;
+    let seen = problem.robot.observe(&affine.data, &problem.attitude, &problem.r_c, dq_d);
+    let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
+    let dq = re(dq_d);
+    let power = dot(&seen.tau, &dq);
+    let abs_power: f64 = seen.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();
     let sample = Sample {
         t,
         q: theta.to_vec(),
-        ke,
+        ke: seen.ke,
         dq,
         ddq,
-        tau: id.tau,
+        tau: seen.tau,
         zeta: re(zeta_d),
-        base,
-        ee,
+        base: seen.base,
+        ee: seen.ee,
         power,
         energy: 0.0,
     };

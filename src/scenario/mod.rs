@@ -32,7 +32,7 @@ mod validate;
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::Robot;
 pub(crate) use overrides::{Number, parse_number};
 
 /// Default of `plan.jacobian_threshold`, on the row-scaled σ_min/σ_max of each arm's
@@ -120,7 +120,7 @@ pub struct Scenario {
     /// `description`, when given
     pub description: Option<String>,
     /// the robot: base and arms in scenario order
-    pub model: Model,
+    pub robot: Robot,
     /// the configuration at t = 0 (at rest)
     pub initial: Initial,
     /// rad, per joint in θ order: `Some((lower, upper))` where `joint_limits_deg` is given

@@ -11,7 +11,7 @@ use super::raw::{RawScenario, RawTarget};
 use super::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD, DEFAULT_ZETA_LAW_THRESHOLD};
 use super::{Initial, OptimalSettings, PlanSettings, Scenario, Target, plural};
 use crate::error::{Error, Result};
-use crate::model::{Arm, Base, Link, Model};
+use crate::model::{Arm, Base, Link, Model, Robot};
 
 /// The fewest links an arm may have (docs/scenario.md, `arms.k.links`).
 const MIN_LINKS: usize = 3;
@@ -48,7 +48,7 @@ pub(super) fn scenario(raw: RawScenario, default_name: &str) -> Result<Scenario>
     Ok(Scenario {
         name,
         description: raw.description,
-        model: Model::new(base, model_arms),
+        robot: Robot::Planar(Model::new(base, model_arms)),
         initial: Initial { base_position, base_attitude, joint_angles },
         joint_limits,
         target,

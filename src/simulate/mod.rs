@@ -294,7 +294,7 @@ pub fn simulate_scaled(
     torque_scale: f64,
     settings: &SimulationSettings,
 ) -> Result<SimulationReport> {
-    let model = &scenario.model;
+    let model = scenario.robot.planar_for("rpl simulate")?;
     check_plan(model, plan)?;
     if scenario.target.grapple.len() != model.n_arms() {
         return Err(Error::invalid(

@@ -49,7 +49,7 @@ pub fn scenario_for(
         name: "test".into(),
         description: None,
         source: String::new(),
-        model,
+        robot: rpl::model::Robot::Planar(model),
         initial,
         joint_limits: vec![None; n],
         target: Target { center, tumble_rate: tumble, grapple, capture_velocity },

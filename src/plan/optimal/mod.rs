@@ -45,6 +45,7 @@ use super::{
     Iteration, Message, PlanOptions, PlanOutput, Planner, PlannerKind, SolveSetup, Written,
 };
 use crate::error::{Error, Result};
+use crate::model::RobotModel;
 use crate::reactionless::{
     Control, NullReference, Problem, Stepping, ZetaLaw, integrate_times, partition_error,
 };
@@ -160,7 +161,7 @@ pub fn local_spline(problem: &Problem, mesh: &[f64]) -> Result<Spline> {
 pub fn initial_guess(problem: &Problem, tr: &Transcription) -> Result<(Spline, Vec<Vec<f64>>)> {
     match guess_from(problem, tr, &LocalMin) {
         Err(Error::Singular { .. }) => {
-            let zero = vec![0.0; problem.model.n_arms()];
+            let zero = vec![0.0; problem.zeta_len()];
             guess_from(problem, tr, &Constant(&zero))
                 .or_else(|_| guess_from(problem, tr, &LocalMin))
         }
@@ -468,8 +469,10 @@ const REFERENCE_INTERVALS: usize = 60;
 /// null-space basis taken along the local plan ([`Control::Reference`]). When the local plan
 /// cannot be integrated, the paper's ζ̇.
 pub fn with_control<'a>(problem: &Problem<'a>) -> Problem<'a> {
-    let (n, a) = (problem.model.n_joints(), problem.model.n_arms());
-    if n != 3 * a + 1 {
+    // d = n − lin·A − mom against Z = ang·A
+    let (robot, z) = (problem.robot, problem.zeta_len());
+    let dims = robot.dims();
+    if robot.n_joints() != dims.lin * robot.n_arms() + dims.mom + z {
         return problem.clone();
     }
 

@@ -14,7 +14,7 @@ use super::layout::Row;
 use super::point::{PointEval, PointScratch};
 use super::{Transcription, Workspace};
 use crate::linalg::dot;
-use crate::model::{Dual2Sym, Scalar};
+use crate::model::{Dual2Sym, RobotModel, Scalar};
 use crate::plan::optimal::spline::value_weights;
 use crate::reactionless::{Extent, Partition, Problem};
 
@@ -45,7 +45,7 @@ impl PointLagrangian<'_> {
         self.problem.partition_into(part, theta, D::c(self.t), Extent::Rates).ok()?;
         let z: Vec<D> = self.zeta.iter().map(|&v| D::c(v)).collect();
         part.rates_into(&z, f).ok()?;
-        let mut v = part.inertia.joint_ke_from_rates(self.problem.model, &part.kin, f) * self.c;
+        let mut v = self.problem.robot.joint_ke_from_rates(&part.data, f) * self.c;
         for (&fi, &m) in f.iter().zip(self.mu) {
             v += fi * m;
         }
@@ -303,7 +303,7 @@ mod tests {
                 std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file);
             let sc = crate::scenario::load(&path, &[]).expect("scenario");
             let problem = Problem::new(&sc);
-            assert_eq!(sc.model.n_joints(), n);
+            assert_eq!(sc.robot.n_joints(), n);
             let theta: Vec<f64> = sc
                 .initial
                 .joint_angles
@@ -311,7 +311,7 @@ mod tests {
                 .enumerate()
                 .map(|(i, a)| a + 0.05 * (i as f64 - 2.5))
                 .collect();
-            let zeta: Vec<f64> = (0..sc.model.n_arms()).map(|c| 0.004 - 0.011 * c as f64).collect();
+            let zeta: Vec<f64> = (0..sc.robot.n_arms()).map(|c| 0.004 - 0.011 * c as f64).collect();
             let mu: Vec<f64> = (0..n).map(|i| (1.7 * i as f64 + 0.3).sin()).collect();
             let (t, c) = (11.3, 0.37);
             let ell = PointLagrangian { problem: &problem, t, zeta: &zeta, c, mu: &mu };

@@ -43,6 +43,7 @@ mod sparsity;
 use super::collocation::Lgr;
 use super::nlp::{Curvature, Linearization, Nlp, Values};
 use super::spline::SplineLaw;
+use crate::model::RobotModel;
 use crate::qp::QpStructure;
 use crate::reactionless::Problem;
 use layout::Row;
@@ -124,8 +125,8 @@ impl<'a, 'p> Transcription<'a, 'p> {
             d: lgr.degree(),
             lgr,
             mesh,
-            n: problem.model.n_joints(),
-            a: problem.model.n_arms(),
+            n: problem.robot.n_joints(),
+            a: problem.zeta_len(),
             intervals,
             smoothing: sc.optimal.smoothing,
             theta0: sc.initial.joint_angles.clone(),

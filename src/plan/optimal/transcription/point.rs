@@ -7,7 +7,7 @@ use num_dual::{Derivative, DualSVec64};
 
 use super::Transcription;
 use crate::linalg::cholesky;
-use crate::model::Scalar;
+use crate::model::{RobotModel, Scalar};
 use crate::reactionless::{Affine, Extent, Partition, Problem};
 
 /// (F, r, G columns, LᵀG columns) at one point.
@@ -27,7 +27,7 @@ fn point_parts<D: Scalar>(
     let n = theta.len();
     let z: Vec<D> = zeta.iter().map(|&v| D::c(v)).collect();
     let f = affine.rates(&z);
-    let mut l = affine.inertia.h.clone();
+    let mut l = affine.joint_inertia().to_vec();
     let parts = cholesky(&mut l, n).ok().map(|()| {
         let lt = |v: &[D]| -> Vec<D> {
             (0..n).map(|i| (i..n).fold(D::c(0.0), |s, k| s + l[k * n + i] * v[k])).collect()
@@ -101,7 +101,7 @@ impl PointEval {
         problem.partition_into(part, th, t, Extent::Rates).ok()?;
         let mut f = Vec::with_capacity(th.len());
         part.rates_into(zeta, &mut f).ok()?;
-        let half_r2 = part.inertia.joint_ke_from_rates(problem.model, &part.kin, &f);
+        let half_r2 = problem.robot.joint_ke_from_rates(&part.data, &f);
         (half_r2.is_finite() && f.iter().all(|v| v.is_finite())).then_some(PointEval {
             f,
             half_r2,

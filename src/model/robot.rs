@@ -1,0 +1,469 @@
+//! The robot-model interface (docs/architecture.md "The model layer"): what the reactionless
+//! core, the planners, the sampling and the metrics read of a robot at one configuration,
+//! whatever kind of robot it is.
+//!
+//! A robot is an immutable model plus scratch data that one configuration's algorithms fill in
+//! place ([`RobotModel::update`]). Above this module, the task is counted in rows only
+//! ([`Dims`]): `lin` linear rows per arm (the grasp point's coordinates), `ang` angular rows per
+//! arm (the components of ζ̇ that belong to it) and `mom` rows of angular momentum. The planar
+//! model has (2, 1, 1); a spatial one (3, 3, 3).
+
+use std::fmt;
+
+use num_dual::Dual64;
+
+use crate::error::{Error, Result};
+
+use super::Model;
+use super::dynamics::inverse_dynamics_along;
+use super::jacobian::generalized_jacobian_into;
+use super::kinematics::Kinematics;
+use super::momentum::Inertia;
+use super::scalar::Scalar;
+
+/// The row counts of a robot's task (docs/planners.md "The reactionless law").
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dims {
+    /// linear task rows per arm: the grasp point's coordinates
+    pub lin: usize,
+    /// angular rows per arm: the hand's angular velocity components, one ζ̇ component each
+    pub ang: usize,
+    /// angular-momentum rows: the reactionless constraint Ĩ_bm θ̇ = 0
+    pub mom: usize,
+}
+
+impl Dims {
+    /// The planar robot's rows: x, y per arm; one hand rate per arm; one momentum row.
+    pub const PLANAR: Dims = Dims { lin: 2, ang: 1, mom: 1 };
+
+    /// Rows of J_g per arm: linear, then angular.
+    pub fn per_arm(&self) -> usize {
+        self.lin + self.ang
+    }
+}
+
+/// The fixed base attitude a configuration is evaluated at (constant along a reactionless
+/// motion).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Attitude {
+    /// rad, a planar base's angle φ0
+    Angle(f64),
+}
+
+impl Attitude {
+    /// The planar angle.
+    pub fn angle(&self) -> f64 {
+        match *self {
+            Attitude::Angle(phi) => phi,
+        }
+    }
+}
+
+/// What a planned instant shows of the robot besides the joints: the rows of trajectory.csv
+/// that the model computes (docs/outputs.md), in SI units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observation {
+    /// N·m, joint torques of the free-floating inverse dynamics with zero base wrench
+    pub tau: Vec<f64>,
+    /// base [x, y, angle, vx, vy, rate]
+    pub base: [f64; 6],
+    /// per arm: end-effector [x, y, angle, vx, vy, rate]
+    pub ee: Vec<[f64; 6]>,
+    /// J, system kinetic energy
+    pub ke: f64,
+}
+
+/// A robot model: its dimensions, and the algorithms of one configuration, each reading the
+/// immutable model and the data [`RobotModel::update`] filled.
+pub trait RobotModel: Sync {
+    /// The scratch one configuration's algorithms fill (reused from configuration to
+    /// configuration: its storage is allocated once).
+    type Data<D: Scalar>: Clone + fmt::Debug;
+
+    /// n, the length of θ.
+    fn n_joints(&self) -> usize;
+
+    /// A, the number of arms.
+    fn n_arms(&self) -> usize;
+
+    /// The task's row counts.
+    fn dims(&self) -> Dims;
+
+    /// No configuration yet: storage for [`RobotModel::update`].
+    fn empty_data<D: Scalar>(&self) -> Self::Data<D>;
+
+    /// Kinematics, momentum coupling and J_g at θ with the base at `attitude`; the joint inertia
+    /// H too when `with_h` (otherwise [`RobotModel::joint_inertia`] is empty).
+    fn update<D: Scalar>(
+        &self,
+        data: &mut Self::Data<D>,
+        attitude: &Attitude,
+        theta: &[D],
+        with_h: bool,
+    );
+
+    /// m, arm `k`'s grasp point relative to the base's reference point (the planar base's
+    /// CoM), inertial axes (z = 0 for a planar robot).
+    fn grasp_point<D: Scalar>(&self, data: &Self::Data<D>, k: usize) -> [D; 3];
+
+    /// m, the system CoM relative to the base's reference point, inertial axes.
+    fn system_com<D: Scalar>(&self, data: &Self::Data<D>) -> [D; 3];
+
+    /// J_g with L = 0 and the system CoM fixed substituted: per arm `lin` linear then `ang`
+    /// angular rows, each n long (row-major).
+    fn generalized_jacobian<'a, D: Scalar>(&self, data: &'a Self::Data<D>) -> &'a [D];
+
+    /// C = [J_v; Ĩ_bm] unscaled into `out` (m × n row-major, m = lin·A + mom): each arm's
+    /// attitude-fixed linear rows, then the momentum rows.
+    fn constraint_into<D: Scalar>(&self, data: &Self::Data<D>, out: &mut [D]);
+
+    /// H, n × n row-major: the joint inertia of the attitude-fixed, CoM-fixed system (empty
+    /// unless the update asked for it).
+    fn joint_inertia<'a, D: Scalar>(&self, data: &'a Self::Data<D>) -> &'a [D];
+
+    /// ½ θ̇ᵀ H θ̇ from the bodies' velocities, without H (needs no `with_h`).
+    fn joint_ke_from_rates<D: Scalar>(&self, data: &Self::Data<D>, theta_dot: &[D]) -> D;
+
+    /// The torques, base and end-effector motion and kinetic energy of the planned instant
+    /// whose data was updated along the motion, at (θ + ε θ̇): `theta_dot` are its dual rates
+    /// (real part θ̇, dual part θ̈); `r_c` the fixed system CoM.
+    fn observe(
+        &self,
+        data: &Self::Data<Dual64>,
+        attitude: &Attitude,
+        r_c: &[f64],
+        theta_dot: &[Dual64],
+    ) -> Observation;
+
+    /// An upper bound, over all configurations, of arm `k`'s grasp-point speed (m/s) per rad/s
+    /// of a bound on every joint rate (docs/planners.md "Bounds").
+    fn speed_per_rate(&self, k: usize) -> f64;
+}
+
+/// The planar model's data: kinematics, inertia and J_g.
+#[derive(Debug, Clone)]
+pub struct PlanarData<D> {
+    pub kin: Kinematics<D>,
+    pub inertia: Inertia<D>,
+    /// J_g, 3A × n row-major (rows per arm: v_x, v_y, ω)
+    pub jg: Vec<D>,
+}
+
+impl RobotModel for Model {
+    type Data<D: Scalar> = PlanarData<D>;
+
+    fn n_joints(&self) -> usize {
+        Model::n_joints(self)
+    }
+
+    fn n_arms(&self) -> usize {
+        Model::n_arms(self)
+    }
+
+    fn dims(&self) -> Dims {
+        Dims::PLANAR
+    }
+
+    fn empty_data<D: Scalar>(&self) -> PlanarData<D> {
+        PlanarData { kin: Kinematics::empty(), inertia: Inertia::empty(), jg: Vec::new() }
+    }
+
+    fn update<D: Scalar>(
+        &self,
+        data: &mut PlanarData<D>,
+        attitude: &Attitude,
+        theta: &[D],
+        with_h: bool,
+    ) {
+        data.kin.update(self, D::c(attitude.angle()), theta);
+        if with_h {
+            data.inertia.update(self, &data.kin);
+        } else {
+            data.inertia.update_coupling(self, &data.kin);
+        }
+        generalized_jacobian_into(self, &data.kin, &data.inertia, &mut data.jg);
+    }
+
+    fn grasp_point<D: Scalar>(&self, data: &PlanarData<D>, k: usize) -> [D; 3] {
+        let [x, y] = data.kin.ee[k];
+        [x, y, D::c(0.0)]
+    }
+
+    fn system_com<D: Scalar>(&self, data: &PlanarData<D>) -> [D; 3] {
+        let [x, y] = data.kin.rho_c;
+        [x, y, D::c(0.0)]
+    }
+
+    fn generalized_jacobian<'a, D: Scalar>(&self, data: &'a PlanarData<D>) -> &'a [D] {
+        &data.jg
+    }
+
+    /// The attitude-fixed linear rows are J_g's linear rows with the base-rate term
+    /// −ẑ×s_e Ĩ_bm/Ĩ_b taken back out.
+    fn constraint_into<D: Scalar>(&self, data: &PlanarData<D>, out: &mut [D]) {
+        let n = Model::n_joints(self);
+        let a = Model::n_arms(self);
+        let PlanarData { kin, inertia, jg } = data;
+        for (k, (rows, out)) in jg.chunks_exact(3 * n).zip(out.chunks_exact_mut(2 * n)).enumerate()
+        {
+            let e = kin.ee[k];
+            // ẑ × s_e = (−s_y, s_x)
+            let se = [kin.rho_c[1] - e[1], e[0] - kin.rho_c[0]];
+            let (x, y) = out.split_at_mut(n);
+            let per_joint = rows[..n].iter().zip(&rows[n..2 * n]).zip(&inertia.spin);
+            for ((xc, yc), ((&jx, &jy), &w)) in x.iter_mut().zip(y.iter_mut()).zip(per_joint) {
+                *xc = jx + se[0] * w;
+                *yc = jy + se[1] * w;
+            }
+        }
+        out[2 * a * n..(2 * a + 1) * n].copy_from_slice(&inertia.ibm);
+    }
+
+    fn joint_inertia<'a, D: Scalar>(&self, data: &'a PlanarData<D>) -> &'a [D] {
+        &data.inertia.h
+    }
+
+    fn joint_ke_from_rates<D: Scalar>(&self, data: &PlanarData<D>, theta_dot: &[D]) -> D {
+        data.inertia.joint_ke_from_rates(self, &data.kin, theta_dot)
+    }
+
+    /// The torques are those of the planned, reactionless motion (ω0 = 0); the reported base
+    /// rate is ω0 = −Ĩ_bm θ̇/Ĩ_b, at round-off. Base: r0 = r_c − ρ_c, ṙ0 = −ẑ×ρ_c ω0 − J_c θ̇;
+    /// end-effector velocities ṫ_e = J_g θ̇, angular rates ω0 + a_e θ̇.
+    fn observe(
+        &self,
+        data: &PlanarData<Dual64>,
+        attitude: &Attitude,
+        r_c: &[f64],
+        theta_dot: &[Dual64],
+    ) -> Observation {
+        let n = Model::n_joints(self);
+        let PlanarData { kin, inertia, jg } = data;
+        let dq: Vec<f64> = theta_dot.iter().map(|x| x.re).collect();
+        let ddq: Vec<f64> = theta_dot.iter().map(|x| x.eps).collect();
+        let omega0_d = inertia.base_rate(theta_dot);
+        let omega0 = omega0_d.re;
+        let id = inverse_dynamics_along(self, kin, inertia, 0.0, &dq, &ddq);
+        let rho_c = [kin.rho_c[0].re, kin.rho_c[1].re];
+        let jc_dq = [
+            inertia.jc.iter().zip(&dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
+            inertia.jc.iter().zip(&dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
+        ];
+        let base = [
+            r_c[0] - rho_c[0],
+            r_c[1] - rho_c[1],
+            attitude.angle(),
+            rho_c[1] * omega0 - jc_dq[0],
+            -rho_c[0] * omega0 - jc_dq[1],
+            omega0,
+        ];
+        let te = |row: usize| {
+            jg[row * n..(row + 1) * n].iter().zip(&dq).fold(0.0, |acc, (j, v)| acc + j.re * v)
+        };
+        let ee = (0..Model::n_arms(self))
+            .map(|k| {
+                let first = self.offset(k);
+                let nk = self.arms[k].links.len();
+                let rate = omega0 + dq[first..first + nk].iter().sum::<f64>();
+                [
+                    r_c[0] + kin.ee[k][0].re - rho_c[0],
+                    r_c[1] + kin.ee[k][1].re - rho_c[1],
+                    kin.ee_angle[k].re,
+                    te(3 * k),
+                    te(3 * k + 1),
+                    rate,
+                ]
+            })
+            .collect();
+        let ke = inertia.kinetic_energy(omega0_d, theta_dot).re;
+        Observation { tau: id.tau, base, ee, ke }
+    }
+
+    /// Along a reactionless motion with the system CoM fixed and ω0 = 0,
+    /// x_e,k = r_c + e_k(θ) − Σ_i (m_i/M) ρ_i(θ), all relative to the base CoM, so
+    /// ∂x_e,k/∂θ_j = ẑ × [ [j on arm k] (e_k − p_j) − Σ_{i distal of j} (m_i/M)(ρ_i − p_j) ],
+    /// p_j the position of joint j. With the triangle inequality,
+    /// |∂x_e,k/∂θ_j| ≤ K_kj = [j on arm k] Σ_{l ≥ j} l_l + Σ_{i ≥ j} (m_i/M) (Σ_{j ≤ l < i} l_l + c_i),
+    /// summed here over j.
+    fn speed_per_rate(&self, k: usize) -> f64 {
+        let m_total = self.total_mass();
+        let mut sum = 0.0;
+        for (a, arm) in self.arms.iter().enumerate() {
+            let links = &arm.links;
+            for j in 0..links.len() {
+                let mut kj = 0.0;
+                if a == k {
+                    kj += links[j..].iter().map(|l| l.length).sum::<f64>();
+                }
+                for i in j..links.len() {
+                    let reach =
+                        links[j..i].iter().map(|l| l.length).sum::<f64>() + links[i].com.abs();
+                    kj += links[i].mass / m_total * reach;
+                }
+                sum += kj;
+            }
+        }
+        sum
+    }
+}
+
+/// Any robot rpl plans for: the one interface the layers above the model use.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Robot {
+    /// A planar robot of the paper's kind (docs/model.md §1).
+    Planar(Model),
+}
+
+/// A [`Robot`]'s data.
+#[derive(Debug, Clone)]
+pub enum RobotData<D> {
+    Planar(PlanarData<D>),
+}
+
+impl Robot {
+    /// The planar model, when the robot is planar.
+    pub fn planar(&self) -> Option<&Model> {
+        match self {
+            Robot::Planar(model) => Some(model),
+        }
+    }
+
+    /// The planar model, mutable, when the robot is planar.
+    pub fn planar_mut(&mut self) -> Option<&mut Model> {
+        match self {
+            Robot::Planar(model) => Some(model),
+        }
+    }
+
+    /// The planar model for a feature (`what`) that only planar robots have; an
+    /// [`Error::Invalid`] naming the feature otherwise.
+    pub fn planar_for(&self, what: &str) -> Result<&Model> {
+        self.planar().ok_or_else(|| {
+            Error::invalid("robot", format!("{what} is available for planar robots only"))
+        })
+    }
+}
+
+impl<D> RobotData<D> {
+    /// The planar data, when the robot is planar.
+    pub fn planar(&self) -> Option<&PlanarData<D>> {
+        match self {
+            RobotData::Planar(data) => Some(data),
+        }
+    }
+
+    /// [`RobotModel::generalized_jacobian`].
+    pub fn generalized_jacobian(&self) -> &[D] {
+        match self {
+            RobotData::Planar(data) => &data.jg,
+        }
+    }
+
+    /// [`RobotModel::joint_inertia`].
+    pub fn joint_inertia(&self) -> &[D] {
+        match self {
+            RobotData::Planar(data) => &data.inertia.h,
+        }
+    }
+}
+
+impl<D: Scalar> Default for RobotData<D> {
+    /// Empty planar data: [`RobotModel::update`] of any robot takes it over.
+    fn default() -> Self {
+        RobotData::Planar(PlanarData {
+            kin: Kinematics::empty(),
+            inertia: Inertia::empty(),
+            jg: Vec::new(),
+        })
+    }
+}
+
+impl RobotModel for Robot {
+    type Data<D: Scalar> = RobotData<D>;
+
+    fn n_joints(&self) -> usize {
+        match self {
+            Robot::Planar(m) => RobotModel::n_joints(m),
+        }
+    }
+
+    fn n_arms(&self) -> usize {
+        match self {
+            Robot::Planar(m) => RobotModel::n_arms(m),
+        }
+    }
+
+    fn dims(&self) -> Dims {
+        match self {
+            Robot::Planar(m) => m.dims(),
+        }
+    }
+
+    fn empty_data<D: Scalar>(&self) -> RobotData<D> {
+        match self {
+            Robot::Planar(m) => RobotData::Planar(m.empty_data()),
+        }
+    }
+
+    fn update<D: Scalar>(
+        &self,
+        data: &mut RobotData<D>,
+        attitude: &Attitude,
+        theta: &[D],
+        with_h: bool,
+    ) {
+        match (self, data) {
+            (Robot::Planar(m), RobotData::Planar(d)) => m.update(d, attitude, theta, with_h),
+        }
+    }
+
+    fn grasp_point<D: Scalar>(&self, data: &RobotData<D>, k: usize) -> [D; 3] {
+        match (self, data) {
+            (Robot::Planar(m), RobotData::Planar(d)) => m.grasp_point(d, k),
+        }
+    }
+
+    fn system_com<D: Scalar>(&self, data: &RobotData<D>) -> [D; 3] {
+        match (self, data) {
+            (Robot::Planar(m), RobotData::Planar(d)) => m.system_com(d),
+        }
+    }
+
+    fn generalized_jacobian<'a, D: Scalar>(&self, data: &'a RobotData<D>) -> &'a [D] {
+        data.generalized_jacobian()
+    }
+
+    fn constraint_into<D: Scalar>(&self, data: &RobotData<D>, out: &mut [D]) {
+        match (self, data) {
+            (Robot::Planar(m), RobotData::Planar(d)) => m.constraint_into(d, out),
+        }
+    }
+
+    fn joint_inertia<'a, D: Scalar>(&self, data: &'a RobotData<D>) -> &'a [D] {
+        data.joint_inertia()
+    }
+
+    fn joint_ke_from_rates<D: Scalar>(&self, data: &RobotData<D>, theta_dot: &[D]) -> D {
+        match (self, data) {
+            (Robot::Planar(m), RobotData::Planar(d)) => m.joint_ke_from_rates(d, theta_dot),
+        }
+    }
+
+    fn observe(
+        &self,
+        data: &RobotData<Dual64>,
+        attitude: &Attitude,
+        r_c: &[f64],
+        theta_dot: &[Dual64],
+    ) -> Observation {
+        match (self, data) {
+            (Robot::Planar(m), RobotData::Planar(d)) => m.observe(d, attitude, r_c, theta_dot),
+        }
+    }
+
+    fn speed_per_rate(&self, k: usize) -> f64 {
+        match self {
+            Robot::Planar(m) => m.speed_per_rate(k),
+        }
+    }
+}
