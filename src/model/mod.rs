@@ -103,5 +103,5 @@ pub use dynamics::{InverseDynamics, inverse_dynamics, inverse_dynamics_along};
 pub use jacobian::{generalized_jacobian, generalized_jacobian_into};
 pub use kinematics::Kinematics;
 pub use momentum::Inertia;
-pub use robot::{Attitude, Dims, Observation, PlanarData, Robot, RobotData, RobotModel};
+pub use robot::{Attitude, Dims, Observation, PlanarData, Rates, Robot, RobotData, RobotModel};
 pub use scalar::Scalar;

@@ -73,6 +73,14 @@ pub struct Observation {
     pub ke: f64,
 }
 
+/// The rates of a sampled instant, as dual numbers (θ̇ + ε θ̈) and apart.
+#[derive(Debug, Clone, Copy)]
+pub struct Rates<'a> {
+    pub dual: &'a [Dual64],
+    pub dq: &'a [f64],
+    pub ddq: &'a [f64],
+}
+
 /// A robot model: its dimensions, and the algorithms of one configuration, each reading the
 /// immutable model and the data [`RobotModel::update`] filled.
 pub trait RobotModel: Sync {
@@ -125,14 +133,14 @@ pub trait RobotModel: Sync {
     fn joint_ke_from_rates<D: Scalar>(&self, data: &Self::Data<D>, theta_dot: &[D]) -> D;
 
     /// The torques, base and end-effector motion and kinetic energy of the planned instant
-    /// whose data was updated along the motion, at (θ + ε θ̇): `theta_dot` are its dual rates
-    /// (real part θ̇, dual part θ̈); `r_c` the fixed system CoM.
+    /// whose data was updated along the motion, at (θ + ε θ̇): `rates` are its dual rates
+    /// (real part θ̇, dual part θ̈), `dq` and `ddq` the same apart; `r_c` the fixed system CoM.
     fn observe(
         &self,
         data: &Self::Data<Dual64>,
         attitude: &Attitude,
         r_c: &[f64],
-        theta_dot: &[Dual64],
+        rates: Rates,
     ) -> Observation;
 
     /// An upper bound, over all configurations, of arm `k`'s grasp-point speed (m/s) per rad/s
@@ -235,19 +243,18 @@ impl RobotModel for Model {
         data: &PlanarData<Dual64>,
         attitude: &Attitude,
         r_c: &[f64],
-        theta_dot: &[Dual64],
+        rates: Rates,
     ) -> Observation {
         let n = Model::n_joints(self);
         let PlanarData { kin, inertia, jg } = data;
-        let dq: Vec<f64> = theta_dot.iter().map(|x| x.re).collect();
-        let ddq: Vec<f64> = theta_dot.iter().map(|x| x.eps).collect();
+        let Rates { dual: theta_dot, dq, ddq } = rates;
         let omega0_d = inertia.base_rate(theta_dot);
         let omega0 = omega0_d.re;
-        let id = inverse_dynamics_along(self, kin, inertia, 0.0, &dq, &ddq);
+        let id = inverse_dynamics_along(self, kin, inertia, 0.0, dq, ddq);
         let rho_c = [kin.rho_c[0].re, kin.rho_c[1].re];
         let jc_dq = [
-            inertia.jc.iter().zip(&dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
-            inertia.jc.iter().zip(&dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
+            inertia.jc.iter().zip(dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
+            inertia.jc.iter().zip(dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
         ];
         let base = [
             r_c[0] - rho_c[0],
@@ -258,7 +265,7 @@ impl RobotModel for Model {
             omega0,
         ];
         let te = |row: usize| {
-            jg[row * n..(row + 1) * n].iter().zip(&dq).fold(0.0, |acc, (j, v)| acc + j.re * v)
+            jg[row * n..(row + 1) * n].iter().zip(dq).fold(0.0, |acc, (j, v)| acc + j.re * v)
         };
         let ee = (0..Model::n_arms(self))
             .map(|k| {
@@ -454,10 +461,10 @@ impl RobotModel for Robot {
         data: &RobotData<Dual64>,
         attitude: &Attitude,
         r_c: &[f64],
-        theta_dot: &[Dual64],
+        rates: Rates,
     ) -> Observation {
         match (self, data) {
-            (Robot::Planar(m), RobotData::Planar(d)) => m.observe(d, attitude, r_c, theta_dot),
+            (Robot::Planar(m), RobotData::Planar(d)) => m.observe(d, attitude, r_c, rates),
         }
     }
 

@@ -598,14 +598,16 @@ impl<D: Scalar> Partition<D> {
         let m = self.m();
         let lin = self.dims.lin;
         let r = |j: usize, i: usize| self.r[j * m + i].val();
-        // Σ_j R_jx R_jy over the rows where both columns can be non-zero (R is upper triangular)
-        let gram = |x: usize, y: usize| (0..=x.min(y)).map(|j| r(j, x) * r(j, y)).sum::<f64>();
         if lin == 2 {
             let (x, y) = (2 * k, 2 * k + 1);
-            let (nx, ny) = (gram(x, x).sqrt(), gram(y, y).sqrt());
-            let c = (gram(x, y) / (nx * ny)).abs().min(1.0);
+            let dot: f64 = (0..=x).map(|j| r(j, x) * r(j, y)).sum();
+            let nx: f64 = (0..=x).map(|j| r(j, x) * r(j, x)).sum::<f64>().sqrt();
+            let ny: f64 = (0..=y).map(|j| r(j, y) * r(j, y)).sum::<f64>().sqrt();
+            let c = (dot / (nx * ny)).abs().min(1.0);
             return ((1.0 - c) / (1.0 + c)).sqrt();
         }
+        // Σ_j R_jx R_jy over the rows where both columns can be non-zero (R is upper triangular)
+        let gram = |x: usize, y: usize| (0..=x.min(y)).map(|j| r(j, x) * r(j, y)).sum::<f64>();
         with_scratch(lin * lin, 0.0, |g| {
             for a in 0..lin {
                 for b in 0..lin {

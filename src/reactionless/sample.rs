@@ -16,8 +16,8 @@ use super::{
     Extent, Integrated, Partition, Problem, Stepping, ZetaLaw, integrate_each, partition_error,
 };
 use crate::error::Result;
-use crate::model::RobotModel;
 use crate::model::momentum::dot;
+use crate::model::{Rates, RobotModel};
 use crate::trajectory::{Sample, Trajectory};
 
 /// One block of sampled rows (each with Σ|τ_i θ̇_i|), filled by the thread that samples it.
@@ -356,9 +356,10 @@ fn sample_one<L: ZetaLaw>(
         .map_err(|f| partition_error(f, t))?;
     // the configuration's values through the model's own formulas: real parts of dual
     // evaluations, which depend on the real parts of their inputs only
-    let seen = problem.robot.observe(&affine.data, &problem.attitude, &problem.r_c, dq_d);
     let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
     let dq = re(dq_d);
+    let rates = Rates { dual: dq_d, dq: &dq, ddq: &ddq };
+    let seen = problem.robot.observe(&affine.data, &problem.attitude, &problem.r_c, rates);
     let power = dot(&seen.tau, &dq);
     let abs_power: f64 = seen.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();
     let sample = Sample {
