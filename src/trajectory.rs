@@ -26,12 +26,13 @@ pub struct Sample {
     pub ddq: Vec<f64>,
     /// N·m, joint torques from the free-floating inverse dynamics (n)
     pub tau: Vec<f64>,
-    /// rad/s, the ζ̇ the planner used (A)
+    /// rad/s, the ζ̇ the planner used (ang·A: one per arm planar, three per arm spatial)
     pub zeta: Vec<f64>,
-    /// base [x (m), y (m), angle (rad), vx (m/s), vy (m/s), rate ω0 (rad/s)]
-    pub base: [f64; 6],
-    /// per arm: end-effector [x, y, angle, vx, vy, rate]
-    pub ee: Vec<[f64; 6]>,
+    /// the base's frame, in the columns of [`Space::frame_columns`]: planar [x (m), y (m),
+    /// angle (rad), vx (m/s), vy (m/s), rate ω0 (rad/s)]
+    pub base: Vec<f64>,
+    /// per arm: the end-effector's frame, in the same columns
+    pub ee: Vec<Vec<f64>>,
     /// J, system kinetic energy
     pub ke: f64,
     /// W, Σ τ_i θ̇_i
@@ -40,12 +41,80 @@ pub struct Sample {
     pub energy: f64,
 }
 
+/// Which kind of robot a trajectory's frame columns describe (docs/outputs.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Space {
+    /// x, y, angle, vx, vy, rate per frame; one ζ̇ component per arm
+    #[default]
+    Planar,
+    /// x, y, z, the unit quaternion qw, qx, qy, qz, vx, vy, vz, wx, wy, wz per frame; three ζ̇
+    /// components per arm
+    Spatial,
+}
+
+impl Space {
+    /// The columns of one frame (the base, or an end-effector), unprefixed.
+    pub const fn frame_columns(self) -> &'static [&'static str] {
+        match self {
+            Space::Planar => &["x", "y", "angle", "vx", "vy", "rate"],
+            Space::Spatial => {
+                &["x", "y", "z", "qw", "qx", "qy", "qz", "vx", "vy", "vz", "wx", "wy", "wz"]
+            }
+        }
+    }
+
+    /// Values per frame.
+    pub const fn frame_len(self) -> usize {
+        self.frame_columns().len()
+    }
+
+    /// ζ̇ components per arm.
+    pub const fn zeta_per_arm(self) -> usize {
+        match self {
+            Space::Planar => 1,
+            Space::Spatial => 3,
+        }
+    }
+
+    /// m, a frame's position coordinates.
+    pub fn position(self, frame: &[f64]) -> &[f64] {
+        match self {
+            Space::Planar => &frame[0..2],
+            Space::Spatial => &frame[0..3],
+        }
+    }
+
+    /// m/s, a frame's velocity coordinates.
+    pub fn velocity(self, frame: &[f64]) -> &[f64] {
+        match self {
+            Space::Planar => &frame[3..5],
+            Space::Spatial => &frame[7..10],
+        }
+    }
+
+    /// rad/s, the magnitude of a frame's angular velocity.
+    pub fn angular_speed(self, frame: &[f64]) -> f64 {
+        match self {
+            Space::Planar => frame[5].abs(),
+            Space::Spatial => frame[10..13].iter().map(|w| w * w).sum::<f64>().sqrt(),
+        }
+    }
+}
+
 /// A whole sampled motion: `samples` rows evenly spaced from t = 0 to t = T inclusive.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trajectory {
     pub n_joints: usize,
     pub n_arms: usize,
+    pub space: Space,
     pub samples: Vec<Sample>,
+}
+
+impl Trajectory {
+    /// No samples yet.
+    pub fn empty(n_joints: usize, n_arms: usize, space: Space) -> Trajectory {
+        Trajectory { n_joints, n_arms, space, samples: Vec::new() }
+    }
 }
 
 /// Where the rows of one plan go, in time order, as they are produced.
@@ -61,7 +130,7 @@ pub trait SampleSink: Send {
 /// optimal planner's refinements) writes each into a sink of its own and keeps one; the others
 /// are dropped.
 pub trait SinkFactory: Send + Sync {
-    fn open(&self, n_joints: usize, n_arms: usize) -> Result<Box<dyn SampleSink>>;
+    fn open(&self, n_joints: usize, n_arms: usize, space: Space) -> Result<Box<dyn SampleSink>>;
 }
 
 /// Keeps every row: a [`Trajectory`] (the library's default).
@@ -84,8 +153,8 @@ impl SampleSink for Trajectory {
 }
 
 impl SinkFactory for Collect {
-    fn open(&self, n_joints: usize, n_arms: usize) -> Result<Box<dyn SampleSink>> {
-        Ok(Box::new(Trajectory { n_joints, n_arms, samples: Vec::new() }))
+    fn open(&self, n_joints: usize, n_arms: usize, space: Space) -> Result<Box<dyn SampleSink>> {
+        Ok(Box::new(Trajectory::empty(n_joints, n_arms, space)))
     }
 }
 
@@ -100,7 +169,7 @@ impl SampleSink for Discard {
 }
 
 impl SinkFactory for Discard {
-    fn open(&self, _: usize, _: usize) -> Result<Box<dyn SampleSink>> {
+    fn open(&self, _: usize, _: usize, _: Space) -> Result<Box<dyn SampleSink>> {
         Ok(Box::new(Discard))
     }
 }
@@ -266,19 +335,19 @@ impl Summary {
     ];
 }
 
-/// The column names of trajectory.csv for `n` joints and `a` arms, in order
-/// (docs/outputs.md#trajectorycsv).
-pub fn trajectory_columns(n: usize, a: usize) -> Vec<String> {
+/// The column names of trajectory.csv for `n` joints and `a` arms of the robot kind `space`, in
+/// order (docs/outputs.md#trajectorycsv).
+pub fn trajectory_columns(n: usize, a: usize, space: Space) -> Vec<String> {
     let mut c = vec!["t".to_string()];
     for p in ["q", "dq", "ddq", "tau"] {
         c.extend((1..=n).map(|i| format!("{p}{i}")));
     }
-    c.extend((1..=a).map(|k| format!("zeta{k}")));
-    for s in ["x", "y", "angle", "vx", "vy", "rate"] {
+    c.extend((1..=a * space.zeta_per_arm()).map(|k| format!("zeta{k}")));
+    for s in space.frame_columns() {
         c.push(format!("base_{s}"));
     }
     for k in 1..=a {
-        for s in ["x", "y", "angle", "vx", "vy", "rate"] {
+        for s in space.frame_columns() {
             c.push(format!("ee{k}_{s}"));
         }
     }

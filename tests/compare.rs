@@ -24,9 +24,9 @@ fn trajectory(rows: usize) -> Trajectory {
                 ddq: (0..n).map(|k| f(k + 20)).collect(),
                 tau: (0..n).map(|k| f(k + 30)).collect(),
                 zeta: (0..a).map(|k| f(k + 40)).collect(),
-                base: [f(50), f(51), 0.0, f(53), f(54), 1e-14 * f(55)],
+                base: vec![f(50), f(51), 0.0, f(53), f(54), 1e-14 * f(55)],
                 ee: (0..a)
-                    .map(|k| [f(60 + k), f(62 + k), f(64 + k), f(66 + k), f(68 + k), f(70 + k)])
+                    .map(|k| vec![f(60 + k), f(62 + k), f(64 + k), f(66 + k), f(68 + k), f(70 + k)])
                     .collect(),
                 ke: 0.1 + 0.01 * f(80),
                 power: 0.01 * f(81),
@@ -34,7 +34,7 @@ fn trajectory(rows: usize) -> Trajectory {
             }
         })
         .collect();
-    Trajectory { n_joints: n, n_arms: a, samples }
+    Trajectory { n_joints: n, n_arms: a, space: Default::default(), samples }
 }
 
 fn summary_rows() -> Vec<Summary> {

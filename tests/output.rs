@@ -9,10 +9,15 @@ use rpl::output::csv_io::{
     format_f64, read_summary, read_table, read_trajectory, summary_bytes, trajectory_bytes,
 };
 use rpl::plan::PlannerKind;
-use rpl::trajectory::{Sample, Status, Summary, Trajectory, trajectory_columns};
+use rpl::trajectory::{Sample, Space, Status, Summary, Trajectory, trajectory_columns};
 
 /// A trajectory with awkward values: -0, subnormals, tiny and huge magnitudes, integers.
 fn awkward(n: usize, a: usize, rows: usize) -> Trajectory {
+    awkward_in(n, a, rows, Space::Planar)
+}
+
+/// [`awkward`] with the frame columns of `space`.
+fn awkward_in(n: usize, a: usize, rows: usize, space: Space) -> Trajectory {
     let special = [
         -0.0,
         0.0,
@@ -41,15 +46,15 @@ fn awkward(n: usize, a: usize, rows: usize) -> Trajectory {
             dq: (0..n).map(|_| next()).collect(),
             ddq: (0..n).map(|_| next()).collect(),
             tau: (0..n).map(|_| next()).collect(),
-            zeta: (0..a).map(|_| next()).collect(),
-            base: [next(), next(), next(), next(), next(), next()],
-            ee: (0..a).map(|_| [next(), next(), next(), next(), next(), next()]).collect(),
+            zeta: (0..a * space.zeta_per_arm()).map(|_| next()).collect(),
+            base: (0..space.frame_len()).map(|_| next()).collect(),
+            ee: (0..a).map(|_| (0..space.frame_len()).map(|_| next()).collect()).collect(),
             ke: next(),
             power: next(),
             energy: next(),
         })
         .collect();
-    Trajectory { n_joints: n, n_arms: a, samples }
+    Trajectory { n_joints: n, n_arms: a, space, samples }
 }
 
 fn bits(t: &Trajectory) -> Vec<u64> {
@@ -97,25 +102,37 @@ fn summary(planner: &str, status: &str, failed: bool) -> Summary {
 #[test]
 fn trajectory_round_trip_is_bit_exact() {
     let dir = tempfile::tempdir().unwrap();
-    for (n, a) in [(6, 2), (7, 2), (3, 1), (12, 3)] {
-        let t = awkward(n, a, 25);
+    let cases = [(6, 2), (7, 2), (3, 1), (12, 3)].map(|(n, a)| (n, a, Space::Planar));
+    let spatial = [(14, 2), (7, 1)].map(|(n, a)| (n, a, Space::Spatial));
+    for (n, a, space) in cases.into_iter().chain(spatial) {
+        let t = awkward_in(n, a, 25, space);
         let bytes = trajectory_bytes(&t).unwrap();
         let text = String::from_utf8(bytes.clone()).unwrap();
         let header = text.lines().next().unwrap();
-        assert_eq!(header, trajectory_columns(n, a).join(","));
+        assert_eq!(header, trajectory_columns(n, a, space).join(","));
         assert!(!text.contains("NaN") && !text.contains("inf"));
         // -0 keeps its sign, tiny values use exponents instead of 300 zeros.
         assert!(text.contains(",-0,") || text.contains(",-0\n"));
         assert!(text.contains("5e-324"));
-        assert!(text.lines().all(|l| l.len() < 2000));
-        let p = write(dir.path(), &format!("t{n}_{a}.csv"), &bytes);
+        assert!(text.lines().all(|l| l.len() < 4000));
+        let p = write(dir.path(), &format!("t{n}_{a}_{space:?}.csv"), &bytes);
         let back = read_trajectory(&p).unwrap();
-        assert_eq!((back.n_joints, back.n_arms), (n, a));
+        assert_eq!((back.n_joints, back.n_arms, back.space), (n, a, space));
         assert_eq!(back.samples.len(), t.samples.len());
         assert_eq!(bits(&back), bits(&t));
         // and writing the read-back trajectory gives the same bytes
         assert_eq!(trajectory_bytes(&back).unwrap(), bytes);
     }
+}
+
+#[test]
+fn spatial_trajectory_columns_follow_the_frame_layout() {
+    let cols = trajectory_columns(2, 1, Space::Spatial);
+    let expected = "t,q1,q2,dq1,dq2,ddq1,ddq2,tau1,tau2,zeta1,zeta2,zeta3,\
+                    base_x,base_y,base_z,base_qw,base_qx,base_qy,base_qz,base_vx,base_vy,base_vz,\
+                    base_wx,base_wy,base_wz,ee1_x,ee1_y,ee1_z,ee1_qw,ee1_qx,ee1_qy,ee1_qz,ee1_vx,\
+                    ee1_vy,ee1_vz,ee1_wx,ee1_wy,ee1_wz,ke,power,energy";
+    assert_eq!(cols.join(","), expected);
 }
 
 proptest! {

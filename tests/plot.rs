@@ -33,7 +33,7 @@ fn synthetic(phase: f64) -> Trajectory {
                 ddq: (0..n).map(|k| f(k + 2, 0.01)).collect(),
                 tau: (0..n).map(|k| f(k + 3, 0.2)).collect(),
                 zeta: (0..a).map(|k| f(k + 4, 0.03)).collect(),
-                base: [
+                base: vec![
                     0.01 * f(0, 1.0),
                     0.01 * f(1, 1.0),
                     0.0,
@@ -44,7 +44,7 @@ fn synthetic(phase: f64) -> Trajectory {
                 ee: (0..a)
                     .map(|k| {
                         let sgn = if k == 0 { 1.0 } else { -1.0 };
-                        [
+                        vec![
                             1.2 + 0.8 * t / horizon,
                             sgn * (0.9 - 0.4 * t / horizon),
                             f(k, 1.0),
@@ -60,7 +60,7 @@ fn synthetic(phase: f64) -> Trajectory {
             }
         })
         .collect();
-    Trajectory { n_joints: n, n_arms: a, samples }
+    Trajectory { n_joints: n, n_arms: a, space: Default::default(), samples }
 }
 
 fn write_traj(dir: &Path, t: &Trajectory) {

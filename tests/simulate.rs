@@ -114,8 +114,8 @@ fn sample(t: f64, q: Vec<f64>, dq: Vec<f64>, ddq: Vec<f64>, tau: Vec<f64>, a: us
         ddq,
         tau,
         zeta: vec![0.0; a],
-        base: [0.0; 6],
-        ee: vec![[0.0; 6]; a],
+        base: vec![0.0; 6],
+        ee: vec![vec![0.0; 6]; a],
         ke: 0.0,
         power: 0.0,
         energy: 0.0,
@@ -490,7 +490,7 @@ fn reactionless_plan(
     q1[0] = c0[0] - c1[0];
     q1[1] = c0[1] - c1[1];
     let fr = Frames::new(model, &q1);
-    (Trajectory { n_joints: n, n_arms: a, samples }, fr.tip.clone())
+    (Trajectory { n_joints: n, n_arms: a, space: Default::default(), samples }, fr.tip.clone())
 }
 
 const U0: [f64; 6] = [0.05, -0.04, 0.06, -0.05, 0.04, 0.05];
@@ -570,6 +570,7 @@ fn a_plan_that_does_not_fit_the_robot_is_bad_input() {
     let plan = Trajectory {
         n_joints: 5,
         n_arms: 2,
+        space: Default::default(),
         samples: (0..3)
             .map(|i| sample(i as f64, vec![0.0; 5], vec![0.0; 5], vec![0.0; 5], vec![0.0; 5], 2))
             .collect(),
@@ -579,6 +580,7 @@ fn a_plan_that_does_not_fit_the_robot_is_bad_input() {
     let mut plan6 = Trajectory {
         n_joints: 6,
         n_arms: 2,
+        space: Default::default(),
         samples: (0..3)
             .map(|i| sample(i as f64, vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], 2))
             .collect(),
@@ -601,14 +603,14 @@ fn a_plan_that_does_not_fit_the_robot_is_bad_input() {
 /// Writes a plan as trajectory.csv (the columns of docs/outputs.md#trajectorycsv) for the reader
 /// under test.
 fn write_trajectory_csv(plan: &Trajectory, path: &std::path::Path) {
-    let cols = rpl::trajectory::trajectory_columns(plan.n_joints, plan.n_arms);
+    let cols = rpl::trajectory::trajectory_columns(plan.n_joints, plan.n_arms, plan.space);
     let mut text = cols.join(",") + "\n";
     for s in &plan.samples {
         let mut row = vec![s.t];
         for v in [&s.q, &s.dq, &s.ddq, &s.tau, &s.zeta] {
             row.extend(v.iter());
         }
-        row.extend(s.base);
+        row.extend(&s.base);
         row.extend(s.ee.iter().flatten());
         row.extend([s.ke, s.power, s.energy]);
         text += &row.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(",");
@@ -682,6 +684,7 @@ fn reading_a_broken_trajectory_is_bad_input() {
     let plan = Trajectory {
         n_joints: 1,
         n_arms: 1,
+        space: Default::default(),
         samples: vec![sample(0.0, vec![0.0], vec![0.0], vec![0.0], vec![0.0], 1)],
     };
     write_trajectory_csv(&plan, &path);

@@ -173,20 +173,23 @@ fn a_stream_that_is_not_finished_leaves_no_file() {
         }
     };
     // dropped midway (an error elsewhere, a candidate not kept)
-    let mut file = TrajectoryFile::create(&path, whole.n_joints, whole.n_arms).unwrap();
+    let mut file =
+        TrajectoryFile::create(&path, whole.n_joints, whole.n_arms, whole.space).unwrap();
     push_all(&mut file, &whole.samples[..100]);
     assert_eq!(common::files_under(dir.path()).len(), 1, "the temporary");
     drop(file);
     assert!(common::files_under(dir.path()).is_empty());
     // finished but never committed
-    let mut file = TrajectoryFile::create(&path, whole.n_joints, whole.n_arms).unwrap();
+    let mut file =
+        TrajectoryFile::create(&path, whole.n_joints, whole.n_arms, whole.space).unwrap();
     push_all(&mut file, &whole.samples);
     drop(file.finish().unwrap());
     assert!(common::files_under(dir.path()).is_empty());
     // a row that is not a number: the stream stops there and refuses to finish
     let mut rows = whole.samples.clone();
     rows[7].tau[2] = f64::NAN;
-    let mut file = TrajectoryFile::create(&path, whole.n_joints, whole.n_arms).unwrap();
+    let mut file =
+        TrajectoryFile::create(&path, whole.n_joints, whole.n_arms, whole.space).unwrap();
     push_all(&mut file, &rows);
     let e = file.finish().unwrap_err().to_string();
     let want = format!("trajectory column tau3 is NaN at t = {} (row 8)", rows[7].t);

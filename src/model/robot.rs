@@ -65,10 +65,10 @@ impl Attitude {
 pub struct Observation {
     /// N·m, joint torques of the free-floating inverse dynamics with zero base wrench
     pub tau: Vec<f64>,
-    /// base [x, y, angle, vx, vy, rate]
-    pub base: [f64; 6],
-    /// per arm: end-effector [x, y, angle, vx, vy, rate]
-    pub ee: Vec<[f64; 6]>,
+    /// the base frame: planar [x, y, angle, vx, vy, rate] (docs/outputs.md)
+    pub base: Vec<f64>,
+    /// per arm: the end-effector frame, in the same columns
+    pub ee: Vec<Vec<f64>>,
     /// J, system kinetic energy
     pub ke: f64,
 }
@@ -256,7 +256,7 @@ impl RobotModel for Model {
             inertia.jc.iter().zip(dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
             inertia.jc.iter().zip(dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
         ];
-        let base = [
+        let base = vec![
             r_c[0] - rho_c[0],
             r_c[1] - rho_c[1],
             attitude.angle(),
@@ -272,7 +272,7 @@ impl RobotModel for Model {
                 let first = self.offset(k);
                 let nk = self.arms[k].links.len();
                 let rate = omega0 + dq[first..first + nk].iter().sum::<f64>();
-                [
+                vec![
                     r_c[0] + kin.ee[k][0].re - rho_c[0],
                     r_c[1] + kin.ee[k][1].re - rho_c[1],
                     kin.ee_angle[k].re,

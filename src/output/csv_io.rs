@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 use crate::output::atomic::{Staged, TempFile};
 use crate::plan::PlannerKind;
 use crate::trajectory::{
-    Sample, SampleSink, SinkFactory, Status, Summary, Trajectory, trajectory_columns,
+    Sample, SampleSink, SinkFactory, Space, Status, Summary, Trajectory, trajectory_columns,
 };
 
 /// A CSV file as text: its header and its data rows, every row as long as the header.
@@ -142,6 +142,7 @@ fn finish(w: csv::Writer<Vec<u8>>) -> Result<Vec<u8>> {
 struct RowFormat {
     n: usize,
     a: usize,
+    space: Space,
     columns: Vec<String>,
     line: Vec<u8>,
     digits: ryu::Buffer,
@@ -150,10 +151,10 @@ struct RowFormat {
 }
 
 impl RowFormat {
-    fn new(n: usize, a: usize) -> RowFormat {
-        let columns = trajectory_columns(n, a);
+    fn new(n: usize, a: usize, space: Space) -> RowFormat {
+        let columns = trajectory_columns(n, a, space);
         let line = Vec::with_capacity(columns.len() * 24);
-        RowFormat { n, a, columns, line, digits: ryu::Buffer::new(), rows: 0 }
+        RowFormat { n, a, space, columns, line, digits: ryu::Buffer::new(), rows: 0 }
     }
 
     /// The header line.
@@ -168,15 +169,21 @@ impl RowFormat {
     /// value (naming the column and the time), and on a sample whose vectors do not have n
     /// joints and A arms.
     fn row(&mut self, s: &Sample) -> Result<&[u8]> {
-        let (n, a, i) = (self.n, self.a, self.rows);
+        let (n, a, i, space) = (self.n, self.a, self.rows, self.space);
         let lens = [s.q.len(), s.dq.len(), s.ddq.len(), s.tau.len()];
-        if lens.iter().any(|&l| l != n) || s.zeta.len() != a || s.ee.len() != a {
+        let frames = std::iter::once(&s.base).chain(&s.ee);
+        if lens.iter().any(|&l| l != n)
+            || s.zeta.len() != a * space.zeta_per_arm()
+            || s.ee.len() != a
+            || frames.into_iter().any(|f| f.len() != space.frame_len())
+        {
             return Err(numerical(format!(
                 "trajectory sample {i} (t = {}) has q/dq/ddq/tau lengths {lens:?}, {} zeta and {} end-effectors; \
-                 expected {n} joints and {a} arms",
+                 expected {n} joints and {a} arms with frames of {} values",
                 s.t,
                 s.zeta.len(),
-                s.ee.len()
+                s.ee.len(),
+                space.frame_len()
             )));
         }
         let groups: [&[f64]; 7] =
@@ -207,7 +214,7 @@ impl RowFormat {
 /// sample. Fails with status `numerical_error` on a NaN or infinite value (naming the column and
 /// the time), and on a sample whose vectors do not have the trajectory's n joints and A arms.
 pub fn trajectory_bytes(t: &Trajectory) -> Result<Vec<u8>> {
-    let mut format = RowFormat::new(t.n_joints, t.n_arms);
+    let mut format = RowFormat::new(t.n_joints, t.n_arms, t.space);
     let mut out = format.header().to_vec();
     for s in &t.samples {
         out.extend_from_slice(format.row(s)?);
@@ -239,8 +246,13 @@ impl std::fmt::Debug for RowFormat {
 
 impl TrajectoryFile {
     /// Starts `path` (its temporary) for n joints and A arms, header written.
-    pub fn create(path: &Path, n_joints: usize, n_arms: usize) -> Result<TrajectoryFile> {
-        let mut format = RowFormat::new(n_joints, n_arms);
+    pub fn create(
+        path: &Path,
+        n_joints: usize,
+        n_arms: usize,
+        space: Space,
+    ) -> Result<TrajectoryFile> {
+        let mut format = RowFormat::new(n_joints, n_arms, space);
         let mut file = TempFile::create(path)?;
         file.write(format.header())?;
         Ok(TrajectoryFile { file, format, failure: None })
@@ -288,8 +300,8 @@ pub struct TrajectoryFiles {
 }
 
 impl SinkFactory for TrajectoryFiles {
-    fn open(&self, n_joints: usize, n_arms: usize) -> Result<Box<dyn SampleSink>> {
-        Ok(Box::new(TrajectoryFile::create(&self.path, n_joints, n_arms)?))
+    fn open(&self, n_joints: usize, n_arms: usize, space: Space) -> Result<Box<dyn SampleSink>> {
+        Ok(Box::new(TrajectoryFile::create(&self.path, n_joints, n_arms, space)?))
     }
 }
 
@@ -417,14 +429,16 @@ fn parse_field(path: &Path, line: usize, col: &str, text: &str) -> Result<f64> {
     }
 }
 
-/// Reads a `trajectory.csv` back into a [`Trajectory`]. n and A are inferred from the header
-/// (the `q1…` and `zeta1…` columns), which must then be exactly [`trajectory_columns`]`(n, A)`.
-/// Every value must be a finite number, and there must be at least one data row.
+/// Reads a `trajectory.csv` back into a [`Trajectory`]. The robot kind, n and A are inferred
+/// from the header (a `base_qw` column is spatial; the `q1…` and `zeta1…` columns count), which
+/// must then be exactly [`trajectory_columns`]`(n, A, kind)`. Every value must be a finite
+/// number, and there must be at least one data row.
 pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
     let table = read_table(path)?;
+    let space = if table.column("base_qw").is_some() { Space::Spatial } else { Space::Planar };
     let n = count_numbered(&table.headers, "q");
-    let a = count_numbered(&table.headers, "zeta");
-    let expected = trajectory_columns(n, a);
+    let a = count_numbered(&table.headers, "zeta") / space.zeta_per_arm();
+    let expected = trajectory_columns(n, a, space);
     if table.headers != expected {
         let at = table
             .headers
@@ -460,14 +474,9 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
         let dq = take(n);
         let ddq = take(n);
         let tau = take(n);
-        let zeta = take(a);
-        let six = |v: Vec<f64>| -> [f64; 6] {
-            let mut out = [0.0; 6];
-            out.copy_from_slice(&v);
-            out
-        };
-        let base = six(take(6));
-        let ee = (0..a).map(|_| six(take(6))).collect();
+        let zeta = take(a * space.zeta_per_arm());
+        let base = take(space.frame_len());
+        let ee = (0..a).map(|_| take(space.frame_len())).collect();
         let tail = take(3);
         samples.push(Sample {
             t,
@@ -483,7 +492,7 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
             energy: tail[2],
         });
     }
-    Ok(Trajectory { n_joints: n, n_arms: a, samples })
+    Ok(Trajectory { n_joints: n, n_arms: a, space, samples })
 }
 
 /// Reads a `summary.csv` (or a sweep's, whose leading varied-key columns are skipped) into

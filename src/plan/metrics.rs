@@ -33,7 +33,7 @@ pub struct Figures {
     peak_joint_rate: f64,
     final_ke: f64,
     actuator_energy: f64,
-    last_ee: Vec<[f64; 6]>,
+    last_ee: Vec<Vec<f64>>,
     non_finite: Option<String>,
     violation: Option<String>,
     angle_excess: f64,
@@ -78,7 +78,7 @@ impl Figures {
         self.prev = Some((s.t, s.ke));
         self.rows += 1;
         self.peak_power = nan_max(self.peak_power, s.power.abs());
-        self.max_base_rate = nan_max(self.max_base_rate, s.base[5].abs());
+        self.max_base_rate = nan_max(self.max_base_rate, problem.space().angular_speed(&s.base));
         let joint_rate = s.dq.iter().fold(0.0, |m: f64, v| nan_max(m, v.abs()));
         self.peak_joint_rate = nan_max(self.peak_joint_rate, joint_rate);
         self.final_ke = s.ke;
@@ -147,10 +147,13 @@ impl Figures {
         let ke_integral = self.ke_integral;
         let (mut pos_err, mut vel_err) = (0.0f64, 0.0f64);
         let target = &problem.scenario.target;
+        let space = problem.space();
         for (k, ee) in self.last_ee.iter().enumerate() {
-            for axis in 0..2 {
-                pos_err = pos_err.max((ee[axis] - target.grapple[k][axis]).abs());
-                vel_err = vel_err.max((ee[3 + axis] - target.capture_velocity[k][axis]).abs());
+            for (x, g) in space.position(ee).iter().zip(&target.grapple[k]) {
+                pos_err = pos_err.max((x - g).abs());
+            }
+            for (v, c) in space.velocity(ee).iter().zip(&target.capture_velocity[k]) {
+                vel_err = vel_err.max((v - c).abs());
             }
         }
         let objective = match objective {

@@ -169,7 +169,7 @@ impl Written {
         sinks: &dyn SinkFactory,
     ) -> Result<Written> {
         let robot = problem.robot;
-        let mut sink = sinks.open(robot.n_joints(), robot.n_arms())?;
+        let mut sink = sinks.open(robot.n_joints(), robot.n_arms(), problem.space())?;
         let mut figures = Figures::default();
         plan_law_into(problem, law, &mut |s| {
             figures.add(problem, &s);
@@ -185,7 +185,7 @@ impl Written {
         match self.sink.into_any().downcast::<Trajectory>() {
             Ok(t) => (*t, None, self.figures),
             Err(sink) => {
-                let none = Trajectory { n_joints, n_arms, samples: Vec::new() };
+                let none = Trajectory::empty(n_joints, n_arms, problem.space());
                 (none, Some(sink), self.figures)
             }
         }

@@ -12,6 +12,7 @@ use crate::error::{Error, Result};
 use crate::linalg::{Lu, with_scratch};
 use crate::model::{Attitude, Robot, RobotData, RobotModel, Scalar};
 use crate::scenario::Scenario;
+use crate::trajectory::Space;
 
 pub use integrate::{
     Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times,
@@ -162,6 +163,11 @@ impl<'a> Problem<'a> {
                 v.push(q.velocity(t) + (q.position(t) - x_e) * self.gain);
             }
         }
+    }
+
+    /// The kind of frame columns the plan's rows have.
+    pub fn space(&self) -> Space {
+        if self.robot.dims().ang == 1 { Space::Planar } else { Space::Spatial }
     }
 
     /// Z, the length of ζ̇: the robot's angular rows per arm times the arms.

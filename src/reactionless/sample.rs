@@ -27,8 +27,7 @@ type SampledBlock = Mutex<Option<Result<Vec<(Sample, f64)>>>>;
 /// shared by every planner, its rows collected ([`plan_law_into`]).
 pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
     let robot = problem.robot;
-    let mut trajectory =
-        Trajectory { n_joints: robot.n_joints(), n_arms: robot.n_arms(), samples: Vec::new() };
+    let mut trajectory = Trajectory::empty(robot.n_joints(), robot.n_arms(), problem.space());
     plan_law_into(problem, law, &mut |s| {
         trajectory.samples.push(s);
         Ok(())
@@ -173,7 +172,7 @@ struct InOrder {
     next: usize,
     energy: f64,
     prev_abs_power: Option<(f64, f64)>,
-    last_ee: Vec<[f64; 6]>,
+    last_ee: Vec<Vec<f64>>,
     error: Option<crate::Error>,
 }
 
@@ -242,10 +241,13 @@ pub fn check_capture(problem: &Problem, trajectory: &Trajectory) -> Result<()> {
 }
 
 /// [`check_capture`] of the end-effectors `last_ee` at T (none: nothing to check).
-fn capture_check(problem: &Problem, last_ee: &[[f64; 6]]) -> Result<()> {
+fn capture_check(problem: &Problem, last_ee: &[Vec<f64>]) -> Result<()> {
     let target = &problem.scenario.target;
+    let space = problem.space();
+    // the largest coordinate difference
+    let off = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
     for (k, (ee, v)) in last_ee.iter().zip(&target.capture_velocity).enumerate() {
-        let err = (ee[3] - v[0]).abs().max((ee[4] - v[1]).abs());
+        let err = off(space.velocity(ee), v);
         if !(err <= CAPTURE_VELOCITY_TOLERANCE) {
             return Err(crate::Error::Failed {
                 status: "numerical_error".into(),
@@ -258,7 +260,7 @@ fn capture_check(problem: &Problem, last_ee: &[[f64; 6]]) -> Result<()> {
         }
     }
     for (k, (ee, g)) in last_ee.iter().zip(&target.grapple).enumerate() {
-        let err = (ee[0] - g[0]).abs().max((ee[1] - g[1]).abs());
+        let err = off(space.position(ee), g);
         if !(err <= CAPTURE_TOLERANCE) {
             return Err(crate::Error::Failed {
                 status: "numerical_error".into(),
@@ -326,7 +328,7 @@ fn accumulate_energy(problem: &Problem, rows: Vec<(Sample, f64)>) -> Trajectory 
         sample.energy = energy;
         samples.push(sample);
     }
-    Trajectory { n_joints: n, n_arms: a, samples }
+    Trajectory { n_joints: n, n_arms: a, space: problem.space(), samples }
 }
 
 /// Storage one sampling thread reuses from row to row: the partitioning and the dual θ, θ̇.
