@@ -96,6 +96,7 @@ pub mod jacobian;
 pub mod kinematics;
 pub mod momentum;
 pub mod scalar;
+pub mod spatial;
 
 pub use dual2::{Dual2Sym, Dual2Sym6};
 pub use dynamics::{InverseDynamics, inverse_dynamics, inverse_dynamics_along};
