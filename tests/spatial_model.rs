@@ -8,9 +8,8 @@ use num_dual::Dual64;
 use rpl::linalg::cholesky;
 use rpl::model::spatial::crba::{forward_dynamics, full_dynamics, mass_matrix};
 use rpl::model::spatial::{
-    SpatialInertia, SpatialKinematics, SpatialModel, generalized_jacobian_into,
-    inverse_dynamics, inverse_dynamics_crba, newton_euler, task_jacobians_into,
-    zero_momentum_twist,
+    SpatialInertia, SpatialKinematics, SpatialModel, generalized_jacobian_into, inverse_dynamics,
+    inverse_dynamics_crba, newton_euler, task_jacobians_into, zero_momentum_twist,
 };
 use rpl::model::{Inertia, Kinematics, generalized_jacobian};
 use rpl::scenario::urdf::{Mat3, UrdfRobot, rpy_matrix};
@@ -326,9 +325,8 @@ fn the_generalized_jacobian_equals_finite_differences_along_a_zero_momentum_moti
             let dr = log_so3(&mul(&kp.ee_rot[k], &transpose(&km.ee_rot[k])));
             fd.extend(dp.iter().chain(&dr).map(|x| x / (2.0 * h)));
         }
-        let twist: Vec<f64> = (0..12)
-            .map(|r| (0..n).map(|j| jg[r * n + j] * theta_dot[j]).sum())
-            .collect();
+        let twist: Vec<f64> =
+            (0..12).map(|r| (0..n).map(|j| jg[r * n + j] * theta_dot[j]).sum()).collect();
         assert!(rel(&twist, &fd, 1e-3) < 1e-8, "J_g θ̇ off by {}", rel(&twist, &fd, 1e-3));
     }
 }
@@ -384,12 +382,17 @@ fn newton_euler_and_the_mass_matrix_agree_on_any_base_twist_and_acceleration() {
         let size = 6 + n;
         let a: Vec<f64> = accel.iter().chain(&theta_ddot).copied().collect();
         let expected: Vec<f64> = (0..size)
-            .map(|r| full.bias[r] + (0..size).map(|c| full.mass_matrix[r * size + c] * a[c]).sum::<f64>())
+            .map(|r| {
+                full.bias[r] + (0..size).map(|c| full.mass_matrix[r * size + c] * a[c]).sum::<f64>()
+            })
             .collect();
         let mine: Vec<f64> = wrench.iter().chain(&tau).copied().collect();
         assert!(rel(&mine, &expected, 0.0) < 1e-10, "off by {}", rel(&mine, &expected, 0.0));
     }
 }
+
+/// A simulated state: base attitude, θ, base twist, θ̇.
+type State = (Mat3, Vec<f64>, [f64; 6], Vec<f64>);
 
 /// RK4 on the free-floating dynamics of the mass-matrix route, the base attitude integrated as
 /// exp of the rotation increment.
@@ -401,7 +404,7 @@ fn simulate(
     torque: impl Fn(f64) -> Vec<f64>,
     dt: f64,
     steps: usize,
-) -> Vec<(Mat3, Vec<f64>, [f64; 6], Vec<f64>)> {
+) -> Vec<State> {
     let n = model.n_joints();
     let k0 = kin(model, &rot, &theta);
     let mut coupling = SpatialInertia::empty();
@@ -578,8 +581,7 @@ fn the_paper_robot_as_urdf_reproduces_the_planar_model() {
     let mut rng = Rng(1001);
     for i in 0..6 {
         let phi0 = if i == 0 { 0.0 } else { rng.next() * 3.0 };
-        let theta =
-            if i == 0 { scenario.initial.joint_angles.clone() } else { rng.vec(n, 3.0) };
+        let theta = if i == 0 { scenario.initial.joint_angles.clone() } else { rng.vec(n, 3.0) };
         let rot = rpy_matrix([0.0, 0.0, phi0]);
         let kp = Kinematics::<f64>::new(planar, phi0, &theta);
         let ip = Inertia::new(planar, &kp);
@@ -606,9 +608,8 @@ fn the_paper_robot_as_urdf_reproduces_the_planar_model() {
             let se = sub(ks.ee[k], ks.rho_c);
             for r in 0..2 {
                 let sign = if r == 0 { -1.0 } else { 1.0 };
-                let expected: Vec<f64> = (0..n)
-                    .map(|j| planar_rows(r)[j] + sign * se[1 - r] * ip.spin[j])
-                    .collect();
+                let expected: Vec<f64> =
+                    (0..n).map(|j| planar_rows(r)[j] + sign * se[1 - r] * ip.spin[j]).collect();
                 assert!(rel(&rows(&jv, r), &expected, 1.0) < 1e-12);
                 assert!(rel(&g_rows(r), planar_rows(r), 1.0) < 1e-12);
             }
@@ -626,7 +627,8 @@ fn the_paper_robot_as_urdf_reproduces_the_planar_model() {
         let theta_dot = rng.vec(n, 0.1);
         let theta_ddot = rng.vec(n, 0.01);
         let omega0 = ip.base_rate(&theta_dot);
-        let tp = rpl::model::inverse_dynamics(planar, phi0, &theta, omega0, &theta_dot, &theta_ddot);
+        let tp =
+            rpl::model::inverse_dynamics(planar, phi0, &theta, omega0, &theta_dot, &theta_ddot);
         let ts = inverse_dynamics(&spatial, &rot, &theta, &theta_dot, &theta_ddot);
         assert!(rel(&ts.tau, &tp.tau, 0.0) < 1e-12, "τ off by {}", rel(&ts.tau, &tp.tau, 0.0));
         assert!((ts.base_twist[5] - omega0).abs() < 1e-12 * omega0.abs().max(1e-12));

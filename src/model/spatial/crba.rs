@@ -40,7 +40,9 @@ fn cross<D: Scalar>(a: [D; 3], b: [D; 3]) -> [D; 3] {
 }
 
 fn times<D: Scalar>(a: &[[D; 3]; 3], b: &[[D; 3]; 3]) -> [[D; 3]; 3] {
-    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).fold(D::c(0.0), |s, k| s + a[i][k] * b[k][j])))
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| (0..3).fold(D::c(0.0), |s, k| s + a[i][k] * b[k][j]))
+    })
 }
 
 fn apply<D: Scalar>(a: &[[D; 3]; 3], v: [D; 3]) -> [D; 3] {
@@ -244,9 +246,8 @@ pub fn forward_dynamics(
 ) -> Option<([f64; 6], Vec<f64>)> {
     let size = 6 + model.n_joints();
     let full = full_dynamics(model, base_rot, theta, twist, theta_dot);
-    let rhs: Vec<f64> = (0..size)
-        .map(|r| if r < 6 { 0.0 } else { tau[r - 6] } - full.bias[r])
-        .collect();
+    let rhs: Vec<f64> =
+        (0..size).map(|r| if r < 6 { 0.0 } else { tau[r - 6] } - full.bias[r]).collect();
     let acc = Lu::new(full.mass_matrix, size)?.solve(&rhs);
     let base: [f64; 6] = std::array::from_fn(|i| acc[i]);
     Some((base, acc[6..].to_vec()))

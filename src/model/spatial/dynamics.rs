@@ -15,7 +15,9 @@
 //! τ (and a base wrench at round-off).
 
 use super::SpatialModel;
-use super::algebra::{Mat3, add, cross, dot, inverse_sym, mat_vec, rotate_tensor, scale, sub, zero3};
+use super::algebra::{
+    Mat3, add, cross, dot, inverse_sym, mat_vec, rotate_tensor, scale, sub, zero3,
+};
 use super::kinematics::SpatialKinematics;
 use super::momentum::SpatialInertia;
 

@@ -28,7 +28,8 @@ pub fn task_jacobians_into<D: Scalar>(
     jv.resize(3 * model.n_arms() * n, zero);
     jw.resize(3 * model.n_arms() * n, zero);
     let arms = model.arms.iter().enumerate();
-    for (((k, arm), v_rows), w_rows) in arms.zip(jv.chunks_exact_mut(3 * n)).zip(jw.chunks_exact_mut(3 * n))
+    for (((k, arm), v_rows), w_rows) in
+        arms.zip(jv.chunks_exact_mut(3 * n)).zip(jw.chunks_exact_mut(3 * n))
     {
         let e = kin.ee[k];
         for j in 0..n {
@@ -68,7 +69,8 @@ pub fn generalized_jacobian_into<D: Scalar>(
             let w = [spin[j], spin[n + j], spin[2 * n + j]];
             // [s_e]× w
             let sw = cross(se, w);
-            let (mut v, mut om) = ([sw[0] - jc[0], sw[1] - jc[1], sw[2] - jc[2]], [-w[0], -w[1], -w[2]]);
+            let (mut v, mut om) =
+                ([sw[0] - jc[0], sw[1] - jc[1], sw[2] - jc[2]], [-w[0], -w[1], -w[2]]);
             if (arm.offset..arm.offset + arm.len).contains(&j) {
                 let z = kin.axis[j];
                 let col = cross(z, sub(e, kin.joint[j]));

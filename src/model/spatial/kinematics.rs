@@ -6,9 +6,7 @@
 //! Rodrigues' formula Rot(a, θ) = 𝟙 + sin θ [a]× + (1 − cos θ) [a]×².
 
 use super::SpatialModel;
-use super::algebra::{
-    Mat3, add, lift33, mat_mul, mat_mul_f, mat_vec_f, scale, zero3, zero33,
-};
+use super::algebra::{Mat3, add, lift33, mat_mul, mat_mul_f, mat_vec_f, scale, zero3, zero33};
 use crate::model::scalar::Scalar;
 
 /// The kinematics of one configuration. Bodies are numbered as in [`SpatialModel`].

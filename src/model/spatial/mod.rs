@@ -120,7 +120,8 @@ impl SpatialModel {
             let a1 = mul(&frame.rotation, &ax);
             let a2 = mul(&a1, &ax);
             let r = &frame.rotation;
-            let axis_in_parent = [0, 1, 2].map(|i| r[i][0] * a[0] + r[i][1] * a[1] + r[i][2] * a[2]);
+            let axis_in_parent =
+                [0, 1, 2].map(|i| r[i][0] * a[0] + r[i][1] * a[1] + r[i][2] * a[2]);
             joints.push(SpatialJoint {
                 name: joint.name.clone(),
                 parent: body_of[parent_link.body],

@@ -91,8 +91,19 @@ impl<D: Scalar> SpatialInertia<D> {
         let zero = D::c(0.0);
         let m_total = model.total_mass();
         let rho_c = kin.rho_c;
-        let SpatialInertia { n: n_out, ib, ibm, h, jc, spin, iw, comp_mass, comp_first, comp_k, lin } =
-            self;
+        let SpatialInertia {
+            n: n_out,
+            ib,
+            ibm,
+            h,
+            jc,
+            spin,
+            iw,
+            comp_mass,
+            comp_first,
+            comp_k,
+            lin,
+        } = self;
         *n_out = n;
         // every entry of these is written below
         ibm.resize(3 * n, zero);
@@ -234,8 +245,7 @@ impl<D: Scalar> SpatialInertia<D> {
 
 /// A x for a 3 × n row-major A.
 fn rows_times<D: Scalar>(a: &[D], n: usize, x: &[D]) -> [D; 3] {
-    let row = |r: usize| {
-        a[r * n..(r + 1) * n].iter().zip(x).fold(D::c(0.0), |acc, (&v, &w)| acc + v * w)
-    };
+    let row =
+        |r: usize| a[r * n..(r + 1) * n].iter().zip(x).fold(D::c(0.0), |acc, (&v, &w)| acc + v * w);
     [row(0), row(1), row(2)]
 }
