@@ -11,7 +11,7 @@ use rpl::model::spatial::{
     SpatialInertia, SpatialKinematics, SpatialModel, generalized_jacobian_into, inverse_dynamics,
     inverse_dynamics_crba, newton_euler, task_jacobians_into, zero_momentum_twist,
 };
-use rpl::model::{Inertia, Kinematics, generalized_jacobian};
+use rpl::model::{Dual2Sym, Inertia, Kinematics, generalized_jacobian};
 use rpl::scenario::urdf::{Mat3, UrdfRobot, rpy_matrix};
 
 const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -572,6 +572,40 @@ fn dual_numbers_carry_the_f64_values_and_the_directional_derivative() {
 }
 
 #[test]
+fn second_order_duals_agree_with_first_order_ones() {
+    // Dual2Sym over two directions d0, d1 in θ: value and gradient of H's entries and of the
+    // kinetic energy equal the f64 value and the Dual64 directional derivatives
+    type D2 = Dual2Sym<2, 3>;
+    let model = seven();
+    let n = model.n_joints();
+    let mut rng = Rng(161);
+    let (rot, theta) = configurations(&model, 2)[1].clone();
+    let (d0, d1, rates) = (rng.vec(n, 1.0), rng.vec(n, 1.0), rng.vec(n, 0.5));
+    let th: Vec<D2> = (0..n).map(|j| D2::new(theta[j], [d0[j], d1[j]], [0.0; 3])).collect();
+    let k2 = SpatialKinematics::new(&model, &rot, &th);
+    let i2 = SpatialInertia::new(&model, &k2);
+    let v2: Vec<D2> = rates.iter().map(|&v| D2::from_re(v)).collect();
+    let mut got: Vec<D2> = i2.h.clone();
+    got.push(i2.joint_ke_from_rates(&model, &k2, &v2));
+    got.push(i2.kinetic_energy(i2.base_rate(&v2), &v2));
+    for (lane, d) in [&d0, &d1].into_iter().enumerate() {
+        let th1: Vec<Dual64> = (0..n).map(|j| Dual64::new(theta[j], d[j])).collect();
+        let k1 = SpatialKinematics::new(&model, &rot, &th1);
+        let i1 = SpatialInertia::new(&model, &k1);
+        let v1: Vec<Dual64> = rates.iter().map(|&v| Dual64::from(v)).collect();
+        let mut want: Vec<Dual64> = i1.h.clone();
+        want.push(i1.joint_ke_from_rates(&model, &k1, &v1));
+        want.push(i1.kinetic_energy(i1.base_rate(&v1), &v1));
+        let re2: Vec<f64> = got.iter().map(|x| x.re).collect();
+        let re1: Vec<f64> = want.iter().map(|x| x.re).collect();
+        assert!(rel(&re2, &re1, 0.0) < 1e-14);
+        let g2: Vec<f64> = got.iter().map(|x| x.g[lane]).collect();
+        let g1: Vec<f64> = want.iter().map(|x| x.eps).collect();
+        assert!(rel(&g2, &g1, 0.0) < 1e-12, "lane {lane} off by {}", rel(&g2, &g1, 0.0));
+    }
+}
+
+#[test]
 fn the_paper_robot_as_urdf_reproduces_the_planar_model() {
     let scenario = rpl::scenario::load(Path::new("scenarios/paper.toml"), &[]).unwrap();
     let planar = &scenario.model;
@@ -634,6 +668,73 @@ fn the_paper_robot_as_urdf_reproduces_the_planar_model() {
         assert!((ts.base_twist[5] - omega0).abs() < 1e-12 * omega0.abs().max(1e-12));
         assert!((ts.base_accel[5] - tp.base_accel).abs() < 1e-12 * tp.base_accel.abs());
         assert!(ts.base_twist[3..5].iter().chain(&ts.base_accel[3..5]).all(|x| x.abs() < 1e-15));
+    }
+}
+
+/// One configuration of tests/data/urdf/pinocchio_reference.txt: the robot, its tips, and the
+/// values Pinocchio gives (scripts/pinocchio_model_check.py says which).
+struct PinocchioCase {
+    urdf: String,
+    tips: Vec<String>,
+    values: std::collections::HashMap<String, Vec<f64>>,
+}
+
+fn pinocchio_cases() -> Vec<PinocchioCase> {
+    let text = std::fs::read_to_string("tests/data/urdf/pinocchio_reference.txt").unwrap();
+    let mut cases: Vec<PinocchioCase> = Vec::new();
+    for line in text.lines().filter(|l| !l.starts_with('#')) {
+        let mut words = line.split_whitespace();
+        let key = words.next().unwrap();
+        if key == "robot" {
+            let urdf = words.next().unwrap().to_string();
+            let tips = words.map(str::to_string).collect();
+            cases.push(PinocchioCase { urdf, tips, values: Default::default() });
+        } else {
+            let values = words.map(|w| w.parse().unwrap()).collect();
+            cases.last_mut().unwrap().values.insert(key.to_string(), values);
+        }
+    }
+    cases
+}
+
+#[test]
+fn com_h_the_centroidal_momentum_matrix_and_torques_equal_pinocchio() {
+    let cases = pinocchio_cases();
+    assert_eq!(cases.len(), 6);
+    for case in &cases {
+        let tips: Vec<&str> = case.tips.iter().map(String::as_str).collect();
+        let robot = UrdfRobot::read(Path::new(&case.urdf), &tips).unwrap();
+        let model = SpatialModel::new(&robot, &vec![[0.0; 3]; tips.len()]);
+        let n = model.n_joints();
+        let v = |key: &str| case.values[key].as_slice();
+        let rpy = v("rpy");
+        let k0 = kin(&model, &rpy_matrix([rpy[0], rpy[1], rpy[2]]), v("theta"));
+        let inertia = inertia(&model, &k0);
+        let what = format!("{} at rpy {rpy:?}", case.urdf);
+        assert!(rel(&k0.rho_c, v("com"), 1.0) < 1e-14, "CoM of {what}");
+        assert!(
+            rel(&inertia.h, v("h"), 0.0) < 1e-13,
+            "H of {what}: {}",
+            rel(&inertia.h, v("h"), 0.0)
+        );
+        let ib: Vec<f64> = inertia.ib.iter().flatten().copied().collect();
+        assert!(rel(&ib, v("ib"), 0.0) < 1e-13, "Ĩ_b of {what}");
+        assert!(rel(&inertia.ibm, v("ibm"), 0.0) < 1e-13, "Ĩ_bm of {what}");
+        let lin: Vec<f64> =
+            (0..3 * n).map(|k| inertia.jc[k % n][k / n] * model.total_mass()).collect();
+        assert!(rel(&lin, v("lin"), 0.0) < 1e-13, "M J_c of {what}");
+        let id = inverse_dynamics(
+            &model,
+            &rpy_matrix([rpy[0], rpy[1], rpy[2]]),
+            v("theta"),
+            v("theta_dot"),
+            v("theta_ddot"),
+        );
+        assert!(
+            rel(&id.tau, v("tau"), 0.0) < 1e-12,
+            "τ of {what}: {}",
+            rel(&id.tau, v("tau"), 0.0)
+        );
     }
 }
 
