@@ -752,13 +752,25 @@ fn timing_of_the_updates_on_two_seven_dof_arms() {
     let mut k = SpatialKinematics::empty();
     let mut i = SpatialInertia::empty();
     let mut jg = Vec::new();
-    let reps = 20_000;
+    // the fastest of 20 batches: the least disturbed by other load on the machine
+    // (under callgrind, the difference of two counts of one kernel, SPATIAL_TIMING_ONLY=label,
+    // at two SPATIAL_TIMING_REPS, gives its instructions per call)
+    let reps = std::env::var("SPATIAL_TIMING_REPS").ok().and_then(|r| r.parse().ok());
+    let reps: usize = reps.unwrap_or(2_000);
+    let only = std::env::var("SPATIAL_TIMING_ONLY").ok();
     let time = |label: &str, f: &mut dyn FnMut(&[f64])| {
-        let start = Instant::now();
-        for r in 0..reps {
-            f(&thetas[r % thetas.len()]);
+        if only.as_deref().is_some_and(|o| o != label) {
+            return;
         }
-        println!("{label}: {:.0} ns", start.elapsed().as_nanos() as f64 / reps as f64);
+        let mut best = f64::INFINITY;
+        for _ in 0..20 {
+            let start = Instant::now();
+            for r in 0..reps {
+                f(&thetas[r % thetas.len()]);
+            }
+            best = best.min(start.elapsed().as_nanos() as f64 / reps as f64);
+        }
+        println!("{label}: {best:.0} ns");
     };
     time("kinematics f64", &mut |th| k.update(&model, &rot, th));
     time("kinematics + coupling f64", &mut |th| {
@@ -786,5 +798,14 @@ fn timing_of_the_updates_on_two_seven_dof_arms() {
     time("inverse dynamics (Newton-Euler)", &mut |th| {
         std::hint::black_box(inverse_dynamics(&model, &rot, th, &v, &a));
     });
-    std::hint::black_box((&k, &i, &jg, &kd, &id));
+    // for scale: the planar model on the paper robot (6 joints)
+    let scenario = rpl::scenario::load(Path::new("scenarios/paper.toml"), &[]).unwrap();
+    let planar = &scenario.model;
+    let mut kp = Kinematics::<f64>::empty();
+    let mut ip = Inertia::<f64>::empty();
+    time("planar paper kinematics + inertia (H) f64", &mut |th| {
+        kp.update(planar, 0.1, &th[..6]);
+        ip.update(planar, &kp);
+    });
+    std::hint::black_box((&k, &i, &jg, &kd, &id, &kp, &ip));
 }
