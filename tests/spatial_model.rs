@@ -12,7 +12,7 @@ use rpl::model::spatial::{
     inverse_dynamics_crba, newton_euler, task_jacobians_into, zero_momentum_twist,
 };
 use rpl::model::{Dual2Sym, Inertia, Kinematics, generalized_jacobian};
-use rpl::scenario::urdf::{Mat3, UrdfRobot, rpy_matrix};
+use rpl::scenario::urdf::{Mat3, Pose, UrdfRobot, rpy_matrix};
 
 const IDENTITY: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
@@ -191,6 +191,53 @@ fn the_model_follows_the_urdf_joint_order_and_welds() {
     let expected = 412.0 + arm_mass + 1.1 * arm_mass + 1.2;
     assert!((model.total_mass() - expected).abs() < 1e-10);
     assert!(model.arms[0].limits[0] == Some([-2.9, 2.9]) && model.arms[0].limits[6].is_none());
+}
+
+#[test]
+fn grasp_points_tip_frames_and_the_com_equal_a_walk_over_the_urdf_links() {
+    // every link's world pose composed from the URDF joints directly: parent ∘ origin, then
+    // the rotation by θ about the axis for a movable joint
+    let path = Path::new("tests/data/urdf/seven_dof_arms.urdf");
+    let robot = UrdfRobot::read(path, &["a1_hand", "a2_hand"]).unwrap();
+    let offsets = [[0.03, -0.02, 0.05], [0.0, 0.04, 0.02]];
+    let model = SpatialModel::new(&robot, &offsets);
+    let order = robot.joint_order();
+    for (rot, theta) in configurations(&model, 3) {
+        let mut pose: Vec<Option<Pose>> = vec![None; robot.links.len()];
+        pose[robot.base] = Some(Pose { rotation: rot, translation: [0.0; 3] });
+        while pose.iter().any(Option::is_none) {
+            for joint in &robot.joints {
+                let (Some(parent), None) = (pose[joint.parent], pose[joint.child]) else {
+                    continue;
+                };
+                let mut p = parent.compose(&joint.origin);
+                if let Some(j) = order.iter().position(|&o| robot.joints[o].name == joint.name) {
+                    let turn = exp_so3(joint.axis.map(|a| a * theta[j]));
+                    p = p.compose(&Pose { rotation: turn, translation: [0.0; 3] });
+                }
+                pose[joint.child] = Some(p);
+            }
+        }
+        let pose: Vec<Pose> = pose.into_iter().map(Option::unwrap).collect();
+        let k0 = kin(&model, &rot, &theta);
+        for (k, tip) in ["a1_hand", "a2_hand"].iter().enumerate() {
+            let t = pose[robot.link_index(tip).unwrap()];
+            assert!(rel(&k0.ee[k], &t.apply(offsets[k]), 1.0) < 1e-14);
+            let r: Vec<f64> = k0.ee_rot[k].iter().flatten().copied().collect();
+            let expected: Vec<f64> = t.rotation.iter().flatten().copied().collect();
+            assert!(rel(&r, &expected, 1.0) < 1e-14);
+        }
+        let mass: f64 = robot.links.iter().map(|l| l.inertial.mass).sum();
+        let mut com = [0.0; 3];
+        for (link, p) in robot.links.iter().zip(&pose) {
+            let c = p.apply(link.inertial.com);
+            for a in 0..3 {
+                com[a] += link.inertial.mass * c[a] / mass;
+            }
+        }
+        assert!((mass - model.total_mass()).abs() < 1e-12);
+        assert!(rel(&k0.rho_c, &com, 1.0) < 1e-14, "{:?} vs {com:?}", k0.rho_c);
+    }
 }
 
 #[test]

@@ -45,15 +45,27 @@ pub fn inverse_dynamics(
     let kin = SpatialKinematics::new(model, base_rot, theta);
     let mut inertia = SpatialInertia::empty();
     inertia.update_coupling(model, &kin);
-    let twist = zero_momentum_twist(model, &kin, &inertia, theta_dot);
-    let (_, wrench) = newton_euler(model, &kin, &twist, &[0.0; 6], theta_dot, theta_ddot);
+    inverse_dynamics_from(model, &kin, &inertia, theta_dot, theta_ddot)
+}
+
+/// [`inverse_dynamics`] from kinematics and inertia already evaluated at the configuration
+/// (the coupling, [`SpatialInertia::update_coupling`], suffices).
+pub fn inverse_dynamics_from(
+    model: &SpatialModel,
+    kin: &SpatialKinematics<f64>,
+    inertia: &SpatialInertia<f64>,
+    theta_dot: &[f64],
+    theta_ddot: &[f64],
+) -> SpatialInverseDynamics {
+    let twist = zero_momentum_twist(model, kin, inertia, theta_dot);
+    let (_, wrench) = newton_euler(model, kin, &twist, &[0.0; 6], theta_dot, theta_ddot);
     let f0 = [wrench[0], wrench[1], wrench[2]];
     let n0 = [wrench[3], wrench[4], wrench[5]];
     let r_c = kin.rho_c;
     let w_dot = mat_vec(&inverse_sym(&inertia.ib), sub(cross(r_c, f0), n0));
     let a_o = sub(scale(f0, -1.0 / model.total_mass()), cross(w_dot, r_c));
     let base_accel = [a_o[0], a_o[1], a_o[2], w_dot[0], w_dot[1], w_dot[2]];
-    let (tau, _) = newton_euler(model, &kin, &twist, &base_accel, theta_dot, theta_ddot);
+    let (tau, _) = newton_euler(model, kin, &twist, &base_accel, theta_dot, theta_ddot);
     SpatialInverseDynamics { tau, base_accel, base_twist: twist }
 }
 

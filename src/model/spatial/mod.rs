@@ -22,7 +22,10 @@ pub mod kinematics;
 pub mod momentum;
 
 pub use crba::{FullDynamics, forward_dynamics, full_dynamics, inverse_dynamics_crba, mass_matrix};
-pub use dynamics::{SpatialInverseDynamics, inverse_dynamics, newton_euler, zero_momentum_twist};
+pub use dynamics::{
+    SpatialInverseDynamics, inverse_dynamics, inverse_dynamics_from, newton_euler,
+    zero_momentum_twist,
+};
 pub use jacobian::{generalized_jacobian_into, task_jacobians_into};
 pub use kinematics::SpatialKinematics;
 pub use momentum::SpatialInertia;
