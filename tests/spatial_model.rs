@@ -388,7 +388,7 @@ fn torques_of_newton_euler_equal_those_of_the_mass_matrix_route() {
         let theta_ddot = rng.vec(n, 0.4);
         let ne = inverse_dynamics(&model, &rot, &theta, &theta_dot, &theta_ddot);
         let cr = inverse_dynamics_crba(&model, &rot, &theta, &theta_dot, &theta_ddot).unwrap();
-        assert!(rel(&ne.tau, &cr.tau, 0.0) < 1e-9, "τ off by {}", rel(&ne.tau, &cr.tau, 0.0));
+        assert!(rel(&ne.tau, &cr.tau, 0.0) < 1e-12, "τ off by {}", rel(&ne.tau, &cr.tau, 0.0));
         assert!(rel(&ne.base_twist, &cr.base_twist, 0.0) < 1e-10);
         assert!(rel(&ne.base_accel, &cr.base_accel, 0.0) < 1e-9);
         // the twist carries no momentum, and the base wrench at a_b vanishes
