@@ -101,6 +101,34 @@ impl Space {
     }
 }
 
+impl Sample {
+    /// Makes the frames' quaternions (spatial rows) hemisphere-continuous with `prev`, the
+    /// quaternions of the row before (empty at t = 0, where qw ≥ 0 is kept), by flipping the sign
+    /// of any that points away from its predecessor; `prev` becomes this row's.
+    pub fn continue_quaternions(&mut self, space: Space, prev: &mut Vec<[f64; 4]>) {
+        if space != Space::Spatial {
+            return;
+        }
+        let frames = std::iter::once(&mut self.base).chain(self.ee.iter_mut());
+        let first = prev.is_empty();
+        for (i, frame) in frames.enumerate() {
+            let q = &mut frame[3..7];
+            if first {
+                if q[0] < 0.0 {
+                    q.iter_mut().for_each(|x| *x = -*x);
+                }
+                prev.push([q[0], q[1], q[2], q[3]]);
+                continue;
+            }
+            let p = prev[i];
+            if q.iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
+                q.iter_mut().for_each(|x| *x = -*x);
+            }
+            prev[i] = [q[0], q[1], q[2], q[3]];
+        }
+    }
+}
+
 /// A whole sampled motion: `samples` rows evenly spaced from t = 0 to t = T inclusive.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trajectory {

@@ -655,7 +655,7 @@ fn second_order_duals_agree_with_first_order_ones() {
 #[test]
 fn the_paper_robot_as_urdf_reproduces_the_planar_model() {
     let scenario = rpl::scenario::load(Path::new("scenarios/paper.toml"), &[]).unwrap();
-    let planar = &scenario.model;
+    let planar = scenario.robot.planar().unwrap();
     let spatial = paper_urdf();
     let n = planar.n_joints();
     assert_eq!(spatial.n_joints(), n);
@@ -847,7 +847,7 @@ fn timing_of_the_updates_on_two_seven_dof_arms() {
     });
     // for scale: the planar model on the paper robot (6 joints)
     let scenario = rpl::scenario::load(Path::new("scenarios/paper.toml"), &[]).unwrap();
-    let planar = &scenario.model;
+    let planar = scenario.robot.planar().unwrap();
     let mut kp = Kinematics::<f64>::empty();
     let mut ip = Inertia::<f64>::empty();
     time("planar paper kinematics + inertia (H) f64", &mut |th| {

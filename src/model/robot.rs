@@ -20,6 +20,8 @@ use super::jacobian::generalized_jacobian_into;
 use super::kinematics::Kinematics;
 use super::momentum::Inertia;
 use super::scalar::Scalar;
+use super::spatial::algebra::Mat3;
+use super::spatial::{SpatialData, SpatialModel};
 
 /// The row counts of a robot's task (docs/planners.md "The reactionless law").
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -35,6 +37,8 @@ pub struct Dims {
 impl Dims {
     /// The planar robot's rows: x, y per arm; one hand rate per arm; one momentum row.
     pub const PLANAR: Dims = Dims { lin: 2, ang: 1, mom: 1 };
+    /// A spatial robot's rows: x, y, z per arm; the hand's ω per arm; three momentum rows.
+    pub const SPATIAL: Dims = Dims { lin: 3, ang: 3, mom: 3 };
 
     /// Rows of J_g per arm: linear, then angular.
     pub fn per_arm(&self) -> usize {
@@ -48,13 +52,27 @@ impl Dims {
 pub enum Attitude {
     /// rad, a planar base's angle φ0
     Angle(f64),
+    /// a spatial base's rotation matrix (base frame → inertial)
+    Rotation(Mat3),
 }
 
 impl Attitude {
-    /// The planar angle.
+    /// The planar angle (for a rotation: its angle about +z, the planar reading of it).
     pub fn angle(&self) -> f64 {
         match *self {
             Attitude::Angle(phi) => phi,
+            Attitude::Rotation(r) => r[1][0].atan2(r[0][0]),
+        }
+    }
+
+    /// The rotation matrix (a planar angle turns about +z).
+    pub fn rotation(&self) -> Mat3 {
+        match *self {
+            Attitude::Angle(phi) => {
+                let (s, c) = phi.sin_cos();
+                [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+            }
+            Attitude::Rotation(r) => r,
         }
     }
 }
@@ -73,9 +91,11 @@ pub struct Observation {
     pub ke: f64,
 }
 
-/// The rates of a sampled instant, as dual numbers (θ̇ + ε θ̈) and apart.
+/// The configuration and rates of a sampled instant: θ, the rates as dual numbers (θ̇ + ε θ̈)
+/// and apart.
 #[derive(Debug, Clone, Copy)]
 pub struct Rates<'a> {
+    pub q: &'a [f64],
     pub dual: &'a [Dual64],
     pub dq: &'a [f64],
     pub ddq: &'a [f64],
@@ -247,7 +267,7 @@ impl RobotModel for Model {
     ) -> Observation {
         let n = Model::n_joints(self);
         let PlanarData { kin, inertia, jg } = data;
-        let Rates { dual: theta_dot, dq, ddq } = rates;
+        let Rates { dual: theta_dot, dq, ddq, .. } = rates;
         let omega0_d = inertia.base_rate(theta_dot);
         let omega0 = omega0_d.re;
         let id = inverse_dynamics_along(self, kin, inertia, 0.0, dq, ddq);
@@ -319,12 +339,15 @@ impl RobotModel for Model {
 pub enum Robot {
     /// A planar robot of the paper's kind (docs/model.md §1).
     Planar(Model),
+    /// A spatial robot read from URDF (docs/spatial.md).
+    Spatial(SpatialModel),
 }
 
 /// A [`Robot`]'s data.
 #[derive(Debug, Clone)]
 pub enum RobotData<D> {
     Planar(PlanarData<D>),
+    Spatial(SpatialData<D>),
 }
 
 impl Robot {
@@ -332,6 +355,7 @@ impl Robot {
     pub fn planar(&self) -> Option<&Model> {
         match self {
             Robot::Planar(model) => Some(model),
+            Robot::Spatial(_) => None,
         }
     }
 
@@ -339,6 +363,7 @@ impl Robot {
     pub fn planar_mut(&mut self) -> Option<&mut Model> {
         match self {
             Robot::Planar(model) => Some(model),
+            Robot::Spatial(_) => None,
         }
     }
 
@@ -356,6 +381,15 @@ impl<D> RobotData<D> {
     pub fn planar(&self) -> Option<&PlanarData<D>> {
         match self {
             RobotData::Planar(data) => Some(data),
+            RobotData::Spatial(_) => None,
+        }
+    }
+
+    /// The spatial data, when the robot is spatial.
+    pub fn spatial(&self) -> Option<&SpatialData<D>> {
+        match self {
+            RobotData::Spatial(data) => Some(data),
+            RobotData::Planar(_) => None,
         }
     }
 
@@ -363,6 +397,7 @@ impl<D> RobotData<D> {
     pub fn generalized_jacobian(&self) -> &[D] {
         match self {
             RobotData::Planar(data) => &data.jg,
+            RobotData::Spatial(data) => &data.jg,
         }
     }
 
@@ -370,6 +405,7 @@ impl<D> RobotData<D> {
     pub fn joint_inertia(&self) -> &[D] {
         match self {
             RobotData::Planar(data) => &data.inertia.h,
+            RobotData::Spatial(data) => &data.inertia.h,
         }
     }
 }
@@ -385,33 +421,55 @@ impl<D: Scalar> Default for RobotData<D> {
     }
 }
 
+/// Data updated by one kind of robot and read by another: a bug of the caller, which
+/// [`RobotModel::update`] of the robot itself rules out.
+fn foreign() -> ! {
+    unreachable!("robot data read by a robot of another kind before its update")
+}
+
+/// Dispatches `$body` to the model and data of the robot's kind (`$m`, `$d`).
+macro_rules! dispatch {
+    ($robot:expr, $data:expr, |$m:ident, $d:ident| $body:expr) => {
+        match ($robot, $data) {
+            (Robot::Planar($m), RobotData::Planar($d)) => $body,
+            (Robot::Spatial($m), RobotData::Spatial($d)) => $body,
+            _ => foreign(),
+        }
+    };
+}
+
 impl RobotModel for Robot {
     type Data<D: Scalar> = RobotData<D>;
 
     fn n_joints(&self) -> usize {
         match self {
             Robot::Planar(m) => RobotModel::n_joints(m),
+            Robot::Spatial(m) => RobotModel::n_joints(m),
         }
     }
 
     fn n_arms(&self) -> usize {
         match self {
             Robot::Planar(m) => RobotModel::n_arms(m),
+            Robot::Spatial(m) => RobotModel::n_arms(m),
         }
     }
 
     fn dims(&self) -> Dims {
         match self {
             Robot::Planar(m) => m.dims(),
+            Robot::Spatial(m) => m.dims(),
         }
     }
 
     fn empty_data<D: Scalar>(&self) -> RobotData<D> {
         match self {
             Robot::Planar(m) => RobotData::Planar(m.empty_data()),
+            Robot::Spatial(m) => RobotData::Spatial(m.empty_data()),
         }
     }
 
+    /// Data of another kind (a workspace's default) is replaced by this robot's first.
     fn update<D: Scalar>(
         &self,
         data: &mut RobotData<D>,
@@ -419,21 +477,22 @@ impl RobotModel for Robot {
         theta: &[D],
         with_h: bool,
     ) {
-        match (self, data) {
-            (Robot::Planar(m), RobotData::Planar(d)) => m.update(d, attitude, theta, with_h),
+        let fits = matches!(
+            (self, &*data),
+            (Robot::Planar(_), RobotData::Planar(_)) | (Robot::Spatial(_), RobotData::Spatial(_))
+        );
+        if !fits {
+            *data = self.empty_data();
         }
+        dispatch!(self, data, |m, d| m.update(d, attitude, theta, with_h))
     }
 
     fn grasp_point<D: Scalar>(&self, data: &RobotData<D>, k: usize) -> [D; 3] {
-        match (self, data) {
-            (Robot::Planar(m), RobotData::Planar(d)) => m.grasp_point(d, k),
-        }
+        dispatch!(self, data, |m, d| m.grasp_point(d, k))
     }
 
     fn system_com<D: Scalar>(&self, data: &RobotData<D>) -> [D; 3] {
-        match (self, data) {
-            (Robot::Planar(m), RobotData::Planar(d)) => m.system_com(d),
-        }
+        dispatch!(self, data, |m, d| m.system_com(d))
     }
 
     fn generalized_jacobian<'a, D: Scalar>(&self, data: &'a RobotData<D>) -> &'a [D] {
@@ -441,9 +500,7 @@ impl RobotModel for Robot {
     }
 
     fn constraint_into<D: Scalar>(&self, data: &RobotData<D>, out: &mut [D]) {
-        match (self, data) {
-            (Robot::Planar(m), RobotData::Planar(d)) => m.constraint_into(d, out),
-        }
+        dispatch!(self, data, |m, d| m.constraint_into(d, out))
     }
 
     fn joint_inertia<'a, D: Scalar>(&self, data: &'a RobotData<D>) -> &'a [D] {
@@ -451,9 +508,7 @@ impl RobotModel for Robot {
     }
 
     fn joint_ke_from_rates<D: Scalar>(&self, data: &RobotData<D>, theta_dot: &[D]) -> D {
-        match (self, data) {
-            (Robot::Planar(m), RobotData::Planar(d)) => m.joint_ke_from_rates(d, theta_dot),
-        }
+        dispatch!(self, data, |m, d| m.joint_ke_from_rates(d, theta_dot))
     }
 
     fn observe(
@@ -463,14 +518,13 @@ impl RobotModel for Robot {
         r_c: &[f64],
         rates: Rates,
     ) -> Observation {
-        match (self, data) {
-            (Robot::Planar(m), RobotData::Planar(d)) => m.observe(d, attitude, r_c, rates),
-        }
+        dispatch!(self, data, |m, d| m.observe(d, attitude, r_c, rates))
     }
 
     fn speed_per_rate(&self, k: usize) -> f64 {
         match self {
             Robot::Planar(m) => m.speed_per_rate(k),
+            Robot::Spatial(m) => m.speed_per_rate(k),
         }
     }
 }

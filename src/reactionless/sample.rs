@@ -18,7 +18,7 @@ use super::{
 use crate::error::Result;
 use crate::model::momentum::dot;
 use crate::model::{Rates, RobotModel};
-use crate::trajectory::{Sample, Trajectory};
+use crate::trajectory::{Sample, Space, Trajectory};
 
 /// One block of sampled rows (each with Σ|τ_i θ̇_i|), filled by the thread that samples it.
 type SampledBlock = Mutex<Option<Result<Vec<(Sample, f64)>>>>;
@@ -60,7 +60,7 @@ pub fn plan_law_into<L: ZetaLaw>(
     let ready = Ready::default();
     let times = &times[..];
     let n = problem.robot.n_joints();
-    let mut rows = InOrder::default();
+    let mut rows = InOrder { space: problem.space(), ..InOrder::default() };
     let integrated = rayon::scope(|scope| {
         let (sampled, ready) = (&sampled, &ready);
         // a block: the index of its first output time, then θ and θ̇ of each of its times, one
@@ -173,6 +173,9 @@ struct InOrder {
     energy: f64,
     prev_abs_power: Option<(f64, f64)>,
     last_ee: Vec<Vec<f64>>,
+    /// the rows' frame layout, and the frames' quaternions of the last row (spatial rows)
+    space: Space,
+    quaternions: Vec<[f64; 4]>,
     error: Option<crate::Error>,
 }
 
@@ -208,6 +211,7 @@ impl InOrder {
                         }
                         self.prev_abs_power = Some((sample.t, abs_power));
                         sample.energy = self.energy;
+                        sample.continue_quaternions(self.space, &mut self.quaternions);
                         self.last_ee.clone_from(&sample.ee);
                         if let Err(e) = emit(sample) {
                             self.error = Some(e);
@@ -320,12 +324,14 @@ fn accumulate_energy(problem: &Problem, rows: Vec<(Sample, f64)>) -> Trajectory 
     let mut samples = Vec::with_capacity(rows.len());
     let mut energy = 0.0;
     let mut prev_abs_power: Option<(f64, f64)> = None;
+    let mut quaternions = Vec::new();
     for (mut sample, abs_power) in rows {
         if let Some((tp, pp)) = prev_abs_power {
             energy += 0.5 * (sample.t - tp) * (pp + abs_power);
         }
         prev_abs_power = Some((sample.t, abs_power));
         sample.energy = energy;
+        sample.continue_quaternions(problem.space(), &mut quaternions);
         samples.push(sample);
     }
     Trajectory { n_joints: n, n_arms: a, space: problem.space(), samples }
@@ -360,7 +366,7 @@ fn sample_one<L: ZetaLaw>(
     // evaluations, which depend on the real parts of their inputs only
     let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
     let dq = re(dq_d);
-    let rates = Rates { dual: dq_d, dq: &dq, ddq: &ddq };
+    let rates = Rates { q: theta, dual: dq_d, dq: &dq, ddq: &ddq };
     let seen = problem.robot.observe(&affine.data, &problem.attitude, &problem.r_c, rates);
     let power = dot(&seen.tau, &dq);
     let abs_power: f64 = seen.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();

@@ -146,3 +146,44 @@ pub fn inverse_sym<D: Scalar>(a: &[[D; 3]; 3]) -> [[D; 3]; 3] {
         (c00 * inv, c01 * inv, c02 * inv, c11 * inv, c12 * inv, c22 * inv);
     [[c00, c01, c02], [c01, c11, c12], [c02, c12, c22]]
 }
+
+/// |a|
+#[inline]
+pub fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+/// The unit quaternion [w, x, y, z] (scalar first, Hamilton) of a rotation matrix, with w ≥ 0
+/// (Shepperd's method: the largest of the four squared components is taken by its root, the
+/// others from the off-diagonal sums, so no cancellation near any angle).
+pub fn quaternion_of(r: &Mat3) -> [f64; 4] {
+    let trace = r[0][0] + r[1][1] + r[2][2];
+    let q = if trace >= r[0][0].max(r[1][1]).max(r[2][2]) {
+        let w = 0.5 * (1.0 + trace).max(0.0).sqrt();
+        let f = 0.25 / w;
+        [w, (r[2][1] - r[1][2]) * f, (r[0][2] - r[2][0]) * f, (r[1][0] - r[0][1]) * f]
+    } else if r[0][0] >= r[1][1] && r[0][0] >= r[2][2] {
+        let x = 0.5 * (1.0 + r[0][0] - r[1][1] - r[2][2]).max(0.0).sqrt();
+        let f = 0.25 / x;
+        [(r[2][1] - r[1][2]) * f, x, (r[0][1] + r[1][0]) * f, (r[0][2] + r[2][0]) * f]
+    } else if r[1][1] >= r[2][2] {
+        let y = 0.5 * (1.0 - r[0][0] + r[1][1] - r[2][2]).max(0.0).sqrt();
+        let f = 0.25 / y;
+        [(r[0][2] - r[2][0]) * f, (r[0][1] + r[1][0]) * f, y, (r[1][2] + r[2][1]) * f]
+    } else {
+        let z = 0.5 * (1.0 - r[0][0] - r[1][1] + r[2][2]).max(0.0).sqrt();
+        let f = 0.25 / z;
+        [(r[1][0] - r[0][1]) * f, (r[0][2] + r[2][0]) * f, (r[1][2] + r[2][1]) * f, z]
+    };
+    if q[0] < 0.0 { q.map(|x| -x) } else { q }
+}
+
+/// The rotation matrix of a unit quaternion [w, x, y, z] (scalar first, Hamilton).
+pub fn rotation_of(q: [f64; 4]) -> Mat3 {
+    let [w, x, y, z] = q;
+    [
+        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
+        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
+        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
+    ]
+}

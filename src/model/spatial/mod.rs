@@ -20,6 +20,7 @@ pub mod dynamics;
 pub mod jacobian;
 pub mod kinematics;
 pub mod momentum;
+pub mod robot;
 
 pub use crba::{FullDynamics, forward_dynamics, full_dynamics, inverse_dynamics_crba, mass_matrix};
 pub use dynamics::{
@@ -29,6 +30,7 @@ pub use dynamics::{
 pub use jacobian::{generalized_jacobian_into, task_jacobians_into};
 pub use kinematics::SpatialKinematics;
 pub use momentum::SpatialInertia;
+pub use robot::SpatialData;
 
 use crate::scenario::urdf::{Pose, UrdfRobot};
 use algebra::Mat3;

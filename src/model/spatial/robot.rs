@@ -1,0 +1,173 @@
+//! The spatial model behind the robot-model interface ([`RobotModel`], docs/architecture.md
+//! "The model layer"): three linear rows per arm (the grasp point's x, y, z), three angular rows
+//! per arm (the tip's ω_x, ω_y, ω_z: three ζ̇ components each) and three momentum rows.
+
+use num_dual::Dual64;
+
+use super::SpatialModel;
+use super::algebra::{norm, quaternion_of};
+use super::dynamics::{inverse_dynamics_from, zero_momentum_twist};
+use super::jacobian::{generalized_jacobian_into, task_jacobians_into};
+use super::kinematics::SpatialKinematics;
+use super::momentum::SpatialInertia;
+use crate::model::robot::{Attitude, Dims, Observation, Rates, RobotModel};
+use crate::model::scalar::Scalar;
+
+/// The spatial model's data: kinematics, inertia, J_g and the attitude-fixed task rows.
+#[derive(Debug, Clone)]
+pub struct SpatialData<D> {
+    pub kin: SpatialKinematics<D>,
+    pub inertia: SpatialInertia<D>,
+    /// J_g, 6A × n row-major (rows per arm: v_x, v_y, v_z, ω_x, ω_y, ω_z)
+    pub jg: Vec<D>,
+    /// J_v and J_ω (attitude fixed), each 3A × n row-major
+    pub jv: Vec<D>,
+    pub jw: Vec<D>,
+}
+
+impl<D: Scalar> SpatialData<D> {
+    /// No configuration yet.
+    pub fn empty() -> SpatialData<D> {
+        SpatialData {
+            kin: SpatialKinematics::empty(),
+            inertia: SpatialInertia::empty(),
+            jg: Vec::new(),
+            jv: Vec::new(),
+            jw: Vec::new(),
+        }
+    }
+}
+
+impl RobotModel for SpatialModel {
+    type Data<D: Scalar> = SpatialData<D>;
+
+    fn n_joints(&self) -> usize {
+        SpatialModel::n_joints(self)
+    }
+
+    fn n_arms(&self) -> usize {
+        SpatialModel::n_arms(self)
+    }
+
+    fn dims(&self) -> Dims {
+        Dims::SPATIAL
+    }
+
+    fn empty_data<D: Scalar>(&self) -> SpatialData<D> {
+        SpatialData::empty()
+    }
+
+    fn update<D: Scalar>(
+        &self,
+        data: &mut SpatialData<D>,
+        attitude: &Attitude,
+        theta: &[D],
+        with_h: bool,
+    ) {
+        let SpatialData { kin, inertia, jg, jv, jw } = data;
+        kin.update(self, &attitude.rotation(), theta);
+        if with_h {
+            inertia.update(self, kin);
+        } else {
+            inertia.update_coupling(self, kin);
+        }
+        generalized_jacobian_into(self, kin, inertia, jg);
+        task_jacobians_into(self, kin, inertia, jv, jw);
+    }
+
+    fn grasp_point<D: Scalar>(&self, data: &SpatialData<D>, k: usize) -> [D; 3] {
+        data.kin.ee[k]
+    }
+
+    fn system_com<D: Scalar>(&self, data: &SpatialData<D>) -> [D; 3] {
+        data.kin.rho_c
+    }
+
+    fn generalized_jacobian<'a, D: Scalar>(&self, data: &'a SpatialData<D>) -> &'a [D] {
+        &data.jg
+    }
+
+    fn constraint_into<D: Scalar>(&self, data: &SpatialData<D>, out: &mut [D]) {
+        let rows = data.jv.len();
+        out[..rows].copy_from_slice(&data.jv);
+        out[rows..rows + data.inertia.ibm.len()].copy_from_slice(&data.inertia.ibm);
+    }
+
+    fn joint_inertia<'a, D: Scalar>(&self, data: &'a SpatialData<D>) -> &'a [D] {
+        &data.inertia.h
+    }
+
+    fn joint_ke_from_rates<D: Scalar>(&self, data: &SpatialData<D>, theta_dot: &[D]) -> D {
+        data.inertia.joint_ke_from_rates(self, &data.kin, theta_dot)
+    }
+
+    /// The configuration's values in f64 (the Newton–Euler inverse dynamics is written for
+    /// f64): τ at the zero-momentum base twist with zero base wrench, the root frame's origin
+    /// r_c − ρ_c, its attitude and twist, each grasp point with its tip's attitude, the velocity
+    /// J_g θ̇ and the tip's angular velocity, and the kinetic energy.
+    fn observe(
+        &self,
+        _data: &SpatialData<Dual64>,
+        attitude: &Attitude,
+        r_c: &[f64],
+        rates: Rates,
+    ) -> Observation {
+        let Rates { q, dq, ddq, .. } = rates;
+        let kin = SpatialKinematics::new(self, &attitude.rotation(), q);
+        let mut inertia = SpatialInertia::empty();
+        inertia.update(self, &kin);
+        let id = inverse_dynamics_from(self, &kin, &inertia, dq, ddq);
+        let mut jg = Vec::new();
+        generalized_jacobian_into(self, &kin, &inertia, &mut jg);
+        let n = q.len();
+        let at = |p: [f64; 3]| [0, 1, 2].map(|i| r_c[i] + p[i] - kin.rho_c[i]);
+        let twist = zero_momentum_twist(self, &kin, &inertia, dq);
+        let omega0 = [twist[3], twist[4], twist[5]];
+        let mut base = Vec::with_capacity(13);
+        base.extend(at([0.0; 3]));
+        base.extend(quaternion_of(&attitude.rotation()));
+        base.extend_from_slice(&twist);
+        let row = |r: usize| jg[r * n..(r + 1) * n].iter().zip(dq).map(|(j, v)| j * v).sum::<f64>();
+        let ee = (0..SpatialModel::n_arms(self))
+            .map(|k| {
+                let mut frame = Vec::with_capacity(13);
+                frame.extend(at(kin.ee[k]));
+                frame.extend(quaternion_of(&kin.ee_rot[k]));
+                frame.extend((0..6).map(|r| row(6 * k + r)));
+                frame
+            })
+            .collect();
+        let ke = inertia.kinetic_energy(omega0, dq);
+        Observation { tau: id.tau, base, ee, ke }
+    }
+
+    /// Along a reactionless motion with the system CoM fixed and ω0 = 0, grasp point k moves
+    /// by ∂x_e,k/∂θ_j = [j on arm k] z_j × (e_k − p_j) − Σ_{i distal of j} (m_i/M) z_j × (c_i − p_j).
+    /// Every distance from p_j to a point of a distal body is at most the sum of the
+    /// configuration-independent segments |p_{l+1} − p_l| to that body plus the point's distance
+    /// from the body's origin; the bound sums these over j.
+    fn speed_per_rate(&self, k: usize) -> f64 {
+        let m_total = self.total_mass();
+        let mut sum = 0.0;
+        for (a, arm) in self.arms.iter().enumerate() {
+            let range = arm.offset..arm.offset + arm.len;
+            // |p_{l+1} − p_l|: the translation of joint l + 1's frame in body l + 1
+            let segment = |l: usize| norm(self.joints[l + 1].frame.translation);
+            let reach = |j: usize, body: usize, point: [f64; 3]| {
+                (j + 1..body).map(|l| segment(l - 1)).sum::<f64>() + norm(point)
+            };
+            for j in range.clone() {
+                let mut kj = 0.0;
+                if a == k {
+                    kj += reach(j, arm.tip_body, arm.grasp);
+                }
+                for i in j..range.end {
+                    let body = &self.bodies[i + 1];
+                    kj += body.mass / m_total * reach(j, i + 1, body.com);
+                }
+                sum += kj;
+            }
+        }
+        sum
+    }
+}
