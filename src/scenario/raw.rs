@@ -7,8 +7,12 @@
 //! unknown key's message gives (`expected one of: mass, length, inertia, com`).
 //!
 //! The leaf types word their own errors: [`Number`] (`must be a number, got a string`, `must be
-//! finite`), [`Count`] (`must be an integer, got …`), [`Pair`] (`must be a pair [x, y], got 3
-//! values`) and [`List`] (`must be an array of numbers, got …`).
+//! finite`), [`Count`] (`must be an integer, got …`), [`Vector`] (`must be a pair [x, y], got 3
+//! values`, `must be a vector [x, y, z], …`, `must be a quaternion [w, x, y, z], …`) and [`List`]
+//! (`must be an array of numbers, got …`).
+//!
+//! The structs of the planar file are here; a URDF scenario's own tables (docs/scenario.md
+//! "URDF scenarios") are in `spatial.rs` and share [`RawTarget`], [`RawPlan`] and [`RawOptimal`].
 
 use std::fmt;
 use std::marker::PhantomData;
@@ -20,18 +24,28 @@ use toml::{Table, Value};
 use super::plural;
 use crate::error::Result;
 
-/// The tables a scenario requires. An absent one reads as an empty table, so the error names
-/// its first required key (`plan.horizon is missing`) as it does for a present, empty table.
+/// The tables a planar scenario requires. An absent one reads as an empty table, so the error
+/// names its first required key (`plan.horizon is missing`) as it does for a present, empty
+/// table.
 const REQUIRED_TABLES: &[&str] = &["base", "target", "plan"];
 
 /// Deserializes the (overridden) value tree into its raw structs; the error names the dotted key
 /// of the offending value.
 pub(super) fn read(root: &Table) -> Result<RawScenario> {
-    if REQUIRED_TABLES.iter().all(|key| root.contains_key(*key)) {
+    read_with(root, REQUIRED_TABLES)
+}
+
+/// Deserializes `T` from the value tree, with each table of `required` that is absent read as
+/// an empty table.
+pub(super) fn read_with<T: serde::de::DeserializeOwned>(
+    root: &Table,
+    required: &[&str],
+) -> Result<T> {
+    if required.iter().all(|key| root.contains_key(*key)) {
         return super::de::from_table(root);
     }
     let mut filled = root.clone();
-    for key in REQUIRED_TABLES {
+    for key in required {
         filled.entry(key.to_string()).or_insert_with(|| Value::Table(Table::new()));
     }
     super::de::from_table(&filled)
@@ -45,7 +59,7 @@ pub(super) struct RawScenario {
     pub description: Option<String>,
     pub base: RawBase,
     pub arms: List<RawArm>,
-    pub target: RawTarget,
+    pub target: RawTarget<Pair, Number>,
     pub plan: RawPlan,
     #[serde(default)]
     pub optimal: RawOptimal,
@@ -83,14 +97,18 @@ pub(super) struct RawLink {
     pub com: Option<Number>,
 }
 
-/// `[target]`
+/// `[target]`: points `P` ([`Pair`] planar, [`Triple`] spatial) and a tumble rate `R` (a
+/// [`Number`] planar, a [`Triple`] spatial).
 #[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub(super) struct RawTarget {
-    pub center: Pair,
-    pub tumble_rate: Option<Number>,
-    pub grapple: List<Pair>,
-    pub capture_velocity: Option<List<Pair>>,
+#[serde(
+    deny_unknown_fields,
+    bound(deserialize = "P: Deserialize<'de> + Element, R: Deserialize<'de>")
+)]
+pub(super) struct RawTarget<P, R> {
+    pub center: P,
+    pub tumble_rate: Option<R>,
+    pub grapple: List<P>,
+    pub capture_velocity: Option<List<P>>,
 }
 
 /// `[plan]`
@@ -117,6 +135,8 @@ pub(super) struct RawOptimal {
     pub degree: Option<Count>,
     pub max_iterations: Option<Count>,
     pub tolerance: Option<Number>,
+    /// URDF scenarios only; a planar scenario refuses it in validation.
+    pub use_urdf_limits: Option<bool>,
 }
 
 /// A finite number. A TOML integer is read as the float it names (`mass = 500`).
@@ -131,9 +151,27 @@ pub(super) struct Count {
     pub shown: String,
 }
 
-/// A point `[x, y]` of two finite numbers.
+/// `N` finite numbers: a point `[x, y]` ([`Pair`]), a vector `[x, y, z]` ([`Triple`]) or a
+/// quaternion `[w, x, y, z]` ([`Quaternion`]).
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Pair(pub [f64; 2]);
+pub(super) struct Vector<const N: usize>(pub [f64; N]);
+
+/// A point `[x, y]` of a planar scenario.
+pub(super) type Pair = Vector<2>;
+/// A vector `[x, y, z]` of a URDF scenario.
+pub(super) type Triple = Vector<3>;
+/// A quaternion `[w, x, y, z]` of a URDF scenario.
+pub(super) type Quaternion = Vector<4>;
+
+/// What a [`Vector`] of `n` numbers is called in messages, alone and as a list's element.
+const fn vector_words(n: usize) -> (&'static str, &'static str) {
+    match n {
+        2 => ("a pair [x, y]", "an array of pairs [[x, y], …]"),
+        3 => ("a vector [x, y, z]", "an array of vectors [[x, y, z], …]"),
+        4 => ("a quaternion [w, x, y, z]", "an array of quaternions [[w, x, y, z], …]"),
+        _ => ("an array of numbers", "an array of arrays of numbers"),
+    }
+}
 
 /// A TOML array of `T`s.
 #[derive(Debug)]
@@ -149,8 +187,8 @@ impl Element for Number {
     const LIST: &'static str = "an array of numbers";
 }
 
-impl Element for Pair {
-    const LIST: &'static str = "an array of pairs [[x, y], …]";
+impl<const N: usize> Element for Vector<N> {
+    const LIST: &'static str = vector_words(N).1;
 }
 
 impl Element for RawArm {
@@ -204,36 +242,35 @@ impl<'de> Deserialize<'de> for Count {
     }
 }
 
-impl<'de> Deserialize<'de> for Pair {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Pair, D::Error> {
-        struct PairVisitor;
-        impl<'de> Visitor<'de> for PairVisitor {
-            type Value = Pair;
+impl<'de, const N: usize> Deserialize<'de> for Vector<N> {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Vector<N>, D::Error> {
+        struct VectorVisitor<const N: usize>;
+        impl<'de, const N: usize> Visitor<'de> for VectorVisitor<N> {
+            type Value = Vector<N>;
             fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-                f.write_str("a pair [x, y]")
+                f.write_str(vector_words(N).0)
             }
             /// The length is checked before the elements when the array's length is known.
             fn visit_seq<A: SeqAccess<'de>>(
                 self,
                 mut seq: A,
-            ) -> std::result::Result<Pair, A::Error> {
-                let not_a_pair = |n: usize| {
-                    de::Error::custom(format!("must be a pair [x, y], got {}", plural(n, "value")))
+            ) -> std::result::Result<Vector<N>, A::Error> {
+                let wrong_length = |n: usize| {
+                    let what = vector_words(N).0;
+                    de::Error::custom(format!("must be {what}, got {}", plural(n, "value")))
                 };
-                if let Some(n) = seq.size_hint().filter(|&n| n != 2) {
-                    return Err(not_a_pair(n));
+                if let Some(n) = seq.size_hint().filter(|&n| n != N) {
+                    return Err(wrong_length(n));
                 }
-                let mut xs = Vec::with_capacity(2);
+                let mut xs = Vec::with_capacity(N);
                 while let Some(Number(x)) = seq.next_element()? {
                     xs.push(x);
                 }
-                match xs.as_slice() {
-                    &[x, y] => Ok(Pair([x, y])),
-                    other => Err(not_a_pair(other.len())),
-                }
+                let n = xs.len();
+                xs.try_into().map(Vector).map_err(|_| wrong_length(n))
             }
         }
-        d.deserialize_seq(PairVisitor)
+        d.deserialize_seq(VectorVisitor::<N>)
     }
 }
 

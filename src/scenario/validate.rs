@@ -5,9 +5,12 @@
 //!
 //! The values are checked in the order docs/scenario.md gives: `name`, `base`, `arms` (in
 //! order, link by link), `target` (including reach), `plan`, `optimal`.
+//!
+//! A URDF scenario (`spatial.rs`) shares the rules of `name`, `[plan]` (with ζ̇ of 3 values per
+//! arm), `[optimal]` and the per-arm counts of `[target]` through the `pub(super)` functions here.
 
 use super::raw::{Count, List, Number, Pair, RawArm, RawBase, RawLink, RawOptimal, RawPlan};
-use super::raw::{RawScenario, RawTarget};
+use super::raw::{RawScenario, RawTarget, Vector};
 use super::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD, DEFAULT_ZETA_LAW_THRESHOLD};
 use super::{Initial, OptimalSettings, PlanSettings, Scenario, Target, plural};
 use crate::error::{Error, Result};
@@ -43,8 +46,15 @@ pub(super) fn scenario(raw: RawScenario, default_name: &str) -> Result<Scenario>
     }
     let target = target(&raw.target, model_arms.len())?;
     check_reach(&model_arms, &target.grapple, base_position, base_attitude)?;
-    let plan = plan(&raw.plan, model_arms.len())?;
+    let plan = plan(&raw.plan, model_arms.len(), 1)?;
     let optimal = optimal(&raw.optimal)?;
+    if raw.optimal.use_urdf_limits.is_some() {
+        return Err(Error::invalid(
+            "optimal.use_urdf_limits",
+            "is a key of URDF scenarios (robot.urdf) only; a planar scenario's joint limits are \
+             arms.k.joint_limits_deg",
+        ));
+    }
     Ok(Scenario {
         name,
         description: raw.description,
@@ -119,7 +129,7 @@ fn arm(raw: RawArm, k: usize) -> Result<ParsedArm> {
     }
     let limits = match &raw.joint_limits_deg {
         None => vec![None; links.len()],
-        Some(limits) => joint_limits(&pairs(limits), &angles_deg, &key)?,
+        Some(limits) => joint_limits(&vectors(limits), &angles_deg, &key)?,
     };
     Ok(ParsedArm {
         arm: Arm {
@@ -193,23 +203,33 @@ fn joint_limits(
 
 /// `[target]`: one grapple point (and capture velocity) per arm. A capture velocity not given is
 /// the target's rigid rotation at the grapple point, ω_t·(−(g_y − c_y), g_x − c_x).
-fn target(raw: &RawTarget, n_arms: usize) -> Result<Target> {
+fn target(raw: &RawTarget<Pair, Number>, n_arms: usize) -> Result<Target> {
     let center = raw.center.0;
     let tumble_rate = raw.tumble_rate.map_or(0.0, |r| r.0);
-    let grapple = pairs(&raw.grapple);
+    let (grapple, capture_velocity) = grapple_points(raw, n_arms, |g| {
+        [-tumble_rate * (g[1] - center[1]), tumble_rate * (g[0] - center[0])]
+    })?;
+    Ok(Target { center, tumble_rate, grapple, capture_velocity })
+}
+
+/// `target.grapple` and `target.capture_velocity`, one per arm each; a capture velocity not
+/// given is `rotation(g)` at each grapple point g.
+pub(super) fn grapple_points<const N: usize, R>(
+    raw: &RawTarget<Vector<N>, R>,
+    n_arms: usize,
+    rotation: impl Fn(&[f64; N]) -> [f64; N],
+) -> Result<(Vec<[f64; N]>, Vec<[f64; N]>)> {
+    let grapple = vectors(&raw.grapple);
     per_arm(grapple.len(), n_arms, "target.grapple", "point")?;
     let capture_velocity = match &raw.capture_velocity {
         Some(velocities) => {
-            let velocities = pairs(velocities);
+            let velocities = vectors(velocities);
             per_arm(velocities.len(), n_arms, "target.capture_velocity", "velocity")?;
             velocities
         }
-        None => grapple
-            .iter()
-            .map(|g| [-tumble_rate * (g[1] - center[1]), tumble_rate * (g[0] - center[0])])
-            .collect(),
+        None => grapple.iter().map(rotation).collect(),
     };
-    Ok(Target { center, tumble_rate, grapple, capture_velocity })
+    Ok((grapple, capture_velocity))
 }
 
 /// Each grapple point must lie within its arm's total length of the arm's joint 1 at t = 0
@@ -241,8 +261,9 @@ fn check_reach(
     Ok(())
 }
 
-/// `[plan]`: the horizon and what every planner shares.
-fn plan(raw: &RawPlan, n_arms: usize) -> Result<PlanSettings> {
+/// `[plan]`: the horizon and what every planner shares; `plan.zeta` holds `per_arm` values per
+/// arm (1 planar, 3 in a URDF scenario).
+pub(super) fn plan(raw: &RawPlan, n_arms: usize, per_arm: usize) -> Result<PlanSettings> {
     let horizon = positive(raw.horizon, "plan.horizon")?;
     if horizon > MAX_HORIZON {
         return Err(Error::invalid(
@@ -259,10 +280,10 @@ fn plan(raw: &RawPlan, n_arms: usize) -> Result<PlanSettings> {
     let zeta = match &raw.zeta {
         Some(zeta) => {
             let zeta = numbers(zeta);
-            per_arm(zeta.len(), n_arms, "plan.zeta", "value")?;
+            zeta_count(zeta.len(), n_arms, per_arm)?;
             zeta
         }
-        None => vec![0.0; n_arms],
+        None => vec![0.0; n_arms * per_arm],
     };
     let feedback_gain = match raw.feedback_gain {
         Some(Number(gain)) if gain < 0.0 => {
@@ -294,6 +315,25 @@ fn plan(raw: &RawPlan, n_arms: usize) -> Result<PlanSettings> {
     })
 }
 
+/// `plan.zeta`'s length: one value per arm, or `per_arm` values per arm.
+fn zeta_count(len: usize, n_arms: usize, per_arm: usize) -> Result<()> {
+    if per_arm == 1 {
+        return self::per_arm(len, n_arms, "plan.zeta", "value");
+    }
+    if len != n_arms * per_arm {
+        return Err(Error::invalid(
+            "plan.zeta",
+            format!(
+                "has {} but needs {}: {per_arm} per arm for {}",
+                plural(len, "value"),
+                n_arms * per_arm,
+                plural(n_arms, "arm")
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// `plan.samples` when not given: round(100·horizon) + 1, at least 2 and at most
 /// [`MAX_SAMPLES`].
 fn default_samples(horizon: f64) -> Result<usize> {
@@ -312,8 +352,9 @@ fn default_samples(horizon: f64) -> Result<usize> {
     Ok((samples as usize).max(2))
 }
 
-/// `[optimal]`: the optimal planner's problem and solver settings.
-fn optimal(raw: &RawOptimal) -> Result<OptimalSettings> {
+/// `[optimal]`: the optimal planner's problem and solver settings (`use_urdf_limits` is the
+/// caller's).
+pub(super) fn optimal(raw: &RawOptimal) -> Result<OptimalSettings> {
     let optional = |x: Option<Number>, key: &str| x.map(|x| positive(x, key)).transpose();
     Ok(OptimalSettings {
         smoothing: optional(raw.smoothing, "optimal.smoothing")?.unwrap_or(10.0),
@@ -378,7 +419,7 @@ fn integer_in(n: &Count, key: &str, min: usize, max: usize) -> Result<usize> {
 }
 
 /// The scenario name names the output folder `out/<name>`, so it must be a plain file name.
-fn file_name(name: String) -> Result<String> {
+pub(super) fn file_name(name: String) -> Result<String> {
     if name.trim().is_empty()
         || name == "."
         || name == ".."
@@ -393,16 +434,16 @@ fn file_name(name: String) -> Result<String> {
     Ok(name)
 }
 
-fn numbers(list: &List<Number>) -> Vec<f64> {
+pub(super) fn numbers(list: &List<Number>) -> Vec<f64> {
     list.0.iter().map(|n| n.0).collect()
 }
 
-fn pairs(list: &List<Pair>) -> Vec<[f64; 2]> {
+pub(super) fn vectors<const N: usize>(list: &List<Vector<N>>) -> Vec<[f64; N]> {
     list.0.iter().map(|p| p.0).collect()
 }
 
 /// A list that holds one `what` per arm.
-fn per_arm(len: usize, n_arms: usize, key: &str, what: &str) -> Result<()> {
+pub(super) fn per_arm(len: usize, n_arms: usize, key: &str, what: &str) -> Result<()> {
     if len != n_arms {
         return Err(Error::invalid(
             key,
