@@ -4,6 +4,11 @@
 //! Every error names the offending key in dotted form (`arms.1.links.2.mass must be > 0`).
 //! All angles in the typed scenario are radians; only the TOML keys ending in `_deg` hold degrees.
 //!
+//! A file with a `[robot]` table (`robot.urdf`) is a URDF scenario of a spatial robot
+//! (`spatial.rs`, docs/scenario.md "URDF scenarios"), read by [`load_any`] into
+//! [`AnyScenario::Spatial`]; any other file is a planar scenario, which [`load`] and [`load_any`]
+//! read the same way.
+//!
 //! Pipeline: read bytes ([`Error::Read`]) → UTF-8 ([`Error::Syntax`]) → TOML table
 //! ([`Error::Syntax`], with the parser's line and column) → `--set` overrides on the value tree
 //! (`overrides.rs`) → serde deserialization into the raw structs of `raw.rs`, which checks the
@@ -26,14 +31,18 @@
 mod de;
 mod overrides;
 mod raw;
+pub mod spatial;
 pub mod urdf;
 mod validate;
 
 use std::path::Path;
 
+use toml::Table;
+
 use crate::error::{Error, Result};
 use crate::model::Robot;
 pub(crate) use overrides::{Number, parse_number};
+pub use spatial::SpatialScenario;
 
 /// Default of `plan.jacobian_threshold`, on the row-scaled σ_min/σ_max of each arm's
 /// attitude-fixed linear rows (docs/scenario.md, docs/planners.md "Singularities").
@@ -194,22 +203,110 @@ pub fn from_str(
     origin: &Path,
     overrides: &[Override],
 ) -> Result<Scenario> {
-    let mut table: toml::Table = text.parse().map_err(|e: toml::de::Error| Error::Syntax {
+    planar(table_of(text, origin, overrides)?, default_name, origin)
+}
+
+/// A validated scenario of either kind.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyScenario {
+    /// a planar scenario (docs/scenario.md)
+    Planar(Scenario),
+    /// a URDF scenario of a spatial robot (docs/scenario.md "URDF scenarios")
+    Spatial(SpatialScenario),
+}
+
+impl AnyScenario {
+    /// The planar scenario, or for a URDF scenario the bad-input error of a command that plans
+    /// planar robots only: `robot.urdf names a spatial robot (…): spatial scenarios are not
+    /// planned yet`.
+    pub fn into_planar(self) -> Result<Scenario> {
+        match self {
+            AnyScenario::Planar(scenario) => Ok(scenario),
+            AnyScenario::Spatial(scenario) => Err(Error::invalid(
+                "robot.urdf",
+                format!(
+                    "names a spatial robot ({}): spatial scenarios are not planned yet",
+                    scenario.urdf.display()
+                ),
+            )),
+        }
+    }
+}
+
+/// Reads, overrides and validates a scenario file of either kind: a URDF scenario when the
+/// (overridden) file has a `[robot]` table, a planar one otherwise. `robot.urdf` is resolved
+/// against the folder of `path`.
+///
+/// Errors: those of [`load`]; for a URDF scenario also the URDF reader's [`Error::Read`],
+/// [`Error::Syntax`] and [`Error::Urdf`], naming the URDF file.
+pub fn load_any(path: &Path, overrides: &[Override]) -> Result<AnyScenario> {
+    let (text, stem) = read_text(path)?;
+    from_str_any(&text, &stem, path, overrides)
+}
+
+/// Same as [`load_any`] from TOML text; `default_name` stands in for the file stem, and `origin`
+/// names the source in syntax errors and is the file against whose folder `robot.urdf` is
+/// resolved.
+pub fn from_str_any(
+    text: &str,
+    default_name: &str,
+    origin: &Path,
+    overrides: &[Override],
+) -> Result<AnyScenario> {
+    let table = table_of(text, origin, overrides)?;
+    if table.contains_key("robot") {
+        spatial::from_table(table, default_name, origin).map(AnyScenario::Spatial)
+    } else {
+        planar(table, default_name, origin).map(AnyScenario::Planar)
+    }
+}
+
+/// For commands that read planar scenarios through [`from_str`] themselves (`rpl sweep`): when
+/// the file at `path` with `overrides` is a URDF scenario, its validation error or
+/// [`AnyScenario::into_planar`]'s; `Ok` otherwise, including for a file that does not parse,
+/// whose error the caller's own reading reports.
+pub fn refuse_spatial(path: &Path, overrides: &[Override]) -> Result<()> {
+    let Ok((text, stem)) = read_text(path) else {
+        return Ok(());
+    };
+    match table_of(&text, path, overrides) {
+        Ok(table) if table.contains_key("robot") => {
+            spatial::from_table(table, &stem, path).map(AnyScenario::Spatial)?.into_planar()?;
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The TOML table of `text` after the overrides, in order.
+fn table_of(text: &str, origin: &Path, overrides: &[Override]) -> Result<Table> {
+    let mut table: Table = text.parse().map_err(|e: toml::de::Error| Error::Syntax {
         path: origin.to_path_buf(),
         message: e.to_string().trim_end().to_string(),
     })?;
     for ov in overrides {
         overrides::apply(&mut table, ov)?;
     }
+    Ok(table)
+}
+
+/// Validates the (overridden) table of a planar scenario.
+fn planar(table: Table, default_name: &str, origin: &Path) -> Result<Scenario> {
     let mut scenario = validate::scenario(raw::read(&table)?, default_name)?;
+    scenario.source = effective_source(table, &scenario.name, origin)?;
+    Ok(scenario)
+}
+
+/// The effective TOML text of a validated scenario's table, with `name` filled in when the file
+/// has none.
+fn effective_source(mut table: Table, name: &str, origin: &Path) -> Result<String> {
     if !table.contains_key("name") {
-        table.insert("name".to_string(), toml::Value::String(scenario.name.clone()));
+        table.insert("name".to_string(), toml::Value::String(name.to_string()));
     }
-    scenario.source = toml::to_string(&table).map_err(|e| Error::Syntax {
+    toml::to_string(&table).map_err(|e| Error::Syntax {
         path: origin.to_path_buf(),
         message: format!("cannot write the effective scenario back as TOML: {e}"),
-    })?;
-    Ok(scenario)
+    })
 }
 
 /// `1 link`, `3 links`, `2 velocities`.

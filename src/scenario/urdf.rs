@@ -207,6 +207,12 @@ impl UrdfRobot {
     }
 }
 
+/// The element an error about arm `k`'s (0-based) tip names: `arm 1 tip 'hand'`. A URDF
+/// scenario recognizes it to name its key `arms.k.tip` instead.
+pub(crate) fn tip_element(k: usize, tip: &str) -> String {
+    format!("arm {} tip '{tip}'", k + 1)
+}
+
 /// R = Rz(yaw)·Ry(pitch)·Rx(roll), the URDF convention for `rpy = [roll, pitch, yaw]`.
 pub fn rpy_matrix(rpy: [f64; 3]) -> Mat3 {
     let (sr, cr) = rpy[0].sin_cos();
@@ -562,7 +568,7 @@ impl Reader<'_> {
         let mut owner: Vec<Option<usize>> = vec![None; joints.len()];
         let mut arms = Vec::with_capacity(tips.len());
         for (k, tip_name) in tips.iter().enumerate() {
-            let element = format!("arm {} tip '{tip_name}'", k + 1);
+            let element = tip_element(k, tip_name);
             let tip = *link_index
                 .get(*tip_name)
                 .ok_or_else(|| self.err(&element, "is not a link of the robot"))?;
