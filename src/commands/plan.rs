@@ -30,7 +30,8 @@ fn default_out(scenario: &Scenario, choice: PlannerChoice) -> PathBuf {
 }
 
 pub fn run(config: &PlanConfig) -> Result<()> {
-    let scenario = scenario::load(&config.scenario, &config.overrides)?;
+    // a URDF scenario is validated in full, then refused: only planar robots are planned
+    let scenario = scenario::load_any(&config.scenario, &config.overrides)?.into_planar()?;
     let kinds = config.planner.kinds();
     let dir = config.out.clone().unwrap_or_else(|| default_out(&scenario, config.planner));
     let options = PlanOptions::observed(Arc::new(Console::new(config.verbosity)));
