@@ -212,13 +212,16 @@ fn target(raw: &RawTarget<Pair, Number>, n_arms: usize) -> Result<Target> {
     Ok(Target { center, tumble_rate, grapple, capture_velocity })
 }
 
+/// One `N`-vector per arm.
+type PerArm<const N: usize> = Vec<[f64; N]>;
+
 /// `target.grapple` and `target.capture_velocity`, one per arm each; a capture velocity not
 /// given is `rotation(g)` at each grapple point g.
 pub(super) fn grapple_points<const N: usize, R>(
     raw: &RawTarget<Vector<N>, R>,
     n_arms: usize,
     rotation: impl Fn(&[f64; N]) -> [f64; N],
-) -> Result<(Vec<[f64; N]>, Vec<[f64; N]>)> {
+) -> Result<(PerArm<N>, PerArm<N>)> {
     let grapple = vectors(&raw.grapple);
     per_arm(grapple.len(), n_arms, "target.grapple", "point")?;
     let capture_velocity = match &raw.capture_velocity {
