@@ -225,7 +225,7 @@ fn eq_10_11_reference_end_conditions() {
     }
     // tumble-derived capture velocities of the paper scenario, and the reference ends on them
     let sc = scenario("paper.toml", &[]);
-    assert_eq!(sc.target.capture_velocity, vec![[-0.01, 0.0], [0.01, 0.0]]);
+    assert_eq!(sc.target.capture_velocity, vec![[-0.01, 0.0, 0.0], [0.01, 0.0, 0.0]]);
     let p = Problem::new(&sc);
     let ends: Vec<(f64, f64)> =
         p.reference.iter().map(|r| (r.position(30.0f64), r.velocity(30.0f64))).collect();

@@ -74,16 +74,16 @@ fn paper_scenario_has_the_exact_values() {
     }
     assert_eq!(s.robot.planar().unwrap().arms[0].name, "arm1");
     assert_eq!(s.robot.planar().unwrap().arms[1].name, "arm2");
-    assert_eq!(s.initial.base_position, [0.0, 0.0]);
-    assert_eq!(s.initial.base_attitude, 0.0);
+    assert_eq!(s.initial.base_position, [0.0, 0.0, 0.0]);
+    assert_eq!(s.initial.attitude.angle(), 0.0);
     let expected: Vec<f64> =
         [80.0f64, -30.0, -30.0, -100.0, 60.0, 100.0].iter().map(|d| d.to_radians()).collect();
     assert_eq!(s.initial.joint_angles, expected);
     assert!((s.initial.joint_angles[0] - 80.0 * std::f64::consts::PI / 180.0).abs() < 1e-15);
     assert_eq!(s.joint_limits, vec![None; 6]);
-    assert_eq!(s.target.center, [2.0, 1.0]);
-    assert_eq!(s.target.tumble_rate, 0.02);
-    assert_eq!(s.target.grapple, vec![[2.0, 1.5], [2.0, 0.5]]);
+    assert_eq!(s.target.center, [2.0, 1.0, 0.0]);
+    assert_eq!(s.target.tumble_rate, [0.0, 0.0, 0.02]);
+    assert_eq!(s.target.grapple, vec![[2.0, 1.5, 0.0], [2.0, 0.5, 0.0]]);
     let v = &s.target.capture_velocity;
     assert_eq!(v.len(), 2);
     assert!((v[0][0] + 0.01).abs() < 1e-15 && v[0][1].abs() < 1e-15, "{v:?}");
@@ -126,16 +126,16 @@ fn defaults_fill_every_optional_key() {
     let s = parse(MINIMAL, &[]).expect("minimal scenario is valid");
     assert_eq!(s.name, "test");
     assert_eq!(s.description, None);
-    assert_eq!(s.initial.base_position, [0.0, 0.0]);
-    assert_eq!(s.initial.base_attitude, 0.0);
+    assert_eq!(s.initial.base_position, [0.0, 0.0, 0.0]);
+    assert_eq!(s.initial.attitude.angle(), 0.0);
     assert_eq!(s.robot.planar().unwrap().arms[0].name, "arm1");
     assert_eq!(s.robot.planar().unwrap().arms[1].name, "arm2");
     assert_eq!(s.robot.planar().unwrap().arms[1].mount_angle, 0.0);
     assert_eq!(s.robot.planar().unwrap().arms[0].links[2].com, 0.5);
     assert_eq!(s.robot.planar().unwrap().base.mass, 500.0); // a TOML integer where a float is expected
     assert_eq!(s.joint_limits, vec![None; 6]);
-    assert_eq!(s.target.tumble_rate, 0.0);
-    assert_eq!(s.target.capture_velocity, vec![[0.0, 0.0], [0.0, 0.0]]);
+    assert_eq!(s.target.tumble_rate, [0.0, 0.0, 0.0]);
+    assert_eq!(s.target.capture_velocity, vec![[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]);
     assert_eq!(s.plan.samples, 3001);
     assert_eq!(s.plan.zeta, vec![0.0, 0.0]);
     assert_eq!(s.plan.feedback_gain, 2.0);
@@ -195,8 +195,8 @@ fn optional_keys_are_read_and_converted() {
     .expect("valid");
     assert_eq!(s.name, "custom");
     assert_eq!(s.description.as_deref(), Some("a test run"));
-    assert_eq!(s.initial.base_position, [0.1, -0.2]);
-    assert_eq!(s.initial.base_attitude, 90f64.to_radians());
+    assert_eq!(s.initial.base_position, [0.1, -0.2, 0.0]);
+    assert_eq!(s.initial.attitude.angle(), 90f64.to_radians());
     assert_eq!(s.robot.planar().unwrap().arms[0].name, "left");
     assert_eq!(s.robot.planar().unwrap().arms[1].mount_angle, (-45f64).to_radians());
     assert_eq!(s.robot.planar().unwrap().arms[0].links[1].com, 0.25);
@@ -212,8 +212,8 @@ fn optional_keys_are_read_and_converted() {
             None
         ]
     );
-    assert_eq!(s.target.tumble_rate, -0.1);
-    assert_eq!(s.target.capture_velocity, vec![[1.0, 2.0], [3.0, 4.0]]);
+    assert_eq!(s.target.tumble_rate, [0.0, 0.0, -0.1]);
+    assert_eq!(s.target.capture_velocity, vec![[1.0, 2.0, 0.0], [3.0, 4.0, 0.0]]);
     assert_eq!(s.plan.samples, 11);
     assert_eq!(s.plan.zeta, vec![0.5, -0.5]);
     assert_eq!(s.plan.feedback_gain, 0.0);
@@ -269,7 +269,7 @@ fn set_overrides_values_before_validation() {
     assert_eq!(&s.initial.joint_angles[3..], &[r(-100.0), r(60.0), r(90.0)]);
     assert_eq!(s.robot.planar().unwrap().arms[0].links[2].mass, 12.0);
     assert_eq!(s.robot.planar().unwrap().total_mass(), 562.0);
-    assert_eq!(s.target.grapple[0], [2.0, 1.4]);
+    assert_eq!(s.target.grapple[0], [2.0, 1.4, 0.0]);
     // the default capture velocity follows the overridden grapple point
     assert!((s.target.capture_velocity[0][0] + 0.02 * 0.4).abs() < 1e-15);
 

@@ -7,7 +7,7 @@ mod common;
 use std::f64::consts::PI;
 use std::time::Instant;
 
-use rpl::model::{Arm, Base, Link, Model};
+use rpl::model::{Arm, Attitude, Base, Link, Model};
 use rpl::scenario::{Initial, Scenario};
 use rpl::simulate::dynamics::{
     self, cholesky, inverse_dynamics_zero_momentum, mass_matrix, mass_matrix_rnea, rnea,
@@ -276,14 +276,21 @@ fn rnea_bias_matches_the_lagrangian_christoffel_form() {
 // ---------------------------------------------------------------- simulations of simple inputs
 
 fn paper_initial() -> Initial {
-    Initial { base_position: [0.0, 0.0], base_attitude: 0.0, joint_angles: paper_angles() }
+    Initial {
+        base_position: [0.0; 3],
+        attitude: Attitude::Angle(0.0),
+        joint_angles: paper_angles(),
+    }
 }
 
 #[test]
 fn zero_torques_nothing_moves() {
     let model = paper_model();
-    let init =
-        Initial { base_position: [0.3, -0.2], base_attitude: 0.4, joint_angles: paper_angles() };
+    let init = Initial {
+        base_position: [0.3, -0.2, 0.0],
+        attitude: Attitude::Angle(0.4),
+        joint_angles: paper_angles(),
+    };
     let times: Vec<f64> = (0..=300).map(|i| i as f64 * 0.01).collect();
     let zero = |_t: f64, out: &mut [f64]| out.fill(0.0);
     let sim =
@@ -312,8 +319,8 @@ fn random_smooth_torques_conserve_momentum_and_energy() {
             }
         };
         let init = Initial {
-            base_position: [0.1, 0.2],
-            base_attitude: -0.3,
+            base_position: [0.1, 0.2, 0.0],
+            attitude: Attitude::Angle(-0.3),
             joint_angles: (0..n).map(|_| rng.next()).collect(),
         };
         let times: Vec<f64> = (0..=1000).map(|i| i as f64 * 0.01).collect();
@@ -481,10 +488,10 @@ fn reactionless_plan(
     }
     // end-effectors at T: attitude unchanged, base placed so that the system CoM stays put
     let nc = n_coords(model);
-    let mut q0 = vec![init.base_position[0], init.base_position[1], init.base_attitude];
+    let mut q0 = vec![init.base_position[0], init.base_position[1], init.attitude.angle()];
     q0.extend(&init.joint_angles);
     let c0 = dynamics::momentum(model, &q0, &vec![0.0; nc]).com;
-    let mut q1 = vec![0.0, 0.0, init.base_attitude];
+    let mut q1 = vec![0.0, 0.0, init.attitude.angle()];
     q1.extend(&theta);
     let c1 = dynamics::momentum(model, &q1, &vec![0.0; nc]).com;
     q1[0] = c0[0] - c1[0];

@@ -153,12 +153,12 @@ fn paper_urdf_is_the_planar_paper_robot_and_scenario() {
 
     // the start: planar angles, position, attitude 0 as a yaw quaternion
     assert_eq!(s.initial.joint_angles, p.initial.joint_angles);
-    let [x, y] = p.initial.base_position;
+    let [x, y, _] = p.initial.base_position;
     assert_eq!(s.initial.base_position, [x, y, 0.0]);
-    let half = p.initial.base_attitude / 2.0;
+    let half = p.initial.attitude.angle() / 2.0;
     assert_eq!(s.initial.base_orientation, [half.cos(), 0.0, 0.0, half.sin()]);
     // the grasp points at t = 0 are the planar end-effectors
-    let kin = Kinematics::<f64>::new(model, p.initial.base_attitude, &p.initial.joint_angles);
+    let kin = Kinematics::<f64>::new(model, p.initial.attitude.angle(), &p.initial.joint_angles);
     for (g, ee) in grasp_points(&s).iter().zip(&kin.ee) {
         let planar_ee = [ee[0] + x, ee[1] + y, 0.0];
         assert!(norm(sub(*g, planar_ee)) < 1e-14, "{g:?} vs {planar_ee:?}");
@@ -167,12 +167,10 @@ fn paper_urdf_is_the_planar_paper_robot_and_scenario() {
     // the target, with z = 0, and the default capture velocity ω_t × (g − c)
     let t = &s.target;
     assert_eq!(t.center, [p.target.center[0], p.target.center[1], 0.0]);
-    assert_eq!(t.tumble_rate, [0.0, 0.0, p.target.tumble_rate]);
+    assert_eq!(t.tumble_rate, p.target.tumble_rate);
     for k in 0..2 {
-        let [gx, gy] = p.target.grapple[k];
-        assert_eq!(t.grapple[k], [gx, gy, 0.0]);
-        let [vx, vy] = p.target.capture_velocity[k];
-        assert_eq!(t.capture_velocity[k], [vx, vy, 0.0]);
+        assert_eq!(t.grapple[k], p.target.grapple[k]);
+        assert_eq!(t.capture_velocity[k], p.target.capture_velocity[k]);
     }
     assert_eq!(t.capture_velocity, [[-0.01, 0.0, 0.0], [0.01, 0.0, 0.0]]);
 
@@ -636,17 +634,15 @@ fn urdf_limits_must_hold_the_start() {
 }
 
 #[test]
-fn rpl_plan_and_sweep_refuse_a_spatial_scenario_for_now() {
+fn rpl_sweep_refuses_a_spatial_scenario() {
     for name in ["paper_urdf", "spatial_dual_arm"] {
         let file = scenario_path(&format!("{name}.toml"));
         let urdf = scenario_path(&format!("{name}.urdf"));
         let message = format!(
-            "robot.urdf names a spatial robot ({}): spatial scenarios are not planned yet",
+            "robot.urdf names a spatial robot ({}): rpl sweep sweeps planar scenarios only",
             urdf.display()
         );
         let file = file.to_str().unwrap();
-        assert_cli_refuses(&["plan", file], &message);
-        assert_cli_refuses(&["plan", file, "--planner", "nominal"], &message);
         assert_cli_refuses(
             &["sweep", file, "--planner", "nominal", "--vary", "plan.horizon=20:30:10"],
             &message,

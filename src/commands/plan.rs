@@ -31,7 +31,8 @@ fn default_out(scenario: &Scenario, choice: PlannerChoice) -> PathBuf {
 
 pub fn run(config: &PlanConfig) -> Result<()> {
     // a URDF scenario is validated in full, then refused: only planar robots are planned
-    let scenario = scenario::load_any(&config.scenario, &config.overrides)?.into_planar()?;
+    let scenario = scenario::load(&config.scenario, &config.overrides)?;
+    crate::reactionless::check_constraint_rows(&scenario)?;
     let kinds = config.planner.kinds();
     let dir = config.out.clone().unwrap_or_else(|| default_out(&scenario, config.planner));
     let options = PlanOptions::observed(Arc::new(Console::new(config.verbosity)));

@@ -97,11 +97,10 @@ pub struct Problem<'a> {
 impl<'a> Problem<'a> {
     pub fn new(scenario: &'a Scenario) -> Problem<'a> {
         let robot = &scenario.robot;
-        let attitude = Attitude::Angle(scenario.initial.base_attitude);
+        let attitude = scenario.initial.attitude;
         let mut data = robot.empty_data::<f64>();
         robot.update(&mut data, &attitude, &scenario.initial.joint_angles, false);
-        let [px, py] = scenario.initial.base_position;
-        let p0 = [px, py, 0.0];
+        let p0 = scenario.initial.base_position;
         let com = robot.system_com(&data);
         let r_c = [p0[0] + com[0], p0[1] + com[1], p0[2] + com[2]];
         let horizon = scenario.plan.horizon;
@@ -268,6 +267,53 @@ impl<'a> Problem<'a> {
         self.partition_into(part, theta, t, Extent::Full)?;
         law.feedback(self, part, t, zeta, dq)
     }
+}
+
+/// Refuses a robot whose task constraint C = [J_v; Ĩ_bm] has a row that vanishes at the start
+/// (norm below 1e-12 of its block's largest): a row dependent by construction, as the z rows of
+/// a planar robot written as URDF (docs/spatial.md). The reactionless law needs C of full row
+/// rank; such robots are refused as bad input naming the row, rather than reported singular.
+pub fn check_constraint_rows(scenario: &Scenario) -> Result<()> {
+    let robot = &scenario.robot;
+    let (n, a, dims) = (robot.n_joints(), robot.n_arms(), robot.dims());
+    let mut data = robot.empty_data::<f64>();
+    robot.update(&mut data, &scenario.initial.attitude, &scenario.initial.joint_angles, false);
+    let m = dims.lin * a + dims.mom;
+    let mut c = vec![0.0; m * n];
+    robot.constraint_into(&data, &mut c);
+    let norms: Vec<f64> =
+        c.chunks_exact(n).map(|r| r.iter().map(|x| x * x).sum::<f64>().sqrt()).collect();
+    let (task, momentum) = norms.split_at(dims.lin * a);
+    let largest = |v: &[f64]| v.iter().fold(0.0f64, |m, &x| m.max(x));
+    let axis = ["x", "y", "z"];
+    for (i, &norm) in task.iter().enumerate() {
+        if !(norm > 1e-12 * largest(task)) {
+            return Err(Error::invalid(
+                "robot",
+                format!(
+                    "arm {}'s {} task row vanishes at the start: the grasp point cannot move along {} \
+                     (a row dependent by construction; rpl needs every task row of C = [J_v; I_bm])",
+                    i / dims.lin + 1,
+                    axis[i % dims.lin],
+                    axis[i % dims.lin]
+                ),
+            ));
+        }
+    }
+    for (i, &norm) in momentum.iter().enumerate() {
+        if !(norm > 1e-12 * largest(momentum)) {
+            return Err(Error::invalid(
+                "robot",
+                format!(
+                    "the {} row of I_bm vanishes at the start: no joint motion turns the base about {} \
+                     (a row dependent by construction; rpl needs every row of C = [J_v; I_bm])",
+                    if dims.mom == 1 { "z" } else { axis[i] },
+                    if dims.mom == 1 { "z" } else { axis[i] }
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Watches the singularities that are real (docs/planners.md "Singularities"), each through its

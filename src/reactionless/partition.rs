@@ -315,13 +315,15 @@ impl<D: Scalar> Partition<D> {
         }
     }
 
-    /// θ_p = Q [u; 0] with Rᵀu = the scaled right-hand side [ṫ^i; 0].
+    /// θ_p = Q [u; 0] with Rᵀu = the scaled right-hand side [ṫ^i; 0] (zero on the momentum
+    /// rows).
     fn particular(&mut self, n: usize, m: usize) {
         let zero = D::c(0.0);
         let mut tp = std::mem::take(&mut self.tp);
         refill(&mut tp, n, zero);
+        let task = m - self.dims.mom;
         for j in 0..m {
-            let rhs = if j + 1 < m { self.ti[j] * self.scale[j] } else { zero };
+            let rhs = if j < task { self.ti[j] * self.scale[j] } else { zero };
             let col = self.r[j..].iter().step_by(m);
             let s = col.zip(&tp[..j]).fold(rhs, |acc, (&r, &x)| acc - r * x);
             tp[j] = s / self.r[j * m + j];

@@ -40,7 +40,7 @@ use std::path::Path;
 use toml::Table;
 
 use crate::error::{Error, Result};
-use crate::model::Robot;
+use crate::model::{Attitude, Robot};
 pub(crate) use overrides::{Number, parse_number};
 pub use spatial::SpatialScenario;
 
@@ -57,10 +57,12 @@ pub const DEFAULT_ZETA_LAW_THRESHOLD: f64 = 1e-2;
 /// The state at t = 0 (the system starts at rest).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Initial {
-    /// m, base CoM at t = 0 (`base.position`)
-    pub base_position: [f64; 2],
-    /// rad, base attitude φ0 at t = 0 (`base.attitude_deg`)
-    pub base_attitude: f64,
+    /// m, the base's reference point at t = 0 (`base.position`): a planar base's CoM (z = 0), a
+    /// URDF root link frame's origin
+    pub base_position: [f64; 3],
+    /// the base attitude at t = 0: a planar angle φ0 (`base.attitude_deg`), or a URDF base's
+    /// rotation (`base.orientation`)
+    pub attitude: Attitude,
     /// rad, θ(0): arm 1's joints base to tip, then arm 2's, …
     pub joint_angles: Vec<f64>,
 }
@@ -68,15 +70,16 @@ pub struct Initial {
 /// The tumbling target (docs/scenario.md `[target]`), inertial coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Target {
-    /// m
-    pub center: [f64; 2],
-    /// rad/s, counter-clockwise positive
-    pub tumble_rate: f64,
+    /// m (z = 0 for a planar scenario)
+    pub center: [f64; 3],
+    /// rad/s, ω_t; its direction is the spin axis (a planar tumble rate, counter-clockwise
+    /// positive, is (0, 0, ω))
+    pub tumble_rate: [f64; 3],
     /// m, grapple point of each arm at capture time
-    pub grapple: Vec<[f64; 2]>,
+    pub grapple: Vec<[f64; 3]>,
     /// m/s, velocity of each grapple point at capture: `target.capture_velocity` when given,
-    /// otherwise ω_t·(−(g_y − c_y), g_x − c_x).
-    pub capture_velocity: Vec<[f64; 2]>,
+    /// otherwise ω_t × (g_k − c).
+    pub capture_velocity: Vec<[f64; 3]>,
 }
 
 /// `[plan]`: what every planner shares.
@@ -203,7 +206,7 @@ pub fn from_str(
     origin: &Path,
     overrides: &[Override],
 ) -> Result<Scenario> {
-    planar(table_of(text, origin, overrides)?, default_name, origin)
+    from_str_any(text, default_name, origin, overrides).map(AnyScenario::into_scenario)
 }
 
 /// A validated scenario of either kind.
@@ -216,19 +219,37 @@ pub enum AnyScenario {
 }
 
 impl AnyScenario {
-    /// The planar scenario, or for a URDF scenario the bad-input error of a command that plans
-    /// planar robots only: `robot.urdf names a spatial robot (…): spatial scenarios are not
-    /// planned yet`.
-    pub fn into_planar(self) -> Result<Scenario> {
+    /// The scenario the planners take: a URDF scenario's robot becomes a
+    /// [`crate::model::SpatialModel`] with its grasp points, its vectors stay 3-D and its base
+    /// orientation becomes the rotation it describes.
+    pub fn into_scenario(self) -> Scenario {
         match self {
-            AnyScenario::Planar(scenario) => Ok(scenario),
-            AnyScenario::Spatial(scenario) => Err(Error::invalid(
-                "robot.urdf",
-                format!(
-                    "names a spatial robot ({}): spatial scenarios are not planned yet",
-                    scenario.urdf.display()
-                ),
-            )),
+            AnyScenario::Planar(scenario) => scenario,
+            AnyScenario::Spatial(s) => Scenario {
+                name: s.name,
+                description: s.description,
+                robot: Robot::Spatial(crate::model::spatial::SpatialModel::new(
+                    &s.robot,
+                    &s.tip_offsets,
+                )),
+                initial: Initial {
+                    base_position: s.initial.base_position,
+                    attitude: Attitude::Rotation(spatial::quaternion_matrix(
+                        s.initial.base_orientation,
+                    )),
+                    joint_angles: s.initial.joint_angles,
+                },
+                joint_limits: s.joint_limits,
+                target: Target {
+                    center: s.target.center,
+                    tumble_rate: s.target.tumble_rate,
+                    grapple: s.target.grapple,
+                    capture_velocity: s.target.capture_velocity,
+                },
+                plan: s.plan,
+                optimal: s.optimal,
+                source: s.source,
+            },
         }
     }
 }
@@ -263,7 +284,7 @@ pub fn from_str_any(
 
 /// For commands that read planar scenarios through [`from_str`] themselves (`rpl sweep`): when
 /// the file at `path` with `overrides` is a URDF scenario, its validation error or
-/// [`AnyScenario::into_planar`]'s; `Ok` otherwise, including for a file that does not parse,
+/// the refusal `robot.urdf names a spatial robot (…): rpl sweep sweeps planar scenarios only`; `Ok` otherwise, including for a file that does not parse,
 /// whose error the caller's own reading reports.
 pub fn refuse_spatial(path: &Path, overrides: &[Override]) -> Result<()> {
     let Ok((text, stem)) = read_text(path) else {
@@ -271,8 +292,14 @@ pub fn refuse_spatial(path: &Path, overrides: &[Override]) -> Result<()> {
     };
     match table_of(&text, path, overrides) {
         Ok(table) if table.contains_key("robot") => {
-            spatial::from_table(table, &stem, path).map(AnyScenario::Spatial)?.into_planar()?;
-            Ok(())
+            let s = spatial::from_table(table, &stem, path)?;
+            Err(Error::invalid(
+                "robot.urdf",
+                format!(
+                    "names a spatial robot ({}): rpl sweep sweeps planar scenarios only",
+                    s.urdf.display()
+                ),
+            ))
         }
         _ => Ok(()),
     }

@@ -14,7 +14,7 @@ use super::raw::{RawScenario, RawTarget, Vector};
 use super::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD, DEFAULT_ZETA_LAW_THRESHOLD};
 use super::{Initial, OptimalSettings, PlanSettings, Scenario, Target, plural};
 use crate::error::{Error, Result};
-use crate::model::{Arm, Base, Link, Model, Robot};
+use crate::model::{Arm, Attitude, Base, Link, Model, Robot};
 
 /// The fewest links an arm may have (docs/scenario.md, `arms.k.links`).
 const MIN_LINKS: usize = 3;
@@ -59,7 +59,11 @@ pub(super) fn scenario(raw: RawScenario, default_name: &str) -> Result<Scenario>
         name,
         description: raw.description,
         robot: Robot::Planar(Model::new(base, model_arms)),
-        initial: Initial { base_position, base_attitude, joint_angles },
+        initial: Initial {
+            base_position: [base_position[0], base_position[1], 0.0],
+            attitude: Attitude::Angle(base_attitude),
+            joint_angles,
+        },
         joint_limits,
         target,
         plan,
@@ -209,7 +213,13 @@ fn target(raw: &RawTarget<Pair, Number>, n_arms: usize) -> Result<Target> {
     let (grapple, capture_velocity) = grapple_points(raw, n_arms, |g| {
         [-tumble_rate * (g[1] - center[1]), tumble_rate * (g[0] - center[0])]
     })?;
-    Ok(Target { center, tumble_rate, grapple, capture_velocity })
+    let lift = |v: Vec<[f64; 2]>| v.into_iter().map(|[x, y]| [x, y, 0.0]).collect();
+    Ok(Target {
+        center: [center[0], center[1], 0.0],
+        tumble_rate: [0.0, 0.0, tumble_rate],
+        grapple: lift(grapple),
+        capture_velocity: lift(capture_velocity),
+    })
 }
 
 /// One `N`-vector per arm.
@@ -239,7 +249,7 @@ pub(super) fn grapple_points<const N: usize, R>(
 /// (joint 1 at `base.position + R(attitude)·mount`).
 fn check_reach(
     arms: &[Arm],
-    grapple: &[[f64; 2]],
+    grapple: &[[f64; 3]],
     base_position: [f64; 2],
     base_attitude: f64,
 ) -> Result<()> {

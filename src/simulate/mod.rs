@@ -194,7 +194,7 @@ pub fn integrate(
     let mut y = vec![0.0; 2 * nc + 1];
     y[0] = initial.base_position[0];
     y[1] = initial.base_position[1];
-    y[2] = initial.base_attitude;
+    y[2] = initial.attitude.angle();
     y[BASE_DOF..nc].copy_from_slice(&initial.joint_angles);
     let mut fd = ForwardDynamics::new(model);
     let mut tau = vec![0.0; n];
@@ -251,7 +251,7 @@ pub fn figures(
     sim: &Simulation,
     plan: &Trajectory,
     initial: &Initial,
-    grapple: &[[f64; 2]],
+    grapple: &[[f64; 3]],
 ) -> Figures {
     let s = &sim.samples;
     let fold = |f: &dyn Fn(&SimSample) -> f64| s.iter().map(f).fold(0.0, nan_max);
@@ -273,7 +273,7 @@ pub fn figures(
         .flat_map(|(a, b)| a.q.iter().zip(&b.q).map(|(x, y)| (x - y).abs()))
         .fold(0.0, nan_max);
     Figures {
-        attitude_drift: fold(&|x| (x.base[2] - initial.base_attitude).abs()),
+        attitude_drift: fold(&|x| (x.base[2] - initial.attitude.angle()).abs()),
         max_base_rate: fold(&|x| x.base[5].abs()),
         angular_momentum_drift: fold(&|x| (x.angular_momentum - l0).abs()),
         linear_momentum_drift: fold(&|x| x.linear_momentum[0].hypot(x.linear_momentum[1])),

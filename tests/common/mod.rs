@@ -26,7 +26,11 @@ pub fn scenario_with(
         model_arms.push(Arm { name: format!("arm{}", k + 1), mount, mount_angle: 0.0, links });
     }
     let model = Model::new(Base { mass: 500.0, inertia: 83.61 }, model_arms);
-    let initial = Initial { base_position: [0.0, 0.0], base_attitude: 0.0, joint_angles: angles };
+    let initial = Initial {
+        base_position: [0.0; 3],
+        attitude: rpl::model::Attitude::Angle(0.0),
+        joint_angles: angles,
+    };
     scenario_for(model, initial, grapple, center, tumble)
 }
 
@@ -43,8 +47,9 @@ pub fn scenario_for(
     let a = model.n_arms();
     let capture_velocity = grapple
         .iter()
-        .map(|g| [-tumble * (g[1] - center[1]), tumble * (g[0] - center[0])])
+        .map(|g| [-tumble * (g[1] - center[1]), tumble * (g[0] - center[0]), 0.0])
         .collect();
+    let grapple = grapple.into_iter().map(|[x, y]| [x, y, 0.0]).collect();
     Scenario {
         name: "test".into(),
         description: None,
@@ -52,7 +57,12 @@ pub fn scenario_for(
         robot: rpl::model::Robot::Planar(model),
         initial,
         joint_limits: vec![None; n],
-        target: Target { center, tumble_rate: tumble, grapple, capture_velocity },
+        target: Target {
+            center: [center[0], center[1], 0.0],
+            tumble_rate: [0.0, 0.0, tumble],
+            grapple,
+            capture_velocity,
+        },
         plan: PlanSettings {
             horizon: 30.0,
             samples: 3001,

@@ -1,0 +1,100 @@
+//! The reactionless core on a spatial robot, through the robot-model interface: the joint-space
+//! law's rates meet the task and the reactionless rows at random configurations, and a planner
+//! run on the shipped spatial scenario ends in one of the documented statuses.
+
+use rpl::model::RobotModel;
+use rpl::reactionless::Problem;
+use rpl::scenario;
+
+fn spatial_dual_arm() -> rpl::scenario::Scenario {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spatial_dual_arm.toml");
+    scenario::load(&path, &[]).expect("loads")
+}
+
+/// θ̇ of the ζ̇ law at a configuration near the start: Ĩ_bm θ̇ = 0 (no base rotation), the
+/// attitude-fixed linear rows give the independent velocities, and the base rate of L = 0 is 0.
+#[test]
+fn spatial_rates_are_reactionless_and_track_the_task() {
+    let sc = spatial_dual_arm();
+    let problem = Problem::new(&sc);
+    let robot = problem.robot;
+    assert_eq!(robot.dims(), rpl::model::Dims::SPATIAL);
+    assert_eq!(problem.zeta_len(), 6);
+    let n = robot.n_joints();
+    assert_eq!(n, 14);
+    let mut seed = 7u64;
+    let mut rand = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut checked = 0;
+    for trial in 0..20 {
+        let theta: Vec<f64> = sc.initial.joint_angles.iter().map(|q| q + 0.6 * rand()).collect();
+        let t = 1.5 * trial as f64;
+        let Ok(part) = problem.partition(&theta, t) else { continue };
+        let zeta: Vec<f64> = (0..6).map(|_| 0.05 * rand()).collect();
+        let dq = part.rates(&zeta).expect("regular");
+        let data = part.data.spatial().expect("spatial data");
+        // Ĩ_bm θ̇ = 0, relative to |Ĩ_bm| |θ̇|
+        let ibm = &data.inertia.ibm;
+        let scale: f64 = ibm.iter().map(|x| x * x).sum::<f64>().sqrt()
+            * dq.iter().map(|x| x * x).sum::<f64>().sqrt();
+        for r in 0..3 {
+            let l: f64 = (0..n).map(|j| ibm[r * n + j] * dq[j]).sum();
+            assert!(l.abs() <= 1e-12 * scale, "trial {trial}: L_{r} = {l:e}");
+        }
+        let w0 = data.inertia.base_rate(&dq);
+        assert!(w0.iter().all(|w| w.abs() <= 1e-12 * scale.max(1e-300) / 1e-3), "{w0:?}");
+        // J_v θ̇ = ṫ^i
+        let mut ti = Vec::new();
+        problem.independent(&part.data, t, &mut ti);
+        for (row, want) in ti.iter().enumerate() {
+            let got: f64 = (0..n).map(|j| data.jv[row * n + j] * dq[j]).sum();
+            assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "row {row}: {got} vs {want}");
+        }
+        checked += 1;
+    }
+    assert!(checked >= 15, "only {checked} regular configurations");
+}
+
+/// Every planner on the shipped spatial scenario ends in a documented status with its measure
+/// named: a plan, or a singularity with the time and threshold in its message.
+#[test]
+fn spatial_planners_end_in_a_documented_status() {
+    let sc = spatial_dual_arm();
+    for name in ["nominal", "local"] {
+        let planner = rpl::plan::by_name(name).expect("planner");
+        let problem = Problem::new(&sc);
+        match planner.plan(&problem, &rpl::plan::PlanOptions::default()) {
+            Ok(out) => {
+                let s = out.summary;
+                assert!(s.max_base_rate.unwrap() <= 1e-12, "{name}: {s:?}");
+                assert!(s.capture_pos_err.unwrap() <= 1e-9, "{name}: {s:?}");
+            }
+            Err(rpl::Error::Singular { t, detail, .. }) => {
+                assert!(t > 0.0 && t < sc.plan.horizon, "{name}: t = {t}");
+                assert!(detail.contains("threshold"), "{name}: {detail}");
+            }
+            Err(e) => panic!("{name}: {e}"),
+        }
+    }
+}
+
+/// A planar robot written as URDF has task and momentum rows that vanish by construction; until
+/// such rows are dropped from C, `rpl plan` refuses it as bad input (exit 2, nothing written).
+#[test]
+fn rows_dependent_by_construction_are_refused_as_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let scenario =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_urdf.toml");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_rpl"))
+        .args(["plan", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("arm 1's z task row vanishes at the start"), "{stderr}");
+    assert!(!out.exists());
+}
