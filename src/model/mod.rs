@@ -90,6 +90,7 @@ impl Model {
     }
 }
 
+pub mod description;
 pub mod dual2;
 pub mod dynamics;
 pub mod jacobian;

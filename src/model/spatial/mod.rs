@@ -32,7 +32,7 @@ pub use kinematics::SpatialKinematics;
 pub use momentum::SpatialInertia;
 pub use robot::SpatialData;
 
-use crate::scenario::urdf::{Pose, UrdfRobot};
+use crate::model::description::{Body, Pose, UrdfRobot};
 use algebra::Mat3;
 
 /// One rigid body's mass properties, in its body frame. SI units.
@@ -107,7 +107,7 @@ impl SpatialModel {
         for (j, &uj) in order.iter().enumerate() {
             body_of[robot.links[robot.joints[uj].child].body] = j + 1;
         }
-        let body = |b: &crate::scenario::urdf::Body| SpatialBody {
+        let body = |b: &Body| SpatialBody {
             mass: b.inertial.mass,
             com: b.inertial.com,
             inertia: b.inertial.inertia,
@@ -122,8 +122,8 @@ impl SpatialModel {
             let frame = parent_link.in_body.compose(&joint.origin);
             let a = joint.axis;
             let ax = [[0.0, -a[2], a[1]], [a[2], 0.0, -a[0]], [-a[1], a[0], 0.0]];
-            let a1 = mul(&frame.rotation, &ax);
-            let a2 = mul(&a1, &ax);
+            let a1 = algebra::mat_mul(&frame.rotation, &ax);
+            let a2 = algebra::mat_mul(&a1, &ax);
             let r = &frame.rotation;
             let axis_in_parent =
                 [0, 1, 2].map(|i| r[i][0] * a[0] + r[i][1] * a[1] + r[i][2] * a[2]);
@@ -191,14 +191,4 @@ impl SpatialModel {
     pub fn arm_of(&self, j: usize) -> usize {
         self.arm_of[j]
     }
-}
-
-fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut c = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
-        }
-    }
-    c
 }
