@@ -314,20 +314,33 @@ fn panel(caption: &str, y_label: &str, series: Vec<Series>) -> Panel {
 /// The panels of the per-trajectory figures, by file stem, in the order they are written.
 pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
     let (n, a) = (t.n_joints, t.n_arms);
+    let columns = t.space.frame_columns();
+    // the frame columns named `names` (those of the layout), with their indices
+    let pick = |names: &[&'static str]| -> Vec<(usize, &'static str)> {
+        names.iter().filter_map(|&c| columns.iter().position(|&x| x == c).map(|j| (j, c))).collect()
+    };
+    let (linear, angular) = (pick(&["vx", "vy", "vz"]), pick(&["rate", "wx", "wy", "wz"]));
     let ee = |k: usize, j: usize, name: String| {
         series(t, name, move |s| s.ee.get(k).map_or(f64::NAN, |e| e[j]))
     };
     let mut vel = Vec::new();
     for k in 0..a {
-        vel.push(ee(k, 3, format!("ee{}_vx", k + 1)));
-        vel.push(ee(k, 4, format!("ee{}_vy", k + 1)));
+        vel.extend(linear.iter().map(|&(j, c)| ee(k, j, format!("ee{}_{c}", k + 1))));
     }
-    let mut zeta: Vec<Series> = (0..a)
+    let mut zeta: Vec<Series> = (0..a * t.space.zeta_per_arm())
         .map(|k| {
             series(t, format!("zeta{}", k + 1), move |s| s.zeta.get(k).copied().unwrap_or(f64::NAN))
         })
         .collect();
-    zeta.extend((0..a).map(|k| ee(k, 5, format!("ee{}_rate", k + 1))));
+    for k in 0..a {
+        zeta.extend(angular.iter().map(|&(j, c)| ee(k, j, format!("ee{}_{c}", k + 1))));
+    }
+    let base_rate: Vec<Series> = angular
+        .iter()
+        .map(|&(j, c)| {
+            series(t, format!("base_{c}"), move |s| s.base.get(j).copied().unwrap_or(f64::NAN))
+        })
+        .collect();
     let joint = |prefix: &str, f: fn(&Sample) -> &Vec<f64>| -> Vec<Series> {
         (0..n)
             .map(|i| {
@@ -350,14 +363,7 @@ pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
                 zeta,
             )],
         ),
-        (
-            "base_rate",
-            vec![panel(
-                "Base angular velocity ω0",
-                "base rate (rad/s)",
-                vec![series(t, "base_rate".into(), |s| s.base[5])],
-            )],
-        ),
+        ("base_rate", vec![panel("Base angular velocity ω0", "base rate (rad/s)", base_rate)]),
         (
             "energy",
             vec![panel(
