@@ -15,9 +15,14 @@
      7-DOF arms: a spherical shoulder (joints 1-3: roll about the arm, pitch, roll), an elbow
      (joint 4, pitch) and a spherical wrist (joints 5-7: roll, pitch, roll). Straight, the arm runs
      along its links' z axes; the joint-to-joint lengths are 0.20, 0.35, 0.45, 0.35, 0.35 and
-     0.10 m, and the grasp point (arms.k.tip_offset = (0, 0, 0.05) m in the gripper link, which is
-     welded 0.10 m beyond joint 7) is 0.15 m past joint 7: a reach of 1.95 m from joint 1.
-     Each arm has 40 kg: links of 6, 5, 9, 6, 5, 3 and 2 kg, and a 4 kg gripper. Link tensors are
+     0.10 m. The end effector is a 4 kg capture tool, a gripper on a short boom, welded 0.10 m
+     beyond joint 7; its grasp point (arms.k.tip_offset = (0, 0, 0.35) m in the tool's link) is
+     0.45 m past joint 7: a reach of 2.25 m from joint 1. The grasp point lies on joint 7's axis
+     and, with the wrist straight, on joint 5's; the 0.45 m lever is what lets the wrist pitch
+     and roll move it. With a grasp point close to the wrist centre only joints 1-4 of each arm
+     place it, 8 joints for the 9 rows of C = [J_v; Ĩ_bm] (docs/scenario.md "URDF scenarios"),
+     and paths run into configurations where C loses rank.
+     Each arm has 40 kg: links of 6, 5, 9, 6, 5, 3 and 2 kg, and the 4 kg tool. Link tensors are
      about each link's CoM on its axis, with the moments of a hollow tube along it.
      Joint limits (used when optimal.use_urdf_limits = true): ±170° for the rolls, ±120° for
      the shoulder and wrist pitch, ±135° for the elbow, ±175° for joint 7. -->
@@ -151,7 +156,7 @@
       <inertia ixx="0.003" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.003"/>
     </inertial>
   </link>
-  <!-- the gripper, welded 0.10 m beyond joint 7; the arm's tip link -->
+  <!-- the capture tool, welded 0.10 m beyond joint 7, CoM 0.15 m along it; the arm's tip link -->
   <joint name="arm1_gripper_mount" type="fixed">
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
     <parent link="arm1_link7"/>
@@ -159,9 +164,9 @@
   </joint>
   <link name="arm1_gripper">
     <inertial>
-      <origin xyz="0 0 0.04"/>
+      <origin xyz="0 0 0.15"/>
       <mass value="4.0"/>
-      <inertia ixx="0.010" ixy="0" ixz="0" iyy="0.010" iyz="0" izz="0.006"/>
+      <inertia ixx="0.045" ixy="0" ixz="0" iyy="0.045" iyz="0" izz="0.006"/>
     </inertial>
   </link>
 
@@ -272,7 +277,7 @@
       <inertia ixx="0.003" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.003"/>
     </inertial>
   </link>
-  <!-- the gripper, welded 0.10 m beyond joint 7; the arm's tip link -->
+  <!-- the capture tool, welded 0.10 m beyond joint 7, CoM 0.15 m along it; the arm's tip link -->
   <joint name="arm2_gripper_mount" type="fixed">
     <origin xyz="0 0 0.1" rpy="0 0 0"/>
     <parent link="arm2_link7"/>
@@ -280,9 +285,9 @@
   </joint>
   <link name="arm2_gripper">
     <inertial>
-      <origin xyz="0 0 0.04"/>
+      <origin xyz="0 0 0.15"/>
       <mass value="4.0"/>
-      <inertia ixx="0.010" ixy="0" ixz="0" iyy="0.010" iyz="0" izz="0.006"/>
+      <inertia ixx="0.045" ixy="0" ixz="0" iyy="0.045" iyz="0" izz="0.006"/>
     </inertial>
   </link>
 </robot>

@@ -211,16 +211,18 @@ fn spatial_dual_arm_is_two_7_dof_arms_on_a_500_kg_base() {
     let total: f64 = robot.bodies.iter().map(|b| b.inertial.mass).sum();
     assert!((total - 580.0).abs() < 1e-12, "{total}");
 
-    // reach 1.95 m; each grapple point well inside it (under 70 %) and a real move from the
-    // start (0.2 m to 0.6 m); the shoulders, elbows and wrists bent, away from their
-    // singularities (joints 2, 4 and 6 at least 50° from straight)
+    // reach 2.25 m, the grasp point 0.45 m past joint 7; each grapple point well inside the
+    // reach (under 60 %) and a real move from the start (0.2 m to 0.6 m); the shoulders, elbows
+    // and wrists bent, away from their singularities (joints 2, 4 and 6 at least 50° from
+    // straight)
     let reach = reaches(&s);
-    assert!(reach.iter().all(|r| (r - 1.95).abs() < 1e-12), "{reach:?}");
+    assert!(reach.iter().all(|r| (r - 2.25).abs() < 1e-12), "{reach:?}");
+    assert_eq!(s.tip_offsets, [[0.0, 0.0, 0.35]; 2]);
     let starts = grasp_points(&s);
     for k in 0..2 {
         let g = s.target.grapple[k];
         let from_joint1 = norm(sub(g, joint1(&s, k)));
-        assert!(from_joint1 < 0.7 * reach[k], "arm {k}: {from_joint1}");
+        assert!(from_joint1 < 0.6 * reach[k], "arm {k}: {from_joint1}");
         let travel = norm(sub(g, starts[k]));
         assert!((0.2..0.6).contains(&travel), "arm {k}: {travel}");
         let angles = &s.initial.joint_angles[7 * k..7 * k + 7];
