@@ -1,6 +1,6 @@
 //! The reactionless core on a spatial robot, through the robot-model interface: the joint-space
-//! law's rates meet the task and the reactionless rows at random configurations, and a planner
-//! run on the shipped spatial scenario ends in one of the documented statuses.
+//! law's rates meet the task and the reactionless rows at random configurations, and every
+//! planner plans the shipped 14-DOF scenario.
 
 use rpl::model::RobotModel;
 use rpl::reactionless::Problem;
@@ -58,27 +58,40 @@ fn spatial_rates_are_reactionless_and_track_the_task() {
     assert!(checked >= 15, "only {checked} regular configurations");
 }
 
-/// Every planner on the shipped spatial scenario ends in a documented status with its measure
-/// named: a plan, or a singularity with the time and threshold in its message.
+/// Every planner plans the shipped 14-DOF scenario through the spatial code: exactly
+/// reactionless (max ‖ω0‖ ≤ 1e-12 rad/s), capturing to 1e-9 m, and the optimal plan spends less
+/// actuator energy than both closed-form plans, with a lower ∫KE than the local one.
 #[test]
-fn spatial_planners_end_in_a_documented_status() {
+fn spatial_planners_plan_the_dual_arm_capture() {
     let sc = spatial_dual_arm();
-    for name in ["nominal", "local"] {
+    let problem = Problem::new(&sc);
+    let mut summaries = Vec::new();
+    for name in ["nominal", "local", "optimal"] {
         let planner = rpl::plan::by_name(name).expect("planner");
-        let problem = Problem::new(&sc);
-        match planner.plan(&problem, &rpl::plan::PlanOptions::default()) {
-            Ok(out) => {
-                let s = out.summary;
-                assert!(s.max_base_rate.unwrap() <= 1e-12, "{name}: {s:?}");
-                assert!(s.capture_pos_err.unwrap() <= 1e-9, "{name}: {s:?}");
+        let out = planner.plan(&problem, &rpl::plan::PlanOptions::default()).expect(name);
+        let s = out.summary;
+        let want = if name == "optimal" { "converged" } else { "ok" };
+        assert_eq!(s.status, want, "{name}: {s:?}");
+        assert!(s.max_base_rate.unwrap() <= 1e-12, "{name}: {s:?}");
+        assert!(s.capture_pos_err.unwrap() <= 1e-9, "{name}: {s:?}");
+        assert!(s.capture_vel_err.unwrap() <= 1e-9, "{name}: {s:?}");
+        let rows = &out.trajectory.samples;
+        assert_eq!(rows.len(), sc.plan.samples, "{name}");
+        // quaternions stay unit and hemisphere-continuous (docs/outputs.md)
+        for pair in rows.windows(2) {
+            for (a, b) in std::iter::once((&pair[0].base, &pair[1].base))
+                .chain(pair[0].ee.iter().zip(&pair[1].ee))
+            {
+                let dot: f64 = (3..7).map(|i| a[i] * b[i]).sum();
+                let norm: f64 = (3..7).map(|i| b[i] * b[i]).sum::<f64>().sqrt();
+                assert!(dot > 0.0 && (norm - 1.0).abs() < 1e-12, "{name} at t = {}", pair[1].t);
             }
-            Err(rpl::Error::Singular { t, detail, .. }) => {
-                assert!(t > 0.0 && t < sc.plan.horizon, "{name}: t = {t}");
-                assert!(detail.contains("threshold"), "{name}: {detail}");
-            }
-            Err(e) => panic!("{name}: {e}"),
         }
+        summaries.push(s);
     }
+    let energy = |k: usize| summaries[k].actuator_energy.unwrap();
+    assert!(energy(2) < energy(0) && energy(2) < energy(1), "{summaries:?}");
+    assert!(summaries[2].ke_integral.unwrap() < summaries[1].ke_integral.unwrap());
 }
 
 /// A planar robot written as URDF has task and momentum rows that vanish by construction; until
