@@ -111,3 +111,48 @@ fn rows_dependent_by_construction_are_refused_as_bad_input() {
     assert!(stderr.contains("arm 1's z task row vanishes at the start"), "{stderr}");
     assert!(!out.exists());
 }
+
+fn rpl(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rpl")).args(args).output().unwrap()
+}
+
+/// A spatial plan's folder plots its time-series figures (the robot figure is skipped with a
+/// note), and `--verify`, which the planar simulator does, is refused before anything is planned.
+#[test]
+fn spatial_plans_plot_and_refuse_verification_up_front() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let scenario =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spatial_dual_arm.toml");
+    let (sc, out_s) = (scenario.to_str().unwrap(), out.to_str().unwrap());
+    let verify = rpl(&["plan", sc, "--planner", "local", "--verify", "--out", out_s]);
+    let stderr = String::from_utf8_lossy(&verify.stderr);
+    assert_eq!(verify.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("robot.urdf names a spatial robot: --verify is for planar robots only")
+    );
+    assert!(!out.exists());
+
+    let plan = rpl(&["plan", sc, "--planner", "local", "--out", out_s]);
+    assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
+    let plot = rpl(&["plot", out_s]);
+    let text =
+        String::from_utf8_lossy(&plot.stdout).to_string() + &String::from_utf8_lossy(&plot.stderr);
+    assert!(plot.status.success(), "{text}");
+    assert!(text.contains("robot.svg skipped"), "{text}");
+    for stem in ["velocities", "zeta", "base_rate", "energy", "power", "joints"] {
+        assert!(out.join(format!("{stem}.svg")).exists(), "{stem}");
+    }
+    let velocities = std::fs::read_to_string(out.join("velocities.svg")).unwrap();
+    assert!(velocities.contains("ee2_vz"), "the spatial velocity columns are drawn");
+}
+
+/// The smoothing term is reported above 5 % of J, naming `optimal.smoothing`.
+#[test]
+fn a_large_smoothing_share_is_reported() {
+    use rpl::plan::optimal::smoothing_warning;
+    let text = smoothing_warning(0.168, Some(1.0), 10.0).expect("16.8 % is reported");
+    assert!(text.contains("16.8 % of J") && text.contains("optimal.smoothing = 10"), "{text}");
+    assert_eq!(smoothing_warning(0.008, Some(1.0), 10.0), None);
+    assert_eq!(smoothing_warning(0.5, None, 10.0), None);
+}

@@ -30,9 +30,13 @@ fn default_out(scenario: &Scenario, choice: PlannerChoice) -> PathBuf {
 }
 
 pub fn run(config: &PlanConfig) -> Result<()> {
-    // a URDF scenario is validated in full, then refused: only planar robots are planned
     let scenario = scenario::load(&config.scenario, &config.overrides)?;
+    // bad input before anything is planned or written: a C with a row vanishing by construction,
+    // and --verify of a robot the simulator does not model
     crate::reactionless::check_constraint_rows(&scenario)?;
+    if config.verify {
+        scenario.robot.planar_for("--verify")?;
+    }
     let kinds = config.planner.kinds();
     let dir = config.out.clone().unwrap_or_else(|| default_out(&scenario, config.planner));
     let options = PlanOptions::observed(Arc::new(Console::new(config.verbosity)));

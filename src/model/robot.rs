@@ -83,7 +83,8 @@ impl Attitude {
 pub struct Observation {
     /// N·m, joint torques of the free-floating inverse dynamics with zero base wrench
     pub tau: Vec<f64>,
-    /// the base frame: planar [x, y, angle, vx, vy, rate] (docs/outputs.md)
+    /// the base frame in the columns of `Space::frame_columns` (docs/outputs.md): planar
+    /// [x, y, angle, vx, vy, rate], spatial 13 values (position, quaternion, velocity, ω)
     pub base: Vec<f64>,
     /// per arm: the end-effector frame, in the same columns
     pub ee: Vec<Vec<f64>>,
@@ -371,7 +372,10 @@ impl Robot {
     /// [`Error::Invalid`] naming the feature otherwise.
     pub fn planar_for(&self, what: &str) -> Result<&Model> {
         self.planar().ok_or_else(|| {
-            Error::invalid("robot", format!("{what} is available for planar robots only"))
+            Error::invalid(
+                "robot.urdf",
+                format!("names a spatial robot: {what} is for planar robots only"),
+            )
         })
     }
 }

@@ -32,7 +32,7 @@ use crate::output::atomic::{Batch, write};
 use crate::output::csv_io::read_trajectory;
 use crate::plan::PlannerKind;
 use crate::scenario::Scenario;
-use crate::trajectory::{Sample, Trajectory};
+use crate::trajectory::{Sample, Space, Trajectory};
 
 const FONT: &str = "sans-serif";
 
@@ -712,7 +712,15 @@ pub fn plot_dir(dir: &Path, fmt: PlotFormat) -> Result<PlotReport> {
             Some(sp) => {
                 let sc = load_scenario(&sp)?;
                 let path = folder.join(format!("robot.{}", fmt.extension()));
-                figures.push(robot_figure_bytes(&sc, t, path, fmt)?);
+                if sc.robot.planar().is_some() && t.space == Space::Planar {
+                    figures.push(robot_figure_bytes(&sc, t, path, fmt)?);
+                } else {
+                    report.notes.push(format!(
+                        "{} is a spatial plan: robot.{} skipped (the robot figure draws planar robots)",
+                        folder.display(),
+                        fmt.extension()
+                    ));
+                }
             }
             None => report.notes.push(format!(
                 "no scenario.toml in {} or above it: robot.{} skipped",

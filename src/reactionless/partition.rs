@@ -1,10 +1,11 @@
 //! The reactionless law in joint space (eqs. 7–9 and 14, computed as docs/planners.md
 //! "The reactionless law" states).
 //!
-//! The task constraint is C θ̇ = [ṫ^i; 0] with C = [J_v; Ĩ_bm]: the 2A end-effector linear rows
-//! (attitude held, base translation for a fixed CoM substituted) and the reactionless row of
-//! eq. (4). Every solution is θ̇ = θ_p + N y, with θ_p the minimum-norm solution and N an
-//! orthonormal basis of null(C) (n × d, d = n − 2A − 1). The free velocity ζ̇ ∈ R^A of eq. (9)
+//! The task constraint is C θ̇ = [ṫ^i; 0] with C = [J_v; Ĩ_bm]: the lin·A end-effector linear
+//! rows (attitude held, base translation for a fixed CoM substituted; lin = 2 planar, 3 spatial)
+//! and the mom reactionless rows of eq. (4) (1 planar, 3 spatial). Every solution is
+//! θ̇ = θ_p + N y, with θ_p the minimum-norm solution and N an orthonormal basis of null(C)
+//! (n × d, d = n − lin·A − mom). The free velocity ζ̇ ∈ R^Z of eq. (9) (Z = ang·A)
 //! fixes y as the solution of
 //!
 //! ```text
@@ -12,9 +13,9 @@
 //! ```
 //!
 //! which is eq. (9)/(14) wherever J_g is invertible, and stays regular where J_g is singular as
-//! long as C keeps full row rank and W = J_ω N keeps rank min(d, A). With r = ζ̇ − J_ω θ_p:
-//! y = (WᵀW)⁻¹Wᵀ r for d ≤ A, and y = Wᵀ(WWᵀ)⁻¹ r (the least ‖θ̇‖ among the minimizers) for
-//! d > A. θ̇ is affine in ζ̇, θ̇ = b + Gζ̇, and independent of the choice of N.
+//! long as C keeps full row rank and W = J_ω N keeps rank min(d, Z). With r = ζ̇ − J_ω θ_p:
+//! y = (WᵀW)⁻¹Wᵀ r for d ≤ Z, and y = Wᵀ(WWᵀ)⁻¹ r (the least ‖θ̇‖ among the minimizers) for
+//! d > Z. θ̇ is affine in ζ̇, θ̇ = b + Gζ̇, and independent of the choice of N.
 //!
 //! C is factored as C_sᵀ = Q [R; 0] (Householder) with C_s = C with unit rows: the same null space
 //! and solution set, and R carries the singular values of the row-scaled C that the singularity
@@ -24,11 +25,11 @@ use crate::linalg::{Lu, dot, with_scratch};
 use crate::model::momentum::refill;
 use crate::model::{Attitude, Dims, Robot, RobotData, RobotModel, Scalar};
 
-/// How the free velocity ζ̇ ∈ R^A sets the null-space motion y (θ̇ = θ_p + N y).
+/// How the free velocity ζ̇ ∈ R^Z (Z = ang·A) sets the null-space motion y (θ̇ = θ_p + N y).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ControlKind {
     /// The paper's ζ̇ (eq. 9): y minimizes ‖J_ω θ̇ − ζ̇‖ (least ‖θ̇‖ among the minimizers when
-    /// d > A). Degenerates where W = J_ω N loses rank.
+    /// d > Z). Degenerates where W = J_ω N loses rank.
     #[default]
     Zeta,
     /// ζ̇ = u are coordinates, on a reference basis B(t), of the null-space motion away from the
@@ -372,7 +373,7 @@ impl<D: Scalar> Partition<D> {
     }
 
     /// The gain and offset of y = offset + gain ζ̇: Nᵀ B and 0 on a reference basis; for the ζ̇
-    /// law S = (WᵀW)⁻¹Wᵀ (d ≤ A) or Wᵀ(WWᵀ)⁻¹ (d > A) and −S J_ω θ_p.
+    /// law S = (WᵀW)⁻¹Wᵀ (d ≤ Z) or Wᵀ(WWᵀ)⁻¹ (d > Z) and −S J_ω θ_p.
     fn control_gain(&mut self, n: usize, a: usize, basis: Option<&[D]>) {
         let zero = D::c(0.0);
         let d = self.nullity();
@@ -464,7 +465,7 @@ impl<D: Scalar> Partition<D> {
     }
 }
 
-/// WᵀW (d ≤ A, d × d) or WWᵀ (d > A, A × A), row-major, of W (A × d row-major) into `g`;
+/// WᵀW (d ≤ Z, d × d) or WWᵀ (d > Z, Z × Z), row-major, of W (Z × d row-major) into `g`;
 /// returns its size min(d, A).
 fn w_gram_into<D: Scalar>(w: &[D], a: usize, d: usize, g: &mut Vec<D>) -> usize {
     let size = d.min(a);
@@ -473,7 +474,7 @@ fn w_gram_into<D: Scalar>(w: &[D], a: usize, d: usize, g: &mut Vec<D>) -> usize 
 }
 
 /// The Gram matrix of the A × d matrix with entries `w(k, c)` into `g` (row-major): WᵀW when
-/// d ≤ A, WWᵀ otherwise, each entry summed in order from a zero; returns its size min(d, A).
+/// d ≤ Z, WWᵀ otherwise, each entry summed in order from a zero; returns its size min(d, Z).
 fn gram_of<T>(w: impl Fn(usize, usize) -> T, a: usize, d: usize, zero: T, g: &mut [T]) -> usize
 where
     T: Copy + std::ops::Add<Output = T> + std::ops::Mul<Output = T>,
@@ -626,7 +627,7 @@ impl<D: Scalar> Partition<D> {
         (&self.r, self.m())
     }
 
-    /// The Gram matrix of W = J_ω N, real parts: WᵀW when d ≤ A, WWᵀ otherwise, into `g`
+    /// The Gram matrix of W = J_ω N, real parts: WᵀW when d ≤ Z, WWᵀ otherwise, into `g`
     /// (row-major, at least min(d, A)² long); returns its size min(d, A).
     pub fn hand_gram_into(&self, g: &mut [f64]) -> usize {
         let (a, d) = (self.zeta_len(), self.nullity());

@@ -70,7 +70,8 @@ pub fn inverse_dynamics_from(
 }
 
 /// The base twist of zero total momentum (linear and angular) at joint rates θ̇:
-/// ω0 = −Ĩ_b⁻¹Ĩ_bm θ̇ and the root origin's velocity −ω0 × r_c − J_c θ̇, so that the system CoM
+/// ω0 = −Ĩ_b⁻¹Ĩ_bm θ̇ and the root origin's velocity −ω0 × ρ_c − J_c θ̇ (ρ_c the system CoM
+/// relative to the root origin), so that the system CoM
 /// stands still. Reads only the coupling of `inertia`.
 pub fn zero_momentum_twist(
     model: &SpatialModel,

@@ -202,6 +202,25 @@ fn law_spline<L: ZetaLaw>(
     Ok(Spline { mesh: mesh.to_vec(), z, u })
 }
 
+/// The share of J above which the smoothing term is reported (docs/planners.md "The optimal
+/// planner"): beyond it the weight, not the kinetic energy, shapes the plan.
+pub const SMOOTHING_SHARE_WARNING: f64 = 0.05;
+
+/// The warning for a plan whose smoothing term w∫‖ζ̈‖² dt is more than
+/// [`SMOOTHING_SHARE_WARNING`] of its J, naming `optimal.smoothing`.
+pub fn smoothing_warning(term: f64, objective: Option<f64>, weight: f64) -> Option<String> {
+    let share = term / objective?;
+    (share > SMOOTHING_SHARE_WARNING).then(|| {
+        format!(
+            "the smoothing term w*int |zeta''|^2 dt is {:.1} % of J (above {:.0} %): \
+             optimal.smoothing = {weight} shapes the plan more than the kinetic energy does; a smaller \
+             value lets the plan follow the energy",
+            100.0 * share,
+            100.0 * SMOOTHING_SHARE_WARNING
+        )
+    })
+}
+
 /// The written plan of a spline control: re-integrated, sampled, and its J.
 pub fn written_plan(problem: &Problem, spline: &Spline) -> Result<(Trajectory, f64)> {
     let (written, j) = written_into(problem, spline, &Collect)?;
@@ -751,6 +770,9 @@ impl Planner for Optimal {
             sol.iterations,
             seconds,
         );
+        if let Some(text) = smoothing_warning(extra, summary.objective, opt.smoothing) {
+            observer.message(kind, &Message::Warning(&text));
+        }
         let OptimalSolution { trajectory, rows, figures, .. } = sol;
         Ok(PlanOutput { trajectory, rows, figures, summary })
     }

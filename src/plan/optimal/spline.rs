@@ -1,4 +1,4 @@
-//! The C¹ control: ζ̇(t) ∈ R^A as a cubic Hermite spline on the collocation mesh
+//! The C¹ control: ζ̇(t) ∈ R^Z (Z = ang·A: one component per arm planar, three spatial) as a cubic Hermite spline on the collocation mesh
 //! (docs/model.md §6, Section IV-B).
 //!
 //! On interval k = [t_k, t_{k+1}], h = t_{k+1} − t_k, s = (t − t_k)/h:

@@ -69,6 +69,7 @@ pub struct Transcription<'a, 'p> {
     pub lgr: Lgr,
     pub mesh: Vec<f64>,
     pub n: usize,
+    /// Z, the length of ζ̇ (one component per arm planar, three spatial)
     pub a: usize,
     pub d: usize,
     pub intervals: usize,
