@@ -240,12 +240,7 @@ impl AnyScenario {
                     joint_angles: s.initial.joint_angles,
                 },
                 joint_limits: s.joint_limits,
-                target: Target {
-                    center: s.target.center,
-                    tumble_rate: s.target.tumble_rate,
-                    grapple: s.target.grapple,
-                    capture_velocity: s.target.capture_velocity,
-                },
+                target: s.target,
                 plan: s.plan,
                 optimal: s.optimal,
                 source: s.source,

@@ -18,7 +18,7 @@ use toml::{Table, Value};
 use super::raw::{self, Element, List, Number, Quaternion, RawOptimal, RawPlan, RawTarget, Triple};
 use super::urdf::{self, Pose, UrdfRobot};
 use super::validate;
-use super::{OptimalSettings, PlanSettings, plural};
+use super::{OptimalSettings, PlanSettings, Target, plural};
 use crate::error::{Error, Result};
 
 /// How far the norm of `base.orientation` may be from 1 before it is refused rather than
@@ -35,20 +35,6 @@ pub struct SpatialInitial {
     pub base_orientation: [f64; 4],
     /// rad, θ(0): arm 1's movable joints root to tip, then arm 2's, …
     pub joint_angles: Vec<f64>,
-}
-
-/// The tumbling target, in W.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SpatialTarget {
-    /// m, the target's CoM c
-    pub center: [f64; 3],
-    /// rad/s, ω_t; its direction is the spin axis (default 0)
-    pub tumble_rate: [f64; 3],
-    /// m, grapple point g_k of each arm at capture time T
-    pub grapple: Vec<[f64; 3]>,
-    /// m/s, each grapple point's velocity at capture: `target.capture_velocity` when given,
-    /// otherwise ω_t × (g_k − c)
-    pub capture_velocity: Vec<[f64; 3]>,
 }
 
 /// A validated URDF scenario: the robot of its URDF file, its start, the target and the
@@ -71,7 +57,7 @@ pub struct SpatialScenario {
     /// `optimal.use_urdf_limits` is true; `None` otherwise and for continuous joints
     pub joint_limits: Vec<Option<(f64, f64)>>,
     /// `[target]`
-    pub target: SpatialTarget,
+    pub target: Target,
     /// `[plan]`; `plan.zeta` holds 3 values per arm, [ω_1x, ω_1y, ω_1z, ω_2x, …]
     pub plan: PlanSettings,
     /// `[optimal]`, all defaults when the table is absent
@@ -307,13 +293,13 @@ fn tip_key(error: Error, tips: &[&str]) -> Error {
 
 /// `[target]`: one grapple point and capture velocity per arm; a capture velocity not given is
 /// ω_t × (g_k − c).
-fn target(raw: &RawTarget<Triple, Triple>, n_arms: usize) -> Result<SpatialTarget> {
+fn target(raw: &RawTarget<Triple, Triple>, n_arms: usize) -> Result<Target> {
     let center = raw.center.0;
     let tumble_rate = raw.tumble_rate.map_or([0.0; 3], |w| w.0);
     let (grapple, capture_velocity) = validate::grapple_points(raw, n_arms, |g| {
         cross(tumble_rate, [g[0] - center[0], g[1] - center[1], g[2] - center[2]])
     })?;
-    Ok(SpatialTarget { center, tumble_rate, grapple, capture_velocity })
+    Ok(Target { center, tumble_rate, grapple, capture_velocity })
 }
 
 /// Each grapple point must lie within its arm's reach of the arm's joint 1 at t = 0. The reach
