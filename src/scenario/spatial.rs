@@ -20,6 +20,9 @@ use super::urdf::{self, Pose, UrdfRobot};
 use super::validate;
 use super::{OptimalSettings, PlanSettings, Target, plural};
 use crate::error::{Error, Result};
+/// The rotation of a unit quaternion [w, x, y, z] (Hamilton, scalar first).
+pub use crate::model::spatial::algebra::rotation_of as quaternion_matrix;
+use crate::model::spatial::algebra::{cross, norm};
 
 /// How far the norm of `base.orientation` may be from 1 before it is refused rather than
 /// normalized (docs/scenario.md).
@@ -366,21 +369,4 @@ fn urdf_limits(robot: &UrdfRobot, angles_deg: &[f64]) -> Result<Vec<Option<(f64,
         }
     }
     Ok(limits)
-}
-
-/// The rotation matrix of a unit quaternion [w, x, y, z] (Hamilton): body-frame vectors into W.
-pub fn quaternion_matrix([w, x, y, z]: [f64; 4]) -> urdf::Mat3 {
-    [
-        [1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y - w * z), 2.0 * (x * z + w * y)],
-        [2.0 * (x * y + w * z), 1.0 - 2.0 * (x * x + z * z), 2.0 * (y * z - w * x)],
-        [2.0 * (x * z - w * y), 2.0 * (y * z + w * x), 1.0 - 2.0 * (x * x + y * y)],
-    ]
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-
-fn norm(v: [f64; 3]) -> f64 {
-    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
