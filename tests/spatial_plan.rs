@@ -94,24 +94,6 @@ fn spatial_planners_plan_the_dual_arm_capture() {
     assert!(summaries[2].ke_integral.unwrap() < summaries[1].ke_integral.unwrap());
 }
 
-/// A planar robot written as URDF has task and momentum rows that vanish by construction; until
-/// such rows are dropped from C, `rpl plan` refuses it as bad input (exit 2, nothing written).
-#[test]
-fn rows_dependent_by_construction_are_refused_as_bad_input() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let scenario =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_urdf.toml");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_rpl"))
-        .args(["plan", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("arm 1's z task row vanishes at the start"), "{stderr}");
-    assert!(!out.exists());
-}
-
 fn rpl(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_rpl")).args(args).output().unwrap()
 }

@@ -33,7 +33,7 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     let scenario = scenario::load(&config.scenario, &config.overrides)?;
     // bad input before anything is planned or written: a C with a row vanishing by construction,
     // and --verify of a robot the simulator does not model
-    crate::reactionless::check_constraint_rows(&scenario)?;
+    crate::reactionless::Problem::new(&scenario).check_rows()?;
     if config.verify {
         scenario.robot.planar_for("--verify")?;
     }

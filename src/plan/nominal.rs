@@ -39,7 +39,9 @@ impl Planner for Nominal {
             options.observer.message(self.kind(), &Message::Warning(ZETA_STEP));
         }
         let start = Instant::now();
-        let written = Written::plan(problem, &Constant(zeta), &*options.sinks)?;
+        // the law's components of ζ̇ (docs/spatial.md "Rows dependent by construction")
+        let law = problem.rows.reduce_zeta(zeta);
+        let written = Written::plan(problem, &Constant(&law), &*options.sinks)?;
         let seconds = start.elapsed().as_secs_f64();
         let ke = Objective::KeIntegral;
         let summary = written.figures.summary(problem, self.kind(), Status::Ok, ke, 0, seconds);

@@ -38,6 +38,7 @@ fn run_observed(
     accept_unconverged: bool,
 ) -> Result<Run> {
     let problem = Problem::new(scenario);
+    problem.check_rows()?;
     let start = std::time::Instant::now();
     match kind.planner().plan(&problem, options) {
         Ok(out) => {

@@ -6,6 +6,7 @@ pub mod integrate;
 pub mod null_basis;
 pub mod partition;
 pub mod reference;
+pub mod rows;
 pub mod sample;
 
 use crate::error::{Error, Result};
@@ -18,8 +19,9 @@ pub use integrate::{
     Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times,
 };
 pub use null_basis::NullReference;
-pub use partition::{Affine, ControlKind, Extent, Partition, PartitionFailure, partition};
+pub use partition::{Affine, ControlKind, Extent, Partition, PartitionFailure};
 pub use reference::Quintic;
+pub use rows::Rows;
 pub use sample::{
     CAPTURE_TOLERANCE, check_capture, plan_law, plan_law_into, sample_integrated, sample_plan,
 };
@@ -92,6 +94,8 @@ pub struct Problem<'a> {
     pub samples: usize,
     /// how ζ̇ sets the null-space motion ([`Control::Zeta`] unless a planner chooses otherwise)
     pub control: Control,
+    /// the rows of C and J_ω the law uses, selected once at the start ([`Rows::select`])
+    pub rows: std::sync::Arc<Rows>,
 }
 
 impl<'a> Problem<'a> {
@@ -103,6 +107,8 @@ impl<'a> Problem<'a> {
         let p0 = scenario.initial.base_position;
         let com = robot.system_com(&data);
         let r_c = [p0[0] + com[0], p0[1] + com[1], p0[2] + com[2]];
+        let rows =
+            std::sync::Arc::new(Rows::select(robot, &attitude, &scenario.initial.joint_angles));
         let horizon = scenario.plan.horizon;
         let lin = robot.dims().lin;
         let mut reference = Vec::with_capacity(lin * robot.n_arms());
@@ -128,7 +134,34 @@ impl<'a> Problem<'a> {
             horizon,
             samples: scenario.plan.samples,
             control: Control::Zeta,
+            rows,
         }
+    }
+
+    /// Refuses a task the law's rows cannot carry out (exit 2, naming the key): motion asked
+    /// along a task row of C that is dependent by construction, or a `plan.zeta` component on a
+    /// vanishing row of J_ω ([`Rows::check_task`]).
+    pub fn check_rows(&self) -> Result<()> {
+        if self.rows.is_all() {
+            return Ok(());
+        }
+        let (robot, sc) = (self.robot, self.scenario);
+        let mut data = robot.empty_data::<f64>();
+        robot.update(&mut data, &self.attitude, &sc.initial.joint_angles, false);
+        let p0 = sc.initial.base_position;
+        let start: Vec<[f64; 3]> = (0..robot.n_arms())
+            .map(|k| {
+                let g = robot.grasp_point(&data, k);
+                [p0[0] + g[0], p0[1] + g[1], p0[2] + g[2]]
+            })
+            .collect();
+        self.rows.check_task(
+            &start,
+            &sc.target.grapple,
+            &sc.target.capture_velocity,
+            &sc.plan.zeta,
+            CAPTURE_TOLERANCE,
+        )
     }
 
     /// The same problem with ζ̇ setting the null-space motion as `control` says.
@@ -169,9 +202,10 @@ impl<'a> Problem<'a> {
         if self.robot.dims().ang == 1 { Space::Planar } else { Space::Spatial }
     }
 
-    /// Z, the length of ζ̇: the robot's angular rows per arm times the arms.
+    /// Z, the length of the law's ζ̇: the robot's angular rows per arm times the arms, less
+    /// the rows of J_ω that vanish by construction ([`Rows`]).
     pub fn zeta_len(&self) -> usize {
-        self.robot.dims().ang * self.robot.n_arms()
+        self.rows.zeta_len()
     }
 
     /// The partitioning at (θ, t).
@@ -215,6 +249,7 @@ impl<'a> Problem<'a> {
         part.update(
             self.robot,
             &self.attitude,
+            &self.rows,
             theta,
             |data, v| self.independent(data, t, v),
             extent,
@@ -267,53 +302,6 @@ impl<'a> Problem<'a> {
         self.partition_into(part, theta, t, Extent::Full)?;
         law.feedback(self, part, t, zeta, dq)
     }
-}
-
-/// Refuses a robot whose task constraint C = [J_v; Ĩ_bm] has a row that vanishes at the start
-/// (norm below 1e-12 of its block's largest): a row dependent by construction, as the z rows of
-/// a planar robot written as URDF (docs/spatial.md). The reactionless law needs C of full row
-/// rank; such robots are refused as bad input naming the row, rather than reported singular.
-pub fn check_constraint_rows(scenario: &Scenario) -> Result<()> {
-    let robot = &scenario.robot;
-    let (n, a, dims) = (robot.n_joints(), robot.n_arms(), robot.dims());
-    let mut data = robot.empty_data::<f64>();
-    robot.update(&mut data, &scenario.initial.attitude, &scenario.initial.joint_angles, false);
-    let m = dims.lin * a + dims.mom;
-    let mut c = vec![0.0; m * n];
-    robot.constraint_into(&data, &mut c);
-    let norms: Vec<f64> =
-        c.chunks_exact(n).map(|r| r.iter().map(|x| x * x).sum::<f64>().sqrt()).collect();
-    let (task, momentum) = norms.split_at(dims.lin * a);
-    let largest = |v: &[f64]| v.iter().fold(0.0f64, |m, &x| m.max(x));
-    let axis = ["x", "y", "z"];
-    for (i, &norm) in task.iter().enumerate() {
-        if !(norm > 1e-12 * largest(task)) {
-            return Err(Error::invalid(
-                "robot",
-                format!(
-                    "arm {}'s {} task row vanishes at the start: the grasp point cannot move along {} \
-                     (a row dependent by construction; rpl needs every task row of C = [J_v; I_bm])",
-                    i / dims.lin + 1,
-                    axis[i % dims.lin],
-                    axis[i % dims.lin]
-                ),
-            ));
-        }
-    }
-    for (i, &norm) in momentum.iter().enumerate() {
-        if !(norm > 1e-12 * largest(momentum)) {
-            return Err(Error::invalid(
-                "robot",
-                format!(
-                    "the {} row of I_bm vanishes at the start: no joint motion turns the base about {} \
-                     (a row dependent by construction; rpl needs every row of C = [J_v; I_bm])",
-                    if dims.mom == 1 { "z" } else { axis[i] },
-                    if dims.mom == 1 { "z" } else { axis[i] }
-                ),
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// Watches the singularities that are real (docs/planners.md "Singularities"), each through its

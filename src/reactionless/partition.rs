@@ -21,6 +21,9 @@
 //! and solution set, and R carries the singular values of the row-scaled C that the singularity
 //! measures read.
 
+use std::sync::Arc;
+
+use super::rows::Rows;
 use crate::linalg::{Lu, dot, with_scratch};
 use crate::model::momentum::refill;
 use crate::model::{Attitude, Dims, Robot, RobotData, RobotModel, Scalar};
@@ -51,10 +54,13 @@ pub struct Partition<D> {
     /// the task's row counts, and n
     dims: Dims,
     n: usize,
+    /// the rows of C and J_ω the law uses (docs/spatial.md "Rows dependent by construction");
+    /// None until the first update
+    rows: Option<Arc<Rows>>,
     control: ControlKind,
-    /// C_s, m × n row-major (m = lin·A + mom): each arm's attitude-fixed linear rows, then
-    /// Ĩ_bm's rows, each scaled to unit length; after the factorization, the Householder vectors
-    /// (reflector j in row j, entries j..n)
+    /// C_s, m × n row-major (m the kept rows of lin·A + mom): each arm's attitude-fixed linear
+    /// rows, then Ĩ_bm's rows, each scaled to unit length; after the factorization, the
+    /// Householder vectors (reflector j in row j, entries j..n)
     qr: Vec<D>,
     /// the Householder scalars β_j (H_j = I − β_j v_j v_jᵀ)
     beta: Vec<D>,
@@ -66,7 +72,7 @@ pub struct Partition<D> {
     pub null: Vec<D>,
     /// θ_p, the minimum-norm solution of C θ̇ = [ṫ^i; 0]
     tp: Vec<D>,
-    /// W = J_ω N, Z × d row-major (Z = ang·A, the length of ζ̇)
+    /// W = J_ω N, Z × d row-major (Z the kept rows of J_ω's ang·A, the length of ζ̇)
     w: Vec<D>,
     /// J_ω θ_p (length Z)
     wtp: Vec<D>,
@@ -79,6 +85,8 @@ pub struct Partition<D> {
     /// the independent velocities ṫ^i, and scratch
     ti: Vec<D>,
     work: Vec<D>,
+    /// the full C when rows are dropped
+    full: Vec<D>,
     /// the square matrix the control factors (W's Gram matrix, or NᵀHN), and a column of H N
     gram: Vec<D>,
     hcol: Vec<D>,
@@ -123,18 +131,6 @@ pub enum PartitionFailure {
     ZetaLaw,
 }
 
-/// The partitioning at θ for the independent velocities that `independent` writes.
-pub fn partition<D: Scalar>(
-    robot: &Robot,
-    attitude: &Attitude,
-    theta: &[D],
-    independent: impl FnOnce(&RobotData<D>, &mut Vec<D>),
-) -> Result<Partition<D>, PartitionFailure> {
-    let mut part = Partition::empty();
-    part.update(robot, attitude, theta, independent, Extent::Full, None)?;
-    Ok(part)
-}
-
 impl<D: Scalar> Default for Partition<D> {
     fn default() -> Self {
         Partition::empty()
@@ -150,6 +146,7 @@ impl<D: Scalar> Partition<D> {
             data: RobotData::default(),
             dims: Dims::PLANAR,
             n: 0,
+            rows: None,
             control: ControlKind::Zeta,
             qr: Vec::new(),
             beta: Vec::new(),
@@ -165,12 +162,13 @@ impl<D: Scalar> Partition<D> {
             zeta_regular: false,
             ti: Vec::new(),
             work: Vec::new(),
+            full: Vec::new(),
             gram: Vec::new(),
             hcol: Vec::new(),
         }
     }
 
-    /// Z = ang·A, the length of ζ̇.
+    /// Z, the length of the law's ζ̇: the kept rows of J_ω (ang·A unless rows are dropped).
     pub fn zeta_len(&self) -> usize {
         self.wtp.len()
     }
@@ -180,7 +178,7 @@ impl<D: Scalar> Partition<D> {
         self.n
     }
 
-    /// Rows of C (lin·A + mom).
+    /// Rows of C the law uses (lin·A + mom unless rows are dropped).
     fn m(&self) -> usize {
         self.scale.len()
     }
@@ -190,7 +188,7 @@ impl<D: Scalar> Partition<D> {
         self.dims
     }
 
-    /// d = dim null(C) = n − lin·A − mom.
+    /// d = dim null(C) = n − m.
     pub fn nullity(&self) -> usize {
         self.n - self.m()
     }
@@ -205,19 +203,32 @@ impl<D: Scalar> Partition<D> {
         self.data.joint_inertia()
     }
 
+    /// The rows of C and J_ω the partition uses.
+    pub fn rows(&self) -> &Rows {
+        static NONE: Rows = Rows::NONE;
+        self.rows.as_deref().unwrap_or(&NONE)
+    }
+
+    /// The number of task rows the partition uses (the first rows of C).
+    fn task_len(&self) -> usize {
+        self.rows.as_deref().map_or(0, Rows::task_len)
+    }
+
     /// The control the partition was formed for.
     pub fn control(&self) -> ControlKind {
         self.control
     }
 
-    /// Re-partitions at θ in place (the values are those of [`partition`], bit for bit), to the
-    /// given extent, for the paper's ζ̇ law (`basis` None) or for coordinates on the reference
-    /// basis B (n × A row-major). On failure the contents are unusable until the next
-    /// successful update.
+    /// Re-partitions at θ in place, to the given extent, using the rows `rows` of C and J_ω,
+    /// for the paper's ζ̇ law (`basis` None) or for coordinates on the reference basis B (n × Z
+    /// row-major). On failure the contents are unusable until the next successful update.
+    // the independent velocities and the rows are the problem's, the rest the configuration's
+    #[allow(clippy::too_many_arguments)]
     pub fn update(
         &mut self,
         robot: &Robot,
         attitude: &Attitude,
+        rows: &Arc<Rows>,
         theta: &[D],
         independent: impl FnOnce(&RobotData<D>, &mut Vec<D>),
         extent: Extent,
@@ -225,29 +236,45 @@ impl<D: Scalar> Partition<D> {
     ) -> Result<(), PartitionFailure> {
         let n = robot.n_joints();
         let dims = robot.dims();
-        let a = robot.n_arms();
-        let m = dims.lin * a + dims.mom;
+        let m = rows.constraint_len();
         (self.dims, self.n) = (dims, n);
+        if !self.rows.as_ref().is_some_and(|r| Arc::ptr_eq(r, rows)) {
+            self.rows = Some(Arc::clone(rows));
+        }
         self.control = if basis.is_some() { ControlKind::Basis } else { ControlKind::Zeta };
         robot.update(&mut self.data, attitude, theta, extent == Extent::Full);
         independent(&self.data, &mut self.ti);
-        self.fill_constraint(robot, n, m);
+        self.fill_constraint(robot, rows, n, m);
         self.factor(n, m)?;
         self.particular(n, m);
         self.null_basis(n, m);
-        self.hand_rows(n, a);
-        self.control_gain(n, dims.ang * a, basis);
+        self.hand_rows(n, rows);
+        self.control_gain(n, rows.zeta_len(), basis);
         Ok(())
     }
 
-    /// C_s: C = [J_v; Ĩ_bm] from the robot, each row scaled to unit length.
-    fn fill_constraint(&mut self, robot: &Robot, n: usize, m: usize) {
+    /// C_s: the kept rows of C = [J_v; Ĩ_bm] from the robot, each scaled to unit length, and
+    /// the independent velocities of the kept task rows.
+    fn fill_constraint(&mut self, robot: &Robot, rows: &Rows, n: usize, m: usize) {
         let zero = D::c(0.0);
-        let Partition { data, qr, scale, .. } = self;
+        let Partition { data, qr, scale, full, ti, .. } = self;
         // every entry is written before it is read
         qr.resize(m * n, zero);
         scale.resize(m, zero);
-        robot.constraint_into(data, qr);
+        if rows.is_all() {
+            robot.constraint_into(data, qr);
+        } else {
+            let dims = robot.dims();
+            full.resize((dims.lin * robot.n_arms() + dims.mom) * n, zero);
+            robot.constraint_into(data, full);
+            for (out, &i) in qr.chunks_exact_mut(n).zip(rows.constraint()) {
+                out.copy_from_slice(&full[i * n..(i + 1) * n]);
+            }
+            for (j, &i) in rows.constraint()[..rows.task_len()].iter().enumerate() {
+                ti[j] = ti[i];
+            }
+            ti.truncate(rows.task_len());
+        }
         for (row, s) in qr.chunks_exact_mut(n).zip(scale.iter_mut()) {
             let norm2 = dot(row, row);
             *s = if norm2.val() > 0.0 { norm2.sqrt().recip() } else { D::c(1.0) };
@@ -294,11 +321,7 @@ impl<D: Scalar> Partition<D> {
     /// The failure for a zero pivot at column `j` of C_sᵀ: a stretched arm when that column is
     /// one of an arm's linear rows, which are then parallel; C otherwise.
     fn rank_failure(&self, j: usize) -> PartitionFailure {
-        if j < self.m() - self.dims.mom {
-            PartitionFailure::Jacobian
-        } else {
-            PartitionFailure::Dependent
-        }
+        if j < self.task_len() { PartitionFailure::Jacobian } else { PartitionFailure::Dependent }
     }
 
     /// x ← H_j x for the reflector j.
@@ -322,7 +345,7 @@ impl<D: Scalar> Partition<D> {
         let zero = D::c(0.0);
         let mut tp = std::mem::take(&mut self.tp);
         refill(&mut tp, n, zero);
-        let task = m - self.dims.mom;
+        let task = self.task_len();
         for j in 0..m {
             let rhs = if j < task { self.ti[j] * self.scale[j] } else { zero };
             let col = self.r[j..].iter().step_by(m);
@@ -352,17 +375,20 @@ impl<D: Scalar> Partition<D> {
         self.work = col;
     }
 
-    /// W = J_ω N and J_ω θ_p, J_ω the angular rows of J_g.
-    fn hand_rows(&mut self, n: usize, a: usize) {
+    /// W = J_ω N and J_ω θ_p, J_ω the kept angular rows of J_g.
+    fn hand_rows(&mut self, n: usize, rows: &Rows) {
         let zero = D::c(0.0);
         let d = self.nullity();
-        let Dims { lin, ang, .. } = self.dims;
+        let z = rows.zeta_len();
+        let dims = self.dims;
         let Partition { data, null, tp, w, wtp, .. } = self;
         let jg = data.generalized_jacobian();
-        refill(w, ang * a * d, zero);
-        refill(wtp, ang * a, zero);
-        let hand_rows =
-            jg.chunks_exact((lin + ang) * n).flat_map(|arm| arm[lin * n..].chunks_exact(n));
+        refill(w, z * d, zero);
+        refill(wtp, z, zero);
+        let hand_rows = rows.hand().iter().map(|&h| {
+            let at = hand_row(dims, h) * n;
+            &jg[at..at + n]
+        });
         for (k, row) in hand_rows.enumerate() {
             for c in 0..d {
                 let col = null[c..].iter().step_by(d);
@@ -463,6 +489,11 @@ impl<D: Scalar> Partition<D> {
             nhp[c] = dot(hcol, tp);
         }
     }
+}
+
+/// The row of J_g (per arm `lin` linear then `ang` angular rows) of component `z` of the full ζ̇.
+fn hand_row(dims: Dims, z: usize) -> usize {
+    z / dims.ang * (dims.lin + dims.ang) + dims.lin + z % dims.ang
 }
 
 /// WᵀW (d ≤ Z, d × d) or WWᵀ (d > Z, Z × Z), row-major, of W (Z × d row-major) into `g`;
@@ -599,10 +630,11 @@ impl<D: Scalar> Partition<D> {
     /// cosine c the Gram matrix has eigenvalues 1 ± |c|; with more, its extreme eigenvalues.
     pub fn arm_ratio(&self, k: usize) -> f64 {
         let m = self.m();
-        let lin = self.dims.lin;
+        let arm = self.rows().arm_rows(k);
+        let (first, lin) = (arm.start, arm.len());
         let r = |j: usize, i: usize| self.r[j * m + i].val();
         if lin == 2 {
-            let (x, y) = (2 * k, 2 * k + 1);
+            let (x, y) = (first, first + 1);
             let dot: f64 = (0..=x).map(|j| r(j, x) * r(j, y)).sum();
             let nx: f64 = (0..=x).map(|j| r(j, x) * r(j, x)).sum::<f64>().sqrt();
             let ny: f64 = (0..=y).map(|j| r(j, y) * r(j, y)).sum::<f64>().sqrt();
@@ -614,7 +646,7 @@ impl<D: Scalar> Partition<D> {
         with_scratch(lin * lin, 0.0, |g| {
             for a in 0..lin {
                 for b in 0..lin {
-                    g[a * lin + b] = gram(lin * k + a, lin * k + b);
+                    g[a * lin + b] = gram(first + a, first + b);
                 }
             }
             let (lo, hi) = super::sym_extremes(g, lin);
@@ -634,11 +666,11 @@ impl<D: Scalar> Partition<D> {
         gram_of(|k, c| self.w[k * d + c].val(), a, d, 0.0, g)
     }
 
-    /// Entry (r, c) of J_ωJ_ωᵀ (Z × Z), real parts.
+    /// Entry (r, c) of J_ωJ_ωᵀ (Z × Z, the kept rows), real parts.
     pub fn hand_rate_gram(&self, r: usize, c: usize) -> f64 {
         let n = self.n;
-        let Dims { lin, ang, .. } = self.dims;
-        let row = |z: usize| (z / ang * (lin + ang) + lin + z % ang) * n;
+        let hand = self.rows().hand();
+        let row = |z: usize| hand_row(self.dims, hand[z]) * n;
         let jg = self.generalized_jacobian();
         let (r, c) = (row(r), row(c));
         (0..n).map(|i| jg[r + i].val() * jg[c + i].val()).sum()

@@ -377,7 +377,12 @@ fn sample_one<L: ZetaLaw>(
         dq,
         ddq,
         tau: seen.tau,
-        zeta: re(zeta_d),
+        zeta: if problem.rows.is_all() {
+            re(zeta_d)
+        } else {
+            // the full ζ̇ of `plan.zeta`'s order: zero on the rows of J_ω that vanish
+            problem.rows.expand_zeta(&re(zeta_d))
+        },
         base: seen.base,
         ee: seen.ee,
         power,

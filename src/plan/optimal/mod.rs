@@ -488,10 +488,9 @@ const REFERENCE_INTERVALS: usize = 60;
 /// null-space basis taken along the local plan ([`Control::Reference`]). When the local plan
 /// cannot be integrated, the paper's ζ̇.
 pub fn with_control<'a>(problem: &Problem<'a>) -> Problem<'a> {
-    // d = n − lin·A − mom against Z = ang·A
+    // d = n − m against Z, both counted in the law's rows
     let (robot, z) = (problem.robot, problem.zeta_len());
-    let dims = robot.dims();
-    if robot.n_joints() != dims.lin * robot.n_arms() + dims.mom + z {
+    if robot.n_joints() != problem.rows.constraint_len() + z {
         return problem.clone();
     }
 
