@@ -95,7 +95,7 @@ fn paper_scenario_has_the_exact_values() {
     assert_eq!(s.plan.jacobian_threshold, rpl::scenario::DEFAULT_JACOBIAN_THRESHOLD);
     assert_eq!(s.plan.dependent_threshold, rpl::scenario::DEFAULT_DEPENDENT_THRESHOLD);
     assert_eq!(s.plan.zeta_law_threshold, rpl::scenario::DEFAULT_ZETA_LAW_THRESHOLD);
-    assert_eq!(s.optimal.smoothing, 10.0);
+    assert_eq!(s.optimal.smoothing, Some(10.0));
     assert_eq!(s.optimal.zeta_bound, None);
     assert_eq!(s.optimal.joint_rate_limit, None);
 }
@@ -151,7 +151,7 @@ fn defaults_fill_every_optional_key() {
         )
     );
     let o = &s.optimal;
-    assert_eq!(o.smoothing, 10.0);
+    assert_eq!(o.smoothing, None);
     assert_eq!((o.zeta_bound, o.joint_rate_limit), (None, None));
     assert_eq!((o.intervals, o.degree, o.max_iterations), (30, 3, 100));
     assert_eq!(o.tolerance, 1e-8);
@@ -287,7 +287,7 @@ fn set_creates_a_missing_table() {
     // MINIMAL has no [optimal] table
     let s = parse(MINIMAL, &sets(&["optimal.zeta_bound=0.75"])).expect("valid");
     assert_eq!(s.optimal.zeta_bound, Some(0.75));
-    assert_eq!(s.optimal.smoothing, 10.0);
+    assert_eq!(s.optimal.smoothing, None);
     assert!(s.source.contains("[optimal]"), "{}", s.source);
 }
 

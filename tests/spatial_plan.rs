@@ -60,7 +60,8 @@ fn spatial_rates_are_reactionless_and_track_the_task() {
 
 /// Every planner plans the shipped 14-DOF scenario through the spatial code: exactly
 /// reactionless (max ‖ω0‖ ≤ 1e-12 rad/s), capturing to 1e-9 m, and the optimal plan spends less
-/// actuator energy than both closed-form plans, with a lower ∫KE than the local one.
+/// actuator energy than both closed-form plans, with a lower ∫KE than the local one and the
+/// smoothing term under 2 % of J at the default weight.
 #[test]
 fn spatial_planners_plan_the_dual_arm_capture() {
     let sc = spatial_dual_arm();
@@ -92,6 +93,9 @@ fn spatial_planners_plan_the_dual_arm_capture() {
     let energy = |k: usize| summaries[k].actuator_energy.unwrap();
     assert!(energy(2) < energy(0) && energy(2) < energy(1), "{summaries:?}");
     assert!(summaries[2].ke_integral.unwrap() < summaries[1].ke_integral.unwrap());
+    // the default smoothing weight keeps its term under 2 % of J (docs/planners.md)
+    let (j, ke) = (summaries[2].objective.unwrap(), summaries[2].ke_integral.unwrap());
+    assert!((j - ke) / j < 0.02, "smoothing share {}", (j - ke) / j);
 }
 
 fn rpl(args: &[&str]) -> std::process::Output {

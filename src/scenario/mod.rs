@@ -108,8 +108,9 @@ pub struct PlanSettings {
 /// the local planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimalSettings {
-    /// J·s⁴/rad², weight w of ∫‖ζ̈‖² (default 10, > 0)
-    pub smoothing: f64,
+    /// J·s⁴/rad², weight w of ∫‖ζ̈‖² (> 0) when `optimal.smoothing` is given; None: the
+    /// robot-scaled default (10 for planar robots; docs/planners.md "The smoothing weight")
+    pub smoothing: Option<f64>,
     /// rad/s, ‖ζ̇‖∞ ≤ bound (default none)
     pub zeta_bound: Option<f64>,
     /// rad/s, |θ̇_i| ≤ limit (default none)

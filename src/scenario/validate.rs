@@ -370,7 +370,7 @@ fn default_samples(horizon: f64) -> Result<usize> {
 pub(super) fn optimal(raw: &RawOptimal) -> Result<OptimalSettings> {
     let optional = |x: Option<Number>, key: &str| x.map(|x| positive(x, key)).transpose();
     Ok(OptimalSettings {
-        smoothing: optional(raw.smoothing, "optimal.smoothing")?.unwrap_or(10.0),
+        smoothing: optional(raw.smoothing, "optimal.smoothing")?,
         zeta_bound: optional(raw.zeta_bound, "optimal.zeta_bound")?,
         joint_rate_limit: optional(raw.joint_rate_limit, "optimal.joint_rate_limit")?,
         intervals: match &raw.intervals {

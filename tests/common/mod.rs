@@ -73,7 +73,7 @@ pub fn scenario_for(
             zeta_law_threshold: DEFAULT_ZETA_LAW_THRESHOLD,
         },
         optimal: OptimalSettings {
-            smoothing: 10.0,
+            smoothing: Some(10.0),
             zeta_bound: None,
             joint_rate_limit: None,
             intervals: 30,

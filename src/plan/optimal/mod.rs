@@ -202,6 +202,44 @@ fn law_spline<L: ZetaLaw>(
     Ok(Spline { mesh: mesh.to_vec(), z, u })
 }
 
+/// w of a planar robot, and of the paper robot at T = 30 s (J·s⁴/rad²).
+pub const PAPER_SMOOTHING: f64 = 10.0;
+
+/// λ_min of the paper robot's H(θ0) (Table I, kg·m²): the reference of the robot-scaled
+/// smoothing weight.
+pub const PAPER_LIGHTEST_INERTIA: f64 = 0.562_231_450_759_838_6;
+
+/// The smoothing weight w of ∫‖ζ̈‖² (docs/planners.md "The smoothing weight"):
+/// `optimal.smoothing` when given; otherwise 10 for a planar robot, and for a spatial robot
+/// 10 · (λ_min H(θ0) / λ_min of the paper robot) · (T / 30 s)², to 3 significant digits.
+///
+/// The smoothing term's share of J grows as w / (λ T²): ζ̇ is a hand angular velocity, and the
+/// lightest inertia of H (the wrists, the hands) is what its changes stir; a time scaling of a
+/// plan scales ∫KE as 1/T and ∫‖ζ̈‖² as 1/T³. The rule keeps the paper robot's share (under
+/// 1 % at T = 30 s) on other robots and horizons, and gives the paper robot written as URDF
+/// exactly 10 at T = 30 s.
+pub fn smoothing_weight(problem: &Problem) -> f64 {
+    if let Some(w) = problem.scenario.optimal.smoothing {
+        return w;
+    }
+    if problem.space() == crate::trajectory::Space::Planar {
+        return PAPER_SMOOTHING;
+    }
+    let robot = problem.robot;
+    let mut data = robot.empty_data::<f64>();
+    robot.update(&mut data, &problem.attitude, &problem.scenario.initial.joint_angles, true);
+    let (lightest, _) =
+        crate::reactionless::sym_extremes(robot.joint_inertia(&data), robot.n_joints());
+    let w = PAPER_SMOOTHING * lightest / PAPER_LIGHTEST_INERTIA * (problem.horizon / 30.0).powi(2);
+    if w.is_finite() && w > 0.0 { significant(w, 3) } else { PAPER_SMOOTHING }
+}
+
+/// x to `digits` significant decimal digits.
+fn significant(x: f64, digits: i32) -> f64 {
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
 /// The share of J above which the smoothing term is reported (docs/planners.md "The optimal
 /// planner"): beyond it the weight, not the kinetic energy, shapes the plan.
 pub const SMOOTHING_SHARE_WARNING: f64 = 0.05;
@@ -234,8 +272,7 @@ pub fn written_into(
     sinks: &dyn SinkFactory,
 ) -> Result<WrittenPlan> {
     let written = Written::plan(problem, &SplineLaw(spline), sinks)?;
-    let j =
-        written.figures.ke_integral() + problem.scenario.optimal.smoothing * spline.slope_energy();
+    let j = written.figures.ke_integral() + smoothing_weight(problem) * spline.slope_energy();
     Ok((written, j))
 }
 
@@ -760,7 +797,8 @@ impl Planner for Optimal {
             observer.message(kind, &Message::Unconverged { status, reason });
         }
         let seconds = start.elapsed().as_secs_f64();
-        let extra = opt.smoothing * sol.spline.slope_energy();
+        let weight = smoothing_weight(problem);
+        let extra = weight * sol.spline.slope_energy();
         let summary = sol.figures.summary(
             problem,
             kind,
@@ -769,7 +807,7 @@ impl Planner for Optimal {
             sol.iterations,
             seconds,
         );
-        if let Some(text) = smoothing_warning(extra, summary.objective, opt.smoothing) {
+        if let Some(text) = smoothing_warning(extra, summary.objective, weight) {
             observer.message(kind, &Message::Warning(&text));
         }
         let OptimalSolution { trajectory, rows, figures, .. } = sol;

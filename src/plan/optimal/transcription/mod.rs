@@ -129,7 +129,7 @@ impl<'a, 'p> Transcription<'a, 'p> {
             n: problem.robot.n_joints(),
             a: problem.zeta_len(),
             intervals,
-            smoothing: sc.optimal.smoothing,
+            smoothing: super::smoothing_weight(problem),
             theta0: sc.initial.joint_angles.clone(),
             zeta_bound: sc.optimal.zeta_bound,
             limits,
