@@ -667,3 +667,53 @@ fn rpl_sweep_refuses_a_spatial_scenario() {
         "base.mass is a planar key",
     );
 }
+
+/// The paper's URDF scenario with `edits` applied to the URDF, each `(anchor, from, to)`
+/// replacing the first `from` after `anchor`; returns the folder and the scenario path.
+fn urdf_edited(edits: &[(&str, &str, &str)]) -> (TempDir, PathBuf) {
+    let dir = TempDir::new().unwrap();
+    let mut urdf = std::fs::read_to_string(scenario_path("paper_urdf.urdf")).unwrap();
+    for (anchor, from, to) in edits {
+        let at = urdf.find(anchor).unwrap();
+        let from_at = at + urdf[at..].find(from).unwrap();
+        urdf.replace_range(from_at..from_at + from.len(), to);
+    }
+    std::fs::write(dir.path().join("paper_urdf.urdf"), urdf).unwrap();
+    std::fs::copy(scenario_path("paper_urdf.toml"), dir.path().join("paper_urdf.toml")).unwrap();
+    let path = dir.path().join("paper_urdf.toml");
+    (dir, path)
+}
+
+/// Massless links are allowed while H(θ0) stays positive definite (a massless middle link);
+/// a joint whose motion moves no mass (a massless last link), or only what an earlier joint
+/// moves (a massless link between two coincident parallel joints), exits 2 naming the joint.
+#[test]
+fn a_joint_that_carries_no_inertia_is_refused_naming_it() {
+    let massless = "<mass value=\"0.0\"/>\n      <inertia ixx=\"0\" ixy=\"0\" ixz=\"0\" iyy=\"0\" iyz=\"0\" izz=\"0\"/>";
+    let link = "<mass value=\"10.0\"/>\n      <inertia ixx=\"1.05\" ixy=\"0\" ixz=\"0\" iyy=\"1.05\" iyz=\"0\" izz=\"1.05\"/>";
+    let (_dir, path) = urdf_edited(&[("name=\"arm1_link2\"", link, massless)]);
+    scenario::load_any(&path, &[]).expect("a massless middle link leaves H positive definite");
+
+    let (_dir, path) = urdf_edited(&[("name=\"arm1_link3\"", link, massless)]);
+    let err = scenario::load_any(&path, &[]).unwrap_err();
+    let urdf = path.with_extension("urdf").display().to_string();
+    let want = format!(
+        "{urdf}: joint 'arm1_joint3' moves no mass at the start: its diagonal entry of H(theta0) is 0.000e0 kg \
+         m^2 against the largest 4.272e1 (massless links are allowed, but every joint must carry inertia)"
+    );
+    assert_eq!(err.to_string(), want);
+    assert_cli_refuses(&["plan", path.to_str().unwrap()], &want);
+
+    let (_dir, path) = urdf_edited(&[
+        ("name=\"arm1_link2\"", link, massless),
+        ("name=\"arm1_joint3\"", "<origin xyz=\"1.0 0 0\"", "<origin xyz=\"0 0 0\""),
+    ]);
+    let err = scenario::load_any(&path, &[]).unwrap_err().to_string();
+    assert!(
+        err.starts_with(&format!(
+            "{}: joint 'arm1_joint3' carries no inertia of its own at the start",
+            path.with_extension("urdf").display()
+        )),
+        "{err}"
+    );
+}

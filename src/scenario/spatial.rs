@@ -217,6 +217,8 @@ fn validate(raw: RawSpatialScenario, default_name: &str, origin: &Path) -> Resul
         joint_angles_deg.extend(angles);
         tip_offsets.push(arm.tip_offset.map_or([0.0; 3], |t| t.0));
     }
+    let theta0: Vec<f64> = joint_angles_deg.iter().map(|d| d.to_radians()).collect();
+    check_inertia(&robot, &tip_offsets, &theta0, &urdf)?;
 
     let target = target(&raw.target, arms.len())?;
     let base = Pose { rotation: quaternion_matrix(base_orientation), translation: base_position };
@@ -369,4 +371,69 @@ fn urdf_limits(robot: &UrdfRobot, angles_deg: &[f64]) -> Result<Vec<Option<(f64,
         }
     }
     Ok(limits)
+}
+
+/// The scale-free bound below which a pivot of H(θ0) scaled to a unit diagonal counts as zero.
+pub const INERTIA_PIVOT_TOLERANCE: f64 = 1e-12;
+
+/// H(θ0) must be positive definite (docs/spatial.md "Massless links"): every joint's motion,
+/// beyond the motions of the joints before it in θ, must move some inertia. Tested scale-free
+/// by the Cholesky pivots of D^-1/2 H D^-1/2 (D = diag H), each against
+/// [`INERTIA_PIVOT_TOLERANCE`]; a diagonal entry at most that times the largest one is a joint
+/// that moves no mass at all. The error names the joint.
+fn check_inertia(robot: &UrdfRobot, tips: &[[f64; 3]], theta0: &[f64], urdf: &Path) -> Result<()> {
+    use crate::model::{Attitude, Robot, RobotModel};
+    let model = Robot::Spatial(crate::model::spatial::SpatialModel::new(robot, tips));
+    let mut data = model.empty_data::<f64>();
+    model.update(
+        &mut data,
+        &Attitude::Rotation(quaternion_matrix([1.0, 0.0, 0.0, 0.0])),
+        theta0,
+        true,
+    );
+    let h = model.joint_inertia(&data);
+    let n = theta0.len();
+    let names: Vec<&str> =
+        robot.arms.iter().flat_map(|a| &a.joints).map(|&j| robot.joints[j].name.as_str()).collect();
+    let err = |i: usize, message: String| Error::Urdf {
+        path: urdf.to_path_buf(),
+        element: format!("joint '{}'", names[i]),
+        message,
+    };
+    let largest = (0..n).map(|i| h[i * n + i]).fold(0.0, f64::max);
+    for i in 0..n {
+        if !(h[i * n + i] > INERTIA_PIVOT_TOLERANCE * largest) {
+            return Err(err(
+                i,
+                format!(
+                    "moves no mass at the start: its diagonal entry of H(theta0) is {:.3e} kg m^2 against the \
+                     largest {largest:.3e} (massless links are allowed, but every joint must carry inertia)",
+                    h[i * n + i]
+                ),
+            ));
+        }
+    }
+    // Cholesky of the unit-diagonal S = D^-1/2 H D^-1/2, lower factor row by row
+    let s = |i: usize, j: usize| h[i * n + j] / (h[i * n + i] * h[j * n + j]).sqrt();
+    let mut l = vec![0.0; n * n];
+    for j in 0..n {
+        let pivot = s(j, j) - (0..j).map(|k| l[j * n + k] * l[j * n + k]).sum::<f64>();
+        if !(pivot > INERTIA_PIVOT_TOLERANCE) {
+            return Err(err(
+                j,
+                format!(
+                    "carries no inertia of its own at the start: its motion moves only what the joints before it \
+                     in theta move, so H(theta0) is not positive definite (pivot {pivot:.3e} of H scaled to a unit \
+                     diagonal, at most {INERTIA_PIVOT_TOLERANCE:e})"
+                ),
+            ));
+        }
+        let d = pivot.sqrt();
+        l[j * n + j] = d;
+        for i in j + 1..n {
+            let x = s(i, j) - (0..j).map(|k| l[i * n + k] * l[j * n + k]).sum::<f64>();
+            l[i * n + j] = x / d;
+        }
+    }
+    Ok(())
 }
