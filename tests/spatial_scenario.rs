@@ -635,20 +635,45 @@ fn urdf_limits_must_hold_the_start() {
     );
 }
 
+/// `rpl sweep` sweeps URDF scenarios: the paper robot as URDF over three horizons gives the
+/// planar sweep's figures (1e-9 relative; the shipped file keeps the paper's smoothing weight), and
+/// a sweep of a bad URDF scenario gives its own error.
 #[test]
-fn rpl_sweep_refuses_a_spatial_scenario() {
-    for name in ["paper_urdf", "spatial_dual_arm"] {
+fn rpl_sweep_sweeps_a_spatial_scenario() {
+    let tmp = TempDir::new().unwrap();
+    let sweep = |name: &str| {
+        let out = tmp.path().join(name);
         let file = scenario_path(&format!("{name}.toml"));
-        let urdf = scenario_path(&format!("{name}.urdf"));
-        let message = format!(
-            "robot.urdf names a spatial robot ({}): rpl sweep sweeps planar scenarios only",
-            urdf.display()
+        let args = [
+            "sweep",
+            file.to_str().unwrap(),
+            "--planner",
+            "all",
+            "--vary",
+            "plan.horizon=20:40:10",
+        ];
+        let res = rpl().args(args).arg("--out").arg(&out).output().unwrap();
+        assert!(res.status.success(), "{name}: {}", String::from_utf8_lossy(&res.stderr));
+        let text = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+        let rows: Vec<Vec<String>> =
+            text.lines().map(|l| l.split(',').map(str::to_string).collect()).collect();
+        rows
+    };
+    let (planar, spatial) = (sweep("paper"), sweep("paper_urdf"));
+    assert_eq!(planar.len(), 10);
+    assert_eq!(planar[0], spatial[0]);
+    let col = |name: &str| planar[0].iter().position(|c| c == name).unwrap();
+    for (p, s) in planar[1..].iter().zip(&spatial[1..]) {
+        assert_eq!(
+            (&p[col("planner")], &p[col("status")]),
+            (&s[col("planner")], &s[col("status")])
         );
-        let file = file.to_str().unwrap();
-        assert_cli_refuses(
-            &["sweep", file, "--planner", "nominal", "--vary", "plan.horizon=20:30:10"],
-            &message,
-        );
+        assert_eq!(s[col("scenario")], "paper_urdf");
+        for figure in ["objective", "ke_integral", "actuator_energy", "peak_power"] {
+            let (x, y): (f64, f64) =
+                (p[col(figure)].parse().unwrap(), s[col(figure)].parse().unwrap());
+            assert!((x - y).abs() <= 1e-9 * x.abs(), "{figure}: {x} vs {y} ({p:?})");
+        }
     }
     // a sweep of a bad URDF scenario gives its own error
     let case = Case::new(None, None);

@@ -67,8 +67,6 @@ pub fn run(config: &SweepConfig) -> Result<()> {
     let label = config.planner.as_str();
     let shard = config.shard.unwrap_or(Shard::WHOLE);
     let pool = sweep::thread_pool(config.jobs)?;
-    // a URDF scenario is validated in full, then refused: only planar robots are swept
-    crate::scenario::refuse_spatial(&config.scenario, &config.overrides)?;
     let sweep = pool.install(|| Sweep::load(&config.scenario, &config.overrides, &config.vary))?;
     let dir = config.out.clone().unwrap_or_else(|| default_out(&sweep.name, shard));
     let identity = Identity::new(&sweep, config.planner, shard);

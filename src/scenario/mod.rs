@@ -278,29 +278,6 @@ pub fn from_str_any(
     }
 }
 
-/// For commands that read planar scenarios through [`from_str`] themselves (`rpl sweep`): when
-/// the file at `path` with `overrides` is a URDF scenario, its validation error or
-/// the refusal `robot.urdf names a spatial robot (…): rpl sweep sweeps planar scenarios only`; `Ok` otherwise, including for a file that does not parse,
-/// whose error the caller's own reading reports.
-pub fn refuse_spatial(path: &Path, overrides: &[Override]) -> Result<()> {
-    let Ok((text, stem)) = read_text(path) else {
-        return Ok(());
-    };
-    match table_of(&text, path, overrides) {
-        Ok(table) if table.contains_key("robot") => {
-            let s = spatial::from_table(table, &stem, path)?;
-            Err(Error::invalid(
-                "robot.urdf",
-                format!(
-                    "names a spatial robot ({}): rpl sweep sweeps planar scenarios only",
-                    s.urdf.display()
-                ),
-            ))
-        }
-        _ => Ok(()),
-    }
-}
-
 /// The TOML table of `text` after the overrides, in order.
 fn table_of(text: &str, origin: &Path, overrides: &[Override]) -> Result<Table> {
     let mut table: Table = text.parse().map_err(|e: toml::de::Error| Error::Syntax {

@@ -91,6 +91,11 @@ impl Sweep {
                 sweep.scenario(i).map(|s| {
                     let mut h = Fnv1a64::new();
                     h.write(s.source.as_bytes());
+                    // a URDF scenario's text names its robot file: the robot it describes
+                    // (every body, joint and inertia, exactly) belongs to the identity too
+                    if let crate::model::Robot::Spatial(model) = &s.robot {
+                        h.write(format!("{model:?}").as_bytes());
+                    }
                     (s.name, h.finish())
                 })
             })
