@@ -300,7 +300,7 @@ fn zero_torques_nothing_moves() {
         assert!(s.dq.iter().all(|&x| x == 0.0));
         assert_eq!(&s.base[..3], &[0.3, -0.2, 0.4]);
         assert!(s.base[3..].iter().all(|&x| x == 0.0));
-        assert_eq!((s.ke, s.work, s.angular_momentum), (0.0, 0.0, 0.0));
+        assert_eq!((s.ke, s.work, s.angular_momentum), (0.0, 0.0, [0.0; 3]));
     }
 }
 
@@ -330,9 +330,9 @@ fn random_smooth_torques_conserve_momentum_and_energy() {
         let mut max_rate = 0.0f64;
         for s in &sim.samples {
             assert!(
-                s.angular_momentum.abs() < 1e-12 * ke_peak.max(1.0),
+                s.angular_momentum[2].abs() < 1e-12 * ke_peak.max(1.0),
                 "L = {}",
-                s.angular_momentum
+                s.angular_momentum[2]
             );
             assert!(s.linear_momentum[0].hypot(s.linear_momentum[1]) < 1e-12 * ke_peak.max(1.0));
             assert!((s.work - s.ke).abs() < 1e-10 * ke_peak, "W = {} KE = {}", s.work, s.ke);

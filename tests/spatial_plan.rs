@@ -117,22 +117,14 @@ fn rpl(args: &[&str]) -> std::process::Output {
 }
 
 /// A spatial plan's folder plots its time-series figures (the robot figure is skipped with a
-/// note), and `--verify`, which the planar simulator does, is refused before anything is planned.
+/// note). (`--verify` of spatial plans: tests/spatial_simulate.rs.)
 #[test]
-fn spatial_plans_plot_and_refuse_verification_up_front() {
+fn spatial_plans_plot_their_time_series() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let scenario =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spatial_dual_arm.toml");
     let (sc, out_s) = (scenario.to_str().unwrap(), out.to_str().unwrap());
-    let verify = rpl(&["plan", sc, "--planner", "local", "--verify", "--out", out_s]);
-    let stderr = String::from_utf8_lossy(&verify.stderr);
-    assert_eq!(verify.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains("robot.urdf names a spatial robot: --verify is for planar robots only")
-    );
-    assert!(!out.exists());
-
     let plan = rpl(&["plan", sc, "--planner", "local", "--out", out_s]);
     assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
     let plot = rpl(&["plot", out_s]);

@@ -30,13 +30,12 @@ fn default_out(scenario: &Scenario, choice: PlannerChoice) -> PathBuf {
 }
 
 pub fn run(config: &PlanConfig) -> Result<()> {
-    let scenario = scenario::load(&config.scenario, &config.overrides)?;
-    // bad input before anything is planned or written: a C with a row vanishing by construction,
-    // and --verify of a robot the simulator does not model
+    // the scenario as read (a URDF scenario keeps its URDF description, which the simulator of
+    // --verify builds its own robot from) and as the planners take it
+    let read = scenario::load_any(&config.scenario, &config.overrides)?;
+    let scenario = read.clone().into_scenario();
+    // bad input before anything is planned or written: a C with a row vanishing by construction
     crate::reactionless::check_constraint_rows(&scenario)?;
-    if config.verify {
-        scenario.robot.planar_for("--verify")?;
-    }
     let kinds = config.planner.kinds();
     let dir = config.out.clone().unwrap_or_else(|| default_out(&scenario, config.planner));
     let options = PlanOptions::observed(Arc::new(Console::new(config.verbosity)));
@@ -89,7 +88,7 @@ pub fn run(config: &PlanConfig) -> Result<()> {
                 // the plan as written: its rows went to the file, which reads back exactly
                 let sub = folder(run.summary.planner);
                 let plan = csv_io::read_trajectory(&sub.join("trajectory.csv"))?;
-                if let Err(e) = super::simulate::verify(&scenario, &plan, &sub, config.verbosity) {
+                if let Err(e) = super::simulate::verify(&read, &plan, &sub, config.verbosity) {
                     if e.is_bad_input() {
                         return Err(e);
                     }

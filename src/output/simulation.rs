@@ -1,9 +1,13 @@
 //! Writing `rpl simulate`'s outputs: `simulation.csv` (the simulated motion at the plan's sample
 //! times) and `verification.csv` (one row of figures and `passed`), both atomically, together.
 //!
-//! simulation.csv columns (SI units): `t, q1..qn, dq1..dqn, base_x, base_y, base_angle, base_vx,
-//! base_vy, base_rate, ee1_x, ee1_y, ee1_angle, … (each arm), angular_momentum (N·m·s, about the
-//! system CoM), linear_momentum_x, linear_momentum_y (N·s), ke (J), work (J, ∫ Σ τ_i θ̇_i dt)`.
+//! simulation.csv columns (SI units, docs/outputs.md): `t, q1..qn, dq1..dqn`, then for a planar
+//! robot `base_x, base_y, base_angle, base_vx, base_vy, base_rate, ee1_x, ee1_y, ee1_angle, …
+//! (each arm), angular_momentum (N·m·s, about the system CoM), linear_momentum_x,
+//! linear_momentum_y (N·s)`, and for a spatial robot `base_x, base_y, base_z, base_qw, base_qx,
+//! base_qy, base_qz, base_vx, base_vy, base_vz, base_wx, base_wy, base_wz, ee1_x, ee1_y, ee1_z,
+//! ee1_qw, ee1_qx, ee1_qy, ee1_qz, … (each arm), angular_momentum_x, _y, _z,
+//! linear_momentum_x, _y, _z`; last `ke (J), work (J, ∫ Σ τ_i θ̇_i dt)`.
 //!
 //! verification.csv columns: `attitude_drift, max_base_rate, angular_momentum_drift,
 //! linear_momentum_drift, energy_balance_err, capture_pos_err, max_joint_deviation, passed`
@@ -14,25 +18,35 @@ use std::path::Path;
 use crate::error::Result;
 use crate::output::atomic::Batch;
 use crate::simulate::SimulationReport;
+use crate::trajectory::Space;
 
-/// The column names of simulation.csv for `n` joints and `a` arms.
-pub fn simulation_columns(n: usize, a: usize) -> Vec<String> {
+/// The column names of simulation.csv for `n` joints and `a` arms of a robot of kind `space`.
+pub fn simulation_columns(n: usize, a: usize, space: Space) -> Vec<String> {
     let mut c = vec!["t".to_string()];
     for p in ["q", "dq"] {
         c.extend((1..=n).map(|i| format!("{p}{i}")));
     }
-    for s in ["x", "y", "angle", "vx", "vy", "rate"] {
-        c.push(format!("base_{s}"));
-    }
+    c.extend(space.frame_columns().iter().map(|s| format!("base_{s}")));
+    let ee: &[&str] = match space {
+        Space::Planar => &["x", "y", "angle"],
+        Space::Spatial => &["x", "y", "z", "qw", "qx", "qy", "qz"],
+    };
     for k in 1..=a {
-        for s in ["x", "y", "angle"] {
-            c.push(format!("ee{k}_{s}"));
-        }
+        c.extend(ee.iter().map(|s| format!("ee{k}_{s}")));
     }
-    c.extend(
-        ["angular_momentum", "linear_momentum_x", "linear_momentum_y", "ke", "work"]
-            .map(String::from),
-    );
+    let momentum: &[&str] = match space {
+        Space::Planar => &["angular_momentum", "linear_momentum_x", "linear_momentum_y"],
+        Space::Spatial => &[
+            "angular_momentum_x",
+            "angular_momentum_y",
+            "angular_momentum_z",
+            "linear_momentum_x",
+            "linear_momentum_y",
+            "linear_momentum_z",
+        ],
+    };
+    c.extend(momentum.iter().map(|s| s.to_string()));
+    c.extend(["ke", "work"].map(String::from));
     c
 }
 
@@ -52,19 +66,21 @@ use super::csv_io::{format_f64 as format_number, table_bytes};
 
 /// The bytes of simulation.csv.
 pub fn simulation_csv(report: &SimulationReport) -> Result<Vec<u8>> {
-    let samples = &report.simulation.samples;
-    let (n, a) = samples.first().map_or((0, 0), |s| (s.q.len(), s.ee.len()));
-    let rows = samples.iter().map(|s| {
+    let sim = &report.simulation;
+    let (n, a) = sim.samples.first().map_or((0, 0), |s| (s.q.len(), s.ee.len()));
+    let rows = sim.samples.iter().map(|s| {
         let mut r = vec![format_number(s.t)];
         r.extend(s.q.iter().chain(&s.dq).chain(&s.base).map(|&x| format_number(x)));
         r.extend(s.ee.iter().flatten().map(|&x| format_number(x)));
-        r.extend(
-            [s.angular_momentum, s.linear_momentum[0], s.linear_momentum[1], s.ke, s.work]
-                .map(format_number),
-        );
+        let (l, p) = (s.angular_momentum, s.linear_momentum);
+        let momentum = match sim.space {
+            Space::Planar => vec![l[2], p[0], p[1]],
+            Space::Spatial => vec![l[0], l[1], l[2], p[0], p[1], p[2]],
+        };
+        r.extend(momentum.into_iter().chain([s.ke, s.work]).map(format_number));
         r
     });
-    table_bytes(&simulation_columns(n, a), &rows.collect::<Vec<_>>())
+    table_bytes(&simulation_columns(n, a, sim.space), &rows.collect::<Vec<_>>())
 }
 
 /// The bytes of verification.csv.
