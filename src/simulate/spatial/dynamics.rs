@@ -22,12 +22,16 @@ use super::kinematics::{BASE_DOF, Column, Config, Frames, SpatialRobot, point_ja
 use crate::error::Result;
 use crate::simulate::dynamics::{cholesky, cholesky_solve};
 
-/// Adds one body's `m·J_vᵀJ_v + J_ωᵀ I J_ω` to the row-major N × N matrix `out`.
+/// Adds one body's `m·J_vᵀJ_v + J_ωᵀ I J_ω` to the row-major N × N matrix `out` (each pair of
+/// columns once, written to both triangles).
 fn add_body(nc: usize, cols: &[Column], mass: f64, inertia: &Matrix3<f64>, out: &mut [f64]) {
-    for a in cols {
-        let ia = inertia * a.angular;
-        for b in cols {
-            out[a.coord * nc + b.coord] += mass * a.linear.dot(&b.linear) + ia.dot(&b.angular);
+    for (i, a) in cols.iter().enumerate() {
+        let (ma, ia) = (mass * a.linear, inertia * a.angular);
+        out[a.coord * nc + a.coord] += ma.dot(&a.linear) + ia.dot(&a.angular);
+        for b in &cols[i + 1..] {
+            let x = ma.dot(&b.linear) + ia.dot(&b.angular);
+            out[a.coord * nc + b.coord] += x;
+            out[b.coord * nc + a.coord] += x;
         }
     }
 }
