@@ -46,7 +46,10 @@ impl Rng {
 }
 
 /// A random configuration (position, a general attitude, θ) of `robot`.
-fn random_pose(robot: &SpatialRobot, rng: &mut Rng) -> (Vector3<f64>, UnitQuaternion<f64>, Vec<f64>) {
+fn random_pose(
+    robot: &SpatialRobot,
+    rng: &mut Rng,
+) -> (Vector3<f64>, UnitQuaternion<f64>, Vec<f64>) {
     let attitude = UnitQuaternion::from_scaled_axis(rng.v3(4.0));
     (rng.v3(2.0), attitude, rng.vec(robot.n_joints, 4.0))
 }
@@ -378,8 +381,8 @@ fn verify_of_the_dual_arm_plans_separates_interpolation_from_dynamics() {
     // the same nominal samples, a cubic between them: every figure inside the 100 Hz tolerances
     let sc = spatial("spatial_dual_arm.toml");
     let robot = robot_of(&sc);
-    let plan = rpl::output::csv_io::read_trajectory(&out.join("nominal/trajectory.csv"))
-        .expect("reads");
+    let plan =
+        rpl::output::csv_io::read_trajectory(&out.join("nominal/trajectory.csv")).expect("reads");
     let start = SpatialStart {
         position: sc.initial.base_position,
         orientation: sc.initial.base_orientation,

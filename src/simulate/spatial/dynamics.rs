@@ -95,7 +95,8 @@ impl Rnea {
         out: &mut [f64],
     ) {
         let nl = robot.links.len();
-        for v in [&mut self.omega, &mut self.alpha, &mut self.acc, &mut self.force, &mut self.moment]
+        for v in
+            [&mut self.omega, &mut self.alpha, &mut self.acc, &mut self.force, &mut self.moment]
         {
             v.resize(nl, Vector3::zeros());
         }

@@ -102,7 +102,10 @@ impl SpatialRobot {
             let parent = order[next];
             for joint in robot.joints.iter().filter(|j| j.parent == parent) {
                 if index_of[joint.child].is_some() {
-                    return Err(bad(format!("link {} has two parents", robot.links[joint.child].name)));
+                    return Err(bad(format!(
+                        "link {} has two parents",
+                        robot.links[joint.child].name
+                    )));
                 }
                 index_of[joint.child] = Some(order.len());
                 order.push(joint.child);

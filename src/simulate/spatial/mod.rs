@@ -26,9 +26,7 @@ use super::{Plant, SimSample};
 use crate::error::{Error, Result};
 use crate::trajectory::Space;
 use dynamics::{ForwardDynamics, momentum_with};
-use kinematics::{
-    BASE_DOF, Column, Config, Frames, SpatialRobot, retract, rotation_vector_rate,
-};
+use kinematics::{BASE_DOF, Column, Config, Frames, SpatialRobot, retract, rotation_vector_rate};
 
 /// The state a spatial simulation starts from.
 #[derive(Debug, Clone, PartialEq)]
