@@ -366,7 +366,7 @@ fn verify_of_the_dual_arm_plans_separates_interpolation_from_dynamics() {
         let (header, v) = verification(&out.join(planner));
         assert_eq!(header[0], "attitude_drift");
         assert_eq!(v[7], 1.0, "{planner} passed");
-        assert!(v[0] < 2e-8 && v[1] < 2e-9, "{planner}: attitude {:e} rate {:e}", v[0], v[1]);
+        assert!(v[0] < tol[0] && v[1] < tol[1], "{planner}: attitude {:e} rate {:e}", v[0], v[1]);
     }
     let (_, nominal) = verification(&out.join("nominal"));
     assert_eq!(nominal[7], 0.0);
