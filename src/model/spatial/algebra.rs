@@ -44,6 +44,12 @@ pub fn scale<D: Scalar>(a: [D; 3], s: D) -> [D; 3] {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
+/// a s for a constant s (the product with `D::c(s)` without its zero derivative terms).
+#[inline]
+pub fn scale_f<D: Scalar>(a: [D; 3], s: f64) -> [D; 3] {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
 #[inline]
 pub fn dot<D: Scalar>(a: [D; 3], b: [D; 3]) -> D {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
@@ -110,7 +116,7 @@ pub fn rotate_tensor<D: Scalar>(r: &[[D; 3]; 3], i: &Mat3) -> [[D; 3]; 3] {
 /// |s|² 𝟙 − s sᵀ = [s]×ᵀ[s]×, times m, added to `k`.
 #[inline]
 pub fn add_point_inertia<D: Scalar>(k: &mut [[D; 3]; 3], s: [D; 3], m: f64) {
-    let ms = scale(s, D::c(m));
+    let ms = scale_f(s, m);
     let d2 = dot(ms, s);
     for a in 0..3 {
         for b in 0..3 {

@@ -22,27 +22,48 @@ pub fn task_jacobians_into<D: Scalar>(
     jv: &mut Vec<D>,
     jw: &mut Vec<D>,
 ) {
+    linear_jacobian_into(model, kin, inertia, jv);
     let n = model.n_joints();
     let zero = D::c(0.0);
-    // every entry is written before it is read
-    jv.resize(3 * model.n_arms() * n, zero);
+    // every entry is written below
     jw.resize(3 * model.n_arms() * n, zero);
-    let arms = model.arms.iter().enumerate();
-    for (((k, arm), v_rows), w_rows) in
-        arms.zip(jv.chunks_exact_mut(3 * n)).zip(jw.chunks_exact_mut(3 * n))
-    {
+    for (arm, w_rows) in model.arms.iter().zip(jw.chunks_exact_mut(3 * n)) {
+        for j in 0..n {
+            let w = if (arm.offset..arm.offset + arm.len).contains(&j) {
+                kin.axis[j]
+            } else {
+                [zero; 3]
+            };
+            for r in 0..3 {
+                w_rows[r * n + j] = w[r];
+            }
+        }
+    }
+}
+
+/// J_v = J_e − J_c alone (the rows of C the reactionless law reads; J_ω is the angular rows
+/// of J_g with the base's counter-rotation added back, which the law reads from J_g), 3A × n
+/// row-major.
+pub fn linear_jacobian_into<D: Scalar>(
+    model: &SpatialModel,
+    kin: &SpatialKinematics<D>,
+    inertia: &SpatialInertia<D>,
+    jv: &mut Vec<D>,
+) {
+    let n = model.n_joints();
+    // every entry is written before it is read
+    jv.resize(3 * model.n_arms() * n, D::c(0.0));
+    for ((k, arm), v_rows) in model.arms.iter().enumerate().zip(jv.chunks_exact_mut(3 * n)) {
         let e = kin.ee[k];
         for j in 0..n {
             let jc = inertia.jc[j];
-            let (v, w) = if (arm.offset..arm.offset + arm.len).contains(&j) {
-                let z = kin.axis[j];
-                (sub(cross(z, sub(e, kin.joint[j])), jc), z)
+            let v = if (arm.offset..arm.offset + arm.len).contains(&j) {
+                sub(cross(kin.axis[j], sub(e, kin.joint[j])), jc)
             } else {
-                ([-jc[0], -jc[1], -jc[2]], [zero; 3])
+                [-jc[0], -jc[1], -jc[2]]
             };
             for r in 0..3 {
                 v_rows[r * n + j] = v[r];
-                w_rows[r * n + j] = w[r];
             }
         }
     }

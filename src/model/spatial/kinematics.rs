@@ -6,7 +6,7 @@
 //! Rodrigues' formula Rot(a, θ) = 𝟙 + sin θ [a]× + (1 − cos θ) [a]×².
 
 use super::SpatialModel;
-use super::algebra::{Mat3, add, lift33, mat_mul, mat_mul_f, mat_vec_f, scale, zero3, zero33};
+use super::algebra::{Mat3, add, lift33, mat_mul, mat_mul_f, mat_vec_f, scale_f, zero3, zero33};
 use crate::model::scalar::Scalar;
 
 /// The kinematics of one configuration. Bodies are numbered as in [`SpatialModel`].
@@ -70,7 +70,7 @@ impl<D: Scalar> SpatialKinematics<D> {
         origin[0] = zero3();
         let base = &model.bodies[0];
         com[0] = mat_vec_f(&rot[0], &base.com);
-        let mut mc = scale(com[0], D::c(base.mass));
+        let mut mc = scale_f(com[0], base.mass);
         for (j, (spec, &q)) in model.joints.iter().zip(theta).enumerate() {
             let parent = spec.parent;
             let rp = rot[parent];
@@ -88,7 +88,7 @@ impl<D: Scalar> SpatialKinematics<D> {
             let r = mat_mul(&rp, &local);
             let body = &model.bodies[j + 1];
             let ci = add(p, mat_vec_f(&r, &body.com));
-            mc = add(mc, scale(ci, D::c(body.mass)));
+            mc = add(mc, scale_f(ci, body.mass));
             joint[j] = p;
             axis[j] = mat_vec_f(&rp, &spec.axis_in_parent);
             origin[j + 1] = p;
@@ -100,6 +100,6 @@ impl<D: Scalar> SpatialKinematics<D> {
             ee[k] = add(origin[arm.tip_body], mat_vec_f(r, &arm.grasp));
             ee_rot[k] = mat_mul_f(r, &arm.tip_rotation);
         }
-        *rho_c = scale(mc, D::c(1.0 / model.total_mass()));
+        *rho_c = scale_f(mc, 1.0 / model.total_mass());
     }
 }

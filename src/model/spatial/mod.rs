@@ -27,7 +27,7 @@ pub use dynamics::{
     SpatialInverseDynamics, inverse_dynamics, inverse_dynamics_from, newton_euler,
     zero_momentum_twist,
 };
-pub use jacobian::{generalized_jacobian_into, task_jacobians_into};
+pub use jacobian::{generalized_jacobian_into, linear_jacobian_into, task_jacobians_into};
 pub use kinematics::SpatialKinematics;
 pub use momentum::SpatialInertia;
 pub use robot::SpatialData;

@@ -19,8 +19,8 @@
 
 use super::SpatialModel;
 use super::algebra::{
-    add, add_point_inertia, cross, dot, inverse_sym, mat_add, mat_vec, rotate_tensor, scale, sub,
-    zero3, zero33,
+    add, add_point_inertia, cross, dot, inverse_sym, mat_add, mat_vec, rotate_tensor, scale,
+    scale_f, sub, zero3, zero33,
 };
 use super::kinematics::SpatialKinematics;
 use crate::model::momentum::refill;
@@ -122,7 +122,7 @@ impl<D: Scalar> SpatialInertia<D> {
             add_point_inertia(&mut k, s, body.mass);
             iw[b] = i_w;
             comp_k[b] = k;
-            comp_first[b] = scale(s, D::c(body.mass));
+            comp_first[b] = scale_f(s, body.mass);
             comp_mass[b] = body.mass;
         }
         // tip to root: body j + 1's composite is complete once the joints after j are folded in
@@ -131,13 +131,13 @@ impl<D: Scalar> SpatialInertia<D> {
             let z = kin.axis[j];
             let q = sub(kin.joint[j], rho_c);
             let first = comp_first[b];
-            let p = cross(z, sub(first, scale(q, D::c(comp_mass[b]))));
+            let p = cross(z, sub(first, scale_f(q, comp_mass[b])));
             let l = sub(mat_vec(&comp_k[b], z), cross(first, cross(z, q)));
             for (r, &v) in l.iter().enumerate() {
                 ibm[r * n + j] = v;
             }
             lin[j] = p;
-            jc[j] = scale(p, D::c(1.0 / m_total));
+            jc[j] = scale_f(p, 1.0 / m_total);
             let parent = spec.parent;
             let kb = comp_k[b];
             mat_add(&mut comp_k[parent], &kb);
@@ -159,7 +159,7 @@ impl<D: Scalar> SpatialInertia<D> {
         if !with_h {
             return;
         }
-        let inv_m = D::c(1.0 / m_total);
+        let inv_m = 1.0 / m_total;
         for j in 0..n {
             let pj = lin[j];
             let zj = kin.axis[j];
@@ -206,7 +206,7 @@ impl<D: Scalar> SpatialInertia<D> {
     pub fn kinetic_energy(&self, omega0: [D; 3], theta_dot: &[D]) -> D {
         let coupling = rows_times(&self.ibm, self.n, theta_dot);
         let ib_w = mat_vec(&self.ib, omega0);
-        self.joint_ke(theta_dot) + dot(omega0, add(scale(ib_w, D::c(0.5)), coupling))
+        self.joint_ke(theta_dot) + dot(omega0, add(scale_f(ib_w, 0.5), coupling))
     }
 
     /// ½ θ̇ᵀHθ̇ (ω0 = 0) from the bodies' velocities, without H:
@@ -235,7 +235,7 @@ impl<D: Scalar> SpatialInertia<D> {
                 let v = add(v_origin, cross(omega, sub(kin.com[b], o)));
                 let m = model.bodies[b].mass;
                 e += dot(v, v) * m + dot(omega, mat_vec(&self.iw[b], omega));
-                momentum = add(momentum, scale(v, D::c(m)));
+                momentum = add(momentum, scale_f(v, m));
                 prev_origin = o;
             }
         }

@@ -7,22 +7,21 @@ use num_dual::Dual64;
 use super::SpatialModel;
 use super::algebra::{norm, quaternion_of};
 use super::dynamics::{inverse_dynamics_from, zero_momentum_twist};
-use super::jacobian::{generalized_jacobian_into, task_jacobians_into};
+use super::jacobian::{generalized_jacobian_into, linear_jacobian_into};
 use super::kinematics::SpatialKinematics;
 use super::momentum::SpatialInertia;
 use crate::model::robot::{Attitude, Dims, Observation, Rates, RobotModel};
 use crate::model::scalar::Scalar;
 
-/// The spatial model's data: kinematics, inertia, J_g and the attitude-fixed task rows.
+/// The spatial model's data: kinematics, inertia, J_g and the attitude-fixed linear task rows.
 #[derive(Debug, Clone)]
 pub struct SpatialData<D> {
     pub kin: SpatialKinematics<D>,
     pub inertia: SpatialInertia<D>,
     /// J_g, 6A × n row-major (rows per arm: v_x, v_y, v_z, ω_x, ω_y, ω_z)
     pub jg: Vec<D>,
-    /// J_v and J_ω (attitude fixed), each 3A × n row-major
+    /// J_v (attitude fixed), 3A × n row-major: C's linear rows
     pub jv: Vec<D>,
-    pub jw: Vec<D>,
 }
 
 impl<D: Scalar> SpatialData<D> {
@@ -33,7 +32,6 @@ impl<D: Scalar> SpatialData<D> {
             inertia: SpatialInertia::empty(),
             jg: Vec::new(),
             jv: Vec::new(),
-            jw: Vec::new(),
         }
     }
 }
@@ -64,7 +62,7 @@ impl RobotModel for SpatialModel {
         theta: &[D],
         with_h: bool,
     ) {
-        let SpatialData { kin, inertia, jg, jv, jw } = data;
+        let SpatialData { kin, inertia, jg, jv } = data;
         kin.update(self, &attitude.rotation(), theta);
         if with_h {
             inertia.update(self, kin);
@@ -72,7 +70,7 @@ impl RobotModel for SpatialModel {
             inertia.update_coupling(self, kin);
         }
         generalized_jacobian_into(self, kin, inertia, jg);
-        task_jacobians_into(self, kin, inertia, jv, jw);
+        linear_jacobian_into(self, kin, inertia, jv);
     }
 
     fn grasp_point<D: Scalar>(&self, data: &SpatialData<D>, k: usize) -> [D; 3] {

@@ -23,6 +23,7 @@ use crate::reactionless::{Extent, Partition, Problem};
 pub(super) struct HessianScratch {
     six: Partition<Dual2Sym<6, 21>>,
     nine: Partition<Dual2Sym<9, 45>>,
+    fourteen: Partition<Dual2Sym<14, 105>>,
     hyper: Partition<HyperDual64>,
 }
 
@@ -52,12 +53,13 @@ impl PointLagrangian<'_> {
         Some(v)
     }
 
-    /// ℓ's exact θθ Hessian (n×n row-major): one second-order pass over 6 or 9 lanes for n ≤ 9,
-    /// n(n+1)/2 hyper-dual passes beyond.
+    /// ℓ's exact θθ Hessian (n×n row-major): one second-order pass over 6, 9 or 14 lanes for
+    /// n ≤ 14 (the spatial dual arm's 14 joints), n(n+1)/2 hyper-dual passes beyond.
     fn hessian(&self, th: &[f64], scratch: &mut HessianScratch) -> Option<Vec<f64>> {
         match th.len() {
             0..=6 => self.hessian_lanes(th, &mut scratch.six),
             7..=9 => self.hessian_lanes(th, &mut scratch.nine),
+            10..=14 => self.hessian_lanes(th, &mut scratch.fourteen),
             _ => self.hessian_hyper(th, &mut scratch.hyper),
         }
     }
@@ -292,13 +294,18 @@ mod tests {
     use super::*;
 
     /// ℓ's θθ Hessian from the planner's one second-order pass (6 lanes for the paper robot and
-    /// one_arm's 3 joints, 9 for four_links' 7 and three_arms' 9) against n(n+1)/2 hyper-dual
-    /// passes: entrywise to 1e-12 relative, away from a common configuration.
+    /// one_arm's 3 joints, 9 for four_links' 7 and three_arms' 9, 14 for the spatial dual arm's
+    /// 14) against n(n+1)/2 hyper-dual passes: entrywise to 1e-12 relative, away from a common
+    /// configuration.
     #[test]
     fn theta_hessian_matches_hyper_dual_passes() {
-        for (file, n) in
-            [("paper.toml", 6), ("one_arm.toml", 3), ("four_links.toml", 7), ("three_arms.toml", 9)]
-        {
+        for (file, n) in [
+            ("paper.toml", 6),
+            ("one_arm.toml", 3),
+            ("four_links.toml", 7),
+            ("three_arms.toml", 9),
+            ("spatial_dual_arm.toml", 14),
+        ] {
             let path =
                 std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file);
             let sc = crate::scenario::load(&path, &[]).expect("scenario");
@@ -311,7 +318,8 @@ mod tests {
                 .enumerate()
                 .map(|(i, a)| a + 0.05 * (i as f64 - 2.5))
                 .collect();
-            let zeta: Vec<f64> = (0..sc.robot.n_arms()).map(|c| 0.004 - 0.011 * c as f64).collect();
+            let zeta: Vec<f64> =
+                (0..problem.zeta_len()).map(|c| 0.004 - 0.011 * c as f64).collect();
             let mu: Vec<f64> = (0..n).map(|i| (1.7 * i as f64 + 0.3).sin()).collect();
             let (t, c) = (11.3, 0.37);
             let ell = PointLagrangian { problem: &problem, t, zeta: &zeta, c, mu: &mu };

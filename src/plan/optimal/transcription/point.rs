@@ -40,12 +40,14 @@ fn point_parts<D: Scalar>(
     Some((f, r, g, ltg))
 }
 
-/// The partitions one thread reuses from point to point (f64 values, 6- and 8-lane derivatives).
+/// The partitions one thread reuses from point to point (f64 values, 6-, 8- and 14-lane
+/// derivatives).
 #[derive(Default)]
 pub(super) struct PointScratch {
     values: Partition<f64>,
     six: Partition<DualSVec64<6>>,
     lanes: Partition<Lanes>,
+    fourteen: Partition<DualSVec64<14>>,
 }
 
 /// Directions carried by one forward-mode pass of the vector dual numbers: a point's θ-Jacobian
@@ -129,7 +131,10 @@ impl PointEval {
     }
 
     /// Values and exact θ-Jacobians: forward-mode passes of vector duals seeded with the unit
-    /// directions of θ, 6 lanes in one pass for n ≤ 6, else [`LANES`] at a time.
+    /// directions of θ, 6 lanes in one pass for n ≤ 6, 14 in one pass for 10 ≤ n ≤ 14 (the
+    /// spatial dual arm: one pass through the model instead of two), else [`LANES`] at a time.
+    /// Each lane's derivatives are computed apart from the other lanes', so the figures do not
+    /// depend on the pass width.
     pub(super) fn with_jacobians(
         problem: &Problem,
         th: &[f64],
@@ -139,6 +144,8 @@ impl PointEval {
     ) -> Option<PointEval> {
         if th.len() <= 6 {
             Self::with_lanes::<6>(problem, th, t, zeta, &mut scratch.six)
+        } else if (10..=14).contains(&th.len()) {
+            Self::with_lanes::<14>(problem, th, t, zeta, &mut scratch.fourteen)
         } else {
             Self::with_lanes::<LANES>(problem, th, t, zeta, &mut scratch.lanes)
         }
