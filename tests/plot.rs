@@ -1,6 +1,7 @@
 //! `rpl plot`: every expected figure is written, is SVG with one polyline per drawn curve (plus
 //! its legend sample), carries its axis labels and legend names; PNG output is a PNG; the robot
-//! figure's joint chain follows docs/model.md §1.
+//! figure's joint chain follows docs/model.md §1; a spatial plan's robot figure draws three
+//! projections of the model's kinematics at the trajectory's base pose and joint angles.
 
 mod common;
 
@@ -8,8 +9,13 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use rpl::config::{PlotConfig, PlotFormat, Verbosity};
+use rpl::model::Robot;
+use rpl::model::spatial::algebra::rotation_of;
+use rpl::model::spatial::{SpatialKinematics, SpatialModel};
 use rpl::output::csv_io::trajectory_bytes;
-use rpl::output::plot::{joint_positions, plot_dir, robot_figure, trajectory_panels};
+use rpl::output::plot::{
+    inertia_box, joint_positions, plot_dir, robot_figure, spatial_pose, trajectory_panels,
+};
 use rpl::scenario::Scenario;
 use rpl::trajectory::{Sample, Trajectory};
 
@@ -371,4 +377,191 @@ fn plots_the_paper_scenario_planned_by_rpl() {
         3,
         &["actuator energy (J)", "nominal", "local", "optimal"],
     );
+}
+
+fn spatial_dual_arm() -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spatial_dual_arm.toml");
+    let mut sc = rpl::scenario::load(&path, &[]).unwrap();
+    sc.plan.samples = 301;
+    sc
+}
+
+fn spatial_model(sc: &Scenario) -> &SpatialModel {
+    match &sc.robot {
+        Robot::Spatial(model) => model,
+        Robot::Planar(_) => panic!("spatial_dual_arm.toml is spatial"),
+    }
+}
+
+/// The local plan of the shipped 14-DOF capture, 301 samples, through the library.
+fn spatial_plan(sc: &Scenario) -> Trajectory {
+    let problem = rpl::reactionless::Problem::new(sc);
+    let planner = rpl::plan::by_name("local").unwrap();
+    planner.plan(&problem, &rpl::plan::PlanOptions::default()).unwrap().trajectory
+}
+
+/// The spatial pose is the model's forward kinematics at the sample's base attitude and joint
+/// angles, placed at the sample's root frame origin: its last point per arm is the plan's own
+/// grasp point column, and at t = 0 joint 1 of each arm sits where the URDF mounts it.
+#[test]
+fn spatial_pose_is_the_models_kinematics_at_the_samples_base_pose() {
+    let sc = spatial_dual_arm();
+    let model = spatial_model(&sc);
+    let t = spatial_plan(&sc);
+    assert_eq!(t.samples.len(), 301);
+    for s in [&t.samples[0], &t.samples[150], &t.samples[300]] {
+        let pose = spatial_pose(model, s);
+        assert_eq!(pose.origin, [s.base[0], s.base[1], s.base[2]]);
+        let q = [s.base[3], s.base[4], s.base[5], s.base[6]];
+        let rotation = rotation_of(q);
+        for (r, row) in pose.rotation.iter().enumerate() {
+            for (c, x) in row.iter().enumerate() {
+                assert!((x - rotation[r][c]).abs() < 1e-15, "t = {}: R[{r}][{c}]", s.t);
+            }
+        }
+        let kin = SpatialKinematics::<f64>::new(model, &rotation, &s.q);
+        assert_eq!(pose.arms.len(), 2);
+        for (k, arm) in pose.arms.iter().enumerate() {
+            assert_eq!(arm.len(), 7 + 1, "7 joints and the grasp point");
+            for (i, p) in arm[..7].iter().enumerate() {
+                let want = kin.joint[model.arms[k].offset + i];
+                for a in 0..3 {
+                    assert!((p[a] - (pose.origin[a] + want[a])).abs() < 1e-15, "joint {i}");
+                }
+            }
+            // the grasp point is the trajectory's ee{k}_x, _y, _z
+            for a in 0..3 {
+                let (got, want) = (arm[7][a], s.ee[k][a]);
+                assert!(
+                    (got - want).abs() < 1e-12,
+                    "t = {}: ee{} {a}: {got} vs {want}",
+                    s.t,
+                    k + 1
+                );
+            }
+        }
+    }
+    // t = 0: the base at base.position (the origin) unrotated, each joint 1 at the plate's
+    // origin (0.6, 0, 0.1) plus the joint's <origin> (0.02, ±0.35, 0.1)
+    let start = spatial_pose(model, &t.samples[0]);
+    for (k, y) in [(0, 0.35), (1, -0.35)] {
+        let p = start.arms[k][0];
+        let want = [0.62, y, 0.2];
+        assert!((0..3).all(|a| (p[a] - want[a]).abs() < 1e-12), "arm {}: {p:?}", k + 1);
+    }
+    assert!(start.origin.iter().all(|x| x.abs() < 1e-12), "{:?}", start.origin);
+    // the base is reactionless: at capture its attitude is still the identity
+    let end = spatial_pose(model, &t.samples[300]);
+    for (r, row) in end.rotation.iter().enumerate() {
+        for (c, x) in row.iter().enumerate() {
+            let want = if r == c { 1.0 } else { 0.0 };
+            assert!((x - want).abs() < 1e-12, "R[{r}][{c}] = {x}");
+        }
+    }
+}
+
+/// The base's box has the base body's mass and the diagonal of its inertia tensor: the bus of
+/// spatial_dual_arm.urdf ("about 1.2 m × 1.0 m × 1.2 m") with its interface plate.
+#[test]
+fn the_base_box_has_the_base_bodys_inertia() {
+    let sc = spatial_dual_arm();
+    let base = &spatial_model(&sc).bodies[0];
+    let b = inertia_box(base);
+    assert_eq!(b.center, base.com);
+    let m = base.mass;
+    assert_eq!(m, 500.0);
+    for i in 0..3 {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let moment = m * (b.sides[j].powi(2) + b.sides[k].powi(2)) / 12.0;
+        assert!((moment - base.inertia[i][i]).abs() < 1e-9 * moment, "I_{i}{i}");
+    }
+    let want = [1.2, 1.0, 1.2];
+    assert!((0..3).all(|i| (b.sides[i] - want[i]).abs() < 0.1), "{:?}", b.sides);
+}
+
+/// Coloured polylines of one stroke colour (`#RRGGBB`) in an SVG.
+fn polylines_of(s: &str, colour: &str) -> usize {
+    let stroke = format!("stroke=\"{colour}\"");
+    s.split("<polyline")
+        .skip(1)
+        .filter(|p| p[..p.find('>').unwrap_or(p.len())].contains(&stroke))
+        .count()
+}
+
+/// `rpl plot` of a spatial plan folder draws the robot figure next to the time-series ones: the
+/// three projections with their axes, every legend entry, the base box's visible edges, each
+/// arm in every panel and every joint marker.
+#[test]
+fn plots_a_spatial_plan_in_three_projections() {
+    let d = fresh("spatial");
+    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spatial_dual_arm.toml");
+    let st = Command::new(env!("CARGO_BIN_EXE_rpl"))
+        .arg("plan")
+        .arg(&file)
+        .args(["--quiet", "--planner", "local", "--set", "plan.samples=301", "--out"])
+        .arg(&d)
+        .status()
+        .unwrap();
+    assert_eq!(st.code(), Some(0));
+    let report = plot_dir(&d, PlotFormat::Svg).unwrap();
+    assert!(report.notes.is_empty(), "{:?}", report.notes);
+    assert_eq!(report.written.len(), 7, "{:?}", report.written);
+    let path = d.join("robot.svg");
+    assert!(report.written.contains(&path));
+    let s = read(&path);
+    assert!(s.starts_with("<svg") && s.trim_end().ends_with("</svg>"));
+    assert!(s.len() > 40_000, "{} bytes", s.len());
+    let texts = svg_texts(&s);
+    for t in [
+        "Robot and target: spatial_dual_arm",
+        "x–y (along −z)",
+        "x–z (along +y)",
+        "y–z (along −x)",
+        "x (m)",
+        "y (m)",
+        "z (m)",
+        "base t=0",
+        "base t=30",
+        "base x axis",
+        "base y axis",
+        "base z axis",
+        "base origin",
+        "arm1 t=0",
+        "arm1 t=30",
+        "arm2 t=0",
+        "arm2 t=30",
+        "arm1 joints",
+        "arm2 joints",
+        "ee1 path",
+        "ee2 path",
+        "target centre",
+        "grapple points",
+    ] {
+        assert!(texts.iter().any(|f| f == t), "no text {t:?} in {texts:?}");
+    }
+    // the base box at capture (#3C3C3C): the base stays unrotated, so in each panel the 4 edges
+    // along the viewing direction project to points and 8 are drawn; plus the legend sample
+    assert_eq!(polylines_of(&s, "#3C3C3C"), 3 * 8 + 1);
+    // each arm at capture in all three panels (a fold seen edge-on splits it) and the legend
+    assert!(polylines_of(&s, "#1F77B4") >= 4 && polylines_of(&s, "#FF7F0E") >= 4);
+    // joint markers: 2 arms × (7 joints + grasp point) × 2 poses, and the base origin at both
+    // times, in 3 panels, and 3 legend dots
+    assert_eq!(s.matches("<circle").count(), 3 * (2 * 8 * 2 + 2) + 3);
+    // a PNG of the same
+    let sc = rpl::scenario::from_str(&read(&d.join("scenario.toml")), "x", &path, &[]).unwrap();
+    let t = rpl::output::csv_io::read_trajectory(&d.join("trajectory.csv")).unwrap();
+    robot_figure(&sc, &t, &d.join("robot.png"), PlotFormat::Png).unwrap();
+    let png = std::fs::read(d.join("robot.png")).unwrap();
+    assert!(&png[..4] == b"\x89PNG" && png.len() > 40_000, "{} bytes", png.len());
+    // a scenario that does not fit the trajectory is bad input, and nothing is written
+    let e = robot_figure(&sc, &synthetic(0.0), &d.join("bad.svg"), PlotFormat::Svg).unwrap_err();
+    let want = "describes a spatial robot, but the trajectory has the columns of a planar one";
+    assert!(e.is_bad_input() && e.to_string().contains(want), "{e}");
+    let mut t7 = t.clone();
+    t7.n_joints = 7;
+    let e = robot_figure(&sc, &t7, &d.join("bad.svg"), PlotFormat::Svg).unwrap_err();
+    assert!(e.is_bad_input() && e.to_string().contains("describes 14 joints on 2 arms"), "{e}");
+    let e = robot_figure(&scenario(), &t, &d.join("bad.svg"), PlotFormat::Svg).unwrap_err();
+    assert!(e.to_string().contains("describes a planar robot"), "{e}");
+    assert!(!d.join("bad.svg").exists());
 }

@@ -116,8 +116,8 @@ fn rpl(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_rpl")).args(args).output().unwrap()
 }
 
-/// A spatial plan's folder plots its time-series figures (the robot figure is skipped with a
-/// note), and `--verify`, which the planar simulator does, is refused before anything is planned.
+/// A spatial plan's folder plots its time-series figures and its robot figure, and `--verify`,
+/// which the planar simulator does, is refused before anything is planned.
 #[test]
 fn spatial_plans_plot_and_refuse_verification_up_front() {
     let dir = tempfile::tempdir().unwrap();
@@ -139,8 +139,8 @@ fn spatial_plans_plot_and_refuse_verification_up_front() {
     let text =
         String::from_utf8_lossy(&plot.stdout).to_string() + &String::from_utf8_lossy(&plot.stderr);
     assert!(plot.status.success(), "{text}");
-    assert!(text.contains("robot.svg skipped"), "{text}");
-    for stem in ["velocities", "zeta", "base_rate", "energy", "power", "joints"] {
+    assert!(!text.contains("skipped"), "{text}");
+    for stem in ["velocities", "zeta", "base_rate", "energy", "power", "joints", "robot"] {
         assert!(out.join(format!("{stem}.svg")).exists(), "{stem}");
     }
     let velocities = std::fs::read_to_string(out.join("velocities.svg")).unwrap();

@@ -9,7 +9,10 @@
 //! * `joints` — two panels, q and dq;
 //! * `robot` (Fig. 1) — when a `scenario.toml` is found in the CSV's folder or a folder above it up
 //!   to DIR: the base square, each arm at t = 0 and t = T, the end-effector paths, the target
-//!   centre and the grapple points. Without one it is skipped with a note.
+//!   centre and the grapple points. For a spatial plan the same in three orthogonal projections
+//!   side by side (x–y, x–z, y–z, one scale for all axes), the base as its equivalent-inertia box
+//!   with its frame's axes ([`spatial_pose`], [`inertia_box`]). Without a `scenario.toml` it is
+//!   skipped with a note.
 //!
 //! In every folder with two or more subfolders holding a `trajectory.csv` (the planners of a
 //! `plan --planner all` run): `compare_ke`, `compare_power`, `compare_energy`, one curve per planner.
@@ -27,7 +30,9 @@ use plotters::prelude::*;
 
 use crate::config::PlotFormat;
 use crate::error::{Error, Result};
-use crate::model::{Kinematics, Model};
+use crate::model::spatial::algebra::{IDENTITY, Mat3, add, mat_vec};
+use crate::model::spatial::{SpatialBody, SpatialKinematics, SpatialModel};
+use crate::model::{Kinematics, Model, Robot as RobotKind};
 use crate::output::atomic::{Batch, write};
 use crate::output::csv_io::read_trajectory;
 use crate::plan::PlannerKind;
@@ -476,25 +481,27 @@ struct RobotDrawing {
     markers: Vec<Markers>,
 }
 
-fn robot_drawing(scenario: &Scenario, traj: &Trajectory) -> Result<RobotDrawing> {
-    let model = scenario.robot.planar_for("the robot figure of rpl plot")?;
-    if traj.n_joints != model.n_joints() || traj.n_arms != model.n_arms() {
+/// A scenario's robot of `n_joints` joints on `n_arms` arms must be the trajectory's.
+fn check_dims(n_joints: usize, n_arms: usize, traj: &Trajectory) -> Result<()> {
+    if traj.n_joints != n_joints || traj.n_arms != n_arms {
         return Err(Error::invalid(
             "scenario.toml",
             format!(
-                "describes {} joints on {} arms, but the trajectory has {} joints and {} arms",
-                model.n_joints(),
-                model.n_arms(),
-                traj.n_joints,
-                traj.n_arms
+                "describes {n_joints} joints on {n_arms} arms, but the trajectory has {} joints \
+                 and {} arms",
+                traj.n_joints, traj.n_arms
             ),
         ));
     }
+    Ok(())
+}
+
+fn robot_drawing(model: &Model, scenario: &Scenario, traj: &Trajectory) -> Result<RobotDrawing> {
+    check_dims(model.n_joints(), model.n_arms(), traj)?;
     let (Some(first), Some(last)) = (traj.samples.first(), traj.samples.last()) else {
         return Err(Error::invalid("trajectory", "has no samples"));
     };
     let tuples = |v: Vec<[f64; 2]>| v.into_iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
-    let light = |c: RGBColor| RGBColor(c.0 / 2 + 128, c.1 / 2 + 128, c.2 / 2 + 128);
     let mut lines = vec![
         ("base t=0".to_string(), base_square(first), RGBColor(160, 160, 160), 2),
         (format!("base t={}", last.t), base_square(last), RGBColor(60, 60, 60), 2),
@@ -604,14 +611,34 @@ where
     Ok(())
 }
 
-/// The robot figure (the paper's Fig. 1) as a [`Figure`] to be written at `path`.
+/// The robot figure (the paper's Fig. 1) as a [`Figure`] to be written at `path`: the planar
+/// picture for a planar robot and trajectory, the three projections of the spatial one for a
+/// spatial robot and trajectory. A scenario whose robot is not the trajectory's kind, or has
+/// other joint or arm counts, is bad input.
 pub fn robot_figure_bytes(
     scenario: &Scenario,
     traj: &Trajectory,
     path: PathBuf,
     fmt: PlotFormat,
 ) -> Result<Figure> {
-    let d = robot_drawing(scenario, traj)?;
+    let model = match (&scenario.robot, traj.space) {
+        (RobotKind::Planar(model), Space::Planar) => model,
+        (RobotKind::Spatial(model), Space::Spatial) => {
+            return spatial_robot_figure(scenario, model, traj, path, fmt);
+        }
+        (robot, space) => {
+            let kind = |planar: bool| if planar { "planar" } else { "spatial" };
+            return Err(Error::invalid(
+                "scenario.toml",
+                format!(
+                    "describes a {} robot, but the trajectory has the columns of a {} one",
+                    kind(robot.planar().is_some()),
+                    kind(space == Space::Planar)
+                ),
+            ));
+        }
+    };
+    let d = robot_drawing(model, scenario, traj)?;
     let title = format!("Robot and target: {}", scenario.name);
     let bytes = render(fmt, (900, 900), &Robot(&title, &d))?;
     let series =
@@ -619,11 +646,13 @@ pub fn robot_figure_bytes(
     Ok(Figure { path, series, bytes })
 }
 
-/// Draws the robot figure (Fig. 1) at `path`: the base square (1 m side, centred on base_x/base_y,
-/// rotated by base_angle) and each arm's links at t = 0 and t = T ([`joint_positions`] of
-/// `scenario.model` at the trajectory's base pose and q), the end-effector paths, the target
-/// centre and the grapple points. A scenario whose joints or arms do not match the trajectory is
-/// bad input.
+/// Draws the robot figure (Fig. 1) at `path`. Planar: the base square (1 m side, centred on
+/// base_x/base_y, rotated by base_angle) and each arm's links at t = 0 and t = T
+/// ([`joint_positions`] of the scenario's model at the trajectory's base pose and q), the
+/// end-effector paths, the target centre and the grapple points. Spatial: the same in the x–y,
+/// x–z and y–z projections side by side at one scale, the base as its [`inertia_box`] with its
+/// frame's axes at t = T, each arm the polyline of its joint origins to its grasp point
+/// ([`spatial_pose`]). A scenario that does not match the trajectory is bad input.
 pub fn robot_figure(
     scenario: &Scenario,
     traj: &Trajectory,
@@ -632,6 +661,400 @@ pub fn robot_figure(
 ) -> Result<()> {
     let fig = robot_figure_bytes(scenario, traj, path.to_path_buf(), fmt)?;
     write(&fig.path, fig.bytes)
+}
+
+/// The robot of a spatial plan at one sample, in inertial coordinates (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpatialPose {
+    /// the root link frame's origin: the sample's base `x, y, z`
+    pub origin: [f64; 3],
+    /// the base attitude (base frame → inertial): the sample's base quaternion `qw, qx, qy, qz`
+    pub rotation: Mat3,
+    /// per arm: the origin p_j of each of its joints, root to tip, then its grasp point
+    /// (`len + 1` points)
+    pub arms: Vec<Vec<[f64; 3]>>,
+}
+
+/// The rotation of the quaternion [w, x, y, z] after normalizing it; the identity when it has no
+/// finite, non-zero norm.
+fn rotation_of_quaternion(q: [f64; 4]) -> Mat3 {
+    let norm = q.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if !(norm.is_finite() && norm > 0.0) {
+        return IDENTITY;
+    }
+    crate::model::spatial::algebra::rotation_of(q.map(|x| x / norm))
+}
+
+/// The spatial robot at one sample, from the model's forward kinematics
+/// ([`SpatialKinematics`], positions relative to the root link frame's origin) at the sample's
+/// base attitude and joint angles, placed at the sample's root frame origin. The grasp point is
+/// then the sample's end-effector `x, y, z` (both are r_c − ρ_c plus the kinematic position,
+/// docs/outputs.md). Base values or joints missing from the sample are taken at 0 (the identity
+/// attitude).
+pub fn spatial_pose(model: &SpatialModel, sample: &Sample) -> SpatialPose {
+    let base = |i: usize| sample.base.get(i).copied().unwrap_or(0.0);
+    let origin = [base(0), base(1), base(2)];
+    let quaternion = if sample.base.len() >= 7 {
+        [base(3), base(4), base(5), base(6)]
+    } else {
+        [1.0, 0.0, 0.0, 0.0]
+    };
+    let rotation = rotation_of_quaternion(quaternion);
+    let theta: Vec<f64> =
+        (0..model.n_joints()).map(|j| sample.q.get(j).copied().unwrap_or(0.0)).collect();
+    let kin = SpatialKinematics::<f64>::new(model, &rotation, &theta);
+    let arms = model
+        .arms
+        .iter()
+        .enumerate()
+        .map(|(k, arm)| {
+            let joints = kin.joint[arm.offset..arm.offset + arm.len].iter().copied();
+            joints.chain([kin.ee[k]]).map(|p| add(origin, p)).collect()
+        })
+        .collect();
+    SpatialPose { origin, rotation, arms }
+}
+
+/// The base's box: the uniform box centred on the base body's CoM, with its sides along the base
+/// frame's axes, that has the base body's mass and the diagonal of its inertia tensor about the
+/// CoM. Its side along axis i is a_i = √(6 (I_jj + I_kk − I_ii) / m): a uniform box has
+/// I_ii = m (a_j² + a_k²) / 12, and for any body I_jj + I_kk − I_ii = 2 ∫ x_i² dm ≥ 0, so the box
+/// has the body's second moments ∫ x_i² dm along the frame's axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct InertiaBox {
+    /// m, the box centre (the base body's CoM) in the base frame
+    pub center: [f64; 3],
+    /// m, the side lengths along the base frame's x, y and z axes
+    pub sides: [f64; 3],
+}
+
+/// The equivalent-inertia box of `body` ([`InertiaBox`]).
+pub fn inertia_box(body: &SpatialBody) -> InertiaBox {
+    let diagonal = [0, 1, 2].map(|i| body.inertia[i][i]);
+    let sides = [0, 1, 2].map(|i| {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let square = 6.0 * (diagonal[j] + diagonal[k] - diagonal[i]) / body.mass;
+        if square.is_finite() { square.max(0.0).sqrt() } else { 0.0 }
+    });
+    InertiaBox { center: body.com, sides }
+}
+
+/// The base's box at `pose`: its 12 edges, each a segment between two of its corners in
+/// inertial coordinates.
+fn box_edges(b: &InertiaBox, pose: &SpatialPose) -> Vec<Vec<[f64; 3]>> {
+    // corner i has the sign of bit a of i along axis a
+    let corner = |i: usize| {
+        let local = [0, 1, 2].map(|a| if i >> a & 1 == 1 { 0.5 } else { -0.5 } * b.sides[a]);
+        add(pose.origin, mat_vec(&pose.rotation, add(b.center, local)))
+    };
+    // the edges join corners that differ in one bit
+    (0..8usize)
+        .flat_map(|i| (0..3).map(move |a| (i, i | 1 << a)))
+        .filter(|(i, j)| i != j)
+        .map(|(i, j)| vec![corner(i), corner(j)])
+        .collect()
+}
+
+/// A line of the spatial robot figure: legend name, its polylines of 3-D points (each stroked
+/// separately), colour, stroke width.
+type Line3 = (String, Vec<Vec<[f64; 3]>>, RGBColor, u32);
+/// A marker set of the spatial robot figure: legend name, 3-D points, colour, cross (else dot).
+type Markers3 = (String, Vec<[f64; 3]>, RGBColor, bool);
+
+/// What the spatial robot figure draws in each of its projections.
+struct SpatialDrawing {
+    lines: Vec<Line3>,
+    markers: Vec<Markers3>,
+}
+
+/// The three projections: caption, the two coordinates drawn (horizontal, vertical), their labels.
+const PROJECTIONS: [(&str, [usize; 2], [&str; 2]); 3] = [
+    ("x–y (along −z)", [0, 1], ["x (m)", "y (m)"]),
+    ("x–z (along +y)", [0, 2], ["x (m)", "z (m)"]),
+    ("y–z (along −x)", [1, 2], ["y (m)", "z (m)"]),
+];
+
+fn light(c: RGBColor) -> RGBColor {
+    RGBColor(c.0 / 2 + 128, c.1 / 2 + 128, c.2 / 2 + 128)
+}
+
+fn spatial_drawing(
+    scenario: &Scenario,
+    model: &SpatialModel,
+    traj: &Trajectory,
+) -> Result<SpatialDrawing> {
+    check_dims(model.n_joints(), model.n_arms(), traj)?;
+    let (Some(first), Some(last)) = (traj.samples.first(), traj.samples.last()) else {
+        return Err(Error::invalid("trajectory", "has no samples"));
+    };
+    let (start, end) = (spatial_pose(model, first), spatial_pose(model, last));
+    let base_box = inertia_box(&model.bodies[0]);
+    let mut lines = vec![
+        ("base t=0".to_string(), box_edges(&base_box, &start), RGBColor(170, 170, 170), 2),
+        (format!("base t={}", last.t), box_edges(&base_box, &end), RGBColor(60, 60, 60), 2),
+    ];
+    // the base frame's axes at capture, as long as 3/4 of the box's longest side
+    let length = 0.75 * base_box.sides.iter().copied().fold(0.0, f64::max);
+    let length = if length > 0.0 { length } else { 0.5 };
+    let axis_colors = [RGBColor(200, 0, 0), RGBColor(0, 150, 0), RGBColor(0, 0, 200)];
+    for (a, (name, c)) in ["x", "y", "z"].iter().zip(axis_colors).enumerate() {
+        let mut unit = [0.0; 3];
+        unit[a] = length;
+        let tip = add(end.origin, mat_vec(&end.rotation, unit));
+        lines.push((format!("base {name} axis"), vec![vec![end.origin, tip]], c, 2));
+    }
+    let mut markers = vec![(
+        "base origin".to_string(),
+        vec![start.origin, end.origin],
+        RGBColor(60, 60, 60),
+        false,
+    )];
+    for (k, (a, b)) in start.arms.into_iter().zip(end.arms).enumerate() {
+        let name = format!("arm{}", k + 1);
+        let c = color(k);
+        markers.push((format!("{name} joints"), a.iter().chain(&b).copied().collect(), c, false));
+        lines.push((format!("{name} t=0"), vec![a], light(c), 3));
+        lines.push((format!("{name} t={}", last.t), vec![b], c, 3));
+    }
+    for k in 0..traj.n_arms {
+        let path = traj
+            .samples
+            .iter()
+            .map(|s| {
+                let p = |i: usize| s.ee.get(k).and_then(|e| e.get(i)).copied().unwrap_or(f64::NAN);
+                [p(0), p(1), p(2)]
+            })
+            .collect();
+        lines.push((format!("ee{} path", k + 1), vec![path], color(traj.n_arms + k), 1));
+    }
+    let target = &scenario.target;
+    markers.push(("target centre".into(), vec![target.center], RGBColor(0, 0, 0), true));
+    markers.push(("grapple points".into(), target.grapple.clone(), RGBColor(214, 39, 40), true));
+    Ok(SpatialDrawing { lines, markers })
+}
+
+/// The spatial robot picture with its title.
+struct SpatialRobot<'a>(&'a str, &'a SpatialDrawing);
+
+impl Painter for SpatialRobot<'_> {
+    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_spatial_robot(root, self.0, self.1)
+    }
+}
+
+/// One legend entry's sample: a line of this colour and width, a dot, or a cross.
+#[derive(Clone, Copy)]
+enum Swatch {
+    Line(RGBColor, u32),
+    Dot(RGBColor),
+    Cross(RGBColor),
+}
+
+/// Where each legend entry goes in a strip `width` pixels wide (entries in rows, each a swatch
+/// and its name), and the number of rows.
+fn legend_layout(entries: &[(String, Swatch)], width: u32) -> Result<(Vec<(i32, i32)>, u32)> {
+    let font = (FONT, 14).into_font();
+    let (mut x, mut y, mut rows) = (20i32, 14i32, 1u32);
+    let mut at = Vec::with_capacity(entries.len());
+    for (name, _) in entries {
+        let (w, _) = font.box_size(name).map_err(|e| plot_error(format!("legend text: {e}")))?;
+        let advance = 36 + w as i32 + 24;
+        if x > 20 && x + advance > width as i32 - 20 {
+            x = 20;
+            y += LEGEND_ROW as i32;
+            rows += 1;
+        }
+        at.push((x, y));
+        x += advance;
+    }
+    Ok((at, rows))
+}
+
+/// Draws the legend of `entries` across `area` ([`legend_layout`]).
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, Swatch)],
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let style = TextStyle::from((FONT, 14).into_font()).color(&BLACK);
+    let (at, _) = legend_layout(entries, area.dim_in_pixel().0)?;
+    for ((name, swatch), (x, y)) in entries.iter().zip(at) {
+        match *swatch {
+            Swatch::Line(c, wd) => area
+                .draw(&PathElement::new(vec![(x, y), (x + 26, y)], c.stroke_width(wd)))
+                .map_err(draw_err)?,
+            Swatch::Dot(c) => {
+                area.draw(&Circle::new((x + 13, y), 4, c.filled())).map_err(draw_err)?
+            }
+            Swatch::Cross(c) => {
+                area.draw(&Cross::new((x + 13, y), 6, c.stroke_width(3))).map_err(draw_err)?
+            }
+        }
+        area.draw(&Text::new(name.clone(), (x + 34, y - 8), style.clone())).map_err(draw_err)?;
+    }
+    Ok(())
+}
+
+fn legend_entries(d: &SpatialDrawing) -> Vec<(String, Swatch)> {
+    let lines = d.lines.iter().map(|l| (l.0.clone(), Swatch::Line(l.2, l.3)));
+    let markers = d
+        .markers
+        .iter()
+        .map(|m| (m.0.clone(), if m.3 { Swatch::Cross(m.2) } else { Swatch::Dot(m.2) }));
+    lines.chain(markers).collect()
+}
+
+/// px: the spatial robot figure's width, the height of its row of panels (with the title), and
+/// the height of one legend row.
+const SPATIAL_WIDTH: u32 = 1800;
+const SPATIAL_PANEL_HEIGHT: u32 = 680;
+const LEGEND_ROW: u32 = 24;
+
+/// px, the height of the legend strip of `entries` across the spatial robot figure.
+fn legend_height(entries: &[(String, Swatch)]) -> Result<u32> {
+    Ok(LEGEND_ROW * legend_layout(entries, SPATIAL_WIDTH)?.1 + 8)
+}
+
+fn draw_spatial_robot<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    d: &SpatialDrawing,
+) -> Result<()>
+where
+    DB::ErrorType: 'static,
+{
+    let entries = legend_entries(d);
+    let (_, height) = root.dim_in_pixel();
+    let (top, legend) = root.split_vertically(height.saturating_sub(legend_height(&entries)?));
+    let charts = top.titled(title, (FONT, 22)).map_err(draw_err)?;
+    let panels = charts.split_evenly((1, PROJECTIONS.len()));
+    let build = |area: &DrawingArea<DB, Shift>,
+                 caption: &str,
+                 xr: std::ops::Range<f64>,
+                 yr: std::ops::Range<f64>| {
+        ChartBuilder::on(area)
+            .caption(caption, (FONT, 18))
+            .margin(14)
+            .x_label_area_size(48)
+            .y_label_area_size(70)
+            .build_cartesian_2d(xr, yr)
+            .map_err(draw_err)
+    };
+    // the finite extent of coordinate i over everything drawn
+    let all = || {
+        let lines = d.lines.iter().flat_map(|l| l.1.iter().flatten());
+        lines.chain(d.markers.iter().flat_map(|m| m.1.iter()))
+    };
+    let extents: Vec<[(f64, f64); 2]> = PROJECTIONS
+        .iter()
+        .map(|(_, [i, j], _)| [extent(all().map(|p| p[*i])), extent(all().map(|p| p[*j]))])
+        .collect();
+    // One scale (m per pixel) for both axes of every panel: the largest any panel needs.
+    let mut scale = 0.0f64;
+    let mut dims = Vec::with_capacity(PROJECTIONS.len());
+    for ((panel, (caption, _, _)), [(x0, x1), (y0, y1)]) in
+        panels.iter().zip(&PROJECTIONS).zip(&extents)
+    {
+        let (w, h) = build(panel, caption, *x0..*x1, *y0..*y1)?.plotting_area().dim_in_pixel();
+        let (w, h) = (w.max(1) as f64, h.max(1) as f64);
+        scale = scale.max((x1 - x0) / w).max((y1 - y0) / h);
+        dims.push((w, h));
+    }
+    for (((panel, (caption, [i, j], labels)), [(x0, x1), (y0, y1)]), (w, h)) in
+        panels.iter().zip(&PROJECTIONS).zip(&extents).zip(dims)
+    {
+        let (cx, cy) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0);
+        let (hx, hy) = (scale * w / 2.0, scale * h / 2.0);
+        let (xr, yr) = ((cx - hx)..(cx + hx), (cy - hy)..(cy + hy));
+        let (fx, fy) = (ticks(xr.start, xr.end), ticks(yr.start, yr.end));
+        let mut chart = build(panel, caption, xr, yr)?;
+        chart
+            .configure_mesh()
+            .x_desc(labels[0])
+            .y_desc(labels[1])
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
+            .label_style((FONT, 14))
+            .axis_desc_style((FONT, 16))
+            .light_line_style(RGBColor(240, 240, 240))
+            .draw()
+            .map_err(draw_err)?;
+        let project = |p: &[f64; 3]| (p[*i], p[*j]);
+        for (_, polylines, c, width) in &d.lines {
+            for pts in polylines {
+                for piece in polyline_pieces(pts.iter().map(project), 0.5 * scale) {
+                    let style = c.stroke_width(*width);
+                    chart.draw_series(LineSeries::new(piece, style)).map_err(draw_err)?;
+                }
+            }
+        }
+        for (_, pts, c, cross) in &d.markers {
+            let c = *c;
+            if *cross {
+                chart
+                    .draw_series(pts.iter().map(|p| Cross::new(project(p), 7, c.stroke_width(3))))
+                    .map_err(draw_err)?;
+            } else {
+                chart
+                    .draw_series(pts.iter().map(|p| Circle::new(project(p), 4, c.filled())))
+                    .map_err(draw_err)?;
+            }
+        }
+    }
+    draw_legend(&legend, &entries)
+}
+
+/// A projected polyline as the pieces to stroke: non-finite points and points closer than `gap`
+/// to the previous one are left out, the line is split where it turns back on itself (by more
+/// than 170°, which a projection can make of a fold in 3-D), and pieces of fewer than two points
+/// are dropped (an edge along the viewing direction). The bitmap backend fills a wide stroke as
+/// one polygon, which a line traced back over itself cancels.
+fn polyline_pieces(points: impl Iterator<Item = (f64, f64)>, gap: f64) -> Vec<Vec<(f64, f64)>> {
+    let mut pieces: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for q in points.filter(|q| q.0.is_finite() && q.1.is_finite()) {
+        let Some(piece) = pieces.last_mut() else { break };
+        let n = piece.len();
+        if let Some(&l) = piece.last() {
+            if (q.0 - l.0).abs().max((q.1 - l.1).abs()) < gap {
+                continue;
+            }
+            if n >= 2 {
+                let p = piece[n - 2];
+                let (a, b) = ((l.0 - p.0, l.1 - p.1), (q.0 - l.0, q.1 - l.1));
+                let dot = a.0 * b.0 + a.1 * b.1;
+                let lengths = a.0.hypot(a.1) * b.0.hypot(b.1);
+                if dot < -(170f64.to_radians().cos().abs()) * lengths {
+                    pieces.push(vec![l, q]);
+                    continue;
+                }
+            }
+        }
+        piece.push(q);
+    }
+    pieces.retain(|p| p.len() >= 2);
+    pieces
+}
+
+/// The spatial robot figure: [`spatial_drawing`] in three projections, with its legend.
+fn spatial_robot_figure(
+    scenario: &Scenario,
+    model: &SpatialModel,
+    traj: &Trajectory,
+    path: PathBuf,
+    fmt: PlotFormat,
+) -> Result<Figure> {
+    let d = spatial_drawing(scenario, model, traj)?;
+    let title = format!("Robot and target: {}", scenario.name);
+    let entries = legend_entries(&d);
+    let height = SPATIAL_PANEL_HEIGHT + legend_height(&entries)?;
+    let bytes = render(fmt, (SPATIAL_WIDTH, height), &SpatialRobot(&title, &d))?;
+    let series = entries.into_iter().map(|e| e.0).collect();
+    Ok(Figure { path, series, bytes })
 }
 
 fn read_dir_sorted(dir: &Path) -> Result<Vec<PathBuf>> {
@@ -712,15 +1135,7 @@ pub fn plot_dir(dir: &Path, fmt: PlotFormat) -> Result<PlotReport> {
             Some(sp) => {
                 let sc = load_scenario(&sp)?;
                 let path = folder.join(format!("robot.{}", fmt.extension()));
-                if sc.robot.planar().is_some() && t.space == Space::Planar {
-                    figures.push(robot_figure_bytes(&sc, t, path, fmt)?);
-                } else {
-                    report.notes.push(format!(
-                        "{} is a spatial plan: robot.{} skipped (the robot figure draws planar robots)",
-                        folder.display(),
-                        fmt.extension()
-                    ));
-                }
+                figures.push(robot_figure_bytes(&sc, t, path, fmt)?);
             }
             None => report.notes.push(format!(
                 "no scenario.toml in {} or above it: robot.{} skipped",
