@@ -7,7 +7,7 @@
 //! onto range(W), W = J_ω N). For d < A that is the paper's minimum-norm minimizer of eq. (13).
 //!
 //! With `optimal.zeta_bound` or `optimal.joint_rate_limit` it is a small QP (docs/model.md §6) in
-//! coordinates v of the motion: v = y, and for d < A also κ, the component of ζ̇ along the unit
+//! coordinates v of the motion: v = y, and for d = A − 1 also κ, the component of ζ̇ along the unit
 //! vector K ⟂ range(W), which does not move the robot (ζ̇ = P_W J_ω θ_p + W y + K κ):
 //! minimize ½vᵀMv + cᵀv subject to |ζ̇_k| ≤ B and |θ̇_i| ≤ L, solved by clarabel, then the
 //! minimum-norm ζ̇ is taken along κ. So that θ̈ stays exact, the solution is recomputed from the KKT
@@ -82,7 +82,7 @@ impl<D: Scalar> Coordinates<D> {
                 }
                 (z0, None)
             }
-            ControlKind::Zeta if d < a => {
+            ControlKind::Zeta if d + 1 == a => {
                 let k = kernel_vector(w, a, d);
                 let along = k.iter().zip(wtp).fold(zero, |s, (&x, &y)| s + x * y);
                 let z0 = wtp.iter().zip(&k).map(|(&x, &y)| x - y * along).collect();
@@ -90,6 +90,13 @@ impl<D: Scalar> Coordinates<D> {
                 z.extend_from_slice(&k);
                 g.resize(n * (d + 1), zero);
                 (z0, Some(d))
+            }
+            ControlKind::Zeta if d < a => {
+                // range(W) has codimension a − d > 1 (a spatial robot with few joints beyond
+                // C's rows): ζ̇ at v = 0 is J_ω θ_p projected onto range(W), the minimum-norm
+                // ζ̇, and there is no κ coordinate, so a ζ̇ bound binds the minimum-norm ζ̇
+                w_cols(&mut z);
+                (project_onto_range(w, wtp, a, d), None)
             }
             ControlKind::Zeta => {
                 w_cols(&mut z);
@@ -208,6 +215,29 @@ fn kernel_vector<D: Scalar>(w: &[D], a: usize, d: usize) -> Vec<D> {
         k.iter_mut().for_each(|x| *x *= inv);
     }
     k
+}
+
+/// P_W x = W (WᵀW)⁻¹ Wᵀ x for W of a × d (row-major, d < a): 0 for d = 0, x itself where WᵀW
+/// is exactly singular (as the kernel vector is zero where W loses rank).
+fn project_onto_range<D: Scalar>(w: &[D], x: &[D], a: usize, d: usize) -> Vec<D> {
+    let zero = D::c(0.0);
+    if d == 0 {
+        return vec![zero; a];
+    }
+    let col_dot =
+        |c: usize, v: &dyn Fn(usize) -> D| (0..a).fold(zero, |s, k| s + w[k * d + c] * v(k));
+    let mut gram = Vec::with_capacity(d * d);
+    for r in 0..d {
+        gram.extend((0..d).map(|c| col_dot(c, &|k| w[k * d + r])));
+    }
+    let mut y: Vec<D> = (0..d).map(|c| col_dot(c, &|k| x[k])).collect();
+    match Lu::new(gram, d) {
+        Some(lu) => {
+            lu.solve_in_place(&mut y);
+            (0..a).map(|k| (0..d).fold(zero, |s, c| s + w[k * d + c] * y[c])).collect()
+        }
+        None => x.to_vec(),
+    }
 }
 
 /// The inverse of a k × k matrix (row-major), zero where it is exactly singular.
