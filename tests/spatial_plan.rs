@@ -60,7 +60,8 @@ fn spatial_rates_are_reactionless_and_track_the_task() {
 
 /// Every planner plans the shipped 14-DOF scenario through the spatial code: exactly
 /// reactionless (max ‖ω0‖ ≤ 1e-12 rad/s), capturing to 1e-9 m, and the optimal plan spends less
-/// actuator energy than both closed-form plans, with a lower ∫KE than the local one.
+/// actuator energy than both closed-form plans, with a lower ∫KE than the local one and the
+/// smoothing term under 2 % of J at the default weight.
 #[test]
 fn spatial_planners_plan_the_dual_arm_capture() {
     let sc = spatial_dual_arm();
@@ -92,47 +93,24 @@ fn spatial_planners_plan_the_dual_arm_capture() {
     let energy = |k: usize| summaries[k].actuator_energy.unwrap();
     assert!(energy(2) < energy(0) && energy(2) < energy(1), "{summaries:?}");
     assert!(summaries[2].ke_integral.unwrap() < summaries[1].ke_integral.unwrap());
-}
-
-/// A planar robot written as URDF has task and momentum rows that vanish by construction; until
-/// such rows are dropped from C, `rpl plan` refuses it as bad input (exit 2, nothing written).
-#[test]
-fn rows_dependent_by_construction_are_refused_as_bad_input() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let scenario =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper_urdf.toml");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_rpl"))
-        .args(["plan", scenario.to_str().unwrap(), "--out", out.to_str().unwrap()])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(2), "{stderr}");
-    assert!(stderr.contains("arm 1's z task row vanishes at the start"), "{stderr}");
-    assert!(!out.exists());
+    // the default smoothing weight keeps its term under 2 % of J (docs/planners.md)
+    let (j, ke) = (summaries[2].objective.unwrap(), summaries[2].ke_integral.unwrap());
+    assert!((j - ke) / j < 0.02, "smoothing share {}", (j - ke) / j);
 }
 
 fn rpl(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_rpl")).args(args).output().unwrap()
 }
 
-/// A spatial plan's folder plots its time-series figures and its robot figure, and `--verify`,
-/// which the planar simulator does, is refused before anything is planned.
+/// A spatial plan's folder plots its time-series figures and its robot figure.
+/// (`--verify` of spatial plans: tests/spatial_simulate.rs.)
 #[test]
-fn spatial_plans_plot_and_refuse_verification_up_front() {
+fn spatial_plans_plot_their_time_series_and_robot() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let scenario =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spatial_dual_arm.toml");
     let (sc, out_s) = (scenario.to_str().unwrap(), out.to_str().unwrap());
-    let verify = rpl(&["plan", sc, "--planner", "local", "--verify", "--out", out_s]);
-    let stderr = String::from_utf8_lossy(&verify.stderr);
-    assert_eq!(verify.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains("robot.urdf names a spatial robot: --verify is for planar robots only")
-    );
-    assert!(!out.exists());
-
     let plan = rpl(&["plan", sc, "--planner", "local", "--out", out_s]);
     assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
     let plot = rpl(&["plot", out_s]);
@@ -155,4 +133,46 @@ fn a_large_smoothing_share_is_reported() {
     assert!(text.contains("16.8 % of J") && text.contains("optimal.smoothing = 10"), "{text}");
     assert_eq!(smoothing_warning(0.008, Some(1.0), 10.0), None);
     assert_eq!(smoothing_warning(0.5, None, 10.0), None);
+}
+
+/// `optimal.use_urdf_limits = true` makes the URDF `<limit>`s bind: with arm 1's forearm roll
+/// limited to 1.5 rad, which the local plan (instantaneous, it cannot look ahead to a limit)
+/// passes on its way to 2.45 rad, the local plan reports `limit_violated` and the optimal plan
+/// keeps the joint within the limit; without the key the same file's limit is ignored.
+#[test]
+fn urdf_limits_bind_when_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let urdf = std::fs::read_to_string(shipped.join("spatial_dual_arm.urdf")).unwrap();
+    let at = urdf.find("<joint name=\"arm1_forearm_roll\"").unwrap();
+    let from = "upper=\"2.967060\"";
+    let from_at = at + urdf[at..].find(from).unwrap();
+    let mut edited = urdf.clone();
+    edited.replace_range(from_at..from_at + from.len(), "upper=\"1.5\"");
+    std::fs::write(dir.path().join("spatial_dual_arm.urdf"), edited).unwrap();
+    let toml = std::fs::read_to_string(shipped.join("spatial_dual_arm.toml")).unwrap();
+    std::fs::write(dir.path().join("spatial_dual_arm.toml"), toml).unwrap();
+    let path = dir.path().join("spatial_dual_arm.toml");
+    let run = |planner: &str, sets: &[&str]| {
+        let overrides: Vec<scenario::Override> =
+            sets.iter().map(|s| scenario::Override::parse(s).unwrap()).collect();
+        let sc = scenario::load(&path, &overrides).unwrap();
+        let planner = rpl::plan::by_name(planner).unwrap();
+        let out = planner.plan(&Problem::new(&sc), &rpl::plan::PlanOptions::default()).unwrap();
+        let peak = out.trajectory.samples.iter().map(|s| s.q[4]).fold(f64::MIN, f64::max);
+        (out.summary.status.to_string(), peak, out)
+    };
+    let (status, free, _) = run("local", &[]);
+    assert_eq!(status, "ok");
+    assert!(free > 2.4, "the local plan turns joint 5 to {free}");
+    let limits = ["optimal.use_urdf_limits=true"];
+    let (status, _, out) = run("local", &limits);
+    assert_eq!(status, "limit_violated");
+    let violation = out.figures.bound_violation().unwrap_or_default();
+    assert!(violation.contains("q5"), "{violation}");
+    let (status, bound, out) = run("optimal", &limits);
+    assert_eq!(status, "converged", "{:?}", out.summary);
+    assert!(bound <= 1.5 + 1e-9 && bound > 1.4, "joint 5 peaks at {bound}");
+    let s = &out.summary;
+    assert!(s.max_base_rate.unwrap() <= 1e-12 && s.capture_pos_err.unwrap() <= 1e-9, "{s:?}");
 }

@@ -108,8 +108,9 @@ pub struct PlanSettings {
 /// the local planner.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OptimalSettings {
-    /// J·s⁴/rad², weight w of ∫‖ζ̈‖² (default 10, > 0)
-    pub smoothing: f64,
+    /// J·s⁴/rad², weight w of ∫‖ζ̈‖² (> 0) when `optimal.smoothing` is given; None: the
+    /// robot-scaled default (10 for planar robots; docs/planners.md "The smoothing weight")
+    pub smoothing: Option<f64>,
     /// rad/s, ‖ζ̇‖∞ ≤ bound (default none)
     pub zeta_bound: Option<f64>,
     /// rad/s, |θ̇_i| ≤ limit (default none)
@@ -274,29 +275,6 @@ pub fn from_str_any(
         spatial::from_table(table, default_name, origin).map(AnyScenario::Spatial)
     } else {
         planar(table, default_name, origin).map(AnyScenario::Planar)
-    }
-}
-
-/// For commands that read planar scenarios through [`from_str`] themselves (`rpl sweep`): when
-/// the file at `path` with `overrides` is a URDF scenario, its validation error or
-/// the refusal `robot.urdf names a spatial robot (…): rpl sweep sweeps planar scenarios only`; `Ok` otherwise, including for a file that does not parse,
-/// whose error the caller's own reading reports.
-pub fn refuse_spatial(path: &Path, overrides: &[Override]) -> Result<()> {
-    let Ok((text, stem)) = read_text(path) else {
-        return Ok(());
-    };
-    match table_of(&text, path, overrides) {
-        Ok(table) if table.contains_key("robot") => {
-            let s = spatial::from_table(table, &stem, path)?;
-            Err(Error::invalid(
-                "robot.urdf",
-                format!(
-                    "names a spatial robot ({}): rpl sweep sweeps planar scenarios only",
-                    s.urdf.display()
-                ),
-            ))
-        }
-        _ => Ok(()),
     }
 }
 
