@@ -102,10 +102,10 @@ fn rpl(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_rpl")).args(args).output().unwrap()
 }
 
-/// A spatial plan's folder plots its time-series figures (the robot figure is skipped with a
-/// note). (`--verify` of spatial plans: tests/spatial_simulate.rs.)
+/// A spatial plan's folder plots its time-series figures and its robot figure.
+/// (`--verify` of spatial plans: tests/spatial_simulate.rs.)
 #[test]
-fn spatial_plans_plot_their_time_series() {
+fn spatial_plans_plot_their_time_series_and_robot() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let scenario =
@@ -117,8 +117,8 @@ fn spatial_plans_plot_their_time_series() {
     let text =
         String::from_utf8_lossy(&plot.stdout).to_string() + &String::from_utf8_lossy(&plot.stderr);
     assert!(plot.status.success(), "{text}");
-    assert!(text.contains("robot.svg skipped"), "{text}");
-    for stem in ["velocities", "zeta", "base_rate", "energy", "power", "joints"] {
+    assert!(!text.contains("skipped"), "{text}");
+    for stem in ["velocities", "zeta", "base_rate", "energy", "power", "joints", "robot"] {
         assert!(out.join(format!("{stem}.svg")).exists(), "{stem}");
     }
     let velocities = std::fs::read_to_string(out.join("velocities.svg")).unwrap();
