@@ -12,8 +12,6 @@ use std::fmt;
 
 use num_dual::Dual64;
 
-use crate::error::{Error, Result};
-
 use super::Model;
 use super::dynamics::inverse_dynamics_along;
 use super::jacobian::generalized_jacobian_into;
@@ -366,17 +364,6 @@ impl Robot {
             Robot::Planar(model) => Some(model),
             Robot::Spatial(_) => None,
         }
-    }
-
-    /// The planar model for a feature (`what`) that only planar robots have; an
-    /// [`Error::Invalid`] naming the feature otherwise.
-    pub fn planar_for(&self, what: &str) -> Result<&Model> {
-        self.planar().ok_or_else(|| {
-            Error::invalid(
-                "robot.urdf",
-                format!("names a spatial robot: {what} is for planar robots only"),
-            )
-        })
     }
 }
 
