@@ -176,10 +176,29 @@ pub fn cholesky(a: &mut [f64], n: usize) -> Result<()> {
 /// Solves `L·Lᵀ·x = b` in place (`b` becomes x) with the factor of [`cholesky`].
 pub use crate::linalg::cholesky_solve;
 
+/// The accelerations M(q) q̈ = Q − b of a free-floating system into `a`: the generalized forces
+/// Q are zero on the `base_dof` base coordinates and the joint torques `tau` on the rest, `b` the
+/// bias; `m` (nc × nc row-major) is factored in place.
+pub fn solve_accelerations(
+    m: &mut [f64],
+    b: &[f64],
+    tau: &[f64],
+    base_dof: usize,
+    a: &mut [f64],
+) -> Result<()> {
+    let nc = b.len();
+    for i in 0..nc {
+        let applied = if i < base_dof { 0.0 } else { tau[i - base_dof] };
+        a[i] = applied - b[i];
+    }
+    cholesky(m, nc)?;
+    cholesky_solve(m, nc, a);
+    Ok(())
+}
+
 /// Scratch space for allocation-free forward dynamics.
 #[derive(Debug, Clone)]
 pub struct ForwardDynamics {
-    nc: usize,
     frames: Frames,
     jac: Vec<f64>,
     m: Vec<f64>,
@@ -191,7 +210,6 @@ impl ForwardDynamics {
     pub fn new(model: &Model) -> ForwardDynamics {
         let nc = n_coords(model);
         ForwardDynamics {
-            nc,
             frames: Frames::default(),
             jac: vec![0.0; 3 * nc],
             m: vec![0.0; nc * nc],
@@ -209,16 +227,9 @@ impl ForwardDynamics {
         tau: &[f64],
         a: &mut [f64],
     ) -> Result<()> {
-        let nc = self.nc;
         mass_matrix_with(model, q, &mut self.frames, &mut self.jac, &mut self.m);
         rnea(model, q, v, &self.zero, &mut self.b);
-        for i in 0..nc {
-            let applied = if i < BASE_DOF { 0.0 } else { tau[i - BASE_DOF] };
-            a[i] = applied - self.b[i];
-        }
-        cholesky(&mut self.m, nc)?;
-        cholesky_solve(&self.m, nc, a);
-        Ok(())
+        solve_accelerations(&mut self.m, &self.b, tau, BASE_DOF, a)
     }
 }
 

@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, Vector3};
 
 use super::kinematics::{BASE_DOF, Column, Config, Frames, SpatialRobot, point_jacobian};
 use crate::error::Result;
-use crate::simulate::dynamics::{cholesky, cholesky_solve};
+use crate::simulate::dynamics::solve_accelerations;
 
 /// Adds one body's `m·J_vᵀJ_v + J_ωᵀ I J_ω` to the row-major N × N matrix `out` (each pair of
 /// columns once, written to both triangles).
@@ -182,7 +182,6 @@ pub fn mass_matrix_rnea(robot: &SpatialRobot, config: &Config) -> Vec<f64> {
 /// Scratch space for allocation-free forward dynamics.
 #[derive(Debug, Clone)]
 pub struct ForwardDynamics {
-    nc: usize,
     pub frames: Frames,
     cols: Vec<Column>,
     rnea: Rnea,
@@ -195,7 +194,6 @@ impl ForwardDynamics {
     pub fn new(robot: &SpatialRobot) -> ForwardDynamics {
         let nc = robot.n_coords();
         ForwardDynamics {
-            nc,
             frames: Frames::default(),
             cols: Vec::new(),
             rnea: Rnea::default(),
@@ -215,17 +213,10 @@ impl ForwardDynamics {
         tau: &[f64],
         a: &mut [f64],
     ) -> Result<()> {
-        let nc = self.nc;
         self.frames.update(robot, config);
         mass_matrix_with(robot, &self.frames, &mut self.cols, &mut self.m);
         self.rnea.run(robot, &self.frames, u, &self.zero, &mut self.b);
-        for i in 0..nc {
-            let applied = if i < BASE_DOF { 0.0 } else { tau[i - BASE_DOF] };
-            a[i] = applied - self.b[i];
-        }
-        cholesky(&mut self.m, nc)?;
-        cholesky_solve(&self.m, nc, a);
-        Ok(())
+        solve_accelerations(&mut self.m, &self.b, tau, BASE_DOF, a)
     }
 }
 
