@@ -2,6 +2,7 @@
 //! eqs. (10)–(11), the reactionless law in joint space (eqs. 7–9, 14), the singularity measures,
 //! and the drift-free integration that turns a ζ̇ law into a sampled plan.
 
+pub mod implicit;
 pub mod integrate;
 pub mod null_basis;
 pub mod partition;

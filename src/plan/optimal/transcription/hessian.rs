@@ -16,11 +16,16 @@ use super::{Transcription, Workspace};
 use crate::linalg::dot;
 use crate::model::{Dual2Sym, RobotModel, Scalar};
 use crate::plan::optimal::spline::value_weights;
+use crate::reactionless::implicit::ImplicitScratch;
 use crate::reactionless::{Extent, Partition, Problem};
 
-/// The partitions one thread reuses from point to point for [`PointLagrangian::hessian`].
+/// What one thread reuses from point to point for [`PointLagrangian::hessian`]: the model's
+/// data for the implicit route over 6, 9 and 14 lanes, and the partitions of the one-pass routes.
 #[derive(Default)]
 pub(super) struct HessianScratch {
+    implicit6: ImplicitScratch<6, 21>,
+    implicit9: ImplicitScratch<9, 45>,
+    implicit14: ImplicitScratch<14, 105>,
     six: Partition<Dual2Sym<6, 21>>,
     nine: Partition<Dual2Sym<9, 45>>,
     fourteen: Partition<Dual2Sym<14, 105>>,
@@ -53,15 +58,34 @@ impl PointLagrangian<'_> {
         Some(v)
     }
 
-    /// ℓ's exact θθ Hessian (n×n row-major): one second-order pass over 6, 9 or 14 lanes for
-    /// n ≤ 14 (the spatial dual arm's 14 joints), n(n+1)/2 hyper-dual passes beyond.
+    /// ℓ's exact θθ Hessian (n×n row-major). Under the ζ̇ law with d ≤ Z (every shipped
+    /// robot's optimal control but four_links') by implicit differentiation of the law
+    /// ([`Problem::rate_hessian`]): one second-order pass through the model alone, over 6, 9 or 14
+    /// lanes. Otherwise one second-order pass through the model and the law over as many lanes,
+    /// or for n > 14 n(n+1)/2 hyper-dual passes.
     fn hessian(&self, th: &[f64], scratch: &mut HessianScratch) -> Option<Vec<f64>> {
         match th.len() {
-            0..=6 => self.hessian_lanes(th, &mut scratch.six),
-            7..=9 => self.hessian_lanes(th, &mut scratch.nine),
-            10..=14 => self.hessian_lanes(th, &mut scratch.fourteen),
+            0..=6 => self
+                .hessian_implicit(th, &mut scratch.implicit6)
+                .or_else(|| self.hessian_lanes(th, &mut scratch.six)),
+            7..=9 => self
+                .hessian_implicit(th, &mut scratch.implicit9)
+                .or_else(|| self.hessian_lanes(th, &mut scratch.nine)),
+            10..=14 => self
+                .hessian_implicit(th, &mut scratch.implicit14)
+                .or_else(|| self.hessian_lanes(th, &mut scratch.fourteen)),
             _ => self.hessian_hyper(th, &mut scratch.hyper),
         }
+    }
+
+    /// By implicit differentiation of the law ([`Problem::rate_hessian`]); None where that
+    /// does not apply.
+    fn hessian_implicit<const N: usize, const H: usize>(
+        &self,
+        th: &[f64],
+        scratch: &mut ImplicitScratch<N, H>,
+    ) -> Option<Vec<f64>> {
+        self.problem.rate_hessian(th, self.t, self.zeta, self.c, self.mu, scratch)
     }
 
     /// In one pass of [`Dual2Sym`] over N lanes (n ≤ N): θ seeds the first n, any others stay
@@ -293,10 +317,14 @@ impl Transcription<'_, '_> {
 mod tests {
     use super::*;
 
-    /// ℓ's θθ Hessian from the planner's one second-order pass (6 lanes for the paper robot and
-    /// one_arm's 3 joints, 9 for four_links' 7 and three_arms' 9, 14 for the spatial dual arm's
-    /// 14) against n(n+1)/2 hyper-dual passes: entrywise to 1e-12 relative, away from a common
-    /// configuration.
+    /// ℓ's θθ Hessian by both routes against n(n+1)/2 hyper-dual passes through the law: the
+    /// one second-order pass through model and law (6 lanes for the paper robot and one_arm's 3
+    /// joints, 9 for four_links' 7 and three_arms' 9, 14 for the spatial dual arm's 14), and the
+    /// implicit differentiation of the law, on every robot under the ζ̇ law and over 14 lanes (the
+    /// first n seeded) as well as the robot's own; under the optimal planner's control (the
+    /// reference basis for four_links, d = A) the planner's Hessian takes the one pass. Entrywise
+    /// to 3e-12 relative (measured: at most 1.1e-12, four_links, whose reference itself differs
+    /// from the one pass by 5.7e-13), away from a common configuration.
     #[test]
     fn theta_hessian_matches_hyper_dual_passes() {
         for (file, n) in [
@@ -309,8 +337,13 @@ mod tests {
             let path =
                 std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios").join(file);
             let sc = crate::scenario::load(&path, &[]).expect("scenario");
-            let problem = Problem::new(&sc);
+            let zeta_law = Problem::new(&sc);
+            let planner = crate::plan::optimal::with_control(&zeta_law);
             assert_eq!(sc.robot.n_joints(), n);
+            assert_eq!(
+                matches!(planner.control, crate::reactionless::Control::Zeta),
+                file != "four_links.toml"
+            );
             let theta: Vec<f64> = sc
                 .initial
                 .joint_angles
@@ -319,22 +352,42 @@ mod tests {
                 .map(|(i, a)| a + 0.05 * (i as f64 - 2.5))
                 .collect();
             let zeta: Vec<f64> =
-                (0..problem.zeta_len()).map(|c| 0.004 - 0.011 * c as f64).collect();
+                (0..zeta_law.zeta_len()).map(|c| 0.004 - 0.011 * c as f64).collect();
             let mu: Vec<f64> = (0..n).map(|i| (1.7 * i as f64 + 0.3).sin()).collect();
             let (t, c) = (11.3, 0.37);
-            let ell = PointLagrangian { problem: &problem, t, zeta: &zeta, c, mu: &mu };
-            let mut scratch = HessianScratch::default();
-            let fast = ell.hessian(&theta, &mut scratch).expect("partition");
-            let reference = ell.hessian_hyper(&theta, &mut scratch.hyper).expect("partition");
-            let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            assert!(scale > 0.0, "{file}");
-            for (k, (a, b)) in fast.iter().zip(&reference).enumerate() {
-                assert!(
-                    (a - b).abs() <= 1e-12 * b.abs().max(1e-3 * scale),
-                    "{file}: entry ({}, {}) {a} vs {b}",
-                    k / n,
-                    k % n
-                );
+            for problem in [&zeta_law, &planner] {
+                let ell = PointLagrangian { problem, t, zeta: &zeta, c, mu: &mu };
+                let mut scratch = HessianScratch::default();
+                let reference = ell.hessian_hyper(&theta, &mut scratch.hyper).expect("partition");
+                let one_pass = match n {
+                    0..=6 => ell.hessian_lanes(&theta, &mut scratch.six),
+                    7..=9 => ell.hessian_lanes(&theta, &mut scratch.nine),
+                    _ => ell.hessian_lanes(&theta, &mut scratch.fourteen),
+                };
+                let mut routes = vec![
+                    ("one pass", one_pass.expect("partition")),
+                    ("planner's", ell.hessian(&theta, &mut scratch).expect("partition")),
+                ];
+                if matches!(problem.control, crate::reactionless::Control::Zeta) {
+                    let wide =
+                        ell.hessian_implicit(&theta, &mut ImplicitScratch::<14, 105>::default());
+                    routes.push(("implicit, 14 lanes", wide.expect("the zeta law, d <= Z")));
+                } else {
+                    let none = ell.hessian_implicit(&theta, &mut scratch.implicit14);
+                    assert!(none.is_none(), "{file}: no implicit route under the reference basis");
+                }
+                let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                assert!(scale > 0.0, "{file}");
+                for (route, values) in &routes {
+                    for (k, (a, b)) in values.iter().zip(&reference).enumerate() {
+                        assert!(
+                            (a - b).abs() <= 3e-12 * b.abs().max(1e-3 * scale),
+                            "{file}, {route}: entry ({}, {}) {a} vs {b}",
+                            k / n,
+                            k % n
+                        );
+                    }
+                }
             }
         }
     }
