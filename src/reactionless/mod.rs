@@ -146,14 +146,16 @@ impl<'a> Problem<'a> {
         if self.rows.is_all() {
             return Ok(());
         }
-        let (robot, sc) = (self.robot, self.scenario);
-        let mut data = robot.empty_data::<f64>();
-        robot.update(&mut data, &self.attitude, &sc.initial.joint_angles, false);
-        let p0 = sc.initial.base_position;
-        let start: Vec<[f64; 3]> = (0..robot.n_arms())
-            .map(|k| {
-                let g = robot.grasp_point(&data, k);
-                [p0[0] + g[0], p0[1] + g[1], p0[2] + g[2]]
+        let sc = self.scenario;
+        // each grasp point's start: the task reference at t = 0 (eq. 10's x_i)
+        let lin = self.robot.dims().lin;
+        let start: Vec<[f64; 3]> = self
+            .reference
+            .chunks_exact(lin)
+            .map(|arm| {
+                let mut p = [0.0; 3];
+                p.iter_mut().zip(arm).for_each(|(x, q)| *x = q.position(0.0));
+                p
             })
             .collect();
         self.rows.check_task(
