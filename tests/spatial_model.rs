@@ -856,3 +856,70 @@ fn timing_of_the_updates_on_two_seven_dof_arms() {
     });
     std::hint::black_box((&k, &i, &jg, &kd, &id, &kp, &ip));
 }
+
+/// `RobotModel::update_law` of the spatial robot: C, the grasp points, the CoM and the link
+/// velocities' kinetic energy equal the full update's, and its attitude-fixed angular rows (the
+/// joint axes) equal J_g's angular rows on every rate with Ĩ_bm θ̇ = 0 (to 1e-14), and not off
+/// it (the base's counter-rotation Ĩ_b⁻¹Ĩ_bm θ̇ they leave out).
+#[test]
+fn the_law_update_equals_the_full_one_on_reactionless_rates() {
+    use rpl::model::RobotModel;
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spatial_dual_arm.toml");
+    let sc = rpl::scenario::load(&path, &[]).expect("scenario");
+    let (robot, attitude) = (&sc.robot, &sc.initial.attitude);
+    let n = robot.n_joints();
+    let mut rng = Rng(0x05ee_d1a3);
+    for _ in 0..5 {
+        let theta: Vec<f64> =
+            sc.initial.joint_angles.iter().map(|a| a + 0.4 * rng.next()).collect();
+        let (mut full, mut law) = (robot.empty_data::<f64>(), robot.empty_data::<f64>());
+        robot.update(&mut full, attitude, &theta, false);
+        let mut hands = Vec::new();
+        robot.update_law(&mut law, attitude, &theta, &mut hands);
+        assert_eq!(hands.len(), 6 * n);
+        let (mut c_full, mut c_law) = (vec![0.0; 9 * n], vec![0.0; 9 * n]);
+        robot.constraint_into(&full, &mut c_full);
+        robot.constraint_into(&law, &mut c_law);
+        assert_eq!(c_full, c_law);
+        for k in 0..2 {
+            assert_eq!(robot.grasp_point(&full, k), robot.grasp_point(&law, k));
+        }
+        assert_eq!(robot.system_com(&full), robot.system_com(&law));
+        // a rate with Ĩ_bm θ̇ = 0: a random one less its part in the row space of Ĩ_bm
+        let ibm = &c_full[6 * n..];
+        let mut rate: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+        let gram: Vec<f64> = (0..9)
+            .map(|e| (0..n).map(|i| ibm[(e / 3) * n + i] * ibm[(e % 3) * n + i]).sum())
+            .collect();
+        let proj: Vec<f64> =
+            (0..3).map(|r| (0..n).map(|i| ibm[r * n + i] * rate[i]).sum()).collect();
+        let mut l = gram.clone();
+        cholesky(&mut l, 3).expect("Ĩ_bm has full row rank");
+        let mut y = proj.clone();
+        rpl::linalg::cholesky_solve(&l, 3, &mut y);
+        for (i, r) in rate.iter_mut().enumerate() {
+            *r -= (0..3).map(|a| ibm[a * n + i] * y[a]).sum::<f64>();
+        }
+        let free: Vec<f64> = (0..n).map(|_| rng.next()).collect();
+        assert_eq!(robot.joint_ke_from_rates(&full, &rate), robot.joint_ke_from_rates(&law, &rate));
+        let jg = robot.generalized_jacobian(&full);
+        for arm in 0..2 {
+            for axis in 0..3 {
+                let own = &hands[(3 * arm + axis) * n..][..n];
+                let g = &jg[(6 * arm + 3 + axis) * n..][..n];
+                let on = |v: &[f64]| -> (f64, f64) {
+                    let a: f64 = own.iter().zip(v).map(|(x, y)| x * y).sum();
+                    let b: f64 = g.iter().zip(v).map(|(x, y)| x * y).sum();
+                    (a, b)
+                };
+                let (a, b) = on(&rate);
+                assert!((a - b).abs() <= 1e-14, "arm {arm} axis {axis}: {a} vs {b}");
+                let (a, b) = on(&free);
+                assert!(
+                    (a - b).abs() > 1e-6,
+                    "arm {arm} axis {axis}: {a} vs {b} off the constraint"
+                );
+            }
+        }
+    }
+}

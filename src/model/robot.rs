@@ -129,6 +129,27 @@ pub trait RobotModel: Sync {
         with_h: bool,
     );
 
+    /// The model at θ for the reactionless law's inputs alone ([`RobotModel::constraint_into`],
+    /// [`RobotModel::grasp_point`], [`RobotModel::system_com`],
+    /// [`RobotModel::joint_ke_from_rates`]), and into `hands` (ang·A × n row-major) rows of J_ω
+    /// that equal J_g's angular rows on every reactionless motion (Ĩ_bm θ̇ = 0). J_g and H may be
+    /// left unformed. By default the full update (without H) and J_g's angular rows.
+    fn update_law<D: Scalar>(
+        &self,
+        data: &mut Self::Data<D>,
+        attitude: &Attitude,
+        theta: &[D],
+        hands: &mut Vec<D>,
+    ) {
+        self.update(data, attitude, theta, false);
+        let (n, dims) = (self.n_joints(), self.dims());
+        let jg = self.generalized_jacobian(data);
+        hands.clear();
+        for arm in jg.chunks_exact((dims.lin + dims.ang) * n) {
+            hands.extend_from_slice(&arm[dims.lin * n..]);
+        }
+    }
+
     /// m, arm `k`'s grasp point relative to the base's reference point (the planar base's
     /// CoM), inertial axes (z = 0 for a planar robot).
     fn grasp_point<D: Scalar>(&self, data: &Self::Data<D>, k: usize) -> [D; 3];
@@ -476,6 +497,23 @@ impl RobotModel for Robot {
             *data = self.empty_data();
         }
         dispatch!(self, data, |m, d| m.update(d, attitude, theta, with_h))
+    }
+
+    fn update_law<D: Scalar>(
+        &self,
+        data: &mut RobotData<D>,
+        attitude: &Attitude,
+        theta: &[D],
+        hands: &mut Vec<D>,
+    ) {
+        let fits = matches!(
+            (self, &*data),
+            (Robot::Planar(_), RobotData::Planar(_)) | (Robot::Spatial(_), RobotData::Spatial(_))
+        );
+        if !fits {
+            *data = self.empty_data();
+        }
+        dispatch!(self, data, |m, d| m.update_law(d, attitude, theta, hands))
     }
 
     fn grasp_point<D: Scalar>(&self, data: &RobotData<D>, k: usize) -> [D; 3] {

@@ -26,35 +26,43 @@
 //! (kinematics, C, J_ω, ṫ^i and the bodies' velocities) gives it; the factorization, the solves
 //! and the adjoint are f64 work done once. The law's own factorization (QR, null basis, the
 //! solve for y) is never pushed through second-order numbers.
+//!
+//! Any J_ω that equals J_g's angular rows on the feasible set gives the same F(θ), since the
+//! objective is then the same function there: the model's [`RobotModel::update_law`] hands out
+//! the attitude-fixed rows (a spatial robot's joint axes), which differ from J_g's by the base's
+//! counter-rotation Ĩ_b⁻¹Ĩ_bm θ̇ = 0, so the pass forms neither Ĩ_b⁻¹Ĩ_bm nor J_g.
 
 use super::{Control, Problem};
 use crate::linalg::{Lu, dot};
 use crate::model::{Dual2Sym, RobotData, RobotModel, Scalar};
 
-/// The model's data and the law's rows at f64 and at second order, reused from point to point.
+/// The model's data and the law's rows at f64 (the law's inputs, and H) and at second order,
+/// reused from point to point.
 #[derive(Debug, Clone, Default)]
 pub struct ImplicitScratch<const N: usize, const H: usize> {
     values: Option<RobotData<f64>>,
+    inertia: Option<RobotData<f64>>,
     second: Option<RobotData<Dual2Sym<N, H>>>,
     rows: LawRows<f64>,
     rows2: LawRows<Dual2Sym<N, H>>,
 }
 
-/// All of C (lin·A + mom rows × n, row-major, unscaled) and ṫ^i at one configuration; the law
-/// reads its kept rows ([`Problem::rows`]) through [`Law`].
+/// All of C (lin·A + mom rows × n, row-major, unscaled), J_ω (ang·A rows, equal to J_g's angular
+/// rows on reactionless motions: [`RobotModel::update_law`]) and ṫ^i at one configuration; the
+/// law reads its kept rows ([`Problem::rows`]) through [`Law`].
 #[derive(Debug, Clone, Default)]
 struct LawRows<D> {
     full: Vec<D>,
+    hands: Vec<D>,
     ti: Vec<D>,
 }
 
 /// The law's inputs at one configuration, restricted to its kept rows: C (m rows), b = [ṫ^i; 0]
-/// and J_ω (Z rows of J_g), each row n long.
+/// and J_ω (Z rows), each row n long.
 struct Law<'d, D> {
     n: usize,
     problem: &'d Problem<'d>,
     rows: &'d LawRows<D>,
-    jg: &'d [D],
 }
 
 impl<D: Scalar> Law<'_, D> {
@@ -69,17 +77,18 @@ impl<D: Scalar> Law<'_, D> {
     }
 
     fn j(&self, r: usize) -> &[D] {
-        let dims = self.problem.robot.dims();
-        let at = super::partition::hand_row(dims, self.problem.rows.hand()[r]) * self.n;
-        &self.jg[at..at + self.n]
+        let (h, n) = (self.problem.rows.hand()[r], self.n);
+        &self.rows.hands[h * n..(h + 1) * n]
     }
 }
 
 impl<'p> Problem<'p> {
-    /// Fills `rows` at the configuration of `data` (time `t`) and returns the law's view of them.
+    /// The model at θ for the law ([`RobotModel::update_law`]) into `data`, its rows at time `t`
+    /// into `rows`, and the law's view of them.
     fn law<'d, D: Scalar>(
         &'d self,
-        data: &'d RobotData<D>,
+        data: &mut RobotData<D>,
+        theta: &[D],
         t: D,
         rows: &'d mut LawRows<D>,
     ) -> Law<'d, D>
@@ -88,10 +97,11 @@ impl<'p> Problem<'p> {
     {
         let n = self.robot.n_joints();
         let dims = self.robot.dims();
+        self.robot.update_law(data, &self.attitude, theta, &mut rows.hands);
         rows.full.resize((dims.lin * self.robot.n_arms() + dims.mom) * n, D::c(0.0));
         self.robot.constraint_into(data, &mut rows.full);
         self.independent(data, t, &mut rows.ti);
-        Law { n, problem: self, rows, jg: self.robot.generalized_jacobian(data) }
+        Law { n, problem: self, rows }
     }
 
     /// The θθ Hessian (n × n row-major) of ℓ(θ) = c·½FᵀH(θ)F + μᵀF at fixed t and ζ̇, F = θ̇ of
@@ -115,12 +125,11 @@ impl<'p> Problem<'p> {
         }
         let size = n + m;
         let robot = self.robot;
-        let ImplicitScratch { values, second, rows, rows2 } = scratch;
+        let ImplicitScratch { values, inertia, second, rows, rows2 } = scratch;
 
         // f64: the rows, K, s = (F, λ) and the adjoint p
         let values = values.get_or_insert_with(|| robot.empty_data());
-        robot.update(values, &self.attitude, theta, true);
-        let law = self.law(values, t, rows);
+        let law = self.law(values, theta, t, rows);
         let scale: Vec<f64> = (0..m)
             .map(|a| {
                 let norm2 = dot(law.c(a), law.c(a));
@@ -152,7 +161,9 @@ impl<'p> Problem<'p> {
         }
         lu.solve_in_place(&mut s0);
         let (f0, l0) = s0.split_at(n);
-        let hmat = robot.joint_inertia(values);
+        let inertia = inertia.get_or_insert_with(|| robot.empty_data());
+        robot.update(inertia, &self.attitude, theta, true);
+        let hmat = robot.joint_inertia(inertia);
         let mut p = vec![0.0; size];
         for (i, x) in p[..n].iter_mut().enumerate() {
             *x = -(c * dot(&hmat[i * n..(i + 1) * n], f0) + mu[i]);
@@ -168,8 +179,7 @@ impl<'p> Problem<'p> {
         let seeded: Vec<Dual2Sym<N, H>> =
             theta.iter().enumerate().map(|(q, &v)| Dual2Sym::variable(v, q)).collect();
         let second = second.get_or_insert_with(|| robot.empty_data());
-        robot.update(second, &self.attitude, &seeded, false);
-        let law2 = self.law(second, Dual2Sym::c(t), rows2);
+        let law2 = self.law(second, &seeded, Dual2Sym::c(t), rows2);
 
         // s_θ = −K⁻¹R_θ, R_θ from the rows' first derivatives at s:
         // ∂R_F = Σ_r ∂J_r (J_r·F − ζ̇_r) + J_r (∂J_r·F) + Σ_a s_a ∂C_a λ_a, ∂R_λ,a = s_a (∂C_a·F − ∂b_a)

@@ -492,7 +492,7 @@ impl<D: Scalar> Partition<D> {
 }
 
 /// The row of J_g (per arm `lin` linear then `ang` angular rows) of component `z` of the full ζ̇.
-pub(super) fn hand_row(dims: Dims, z: usize) -> usize {
+fn hand_row(dims: Dims, z: usize) -> usize {
     z / dims.ang * (dims.lin + dims.ang) + dims.lin + z % dims.ang
 }
 

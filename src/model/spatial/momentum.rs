@@ -26,6 +26,17 @@ use super::kinematics::SpatialKinematics;
 use crate::model::momentum::refill;
 use crate::model::scalar::Scalar;
 
+/// How much of [`SpatialInertia`] to fill.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fill {
+    /// Ĩ_b, Ĩ_bm, J_c, I_i^W
+    Momentum,
+    /// and the spin Ĩ_b⁻¹Ĩ_bm
+    Coupling,
+    /// and H
+    Full,
+}
+
 /// Inertial quantities at one configuration.
 #[derive(Debug, Clone)]
 pub struct SpatialInertia<D> {
@@ -77,16 +88,22 @@ impl<D: Scalar> SpatialInertia<D> {
 
     /// Recomputes the inertial quantities of `kin` in place, reusing the storage.
     pub fn update(&mut self, model: &SpatialModel, kin: &SpatialKinematics<D>) {
-        self.fill(model, kin, true);
+        self.fill(model, kin, Fill::Full);
     }
 
     /// [`SpatialInertia::update`] without H (left empty): Ĩ_b, Ĩ_bm, J_c and the spin, all that
     /// the generalized Jacobian and the base rate need.
     pub fn update_coupling(&mut self, model: &SpatialModel, kin: &SpatialKinematics<D>) {
-        self.fill(model, kin, false);
+        self.fill(model, kin, Fill::Coupling);
     }
 
-    fn fill(&mut self, model: &SpatialModel, kin: &SpatialKinematics<D>, with_h: bool) {
+    /// Ĩ_b, Ĩ_bm, J_c and I_i^W only (the spin and H left empty): what C and the link velocities
+    /// need.
+    pub fn update_momentum(&mut self, model: &SpatialModel, kin: &SpatialKinematics<D>) {
+        self.fill(model, kin, Fill::Momentum);
+    }
+
+    fn fill(&mut self, model: &SpatialModel, kin: &SpatialKinematics<D>, level: Fill) {
         let n = model.n_joints();
         let zero = D::c(0.0);
         let m_total = model.total_mass();
@@ -145,6 +162,11 @@ impl<D: Scalar> SpatialInertia<D> {
             comp_mass[parent] += comp_mass[b];
         }
         *ib = comp_k[0];
+        if level == Fill::Momentum {
+            spin.clear();
+            h.clear();
+            return;
+        }
 
         let inv = inverse_sym(ib);
         for j in 0..n {
@@ -155,6 +177,7 @@ impl<D: Scalar> SpatialInertia<D> {
             }
         }
 
+        let with_h = level == Fill::Full;
         refill(h, if with_h { n * n } else { 0 }, zero);
         if !with_h {
             return;

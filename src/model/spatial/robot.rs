@@ -73,6 +73,33 @@ impl RobotModel for SpatialModel {
         linear_jacobian_into(self, kin, inertia, jv);
     }
 
+    /// Kinematics, Ĩ_bm, J_c and J_v only (Ĩ_b⁻¹Ĩ_bm, J_g and H left empty), and the attitude-fixed
+    /// angular rows (column j the axis z_j on arm k's chain), which differ from J_g's by
+    /// Ĩ_b⁻¹Ĩ_bm θ̇ = 0 on a reactionless motion.
+    fn update_law<D: Scalar>(
+        &self,
+        data: &mut SpatialData<D>,
+        attitude: &Attitude,
+        theta: &[D],
+        hands: &mut Vec<D>,
+    ) {
+        let SpatialData { kin, inertia, jg, jv } = data;
+        kin.update(self, &attitude.rotation(), theta);
+        inertia.update_momentum(self, kin);
+        linear_jacobian_into(self, kin, inertia, jv);
+        jg.clear();
+        let n = self.n_joints();
+        hands.clear();
+        hands.resize(3 * self.n_arms() * n, D::c(0.0));
+        for (arm, rows) in self.arms.iter().zip(hands.chunks_exact_mut(3 * n)) {
+            for j in arm.offset..arm.offset + arm.len {
+                for r in 0..3 {
+                    rows[r * n + j] = kin.axis[j][r];
+                }
+            }
+        }
+    }
+
     fn grasp_point<D: Scalar>(&self, data: &SpatialData<D>, k: usize) -> [D; 3] {
         data.kin.ee[k]
     }
