@@ -44,9 +44,9 @@ fn the_default_weight_scales_with_the_robot_and_the_horizon() {
     assert_eq!(default(&[]), 10.0);
     assert_eq!(default(&["plan.horizon=20"]), 4.44);
     assert_eq!(weight("paper_urdf.toml", &["plan.horizon=20"]), 10.0);
-    // λ_min H(θ0) = 8.706e-3 kg·m² against the paper robot's 0.5622: 0.15485…
-    assert_eq!(weight("spatial_dual_arm.toml", &[]), 0.155);
-    assert_eq!(weight("spatial_dual_arm.toml", &["plan.horizon=45"]), 0.348);
+    // λ_min H(θ0) = 8.608e-3 kg·m² against the paper robot's 0.5622: 0.15310…
+    assert_eq!(weight("spatial_dual_arm.toml", &[]), 0.153);
+    assert_eq!(weight("spatial_dual_arm.toml", &["plan.horizon=45"]), 0.344);
     for name in ["paper.toml", "spatial_dual_arm.toml"] {
         assert_eq!(weight(name, &["optimal.smoothing=2.5"]), 2.5, "{name}");
     }

@@ -135,20 +135,21 @@ fn a_large_smoothing_share_is_reported() {
     assert_eq!(smoothing_warning(0.5, None, 10.0), None);
 }
 
-/// `optimal.use_urdf_limits = true` makes the URDF `<limit>`s bind: with arm 1's forearm roll
-/// limited to 1.5 rad, which the local plan (instantaneous, it cannot look ahead to a limit)
-/// passes on its way to 2.45 rad, the local plan reports `limit_violated` and the optimal plan
-/// keeps the joint within the limit; without the key the same file's limit is ignored.
+/// `optimal.use_urdf_limits = true` makes the URDF `<limit>`s bind: with arm 2's forearm roll
+/// (q12, from −1.54 rad at the start) limited to −0.8 rad, which the local plan (instantaneous,
+/// it cannot look ahead to a limit) passes on its way to −0.40 rad, the local plan reports
+/// `limit_violated` and the optimal plan, which goes to −0.67 rad without the limit, keeps the
+/// joint within it; without the key the same file's limit is ignored.
 #[test]
 fn urdf_limits_bind_when_asked() {
     let dir = tempfile::tempdir().unwrap();
     let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
     let urdf = std::fs::read_to_string(shipped.join("spatial_dual_arm.urdf")).unwrap();
-    let at = urdf.find("<joint name=\"arm1_forearm_roll\"").unwrap();
+    let at = urdf.find("<joint name=\"arm2_forearm_roll\"").unwrap();
     let from = "upper=\"2.967060\"";
     let from_at = at + urdf[at..].find(from).unwrap();
     let mut edited = urdf.clone();
-    edited.replace_range(from_at..from_at + from.len(), "upper=\"1.5\"");
+    edited.replace_range(from_at..from_at + from.len(), "upper=\"-0.8\"");
     std::fs::write(dir.path().join("spatial_dual_arm.urdf"), edited).unwrap();
     let toml = std::fs::read_to_string(shipped.join("spatial_dual_arm.toml")).unwrap();
     std::fs::write(dir.path().join("spatial_dual_arm.toml"), toml).unwrap();
@@ -159,20 +160,20 @@ fn urdf_limits_bind_when_asked() {
         let sc = scenario::load(&path, &overrides).unwrap();
         let planner = rpl::plan::by_name(planner).unwrap();
         let out = planner.plan(&Problem::new(&sc), &rpl::plan::PlanOptions::default()).unwrap();
-        let peak = out.trajectory.samples.iter().map(|s| s.q[4]).fold(f64::MIN, f64::max);
+        let peak = out.trajectory.samples.iter().map(|s| s.q[11]).fold(f64::MIN, f64::max);
         (out.summary.status.to_string(), peak, out)
     };
     let (status, free, _) = run("local", &[]);
     assert_eq!(status, "ok");
-    assert!(free > 2.4, "the local plan turns joint 5 to {free}");
+    assert!(free > -0.45, "the local plan turns joint 12 to {free}");
     let limits = ["optimal.use_urdf_limits=true"];
     let (status, _, out) = run("local", &limits);
     assert_eq!(status, "limit_violated");
     let violation = out.figures.bound_violation().unwrap_or_default();
-    assert!(violation.contains("q5"), "{violation}");
+    assert!(violation.contains("q12"), "{violation}");
     let (status, bound, out) = run("optimal", &limits);
     assert_eq!(status, "converged", "{:?}", out.summary);
-    assert!(bound <= 1.5 + 1e-9 && bound > 1.4, "joint 5 peaks at {bound}");
+    assert!(bound <= -0.8 + 1e-9 && bound > -0.9, "joint 12 peaks at {bound}");
     let s = &out.summary;
     assert!(s.max_base_rate.unwrap() <= 1e-12 && s.capture_pos_err.unwrap() <= 1e-9, "{s:?}");
 }

@@ -213,12 +213,15 @@ fn spatial_dual_arm_is_two_7_dof_arms_on_a_500_kg_base() {
 
     // reach 2.25 m, the grasp point 0.45 m past joint 7; each grapple point well inside the
     // reach (under 60 %) and a real move from the start (0.2 m to 0.6 m); the shoulders, elbows
-    // and wrists bent, away from their singularities (joints 2, 4 and 6 at least 50° from
-    // straight)
+    // and wrists bent, away from their singularities (joints 2, 4 and 6 at least 45° from
+    // straight), and no two of an arm's roll axes (joints 1, 3, 5, 7) within 35° of parallel:
+    // with ζ̇ = 0 holding the hands' orientation, two nearly parallel rolls would turn against
+    // each other almost freely and spin up the nominal plan
     let reach = reaches(&s);
     assert!(reach.iter().all(|r| (r - 2.25).abs() < 1e-12), "{reach:?}");
     assert_eq!(s.tip_offsets, [[0.0, 0.0, 0.35]; 2]);
     let starts = grasp_points(&s);
+    let frames = link_frames(&s.robot, base_pose(&s), &s.initial.joint_angles);
     for k in 0..2 {
         let g = s.target.grapple[k];
         let from_joint1 = norm(sub(g, joint1(&s, k)));
@@ -227,7 +230,24 @@ fn spatial_dual_arm_is_two_7_dof_arms_on_a_500_kg_base() {
         assert!((0.2..0.6).contains(&travel), "arm {k}: {travel}");
         let angles = &s.initial.joint_angles[7 * k..7 * k + 7];
         for i in [1, 3, 5] {
-            assert!(angles[i].abs() >= 50f64.to_radians(), "arm {k} joint {}", i + 1);
+            assert!(angles[i].abs() >= 45f64.to_radians(), "arm {k} joint {}", i + 1);
+        }
+        // each roll axis in W: the child frame's rotation applied to the joint's unit axis
+        let rolls: Vec<[f64; 3]> = [0, 2, 4, 6]
+            .iter()
+            .map(|&i| {
+                let joint = &s.robot.joints[s.robot.arms[k].joints[i]];
+                let r = frames[joint.child].rotation;
+                let a = joint.axis;
+                [0, 1, 2].map(|row| (0..3).map(|c| r[row][c] * a[c]).sum::<f64>())
+            })
+            .collect();
+        for a in 0..4 {
+            for b in a + 1..4 {
+                let cos: f64 = (0..3).map(|c| rolls[a][c] * rolls[b][c]).sum();
+                let apart = cos.abs().min(1.0).acos().to_degrees();
+                assert!(apart >= 35.0, "arm {k}: roll axes {a} and {b} are {apart:.1}° apart");
+            }
         }
     }
     // an oblique spin axis, and the default capture velocity ω_t × (g − c)

@@ -339,48 +339,44 @@ impl TorqueSource for CubicTorques<'_> {
     }
 }
 
-/// `rpl plan spatial_dual_arm.toml --verify` (3001 samples, 100 Hz): the local and optimal plans
-/// pass every figure; the nominal plan fails on the four interpolation figures only — its
-/// torques bend sharply near t = 13 s (|τ̈| up to 3e2 N·m/s²), and linear torques miss them by
-/// h²|τ̈|/8 — while its conservation figures sit at round-off; driven by a cubic through the same
-/// torque samples it passes, so the dynamics agree and the miss is the interpolation's.
+/// `rpl plan spatial_dual_arm.toml --verify` (3001 samples, 100 Hz): all three plans pass, each
+/// interpolation figure (attitude, base rate, capture, joint deviation) inside half its
+/// tolerance and the conservation figures at round-off. What is left is the linear torque
+/// interpolation's h² error: driven by a cubic through the same torque samples, the nominal plan
+/// turns its base at least 100× less (1.2e-11 rad against 4.7e-9).
 ///
-/// Measured (docs/verification.md): at 1 kHz (`--set plan.samples=30001`) local and optimal pass
-/// with attitude drift 3.3e-11 and 8.2e-11 rad; nominal's figures fall by exactly h² (6.53e-6 →
-/// 6.53e-8 rad) and it still fails the 1e-8 rad attitude and 1e-9 rad/s base-rate tolerances.
+/// Measured (docs/verification.md): attitude drift 4.7e-9, 1.2e-9 and 7.2e-8 rad for nominal,
+/// local and optimal at 100 Hz; at 1 kHz (`--set plan.samples=30001`) every interpolation figure
+/// falls by h² (×100).
 #[test]
-fn verify_of_the_dual_arm_plans_separates_interpolation_from_dynamics() {
+fn verify_passes_every_dual_arm_plan_and_its_misses_are_the_interpolations() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");
     let sc_path = root().join("scenarios/spatial_dual_arm.toml");
     let run = rpl(&["plan", sc_path.to_str().unwrap(), "--verify", "--out", out.to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&run.stderr);
     let stdout = String::from_utf8_lossy(&run.stdout);
-    assert_eq!(run.status.code(), Some(1), "{stdout}{stderr}");
-    assert!(stderr.contains("nominal: verification_failed"), "{stderr}");
-    assert!(!stderr.contains("local: verification_failed"), "{stderr}");
-    assert!(!stderr.contains("optimal: verification_failed"), "{stderr}");
+    assert_eq!(run.status.code(), Some(0), "{stdout}{stderr}");
+    assert!(!stderr.contains("verification_failed"), "{stderr}");
     let tol = Figures::for_step(0.01);
     let tol: Vec<f64> = tol.named().iter().map(|(_, v)| *v).collect();
-    for planner in ["local", "optimal"] {
+    for planner in ["nominal", "local", "optimal"] {
         let (header, v) = verification(&out.join(planner));
         assert_eq!(header[0], "attitude_drift");
         assert_eq!(v[7], 1.0, "{planner} passed");
-        assert!(v[0] < tol[0] && v[1] < tol[1], "{planner}: attitude {:e} rate {:e}", v[0], v[1]);
-    }
-    let (_, nominal) = verification(&out.join("nominal"));
-    assert_eq!(nominal[7], 0.0);
-    // attitude_drift, max_base_rate, capture_pos_err, max_joint_deviation
-    for i in [0, 1, 5, 6] {
-        assert!(nominal[i] > tol[i], "nominal interpolation figure {i}: {:e}", nominal[i]);
-    }
-    for i in [2, 3, 4] {
-        assert!(nominal[i] < tol[i] * 1e-3, "nominal conservation figure {i}: {:e}", nominal[i]);
+        // attitude_drift, max_base_rate, capture_pos_err, max_joint_deviation
+        for i in [0, 1, 5, 6] {
+            assert!(v[i] < 0.5 * tol[i], "{planner}: interpolation figure {i}: {:e}", v[i]);
+        }
+        for i in [2, 3, 4] {
+            assert!(v[i] < tol[i] * 1e-3, "{planner}: conservation figure {i}: {:e}", v[i]);
+        }
     }
 
-    // the same nominal samples, a cubic between them: every figure inside the 100 Hz tolerances
+    // the same nominal samples, a cubic between them: the attitude drift falls at least 100-fold
     let sc = spatial("spatial_dual_arm.toml");
     let robot = robot_of(&sc);
+    let (_, linear) = verification(&out.join("nominal"));
     let plan =
         rpl::output::csv_io::read_trajectory(&out.join("nominal/trajectory.csv")).expect("reads");
     let start = SpatialStart {
@@ -396,7 +392,7 @@ fn verify_of_the_dual_arm_plans_separates_interpolation_from_dynamics() {
     let f = rpl::simulate::figures(&sim, &plan, &sc.target.grapple);
     let checks = f.checks(&Figures::for_step(0.01));
     assert!(checks.iter().all(|c| c.passed), "{checks:?}");
-    assert!(f.attitude_drift < nominal[0] / 100.0, "cubic: {:e}", f.attitude_drift);
+    assert!(f.attitude_drift < linear[0] / 100.0, "cubic: {:e}", f.attitude_drift);
 }
 
 /// A plan of the other kind of robot is bad input (exit 2), naming the trajectory, and nothing is
