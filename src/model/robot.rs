@@ -450,6 +450,19 @@ macro_rules! dispatch {
     };
 }
 
+impl Robot {
+    /// Data of another kind (a workspace's default) replaced by this robot's.
+    fn fit<D: Scalar>(&self, data: &mut RobotData<D>) {
+        let fits = matches!(
+            (self, &*data),
+            (Robot::Planar(_), RobotData::Planar(_)) | (Robot::Spatial(_), RobotData::Spatial(_))
+        );
+        if !fits {
+            *data = self.empty_data();
+        }
+    }
+}
+
 impl RobotModel for Robot {
     type Data<D: Scalar> = RobotData<D>;
 
@@ -489,13 +502,7 @@ impl RobotModel for Robot {
         theta: &[D],
         with_h: bool,
     ) {
-        let fits = matches!(
-            (self, &*data),
-            (Robot::Planar(_), RobotData::Planar(_)) | (Robot::Spatial(_), RobotData::Spatial(_))
-        );
-        if !fits {
-            *data = self.empty_data();
-        }
+        self.fit(data);
         dispatch!(self, data, |m, d| m.update(d, attitude, theta, with_h))
     }
 
@@ -506,13 +513,7 @@ impl RobotModel for Robot {
         theta: &[D],
         hands: &mut Vec<D>,
     ) {
-        let fits = matches!(
-            (self, &*data),
-            (Robot::Planar(_), RobotData::Planar(_)) | (Robot::Spatial(_), RobotData::Spatial(_))
-        );
-        if !fits {
-            *data = self.empty_data();
-        }
+        self.fit(data);
         dispatch!(self, data, |m, d| m.update_law(d, attitude, theta, hands))
     }
 
