@@ -379,12 +379,7 @@ fn verify_passes_every_dual_arm_plan_and_its_misses_are_the_interpolations() {
     let (_, linear) = verification(&out.join("nominal"));
     let plan =
         rpl::output::csv_io::read_trajectory(&out.join("nominal/trajectory.csv")).expect("reads");
-    let start = SpatialStart {
-        position: sc.initial.base_position,
-        orientation: sc.initial.base_orientation,
-        theta: sc.initial.joint_angles.clone(),
-        velocity: vec![0.0; robot.n_coords()],
-    };
+    let start = SpatialStart::at_rest(&sc, &robot);
     let times: Vec<f64> = plan.samples.iter().map(|s| s.t).collect();
     let settings = Dop853Settings::default();
     let sim = integrate_spatial(&robot, &start, &times, &CubicTorques(&plan), &settings)
@@ -395,30 +390,28 @@ fn verify_passes_every_dual_arm_plan_and_its_misses_are_the_interpolations() {
     assert!(f.attitude_drift < linear[0] / 100.0, "cubic: {:e}", f.attitude_drift);
 }
 
-/// A plan of the other kind of robot is bad input (exit 2), naming the trajectory, and nothing is
-/// written.
-#[test]
-fn a_plan_of_the_other_kind_is_bad_input() {
+/// `rpl simulate SIMULATED --trajectory` of `planner`'s plan (101 samples) of PLANNED exits 2 with
+/// `message` and writes nothing.
+fn refuses_a_plan_of(planned: &str, planner: &str, simulated: &str, message: &str) {
     let dir = tempfile::tempdir().unwrap();
-    let planar = dir.path().join("planar");
-    let paper = root().join("scenarios/paper.toml");
-    let spatial_sc = root().join("scenarios/spatial_dual_arm.toml");
+    let (planned, simulated) = (root().join(planned), root().join(simulated));
+    let plan_dir = dir.path().join("plan");
     let plan = rpl(&[
         "plan",
-        paper.to_str().unwrap(),
+        planned.to_str().unwrap(),
         "--planner",
-        "nominal",
+        planner,
         "--set",
         "plan.samples=101",
         "--out",
-        planar.to_str().unwrap(),
+        plan_dir.to_str().unwrap(),
     ]);
     assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
     let out = dir.path().join("sim");
-    let traj = planar.join("trajectory.csv");
+    let traj = plan_dir.join("trajectory.csv");
     let run = rpl(&[
         "simulate",
-        spatial_sc.to_str().unwrap(),
+        simulated.to_str().unwrap(),
         "--trajectory",
         traj.to_str().unwrap(),
         "--out",
@@ -426,42 +419,24 @@ fn a_plan_of_the_other_kind_is_bad_input() {
     ]);
     let stderr = String::from_utf8_lossy(&run.stderr);
     assert_eq!(run.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains(
-            "trajectory is a planar plan (base_angle columns) but the scenario's robot is spatial"
-        ),
-        "{stderr}"
-    );
+    assert!(stderr.contains(message), "{stderr}");
     assert!(!out.exists());
-    // and the other way round, with a spatial trajectory of the right width for nothing
-    let spatial_plan = dir.path().join("spatial");
-    let plan = rpl(&[
-        "plan",
-        spatial_sc.to_str().unwrap(),
-        "--planner",
+}
+
+/// A plan of the other kind of robot is bad input (exit 2), naming the trajectory, and nothing is
+/// written: a planar plan simulated on the spatial robot, and a spatial plan on the planar one.
+#[test]
+fn a_plan_of_the_other_kind_is_bad_input() {
+    refuses_a_plan_of(
+        "scenarios/paper.toml",
+        "nominal",
+        "scenarios/spatial_dual_arm.toml",
+        "trajectory is a planar plan (base_angle columns) but the scenario's robot is spatial",
+    );
+    refuses_a_plan_of(
+        "scenarios/spatial_dual_arm.toml",
         "local",
-        "--set",
-        "plan.samples=101",
-        "--out",
-        spatial_plan.to_str().unwrap(),
-    ]);
-    assert!(plan.status.success(), "{}", String::from_utf8_lossy(&plan.stderr));
-    let traj = spatial_plan.join("trajectory.csv");
-    let run = rpl(&[
-        "simulate",
-        paper.to_str().unwrap(),
-        "--trajectory",
-        traj.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let stderr = String::from_utf8_lossy(&run.stderr);
-    assert_eq!(run.status.code(), Some(2), "{stderr}");
-    assert!(
-        stderr.contains(
-            "trajectory is a spatial plan (base_qw columns) but the scenario's robot is planar"
-        ),
-        "{stderr}"
+        "scenarios/paper.toml",
+        "trajectory is a spatial plan (base_qw columns) but the scenario's robot is planar",
     );
-    assert!(!out.exists());
 }

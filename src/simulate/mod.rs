@@ -470,12 +470,7 @@ pub fn simulate_spatial_scaled(
     let robot = SpatialRobot::new(&scenario.robot, &scenario.tip_offsets)?;
     check_plan_for(Space::Spatial, robot.n_joints, robot.n_arms(), plan)?;
     check_grapple(&scenario.target.grapple, robot.n_arms())?;
-    let start = SpatialStart {
-        position: scenario.initial.base_position,
-        orientation: scenario.initial.base_orientation,
-        theta: scenario.initial.joint_angles.clone(),
-        velocity: vec![0.0; robot.n_coords()],
-    };
+    let start = SpatialStart::at_rest(scenario, &robot);
     let times: Vec<f64> = plan.samples.iter().map(|s| s.t).collect();
     let source = LinearTorques { plan, scale: torque_scale };
     let simulation = integrate_spatial(&robot, &start, &times, &source, &settings.integrator)?;

@@ -41,6 +41,21 @@ pub struct SpatialStart {
     pub velocity: Vec<f64>,
 }
 
+impl SpatialStart {
+    /// The scenario's initial state, at rest: what `rpl simulate` starts a spatial plan from.
+    pub fn at_rest(
+        scenario: &crate::scenario::SpatialScenario,
+        robot: &kinematics::SpatialRobot,
+    ) -> SpatialStart {
+        SpatialStart {
+            position: scenario.initial.base_position,
+            orientation: scenario.initial.base_orientation,
+            theta: scenario.initial.joint_angles.clone(),
+            velocity: vec![0.0; robot.n_coords()],
+        }
+    }
+}
+
 /// The unit quaternion of [w, x, y, z]; a non-finite or zero one is an [`Error::Invalid`] of
 /// `base.orientation`.
 pub fn unit_quaternion(q: [f64; 4]) -> Result<UnitQuaternion<f64>> {
