@@ -443,6 +443,20 @@ fn refusal_kind(message: &str) -> &'static str {
     }
 }
 
+/// `rpl plan SCENARIO --planner all --out OUT --quiet`, through the library.
+fn plan_all(scenario: std::path::PathBuf, out: &Path) -> rpl::error::Result<()> {
+    let config = PlanConfig {
+        scenario,
+        planner: PlannerChoice::All,
+        out: Some(out.to_path_buf()),
+        overrides: Vec::new(),
+        verify: false,
+        verbosity: Verbosity::Quiet,
+        accept_unconverged: false,
+    };
+    rpl::commands::plan::run(&config)
+}
+
 /// Plans the case with `rpl plan --planner all` and checks what it wrote; `Err` describes a
 /// broken property.
 fn check_case(spec: &RobotSpec, dir: &Path) -> Result<(), String> {
@@ -451,16 +465,7 @@ fn check_case(spec: &RobotSpec, dir: &Path) -> Result<(), String> {
     let scenario = dir.join("random.toml");
     std::fs::write(&scenario, &toml).map_err(|e| e.to_string())?;
     let out = dir.join("out");
-    let config = PlanConfig {
-        scenario,
-        planner: PlannerChoice::All,
-        out: Some(out.clone()),
-        overrides: Vec::new(),
-        verify: false,
-        verbosity: Verbosity::Quiet,
-        accept_unconverged: false,
-    };
-    let result = rpl::commands::plan::run(&config);
+    let result = plan_all(scenario, &out);
     if let Err(e) = &result {
         let message = e.to_string();
         if message.trim().is_empty() {
@@ -588,16 +593,7 @@ fn one_seven_joint_arm_plans_with_every_planner() {
     let scenario = dir.path().join("one_arm.toml");
     std::fs::write(&scenario, toml).unwrap();
     let out = dir.path().join("out");
-    let config = PlanConfig {
-        scenario,
-        planner: PlannerChoice::All,
-        out: Some(out.clone()),
-        overrides: Vec::new(),
-        verify: false,
-        verbosity: Verbosity::Quiet,
-        accept_unconverged: false,
-    };
-    let result = rpl::commands::plan::run(&config);
+    let result = plan_all(scenario, &out);
     let rows = read_summary(&out.join("summary.csv")).unwrap();
     let statuses: Vec<String> = rows.iter().map(|r| r.status.to_string()).collect();
     assert_eq!(statuses, ["ok", "ok", "converged"], "{result:?}");
