@@ -283,6 +283,50 @@ pub fn gram_rows<D: Scalar>(a: &[D], rows: usize, cols: usize) -> Vec<D> {
     g
 }
 
+/// A lower bound on the least eigenvalue of a symmetric positive definite k × k matrix `g`
+/// (row-major): λ_min ≥ 1/trace(G⁻¹), since trace(G⁻¹) = Σ 1/λ_i, and trace(G⁻¹) = ‖L⁻¹‖_F² of
+/// the Cholesky factor G = LLᵀ. About k³/3 multiply-adds, against the iterations of an
+/// eigen-decomposition. 0 when the factorization fails (G not numerically positive definite).
+pub fn least_eigen_floor(g: &[f64], k: usize) -> f64 {
+    let inner = |l: &mut [f64]| {
+        l.copy_from_slice(&g[..k * k]);
+        if cholesky(l, k).is_err() {
+            return 0.0;
+        }
+        // ‖L⁻¹‖_F², column c of L⁻¹ by forward substitution (zero above row c)
+        with_f64_scratch(k, |y| {
+            let mut sum = 0.0;
+            for c in 0..k {
+                for i in c..k {
+                    let row = &l[i * k + c..i * k + i];
+                    let s = row
+                        .iter()
+                        .zip(&y[c..i])
+                        .fold(if i == c { 1.0 } else { 0.0 }, |acc, (lij, yj)| acc - lij * yj);
+                    y[i] = s / l[i * k + i];
+                    sum += y[i] * y[i];
+                }
+            }
+            if sum > 0.0 && sum.is_finite() { 1.0 / sum } else { 0.0 }
+        })
+    };
+    with_f64_scratch(k * k, inner)
+}
+
+/// Entries the stack buffer of [`with_f64_scratch`] holds.
+const STACK_F64: usize = 64;
+
+/// [`with_scratch`] for f64 with a larger stack buffer (an 8 × 8 matrix), zero-filled.
+#[inline]
+pub fn with_f64_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    if len <= STACK_F64 {
+        let mut buf = [0.0; STACK_F64];
+        f(&mut buf[..len])
+    } else {
+        f(&mut vec![0.0; len])
+    }
+}
+
 /// Entries a stack buffer of [`with_scratch`] holds; longer buffers go to the heap.
 const STACK_SCRATCH: usize = 8;
 
@@ -382,6 +426,34 @@ mod tests {
         assert_eq!(cholesky(&mut bad, 2), Err((1, -3.0)));
         assert!(nan_max(1.0, f64::NAN).is_nan());
         assert_eq!((nan_max(1.0, 2.0), dot(&[1.0, 2.0], &[3.0, -4.0])), (2.0, -5.0));
+    }
+
+    /// 1/trace(G⁻¹) lies in [λ_min/k, λ_min] (each 1/λ_i ≤ 1/λ_min), against nalgebra's
+    /// eigenvalues of AᵀA from 1 × 1 to 9 × 9 (the stack and the heap buffer), with condition
+    /// numbers up to about 1e9 (to the eigenvalues' own rounding, 1e-14 of the largest); not
+    /// positive definite gives 0.
+    #[test]
+    fn the_least_eigenvalue_floor_bounds_it_from_below() {
+        let mut seed = 11u64;
+        let mut rand = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        for k in 1..=9 {
+            for squeeze in [1.0, 1e-2, 1e-4] {
+                let mut a: Vec<f64> = (0..k * k).map(|_| rand()).collect();
+                // one direction squeezed: λ_min ≈ squeeze² times the others
+                a[..k].iter_mut().for_each(|x| *x *= squeeze);
+                let a = nalgebra::DMatrix::from_row_slice(k, k, &a);
+                let g = a.transpose() * &a;
+                let ev = g.symmetric_eigenvalues();
+                let (lo, slack) = (ev.min(), 1e-14 * ev.max());
+                let floor = least_eigen_floor(g.as_slice(), k);
+                assert!(floor <= lo + slack, "k = {k}: {floor:e} above {lo:e}");
+                assert!(floor >= lo / k as f64 - slack, "k = {k}: {floor:e} under {lo:e}/k");
+            }
+        }
+        assert_eq!(least_eigen_floor(&[1.0, 2.0, 2.0, 1.0], 2), 0.0);
     }
 
     #[test]

@@ -58,6 +58,41 @@ fn spatial_rates_are_reactionless_and_track_the_task() {
     assert!(checked >= 15, "only {checked} regular configurations");
 }
 
+/// The singularity measures' certificates (an arm's three linear rows, and W = J_ω N with
+/// min(d, Z) = 5) never hide a ratio below the threshold, nor flag one above it: at random
+/// configurations and thresholds on both sides of the exact ratios, a measure is reported
+/// exactly when the exact ratio is below.
+#[test]
+fn spatial_measures_are_reported_exactly_below_their_thresholds() {
+    use rpl::reactionless::hand_ratio_below;
+    let sc = spatial_dual_arm();
+    let problem = Problem::new(&sc);
+    let mut seed = 3u64;
+    let mut rand = || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut checked = 0;
+    for _ in 0..40 {
+        let theta: Vec<f64> = sc.initial.joint_angles.iter().map(|q| q + 2.0 * rand()).collect();
+        let Ok(part) = problem.partition(&theta, 0.0) else { continue };
+        let hand = hand_ratio_below(&part, 1.0).expect("exact below 1");
+        for k in 0..2 {
+            let exact = part.arm_ratio(k);
+            for f in [0.3, 0.9, 0.999, 1.001, 1.1, 3.0] {
+                let t = exact * f;
+                assert_eq!(part.arm_ratio_below(k, t), (exact < t).then_some(exact), "arm {k}");
+            }
+        }
+        for f in [0.3, 0.9, 0.999, 1.001, 1.1, 3.0] {
+            let t = hand * f;
+            assert_eq!(hand_ratio_below(&part, t), (hand < t).then_some(hand), "{hand} vs {t}");
+        }
+        checked += 1;
+    }
+    assert!(checked >= 30, "only {checked} regular configurations");
+}
+
 /// Every planner plans the shipped 14-DOF scenario through the spatial code: exactly
 /// reactionless (max ‖ω0‖ ≤ 1e-12 rad/s), capturing to 1e-9 m, and the optimal plan spends less
 /// actuator energy than both closed-form plans, with a lower ∫KE than the local one and the

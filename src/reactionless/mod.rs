@@ -11,7 +11,7 @@ pub mod rows;
 pub mod sample;
 
 use crate::error::{Error, Result};
-use crate::linalg::{Lu, with_scratch};
+use crate::linalg::{Lu, least_eigen_floor, with_f64_scratch, with_scratch};
 use crate::model::{Attitude, Robot, RobotData, RobotModel, Scalar};
 use crate::scenario::Scenario;
 use crate::trajectory::Space;
@@ -361,8 +361,7 @@ impl SingularityMonitor {
         use crate::SingularKind::{Dependent, Jacobian, ZetaLaw};
         let plan = &problem.scenario.plan;
         for k in 0..problem.robot.n_arms() {
-            let ratio = part.arm_ratio(k);
-            if !(ratio >= plan.jacobian_threshold) {
+            if let Some(ratio) = part.arm_ratio_below(k, plan.jacobian_threshold) {
                 let detail = format!(
                     "arm {}: sigma_min/sigma_max of its attitude-fixed linear rows = {ratio:.3e} is below \
                      plan.jacobian_threshold = {:.1e} (the arm is stretched or folded)",
@@ -505,9 +504,13 @@ pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Optio
     if s == 0 {
         return None;
     }
-    with_scratch(s * s, 0.0, |gw| {
+    with_f64_scratch(s * s, |gw| {
         part.hand_gram_into(gw);
         let trace: f64 = (0..a).map(|k| part.hand_rate_gram(k, k)).sum();
+        // beyond 2 × 2, a floor on λ_min (with a margin against its own rounding) first
+        if s > 2 && trace > 0.0 && (0.999 * least_eigen_floor(gw, s) / trace).sqrt() >= threshold {
+            return None;
+        }
         if ratio(trace, gw, s) >= threshold {
             return None;
         }

@@ -24,7 +24,7 @@
 use std::sync::Arc;
 
 use super::rows::Rows;
-use crate::linalg::{Lu, dot, with_scratch};
+use crate::linalg::{Lu, dot, least_eigen_floor, with_f64_scratch, with_scratch};
 use crate::model::momentum::refill;
 use crate::model::{Attitude, Dims, Robot, RobotData, RobotModel, Scalar};
 
@@ -641,17 +641,52 @@ impl<D: Scalar> Partition<D> {
             let c = (dot / (nx * ny)).abs().min(1.0);
             return ((1.0 - c) / (1.0 + c)).sqrt();
         }
-        // Σ_j R_jx R_jy over the rows where both columns can be non-zero (R is upper triangular)
-        let gram = |x: usize, y: usize| (0..=x.min(y)).map(|j| r(j, x) * r(j, y)).sum::<f64>();
-        with_scratch(lin * lin, 0.0, |g| {
-            for a in 0..lin {
-                for b in 0..lin {
-                    g[a * lin + b] = gram(first + a, first + b);
-                }
-            }
+        with_f64_scratch(lin * lin, |g| {
+            self.arm_gram_into(k, g);
             let (lo, hi) = super::sym_extremes(g, lin);
             if hi > 0.0 { (lo.max(0.0) / hi).sqrt() } else { 0.0 }
         })
+    }
+
+    /// [`Partition::arm_ratio`] when it may be below `threshold`, None when it certainly is not.
+    /// With three or more rows, the Gram matrix G of the unit rows has λ_max ≤ its largest
+    /// absolute row sum and λ_min ≥ 1/trace(G⁻¹) ([`least_eigen_floor`]): these settle almost
+    /// every stage, and only below the threshold is the eigen-decomposition computed.
+    pub fn arm_ratio_below(&self, k: usize, threshold: f64) -> Option<f64> {
+        let lin = self.rows().arm_rows(k).len();
+        if lin > 2 {
+            let floor = with_f64_scratch(lin * lin, |g| {
+                self.arm_gram_into(k, g);
+                let hi = g
+                    .chunks_exact(lin)
+                    .map(|r| r.iter().map(|x| x.abs()).sum())
+                    .fold(0.0, f64::max);
+                let lo = least_eigen_floor(g, lin);
+                // a margin against the bound's own rounding
+                if hi > 0.0 { (0.999 * lo / hi).sqrt() } else { 0.0 }
+            });
+            if floor >= threshold {
+                return None;
+            }
+        }
+        let ratio = self.arm_ratio(k);
+        (!(ratio >= threshold)).then_some(ratio)
+    }
+
+    /// The Gram matrix of arm k's unit linear rows of C_s (lin × lin, row-major) into `g`: rows i
+    /// of C_s have the products of columns i of R (C_s = Rᵀ Q₁ᵀ), summed where both can be
+    /// non-zero (R is upper triangular).
+    fn arm_gram_into(&self, k: usize, g: &mut [f64]) {
+        let m = self.m();
+        let arm = self.rows().arm_rows(k);
+        let (first, lin) = (arm.start, arm.len());
+        let r = |j: usize, i: usize| self.r[j * m + i].val();
+        let gram = |x: usize, y: usize| (0..=x.min(y)).map(|j| r(j, x) * r(j, y)).sum::<f64>();
+        for a in 0..lin {
+            for b in 0..lin {
+                g[a * lin + b] = gram(first + a, first + b);
+            }
+        }
     }
 
     /// R (m × m upper triangular row-major, C_sᵀ = Q [R; 0]) and m: C_s has R's singular values.
