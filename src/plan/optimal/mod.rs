@@ -33,7 +33,8 @@ pub mod sqp;
 pub mod transcription;
 
 use std::any::Any;
-use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
 use num_dual::Dual64;
@@ -52,7 +53,7 @@ use crate::reactionless::{
 use crate::trajectory::{Collect, SinkFactory, Status, Trajectory};
 use nlp::Nlp;
 use spline::{Spline, SplineLaw};
-use sqp::{IterInfo, Kkt, Phase, SqpSettings, SqpStatus, SqpTimings};
+use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
 use transcription::{Margins, Transcription};
 
 /// How often the bounds are tightened and the SQP resumed when the written plan breaks one.
@@ -71,8 +72,8 @@ pub struct SolveTimings {
     pub sqp: f64,
     pub sqp_detail: SqpTimings,
     /// re-integration and sampling of the written plan (all refinements), including the plans
-    /// prepared beside the SQP's last linearizations (`sqp_detail` on [`Phase::Beside`], which
-    /// overlap the SQP's time)
+    /// prepared on the pool while the SQP went on from a likely solution (they overlap the SQP's
+    /// time)
     pub output: f64,
 }
 
@@ -359,6 +360,15 @@ impl PreparedPlan {
     }
 }
 
+/// The written plans prepared during one SQP solve: the latest-issued one finished (its issue
+/// number and its iterate), and the time all of them took.
+#[derive(Default)]
+struct Latest {
+    order: usize,
+    plan: Option<(Vec<f64>, Result<WrittenPlan>)>,
+    seconds: f64,
+}
+
 /// Runs the SQP and books its time and iterations.
 struct Runner<F> {
     report: F,
@@ -381,16 +391,35 @@ impl<F: FnMut(&IterInfo)> Runner<F> {
         let clock = Instant::now();
         let prepared = self.prepared.take_if(|p| p.matches(tr.structure()));
         let mut ws = tr.workspace();
-        let written = &mut self.written;
-        written.plan = None;
         // a new iterate that is feasible to tolerance is likely the solution: its written plan
-        // is prepared beside the linearization that decides; a wasted preparation costs only
-        // the core the linearization leaves idle
-        let beside = |x: &[f64]| written.prepare(tr, x);
-        let res = sqp::solve(tr, &mut ws, x, warm, settings, prepared, &mut self.report, beside);
+        // is prepared on the pool while the SQP goes on (neither the linearization that decides
+        // nor a later iteration waits for it; the solve waits for the preparations in flight
+        // only at its end). The plan of the latest likely solution is kept.
+        let latest = Mutex::new(Latest::default());
+        let issued = AtomicUsize::new(0);
+        let (sinks, report) = (&self.written.sinks, &mut self.report);
+        let res = rayon::in_place_scope(|scope| {
+            let (latest, issued) = (&latest, &issued);
+            let beside = |x: &[f64]| {
+                let order = issued.fetch_add(1, Ordering::Relaxed) + 1;
+                let (x, sinks) = (x.to_vec(), Arc::clone(sinks));
+                scope.spawn(move |_| {
+                    let clock = Instant::now();
+                    let plan = written_into(tr.problem, &tr.spline(&x), &*sinks);
+                    let mut l = latest.lock().unwrap_or_else(PoisonError::into_inner);
+                    l.seconds += clock.elapsed().as_secs_f64();
+                    if order > l.order {
+                        (l.order, l.plan) = (order, Some((x, plan)));
+                    }
+                });
+            };
+            sqp::solve(tr, &mut ws, x, warm, settings, prepared, report, beside)
+        });
+        let latest = latest.into_inner().unwrap_or_else(PoisonError::into_inner);
+        self.written.plan = latest.plan;
         self.timings.sqp += clock.elapsed().as_secs_f64();
         self.timings.sqp_detail.accumulate(&res.timings);
-        self.timings.output += res.timings.seconds(Phase::Beside);
+        self.timings.output += latest.seconds;
         self.iterations += res.iterations;
         res
     }
