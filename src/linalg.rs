@@ -316,10 +316,13 @@ pub fn least_eigen_floor(g: &[f64], k: usize) -> f64 {
 /// Entries the stack buffer of [`with_f64_scratch`] holds.
 const STACK_F64: usize = 64;
 
-/// [`with_scratch`] for f64 with a larger stack buffer (an 8 × 8 matrix), zero-filled.
+/// [`with_scratch`] for f64 with a larger stack buffer (an 8 × 8 matrix), zero-filled (a short
+/// one, the common case, fills only [`with_scratch`]'s buffer).
 #[inline]
 pub fn with_f64_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
-    if len <= STACK_F64 {
+    if len <= STACK_SCRATCH {
+        with_scratch(len, 0.0, f)
+    } else if len <= STACK_F64 {
         let mut buf = [0.0; STACK_F64];
         f(&mut buf[..len])
     } else {
