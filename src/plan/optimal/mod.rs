@@ -362,11 +362,25 @@ impl PreparedPlan {
 
 /// The written plans prepared during one SQP solve: the latest-issued one finished (its issue
 /// number and its iterate), and the time all of them took.
-#[derive(Default)]
-struct Latest {
+struct Latest<P> {
     order: usize,
-    plan: Option<(Vec<f64>, Result<WrittenPlan>)>,
+    plan: Option<(Vec<f64>, P)>,
     seconds: f64,
+}
+
+impl<P> Latest<P> {
+    fn new() -> Latest<P> {
+        Latest { order: 0, plan: None, seconds: 0.0 }
+    }
+
+    /// A finished preparation: the plan of iterate `x`, issued `order`-th, which took
+    /// `seconds`. Kept unless a later-issued one is already there.
+    fn offer(&mut self, order: usize, x: Vec<f64>, plan: P, seconds: f64) {
+        self.seconds += seconds;
+        if order > self.order {
+            (self.order, self.plan) = (order, Some((x, plan)));
+        }
+    }
 }
 
 /// Runs the SQP and books its time and iterations.
@@ -395,7 +409,7 @@ impl<F: FnMut(&IterInfo)> Runner<F> {
         // is prepared on the pool while the SQP goes on (neither the linearization that decides
         // nor a later iteration waits for it; the solve waits for the preparations in flight
         // only at its end). The plan of the latest likely solution is kept.
-        let latest = Mutex::new(Latest::default());
+        let latest = Mutex::new(Latest::new());
         let issued = AtomicUsize::new(0);
         let (sinks, report) = (&self.written.sinks, &mut self.report);
         let res = rayon::in_place_scope(|scope| {
@@ -406,11 +420,9 @@ impl<F: FnMut(&IterInfo)> Runner<F> {
                 scope.spawn(move |_| {
                     let clock = Instant::now();
                     let plan = written_into(tr.problem, &tr.spline(&x), &*sinks);
+                    let seconds = clock.elapsed().as_secs_f64();
                     let mut l = latest.lock().unwrap_or_else(PoisonError::into_inner);
-                    l.seconds += clock.elapsed().as_secs_f64();
-                    if order > l.order {
-                        (l.order, l.plan) = (order, Some((x, plan)));
-                    }
+                    l.offer(order, x, plan, seconds);
                 });
             };
             sqp::solve(tr, &mut ws, x, warm, settings, prepared, report, beside)
@@ -841,5 +853,23 @@ impl Planner for Optimal {
         }
         let OptimalSolution { trajectory, rows, figures, .. } = sol;
         Ok(PlanOutput { trajectory, rows, figures, summary })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Latest;
+
+    /// Plans prepared on the pool may finish out of order: the latest-issued one is kept
+    /// whatever the order of finishing, and every preparation's time is counted.
+    #[test]
+    fn the_latest_issued_preparation_is_kept() {
+        let mut l = Latest::new();
+        l.offer(2, vec![2.0], "second", 0.5);
+        l.offer(1, vec![1.0], "first", 0.25);
+        assert_eq!(l.plan, Some((vec![2.0], "second")));
+        l.offer(3, vec![3.0], "third", 0.25);
+        assert_eq!(l.plan, Some((vec![3.0], "third")));
+        assert_eq!(l.seconds, 1.0);
     }
 }
