@@ -12,6 +12,14 @@ fn spatial_dual_arm() -> rpl::scenario::Scenario {
     scenario::load(&path, &[]).expect("loads")
 }
 
+/// Uniform numbers in [−0.5, 0.5) from a linear congruential generator seeded with `seed`.
+fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    }
+}
+
 /// θ̇ of the ζ̇ law at a configuration near the start: Ĩ_bm θ̇ = 0 (no base rotation), the
 /// attitude-fixed linear rows give the independent velocities, and the base rate of L = 0 is 0.
 #[test]
@@ -23,11 +31,7 @@ fn spatial_rates_are_reactionless_and_track_the_task() {
     assert_eq!(problem.zeta_len(), 6);
     let n = robot.n_joints();
     assert_eq!(n, 14);
-    let mut seed = 7u64;
-    let mut rand = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rand = uniform(7);
     let mut checked = 0;
     for trial in 0..20 {
         let theta: Vec<f64> = sc.initial.joint_angles.iter().map(|q| q + 0.6 * rand()).collect();
@@ -67,11 +71,7 @@ fn spatial_measures_are_reported_exactly_below_their_thresholds() {
     use rpl::reactionless::hand_ratio_below;
     let sc = spatial_dual_arm();
     let problem = Problem::new(&sc);
-    let mut seed = 3u64;
-    let mut rand = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-    };
+    let mut rand = uniform(3);
     let mut checked = 0;
     for _ in 0..40 {
         let theta: Vec<f64> = sc.initial.joint_angles.iter().map(|q| q + 2.0 * rand()).collect();
