@@ -507,8 +507,8 @@ pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Optio
     with_f64_scratch(s * s, |gw| {
         part.hand_gram_into(gw);
         let trace: f64 = (0..a).map(|k| part.hand_rate_gram(k, k)).sum();
-        // beyond 2 × 2, a floor on λ_min (with a margin against its own rounding) first
-        if s > 2 && trace > 0.0 && (0.999 * least_eigen_floor(gw, s) / trace).sqrt() >= threshold {
+        // beyond 2 × 2, a floor on λ_min first
+        if s > 2 && ratio_floor(gw, s, trace) >= threshold {
             return None;
         }
         if ratio(trace, gw, s) >= threshold {
@@ -518,6 +518,13 @@ pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Optio
         let exact = ratio(sym_extremes(&gj, a).1, gw, s);
         (!(exact >= threshold)).then_some(exact)
     })
+}
+
+/// A floor on a measure √(λ_min(G)/λ): `g` the k × k Gram matrix G (row-major) whose least
+/// eigenvalue the measure takes, `hi` a ceiling on the λ it divides by. √(0.999 · 1/tr(G⁻¹) / hi)
+/// ([`least_eigen_floor`]; the margin covers the floor's own rounding), 0 when `hi` is not positive.
+pub(crate) fn ratio_floor(g: &[f64], k: usize, hi: f64) -> f64 {
+    if hi > 0.0 { (0.999 * least_eigen_floor(g, k) / hi).sqrt() } else { 0.0 }
 }
 
 /// The extreme eigenvalues (min, max) of a symmetric k × k matrix (row-major): closed form for

@@ -24,7 +24,7 @@
 use std::sync::Arc;
 
 use super::rows::Rows;
-use crate::linalg::{Lu, dot, least_eigen_floor, with_f64_scratch, with_scratch};
+use crate::linalg::{Lu, dot, with_f64_scratch, with_scratch};
 use crate::model::momentum::refill;
 use crate::model::{Attitude, Dims, Robot, RobotData, RobotModel, Scalar};
 
@@ -650,7 +650,7 @@ impl<D: Scalar> Partition<D> {
 
     /// [`Partition::arm_ratio`] when it may be below `threshold`, None when it certainly is not.
     /// With three or more rows, the Gram matrix G of the unit rows has λ_max ≤ its largest
-    /// absolute row sum and λ_min ≥ 1/trace(G⁻¹) ([`least_eigen_floor`]): these settle almost
+    /// absolute row sum and λ_min ≥ 1/trace(G⁻¹) ([`super::ratio_floor`]): these settle almost
     /// every stage, and only below the threshold is the eigen-decomposition computed.
     pub fn arm_ratio_below(&self, k: usize, threshold: f64) -> Option<f64> {
         let lin = self.rows().arm_rows(k).len();
@@ -661,9 +661,7 @@ impl<D: Scalar> Partition<D> {
                     .chunks_exact(lin)
                     .map(|r| r.iter().map(|x| x.abs()).sum())
                     .fold(0.0, f64::max);
-                let lo = least_eigen_floor(g, lin);
-                // a margin against the bound's own rounding
-                if hi > 0.0 { (0.999 * lo / hi).sqrt() } else { 0.0 }
+                super::ratio_floor(g, lin, hi)
             });
             if floor >= threshold {
                 return None;
