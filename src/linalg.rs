@@ -330,6 +330,48 @@ pub fn with_f64_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
     }
 }
 
+/// A dimension of a kernel, known at run time (`usize`) or at compile time ([`Fixed`]). A kernel
+/// generic over its dimensions is compiled once for every size and once more for each size a
+/// caller names, with its loops' trip counts known (unrolled, bounds checks dropped); both run
+/// the same floating-point operations in the same order, so their results are bit for bit equal.
+pub trait Size: Copy {
+    fn get(self) -> usize;
+}
+
+impl Size for usize {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self
+    }
+}
+
+/// The dimension K, known at compile time.
+#[derive(Debug, Clone, Copy)]
+pub struct Fixed<const K: usize>;
+
+impl<const K: usize> Size for Fixed<K> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        K
+    }
+}
+
+/// Evaluates `$body` with `$n` and `$m` (the joint count n and the rows m of the task
+/// constraint C) rebound as [`Size`]s: [`Fixed`] for the sizes compiled apart (the paper robot's,
+/// n = 6 and m = 5), `usize` otherwise. The one list of those sizes for every hot kernel.
+macro_rules! with_sizes {
+    ($n:ident, $m:ident, $body:expr) => {
+        match ($n, $m) {
+            (6, 5) => {
+                let ($n, $m) = ($crate::linalg::Fixed::<6>, $crate::linalg::Fixed::<5>);
+                $body
+            }
+            _ => $body,
+        }
+    };
+}
+pub(crate) use with_sizes;
+
 /// Entries a stack buffer of [`with_scratch`] holds; longer buffers go to the heap.
 const STACK_SCRATCH: usize = 8;
 

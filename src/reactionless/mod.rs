@@ -11,7 +11,7 @@ pub mod rows;
 pub mod sample;
 
 use crate::error::{Error, Result};
-use crate::linalg::{Lu, least_eigen_floor, with_f64_scratch, with_scratch};
+use crate::linalg::{Lu, Size, least_eigen_floor, with_f64_scratch, with_scratch, with_sizes};
 use crate::model::{Attitude, Robot, RobotData, RobotModel, Scalar};
 use crate::scenario::Scenario;
 use crate::trajectory::Space;
@@ -358,10 +358,23 @@ impl SingularityMonitor {
         t: f64,
         zeta_law: bool,
     ) -> Result<()> {
+        let (n, m) = (part.n_joints(), part.constraint_factor().1);
+        with_sizes!(n, m, Self::check_stage_sized(problem, part, t, zeta_law, n, m))
+    }
+
+    #[inline(always)]
+    fn check_stage_sized<D: Scalar>(
+        problem: &Problem,
+        part: &Partition<D>,
+        t: f64,
+        zeta_law: bool,
+        n: impl Size,
+        m: impl Size,
+    ) -> Result<()> {
         use crate::SingularKind::{Dependent, Jacobian, ZetaLaw};
         let plan = &problem.scenario.plan;
         for k in 0..problem.robot.n_arms() {
-            if let Some(ratio) = part.arm_ratio_below(k, plan.jacobian_threshold) {
+            if let Some(ratio) = part.arm_ratio_below_sized(k, m, plan.jacobian_threshold) {
                 let detail = format!(
                     "arm {}: sigma_min/sigma_max of its attitude-fixed linear rows = {ratio:.3e} is below \
                      plan.jacobian_threshold = {:.1e} (the arm is stretched or folded)",
@@ -371,7 +384,7 @@ impl SingularityMonitor {
                 return Err(Error::Singular { kind: Jacobian, t, detail });
             }
         }
-        if let Some(ratio) = constraint_ratio_below(part, plan.dependent_threshold) {
+        if let Some(ratio) = constraint_ratio_below_sized(part, m, plan.dependent_threshold) {
             let detail = format!(
                 "sigma_min/sigma_max of the row-scaled C = [J_v; I_bm] = {ratio:.3e} is below \
                  plan.dependent_threshold = {:.1e} (no joint motion that moves the end-effectors as asked is reactionless)",
@@ -381,7 +394,7 @@ impl SingularityMonitor {
         }
         if zeta_law
             && part.control() == ControlKind::Zeta
-            && let Some(ratio) = hand_ratio_below(part, plan.zeta_law_threshold)
+            && let Some(ratio) = hand_ratio_below_sized(part, n, plan.zeta_law_threshold)
         {
             let detail = format!(
                 "sigma_min(J_w N)/sigma_max(J_w) = {ratio:.3e} is below plan.zeta_law_threshold = {:.1e}: \
@@ -455,13 +468,27 @@ fn basis_orientation(prev: &[f64], now: &[f64], d: usize, lu: &mut Lu<f64>) -> f
 /// not. C_s has R's singular values; σ_max ≤ ‖R‖_F and σ_min ≥ 1/‖R⁻¹‖_F settle almost every
 /// stage, and only below the threshold is the exact ratio computed.
 pub fn constraint_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Option<f64> {
-    let (factor, m) = part.constraint_factor();
+    constraint_ratio_below_sized(part, part.constraint_factor().1, threshold)
+}
+
+/// [`constraint_ratio_below`] with C's row count `m` as a [`Size`].
+#[inline(always)]
+fn constraint_ratio_below_sized<D: Scalar>(
+    part: &Partition<D>,
+    size: impl Size,
+    threshold: f64,
+) -> Option<f64> {
+    let m = size.get();
+    let factor = &part.constraint_factor().0[..m * m];
     let r = |i: usize, j: usize| factor[i * m + j].val();
     let hi2: f64 = factor.iter().map(|x| x.val() * x.val()).sum();
     // ‖R⁻¹‖_F² by back substitution on the columns of I; column c of the upper triangular R⁻¹
-    // is zero below row c
+    // is zero below row c (the closures read the size anew, so that a fixed one stays known)
     let inv2 = with_scratch(m, 0.0, |x| {
-        with_scratch(m, 0.0, |inv_diag| {
+        with_scratch(size.get(), 0.0, |inv_diag| {
+            let m = size.get();
+            let factor = &part.constraint_factor().0[..m * m];
+            let r = |i: usize, j: usize| factor[i * m + j].val();
             for (i, d) in inv_diag.iter_mut().enumerate() {
                 *d = r(i, i).recip();
             }
@@ -495,6 +522,16 @@ pub fn constraint_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) ->
 /// σ_min(J_ω N)/σ_max(J_ω) when it may be below `threshold`, None when it certainly is not (or
 /// when there is no null space, d = 0). λ_max(J_ωJ_ωᵀ) ≤ its trace settles almost every stage.
 pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Option<f64> {
+    hand_ratio_below_sized(part, part.n_joints(), threshold)
+}
+
+/// [`hand_ratio_below`] with the joint count `n` as a [`Size`].
+#[inline(always)]
+fn hand_ratio_below_sized<D: Scalar>(
+    part: &Partition<D>,
+    n: impl Size,
+    threshold: f64,
+) -> Option<f64> {
     let ratio = |upper: f64, gw: &[f64], s: usize| {
         let (lo, _) = sym_extremes(gw, s);
         if upper > 0.0 { (lo.max(0.0) / upper).sqrt() } else { 0.0 }
@@ -506,7 +543,7 @@ pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Optio
     }
     with_f64_scratch(s * s, |gw| {
         part.hand_gram_into(gw);
-        let trace: f64 = (0..a).map(|k| part.hand_rate_gram(k, k)).sum();
+        let trace: f64 = (0..a).map(|k| part.hand_rate_gram_sized(k, k, n)).sum();
         // beyond 2 × 2, a floor on λ_min first
         if s > 2 && ratio_floor(gw, s, trace) >= threshold {
             return None;

@@ -24,7 +24,7 @@
 use std::sync::Arc;
 
 use super::rows::Rows;
-use crate::linalg::{Lu, dot, with_f64_scratch, with_scratch};
+use crate::linalg::{Lu, Size, dot, with_f64_scratch, with_scratch, with_sizes};
 use crate::model::momentum::refill;
 use crate::model::{Attitude, Dims, Robot, RobotData, RobotModel, Scalar};
 
@@ -244,18 +244,33 @@ impl<D: Scalar> Partition<D> {
         self.control = if basis.is_some() { ControlKind::Basis } else { ControlKind::Zeta };
         robot.update(&mut self.data, attitude, theta, extent == Extent::Full);
         independent(&self.data, &mut self.ti);
+        with_sizes!(n, m, self.law(robot, rows, n, m, basis))
+    }
+
+    /// The law's kernels after the model's update: C_s, its QR, θ_p, N, W and the gain.
+    #[inline(always)]
+    fn law(
+        &mut self,
+        robot: &Robot,
+        rows: &Rows,
+        n: impl Size,
+        m: impl Size,
+        basis: Option<&[D]>,
+    ) -> Result<(), PartitionFailure> {
         self.fill_constraint(robot, rows, n, m);
         self.factor(n, m)?;
         self.particular(n, m);
         self.null_basis(n, m);
         self.hand_rows(n, rows);
-        self.control_gain(n, rows.zeta_len(), basis);
+        self.control_gain(n.get(), rows.zeta_len(), basis);
         Ok(())
     }
 
     /// C_s: the kept rows of C = [J_v; Ĩ_bm] from the robot, each scaled to unit length, and
     /// the independent velocities of the kept task rows.
-    fn fill_constraint(&mut self, robot: &Robot, rows: &Rows, n: usize, m: usize) {
+    #[inline(always)]
+    fn fill_constraint(&mut self, robot: &Robot, rows: &Rows, n: impl Size, m: impl Size) {
+        let (n, m) = (n.get(), m.get());
         let zero = D::c(0.0);
         let Partition { data, qr, scale, full, ti, .. } = self;
         // every entry is written before it is read
@@ -284,7 +299,9 @@ impl<D: Scalar> Partition<D> {
 
     /// Householder QR of C_sᵀ (its columns are the rows of `qr`): R into `r`, the reflectors into
     /// `qr`'s rows. An exactly zero pivot is an exactly rank-deficient C.
-    fn factor(&mut self, n: usize, m: usize) -> Result<(), PartitionFailure> {
+    #[inline(always)]
+    fn factor(&mut self, n: impl Size, m: impl Size) -> Result<(), PartitionFailure> {
+        let (n, m) = (n.get(), m.get());
         let zero = D::c(0.0);
         // R's strict lower triangle stays zero: only the upper one is written below
         if self.r.len() != m * m {
@@ -325,23 +342,27 @@ impl<D: Scalar> Partition<D> {
     }
 
     /// x ← H_j x for the reflector j.
-    fn reflect(&self, j: usize, x: &mut [D]) {
-        let n = x.len();
+    #[inline(always)]
+    fn reflect(&self, j: usize, x: &mut [D], n: impl Size) {
+        let n = n.get();
         let (v, x) = (&self.qr[j * n + j..(j + 1) * n], &mut x[j..]);
         let s = dot(v, x) * self.beta[j];
         x.iter_mut().zip(v).for_each(|(xi, &vi)| *xi -= s * vi);
     }
 
     /// x ← Q x.
-    fn apply_q(&self, x: &mut [D]) {
-        for j in (0..self.m()).rev() {
-            self.reflect(j, x);
+    #[inline(always)]
+    fn apply_q(&self, x: &mut [D], n: impl Size, m: impl Size) {
+        for j in (0..m.get()).rev() {
+            self.reflect(j, x, n);
         }
     }
 
     /// θ_p = Q [u; 0] with Rᵀu = the scaled right-hand side [ṫ^i; 0] (zero on the momentum
     /// rows).
-    fn particular(&mut self, n: usize, m: usize) {
+    #[inline(always)]
+    fn particular(&mut self, n_size: impl Size, m_size: impl Size) {
+        let (n, m) = (n_size.get(), m_size.get());
         let zero = D::c(0.0);
         let mut tp = std::mem::take(&mut self.tp);
         refill(&mut tp, n, zero);
@@ -352,12 +373,14 @@ impl<D: Scalar> Partition<D> {
             let s = col.zip(&tp[..j]).fold(rhs, |acc, (&r, &x)| acc - r * x);
             tp[j] = s / self.r[j * m + j];
         }
-        self.apply_q(&mut tp);
+        self.apply_q(&mut tp, n_size, m_size);
         self.tp = tp;
     }
 
     /// N = Q [0; I_d].
-    fn null_basis(&mut self, n: usize, m: usize) {
+    #[inline(always)]
+    fn null_basis(&mut self, n_size: impl Size, m_size: impl Size) {
+        let (n, m) = (n_size.get(), m_size.get());
         let zero = D::c(0.0);
         let d = n - m;
         let mut null = std::mem::take(&mut self.null);
@@ -366,7 +389,7 @@ impl<D: Scalar> Partition<D> {
         for c in 0..d {
             refill(&mut col, n, zero);
             col[m + c] = D::c(1.0);
-            self.apply_q(&mut col);
+            self.apply_q(&mut col, n_size, m_size);
             for i in 0..n {
                 null[i * d + c] = col[i];
             }
@@ -376,7 +399,9 @@ impl<D: Scalar> Partition<D> {
     }
 
     /// W = J_ω N and J_ω θ_p, J_ω the kept angular rows of J_g.
-    fn hand_rows(&mut self, n: usize, rows: &Rows) {
+    #[inline(always)]
+    fn hand_rows(&mut self, n: impl Size, rows: &Rows) {
+        let n = n.get();
         let zero = D::c(0.0);
         let d = self.nullity();
         let z = rows.zeta_len();
@@ -541,8 +566,13 @@ impl<D: Scalar> Partition<D> {
 
     /// θ_p + N y.
     pub fn null_motion_into(&self, y: &[D], dq: &mut Vec<D>) {
-        debug_assert!(y.len() >= self.nullity());
-        let (n, d) = (self.n, self.nullity());
+        self.null_motion_sized(y, dq, self.n, self.m());
+    }
+
+    #[inline(always)]
+    fn null_motion_sized(&self, y: &[D], dq: &mut Vec<D>, n: impl Size, m: impl Size) {
+        let (n, d) = (n.get(), n.get() - m.get());
+        debug_assert!(y.len() >= d);
         dq.clear();
         dq.extend_from_slice(&self.tp);
         for i in 0..n {
@@ -584,9 +614,21 @@ impl<D: Scalar> Partition<D> {
 
     /// [`Partition::rates`] into `dq`, reusing its storage.
     pub fn rates_into(&self, zeta: &[D], dq: &mut Vec<D>) -> Result<(), PartitionFailure> {
-        with_scratch(self.nullity(), D::c(0.0), |y| {
+        let (n, m) = (self.n, self.m());
+        with_sizes!(n, m, self.rates_into_sized(zeta, dq, n, m))
+    }
+
+    #[inline(always)]
+    fn rates_into_sized(
+        &self,
+        zeta: &[D],
+        dq: &mut Vec<D>,
+        n: impl Size,
+        m: impl Size,
+    ) -> Result<(), PartitionFailure> {
+        with_scratch(n.get() - m.get(), D::c(0.0), |y| {
             self.null_coordinates(zeta, y)?;
-            self.null_motion_into(y, dq);
+            self.null_motion_sized(y, dq, n, m);
             Ok(())
         })
     }
@@ -629,10 +671,17 @@ impl<D: Scalar> Partition<D> {
     /// Gram products of columns i of R (C_s = Rᵀ Q₁ᵀ), read in place. With two unit rows of
     /// cosine c the Gram matrix has eigenvalues 1 ± |c|; with more, its extreme eigenvalues.
     pub fn arm_ratio(&self, k: usize) -> f64 {
-        let m = self.m();
+        self.arm_ratio_sized(k, self.m())
+    }
+
+    /// [`Partition::arm_ratio`] with C's row count `m` as a [`Size`].
+    #[inline(always)]
+    fn arm_ratio_sized(&self, k: usize, m: impl Size) -> f64 {
+        let m = m.get();
+        let rmat = &self.r[..m * m];
         let arm = self.rows().arm_rows(k);
         let (first, lin) = (arm.start, arm.len());
-        let r = |j: usize, i: usize| self.r[j * m + i].val();
+        let r = |j: usize, i: usize| rmat[j * m + i].val();
         if lin == 2 {
             let (x, y) = (first, first + 1);
             let dot: f64 = (0..=x).map(|j| r(j, x) * r(j, y)).sum();
@@ -653,6 +702,17 @@ impl<D: Scalar> Partition<D> {
     /// absolute row sum and λ_min ≥ 1/trace(G⁻¹) ([`super::ratio_floor`]): these settle almost
     /// every stage, and only below the threshold is the eigen-decomposition computed.
     pub fn arm_ratio_below(&self, k: usize, threshold: f64) -> Option<f64> {
+        self.arm_ratio_below_sized(k, self.m(), threshold)
+    }
+
+    /// [`Partition::arm_ratio_below`] with C's row count `m` as a [`Size`].
+    #[inline(always)]
+    pub(crate) fn arm_ratio_below_sized(
+        &self,
+        k: usize,
+        m: impl Size,
+        threshold: f64,
+    ) -> Option<f64> {
         let lin = self.rows().arm_rows(k).len();
         if lin > 2 {
             let floor = with_f64_scratch(lin * lin, |g| {
@@ -667,7 +727,7 @@ impl<D: Scalar> Partition<D> {
                 return None;
             }
         }
-        let ratio = self.arm_ratio(k);
+        let ratio = self.arm_ratio_sized(k, m);
         (!(ratio >= threshold)).then_some(ratio)
     }
 
@@ -701,7 +761,13 @@ impl<D: Scalar> Partition<D> {
 
     /// Entry (r, c) of J_ωJ_ωᵀ (Z × Z, the kept rows), real parts.
     pub fn hand_rate_gram(&self, r: usize, c: usize) -> f64 {
-        let n = self.n;
+        self.hand_rate_gram_sized(r, c, self.n)
+    }
+
+    /// [`Partition::hand_rate_gram`] with the joint count `n` as a [`Size`].
+    #[inline(always)]
+    pub(crate) fn hand_rate_gram_sized(&self, r: usize, c: usize, n: impl Size) -> f64 {
+        let n = n.get();
         let hand = self.rows().hand();
         let row = |z: usize| hand_row(self.dims, hand[z]) * n;
         let jg = self.generalized_jacobian();
