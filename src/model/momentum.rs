@@ -10,7 +10,7 @@
 
 use super::Model;
 use super::kinematics::Kinematics;
-use super::scalar::{Scalar, cross};
+use super::scalar::{Scalar, cross, perp};
 
 /// Inertial quantities at one configuration.
 #[derive(Debug, Clone)]
@@ -66,7 +66,9 @@ impl<D: Scalar> Inertia<D> {
         let n = model.n_joints();
         let zero = D::c(0.0);
         let m_total = model.total_mass();
-        let s = |i: usize| [kin.rho[i][0] - kin.rho_c[0], kin.rho[i][1] - kin.rho_c[1]];
+        let rc = kin.rho_c;
+        let (rho, joint) = (&kin.rho[..n + 1], &kin.joint[..n]);
+        let s = |r: [D; 2]| [r[0] - rc[0], r[1] - rc[1]];
         let Inertia { n: n_out, ib, ibm, h, jc, spin, cols } = self;
         *n_out = n;
         refill(ibm, n, zero);
@@ -74,25 +76,29 @@ impl<D: Scalar> Inertia<D> {
         refill(jc, n, [zero, zero]);
 
         // base: at ρ_0 = 0
-        let s0 = s(0);
+        let s0 = s(rho[0]);
         *ib = D::c(model.base.inertia) + (s0[0] * s0[0] + s0[1] * s0[1]) * model.base.mass;
         // H is symmetric: the upper triangle (row ≤ col) is summed, then mirrored
         let mut b = 0;
         for arm in &model.arms {
+            // the arm's first joint: link body b + 1 is moved by joints first ..= b
+            let first = b;
             for link in &arm.links {
                 let body = b + 1;
                 let (m, inertia) = (link.mass, link.inertia);
-                let si = s(body);
+                let r = rho[body];
+                let si = s(r);
                 *ib += D::c(inertia) + (si[0] * si[0] + si[1] * si[1]) * m;
-                let first = model.arm_start(b);
                 let share = m / m_total;
                 // the body's Jacobian columns ∂ρ_i/∂θ_j so far (j = first ..= col), for H
                 cols.clear();
-                for col in first..=b {
-                    let jx = kin.column(kin.rho[body], col);
-                    ibm[col] += cross(si, jx) * m + inertia;
-                    jc[col][0] += jx[0] * share;
-                    jc[col][1] += jx[1] * share;
+                let moved = ibm[first..=b].iter_mut().zip(&mut jc[first..=b]).zip(&joint[first..=b]);
+                for (col, ((ibm_c, jc_c), p)) in (first..).zip(moved) {
+                    // ∂ρ_i/∂θ_col = ẑ × (ρ_i − p_col) (Kinematics::column)
+                    let jx = perp([r[0] - p[0], r[1] - p[1]]);
+                    *ibm_c += cross(si, jx) * m + inertia;
+                    jc_c[0] += jx[0] * share;
+                    jc_c[1] += jx[1] * share;
                     if !with_h {
                         continue;
                     }
