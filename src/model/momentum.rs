@@ -92,7 +92,8 @@ impl<D: Scalar> Inertia<D> {
                 let share = m / m_total;
                 // the body's Jacobian columns ∂ρ_i/∂θ_j so far (j = first ..= col), for H
                 cols.clear();
-                let moved = ibm[first..=b].iter_mut().zip(&mut jc[first..=b]).zip(&joint[first..=b]);
+                let moved =
+                    ibm[first..=b].iter_mut().zip(&mut jc[first..=b]).zip(&joint[first..=b]);
                 for (col, ((ibm_c, jc_c), p)) in (first..).zip(moved) {
                     // ∂ρ_i/∂θ_col = ẑ × (ρ_i − p_col) (Kinematics::column)
                     let jx = perp([r[0] - p[0], r[1] - p[1]]);

@@ -473,7 +473,7 @@ pub fn constraint_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) ->
 
 /// [`constraint_ratio_below`] with C's row count `m` as a [`Size`].
 #[inline(always)]
-fn constraint_ratio_below_sized<D: Scalar>(
+pub(crate) fn constraint_ratio_below_sized<D: Scalar>(
     part: &Partition<D>,
     size: impl Size,
     threshold: f64,
@@ -527,7 +527,7 @@ pub fn hand_ratio_below<D: Scalar>(part: &Partition<D>, threshold: f64) -> Optio
 
 /// [`hand_ratio_below`] with the joint count `n` as a [`Size`].
 #[inline(always)]
-fn hand_ratio_below_sized<D: Scalar>(
+pub(crate) fn hand_ratio_below_sized<D: Scalar>(
     part: &Partition<D>,
     n: impl Size,
     threshold: f64,

@@ -806,3 +806,113 @@ impl<D: Scalar> Partition<D> {
         out.extend(self.null.iter().map(|x| x.val()));
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use num_dual::Dual64;
+
+    use super::{Extent, Partition};
+    use crate::linalg::Fixed;
+    use crate::model::{RobotModel, Scalar};
+    use crate::reactionless::{Problem, constraint_ratio_below_sized, hand_ratio_below_sized};
+
+    /// A scalar's parts as bits.
+    trait Bits: Scalar {
+        fn bits(&self) -> [u64; 2];
+    }
+
+    impl Bits for f64 {
+        fn bits(&self) -> [u64; 2] {
+            [self.to_bits(), 0]
+        }
+    }
+
+    impl Bits for Dual64 {
+        fn bits(&self) -> [u64; 2] {
+            [self.re.to_bits(), self.eps.to_bits()]
+        }
+    }
+
+    fn of<D: Bits>(v: &[D]) -> Vec<[u64; 2]> {
+        v.iter().map(Bits::bits).collect()
+    }
+
+    /// Every value the law leaves, as bits.
+    fn bits<D: Bits>(p: &Partition<D>) -> Vec<Vec<[u64; 2]>> {
+        [&p.qr, &p.beta, &p.r, &p.scale, &p.null, &p.tp, &p.w, &p.wtp, &p.gain, &p.offset]
+            .iter()
+            .map(|v| of(v))
+            .collect()
+    }
+
+    /// The paper robot's kernels compiled with fixed sizes (`with_sizes!`) give, bit for bit,
+    /// what the same kernels give with run-time sizes: the law's factors, θ_p, N, W, the gain
+    /// and the rates, in f64 and on dual numbers, and the three measures, at configurations
+    /// around the paper's start.
+    #[test]
+    fn fixed_sizes_are_bit_for_bit_the_run_time_sizes() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
+        let sc = crate::scenario::load(&path, &[]).expect("scenario");
+        let problem = Problem::new(&sc);
+        let (n, m) = (problem.robot.n_joints(), problem.rows.constraint_len());
+        assert_eq!((n, m), (6, 5), "the sizes compiled apart");
+        let zeta = [0.013, -0.021];
+        for k in 0..25 {
+            let theta: Vec<f64> = (0..n)
+                .map(|i| sc.initial.joint_angles[i] + 0.4 * ((7 * k + 3 * i) as f64).sin())
+                .collect();
+            let t = 0.7 * k as f64;
+            check::<f64>(&problem, &theta, |&q, _| q, t, &zeta);
+            check::<Dual64>(
+                &problem,
+                &theta,
+                |&q, i| Dual64::new(q, 0.1 * i as f64 - 0.2),
+                t,
+                &zeta,
+            );
+        }
+
+        fn check<D: Bits>(
+            problem: &Problem,
+            theta: &[f64],
+            lift: impl Fn(&f64, usize) -> D,
+            t: f64,
+            zeta: &[f64],
+        ) {
+            let theta: Vec<D> = theta.iter().enumerate().map(|(i, q)| lift(q, i)).collect();
+            let zeta: Vec<D> = zeta.iter().map(|&z| D::c(z)).collect();
+            let mut fixed = Partition::<D>::empty();
+            problem
+                .partition_into(&mut fixed, &theta, D::c(t), Extent::Full)
+                .expect("a regular configuration");
+            // the same model data, the law's kernels again with run-time sizes
+            let mut run_time = fixed.clone();
+            let (n, m) = (6usize, 5usize);
+            run_time.law(problem.robot, &problem.rows, n, m, None).expect("regular");
+            assert_eq!(bits(&fixed), bits(&run_time));
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            fixed.rates_into_sized(&zeta, &mut a, Fixed::<6>, Fixed::<5>).expect("rates");
+            fixed.rates_into_sized(&zeta, &mut b, n, m).expect("rates");
+            assert_eq!(of(&a), of(&b));
+            for threshold in [1.0, 0.0] {
+                let same = |x: Option<f64>, y: Option<f64>| {
+                    assert_eq!(x.map(f64::to_bits), y.map(f64::to_bits), "threshold {threshold}")
+                };
+                same(
+                    constraint_ratio_below_sized(&fixed, Fixed::<5>, threshold),
+                    constraint_ratio_below_sized(&fixed, m, threshold),
+                );
+                same(
+                    hand_ratio_below_sized(&fixed, Fixed::<6>, threshold),
+                    hand_ratio_below_sized(&fixed, n, threshold),
+                );
+                for k in 0..2 {
+                    same(
+                        fixed.arm_ratio_below_sized(k, Fixed::<5>, threshold),
+                        fixed.arm_ratio_below_sized(k, m, threshold),
+                    );
+                }
+            }
+        }
+    }
+}
