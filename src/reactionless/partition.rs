@@ -262,7 +262,7 @@ impl<D: Scalar> Partition<D> {
         self.particular(n, m);
         self.null_basis(n, m);
         self.hand_rows(n, rows);
-        self.control_gain(n.get(), rows.zeta_len(), basis);
+        self.control_gain(n, m, rows.zeta_len(), basis);
         Ok(())
     }
 
@@ -425,9 +425,10 @@ impl<D: Scalar> Partition<D> {
 
     /// The gain and offset of y = offset + gain ζ̇: Nᵀ B and 0 on a reference basis; for the ζ̇
     /// law S = (WᵀW)⁻¹Wᵀ (d ≤ Z) or Wᵀ(WWᵀ)⁻¹ (d > Z) and −S J_ω θ_p.
-    fn control_gain(&mut self, n: usize, a: usize, basis: Option<&[D]>) {
+    #[inline(always)]
+    fn control_gain(&mut self, n: impl Size, m: impl Size, a: usize, basis: Option<&[D]>) {
         let zero = D::c(0.0);
-        let d = self.nullity();
+        let (n, d) = (n.get(), n.get() - m.get());
         refill(&mut self.gain, d * a, zero);
         refill(&mut self.offset, d, zero);
         if let Some(b) = basis {
