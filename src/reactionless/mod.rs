@@ -482,32 +482,10 @@ pub(crate) fn constraint_ratio_below_sized<D: Scalar>(
     let factor = &part.constraint_factor().0[..m * m];
     let r = |i: usize, j: usize| factor[i * m + j].val();
     let hi2: f64 = factor.iter().map(|x| x.val() * x.val()).sum();
-    // ‖R⁻¹‖_F² by back substitution on the columns of I; column c of the upper triangular R⁻¹
-    // is zero below row c (the closures read the size anew, so that a fixed one stays known)
-    let inv2 = with_scratch(m, 0.0, |x| {
-        with_scratch(size.get(), 0.0, |inv_diag| {
-            let m = size.get();
-            let factor = &part.constraint_factor().0[..m * m];
-            let r = |i: usize, j: usize| factor[i * m + j].val();
-            for (i, d) in inv_diag.iter_mut().enumerate() {
-                *d = r(i, i).recip();
-            }
-            let mut inv2 = 0.0;
-            for c in 0..m {
-                x[c] = inv_diag[c];
-                inv2 += x[c] * x[c];
-                for i in (0..c).rev() {
-                    let row = &factor[i * m + i + 1..=i * m + c];
-                    let s = row
-                        .iter()
-                        .zip(&x[i + 1..=c])
-                        .fold(0.0, |acc, (rij, &xj)| acc - rij.val() * xj);
-                    x[i] = s * inv_diag[i];
-                    inv2 += x[i] * x[i];
-                }
-            }
-            inv2
-        })
+    // the closures take the size itself, so that a fixed one stays known inside them
+    let inv2 = with_f64_scratch(2 * m, |buf| {
+        let (x, inv_diag) = buf.split_at_mut(size.get());
+        inverse_frobenius2(factor, size, x, inv_diag)
     });
     let lower = 1.0 / (inv2 * hi2).sqrt();
     if lower >= threshold {
@@ -517,6 +495,34 @@ pub(crate) fn constraint_ratio_below_sized<D: Scalar>(
     let (lo, hi) = sym_extremes((rr.transpose() * &rr).as_slice(), m);
     let ratio = if hi > 0.0 { (lo.max(0.0) / hi).sqrt() } else { 0.0 };
     (!(ratio >= threshold)).then_some(ratio)
+}
+
+/// ‖R⁻¹‖_F² of the upper triangular m × m `r` (row-major) by back substitution on the columns of
+/// I (column c of R⁻¹ is zero below row c); `x` and `inv_diag` are m-long scratch.
+#[inline(always)]
+fn inverse_frobenius2<D: Scalar>(
+    r: &[D],
+    size: impl Size,
+    x: &mut [f64],
+    inv_diag: &mut [f64],
+) -> f64 {
+    let m = size.get();
+    let (r, x, inv_diag) = (&r[..m * m], &mut x[..m], &mut inv_diag[..m]);
+    for (i, d) in inv_diag.iter_mut().enumerate() {
+        *d = r[i * m + i].val().recip();
+    }
+    let mut inv2 = 0.0;
+    for c in 0..m {
+        x[c] = inv_diag[c];
+        inv2 += x[c] * x[c];
+        for i in (0..c).rev() {
+            let row = &r[i * m + i + 1..=i * m + c];
+            let s = row.iter().zip(&x[i + 1..=c]).fold(0.0, |acc, (rij, &xj)| acc - rij.val() * xj);
+            x[i] = s * inv_diag[i];
+            inv2 += x[i] * x[i];
+        }
+    }
+    inv2
 }
 
 /// σ_min(J_ω N)/σ_max(J_ω) when it may be below `threshold`, None when it certainly is not (or
