@@ -14,31 +14,247 @@ use crate::error::Result;
 use crate::plan::PlannerKind;
 
 /// One row of trajectory.csv. SI units: s, rad, rad/s, rad/s², N·m, m, m/s, J, W.
+///
+/// The row's vectors are held one after the other in one buffer, in the columns' order
+/// (docs/outputs.md): θ, θ̇, θ̈, τ (n each), ζ̇, the base's frame, then each end-effector's frame.
+/// A sampled row costs one allocation, whatever the number of arms.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     /// s
     pub t: f64,
-    /// rad, joint angles θ (n)
-    pub q: Vec<f64>,
-    /// rad/s, θ̇ (n)
-    pub dq: Vec<f64>,
-    /// rad/s², θ̈, the exact time derivative of the planned rates (n)
-    pub ddq: Vec<f64>,
-    /// N·m, joint torques from the free-floating inverse dynamics (n)
-    pub tau: Vec<f64>,
-    /// rad/s, the ζ̇ the planner used (ang·A: one per arm planar, three per arm spatial)
-    pub zeta: Vec<f64>,
-    /// the base's frame, in the columns of [`Space::frame_columns`]: planar [x (m), y (m),
-    /// angle (rad), vx (m/s), vy (m/s), rate ω0 (rad/s)]
-    pub base: Vec<f64>,
-    /// per arm: the end-effector's frame, in the same columns
-    pub ee: Vec<Vec<f64>>,
     /// J, system kinetic energy
     pub ke: f64,
     /// W, Σ τ_i θ̇_i
     pub power: f64,
     /// J, cumulative ∫ Σ|τ_i θ̇_i| dt (trapezoid)
     pub energy: f64,
+    /// θ | θ̇ | θ̈ | τ | ζ̇ | base | ee_1 … ee_A
+    values: Vec<f64>,
+    /// n, the number of joints
+    n_joints: usize,
+    /// the number of ζ̇ components
+    n_zeta: usize,
+    /// values per frame
+    frame_len: usize,
+}
+
+/// A row's vectors apart, for building a [`Sample`] from named parts (readers, tests).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct SampleParts {
+    /// s
+    pub t: f64,
+    /// rad, joint angles θ (n)
+    pub q: Vec<f64>,
+    /// rad/s, θ̇ (n)
+    pub dq: Vec<f64>,
+    /// rad/s², θ̈ (n)
+    pub ddq: Vec<f64>,
+    /// N·m, joint torques (n)
+    pub tau: Vec<f64>,
+    /// rad/s, ζ̇ (ang·A)
+    pub zeta: Vec<f64>,
+    /// the base's frame, in the columns of [`Space::frame_columns`]
+    pub base: Vec<f64>,
+    /// per arm: the end-effector's frame, in the same columns
+    pub ee: Vec<Vec<f64>>,
+    /// J
+    pub ke: f64,
+    /// W
+    pub power: f64,
+    /// J
+    pub energy: f64,
+}
+
+/// A row's vectors, writable in place: what a sampler fills ([`Sample::zeroed`]).
+#[derive(Debug)]
+pub struct SampleMut<'a> {
+    pub q: &'a mut [f64],
+    pub dq: &'a mut [f64],
+    pub ddq: &'a mut [f64],
+    pub tau: &'a mut [f64],
+    pub zeta: &'a mut [f64],
+    pub base: &'a mut [f64],
+    /// the end-effectors' frames, one after the other
+    pub ee: &'a mut [f64],
+}
+
+impl From<SampleParts> for Sample {
+    /// Panics when the frames differ in length or `q`, `dq`, `ddq` and `tau` do.
+    fn from(p: SampleParts) -> Sample {
+        let (n, frame) = (p.q.len(), p.base.len());
+        assert!(
+            [p.dq.len(), p.ddq.len(), p.tau.len()].iter().all(|&l| l == n)
+                && p.ee.iter().all(|e| e.len() == frame),
+            "a sample's joint vectors, and its frames, have one length each"
+        );
+        let mut values = Vec::with_capacity(4 * n + p.zeta.len() + frame * (1 + p.ee.len()));
+        for part in [&p.q, &p.dq, &p.ddq, &p.tau, &p.zeta, &p.base].into_iter().chain(&p.ee) {
+            values.extend_from_slice(part);
+        }
+        Sample {
+            t: p.t,
+            ke: p.ke,
+            power: p.power,
+            energy: p.energy,
+            values,
+            n_joints: n,
+            n_zeta: p.zeta.len(),
+            frame_len: frame,
+        }
+    }
+}
+
+impl Sample {
+    /// A row at `t` of `n` joints, `n_arms` arms and `space`'s frames, every value 0.
+    pub fn zeroed(t: f64, n: usize, n_arms: usize, space: Space) -> Sample {
+        let (zeta, frame) = (n_arms * space.zeta_per_arm(), space.frame_len());
+        Sample {
+            t,
+            ke: 0.0,
+            power: 0.0,
+            energy: 0.0,
+            values: vec![0.0; 4 * n + zeta + frame * (1 + n_arms)],
+            n_joints: n,
+            n_zeta: zeta,
+            frame_len: frame,
+        }
+    }
+
+    /// A row from its t, then its vectors in the columns' order (θ, θ̇, θ̈, τ, ζ̇, base, each
+    /// end-effector), then KE, power and energy: a row of trajectory.csv as read. `None` when
+    /// `values` does not hold `n` joints, `zeta` ζ̇ components and whole frames of `frame`.
+    pub fn from_columns(
+        t: f64,
+        values: Vec<f64>,
+        [n, zeta, frame]: [usize; 3],
+        [ke, power, energy]: [f64; 3],
+    ) -> Option<Sample> {
+        let frames = values.len().checked_sub(4 * n + zeta)?;
+        (frame > 0 && frames % frame == 0 && frames >= frame).then_some(Sample {
+            t,
+            ke,
+            power,
+            energy,
+            values,
+            n_joints: n,
+            n_zeta: zeta,
+            frame_len: frame,
+        })
+    }
+
+    /// rad, joint angles θ (n)
+    pub fn q(&self) -> &[f64] {
+        &self.values[..self.n_joints]
+    }
+
+    /// rad/s, θ̇ (n)
+    pub fn dq(&self) -> &[f64] {
+        &self.values[self.n_joints..2 * self.n_joints]
+    }
+
+    /// rad/s², θ̈, the exact time derivative of the planned rates (n)
+    pub fn ddq(&self) -> &[f64] {
+        &self.values[2 * self.n_joints..3 * self.n_joints]
+    }
+
+    /// N·m, joint torques from the free-floating inverse dynamics (n)
+    pub fn tau(&self) -> &[f64] {
+        &self.values[3 * self.n_joints..4 * self.n_joints]
+    }
+
+    /// rad/s, the ζ̇ the planner used (ang·A: one per arm planar, three per arm spatial)
+    pub fn zeta(&self) -> &[f64] {
+        &self.values[4 * self.n_joints..4 * self.n_joints + self.n_zeta]
+    }
+
+    /// The base's frame, in the columns of [`Space::frame_columns`]: planar [x (m), y (m),
+    /// angle (rad), vx (m/s), vy (m/s), rate ω0 (rad/s)]
+    pub fn base(&self) -> &[f64] {
+        let at = 4 * self.n_joints + self.n_zeta;
+        &self.values[at..at + self.frame_len]
+    }
+
+    /// Arm `k`'s end-effector frame, in the base's columns. Panics past the last arm.
+    pub fn ee(&self, k: usize) -> &[f64] {
+        let at = 4 * self.n_joints + self.n_zeta + (k + 1) * self.frame_len;
+        &self.values[at..at + self.frame_len]
+    }
+
+    /// The end-effectors' frames, arm by arm.
+    pub fn ees(&self) -> std::slice::ChunksExact<'_, f64> {
+        self.ee_values().chunks_exact(self.frame_len)
+    }
+
+    /// The end-effectors' frames one after the other (A frames).
+    pub fn ee_values(&self) -> &[f64] {
+        &self.values[4 * self.n_joints + self.n_zeta + self.frame_len..]
+    }
+
+    /// The number of arms (end-effector frames).
+    pub fn n_arms(&self) -> usize {
+        (self.values.len() - 4 * self.n_joints - self.n_zeta) / self.frame_len - 1
+    }
+
+    /// Every vector value in the columns' order: θ, θ̇, θ̈, τ, ζ̇, base, each end-effector.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The row's vectors, writable.
+    pub fn parts_mut(&mut self) -> SampleMut<'_> {
+        let (n, zeta, frame) = (self.n_joints, self.n_zeta, self.frame_len);
+        let (q, rest) = self.values.split_at_mut(n);
+        let (dq, rest) = rest.split_at_mut(n);
+        let (ddq, rest) = rest.split_at_mut(n);
+        let (tau, rest) = rest.split_at_mut(n);
+        let (zeta, rest) = rest.split_at_mut(zeta);
+        let (base, ee) = rest.split_at_mut(frame);
+        SampleMut { q, dq, ddq, tau, zeta, base, ee }
+    }
+
+    /// The row's vectors apart.
+    pub fn to_parts(&self) -> SampleParts {
+        SampleParts {
+            t: self.t,
+            q: self.q().to_vec(),
+            dq: self.dq().to_vec(),
+            ddq: self.ddq().to_vec(),
+            tau: self.tau().to_vec(),
+            zeta: self.zeta().to_vec(),
+            base: self.base().to_vec(),
+            ee: self.ees().map(<[f64]>::to_vec).collect(),
+            ke: self.ke,
+            power: self.power,
+            energy: self.energy,
+        }
+    }
+
+    /// Makes the frames' quaternions (spatial rows) hemisphere-continuous with `prev`, the
+    /// quaternions of the row before (empty at t = 0, where qw ≥ 0 is kept), by flipping the sign
+    /// of any that points away from its predecessor; `prev` becomes this row's.
+    pub fn continue_quaternions(&mut self, space: Space, prev: &mut Vec<[f64; 4]>) {
+        if space != Space::Spatial {
+            return;
+        }
+        let at = 4 * self.n_joints + self.n_zeta;
+        let frames = self.values[at..].chunks_exact_mut(self.frame_len);
+        let first = prev.is_empty();
+        for (i, frame) in frames.enumerate() {
+            let q = &mut frame[3..7];
+            if first {
+                if q[0] < 0.0 {
+                    q.iter_mut().for_each(|x| *x = -*x);
+                }
+                prev.push([q[0], q[1], q[2], q[3]]);
+                continue;
+            }
+            let p = prev[i];
+            if q.iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
+                q.iter_mut().for_each(|x| *x = -*x);
+            }
+            prev[i] = [q[0], q[1], q[2], q[3]];
+        }
+    }
 }
 
 /// Which kind of robot a trajectory's frame columns describe (docs/outputs.md).
@@ -97,34 +313,6 @@ impl Space {
         match self {
             Space::Planar => frame[5].abs(),
             Space::Spatial => frame[10..13].iter().map(|w| w * w).sum::<f64>().sqrt(),
-        }
-    }
-}
-
-impl Sample {
-    /// Makes the frames' quaternions (spatial rows) hemisphere-continuous with `prev`, the
-    /// quaternions of the row before (empty at t = 0, where qw ≥ 0 is kept), by flipping the sign
-    /// of any that points away from its predecessor; `prev` becomes this row's.
-    pub fn continue_quaternions(&mut self, space: Space, prev: &mut Vec<[f64; 4]>) {
-        if space != Space::Spatial {
-            return;
-        }
-        let frames = std::iter::once(&mut self.base).chain(self.ee.iter_mut());
-        let first = prev.is_empty();
-        for (i, frame) in frames.enumerate() {
-            let q = &mut frame[3..7];
-            if first {
-                if q[0] < 0.0 {
-                    q.iter_mut().for_each(|x| *x = -*x);
-                }
-                prev.push([q[0], q[1], q[2], q[3]]);
-                continue;
-            }
-            let p = prev[i];
-            if q.iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() < 0.0 {
-                q.iter_mut().for_each(|x| *x = -*x);
-            }
-            prev[i] = [q[0], q[1], q[2], q[3]];
         }
     }
 }

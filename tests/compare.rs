@@ -9,7 +9,7 @@ use rpl::config::{CompareConfig, Verbosity};
 use rpl::output::compare::{Alignment, CompareOptions, compare_paths};
 use rpl::output::csv_io::{summary_bytes, trajectory_bytes};
 use rpl::plan::PlannerKind;
-use rpl::trajectory::{Sample, Status, Summary, Trajectory};
+use rpl::trajectory::{Sample, SampleParts, Status, Summary, Trajectory};
 
 fn trajectory(rows: usize) -> Trajectory {
     let (n, a) = (6, 2);
@@ -17,7 +17,7 @@ fn trajectory(rows: usize) -> Trajectory {
         .map(|i| {
             let t = i as f64 * 0.3;
             let f = |k: usize| (0.1 * t + k as f64).sin();
-            Sample {
+            Sample::from(SampleParts {
                 t,
                 q: (0..n).map(f).collect(),
                 dq: (0..n).map(|k| f(k + 10)).collect(),
@@ -31,7 +31,7 @@ fn trajectory(rows: usize) -> Trajectory {
                 ke: 0.1 + 0.01 * f(80),
                 power: 0.01 * f(81),
                 energy: 0.05 * t,
-            }
+            })
         })
         .collect();
     Trajectory { n_joints: n, n_arms: a, space: Default::default(), samples }

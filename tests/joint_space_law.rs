@@ -285,7 +285,7 @@ fn a_path_across_det_j_g_equal_zero_plans_reactionless_and_verifies() {
                 DMatrix::from_row_slice(
                     6,
                     6,
-                    problem.partition(&s.q, s.t).unwrap().generalized_jacobian(),
+                    problem.partition(s.q(), s.t).unwrap().generalized_jacobian(),
                 )
                 .determinant(),
             )
@@ -297,8 +297,12 @@ fn a_path_across_det_j_g_equal_zero_plans_reactionless_and_verifies() {
         crossings.iter().any(|t| (t - 12.58).abs() < 0.1),
         "det J_g crossings at {crossings:?}"
     );
-    let peak_rate =
-        out.trajectory.samples.iter().flat_map(|s| s.dq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+    let peak_rate = out
+        .trajectory
+        .samples
+        .iter()
+        .flat_map(|s| s.dq().iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
     assert!(peak_rate < 0.5, "peak joint rate {peak_rate}");
     let report = simulate(&sc, &out.trajectory, &SimulationSettings::default()).unwrap();
     assert!(report.passed, "{}", report.failure_message());
@@ -324,7 +328,7 @@ fn other_starts_plan_with_every_planner_and_match_an_independent_integration() {
                 let i = ((t / h) as usize).min(samples.len() - 2);
                 let s = (t - samples[i].t) / h;
                 (0..2)
-                    .map(|c| samples[i].zeta[c] * (1.0 - s) + samples[i + 1].zeta[c] * s)
+                    .map(|c| samples[i].zeta()[c] * (1.0 - s) + samples[i + 1].zeta()[c] * s)
                     .collect()
             };
             let independent = independent_ke_integral(&problem, zeta, p == "local");

@@ -33,8 +33,8 @@ fn paper_scenario_beats_nominal_and_local() {
         assert!(s.actuator_energy.unwrap() < other.actuator_energy.unwrap());
         assert!(s.peak_power.unwrap() < other.peak_power.unwrap());
     }
-    assert!(opt.trajectory.samples[0].dq.iter().all(|v| v.abs() < 1e-12));
-    assert!(opt.trajectory.samples[0].zeta.iter().all(|v| *v == 0.0));
+    assert!(opt.trajectory.samples[0].dq().iter().all(|v| v.abs() < 1e-12));
+    assert!(opt.trajectory.samples[0].zeta().iter().all(|v| *v == 0.0));
     assert!(s.max_base_rate.unwrap() <= 1e-12);
     assert!(s.capture_pos_err.unwrap() <= 1e-9);
     assert!(s.capture_vel_err.unwrap() <= 1e-8);
@@ -210,7 +210,7 @@ fn active_zeta_bound_holds_everywhere() {
         .trajectory
         .samples
         .iter()
-        .flat_map(|s| s.zeta.iter().map(|v| v.abs()))
+        .flat_map(|s| s.zeta().iter().map(|v| v.abs()))
         .fold(0.0, f64::max);
     let bound = 0.6 * peak;
     let mut sc2 = sc.clone();
@@ -221,7 +221,7 @@ fn active_zeta_bound_holds_everywhere() {
     eprintln!("bound {bound}: {:?}", out.summary);
     assert_eq!(out.summary.status, "converged");
     for s in &out.trajectory.samples {
-        for v in &s.zeta {
+        for v in s.zeta() {
             assert!(v.abs() <= bound + 1e-9 + 1e-6 * bound);
         }
     }
@@ -238,7 +238,7 @@ fn joint_limit_scenario(fraction: f64) -> (Scenario, usize, f64) {
     let start = &sc.initial.joint_angles;
     let (mut best, mut joint) = (0.0, 0);
     for s in &free.trajectory.samples {
-        for (j, q) in s.q.iter().enumerate() {
+        for (j, q) in s.q().iter().enumerate() {
             if q - start[j] > best {
                 best = q - start[j];
                 joint = j;
@@ -259,7 +259,7 @@ fn joint_limit_case(fraction: f64) {
     eprintln!("q{} <= {hi}: {:?}", joint + 1, out.summary);
     assert_eq!(out.summary.status, "converged");
     for s in &out.trajectory.samples {
-        assert!(s.q[joint] <= hi + 1e-9 + 1e-6 * hi.abs());
+        assert!(s.q()[joint] <= hi + 1e-9 + 1e-6 * hi.abs());
     }
 }
 
@@ -300,7 +300,7 @@ fn joint_limit_that_cannot_be_met_fails_cleanly() {
             // should a plan ever be found, it must hold the limit
             assert_eq!(out.summary.status, "converged", "{:?}", out.summary);
             assert!(
-                out.trajectory.samples.iter().all(|s| s.q[joint] <= hi + 1e-9 + 1e-6 * hi.abs())
+                out.trajectory.samples.iter().all(|s| s.q()[joint] <= hi + 1e-9 + 1e-6 * hi.abs())
             );
         }
     }
@@ -458,7 +458,7 @@ fn joint_rate_limits_that_do_not_bind_or_just_bind_converge() {
             .trajectory
             .samples
             .iter()
-            .flat_map(|s| s.dq.iter())
+            .flat_map(|s| s.dq().iter())
             .fold(0.0f64, |m, v| m.max(v.abs()));
         assert!(peak <= limit + 1e-9 + 1e-6 * limit, "limit {limit}: peak joint rate {peak}");
         if limit > 0.137 {
@@ -532,7 +532,7 @@ fn a_prepared_written_plan_serves_only_the_iterate_it_was_prepared_for() {
         p.samples
             .iter()
             .zip(&plan1.samples)
-            .all(|(a, b)| a.q == b.q && a.tau == b.tau && a.energy == b.energy)
+            .all(|(a, b)| a.q() == b.q() && a.tau() == b.tau() && a.energy == b.energy)
     );
 }
 

@@ -9,7 +9,9 @@ use rpl::output::csv_io::{
     format_f64, read_summary, read_table, read_trajectory, summary_bytes, trajectory_bytes,
 };
 use rpl::plan::PlannerKind;
-use rpl::trajectory::{Sample, Space, Status, Summary, Trajectory, trajectory_columns};
+use rpl::trajectory::{
+    Sample, SampleParts, Space, Status, Summary, Trajectory, trajectory_columns,
+};
 
 /// A trajectory with awkward values: -0, subnormals, tiny and huge magnitudes, integers.
 fn awkward(n: usize, a: usize, rows: usize) -> Trajectory {
@@ -40,18 +42,20 @@ fn awkward_in(n: usize, a: usize, rows: usize, space: Space) -> Trajectory {
         special[k % special.len()] * if k % 7 == 0 { 1.0 + f64::EPSILON } else { 1.0 }
     };
     let samples = (0..rows)
-        .map(|i| Sample {
-            t: i as f64 * 0.01,
-            q: (0..n).map(|_| next()).collect(),
-            dq: (0..n).map(|_| next()).collect(),
-            ddq: (0..n).map(|_| next()).collect(),
-            tau: (0..n).map(|_| next()).collect(),
-            zeta: (0..a * space.zeta_per_arm()).map(|_| next()).collect(),
-            base: (0..space.frame_len()).map(|_| next()).collect(),
-            ee: (0..a).map(|_| (0..space.frame_len()).map(|_| next()).collect()).collect(),
-            ke: next(),
-            power: next(),
-            energy: next(),
+        .map(|i| {
+            Sample::from(SampleParts {
+                t: i as f64 * 0.01,
+                q: (0..n).map(|_| next()).collect(),
+                dq: (0..n).map(|_| next()).collect(),
+                ddq: (0..n).map(|_| next()).collect(),
+                tau: (0..n).map(|_| next()).collect(),
+                zeta: (0..a * space.zeta_per_arm()).map(|_| next()).collect(),
+                base: (0..space.frame_len()).map(|_| next()).collect(),
+                ee: (0..a).map(|_| (0..space.frame_len()).map(|_| next()).collect()).collect(),
+                ke: next(),
+                power: next(),
+                energy: next(),
+            })
         })
         .collect();
     Trajectory { n_joints: n, n_arms: a, space, samples }
@@ -61,12 +65,12 @@ fn bits(t: &Trajectory) -> Vec<u64> {
     let mut v = Vec::new();
     for s in &t.samples {
         v.push(s.t.to_bits());
-        for x in s.q.iter().chain(&s.dq).chain(&s.ddq).chain(&s.tau).chain(&s.zeta).chain(&s.base) {
+        for x in
+            s.q().iter().chain(s.dq()).chain(s.ddq()).chain(s.tau()).chain(s.zeta()).chain(s.base())
+        {
             v.push(x.to_bits());
         }
-        for e in &s.ee {
-            v.extend(e.iter().map(|x| x.to_bits()));
-        }
+        v.extend(s.ee_values().iter().map(|x| x.to_bits()));
         v.extend([s.ke.to_bits(), s.power.to_bits(), s.energy.to_bits()]);
     }
     v
@@ -150,7 +154,7 @@ proptest! {
 #[test]
 fn non_finite_values_are_refused_naming_column_and_time() {
     let mut t = awkward(6, 2, 5);
-    t.samples[3].ee[1][4] = f64::NAN;
+    t.samples[3].parts_mut().ee[6 + 4] = f64::NAN;
     match trajectory_bytes(&t) {
         Err(Error::Failed { status, message }) => {
             assert_eq!(status, "numerical_error");

@@ -35,7 +35,7 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
         s.capture_vel_err.unwrap()
     );
     // θ̇(0) = 0 (start at rest, ζ̇ = 0)
-    assert!(traj.samples[0].dq.iter().all(|v| v.abs() < 1e-14));
+    assert!(traj.samples[0].dq().iter().all(|v| v.abs() < 1e-14));
 
     let model = &sc.robot.planar().unwrap();
     let mut masses = vec![model.base.mass];
@@ -46,27 +46,27 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
     let peak_power = s.peak_power.unwrap();
     let mut max_ddq_err: f64 = 0.0;
     let peak_ddq =
-        traj.samples.iter().flat_map(|x| x.ddq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+        traj.samples.iter().flat_map(|x| x.ddq().iter()).fold(0.0f64, |m, v| m.max(v.abs()));
     for (i, x) in traj.samples.iter().enumerate() {
         // linear momentum summed from the body velocities: ṙ_i = ṙ0 + d/ds ρ_i(φ0 + s ω0, θ + s θ̇)
         let eps = 1e-6;
-        let fwd: Vec<f64> = x.q.iter().zip(&x.dq).map(|(q, v)| q + eps * v).collect();
-        let bwd: Vec<f64> = x.q.iter().zip(&x.dq).map(|(q, v)| q - eps * v).collect();
-        let ku = Kinematics::<f64>::new(model, x.base[2] + eps * x.base[5], &fwd);
-        let kd = Kinematics::<f64>::new(model, x.base[2] - eps * x.base[5], &bwd);
+        let fwd: Vec<f64> = x.q().iter().zip(x.dq()).map(|(q, v)| q + eps * v).collect();
+        let bwd: Vec<f64> = x.q().iter().zip(x.dq()).map(|(q, v)| q - eps * v).collect();
+        let ku = Kinematics::<f64>::new(model, x.base()[2] + eps * x.base()[5], &fwd);
+        let kd = Kinematics::<f64>::new(model, x.base()[2] - eps * x.base()[5], &bwd);
         let (mut px, mut py) = (0.0, 0.0);
         for (b, m) in masses.iter().enumerate() {
-            px += m * (x.base[3] + (ku.rho[b][0] - kd.rho[b][0]) / (2.0 * eps));
-            py += m * (x.base[4] + (ku.rho[b][1] - kd.rho[b][1]) / (2.0 * eps));
+            px += m * (x.base()[3] + (ku.rho[b][0] - kd.rho[b][0]) / (2.0 * eps));
+            py += m * (x.base()[4] + (ku.rho[b][1] - kd.rho[b][1]) / (2.0 * eps));
         }
         // finite differences in ε carry ~1e-10 m/s round-off per body; the momentum itself is exact
         assert!(px.hypot(py) <= 1e-12 + 1e-7, "linear momentum {px:e}, {py:e} at t = {}", x.t);
         // the base position follows from the fixed CoM
-        let k0 = Kinematics::<f64>::new(model, x.base[2], &x.q);
+        let k0 = Kinematics::<f64>::new(model, x.base()[2], x.q());
         let r_c = Problem::new(sc).r_c;
         assert!(
-            (x.base[0] + k0.rho_c[0] - r_c[0]).abs() < 1e-12
-                && (x.base[1] + k0.rho_c[1] - r_c[1]).abs() < 1e-12
+            (x.base()[0] + k0.rho_c[0] - r_c[0]).abs() < 1e-12
+                && (x.base()[1] + k0.rho_c[1] - r_c[1]).abs() < 1e-12
         );
 
         // an active bound switching on or off is a kink of ζ̇ (ζ̈ jumps): central differences
@@ -74,7 +74,7 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
         let at_bound = |k: usize| -> Vec<i8> {
             let b = sc.optimal.zeta_bound.unwrap_or(f64::INFINITY);
             traj.samples[k]
-                .zeta
+                .zeta()
                 .iter()
                 .map(|&z| {
                     if z > b - 1e-6 {
@@ -101,8 +101,9 @@ fn assert_reactionless_plan(sc: &Scenario, out: &PlanOutput) {
                 x.t
             );
             // ddq = d(dq)/dt
-            for j in 0..x.dq.len() {
-                max_ddq_err = max_ddq_err.max(((b.dq[j] - a.dq[j]) / (2.0 * h) - x.ddq[j]).abs());
+            for j in 0..x.dq().len() {
+                max_ddq_err =
+                    max_ddq_err.max(((b.dq()[j] - a.dq()[j]) / (2.0 * h) - x.ddq()[j]).abs());
             }
         }
     }
@@ -131,7 +132,8 @@ fn ddq_matches_finite_differences_of_dq_to_second_order() {
         let mut e: f64 = 0.0;
         for i in 1..t.len() - 1 {
             for j in 0..6 {
-                e = e.max(((t[i + 1].dq[j] - t[i - 1].dq[j]) / (2.0 * h) - t[i].ddq[j]).abs());
+                e = e
+                    .max(((t[i + 1].dq()[j] - t[i - 1].dq()[j]) / (2.0 * h) - t[i].ddq()[j]).abs());
             }
         }
         e
@@ -177,11 +179,11 @@ fn local_minimizes_kinetic_energy_at_every_instant() {
     let problem = Problem::new(&sc);
     let out = plan(&sc, "local");
     for x in out.trajectory.samples.iter().step_by(250) {
-        let affine = problem.affine(&x.q, x.t).unwrap();
+        let affine = problem.affine(x.q(), x.t).unwrap();
         let ke = |z: &[f64]| affine.data.planar().unwrap().inertia.joint_ke(&affine.rates(z));
-        let best = ke(&x.zeta);
+        let best = ke(x.zeta());
         for dz in [[1e-3, 0.0], [0.0, 1e-3], [-1e-3, 2e-3], [5e-4, -5e-4]] {
-            let z = [x.zeta[0] + dz[0], x.zeta[1] + dz[1]];
+            let z = [x.zeta()[0] + dz[0], x.zeta()[1] + dz[1]];
             assert!(ke(&z) >= best - 1e-15, "KE lower off the local minimizer at t = {}", x.t);
         }
         // minimum norm: ζ̇ ⟂ the direction that does not move the robot (G's kernel)
@@ -190,7 +192,7 @@ fn local_minimizes_kinetic_energy_at_every_instant() {
         let v = svd.v_t.unwrap();
         let k = if svd.singular_values[0] < svd.singular_values[1] { 0 } else { 1 };
         assert!(svd.singular_values[k] < 1e-12 * svd.singular_values[1 - k]);
-        let along = x.zeta[0] * v[(k, 0)] + x.zeta[1] * v[(k, 1)];
+        let along = x.zeta()[0] * v[(k, 0)] + x.zeta()[1] * v[(k, 1)];
         assert!(along.abs() < 1e-12, "ζ̇ along the kernel = {along:e}");
     }
 }
@@ -201,9 +203,9 @@ fn nominal_with_nonzero_zeta_is_reactionless_too() {
     let out = plan(&sc, "nominal");
     assert!(out.summary.max_base_rate.unwrap() <= 1e-12);
     assert!(out.summary.capture_pos_err.unwrap() <= 1e-9);
-    assert!(out.trajectory.samples.iter().all(|s| s.zeta == vec![0.01, -0.02]));
+    assert!(out.trajectory.samples.iter().all(|s| s.zeta() == vec![0.01, -0.02]));
     // ζ̇ ≠ 0 starts the arms with a velocity step
-    assert!(out.trajectory.samples[0].dq.iter().any(|v| v.abs() > 1e-6));
+    assert!(out.trajectory.samples[0].dq().iter().any(|v| v.abs() > 1e-6));
 }
 
 #[test]
@@ -262,7 +264,7 @@ fn one_arm_has_no_free_degree_of_freedom() {
     let (n, l) = (plan(&sc, "nominal"), plan(&sc, "local"));
     for (a, b) in n.trajectory.samples.iter().zip(&l.trajectory.samples) {
         for j in 0..3 {
-            assert!((a.q[j] - b.q[j]).abs() < 1e-13 && (a.tau[j] - b.tau[j]).abs() < 1e-12);
+            assert!((a.q()[j] - b.q()[j]).abs() < 1e-13 && (a.tau()[j] - b.tau()[j]).abs() < 1e-12);
         }
     }
 }
@@ -276,12 +278,12 @@ fn four_link_arm_local_plan_has_the_least_kinetic_energy_over_the_whole_null_spa
     let problem = Problem::new(&sc);
     let out = plan(&sc, "local");
     for x in out.trajectory.samples.iter().step_by(500).skip(1) {
-        let part = problem.partition(&x.q, x.t).unwrap();
+        let part = problem.partition(x.q(), x.t).unwrap();
         assert_eq!(part.nullity(), 2);
         let ke = |dq: &[f64]| part.data.planar().unwrap().inertia.joint_ke(dq);
-        let best = ke(&x.dq);
+        let best = ke(x.dq());
         for (c, eps) in [(0, 1e-3), (1, 1e-3), (0, -2e-3), (1, -5e-4)] {
-            let dq: Vec<f64> = (0..7).map(|i| x.dq[i] + eps * part.null[i * 2 + c]).collect();
+            let dq: Vec<f64> = (0..7).map(|i| x.dq()[i] + eps * part.null[i * 2 + c]).collect();
             assert!(ke(&dq) > best, "KE lower along the null space at t = {}", x.t);
         }
     }
@@ -296,7 +298,7 @@ fn bounded_local_keeps_zeta_within_its_bound_and_stays_consistent() {
         .trajectory
         .samples
         .iter()
-        .flat_map(|s| s.zeta.iter())
+        .flat_map(|s| s.zeta().iter())
         .fold(0.0f64, |m, z| m.max(z.abs()));
     assert!(worst <= 0.02 + 1e-9 + 1e-6 * 0.02, "max |ζ̇| = {worst}");
     // the bound is active (the unbounded local plan reaches 0.055 rad/s)

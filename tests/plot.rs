@@ -17,7 +17,7 @@ use rpl::output::plot::{
     inertia_box, joint_positions, plot_dir, robot_figure, spatial_pose, trajectory_panels,
 };
 use rpl::scenario::Scenario;
-use rpl::trajectory::{Sample, Trajectory};
+use rpl::trajectory::{Sample, SampleParts, Trajectory};
 
 /// 2 arms, 3 joints each, 101 samples over 30 s of smooth sines; `phase` tells planners apart.
 fn synthetic(phase: f64) -> Trajectory {
@@ -32,7 +32,7 @@ fn synthetic(phase: f64) -> Trajectory {
             let q: Vec<f64> = (0..n).map(|k| 0.5 + f(k, 0.8)).collect();
             let dq: Vec<f64> = (0..n).map(|k| f(k + 1, 0.05)).collect();
             let power: f64 = (0..n).map(|k| f(k, 0.2) * dq[k]).sum();
-            Sample {
+            Sample::from(SampleParts {
                 t,
                 q,
                 dq,
@@ -63,7 +63,7 @@ fn synthetic(phase: f64) -> Trajectory {
                 ke: 0.1 * (w * t).sin().powi(2) + 0.01 * phase,
                 power,
                 energy: 0.03 * t * (1.0 + phase),
-            }
+            })
         })
         .collect();
     Trajectory { n_joints: n, n_arms: a, space: Default::default(), samples }
@@ -260,10 +260,9 @@ fn joint_chain_follows_physics_section_1() {
     let mut s = synthetic(0.0).samples[0].clone();
     let half_pi = std::f64::consts::FRAC_PI_2;
     // base at (1, 2) turned by 90°: mount (0.5, 0.5) lands at (0.5, 2.5)
-    s.base[0] = 1.0;
-    s.base[1] = 2.0;
-    s.base[2] = half_pi;
-    s.q = vec![0.0, half_pi, 0.0, 0.0, 0.0, 0.0];
+    let row = s.parts_mut();
+    row.base[..3].copy_from_slice(&[1.0, 2.0, half_pi]);
+    row.q.copy_from_slice(&[0.0, half_pi, 0.0, 0.0, 0.0, 0.0]);
     let j = joint_positions(sc.robot.planar().unwrap(), &s);
     assert_eq!(j.len(), 2);
     assert_eq!(j[0].len(), 4);
@@ -288,7 +287,7 @@ fn robot_figure_draws_base_arms_paths_and_target() {
     let sc = scenario();
     let mut t = synthetic(0.0);
     for s in &mut t.samples {
-        s.q = sc.initial.joint_angles.clone();
+        s.parts_mut().q.copy_from_slice(&sc.initial.joint_angles);
     }
     let path = d.join("robot.svg");
     robot_figure(&sc, &t, &path, PlotFormat::Svg).unwrap();
@@ -411,15 +410,15 @@ fn spatial_pose_is_the_models_kinematics_at_the_samples_base_pose() {
     assert_eq!(t.samples.len(), 301);
     for s in [&t.samples[0], &t.samples[150], &t.samples[300]] {
         let pose = spatial_pose(model, s);
-        assert_eq!(pose.origin, [s.base[0], s.base[1], s.base[2]]);
-        let q = [s.base[3], s.base[4], s.base[5], s.base[6]];
+        assert_eq!(pose.origin, [s.base()[0], s.base()[1], s.base()[2]]);
+        let q = [s.base()[3], s.base()[4], s.base()[5], s.base()[6]];
         let rotation = rotation_of(q);
         for (r, row) in pose.rotation.iter().enumerate() {
             for (c, x) in row.iter().enumerate() {
                 assert!((x - rotation[r][c]).abs() < 1e-15, "t = {}: R[{r}][{c}]", s.t);
             }
         }
-        let kin = SpatialKinematics::<f64>::new(model, &rotation, &s.q);
+        let kin = SpatialKinematics::<f64>::new(model, &rotation, s.q());
         assert_eq!(pose.arms.len(), 2);
         for (k, arm) in pose.arms.iter().enumerate() {
             assert_eq!(arm.len(), 7 + 1, "7 joints and the grasp point");
@@ -431,7 +430,7 @@ fn spatial_pose_is_the_models_kinematics_at_the_samples_base_pose() {
             }
             // the grasp point is the trajectory's ee{k}_x, _y, _z
             for a in 0..3 {
-                let (got, want) = (arm[7][a], s.ee[k][a]);
+                let (got, want) = (arm[7][a], s.ee(k)[a]);
                 assert!(
                     (got - want).abs() < 1e-12,
                     "t = {}: ee{} {a}: {got} vs {want}",

@@ -244,12 +244,12 @@ enum Outcome {
 fn all_finite(t: &Trajectory) -> Option<String> {
     for s in &t.samples {
         let scalars = [s.t, s.ke, s.power, s.energy];
-        let vectors = [&s.q, &s.dq, &s.ddq, &s.tau, &s.zeta];
+        let vectors = [s.q(), s.dq(), s.ddq(), s.tau(), s.zeta()];
         if scalars
             .iter()
             .chain(vectors.iter().flat_map(|v| v.iter()))
-            .chain(s.base.iter())
-            .chain(s.ee.iter().flatten())
+            .chain(s.base().iter())
+            .chain(s.ee_values())
             .any(|x| !x.is_finite())
         {
             return Some(format!("non-finite value in the sample at t = {}", s.t));
@@ -287,15 +287,15 @@ fn check_planner(scenario: &Scenario, name: &str) -> Result<Outcome, String> {
                 ));
             }
             let peak_rate =
-                t.samples.iter().flat_map(|s| s.dq.iter()).fold(0.0f64, |m, v| m.max(v.abs()));
-            let max_base_rate = t.samples.iter().fold(0.0f64, |m, s| m.max(s.base[5].abs()));
+                t.samples.iter().flat_map(|s| s.dq().iter()).fold(0.0f64, |m, v| m.max(v.abs()));
+            let max_base_rate = t.samples.iter().fold(0.0f64, |m, s| m.max(s.base()[5].abs()));
             if max_base_rate > BASE_RATE_TOL * peak_rate.max(1.0) {
                 return Err(format!(
                     "{name}: not reactionless: max |base_rate| = {max_base_rate:e} (peak joint rate {peak_rate:e})"
                 ));
             }
             let mut capture = 0.0f64;
-            for (k, ee) in last.ee.iter().enumerate() {
+            for (k, ee) in last.ees().enumerate() {
                 let g = scenario.target.grapple[k];
                 capture = capture.max((ee[0] - g[0]).hypot(ee[1] - g[1]));
             }

@@ -16,7 +16,7 @@ use rpl::simulate::integrator::{Dop853, Dop853Settings, tableau};
 use rpl::simulate::kinematics::{Frames, n_coords, point_jacobian};
 use rpl::simulate::verify::Figures;
 use rpl::simulate::{SimulationSettings, integrate, simulate, simulate_scaled};
-use rpl::trajectory::{Sample, Trajectory};
+use rpl::trajectory::{Sample, SampleParts, Trajectory};
 
 // ---------------------------------------------------------------- fixtures
 
@@ -107,7 +107,7 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 }
 
 fn sample(t: f64, q: Vec<f64>, dq: Vec<f64>, ddq: Vec<f64>, tau: Vec<f64>, a: usize) -> Sample {
-    Sample {
+    Sample::from(SampleParts {
         t,
         q,
         dq,
@@ -119,7 +119,7 @@ fn sample(t: f64, q: Vec<f64>, dq: Vec<f64>, ddq: Vec<f64>, tau: Vec<f64>, a: us
         ke: 0.0,
         power: 0.0,
         energy: 0.0,
-    }
+    })
 }
 
 // ---------------------------------------------------------------- integrator
@@ -598,7 +598,7 @@ fn a_plan_that_does_not_fit_the_robot_is_bad_input() {
         2
     );
     plan6.samples[2].t = 2.0;
-    plan6.samples[1].tau[3] = f64::NAN;
+    plan6.samples[1].parts_mut().tau[3] = f64::NAN;
     assert_eq!(
         simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected").exit_code(),
         2
@@ -614,11 +614,11 @@ fn write_trajectory_csv(plan: &Trajectory, path: &std::path::Path) {
     let mut text = cols.join(",") + "\n";
     for s in &plan.samples {
         let mut row = vec![s.t];
-        for v in [&s.q, &s.dq, &s.ddq, &s.tau, &s.zeta] {
+        for v in [s.q(), s.dq(), s.ddq(), s.tau(), s.zeta()] {
             row.extend(v.iter());
         }
-        row.extend(&s.base);
-        row.extend(s.ee.iter().flatten());
+        row.extend(s.base());
+        row.extend(s.ee_values());
         row.extend([s.ke, s.power, s.energy]);
         text += &row.iter().map(|x| format!("{x:e}")).collect::<Vec<_>>().join(",");
         text += "\n";

@@ -115,8 +115,8 @@ fn spatial_planners_plan_the_dual_arm_capture() {
         assert_eq!(rows.len(), sc.plan.samples, "{name}");
         // quaternions stay unit and hemisphere-continuous (docs/outputs.md)
         for pair in rows.windows(2) {
-            for (a, b) in std::iter::once((&pair[0].base, &pair[1].base))
-                .chain(pair[0].ee.iter().zip(&pair[1].ee))
+            for (a, b) in std::iter::once((pair[0].base(), pair[1].base()))
+                .chain(pair[0].ees().zip(pair[1].ees()))
             {
                 let dot: f64 = (3..7).map(|i| a[i] * b[i]).sum();
                 let norm: f64 = (3..7).map(|i| b[i] * b[i]).sum::<f64>().sqrt();
@@ -195,7 +195,7 @@ fn urdf_limits_bind_when_asked() {
         let sc = scenario::load(&path, &overrides).unwrap();
         let planner = rpl::plan::by_name(planner).unwrap();
         let out = planner.plan(&Problem::new(&sc), &rpl::plan::PlanOptions::default()).unwrap();
-        let peak = out.trajectory.samples.iter().map(|s| s.q[11]).fold(f64::MIN, f64::max);
+        let peak = out.trajectory.samples.iter().map(|s| s.q()[11]).fold(f64::MIN, f64::max);
         (out.summary.status.to_string(), peak, out)
     };
     let (status, free, _) = run("local", &[]);

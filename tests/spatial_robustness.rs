@@ -532,7 +532,7 @@ fn check_case(spec: &RobotSpec, dir: &Path) -> Result<(), String> {
             return Err(format!("{planner}: {:?}, {} samples", t.space, t.samples.len()));
         }
         let max_rate =
-            t.samples.iter().map(|s| Space::Spatial.angular_speed(&s.base)).fold(0.0, f64::max);
+            t.samples.iter().map(|s| Space::Spatial.angular_speed(s.base())).fold(0.0, f64::max);
         if !(max_rate <= BASE_RATE_TOL) {
             return Err(format!("{planner}: status {status} but max |ω0| = {max_rate:e} rad/s"));
         }

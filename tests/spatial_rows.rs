@@ -108,12 +108,15 @@ fn the_paper_robot_as_urdf_reproduces_the_planar_figures() {
         let (ra, rb) = (&a.trajectory.samples, &b.trajectory.samples);
         assert_eq!(ra.len(), rb.len());
         for (p, s) in ra.iter().zip(rb) {
-            for (x, y) in p.q.iter().zip(&s.q) {
+            for (x, y) in p.q().iter().zip(s.q()) {
                 assert!((x - y).abs() <= 1e-9, "{name} at t = {}: q {x} vs {y}", p.t);
             }
-            assert_eq!(s.zeta.len(), 6);
-            assert_eq!([s.zeta[0], s.zeta[1], s.zeta[3], s.zeta[4]], [0.0; 4], "{name}");
-            assert!((s.zeta[2] - p.zeta[0]).abs() <= 1e-9 && (s.zeta[5] - p.zeta[1]).abs() <= 1e-9);
+            assert_eq!(s.zeta().len(), 6);
+            assert_eq!([s.zeta()[0], s.zeta()[1], s.zeta()[3], s.zeta()[4]], [0.0; 4], "{name}");
+            assert!(
+                (s.zeta()[2] - p.zeta()[0]).abs() <= 1e-9
+                    && (s.zeta()[5] - p.zeta()[1]).abs() <= 1e-9
+            );
         }
     }
 }

@@ -332,7 +332,7 @@ impl TorqueSource for CubicTorques<'_> {
                         .filter(|&r| r != m)
                         .map(|r| (t - s[j0 + r].t) / (s[j0 + m].t - s[j0 + r].t))
                         .product();
-                    l * s[j0 + m].tau[i]
+                    l * s[j0 + m].tau()[i]
                 })
                 .sum();
         }

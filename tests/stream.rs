@@ -187,7 +187,7 @@ fn a_stream_that_is_not_finished_leaves_no_file() {
     assert!(common::files_under(dir.path()).is_empty());
     // a row that is not a number: the stream stops there and refuses to finish
     let mut rows = whole.samples.clone();
-    rows[7].tau[2] = f64::NAN;
+    rows[7].parts_mut().tau[2] = f64::NAN;
     let mut file =
         TrajectoryFile::create(&path, whole.n_joints, whole.n_arms, whole.space).unwrap();
     push_all(&mut file, &rows);

@@ -122,7 +122,7 @@ fn simulate_catches_scaled_torques_and_a_changed_link_mass() {
     // torques scaled by 1.01
     let mut plan = read_trajectory(&traj).unwrap();
     for s in &mut plan.samples {
-        for t in &mut s.tau {
+        for t in s.parts_mut().tau.iter_mut() {
             *t *= 1.01;
         }
     }

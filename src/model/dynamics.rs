@@ -52,11 +52,27 @@ pub fn inverse_dynamics_along(
     theta_dot: &[f64],
     theta_ddot: &[f64],
 ) -> InverseDynamics {
+    let mut tau = vec![0.0; model.n_joints()];
+    let base_accel = inverse_dynamics_into(model, kin, dm, omega0, theta_dot, theta_ddot, &mut tau);
+    InverseDynamics { tau, base_accel }
+}
+
+/// [`inverse_dynamics_along`] writing the torques into `tau` (n long); returns ω̇0.
+pub fn inverse_dynamics_into(
+    model: &Model,
+    kin: &Kinematics<Dual64>,
+    dm: &Inertia<Dual64>,
+    omega0: f64,
+    theta_dot: &[f64],
+    theta_ddot: &[f64],
+    tau: &mut [f64],
+) -> f64 {
     let n = model.n_joints();
     let (ib, dib) = (dm.ib.re, dm.ib.eps);
 
-    // ∂T/∂θ_j
-    let mut grad_t = vec![0.0; n];
+    // ∂T/∂θ_j, gathered in `tau` until the torques replace it
+    let grad_t = &mut *tau;
+    grad_t.fill(0.0);
     let vc = [kin.rho_c[0].eps, kin.rho_c[1].eps];
     let mut body = 1;
     let mut joint = 0;
@@ -79,14 +95,12 @@ pub fn inverse_dynamics_along(
     };
     let mdot_q0 = dib * omega0 + dot_with(|x| x.eps, theta_dot);
     let base_accel = -(dot_with(|x| x.re, theta_ddot) + mdot_q0) / ib;
-    let tau = (0..n)
-        .map(|r| {
-            let row = &dm.h[r * n..(r + 1) * n];
-            let mdot_q = dm.ibm[r].eps * omega0
-                + row.iter().zip(theta_dot).map(|(h, v)| h.eps * v).sum::<f64>();
-            let h_ddot: f64 = row.iter().zip(theta_ddot).map(|(h, a)| h.re * a).sum();
-            dm.ibm[r].re * base_accel + h_ddot + mdot_q - grad_t[r]
-        })
-        .collect();
-    InverseDynamics { tau, base_accel }
+    for (r, t) in tau.iter_mut().enumerate().take(n) {
+        let row = &dm.h[r * n..(r + 1) * n];
+        let mdot_q =
+            dm.ibm[r].eps * omega0 + row.iter().zip(theta_dot).map(|(h, v)| h.eps * v).sum::<f64>();
+        let h_ddot: f64 = row.iter().zip(theta_ddot).map(|(h, a)| h.re * a).sum();
+        *t = dm.ibm[r].re * base_accel + h_ddot + mdot_q - *t;
+    }
+    base_accel
 }

@@ -101,7 +101,9 @@ pub mod scalar;
 pub mod spatial;
 
 pub use dual2::{Dual2Sym, Dual2Sym6};
-pub use dynamics::{InverseDynamics, inverse_dynamics, inverse_dynamics_along};
+pub use dynamics::{
+    InverseDynamics, inverse_dynamics, inverse_dynamics_along, inverse_dynamics_into,
+};
 pub use jacobian::{generalized_jacobian, generalized_jacobian_into};
 pub use kinematics::Kinematics;
 pub use momentum::Inertia;

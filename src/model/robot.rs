@@ -13,7 +13,7 @@ use std::fmt;
 use num_dual::Dual64;
 
 use super::Model;
-use super::dynamics::inverse_dynamics_along;
+use super::dynamics::inverse_dynamics_into;
 use super::jacobian::generalized_jacobian_into;
 use super::kinematics::Kinematics;
 use super::momentum::Inertia;
@@ -75,19 +75,17 @@ impl Attitude {
     }
 }
 
-/// What a planned instant shows of the robot besides the joints: the rows of trajectory.csv
-/// that the model computes (docs/outputs.md), in SI units.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Observation {
-    /// N·m, joint torques of the free-floating inverse dynamics with zero base wrench
-    pub tau: Vec<f64>,
+/// Where [`RobotModel::observe`] writes what a planned instant shows of the robot besides the
+/// joints: the rows of trajectory.csv that the model computes (docs/outputs.md), in SI units.
+#[derive(Debug)]
+pub struct Observation<'a> {
+    /// N·m, joint torques of the free-floating inverse dynamics with zero base wrench (n)
+    pub tau: &'a mut [f64],
     /// the base frame in the columns of `Space::frame_columns` (docs/outputs.md): planar
     /// [x, y, angle, vx, vy, rate], spatial 13 values (position, quaternion, velocity, ω)
-    pub base: Vec<f64>,
-    /// per arm: the end-effector frame, in the same columns
-    pub ee: Vec<Vec<f64>>,
-    /// J, system kinetic energy
-    pub ke: f64,
+    pub base: &'a mut [f64],
+    /// the end-effector frames, arm by arm, in the same columns
+    pub ee: &'a mut [f64],
 }
 
 /// The configuration and rates of a sampled instant: θ, the rates as dual numbers (θ̇ + ε θ̈)
@@ -175,13 +173,16 @@ pub trait RobotModel: Sync {
     /// The torques, base and end-effector motion and kinetic energy of the planned instant
     /// whose data was updated along the motion, at (θ + ε θ̇): `rates` are its dual rates
     /// (real part θ̇, dual part θ̈), `dq` and `ddq` the same apart; `r_c` the fixed system CoM.
+    /// Writes the torques and frames into `out` (each slice of its length: n, one frame, A
+    /// frames) and returns the kinetic energy (J).
     fn observe(
         &self,
         data: &Self::Data<Dual64>,
         attitude: &Attitude,
         r_c: &[f64],
         rates: Rates,
-    ) -> Observation;
+        out: Observation<'_>,
+    ) -> f64;
 
     /// An upper bound, over all configurations, of arm `k`'s grasp-point speed (m/s) per rad/s
     /// of a bound on every joint rate (docs/planners.md "Bounds").
@@ -284,46 +285,44 @@ impl RobotModel for Model {
         attitude: &Attitude,
         r_c: &[f64],
         rates: Rates,
-    ) -> Observation {
+        out: Observation<'_>,
+    ) -> f64 {
         let n = Model::n_joints(self);
         let PlanarData { kin, inertia, jg } = data;
         let Rates { dual: theta_dot, dq, ddq, .. } = rates;
         let omega0_d = inertia.base_rate(theta_dot);
         let omega0 = omega0_d.re;
-        let id = inverse_dynamics_along(self, kin, inertia, 0.0, dq, ddq);
+        inverse_dynamics_into(self, kin, inertia, 0.0, dq, ddq, out.tau);
         let rho_c = [kin.rho_c[0].re, kin.rho_c[1].re];
         let jc_dq = [
             inertia.jc.iter().zip(dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
             inertia.jc.iter().zip(dq).map(|(c, v)| c[1].re * v).sum::<f64>(),
         ];
-        let base = vec![
+        out.base.copy_from_slice(&[
             r_c[0] - rho_c[0],
             r_c[1] - rho_c[1],
             attitude.angle(),
             rho_c[1] * omega0 - jc_dq[0],
             -rho_c[0] * omega0 - jc_dq[1],
             omega0,
-        ];
+        ]);
         let te = |row: usize| {
             jg[row * n..(row + 1) * n].iter().zip(dq).fold(0.0, |acc, (j, v)| acc + j.re * v)
         };
-        let ee = (0..Model::n_arms(self))
-            .map(|k| {
-                let first = self.offset(k);
-                let nk = self.arms[k].links.len();
-                let rate = omega0 + dq[first..first + nk].iter().sum::<f64>();
-                vec![
-                    r_c[0] + kin.ee[k][0].re - rho_c[0],
-                    r_c[1] + kin.ee[k][1].re - rho_c[1],
-                    kin.ee_angle[k].re,
-                    te(3 * k),
-                    te(3 * k + 1),
-                    rate,
-                ]
-            })
-            .collect();
-        let ke = inertia.kinetic_energy(omega0_d, theta_dot).re;
-        Observation { tau: id.tau, base, ee, ke }
+        for (k, frame) in out.ee.chunks_exact_mut(6).enumerate() {
+            let first = self.offset(k);
+            let nk = self.arms[k].links.len();
+            let rate = omega0 + dq[first..first + nk].iter().sum::<f64>();
+            frame.copy_from_slice(&[
+                r_c[0] + kin.ee[k][0].re - rho_c[0],
+                r_c[1] + kin.ee[k][1].re - rho_c[1],
+                kin.ee_angle[k].re,
+                te(3 * k),
+                te(3 * k + 1),
+                rate,
+            ]);
+        }
+        inertia.kinetic_energy(omega0_d, theta_dot).re
     }
 
     /// Along a reactionless motion with the system CoM fixed and ω0 = 0,
@@ -547,8 +546,9 @@ impl RobotModel for Robot {
         attitude: &Attitude,
         r_c: &[f64],
         rates: Rates,
-    ) -> Observation {
-        dispatch!(self, data, |m, d| m.observe(d, attitude, r_c, rates))
+        out: Observation<'_>,
+    ) -> f64 {
+        dispatch!(self, data, |m, d| m.observe(d, attitude, r_c, rates, out))
     }
 
     fn speed_per_rate(&self, k: usize) -> f64 {

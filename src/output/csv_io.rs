@@ -170,26 +170,23 @@ impl RowFormat {
     /// joints and A arms.
     fn row(&mut self, s: &Sample) -> Result<&[u8]> {
         let (n, a, i, space) = (self.n, self.a, self.rows, self.space);
-        let lens = [s.q.len(), s.dq.len(), s.ddq.len(), s.tau.len()];
-        let frames = std::iter::once(&s.base).chain(&s.ee);
+        let lens = [s.q().len(), s.dq().len(), s.ddq().len(), s.tau().len()];
         if lens.iter().any(|&l| l != n)
-            || s.zeta.len() != a * space.zeta_per_arm()
-            || s.ee.len() != a
-            || frames.into_iter().any(|f| f.len() != space.frame_len())
+            || s.zeta().len() != a * space.zeta_per_arm()
+            || s.n_arms() != a
+            || s.base().len() != space.frame_len()
         {
             return Err(numerical(format!(
                 "trajectory sample {i} (t = {}) has q/dq/ddq/tau lengths {lens:?}, {} zeta and {} end-effectors; \
                  expected {n} joints and {a} arms with frames of {} values",
                 s.t,
-                s.zeta.len(),
-                s.ee.len(),
+                s.zeta().len(),
+                s.n_arms(),
                 space.frame_len()
             )));
         }
-        let groups: [&[f64]; 7] =
-            [std::slice::from_ref(&s.t), &s.q, &s.dq, &s.ddq, &s.tau, &s.zeta, &s.base];
         let tail = [s.ke, s.power, s.energy];
-        let values = groups.into_iter().flatten().chain(s.ee.iter().flatten()).chain(&tail);
+        let values = std::iter::once(&s.t).chain(s.values()).chain(&tail);
         self.line.clear();
         for (col, &x) in self.columns.iter().zip(values) {
             if !x.is_finite() {
@@ -467,30 +464,22 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
         for (col, text) in expected.iter().zip(row) {
             v.push(parse_field(path, line, col, text)?);
         }
-        let mut it = v.into_iter();
-        let mut take = |k: usize| -> Vec<f64> { it.by_ref().take(k).collect() };
-        let t = take(1)[0];
-        let q = take(n);
-        let dq = take(n);
-        let ddq = take(n);
-        let tau = take(n);
-        let zeta = take(a * space.zeta_per_arm());
-        let base = take(space.frame_len());
-        let ee = (0..a).map(|_| take(space.frame_len())).collect();
-        let tail = take(3);
-        samples.push(Sample {
-            t,
-            q,
-            dq,
-            ddq,
-            tau,
-            zeta,
-            base,
-            ee,
-            ke: tail[0],
-            power: tail[1],
-            energy: tail[2],
-        });
+        if v.len() != expected.len() {
+            let found = v.len();
+            return Err(syntax(
+                path,
+                format!("line {line} has {found} fields, the header {}", expected.len()),
+            ));
+        }
+        // t, the vectors in the columns' order, then KE, power and energy
+        let tail = v.split_off(v.len() - 3);
+        let t = v.remove(0);
+        let shape = [n, a * space.zeta_per_arm(), space.frame_len()];
+        let sample =
+            Sample::from_columns(t, v, shape, [tail[0], tail[1], tail[2]]).ok_or_else(|| {
+                syntax(path, format!("line {line} does not have the header's columns"))
+            })?;
+        samples.push(sample);
     }
     Ok(Trajectory { n_joints: n, n_arms: a, space, samples })
 }

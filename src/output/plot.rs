@@ -326,7 +326,7 @@ pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
     };
     let (linear, angular) = (pick(&["vx", "vy", "vz"]), pick(&["rate", "wx", "wy", "wz"]));
     let ee = |k: usize, j: usize, name: String| {
-        series(t, name, move |s| s.ee.get(k).map_or(f64::NAN, |e| e[j]))
+        series(t, name, move |s| s.ees().nth(k).map_or(f64::NAN, |e| e[j]))
     };
     let mut vel = Vec::new();
     for k in 0..a {
@@ -334,7 +334,9 @@ pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
     }
     let mut zeta: Vec<Series> = (0..a * t.space.zeta_per_arm())
         .map(|k| {
-            series(t, format!("zeta{}", k + 1), move |s| s.zeta.get(k).copied().unwrap_or(f64::NAN))
+            series(t, format!("zeta{}", k + 1), move |s| {
+                s.zeta().get(k).copied().unwrap_or(f64::NAN)
+            })
         })
         .collect();
     for k in 0..a {
@@ -343,10 +345,10 @@ pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
     let base_rate: Vec<Series> = angular
         .iter()
         .map(|&(j, c)| {
-            series(t, format!("base_{c}"), move |s| s.base.get(j).copied().unwrap_or(f64::NAN))
+            series(t, format!("base_{c}"), move |s| s.base().get(j).copied().unwrap_or(f64::NAN))
         })
         .collect();
-    let joint = |prefix: &str, f: fn(&Sample) -> &Vec<f64>| -> Vec<Series> {
+    let joint = |prefix: &str, f: fn(&Sample) -> &[f64]| -> Vec<Series> {
         (0..n)
             .map(|i| {
                 series(t, format!("{prefix}{}", i + 1), move |s| {
@@ -388,8 +390,8 @@ pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
         (
             "joints",
             vec![
-                panel("Joint angles", "joint angle (rad)", joint("q", |s| &s.q)),
-                panel("Joint rates", "joint rate (rad/s)", joint("dq", |s| &s.dq)),
+                panel("Joint angles", "joint angle (rad)", joint("q", |s| s.q())),
+                panel("Joint rates", "joint rate (rad/s)", joint("dq", |s| s.dq())),
             ],
         ),
     ]
@@ -442,8 +444,8 @@ fn rot(a: f64, p: [f64; 2]) -> [f64; 2] {
 /// Arm k's list has `links + 1` points, the last one the end-effector. Joints missing from
 /// `sample.q` are taken at 0.
 pub fn joint_positions(model: &Model, sample: &Sample) -> Vec<Vec<[f64; 2]>> {
-    let (r0, phi0) = ([sample.base[0], sample.base[1]], sample.base[2]);
-    let q = |j: usize| sample.q.get(j).copied().unwrap_or(0.0);
+    let (r0, phi0) = ([sample.base()[0], sample.base()[1]], sample.base()[2]);
+    let q = |j: usize| sample.q().get(j).copied().unwrap_or(0.0);
     let theta: Vec<f64> = (0..model.n_joints()).map(q).collect();
     let kin = Kinematics::new(model, phi0, &theta);
     let at = |p: [f64; 2]| [r0[0] + p[0], r0[1] + p[1]];
@@ -464,8 +466,8 @@ fn base_square(sample: &Sample) -> Vec<(f64, f64)> {
     [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5], [-0.5, -0.5]]
         .iter()
         .map(|c| {
-            let r = rot(sample.base[2], *c);
-            (sample.base[0] + r[0], sample.base[1] + r[1])
+            let r = rot(sample.base()[2], *c);
+            (sample.base()[0] + r[0], sample.base()[1] + r[1])
         })
         .collect()
 }
@@ -517,7 +519,7 @@ fn robot_drawing(model: &Model, scenario: &Scenario, traj: &Trajectory) -> Resul
         lines.push((format!("{name} t={}", last.t), b, c, 3));
     }
     for k in 0..traj.n_arms {
-        let path = traj.samples.iter().map(|s| (s.ee[k][0], s.ee[k][1])).collect();
+        let path = traj.samples.iter().map(|s| (s.ee(k)[0], s.ee(k)[1])).collect();
         lines.push((format!("ee{} path", k + 1), path, color(k + 2), 1));
     }
     let target = &scenario.target;
@@ -692,16 +694,16 @@ fn rotation_of_quaternion(q: [f64; 4]) -> Mat3 {
 /// docs/outputs.md). Base values or joints missing from the sample are taken at 0 (the identity
 /// attitude).
 pub fn spatial_pose(model: &SpatialModel, sample: &Sample) -> SpatialPose {
-    let base = |i: usize| sample.base.get(i).copied().unwrap_or(0.0);
+    let base = |i: usize| sample.base().get(i).copied().unwrap_or(0.0);
     let origin = [base(0), base(1), base(2)];
-    let quaternion = if sample.base.len() >= 7 {
+    let quaternion = if sample.base().len() >= 7 {
         [base(3), base(4), base(5), base(6)]
     } else {
         [1.0, 0.0, 0.0, 0.0]
     };
     let rotation = rotation_of_quaternion(quaternion);
     let theta: Vec<f64> =
-        (0..model.n_joints()).map(|j| sample.q.get(j).copied().unwrap_or(0.0)).collect();
+        (0..model.n_joints()).map(|j| sample.q().get(j).copied().unwrap_or(0.0)).collect();
     let kin = SpatialKinematics::<f64>::new(model, &rotation, &theta);
     let arms = model
         .arms
@@ -821,7 +823,8 @@ fn spatial_drawing(
             .samples
             .iter()
             .map(|s| {
-                let p = |i: usize| s.ee.get(k).and_then(|e| e.get(i)).copied().unwrap_or(f64::NAN);
+                let p =
+                    |i: usize| s.ees().nth(k).and_then(|e| e.get(i)).copied().unwrap_or(f64::NAN);
                 [p(0), p(1), p(2)]
             })
             .collect();

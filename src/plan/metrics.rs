@@ -33,7 +33,7 @@ pub struct Figures {
     peak_joint_rate: f64,
     final_ke: f64,
     actuator_energy: f64,
-    last_ee: Vec<Vec<f64>>,
+    last_ee: Vec<f64>,
     non_finite: Option<String>,
     violation: Option<String>,
     angle_excess: f64,
@@ -78,19 +78,20 @@ impl Figures {
         self.prev = Some((s.t, s.ke));
         self.rows += 1;
         self.peak_power = nan_max(self.peak_power, s.power.abs());
-        self.max_base_rate = nan_max(self.max_base_rate, problem.space().angular_speed(&s.base));
-        let joint_rate = s.dq.iter().fold(0.0, |m: f64, v| nan_max(m, v.abs()));
+        self.max_base_rate = nan_max(self.max_base_rate, problem.space().angular_speed(s.base()));
+        let joint_rate = s.dq().iter().fold(0.0, |m: f64, v| nan_max(m, v.abs()));
         self.peak_joint_rate = nan_max(self.peak_joint_rate, joint_rate);
         self.final_ke = s.ke;
         self.actuator_energy = s.energy;
-        self.last_ee.clone_from(&s.ee);
+        self.last_ee.clear();
+        self.last_ee.extend_from_slice(s.ee_values());
         if self.non_finite.is_none() {
             self.non_finite = sample_non_finite(s);
         }
         if self.violation.is_none() {
             self.violation = sample_violation(problem, s);
         }
-        for (q, lim) in s.q.iter().zip(&problem.scenario.joint_limits) {
+        for (q, lim) in s.q().iter().zip(&problem.scenario.joint_limits) {
             if let Some((lo, hi)) = *lim {
                 if q - hi > self.angle_excess {
                     self.angle_excess = q - hi;
@@ -101,7 +102,7 @@ impl Figures {
             }
         }
         if let Some(l) = problem.scenario.optimal.joint_rate_limit {
-            for v in &s.dq {
+            for v in s.dq() {
                 self.rate_excess = self.rate_excess.max(v.abs() - l);
             }
         }
@@ -148,7 +149,7 @@ impl Figures {
         let (mut pos_err, mut vel_err) = (0.0f64, 0.0f64);
         let target = &problem.scenario.target;
         let space = problem.space();
-        for (k, ee) in self.last_ee.iter().enumerate() {
+        for (k, ee) in self.last_ee.chunks_exact(space.frame_len()).enumerate() {
             for (x, g) in space.position(ee).iter().zip(&target.grapple[k]) {
                 pos_err = pos_err.max((x - g).abs());
             }
@@ -187,12 +188,12 @@ impl Figures {
 /// The first non-finite value of one row, described (column group and time), if any.
 fn sample_non_finite(s: &Sample) -> Option<String> {
     let groups: [(&str, &[f64]); 7] = [
-        ("q", &s.q),
-        ("dq", &s.dq),
-        ("ddq", &s.ddq),
-        ("tau", &s.tau),
-        ("zeta", &s.zeta),
-        ("base", &s.base),
+        ("q", s.q()),
+        ("dq", s.dq()),
+        ("ddq", s.ddq()),
+        ("tau", s.tau()),
+        ("zeta", s.zeta()),
+        ("base", s.base()),
         ("ke/power/energy", &[s.t, s.ke, s.power, s.energy]),
     ];
     for (name, values) in groups {
@@ -200,7 +201,7 @@ fn sample_non_finite(s: &Sample) -> Option<String> {
             return Some(format!("{name} is {v} at t = {} s", s.t));
         }
     }
-    if let Some(v) = s.ee.iter().flatten().find(|v| !v.is_finite()) {
+    if let Some(v) = s.ee_values().iter().find(|v| !v.is_finite()) {
         return Some(format!("an end-effector value is {v} at t = {} s", s.t));
     }
     None
@@ -282,7 +283,7 @@ fn sample_violation(problem: &Problem, s: &Sample) -> Option<String> {
     let sc = problem.scenario;
     for (j, lim) in sc.joint_limits.iter().enumerate() {
         if let Some((lo, hi)) = *lim {
-            let q = s.q[j];
+            let q = s.q()[j];
             if q < lo - bound_slack(lo) || q > hi + bound_slack(hi) {
                 return Some(format!(
                     "joint q{} = {:.6}° leaves its limits [{:.3}°, {:.3}°] at t = {:.4} s",
@@ -296,7 +297,7 @@ fn sample_violation(problem: &Problem, s: &Sample) -> Option<String> {
         }
     }
     if let Some(b) = sc.optimal.zeta_bound {
-        for (k, z) in s.zeta.iter().enumerate() {
+        for (k, z) in s.zeta().iter().enumerate() {
             if z.abs() > b + bound_slack(b) {
                 return Some(format!(
                     "zeta{} = {z:.9} breaks optimal.zeta_bound = {b} at t = {:.4} s",
@@ -307,7 +308,7 @@ fn sample_violation(problem: &Problem, s: &Sample) -> Option<String> {
         }
     }
     if let Some(b) = sc.optimal.joint_rate_limit {
-        for (j, v) in s.dq.iter().enumerate() {
+        for (j, v) in s.dq().iter().enumerate() {
             if v.abs() > b + bound_slack(b) {
                 return Some(format!(
                     "dq{} = {v:.9} rad/s breaks optimal.joint_rate_limit = {b} at t = {:.4} s",

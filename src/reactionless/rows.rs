@@ -211,10 +211,16 @@ impl Rows {
     /// dropped components.
     pub fn expand_zeta(&self, zeta: &[f64]) -> Vec<f64> {
         let mut full = vec![0.0; self.dims.ang * self.arms];
-        for (&z, &v) in self.hand.iter().zip(zeta) {
+        self.expand_zeta_into(zeta.iter().copied(), &mut full);
+        full
+    }
+
+    /// [`Self::expand_zeta`] into `full` (ang·A long), from the kept components in order.
+    pub fn expand_zeta_into(&self, zeta: impl Iterator<Item = f64>, full: &mut [f64]) {
+        full.fill(0.0);
+        for (&z, v) in self.hand.iter().zip(zeta) {
             full[z] = v;
         }
-        full
     }
 
     /// The law's ζ̇ of a full one (the kept components).

@@ -17,7 +17,7 @@ use super::{
 };
 use crate::error::Result;
 use crate::model::momentum::dot;
-use crate::model::{Rates, RobotModel};
+use crate::model::{Observation, Rates, RobotModel};
 use crate::trajectory::{Sample, Space, Trajectory};
 
 /// One block of sampled rows (each with Σ|τ_i θ̇_i|), filled by the thread that samples it.
@@ -172,7 +172,7 @@ struct InOrder {
     next: usize,
     energy: f64,
     prev_abs_power: Option<(f64, f64)>,
-    last_ee: Vec<Vec<f64>>,
+    last_ee: Vec<f64>,
     /// the rows' frame layout, and the frames' quaternions of the last row (spatial rows)
     space: Space,
     quaternions: Vec<[f64; 4]>,
@@ -212,7 +212,8 @@ impl InOrder {
                         self.prev_abs_power = Some((sample.t, abs_power));
                         sample.energy = self.energy;
                         sample.continue_quaternions(self.space, &mut self.quaternions);
-                        self.last_ee.clone_from(&sample.ee);
+                        self.last_ee.clear();
+                        self.last_ee.extend_from_slice(sample.ee_values());
                         if let Err(e) = emit(sample) {
                             self.error = Some(e);
                             break;
@@ -241,16 +242,19 @@ pub const CAPTURE_VELOCITY_TOLERANCE: f64 = 1e-6;
 /// [`CAPTURE_TOLERANCE`], or their capture velocities by more than
 /// [`CAPTURE_VELOCITY_TOLERANCE`] (status `numerical_error`).
 pub fn check_capture(problem: &Problem, trajectory: &Trajectory) -> Result<()> {
-    trajectory.samples.last().map_or(Ok(()), |last| capture_check(problem, &last.ee))
+    trajectory.samples.last().map_or(Ok(()), |last| capture_check(problem, last.ee_values()))
 }
 
-/// [`check_capture`] of the end-effectors `last_ee` at T (none: nothing to check).
-fn capture_check(problem: &Problem, last_ee: &[Vec<f64>]) -> Result<()> {
+/// [`check_capture`] of the end-effector frames `last_ee` at T, one after the other (none:
+/// nothing to check).
+fn capture_check(problem: &Problem, last_ee: &[f64]) -> Result<()> {
     let target = &problem.scenario.target;
     let space = problem.space();
     // the largest coordinate difference
     let off = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
-    for (k, (ee, v)) in last_ee.iter().zip(&target.capture_velocity).enumerate() {
+    for (k, (ee, v)) in
+        last_ee.chunks_exact(space.frame_len()).zip(&target.capture_velocity).enumerate()
+    {
         let err = off(space.velocity(ee), v);
         if !(err <= CAPTURE_VELOCITY_TOLERANCE) {
             return Err(crate::Error::Failed {
@@ -263,7 +267,7 @@ fn capture_check(problem: &Problem, last_ee: &[Vec<f64>]) -> Result<()> {
             });
         }
     }
-    for (k, (ee, g)) in last_ee.iter().zip(&target.grapple).enumerate() {
+    for (k, (ee, g)) in last_ee.chunks_exact(space.frame_len()).zip(&target.grapple).enumerate() {
         let err = off(space.position(ee), g);
         if !(err <= CAPTURE_TOLERANCE) {
             return Err(crate::Error::Failed {
@@ -355,38 +359,29 @@ fn sample_one<L: ZetaLaw>(
     t: f64,
     scratch: &mut Scratch,
 ) -> Result<(Sample, f64)> {
-    let re = |x: &[Dual64]| -> Vec<f64> { x.iter().map(|v| v.re).collect() };
     let Scratch { part: affine, theta: th_d, rates: dq_d, zeta: zeta_d } = scratch;
     th_d.clear();
     th_d.extend(theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)));
     problem
         .rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, zeta_d, Extent::Full)
         .map_err(|f| partition_error(f, t))?;
+    let robot = problem.robot;
+    let mut sample = Sample::zeroed(t, robot.n_joints(), robot.n_arms(), problem.space());
+    let row = sample.parts_mut();
+    row.q.copy_from_slice(theta);
     // the configuration's values through the model's own formulas: real parts of dual
     // evaluations, which depend on the real parts of their inputs only
-    let ddq: Vec<f64> = dq_d.iter().map(|x| x.eps).collect();
-    let dq = re(dq_d);
-    let rates = Rates { q: theta, dual: dq_d, dq: &dq, ddq: &ddq };
-    let seen = problem.robot.observe(&affine.data, &problem.attitude, &problem.r_c, rates);
-    let power = dot(&seen.tau, &dq);
-    let abs_power: f64 = seen.tau.iter().zip(&dq).map(|(x, y)| (x * y).abs()).sum();
-    let sample = Sample {
-        t,
-        q: theta.to_vec(),
-        ke: seen.ke,
-        dq,
-        ddq,
-        tau: seen.tau,
-        zeta: if problem.rows.is_all() {
-            re(zeta_d)
-        } else {
-            // the full ζ̇ of `plan.zeta`'s order: zero on the rows of J_ω that vanish
-            problem.rows.expand_zeta(&re(zeta_d))
-        },
-        base: seen.base,
-        ee: seen.ee,
-        power,
-        energy: 0.0,
-    };
+    for ((v, a), x) in row.dq.iter_mut().zip(row.ddq.iter_mut()).zip(dq_d.iter()) {
+        (*v, *a) = (x.re, x.eps);
+    }
+    // the full ζ̇ of `plan.zeta`'s order: zero on the rows of J_ω that vanish
+    problem.rows.expand_zeta_into(zeta_d.iter().map(|z| z.re), row.zeta);
+    let (dq, ddq) = (&*row.dq, &*row.ddq);
+    let rates = Rates { q: theta, dual: dq_d, dq, ddq };
+    let seen = Observation { tau: row.tau, base: row.base, ee: row.ee };
+    let ke = robot.observe(&affine.data, &problem.attitude, &problem.r_c, rates, seen);
+    sample.ke = ke;
+    sample.power = dot(sample.tau(), sample.dq());
+    let abs_power: f64 = sample.tau().iter().zip(sample.dq()).map(|(x, y)| (x * y).abs()).sum();
     Ok((sample, abs_power))
 }

@@ -140,7 +140,7 @@ impl TorqueSource for LinearTorques<'_> {
         let (a, b) = (&s[interval], &s[interval + 1]);
         let w = ((t - a.t) / (b.t - a.t)).clamp(0.0, 1.0);
         for (i, o) in out.iter_mut().enumerate() {
-            *o = self.scale * (a.tau[i] + w * (b.tau[i] - a.tau[i]));
+            *o = self.scale * (a.tau()[i] + w * (b.tau()[i] - a.tau()[i]));
         }
     }
 }
@@ -191,10 +191,10 @@ pub fn check_plan_for(space: Space, n: usize, arms: usize, plan: &Trajectory) ->
         return Err(bad_plan(format!("has {} samples; at least 2 are needed", plan.samples.len())));
     }
     for (r, s) in plan.samples.iter().enumerate() {
-        if s.q.len() != n || s.tau.len() != n {
+        if s.q().len() != n || s.tau().len() != n {
             return Err(bad_plan(format!("row {r}: expected {n} joint angles and torques")));
         }
-        if !s.t.is_finite() || s.q.iter().chain(&s.tau).any(|x| !x.is_finite()) {
+        if !s.t.is_finite() || s.q().iter().chain(s.tau()).any(|x| !x.is_finite()) {
             return Err(bad_plan(format!("row {r}: t, q and tau must be finite")));
         }
         if r > 0 && s.t <= plan.samples[r - 1].t {
@@ -385,7 +385,7 @@ pub fn figures(sim: &Simulation, plan: &Trajectory, grapple: &[[f64; 3]]) -> Fig
     let deviation = s
         .iter()
         .zip(&plan.samples)
-        .flat_map(|(a, b)| a.q.iter().zip(&b.q).map(|(x, y)| (x - y).abs()))
+        .flat_map(|(a, b)| a.q.iter().zip(b.q()).map(|(x, y)| (x - y).abs()))
         .fold(0.0, nan_max);
     let attitude = match s.first() {
         Some(first) => fold(&|x| attitude_change(space, &first.base, &x.base)),

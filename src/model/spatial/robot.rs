@@ -136,34 +136,32 @@ impl RobotModel for SpatialModel {
         attitude: &Attitude,
         r_c: &[f64],
         rates: Rates,
-    ) -> Observation {
+        out: Observation<'_>,
+    ) -> f64 {
         let Rates { q, dq, ddq, .. } = rates;
         let kin = SpatialKinematics::new(self, &attitude.rotation(), q);
         let mut inertia = SpatialInertia::empty();
         inertia.update(self, &kin);
         let id = inverse_dynamics_from(self, &kin, &inertia, dq, ddq);
+        out.tau.copy_from_slice(&id.tau);
         let mut jg = Vec::new();
         generalized_jacobian_into(self, &kin, &inertia, &mut jg);
         let n = q.len();
         let at = |p: [f64; 3]| [0, 1, 2].map(|i| r_c[i] + p[i] - kin.rho_c[i]);
         let twist = zero_momentum_twist(self, &kin, &inertia, dq);
         let omega0 = [twist[3], twist[4], twist[5]];
-        let mut base = Vec::with_capacity(13);
-        base.extend(at([0.0; 3]));
-        base.extend(quaternion_of(&attitude.rotation()));
-        base.extend_from_slice(&twist);
+        let frame =
+            |out: &mut [f64], p: [f64; 3], rot: &_, motion: &mut dyn Iterator<Item = f64>| {
+                out[..3].copy_from_slice(&at(p));
+                out[3..7].copy_from_slice(&quaternion_of(rot));
+                out[7..].iter_mut().zip(motion).for_each(|(o, v)| *o = v);
+            };
+        frame(out.base, [0.0; 3], &attitude.rotation(), &mut twist.iter().copied());
         let row = |r: usize| jg[r * n..(r + 1) * n].iter().zip(dq).map(|(j, v)| j * v).sum::<f64>();
-        let ee = (0..SpatialModel::n_arms(self))
-            .map(|k| {
-                let mut frame = Vec::with_capacity(13);
-                frame.extend(at(kin.ee[k]));
-                frame.extend(quaternion_of(&kin.ee_rot[k]));
-                frame.extend((0..6).map(|r| row(6 * k + r)));
-                frame
-            })
-            .collect();
-        let ke = inertia.kinetic_energy(omega0, dq);
-        Observation { tau: id.tau, base, ee, ke }
+        for (k, ee) in out.ee.chunks_exact_mut(13).enumerate() {
+            frame(ee, kin.ee[k], &kin.ee_rot[k], &mut (0..6).map(|r| row(6 * k + r)));
+        }
+        inertia.kinetic_energy(omega0, dq)
     }
 
     /// Along a reactionless motion with the system CoM fixed and ω0 = 0, grasp point k moves
