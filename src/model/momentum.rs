@@ -135,6 +135,7 @@ impl<D: Scalar> Inertia<D> {
     }
 
     /// ½ θ̇ᵀ H θ̇ (ω0 = 0).
+    #[inline]
     pub fn joint_ke(&self, theta_dot: &[D]) -> D {
         let n = self.n;
         let mut e = D::c(0.0);
@@ -175,6 +176,7 @@ impl<D: Scalar> Inertia<D> {
     }
 
     /// System kinetic energy with base rate ω0: ½(Ĩ_b ω0² + 2 ω0 Ĩ_bm θ̇ + θ̇ᵀHθ̇).
+    #[inline]
     pub fn kinetic_energy(&self, omega0: D, theta_dot: &[D]) -> D {
         self.joint_ke(theta_dot) + omega0 * (self.ib * omega0 * 0.5 + dot(&self.ibm, theta_dot))
     }
