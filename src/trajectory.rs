@@ -79,11 +79,13 @@ pub struct SampleMut<'a> {
 }
 
 impl From<SampleParts> for Sample {
-    /// Panics when the frames differ in length or `q`, `dq`, `ddq` and `tau` do.
+    /// Panics when `q`, `dq`, `ddq` and `tau` differ in length, or the frames do, or the base
+    /// frame is empty.
     fn from(p: SampleParts) -> Sample {
         let (n, frame) = (p.q.len(), p.base.len());
         assert!(
             [p.dq.len(), p.ddq.len(), p.tau.len()].iter().all(|&l| l == n)
+                && frame > 0
                 && p.ee.iter().all(|e| e.len() == frame),
             "a sample's joint vectors, and its frames, have one length each"
         );
@@ -573,7 +575,7 @@ pub fn trajectory_columns(n: usize, a: usize, space: Space) -> Vec<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::Status;
+    use super::{Sample, SampleParts, Space, Status};
 
     #[test]
     fn status_words_read_back_as_written() {
@@ -602,5 +604,72 @@ mod tests {
         }
         assert_eq!(format!("{:<18}|", Status::LimitViolated), "limit_violated    |");
         assert!(Status::Converged == "converged" && Status::Converged != "ok");
+    }
+
+    /// Each vector of a row lands where its accessor reads it, for both layouts: from named
+    /// parts, written in place, and read back as columns.
+    #[test]
+    fn a_sample_keeps_each_vector_in_its_place() {
+        for (space, n, a) in [(Space::Planar, 6, 2), (Space::Spatial, 14, 3), (Space::Planar, 3, 1)]
+        {
+            let (z, f) = (a * space.zeta_per_arm(), space.frame_len());
+            let mut next = 0.0;
+            let mut v = |len: usize| -> Vec<f64> {
+                (0..len)
+                    .map(|_| {
+                        next += 1.0;
+                        next
+                    })
+                    .collect()
+            };
+            let parts = SampleParts {
+                t: 0.5,
+                q: v(n),
+                dq: v(n),
+                ddq: v(n),
+                tau: v(n),
+                zeta: v(z),
+                base: v(f),
+                ee: (0..a).map(|_| v(f)).collect(),
+                ke: 1.5,
+                power: -2.0,
+                energy: 3.0,
+            };
+            let s = Sample::from(parts.clone());
+            assert_eq!(s.to_parts(), parts, "{space:?}");
+            assert_eq!(
+                (s.q(), s.dq(), s.ddq(), s.tau()),
+                (&parts.q[..], &parts.dq[..], &parts.ddq[..], &parts.tau[..])
+            );
+            assert_eq!((s.zeta(), s.base(), s.n_arms()), (&parts.zeta[..], &parts.base[..], a));
+            for k in 0..a {
+                assert_eq!(s.ee(k), &parts.ee[k][..]);
+            }
+            // the values are the columns between t and ke, in order: 1, 2, 3, …
+            let count = 4 * n + z + f * (1 + a);
+            assert_eq!(s.values(), &(1..=count).map(|i| i as f64).collect::<Vec<_>>()[..]);
+            assert_eq!(s.ee_values(), &s.values()[4 * n + z + f..]);
+
+            let mut w = Sample::zeroed(0.5, n, a, space);
+            let row = w.parts_mut();
+            row.q.copy_from_slice(&parts.q);
+            row.dq.copy_from_slice(&parts.dq);
+            row.ddq.copy_from_slice(&parts.ddq);
+            row.tau.copy_from_slice(&parts.tau);
+            row.zeta.copy_from_slice(&parts.zeta);
+            row.base.copy_from_slice(&parts.base);
+            row.ee.copy_from_slice(&parts.ee.concat());
+            (w.ke, w.power, w.energy) = (1.5, -2.0, 3.0);
+            assert_eq!(w, s);
+
+            let read = Sample::from_columns(0.5, s.values().to_vec(), [n, z, f], [1.5, -2.0, 3.0]);
+            assert_eq!(read.as_ref(), Some(&s));
+            // a row one value short, or without a whole end-effector frame, is refused
+            let short = s.values()[..count - 1].to_vec();
+            assert_eq!(Sample::from_columns(0.5, short, [n, z, f], [0.0; 3]), None);
+            let base_only = s.values()[..4 * n + z + f].to_vec();
+            assert!(Sample::from_columns(0.5, base_only, [n, z, f], [0.0; 3]).is_some());
+            assert_eq!(Sample::from_columns(0.5, vec![0.0; 4 * n + z], [n, z, f], [0.0; 3]), None);
+        }
     }
 }

@@ -39,25 +39,15 @@ pub fn inverse_dynamics(
     let th: Vec<Dual64> = theta.iter().zip(theta_dot).map(|(&q, &v)| Dual64::new(q, v)).collect();
     let kin = Kinematics::new(model, Dual64::new(phi0, omega0), &th);
     let dm = Inertia::new(model, &kin);
-    inverse_dynamics_along(model, &kin, &dm, omega0, theta_dot, theta_ddot)
-}
-
-/// [`inverse_dynamics`] from kinematics and inertia already evaluated on dual numbers along the
-/// motion, i.e. at (φ0 + ε ω0, θ + ε θ̇) (a planner that computed θ̈ that way reuses them).
-pub fn inverse_dynamics_along(
-    model: &Model,
-    kin: &Kinematics<Dual64>,
-    dm: &Inertia<Dual64>,
-    omega0: f64,
-    theta_dot: &[f64],
-    theta_ddot: &[f64],
-) -> InverseDynamics {
     let mut tau = vec![0.0; model.n_joints()];
-    let base_accel = inverse_dynamics_into(model, kin, dm, omega0, theta_dot, theta_ddot, &mut tau);
+    let base_accel =
+        inverse_dynamics_into(model, &kin, &dm, omega0, theta_dot, theta_ddot, &mut tau);
     InverseDynamics { tau, base_accel }
 }
 
-/// [`inverse_dynamics_along`] writing the torques into `tau` (n long); returns ω̇0.
+/// The torques of [`inverse_dynamics`] from kinematics and inertia already evaluated on dual
+/// numbers along the motion, i.e. at (φ0 + ε ω0, θ + ε θ̇) (a planner that computed θ̈ that way
+/// reuses them), written into `tau` (n long); returns ω̇0.
 pub fn inverse_dynamics_into(
     model: &Model,
     kin: &Kinematics<Dual64>,

@@ -101,9 +101,7 @@ pub mod scalar;
 pub mod spatial;
 
 pub use dual2::{Dual2Sym, Dual2Sym6};
-pub use dynamics::{
-    InverseDynamics, inverse_dynamics, inverse_dynamics_along, inverse_dynamics_into,
-};
+pub use dynamics::{InverseDynamics, inverse_dynamics, inverse_dynamics_into};
 pub use jacobian::{generalized_jacobian, generalized_jacobian_into};
 pub use kinematics::Kinematics;
 pub use momentum::Inertia;
