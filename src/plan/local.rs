@@ -18,6 +18,8 @@
 //! On a reference null-space basis ([`ControlKind::Basis`], the optimal planner's control when
 //! d = A) the reported ζ̇ is the control u with NᵀB u = y, so that the guess it gives is exact.
 
+use std::any::Any;
+use std::cell::RefCell;
 use std::time::Instant;
 
 use super::metrics::Objective;
@@ -52,14 +54,28 @@ pub struct Coordinates<D> {
 }
 
 impl<D: Scalar> Coordinates<D> {
+    /// No coordinates yet: storage for [`Coordinates::refill`].
+    fn empty() -> Coordinates<D> {
+        let v = Vec::new;
+        Coordinates { b: v(), g: v(), z0: v(), z: v(), kernel: None, m: v(), c: v() }
+    }
+
     /// The coordinates of the configuration of `part` (formed to the full extent).
     pub fn new(part: &Partition<D>) -> Coordinates<D> {
+        let mut coords = Coordinates::empty();
+        coords.refill(part, &mut Vec::new());
+        coords
+    }
+
+    /// [`Coordinates::new`] in place, reusing the storage (`hg`: scratch of n).
+    fn refill(&mut self, part: &Partition<D>, hg: &mut Vec<D>) {
         let zero = D::c(0.0);
         let (n, a, d) = (part.n_joints(), part.zeta_len(), part.nullity());
         let w = part.hand_null();
         let wtp = part.hand_particular();
+        let Coordinates { b, g, z0, z, kernel, m, c } = self;
         // G: N's columns, then a zero column for κ
-        let mut g = Vec::with_capacity(n * (d + 1));
+        g.clear();
         for c in 0..d {
             g.extend(part.null[c..].iter().step_by(d).copied());
         }
@@ -68,47 +84,52 @@ impl<D: Scalar> Coordinates<D> {
                 z.extend(w[c..].iter().step_by(d).copied());
             }
         };
-        let mut z = Vec::with_capacity(a * (d + 1));
-        let (z0, kernel) = match part.control() {
+        z.clear();
+        z0.clear();
+        *kernel = None;
+        match part.control() {
             ControlKind::Basis => {
                 // y = y* + NᵀB u, so u = (NᵀB)⁻¹ (y − y*) (d = A)
                 let inv = inverse(part.control_gain_matrix(), a);
                 let offset = part.control_offset();
-                let z0 = (0..a)
-                    .map(|k| -(0..d).fold(zero, |s, c| s + inv[k * a + c] * offset[c]))
-                    .collect();
+                z0.extend(
+                    (0..a).map(|k| -(0..d).fold(zero, |s, c| s + inv[k * a + c] * offset[c])),
+                );
                 for c in 0..d {
                     z.extend((0..a).map(|k| inv[k * a + c]));
                 }
-                (z0, None)
             }
             ControlKind::Zeta if d + 1 == a => {
-                let k = kernel_vector(w, a, d);
+                w_cols(z);
+                z.resize(a * (d + 1), zero);
+                let k = &mut z[a * d..];
+                kernel_vector_into(w, a, d, k);
                 let along = k.iter().zip(wtp).fold(zero, |s, (&x, &y)| s + x * y);
-                let z0 = wtp.iter().zip(&k).map(|(&x, &y)| x - y * along).collect();
-                w_cols(&mut z);
-                z.extend_from_slice(&k);
+                z0.extend(wtp.iter().zip(&*k).map(|(&x, &y)| x - y * along));
                 g.resize(n * (d + 1), zero);
-                (z0, Some(d))
+                *kernel = Some(d);
             }
             ControlKind::Zeta if d < a => {
                 // range(W) has codimension a − d > 1 (a spatial robot with few joints beyond
                 // C's rows): ζ̇ at v = 0 is J_ω θ_p projected onto range(W), the minimum-norm
                 // ζ̇, and there is no κ coordinate, so a ζ̇ bound binds the minimum-norm ζ̇
-                w_cols(&mut z);
-                (project_onto_range(w, wtp, a, d), None)
+                w_cols(z);
+                z0.extend(project_onto_range(w, wtp, a, d));
             }
             ControlKind::Zeta => {
-                w_cols(&mut z);
-                (wtp.to_vec(), None)
+                w_cols(z);
+                z0.extend_from_slice(wtp);
             }
-        };
+        }
         let nv = g.len() / n.max(1);
-        let b = part.particular_rates().to_vec();
+        b.clear();
+        b.extend_from_slice(part.particular_rates());
         let h = part.joint_inertia();
-        let mut m = vec![zero; nv * nv];
-        let mut c = Vec::with_capacity(nv);
-        let mut hg = vec![zero; n];
+        m.clear();
+        m.resize(nv * nv, zero);
+        c.clear();
+        hg.clear();
+        hg.resize(n, zero);
         for k in 0..nv {
             // H G's column k
             let gk = &g[k * n..(k + 1) * n];
@@ -116,11 +137,10 @@ impl<D: Scalar> Coordinates<D> {
                 *x = dot(&h[r * n..(r + 1) * n], gk);
             }
             for (r, gr) in g.chunks_exact(n).enumerate() {
-                m[r * nv + k] = dot(gr, &hg);
+                m[r * nv + k] = dot(gr, hg);
             }
-            c.push(dot(&hg, &b));
+            c.push(dot(hg, b));
         }
-        Coordinates { b, g, z0, z, kernel, m, c }
     }
 
     /// Number of coordinates.
@@ -143,24 +163,40 @@ impl<D: Scalar> Coordinates<D> {
     /// the robot. Minimizing with it in place of M picks, among the minimizers of KE, κ = 0 where
     /// the constraints allow: the minimum-norm ζ̇.
     pub fn regularized(&self) -> Vec<D> {
+        let mut out = Vec::new();
+        self.regularized_into(&mut out);
+        out
+    }
+
+    /// [`Coordinates::regularized`] into `out`, reusing its storage.
+    fn regularized_into(&self, out: &mut Vec<D>) {
         let nv = self.len();
-        let mut out = self.m.clone();
+        out.clone_from(&self.m);
         if let Some(k) = self.kernel {
             let trace: f64 = (0..nv).map(|r| self.m[r * nv + r].val()).sum();
             out[k * nv + k] += D::c(if trace > 0.0 { trace / nv as f64 } else { 1.0 });
         }
-        out
     }
 
     /// The unconstrained minimizer: (M + s e_κe_κᵀ) v = −c.
     pub fn minimizer(&self) -> Vec<D> {
+        let mut ws = Workspace::empty();
+        self.minimizer_into(&mut ws.reg, &mut ws.lu, &mut ws.v);
+        ws.v
+    }
+
+    /// [`Coordinates::minimizer`] into `v`, with the regularized M and its factors in `reg` and
+    /// `lu` (their storage reused).
+    fn minimizer_into(&self, reg: &mut Vec<D>, lu: &mut Lu<D>, v: &mut Vec<D>) {
         let nv = self.len();
-        let mut v: Vec<D> = self.c.iter().map(|&x| -x).collect();
-        match Lu::new(self.regularized(), nv) {
-            Some(lu) if nv > 0 => lu.solve_in_place(&mut v),
-            _ => v.iter_mut().for_each(|x| *x = D::c(0.0)),
+        v.clear();
+        v.extend(self.c.iter().map(|&x| -x));
+        self.regularized_into(reg);
+        if nv > 0 && lu.refactor(reg, nv) {
+            lu.solve_in_place(v);
+        } else {
+            v.iter_mut().for_each(|x| *x = D::c(0.0));
         }
-        v
     }
 
     /// θ̇ and ζ̇ at v.
@@ -186,35 +222,33 @@ fn affine_into<D: Scalar>(base: &[D], cols: &[D], v: &[D], out: &mut Vec<D>) {
 
 /// The unit vector K ⟂ range(W) for W of A × (A − 1): the generalized cross product of W's
 /// columns, K_i = (−1)^i det(W without row i), normalized (zero where W loses rank).
-fn kernel_vector<D: Scalar>(w: &[D], a: usize, d: usize) -> Vec<D> {
+fn kernel_vector_into<D: Scalar>(w: &[D], a: usize, d: usize, k: &mut [D]) {
     debug_assert_eq!(d + 1, a);
+    debug_assert_eq!(k.len(), a);
     let zero = D::c(0.0);
-    let mut k: Vec<D> = (0..a)
-        .map(|i| {
-            let det = match d {
-                0 => D::c(1.0),
-                // the 1 × 1 minor is its entry (the LU's determinant 1·w, bit for bit)
-                1 => {
-                    let x = w[1 - i];
-                    if x.val() == 0.0 || !x.val().is_finite() { zero } else { x }
-                }
-                _ => {
-                    let minor: Vec<D> = (0..a)
-                        .filter(|&r| r != i)
-                        .flat_map(|r| w[r * d..(r + 1) * d].iter().copied())
-                        .collect();
-                    Lu::new(minor, d).map_or(zero, |lu| lu.det())
-                }
-            };
-            if i % 2 == 0 { det } else { -det }
-        })
-        .collect();
+    for (i, ki) in k.iter_mut().enumerate() {
+        let det = match d {
+            0 => D::c(1.0),
+            // the 1 × 1 minor is its entry (the LU's determinant 1·w, bit for bit)
+            1 => {
+                let x = w[1 - i];
+                if x.val() == 0.0 || !x.val().is_finite() { zero } else { x }
+            }
+            _ => {
+                let minor: Vec<D> = (0..a)
+                    .filter(|&r| r != i)
+                    .flat_map(|r| w[r * d..(r + 1) * d].iter().copied())
+                    .collect();
+                Lu::new(minor, d).map_or(zero, |lu| lu.det())
+            }
+        };
+        *ki = if i % 2 == 0 { det } else { -det };
+    }
     let norm2 = k.iter().fold(zero, |s, &x| s + x * x);
     if norm2.val() > 0.0 {
         let inv = norm2.sqrt().recip();
         k.iter_mut().for_each(|x| *x *= inv);
     }
-    k
 }
 
 /// P_W x = W (WᵀW)⁻¹ Wᵀ x for W of a × d (row-major, d < a): 0 for d = 0, x itself where WᵀW
@@ -238,6 +272,44 @@ fn project_onto_range<D: Scalar>(w: &[D], x: &[D], a: usize, d: usize) -> Vec<D>
         }
         None => x.to_vec(),
     }
+}
+
+/// What a law evaluates at each configuration, kept from one evaluation to the next so that an
+/// integration stage or a sample does not allocate: the coordinates, a column of H G, the
+/// regularized M with its factors, and the minimizer.
+struct Workspace<D> {
+    coords: Coordinates<D>,
+    hg: Vec<D>,
+    reg: Vec<D>,
+    lu: Lu<D>,
+    v: Vec<D>,
+}
+
+impl<D: Scalar> Workspace<D> {
+    fn empty() -> Workspace<D> {
+        let coords = Coordinates::empty();
+        Workspace { coords, hg: Vec::new(), reg: Vec::new(), lu: Lu::empty(), v: Vec::new() }
+    }
+}
+
+thread_local! {
+    /// Each thread's workspaces, at most one per scalar type (an integration's f64, its samples'
+    /// dual numbers, the optimal planner's derivatives): the law is shared by the threads that
+    /// integrate and sample, so its storage lives with the thread.
+    static WORKSPACES: RefCell<Vec<Box<dyn Any>>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Runs `f` on this thread's workspace for the scalar `D` (a fresh one the first time).
+fn with_workspace<D: Scalar, R>(f: impl FnOnce(&mut Workspace<D>) -> R) -> R {
+    let kept = WORKSPACES.with(|all| {
+        let mut all = all.borrow_mut();
+        let i = all.iter().position(|w| w.is::<Workspace<D>>())?;
+        all.swap_remove(i).downcast::<Workspace<D>>().ok()
+    });
+    let mut ws = kept.unwrap_or_else(|| Box::new(Workspace::empty()));
+    let out = f(&mut ws);
+    WORKSPACES.with(|all| all.borrow_mut().push(ws));
+    out
 }
 
 /// The inverse of a k × k matrix (row-major), zero where it is exactly singular.
@@ -269,8 +341,12 @@ impl ZetaLaw for LocalMin {
         zeta: &mut Vec<D>,
         dq: &mut Vec<D>,
     ) -> std::result::Result<(), PartitionFailure> {
-        let coords = Coordinates::new(part);
-        coords.write(&coords.minimizer(), zeta, dq);
+        with_workspace(|ws: &mut Workspace<D>| {
+            let Workspace { coords, hg, reg, lu, v } = ws;
+            coords.refill(part, hg);
+            coords.minimizer_into(reg, lu, v);
+            coords.write(v, zeta, dq);
+        });
         Ok(())
     }
 
@@ -373,9 +449,11 @@ impl ZetaLaw for LocalBounded {
         zeta: &mut Vec<D>,
         dq: &mut Vec<D>,
     ) -> std::result::Result<(), PartitionFailure> {
-        let coords = Coordinates::new(part);
-        let v = self.exact(&coords);
-        coords.write(&v, zeta, dq);
+        with_workspace(|ws: &mut Workspace<D>| {
+            ws.coords.refill(part, &mut ws.hg);
+            let v = self.exact(&ws.coords);
+            ws.coords.write(&v, zeta, dq);
+        });
         Ok(())
     }
 
