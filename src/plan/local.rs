@@ -62,13 +62,14 @@ impl<D: Scalar> Coordinates<D> {
 
     /// The coordinates of the configuration of `part` (formed to the full extent).
     pub fn new(part: &Partition<D>) -> Coordinates<D> {
-        let mut coords = Coordinates::empty();
-        coords.refill(part, &mut Vec::new());
-        coords
+        let mut ws = Workspace::empty();
+        ws.coords.refill(part, &mut ws.scratch);
+        ws.coords
     }
 
-    /// [`Coordinates::new`] in place, reusing the storage (`hg`: scratch of n).
-    fn refill(&mut self, part: &Partition<D>, hg: &mut Vec<D>) {
+    /// [`Coordinates::new`] in place, reusing the storage and `scratch`'s.
+    fn refill(&mut self, part: &Partition<D>, scratch: &mut Scratch<D>) {
+        let Scratch { hg, minor, lu } = scratch;
         let zero = D::c(0.0);
         let (n, a, d) = (part.n_joints(), part.zeta_len(), part.nullity());
         let w = part.hand_null();
@@ -103,7 +104,7 @@ impl<D: Scalar> Coordinates<D> {
                 w_cols(z);
                 z.resize(a * (d + 1), zero);
                 let k = &mut z[a * d..];
-                kernel_vector_into(w, a, d, k);
+                kernel_vector_into(w, a, d, k, minor, lu);
                 let along = k.iter().zip(wtp).fold(zero, |s, (&x, &y)| s + x * y);
                 z0.extend(wtp.iter().zip(&*k).map(|(&x, &y)| x - y * along));
                 g.resize(n * (d + 1), zero);
@@ -181,7 +182,7 @@ impl<D: Scalar> Coordinates<D> {
     /// The unconstrained minimizer: (M + s e_κe_κᵀ) v = −c.
     pub fn minimizer(&self) -> Vec<D> {
         let mut ws = Workspace::empty();
-        self.minimizer_into(&mut ws.reg, &mut ws.lu, &mut ws.v);
+        self.minimizer_into(&mut ws.reg, &mut ws.scratch.lu, &mut ws.v);
         ws.v
     }
 
@@ -222,7 +223,15 @@ fn affine_into<D: Scalar>(base: &[D], cols: &[D], v: &[D], out: &mut Vec<D>) {
 
 /// The unit vector K ⟂ range(W) for W of A × (A − 1): the generalized cross product of W's
 /// columns, K_i = (−1)^i det(W without row i), normalized (zero where W loses rank).
-fn kernel_vector_into<D: Scalar>(w: &[D], a: usize, d: usize, k: &mut [D]) {
+/// `minor` and `lu` are storage for the minors and their factors.
+fn kernel_vector_into<D: Scalar>(
+    w: &[D],
+    a: usize,
+    d: usize,
+    k: &mut [D],
+    minor: &mut Vec<D>,
+    lu: &mut Lu<D>,
+) {
     debug_assert_eq!(d + 1, a);
     debug_assert_eq!(k.len(), a);
     let zero = D::c(0.0);
@@ -235,11 +244,11 @@ fn kernel_vector_into<D: Scalar>(w: &[D], a: usize, d: usize, k: &mut [D]) {
                 if x.val() == 0.0 || !x.val().is_finite() { zero } else { x }
             }
             _ => {
-                let minor: Vec<D> = (0..a)
-                    .filter(|&r| r != i)
-                    .flat_map(|r| w[r * d..(r + 1) * d].iter().copied())
-                    .collect();
-                Lu::new(minor, d).map_or(zero, |lu| lu.det())
+                minor.clear();
+                for r in (0..a).filter(|&r| r != i) {
+                    minor.extend_from_slice(&w[r * d..(r + 1) * d]);
+                }
+                if lu.refactor(minor, d) { lu.det() } else { zero }
             }
         };
         *ki = if i % 2 == 0 { det } else { -det };
@@ -275,20 +284,27 @@ fn project_onto_range<D: Scalar>(w: &[D], x: &[D], a: usize, d: usize) -> Vec<D>
 }
 
 /// What a law evaluates at each configuration, kept from one evaluation to the next so that an
-/// integration stage or a sample does not allocate: the coordinates, a column of H G, the
-/// regularized M with its factors, and the minimizer.
+/// integration stage or a sample does not allocate: the coordinates, the regularized M and the
+/// minimizer, and the scratch that forming them needs.
 struct Workspace<D> {
     coords: Coordinates<D>,
-    hg: Vec<D>,
+    scratch: Scratch<D>,
     reg: Vec<D>,
-    lu: Lu<D>,
     v: Vec<D>,
+}
+
+/// A column of H G, a minor of W (the kernel vector's cofactors), and an LU (of a minor, then of
+/// the regularized M).
+struct Scratch<D> {
+    hg: Vec<D>,
+    minor: Vec<D>,
+    lu: Lu<D>,
 }
 
 impl<D: Scalar> Workspace<D> {
     fn empty() -> Workspace<D> {
-        let coords = Coordinates::empty();
-        Workspace { coords, hg: Vec::new(), reg: Vec::new(), lu: Lu::empty(), v: Vec::new() }
+        let scratch = Scratch { hg: Vec::new(), minor: Vec::new(), lu: Lu::empty() };
+        Workspace { coords: Coordinates::empty(), scratch, reg: Vec::new(), v: Vec::new() }
     }
 }
 
@@ -342,9 +358,9 @@ impl ZetaLaw for LocalMin {
         dq: &mut Vec<D>,
     ) -> std::result::Result<(), PartitionFailure> {
         with_workspace(|ws: &mut Workspace<D>| {
-            let Workspace { coords, hg, reg, lu, v } = ws;
-            coords.refill(part, hg);
-            coords.minimizer_into(reg, lu, v);
+            let Workspace { coords, scratch, reg, v } = ws;
+            coords.refill(part, scratch);
+            coords.minimizer_into(reg, &mut scratch.lu, v);
             coords.write(v, zeta, dq);
         });
         Ok(())
@@ -450,7 +466,7 @@ impl ZetaLaw for LocalBounded {
         dq: &mut Vec<D>,
     ) -> std::result::Result<(), PartitionFailure> {
         with_workspace(|ws: &mut Workspace<D>| {
-            ws.coords.refill(part, &mut ws.hg);
+            ws.coords.refill(part, &mut ws.scratch);
             let v = self.exact(&ws.coords);
             ws.coords.write(&v, zeta, dq);
         });
