@@ -17,7 +17,7 @@ use crate::plan::PlannerKind;
 ///
 /// The row's vectors are held one after the other in one buffer, in the columns' order
 /// (docs/outputs.md): θ, θ̇, θ̈, τ (n each), ζ̇, the base's frame, then each end-effector's frame.
-/// A sampled row costs one allocation, whatever the number of arms.
+/// A row is one allocation, whatever the number of arms.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     /// s
@@ -664,12 +664,14 @@ mod tests {
 
             let read = Sample::from_columns(0.5, s.values().to_vec(), [n, z, f], [1.5, -2.0, 3.0]);
             assert_eq!(read.as_ref(), Some(&s));
-            // a row one value short, or without a whole end-effector frame, is refused
+            // a row one value short (a partial frame), or without the base frame, is refused; one
+            // with the base frame and no end-effector is a row of no arms
             let short = s.values()[..count - 1].to_vec();
             assert_eq!(Sample::from_columns(0.5, short, [n, z, f], [0.0; 3]), None);
-            let base_only = s.values()[..4 * n + z + f].to_vec();
-            assert!(Sample::from_columns(0.5, base_only, [n, z, f], [0.0; 3]).is_some());
             assert_eq!(Sample::from_columns(0.5, vec![0.0; 4 * n + z], [n, z, f], [0.0; 3]), None);
+            let base_only = s.values()[..4 * n + z + f].to_vec();
+            let none = Sample::from_columns(0.5, base_only, [n, z, f], [0.0; 3]).expect("no arms");
+            assert_eq!((none.n_arms(), none.ees().len(), none.base()), (0, 0, s.base()));
         }
     }
 }

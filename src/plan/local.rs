@@ -572,3 +572,87 @@ impl Planner for Local {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use num_dual::Dual64;
+
+    use super::*;
+    use crate::model::RobotModel;
+
+    fn bits<D: Scalar>(v: &[D]) -> Vec<u64> {
+        v.iter().map(|x| x.val().to_bits()).collect()
+    }
+
+    fn same<D: Scalar>(a: &Coordinates<D>, b: &Coordinates<D>, what: &str) {
+        assert_eq!(a.kernel, b.kernel, "{what}");
+        for (x, y, part) in [
+            (&a.b, &b.b, "b"),
+            (&a.g, &b.g, "G"),
+            (&a.z0, &b.z0, "z0"),
+            (&a.z, &b.z, "Z"),
+            (&a.m, &b.m, "M"),
+            (&a.c, &b.c, "c"),
+        ] {
+            assert_eq!(bits(x), bits(y), "{what}: {part}");
+        }
+    }
+
+    /// One thread's workspace refilled for robots of every shape in turn (d = 0, 1, 2 and 5
+    /// with a kernel vector, d = A on a reference basis), in f64 and in dual numbers, gives
+    /// bit for bit the coordinates and minimizer of a fresh evaluation; so does the law itself.
+    #[test]
+    fn a_refilled_workspace_equals_a_fresh_evaluation_whatever_came_before() {
+        let mut problems = Vec::new();
+        let mut scenarios = Vec::new();
+        for file in ["paper", "one_arm", "four_links", "three_arms", "spatial_dual_arm", "paper"] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("scenarios")
+                .join(format!("{file}.toml"));
+            scenarios.push((file, crate::scenario::load(&path, &[]).expect("scenario")));
+        }
+        for (file, sc) in &scenarios {
+            let problem = Problem::new(sc);
+            let basis = crate::plan::optimal::with_control(&problem);
+            problems.push((*file, problem));
+            problems.push((*file, basis));
+        }
+        let mut ws = Workspace::<f64>::empty();
+        let mut ws_d = Workspace::<Dual64>::empty();
+        let mut kinds = Vec::new();
+        for (file, problem) in &problems {
+            let theta: Vec<f64> = problem.scenario.initial.joint_angles.clone();
+            let dq: Vec<f64> = (0..theta.len()).map(|i| 0.01 * (i as f64 - 1.5)).collect();
+            let part = problem.partition(&theta, 3.0).expect("regular start");
+            let fresh = Coordinates::new(&part);
+            ws.coords.refill(&part, &mut ws.scratch);
+            same(&ws.coords, &fresh, file);
+            ws.coords.minimizer_into(&mut ws.reg, &mut ws.scratch.lu, &mut ws.v);
+            assert_eq!(bits(&ws.v), bits(&fresh.minimizer()), "{file}: minimizer");
+            kinds.push((part.control(), part.nullity(), part.zeta_len(), problem.robot.n_joints()));
+
+            let theta_d: Vec<Dual64> =
+                theta.iter().zip(&dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
+            let part_d = problem.partition(&theta_d, Dual64::new(3.0, 1.0)).expect("regular");
+            let fresh_d = Coordinates::new(&part_d);
+            ws_d.coords.refill(&part_d, &mut ws_d.scratch);
+            same(&ws_d.coords, &fresh_d, file);
+            let eps = |v: &[Dual64]| v.iter().map(|x| x.eps.to_bits()).collect::<Vec<_>>();
+            assert_eq!(eps(&ws_d.coords.m), eps(&fresh_d.m), "{file}: M's dual parts");
+
+            // the law through this thread's workspace against a fresh evaluation
+            let (mut zeta, mut rates) = (Vec::new(), Vec::new());
+            LocalMin.feedback(problem, &part, 3.0, &mut zeta, &mut rates).expect("law");
+            let (mut zeta_f, mut rates_f) = (Vec::new(), Vec::new());
+            fresh.write(&fresh.minimizer(), &mut zeta_f, &mut rates_f);
+            assert_eq!((bits(&zeta), bits(&rates)), (bits(&zeta_f), bits(&rates_f)), "{file}");
+        }
+        // the shapes the list was meant to cover
+        use ControlKind::{Basis, Zeta};
+        for want in
+            [(Zeta, 1, 2, 6), (Zeta, 0, 1, 3), (Basis, 2, 2, 7), (Zeta, 2, 3, 9), (Zeta, 5, 6, 14)]
+        {
+            assert!(kinds.contains(&want), "{want:?} not in {kinds:?}");
+        }
+    }
+}

@@ -369,8 +369,9 @@ fn sample_one<L: ZetaLaw>(
     let mut sample = Sample::zeroed(t, robot.n_joints(), robot.n_arms(), problem.space());
     let row = sample.parts_mut();
     row.q.copy_from_slice(theta);
-    // the configuration's values through the model's own formulas: real parts of dual
-    // evaluations, which depend on the real parts of their inputs only
+    // θ̇ and θ̈: the real and dual parts of the law's rates. The configuration's values come
+    // through the model's own formulas as real parts of dual evaluations, which depend on the
+    // real parts of their inputs only
     for ((v, a), x) in row.dq.iter_mut().zip(row.ddq.iter_mut()).zip(dq_d.iter()) {
         (*v, *a) = (x.re, x.eps);
     }
