@@ -148,6 +148,44 @@ proptest! {
         let y: f64 = s.parse().unwrap();
         prop_assert_eq!(y.to_bits(), x.to_bits(), "{} -> {}", x, s);
         prop_assert!(s.len() <= 25, "{} is too long", s);
+        prop_assert_eq!(&s, &display(x));
+    }
+
+    /// Values with few fractional bits, from integers to 1e22: where the exact value can lie
+    /// halfway between the two closest short decimals, ryu and `Display` round such a tie
+    /// differently, and the text must be `Display`'s.
+    #[test]
+    fn short_binary_values_are_spelled_as_display_spells_them(
+        k in 0u64..(1 << 53),
+        p in -12i32..24,
+        negative in any::<bool>(),
+    ) {
+        let x = (k as f64) * 2f64.powi(p) * if negative { -1.0 } else { 1.0 };
+        prop_assert_eq!(format_f64(x), display(x));
+    }
+}
+
+/// Rust's `Display` with the notation switch of docs/outputs.md: plain for 1e-5 ≤ |x| < 1e16
+/// and zero, exponent notation otherwise.
+fn display(x: f64) -> String {
+    if x == 0.0 || (1e-5..1e16).contains(&x.abs()) { format!("{x}") } else { format!("{x:e}") }
+}
+
+#[test]
+fn ties_are_spelled_as_display_spells_them() {
+    // (2^52 + 1 + i)·2^-12 ≈ 1.1e12 has 12 fractional bits; many such values lie exactly halfway
+    // between their two closest 17-digit decimals (1099511627776.03125), where ryu alone
+    // rounds to even (…6.0312) and `Display` up (…6.0313)
+    let ties: Vec<f64> = (0..20_000u64)
+        .map(|i| ((1u64 << 52) + 1 + i) as f64 * 2f64.powi(-12))
+        .filter(|&x| {
+            let mut b = ryu::Buffer::new();
+            b.format_finite(x).trim_end_matches(".0") != display(x)
+        })
+        .collect();
+    assert!(ties.len() >= 20, "only {} values where ryu and Display differ", ties.len());
+    for x in ties {
+        assert_eq!(format_f64(x), display(x), "{x}");
     }
 }
 

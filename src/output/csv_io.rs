@@ -56,7 +56,7 @@ pub fn format_f64(x: f64) -> String {
 /// never arises in a plan's figures but at |x| ≳ 1e15, is written by `Display` itself.
 pub fn push_f64(out: &mut Vec<u8>, digits: &mut ryu::Buffer, x: f64) {
     let text = digits.format_finite(x).as_bytes();
-    if halfway(x, significant_digits(text)) {
+    if halfway(x, || significant_digits(text)) {
         use std::io::Write;
         let a = x.abs();
         // writing to a Vec cannot fail
@@ -84,8 +84,9 @@ fn significant_digits(text: &[u8]) -> usize {
 }
 
 /// Whether the exact value of x has n + 1 significant digits, the last a 5: x then lies exactly
-/// halfway between two decimals of n digits.
-fn halfway(x: f64, n: usize) -> bool {
+/// halfway between two decimals of n digits. `n` is counted only for the x whose exact decimal
+/// significand is short enough to be such a tie (few are: a plan's values have long expansions).
+fn halfway(x: f64, n: impl FnOnce() -> usize) -> bool {
     let bits = x.to_bits();
     let (biased, fraction) = ((bits >> 52) & 0x7ff, bits & ((1 << 52) - 1));
     if biased == 0 && fraction == 0 {
@@ -122,7 +123,11 @@ fn halfway(x: f64, n: usize) -> bool {
         };
         s
     };
-    exact % 10 == 5 && exact >= 10u128.pow(n as u32) && exact < 10u128.pow(n as u32 + 1)
+    if exact % 10 != 5 {
+        return false;
+    }
+    let n = n() as u32;
+    exact >= 10u128.pow(n) && exact < 10u128.pow(n + 1)
 }
 
 fn numerical(message: String) -> Error {
