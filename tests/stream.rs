@@ -224,6 +224,41 @@ fn rows_come_in_time_order_and_stop_at_the_first_error() {
     assert_eq!(e.to_string(), format!("x: t = {}", whole.samples[299].t));
 }
 
+/// The nominal law, counting its evaluations (RK4 stages and samples).
+struct Counting<'a>(rpl::plan::nominal::Constant<'a>, std::sync::atomic::AtomicUsize);
+
+impl rpl::reactionless::ZetaLaw for Counting<'_> {
+    fn open_loop_into<D: rpl::model::Scalar>(&self, t: D, zeta: &mut Vec<D>) -> bool {
+        self.1.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.0.open_loop_into(t, zeta)
+    }
+}
+
+#[test]
+fn the_integration_stops_soon_after_the_sink_fails() {
+    use std::sync::atomic::Ordering::Relaxed;
+    let sc = shipped("paper", &["plan.samples=12001"]);
+    let problem = Problem::new(&sc);
+    let law = Counting(rpl::plan::nominal::Constant(&sc.plan.zeta), Default::default());
+    plan_law_into(&problem, &law, &mut |_| Ok(())).unwrap();
+    let whole = law.1.swap(0, Relaxed);
+    // 12,000 steps of four stages, the rates at the last time, and 12,001 samples
+    assert_eq!(whole, 4 * 12_000 + 1 + 12_001);
+    let e = plan_law_into(&problem, &law, &mut |s| {
+        if s.t >= 1.0 {
+            Err(rpl::Error::failed(rpl::trajectory::Status::NumericalError, "full"))
+        } else {
+            Ok(())
+        }
+    })
+    .unwrap_err();
+    assert!(e.to_string().contains("full"), "{e}");
+    // the rows in flight when the sink failed (at most 32 blocks of 64) were still integrated,
+    // not the remaining ~29 s
+    let stopped = law.1.load(Relaxed);
+    assert!(stopped < whole / 4, "{stopped} of {whole} evaluations after a failure at t = 1 s");
+}
+
 #[test]
 fn a_plan_that_fails_midway_leaves_no_trajectory_and_no_temporary() {
     let dir = tempfile::tempdir().unwrap();

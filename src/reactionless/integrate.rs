@@ -67,18 +67,21 @@ pub fn integrate_times<L: ZetaLaw>(
     integrate_each(problem, law, times, stepping, |_, theta, rates| {
         out.theta.push(theta.to_vec());
         out.rates.push(rates.to_vec());
+        true
     })?;
     Ok(out)
 }
 
 /// [`integrate_times`], handing θ and θ̇ at each output time to `sink` (with the time's index)
 /// as soon as they are known, so that the samples can be processed while the integration goes on.
+/// The integration stops, with `Ok`, where `sink` returns false (its user no longer wants the
+/// plan).
 pub fn integrate_each<L: ZetaLaw>(
     problem: &Problem,
     law: &L,
     times: &[f64],
     stepping: Stepping,
-    mut sink: impl FnMut(usize, &[f64], &[f64]),
+    mut sink: impl FnMut(usize, &[f64], &[f64]) -> bool,
 ) -> Result<()> {
     let Stepping { max_step, max_joint_step } = stepping;
     let mut theta = problem.scenario.initial.joint_angles.clone();
@@ -107,8 +110,8 @@ pub fn integrate_each<L: ZetaLaw>(
                 .rates_into(law, &theta, t, &mut first, &mut k1, &mut zeta, Extent::Rates)
                 .map_err(|f| partition_error(f, t))?;
             monitor.check(problem, &first, t, zeta_law)?;
-            if s == 0 {
-                sink(i, &theta, &k1);
+            if s == 0 && !sink(i, &theta, &k1) {
+                return Ok(());
             }
             if t1.is_none() {
                 break;

@@ -47,7 +47,7 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
 /// sampling afterwards ([`sample_integrated`]), bit for bit.
 ///
 /// The error is the integration's, else the first of the samples' or `emit`'s in time order;
-/// nothing is handed on after an error. Rows handed on before an error stand: a sink that must
+/// nothing is handed on after an error, and the integration stops at the next output time. Rows handed on before an error stand: a sink that must
 /// appear whole or not at all is committed only on `Ok`.
 pub fn plan_law_into<L: ZetaLaw>(
     problem: &Problem,
@@ -108,6 +108,8 @@ pub fn plan_law_into<L: ZetaLaw>(
                 sent += 1;
                 rows.hand_on(sampled, ready, sent, BLOCKS_AHEAD, emit);
             }
+            // nothing more is handed on after an error: stop integrating
+            rows.error.is_none()
         });
         if done.is_ok() {
             if !block.1.is_empty() {

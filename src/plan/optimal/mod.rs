@@ -50,7 +50,7 @@ use crate::model::RobotModel;
 use crate::reactionless::{
     Control, NullReference, Problem, Stepping, ZetaLaw, integrate_times, partition_error,
 };
-use crate::trajectory::{Collect, SinkFactory, Status, Trajectory};
+use crate::trajectory::{Collect, Sample, SampleSink, SinkFactory, Space, Status, Trajectory};
 use nlp::Nlp;
 use spline::{Spline, SplineLaw};
 use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
@@ -383,6 +383,45 @@ impl<P> Latest<P> {
     }
 }
 
+/// The sinks of the written plan prepared `order`-th: they refuse rows once a later one has
+/// been issued (`issued` counts the preparations), so that a plan [`Latest`] would drop stops.
+struct Superseded {
+    sinks: Arc<dyn SinkFactory>,
+    order: usize,
+    issued: Arc<AtomicUsize>,
+}
+
+/// A sink of [`Superseded`].
+struct UnlessSuperseded {
+    sink: Box<dyn SampleSink>,
+    order: usize,
+    issued: Arc<AtomicUsize>,
+}
+
+impl SinkFactory for Superseded {
+    fn open(&self, n_joints: usize, n_arms: usize, space: Space) -> Result<Box<dyn SampleSink>> {
+        let sink = self.sinks.open(n_joints, n_arms, space)?;
+        let (order, issued) = (self.order, Arc::clone(&self.issued));
+        Ok(Box::new(UnlessSuperseded { sink, order, issued }))
+    }
+}
+
+impl SampleSink for UnlessSuperseded {
+    fn push(&mut self, sample: Sample) -> Result<()> {
+        if self.issued.load(Ordering::Relaxed) > self.order {
+            return Err(Error::failed(
+                Status::NumericalError,
+                "a later written plan superseded this one",
+            ));
+        }
+        self.sink.push(sample)
+    }
+
+    fn into_any(self: Box<Self>) -> Box<dyn Any + Send> {
+        self.sink.into_any()
+    }
+}
+
 /// Runs the SQP and books its time and iterations.
 struct Runner<F> {
     report: F,
@@ -410,16 +449,19 @@ impl<F: FnMut(&IterInfo)> Runner<F> {
         // nor a later iteration waits for it; the solve waits for the preparations in flight
         // only at its end). The plan of the latest likely solution is kept.
         let latest = Mutex::new(Latest::new());
-        let issued = AtomicUsize::new(0);
+        let issued = Arc::new(AtomicUsize::new(0));
         let (sinks, report) = (&self.written.sinks, &mut self.report);
         let res = rayon::in_place_scope(|scope| {
             let (latest, issued) = (&latest, &issued);
             let beside = |x: &[f64]| {
                 let order = issued.fetch_add(1, Ordering::Relaxed) + 1;
-                let (x, sinks) = (x.to_vec(), Arc::clone(sinks));
+                let x = x.to_vec();
+                // a preparation that a later one supersedes stops (its plan would be dropped)
+                let sinks =
+                    Superseded { sinks: Arc::clone(sinks), order, issued: Arc::clone(issued) };
                 scope.spawn(move |_| {
                     let clock = Instant::now();
-                    let plan = written_into(tr.problem, &tr.spline(&x), &*sinks);
+                    let plan = written_into(tr.problem, &tr.spline(&x), &sinks);
                     let seconds = clock.elapsed().as_secs_f64();
                     let mut l = latest.lock().unwrap_or_else(PoisonError::into_inner);
                     l.offer(order, x, plan, seconds);
