@@ -469,14 +469,8 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
         for (col, text) in expected.iter().zip(row) {
             v.push(parse_field(path, line, col, text)?);
         }
-        if v.len() != expected.len() {
-            let found = v.len();
-            return Err(syntax(
-                path,
-                format!("line {line} has {found} fields, the header {}", expected.len()),
-            ));
-        }
-        // t, the vectors in the columns' order, then KE, power and energy
+        // t, the vectors in the columns' order, then KE, power and energy (the CSV reader
+        // refuses a row whose length differs from the header's)
         let tail = v.split_off(v.len() - 3);
         let t = v.remove(0);
         let shape = [n, a * space.zeta_per_arm(), space.frame_len()];

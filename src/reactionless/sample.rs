@@ -47,8 +47,9 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
 /// sampling afterwards ([`sample_integrated`]), bit for bit.
 ///
 /// The error is the integration's, else the first of the samples' or `emit`'s in time order;
-/// nothing is handed on after an error, and the integration stops at the next output time. Rows handed on before an error stand: a sink that must
-/// appear whole or not at all is committed only on `Ok`.
+/// nothing is handed on after an error, and the integration stops at the next output time. Rows
+/// handed on before an error stand: a sink that must appear whole or not at all is committed only
+/// on `Ok`.
 pub fn plan_law_into<L: ZetaLaw>(
     problem: &Problem,
     law: &L,
