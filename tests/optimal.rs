@@ -557,3 +557,37 @@ fn merit_weight_comes_back_down_after_a_wild_step() {
     assert!(out.summary.max_base_rate.unwrap() < 1e-12);
     assert!(out.summary.objective.unwrap() < nom.summary.objective.unwrap());
 }
+
+/// The paper scenario with `sets` applied, planned by the optimal and local planners.
+fn optimal_and_local(sets: &[&str]) -> (rpl::trajectory::Summary, rpl::trajectory::Summary) {
+    let overrides: Vec<_> =
+        sets.iter().map(|s| rpl::scenario::Override::parse(s).expect("override")).collect();
+    let path = std::path::Path::new("scenarios/paper.toml");
+    let sc = rpl::scenario::load(path, &overrides).expect("paper.toml");
+    let problem = Problem::new(&sc);
+    let out = Optimal.plan(&problem, &quiet()).expect("optimal plan");
+    let local = Local.plan(&problem, &quiet()).expect("local plan");
+    (out.summary, local.summary)
+}
+
+/// A crawl of short steps ends with the watchdog's relaxed step (docs/planners.md, Watchdog).
+/// At T = 36 s and a tumble of 0.04 rad/s the plain line search cuts the steps to 1/16 and less
+/// for tens of iterations (54 in all); the restored full step taken there converges in 15. At
+/// T = 34 s and 0.045 rad/s the relaxed step fails its test, and the SQP goes back to the iterate
+/// before it and converges from there (taking the same relaxed step again would cycle to
+/// max_iterations).
+#[test]
+fn the_watchdog_ends_a_crawl_and_goes_back_when_its_step_fails() {
+    for (sets, most) in [
+        (["plan.horizon=36", "target.tumble_rate=0.04"], 20),
+        (["plan.horizon=38", "target.tumble_rate=0.05"], 20),
+        (["plan.horizon=34", "target.tumble_rate=0.045"], 50),
+    ] {
+        let (s, local) = optimal_and_local(&sets);
+        assert_eq!(s.status, "converged", "{sets:?}");
+        assert!(s.iterations <= most, "{sets:?}: {} SQP iterations", s.iterations);
+        assert!(s.max_base_rate.unwrap() < 1e-12, "{sets:?}");
+        assert!(s.capture_pos_err.unwrap() <= 1e-9, "{sets:?}");
+        assert!(s.ke_integral.unwrap() < local.ke_integral.unwrap(), "{sets:?}");
+    }
+}

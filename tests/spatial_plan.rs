@@ -96,7 +96,7 @@ fn spatial_measures_are_reported_exactly_below_their_thresholds() {
 /// Every planner plans the shipped 14-DOF scenario through the spatial code: exactly
 /// reactionless (max ‖ω0‖ ≤ 1e-12 rad/s), capturing to 1e-9 m, and the optimal plan spends less
 /// actuator energy than both closed-form plans, with a lower ∫KE than the local one and the
-/// smoothing term under 2 % of J at the default weight.
+/// smoothing term under 2 % of J at the default weight, in at most 10 SQP iterations.
 #[test]
 fn spatial_planners_plan_the_dual_arm_capture() {
     let sc = spatial_dual_arm();
@@ -108,6 +108,9 @@ fn spatial_planners_plan_the_dual_arm_capture() {
         let s = out.summary;
         let want = if name == "optimal" { "converged" } else { "ok" };
         assert_eq!(s.status, want, "{name}: {s:?}");
+        // the watchdog ends the crawl of short steps after iteration 4 (docs/planners.md,
+        // Watchdog): 8 SQP iterations, against 17 with the plain line search
+        assert!(name != "optimal" || s.iterations <= 10, "{} SQP iterations", s.iterations);
         assert!(s.max_base_rate.unwrap() <= 1e-12, "{name}: {s:?}");
         assert!(s.capture_pos_err.unwrap() <= 1e-9, "{name}: {s:?}");
         assert!(s.capture_vel_err.unwrap() <= 1e-9, "{name}: {s:?}");

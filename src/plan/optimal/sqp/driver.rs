@@ -1,12 +1,13 @@
 //! The iteration driver: the first linearization, then per iteration the KKT check, the QP
 //! step ([`super::subproblem`], [`super::elastic`]), the line search ([`super::line_search`])
-//! and the linearization at the new iterate.
+//! and the linearization at the new iterate; and the watchdog ([`Watchdog`]) that ends a crawl
+//! of short steps.
 
 use super::augment::Augment;
 use super::elastic::Elastic;
 use super::line_search::{Accepted, LineSearch, values_at};
 use super::merit::{Merit, merit_weight, violation};
-use super::settings::SqpSettings;
+use super::settings::{CRAWL_STEP, SqpSettings};
 use super::solution::{IterInfo, SqpResult, SqpStatus};
 use super::subproblem::{Prepared, Step};
 use super::termination::{Kkt, kkt, primal};
@@ -41,6 +42,31 @@ pub(super) struct Sqp<'a, N: Nlp> {
     pub(super) nu: f64,
     /// the last augmented-Lagrangian weight that made the exact QP convex
     pub(super) rho: f64,
+    /// the point before a relaxed step, until the next iteration judges the step
+    pub(super) watchdog: Option<Box<Watchdog>>,
+    /// the present crawl has had a relaxed step that failed (reset by a step longer than
+    /// [`CRAWL_STEP`])
+    pub(super) relax_spent: bool,
+}
+
+/// The watchdog (Chamberlain, Powell, Lemaréchal & Pedersen, Math. Programming Study 16,
+/// 1982; docs/planners.md, Globalization). When the ℓ1 merit has cut the last step to
+/// [`CRAWL_STEP`] or less (a crawl: the restored full step lowers the objective, but the
+/// restoration's own defects raise the merit), the next search takes the restored full step
+/// without the merit test if it lowers the objective. The iterate before it is kept here; if
+/// the iteration after the relaxed step does not bring the merit below that iterate's (Armijo,
+/// at the weight ν then), the SQP returns to it and searches normally from there, without
+/// another relaxed step until the crawl ends.
+pub(super) struct Watchdog {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    lin: Linearization,
+    nu: f64,
+    rho: f64,
+    last: LastStep,
+    /// the merit's directional derivative along the relaxed step, at the weight of its iteration
+    dphi: f64,
 }
 
 /// How an iteration ended.
@@ -121,6 +147,8 @@ pub fn solve<N: Nlp + Sync>(
         b: Vec::new(),
         nu: 1.0,
         rho: 1.0,
+        watchdog: None,
+        relax_spent: false,
     };
     if !ok {
         sqp.lin.values = not_evaluated();
@@ -170,6 +198,10 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             let exact = iter > 0 || warm_started;
             match self.iterate(iter, exact, k, &mut last, &mut beside) {
                 Flow::Next => {}
+                // the iteration after a relaxed step failed: back to the point before it
+                Flow::Stop | Flow::Done(_) if self.watchdog.is_some() => {
+                    self.watch_failed(&mut last)
+                }
                 Flow::Stop => break,
                 Flow::Done(result) => return *result,
             }
@@ -225,6 +257,8 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         }
         let merit = Merit::new(self.nu, &self.lin.values, &self.lin.grad, &step.sol.x);
         let viol_before = violation(&self.lin.values);
+        // a crawl: the last step was cut to CRAWL_STEP or less
+        let crawling = iter > 0 && last.alpha <= CRAWL_STEP;
         let search = LineSearch {
             nlp: self.nlp,
             s: &self.s,
@@ -234,6 +268,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             merit,
             rho: step.rho,
             elastic: step.elastic,
+            relaxed: crawling && !step.elastic && !self.relax_spent && self.watchdog.is_none(),
         };
         let speculate = iter == 0 || last.restored;
         let accepted = search.run(&mut self.qp, speculate, &mut self.timers);
@@ -246,8 +281,26 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             return Flow::Done(Box::new(self.fail(SqpStatus::NumericalError, iter, k, reason)));
         };
         let alpha = accepted.alpha;
+        let before = accepted.relaxed.then(|| self.watch(*last, merit.dphi));
+        let long = alpha > CRAWL_STEP && !accepted.relaxed;
         if let Some(result) = self.advance(accepted, &step, iter, k, last, beside) {
             return Flow::Done(Box::new(result));
+        }
+        if let Some(watchdog) = &self.watchdog {
+            // the iteration after a relaxed step: kept only if the merit fell below the point
+            // before it
+            let phi = |v: &Values| v.f + self.nu * violation(v);
+            if !(phi(&self.lin.values) <= phi(&watchdog.lin.values) + 1e-4 * watchdog.dphi) {
+                self.watch_failed(last);
+                return Flow::Next;
+            }
+            self.watchdog = None;
+        }
+        if before.is_some() {
+            self.watchdog = before;
+        } else if long {
+            // the crawl is over
+            self.relax_spent = false;
         }
         if step.elastic
             && self.elastic.stalled(
@@ -270,6 +323,31 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         Flow::Next
     }
 
+    /// The present iterate, kept before a relaxed step whose merit derivative is `dphi`.
+    fn watch(&self, last: LastStep, dphi: f64) -> Box<Watchdog> {
+        Box::new(Watchdog {
+            x: self.x.clone(),
+            y: self.y.clone(),
+            z: self.z.clone(),
+            lin: self.lin.clone(),
+            nu: self.nu,
+            rho: self.rho,
+            last,
+            dphi,
+        })
+    }
+
+    /// Back to the iterate before the relaxed step (its linearization, multipliers and weights),
+    /// to search normally from there.
+    fn watch_failed(&mut self, last: &mut LastStep) {
+        self.relax_spent = true;
+        if let Some(w) = self.watchdog.take() {
+            let Watchdog { x, y, z, lin, nu, rho, last: before, .. } = *w;
+            (self.x, self.y, self.z, self.lin, self.nu, self.rho) = (x, y, z, lin, nu, rho);
+            *last = before;
+        }
+    }
+
     /// Moves to the accepted point: the multipliers step by α towards the QP's, and the new
     /// iterate is linearized (beside the caller's `beside` when it is feasible to tolerance).
     /// A result when the model cannot be evaluated there.
@@ -282,7 +360,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         last: &mut LastStep,
         beside: &mut (impl FnMut(&[f64]) + Send),
     ) -> Option<SqpResult> {
-        let Accepted { x, primal: trial_primal, alpha, restored, corrected } = accepted;
+        let Accepted { x, primal: trial_primal, alpha, restored, corrected, .. } = accepted;
         self.x = x;
         for (yi, qi) in self.y.iter_mut().zip(&step.sol.y) {
             *yi += alpha * (qi - *yi);

@@ -1,6 +1,8 @@
 //! The backtracking (Armijo) line search on the ℓ1 merit ([`super::merit`]), with a
 //! second-order correction of the full step and a feasibility restoration (the states
-//! re-simulated under the trial control, [`Nlp::project`]).
+//! re-simulated under the trial control, [`Nlp::project`]). A *relaxed* search (the watchdog's,
+//! [`super::driver::Watchdog`]) takes the restored full step without the merit test when the
+//! plain one and its correction fail, provided it lowers the objective.
 
 use std::time::Instant;
 
@@ -28,6 +30,8 @@ pub(super) struct Accepted {
     pub(super) restored: bool,
     /// the second-order correction was taken
     pub(super) corrected: bool,
+    /// the restored full step of a relaxed search, taken without the merit test
+    pub(super) relaxed: bool,
 }
 
 /// A line search from x along the QP step p.
@@ -43,6 +47,9 @@ pub(super) struct LineSearch<'a, N> {
     pub(super) rho: f64,
     /// an elastic step takes no correction
     pub(super) elastic: bool,
+    /// the restored full step is taken whatever its merit if it lowers the objective, when the
+    /// plain full step and its correction are refused (the watchdog's relaxed step)
+    pub(super) relaxed: bool,
 }
 
 /// What one trial of the plain point and its correction found, and the seconds spent on values
@@ -68,7 +75,7 @@ impl<N: Nlp + Sync> LineSearch<'_, N> {
             let ((found, soc, t_search, t_qp), speculative) = if speculate {
                 let (a, b) = rayon::join(
                     || self.plain_then_corrected(qp, &trial, alpha),
-                    || self.restore(&trial, alpha),
+                    || self.restore(&trial),
                 );
                 (a, Some(b))
             } else {
@@ -76,17 +83,37 @@ impl<N: Nlp + Sync> LineSearch<'_, N> {
             };
             let restored_trial = match found {
                 Some(_) => None,
-                None => Some(speculative.unwrap_or_else(|| self.restore(&trial, alpha))),
+                None => Some(speculative.unwrap_or_else(|| self.restore(&trial))),
             };
             // the restoration's time (beside the trial when speculative) is the search's
             timers.add(Phase::Qp, t_qp);
             timers.add(Phase::Search, (t0.elapsed().as_secs_f64() - t_qp).max(t_search));
             timers.projections += usize::from(speculate || restored_trial.is_some());
             if let Some((x, primal)) = found {
-                return Some(Accepted { x, primal, alpha, restored: false, corrected: soc });
+                let corrected = soc;
+                return Some(Accepted {
+                    x,
+                    primal,
+                    alpha,
+                    restored: false,
+                    corrected,
+                    relaxed: false,
+                });
             }
-            if let Some((x, primal)) = restored_trial.flatten() {
-                return Some(Accepted { x, primal, alpha, restored: true, corrected: false });
+            if let Some((x, v)) = restored_trial.flatten() {
+                // the relaxed step: the restored full step, if it lowers the objective
+                let relaxed = self.relaxed && alpha == 1.0 && v.f < self.lin.values.f;
+                if relaxed || self.merit.accepts(&v, alpha) {
+                    let primal = primal(&v);
+                    return Some(Accepted {
+                        x,
+                        primal,
+                        alpha,
+                        restored: true,
+                        corrected: false,
+                        relaxed,
+                    });
+                }
             }
             alpha *= 0.5;
         }
@@ -137,12 +164,11 @@ impl<N: Nlp + Sync> LineSearch<'_, N> {
         (None, false, t_search, t_qp)
     }
 
-    /// Restoration: the trial's control step kept, its states re-simulated.
-    fn restore(&self, trial: &[f64], alpha: f64) -> Option<(Vec<f64>, f64)> {
+    /// Restoration: the trial's control step kept, its states re-simulated; the point and its
+    /// values (None when either cannot be had).
+    fn restore(&self, trial: &[f64]) -> Option<(Vec<f64>, Values)> {
         let proj = self.nlp.project(trial)?;
-        let pr = values_at(self.nlp, &proj)
-            .filter(|v| self.merit.accepts(v, alpha))
-            .map(|v| primal(&v))?;
-        Some((proj, pr))
+        let v = values_at(self.nlp, &proj)?;
+        Some((proj, v))
     }
 }

@@ -19,5 +19,10 @@ pub(super) const RHO_MAX: f64 = 1e4;
 /// step replaces it.
 pub(super) const STEP_CAP: f64 = 5.0;
 
+/// A step the line search cut to this or less (four halvings) is part of a crawl, which the
+/// next iteration may end with the watchdog's relaxed step. The paper scenario's steps are never
+/// cut below 1/4, so its iterates do not depend on the watchdog.
+pub(super) const CRAWL_STEP: f64 = 0.0625;
+
 /// At most this many step halvings in the line search.
 pub(super) const LINE_SEARCH_TRIALS: usize = 40;
