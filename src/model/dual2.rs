@@ -93,6 +93,18 @@ impl<const N: usize, const H: usize> Dual2Sym<N, H> {
         out
     }
 
+    /// The rows of the packed upper triangle: row i and the range of `h` it takes (its entries
+    /// (i, j) for j = i..N). The kernels below run over a row as zipped slices, with no index
+    /// checks, so that the compiler can vectorize them; each entry's arithmetic is the same.
+    #[inline(always)]
+    fn rows() -> impl Iterator<Item = (usize, std::ops::Range<usize>)> {
+        (0..N).scan(0, |k, i| {
+            let row = *k..*k + (N - i);
+            *k = row.end;
+            Some((i, row))
+        })
+    }
+
     /// f(self) from f's value f0 and derivatives f1, f2 at the real part.
     #[inline]
     fn chain_rule(&self, f0: f64, f1: f64, f2: f64) -> Self {
@@ -100,12 +112,11 @@ impl<const N: usize, const H: usize> Dual2Sym<N, H> {
         for i in 0..N {
             out.g[i] = f1 * self.g[i];
         }
-        let mut k = 0;
-        for i in 0..N {
+        for (i, row) in Self::rows() {
             let gi = f2 * self.g[i];
-            for j in i..N {
-                out.h[k] = f1 * self.h[k] + gi * self.g[j];
-                k += 1;
+            let entries = out.h[row.clone()].iter_mut().zip(&self.h[row]).zip(&self.g[i..]);
+            for ((o, &h), &gj) in entries {
+                *o = f1 * h + gi * gj;
             }
         }
         out
@@ -118,12 +129,12 @@ impl<const N: usize, const H: usize> Dual2Sym<N, H> {
         for i in 0..N {
             out.g[i] = a.re * b.g[i] + b.re * a.g[i];
         }
-        let mut k = 0;
-        for i in 0..N {
+        for (i, row) in Self::rows() {
             let (ai, bi) = (a.g[i], b.g[i]);
-            for j in i..N {
-                out.h[k] = a.re * b.h[k] + b.re * a.h[k] + ai * b.g[j] + bi * a.g[j];
-                k += 1;
+            let (ah, bh) = (&a.h[row.clone()], &b.h[row.clone()]);
+            let entries = out.h[row].iter_mut().zip(ah).zip(bh).zip(&a.g[i..]).zip(&b.g[i..]);
+            for ((((o, &ah), &bh), &agj), &bgj) in entries {
+                *o = a.re * bh + b.re * ah + ai * bgj + bi * agj;
             }
         }
         out
@@ -138,12 +149,13 @@ impl<const N: usize, const H: usize> Dual2Sym<N, H> {
         for i in 0..N {
             out.g[i] = (a.g[i] - q * b.g[i]) * inv;
         }
-        let mut k = 0;
-        for i in 0..N {
-            let (qi, bi) = (out.g[i], b.g[i]);
-            for j in i..N {
-                out.h[k] = (a.h[k] - q * b.h[k] - qi * b.g[j] - bi * out.g[j]) * inv;
-                k += 1;
+        let Dual2Sym { g: og, h: oh, .. } = &mut out;
+        for (i, row) in Self::rows() {
+            let (qi, bi) = (og[i], b.g[i]);
+            let (ah, bh) = (&a.h[row.clone()], &b.h[row.clone()]);
+            let entries = oh[row].iter_mut().zip(ah).zip(bh).zip(&b.g[i..]).zip(&og[i..]);
+            for ((((o, &ah), &bh), &bgj), &ogj) in entries {
+                *o = (ah - q * bh - qi * bgj - bi * ogj) * inv;
             }
         }
         out
@@ -760,14 +772,14 @@ impl<const N: usize, const H: usize> DualNum for Dual2Sym<N, H> {
             sin.g[i] = c * self.g[i];
             cos.g[i] = -s * self.g[i];
         }
-        let mut k = 0;
-        for i in 0..N {
+        for (i, row) in Self::rows() {
             let gi = self.g[i];
-            for j in i..N {
-                let gg = gi * self.g[j];
-                sin.h[k] = c * self.h[k] - s * gg;
-                cos.h[k] = -s * self.h[k] - c * gg;
-                k += 1;
+            let (sh, ch) = (&mut sin.h[row.clone()], &mut cos.h[row.clone()]);
+            let entries = sh.iter_mut().zip(ch.iter_mut()).zip(&self.h[row]).zip(&self.g[i..]);
+            for (((sh, ch), &h), &gj) in entries {
+                let gg = gi * gj;
+                *sh = c * h - s * gg;
+                *ch = -s * h - c * gg;
             }
         }
         (sin, cos)
