@@ -4,7 +4,7 @@
 //! of short steps.
 
 use super::augment::Augment;
-use super::elastic::Elastic;
+use super::elastic::{Elastic, ElasticMark};
 use super::line_search::{Accepted, LineSearch, values_at};
 use super::merit::{Merit, merit_weight, violation};
 use super::settings::{CRAWL_STEP, SqpSettings};
@@ -50,13 +50,15 @@ pub(super) struct Sqp<'a, N: Nlp> {
 }
 
 /// The watchdog (Chamberlain, Powell, Lemaréchal & Pedersen, Math. Programming Study 16,
-/// 1982; docs/planners.md, Globalization). When the ℓ1 merit has cut the last step to
-/// [`CRAWL_STEP`] or less (a crawl: the restored full step lowers the objective, but the
-/// restoration's own defects raise the merit), the next search takes the restored full step
-/// without the merit test if it lowers the objective. The iterate before it is kept here; if
-/// the iteration after the relaxed step does not bring the merit below that iterate's (Armijo,
-/// at the weight ν then), the SQP returns to it and searches normally from there, without
-/// another relaxed step until the crawl ends.
+/// 1982; docs/planners.md, Globalization). After a step the ℓ1 merit cut to [`CRAWL_STEP`] or
+/// less (a crawl, typically where the restored full step lowers the objective but the
+/// restoration's own defects raise the merit), a search whose plain full step and correction
+/// fail takes the restored full step without the merit test if it lowers the objective: the
+/// relaxed step. The iterate before it is kept here, as the iteration found it. The SQP returns
+/// to it and searches normally from there, with no other relaxed step until the crawl ends,
+/// when the relaxed point cannot be linearized, when the iteration after the relaxed step
+/// fails or does not bring the merit below the kept iterate's (Armijo, at the weight ν then),
+/// and when the iterations run out with the kept iterate's merit the lower.
 pub(super) struct Watchdog {
     x: Vec<f64>,
     y: Vec<f64>,
@@ -64,6 +66,7 @@ pub(super) struct Watchdog {
     lin: Linearization,
     nu: f64,
     rho: f64,
+    elastic: ElasticMark,
     last: LastStep,
     /// the merit's directional derivative along the relaxed step, at the weight of its iteration
     dphi: f64,
@@ -73,6 +76,7 @@ pub(super) struct Watchdog {
 enum Flow {
     Next,
     /// the step was negligible and no trial decreased the merit: the last iterate stands
+    /// (unless it is a relaxed step's, [`Watchdog`])
     Stop,
     Done(Box<SqpResult>),
 }
@@ -206,6 +210,10 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
                 Flow::Done(result) => return *result,
             }
         }
+        if self.watchdog.as_ref().is_some_and(|w| !self.below(w)) {
+            // the relaxed step was not judged: the kept iterate, if its merit is the lower
+            self.watch_failed(&mut last);
+        }
         let k = kkt(&self.s, &self.lin, &self.y, &self.z);
         let reason =
             format!("no convergence in {max} SQP iterations (KKT residual {:.3e})", k.max());
@@ -224,6 +232,8 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
     ) -> Flow {
         let b_eq: Vec<f64> = self.lin.values.c_eq.iter().map(|c| -c).collect();
         let b_in: Vec<f64> = self.lin.values.c_in.iter().map(|c| -c).collect();
+        // the weights and elastic mode as the iteration finds them, for the watchdog
+        let found = (self.nu, self.rho, self.elastic.mark());
         let Some(mut model) = self.model(exact) else {
             return Flow::Done(Box::new(self.fail(
                 SqpStatus::NumericalError,
@@ -281,16 +291,21 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             return Flow::Done(Box::new(self.fail(SqpStatus::NumericalError, iter, k, reason)));
         };
         let alpha = accepted.alpha;
-        let before = accepted.relaxed.then(|| self.watch(*last, merit.dphi));
+        let before = accepted.relaxed.then(|| self.watch(found, *last, merit.dphi));
         let long = alpha > CRAWL_STEP && !accepted.relaxed;
         if let Some(result) = self.advance(accepted, &step, iter, k, last, beside) {
-            return Flow::Done(Box::new(result));
+            if before.is_none() {
+                return Flow::Done(Box::new(result));
+            }
+            // the relaxed point cannot be linearized: back to the point before it
+            self.watchdog = before;
+            self.watch_failed(last);
+            return Flow::Next;
         }
         if let Some(watchdog) = &self.watchdog {
             // the iteration after a relaxed step: kept only if the merit fell below the point
             // before it
-            let phi = |v: &Values| v.f + self.nu * violation(v);
-            if !(phi(&self.lin.values) <= phi(&watchdog.lin.values) + 1e-4 * watchdog.dphi) {
+            if !self.below(watchdog) {
                 self.watch_failed(last);
                 return Flow::Next;
             }
@@ -323,27 +338,38 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         Flow::Next
     }
 
-    /// The present iterate, kept before a relaxed step whose merit derivative is `dphi`.
-    fn watch(&self, last: LastStep, dphi: f64) -> Box<Watchdog> {
+    /// The present iterate, kept before a relaxed step whose merit derivative is `dphi`, with
+    /// the weights ν, ρ and elastic mode's state `found` as its iteration found them.
+    fn watch(&self, found: (f64, f64, ElasticMark), last: LastStep, dphi: f64) -> Box<Watchdog> {
+        let (nu, rho, elastic) = found;
         Box::new(Watchdog {
             x: self.x.clone(),
             y: self.y.clone(),
             z: self.z.clone(),
             lin: self.lin.clone(),
-            nu: self.nu,
-            rho: self.rho,
+            nu,
+            rho,
+            elastic,
             last,
             dphi,
         })
     }
 
-    /// Back to the iterate before the relaxed step (its linearization, multipliers and weights),
-    /// to search normally from there.
+    /// Whether the present iterate's merit (at the present ν) is below the kept iterate's by
+    /// the Armijo amount of the relaxed step.
+    fn below(&self, kept: &Watchdog) -> bool {
+        let phi = |v: &Values| v.f + self.nu * violation(v);
+        phi(&self.lin.values) <= phi(&kept.lin.values) + 1e-4 * kept.dphi
+    }
+
+    /// Back to the iterate before the relaxed step (its linearization, multipliers, weights and
+    /// elastic state), to search normally from there.
     fn watch_failed(&mut self, last: &mut LastStep) {
         self.relax_spent = true;
         if let Some(w) = self.watchdog.take() {
-            let Watchdog { x, y, z, lin, nu, rho, last: before, .. } = *w;
+            let Watchdog { x, y, z, lin, nu, rho, elastic, last: before, .. } = *w;
             (self.x, self.y, self.z, self.lin, self.nu, self.rho) = (x, y, z, lin, nu, rho);
+            self.elastic.reset(elastic);
             *last = before;
         }
     }

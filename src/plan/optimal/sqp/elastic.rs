@@ -43,7 +43,31 @@ pub(super) struct Elastic {
     stall: usize,
 }
 
+/// Elastic mode's state at one iterate, to go back to ([`Elastic::mark`], [`Elastic::reset`]).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ElasticMark {
+    started: bool,
+    rho: Option<f64>,
+    raises: usize,
+    stall: usize,
+}
+
 impl Elastic {
+    /// The state to go back to.
+    pub(super) fn mark(&self) -> ElasticMark {
+        let Elastic { qp, rho, raises, stall } = self;
+        ElasticMark { started: qp.is_some(), rho: *rho, raises: *raises, stall: *stall }
+    }
+
+    /// Back to a marked state (the elastic QP's solver is dropped if elastic mode had not
+    /// started there).
+    pub(super) fn reset(&mut self, mark: ElasticMark) {
+        if !mark.started {
+            self.qp = None;
+        }
+        (self.rho, self.raises, self.stall) = (mark.rho, mark.raises, mark.stall);
+    }
+
     /// After an elastic step from a violation `viol_before` (step length α, largest component
     /// `pmax`) to an iterate with values `v`: whether the elastic iterations have stalled for
     /// good (the weight was raised as often as it may be).
