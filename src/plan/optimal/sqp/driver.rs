@@ -6,7 +6,7 @@
 use super::augment::Augment;
 use super::elastic::{Elastic, ElasticMark};
 use super::line_search::{Accepted, LineSearch, values_at};
-use super::merit::{Merit, merit_weight, violation};
+use super::merit::{Merit, merit_weight, phi, violation};
 use super::settings::{CRAWL_STEP, SqpSettings};
 use super::solution::{IterInfo, SqpResult, SqpStatus};
 use super::subproblem::{Prepared, Step};
@@ -179,7 +179,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         };
         for iter in 0..=max {
             let k = if iter == 0 { first_kkt } else { kkt(&self.s, &self.lin, &self.y, &self.z) };
-            let merit = self.lin.values.f + self.nu * violation(&self.lin.values);
+            let merit = phi(&self.lin.values, self.nu);
             report(&IterInfo {
                 iter,
                 restored: last.restored,
@@ -358,8 +358,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
     /// Whether the present iterate's merit (at the present ν) is below the kept iterate's by
     /// the Armijo amount of the relaxed step.
     fn below(&self, kept: &Watchdog) -> bool {
-        let phi = |v: &Values| v.f + self.nu * violation(v);
-        phi(&self.lin.values) <= phi(&kept.lin.values) + 1e-4 * kept.dphi
+        phi(&self.lin.values, self.nu) <= phi(&kept.lin.values, self.nu) + 1e-4 * kept.dphi
     }
 
     /// Back to the iterate before the relaxed step (its linearization, multipliers, weights and

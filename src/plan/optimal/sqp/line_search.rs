@@ -90,15 +90,8 @@ impl<N: Nlp + Sync> LineSearch<'_, N> {
             timers.add(Phase::Search, (t0.elapsed().as_secs_f64() - t_qp).max(t_search));
             timers.projections += usize::from(speculate || restored_trial.is_some());
             if let Some((x, primal)) = found {
-                let corrected = soc;
-                return Some(Accepted {
-                    x,
-                    primal,
-                    alpha,
-                    restored: false,
-                    corrected,
-                    relaxed: false,
-                });
+                let (restored, relaxed) = (false, false);
+                return Some(Accepted { x, primal, alpha, restored, corrected: soc, relaxed });
             }
             if let Some((x, v)) = restored_trial.flatten() {
                 // the relaxed step: the restored full step, if it lowers the objective

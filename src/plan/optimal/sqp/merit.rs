@@ -7,6 +7,11 @@ pub(super) fn violation(v: &Values) -> f64 {
     v.c_eq.iter().map(|c| c.abs()).sum::<f64>() + v.c_in.iter().map(|c| c.max(0.0)).sum::<f64>()
 }
 
+/// φ = f + ν·violation of the point with values `v`, for weight ν.
+pub(super) fn phi(v: &Values, nu: f64) -> f64 {
+    v.f + nu * violation(v)
+}
+
 /// φ at the iterate and its directional derivative along the step, for weight ν.
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Merit {
@@ -28,7 +33,7 @@ impl Merit {
     /// Whether a trial point with values `v` at step length `alpha` decreases φ enough
     /// (Armijo, c = 1e-4), or leaves it unchanged to round-off.
     pub(super) fn accepts(&self, v: &Values, alpha: f64) -> bool {
-        let phi = v.f + self.nu * violation(v);
+        let phi = phi(v, self.nu);
         phi <= self.phi0 + 1e-4 * alpha * self.dphi
             || (phi - self.phi0).abs() <= 1e-14 * self.phi0.abs().max(1.0)
     }
