@@ -71,6 +71,25 @@ impl<const N: usize, const H: usize> Dual2Sym<N, H> {
         x
     }
 
+    /// The same number over N2 lanes, lane i (< `lanes`) moved to lane `offset + i`; the lanes
+    /// from `lanes` on must carry nothing. A quantity of one arm, computed with the arm's joints
+    /// on lanes 0..`lanes`, is so placed on the arm's lanes of the whole robot. Panics unless
+    /// `lanes` ≤ N and `offset + lanes` ≤ N2.
+    #[inline]
+    pub fn embed<const N2: usize, const H2: usize>(
+        &self,
+        offset: usize,
+        lanes: usize,
+    ) -> Dual2Sym<N2, H2> {
+        let mut out = Dual2Sym::<N2, H2>::from_re(self.re);
+        out.g[offset..offset + lanes].copy_from_slice(&self.g[..lanes]);
+        for i in 0..lanes {
+            let (from, to) = (packed_index(N, i, i), packed_index(N2, offset + i, offset + i));
+            out.h[to..to + lanes - i].copy_from_slice(&self.h[from..from + lanes - i]);
+        }
+        out
+    }
+
     /// Hessian entry (i, j), either order (i, j < N).
     #[inline]
     pub fn hess(&self, i: usize, j: usize) -> f64 {
@@ -1099,6 +1118,27 @@ mod tests {
         let r = a % b;
         assert_eq!(r.re, 1.0 % 0.1);
         assert_eq!(r.g, [1.0, -9.0, 0.0]);
+    }
+
+    /// A number of two lanes placed on lanes 3 and 4 of six: its derivatives move with it, the
+    /// other lanes stay zero, and it then combines with a number of the other lanes as if
+    /// computed over all six from the start.
+    #[test]
+    fn embedding_moves_the_lanes() {
+        let f = |a: Dual2Sym<6, 21>, b: Dual2Sym<6, 21>| (a * b).sin() + a * a * 0.5;
+        let (x, y, z) = (0.7, -0.4, 1.3);
+        let local = {
+            let (a, b) = (Dual2Sym::<2, 3>::variable(x, 0), Dual2Sym::<2, 3>::variable(y, 1));
+            (a * b).sin() + a * a * 0.5
+        };
+        let placed: Dual2Sym<6, 21> = local.embed(3, 2);
+        let direct = f(Dual2Sym::variable(x, 3), Dual2Sym::variable(y, 4));
+        assert_eq!((placed.re, placed.g, placed.h), (direct.re, direct.g, direct.h));
+        assert_eq!(placed.g[..3], [0.0; 3]);
+        let other = Dual2Sym::<6, 21>::variable(z, 0).cos();
+        let (p, d) = (placed * other, direct * other);
+        assert_eq!((p.re, p.g, p.h), (d.re, d.g, d.h));
+        assert_ne!(p.hess(0, 3), 0.0);
     }
 
     #[test]

@@ -13,12 +13,14 @@ use std::fmt;
 use num_dual::Dual64;
 
 use super::Model;
+use super::dual2::Dual2Sym;
 use super::dynamics::inverse_dynamics_into;
 use super::jacobian::generalized_jacobian_into;
 use super::kinematics::Kinematics;
 use super::momentum::Inertia;
 use super::scalar::Scalar;
 use super::spatial::algebra::Mat3;
+use super::spatial::by_arms::ArmDual;
 use super::spatial::{SpatialData, SpatialModel};
 
 /// The row counts of a robot's task (docs/planners.md "The reactionless law").
@@ -148,6 +150,22 @@ pub trait RobotModel: Sync {
         }
     }
 
+    /// [`RobotModel::update_law`] in second-order numbers over N ≥ n lanes, θ_q the variable of
+    /// lane q. `arms` is scratch for a model that forms each arm's own quantities over that
+    /// arm's lanes first (the spatial model: `model::spatial::by_arms`). By default the generic
+    /// pass over the seeded numbers.
+    fn update_law_second<const N: usize, const H: usize>(
+        &self,
+        data: &mut Self::Data<Dual2Sym<N, H>>,
+        arms: &mut Self::Data<ArmDual>,
+        attitude: &Attitude,
+        theta: &[f64],
+        hands: &mut Vec<Dual2Sym<N, H>>,
+    ) {
+        let _ = arms;
+        self.update_law(data, attitude, &seeded(theta), hands);
+    }
+
     /// m, arm `k`'s grasp point relative to the base's reference point (the planar base's
     /// CoM), inertial axes (z = 0 for a planar robot).
     fn grasp_point<D: Scalar>(&self, data: &Self::Data<D>, k: usize) -> [D; 3];
@@ -187,6 +205,11 @@ pub trait RobotModel: Sync {
     /// An upper bound, over all configurations, of arm `k`'s grasp-point speed (m/s) per rad/s
     /// of a bound on every joint rate (docs/planners.md "Bounds").
     fn speed_per_rate(&self, k: usize) -> f64;
+}
+
+/// θ as second-order numbers, θ_q the variable of lane q.
+pub fn seeded<const N: usize, const H: usize>(theta: &[f64]) -> Vec<Dual2Sym<N, H>> {
+    theta.iter().enumerate().map(|(q, &v)| Dual2Sym::variable(v, q)).collect()
 }
 
 /// The planar model's data: kinematics, inertia and J_g.
@@ -514,6 +537,27 @@ impl RobotModel for Robot {
     ) {
         self.fit(data);
         dispatch!(self, data, |m, d| m.update_law(d, attitude, theta, hands))
+    }
+
+    fn update_law_second<const N: usize, const H: usize>(
+        &self,
+        data: &mut RobotData<Dual2Sym<N, H>>,
+        arms: &mut RobotData<ArmDual>,
+        attitude: &Attitude,
+        theta: &[f64],
+        hands: &mut Vec<Dual2Sym<N, H>>,
+    ) {
+        self.fit(data);
+        self.fit(arms);
+        match (self, data, arms) {
+            (Robot::Planar(m), RobotData::Planar(d), RobotData::Planar(a)) => {
+                m.update_law_second(d, a, attitude, theta, hands)
+            }
+            (Robot::Spatial(m), RobotData::Spatial(d), RobotData::Spatial(a)) => {
+                m.update_law_second(d, a, attitude, theta, hands)
+            }
+            _ => foreign(),
+        }
     }
 
     fn grasp_point<D: Scalar>(&self, data: &RobotData<D>, k: usize) -> [D; 3] {

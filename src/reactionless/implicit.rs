@@ -34,6 +34,7 @@
 
 use super::{Control, Problem};
 use crate::linalg::{Lu, dot};
+use crate::model::spatial::by_arms::ArmDual;
 use crate::model::{Dual2Sym, RobotData, RobotModel, Scalar};
 
 /// The model's data and the law's rows at f64 (the law's inputs, and H) and at second order,
@@ -43,6 +44,8 @@ pub struct ImplicitScratch<const N: usize, const H: usize> {
     values: Option<RobotData<f64>>,
     inertia: Option<RobotData<f64>>,
     second: Option<RobotData<Dual2Sym<N, H>>>,
+    /// the per-arm pass's data of [`RobotModel::update_law_second`]
+    arms: Option<RobotData<ArmDual>>,
     rows: LawRows<f64>,
     rows2: LawRows<Dual2Sym<N, H>>,
 }
@@ -95,9 +98,40 @@ impl<'p> Problem<'p> {
     where
         'p: 'd,
     {
+        self.robot.update_law(data, &self.attitude, theta, &mut rows.hands);
+        self.law_rows(data, t, rows)
+    }
+
+    /// [`Problem::law`] in second-order numbers over N lanes, θ_q on lane q
+    /// ([`RobotModel::update_law_second`], `arms` its scratch).
+    fn law_second<'d, const N: usize, const H: usize>(
+        &'d self,
+        data: &mut RobotData<Dual2Sym<N, H>>,
+        arms: &mut RobotData<ArmDual>,
+        theta: &[f64],
+        t: f64,
+        rows: &'d mut LawRows<Dual2Sym<N, H>>,
+    ) -> Law<'d, Dual2Sym<N, H>>
+    where
+        'p: 'd,
+    {
+        self.robot.update_law_second(data, arms, &self.attitude, theta, &mut rows.hands);
+        self.law_rows(data, Dual2Sym::c(t), rows)
+    }
+
+    /// The rows of C and ṫ^i at time `t` of the model `data` holds, into `rows` (its J_ω rows
+    /// already there), and the law's view of them.
+    fn law_rows<'d, D: Scalar>(
+        &'d self,
+        data: &RobotData<D>,
+        t: D,
+        rows: &'d mut LawRows<D>,
+    ) -> Law<'d, D>
+    where
+        'p: 'd,
+    {
         let n = self.robot.n_joints();
         let dims = self.robot.dims();
-        self.robot.update_law(data, &self.attitude, theta, &mut rows.hands);
         rows.full.resize((dims.lin * self.robot.n_arms() + dims.mom) * n, D::c(0.0));
         self.robot.constraint_into(data, &mut rows.full);
         self.independent(data, t, &mut rows.ti);
@@ -125,7 +159,7 @@ impl<'p> Problem<'p> {
         }
         let size = n + m;
         let robot = self.robot;
-        let ImplicitScratch { values, inertia, second, rows, rows2 } = scratch;
+        let ImplicitScratch { values, inertia, second, arms, rows, rows2 } = scratch;
 
         // f64: the rows, K, s = (F, λ) and the adjoint p
         let values = values.get_or_insert_with(|| robot.empty_data());
@@ -176,10 +210,9 @@ impl<'p> Problem<'p> {
         }
 
         // second order: the model at θ + δ
-        let seeded: Vec<Dual2Sym<N, H>> =
-            theta.iter().enumerate().map(|(q, &v)| Dual2Sym::variable(v, q)).collect();
         let second = second.get_or_insert_with(|| robot.empty_data());
-        let law2 = self.law(second, &seeded, Dual2Sym::c(t), rows2);
+        let arms = arms.get_or_insert_with(|| robot.empty_data());
+        let law2 = self.law_second(second, arms, theta, t, rows2);
 
         // s_θ = −K⁻¹R_θ, R_θ from the rows' first derivatives at s:
         // ∂R_F = Σ_r ∂J_r (J_r·F − ζ̇_r) + J_r (∂J_r·F) + Σ_a s_a ∂C_a λ_a, ∂R_λ,a = s_a (∂C_a·F − ∂b_a)

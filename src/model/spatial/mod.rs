@@ -5,6 +5,8 @@
 //! * [`kinematics`]: body attitudes and CoMs, joint axes, grasp points, system CoM;
 //! * [`momentum`]: Ĩ_b, Ĩ_bm, J_c, the attitude-fixed joint inertia H, kinetic energy;
 //! * [`jacobian`]: the task Jacobians J_v, J_ω and the generalized Jacobian J_g (L = 0);
+//! * [`by_arms`]: the reactionless law's inputs in second-order numbers, each arm's own
+//!   quantities over its own lanes, coupled through ρ_c;
 //! * [`dynamics`]: free-floating inverse dynamics by Newton–Euler (f64);
 //! * [`crba`]: the full (6 + n) mass matrix and bias by body Jacobians (Kane's equations), a
 //!   second, independently written route to the same torques.
@@ -15,6 +17,7 @@
 //! the URDF reader refuses joints shared between arms.
 
 pub mod algebra;
+pub mod by_arms;
 pub mod crba;
 pub mod dynamics;
 pub mod jacobian;

@@ -6,11 +6,13 @@ use num_dual::Dual64;
 
 use super::SpatialModel;
 use super::algebra::{norm, quaternion_of};
+use super::by_arms::{self, ArmDual};
 use super::dynamics::{inverse_dynamics_from, zero_momentum_twist};
 use super::jacobian::{generalized_jacobian_into, linear_jacobian_into};
 use super::kinematics::SpatialKinematics;
 use super::momentum::SpatialInertia;
-use crate::model::robot::{Attitude, Dims, Observation, Rates, RobotModel};
+use crate::model::dual2::Dual2Sym;
+use crate::model::robot::{Attitude, Dims, Observation, Rates, RobotModel, seeded};
 use crate::model::scalar::Scalar;
 
 /// The spatial model's data: kinematics, inertia, J_g and the attitude-fixed linear task rows.
@@ -97,6 +99,24 @@ impl RobotModel for SpatialModel {
                     rows[r * n + j] = kin.axis[j][r];
                 }
             }
+        }
+    }
+
+    /// Each arm's own quantities over its own lanes first, then coupled through ρ_c
+    /// ([`by_arms`]), when every arm has at most [`by_arms::ARM_LANES`] joints; else the generic
+    /// pass.
+    fn update_law_second<const N: usize, const H: usize>(
+        &self,
+        data: &mut SpatialData<Dual2Sym<N, H>>,
+        arms: &mut SpatialData<ArmDual>,
+        attitude: &Attitude,
+        theta: &[f64],
+        hands: &mut Vec<Dual2Sym<N, H>>,
+    ) {
+        if by_arms::serves(self, N) {
+            by_arms::update_law(self, data, arms, attitude, theta, hands);
+        } else {
+            self.update_law(data, attitude, &seeded(theta), hands);
         }
     }
 
