@@ -136,6 +136,32 @@ fn spatial_planners_plan_the_dual_arm_capture() {
     assert!((j - ke) / j < 0.02, "smoothing share {}", (j - ke) / j);
 }
 
+/// On twice the default mesh (60 intervals) the optimal plan converges to the default mesh's
+/// plan within the transcription's error: J within 2e-5 relative (the mesh-converged figure
+/// is 0.0370869, the default mesh's 0.0370873). Its early iterations meet an indefinite reduced
+/// Hessian, and at one of them the PSD part's KKT system is singular at ρ = 0, so the
+/// subproblem is solved again with the iteration's ρ (docs/planners.md, Hessian B).
+#[test]
+fn spatial_optimal_plan_converges_on_a_finer_mesh() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/spatial_dual_arm.toml");
+    let sets = ["optimal.intervals=60", "plan.samples=301"];
+    let overrides: Vec<scenario::Override> =
+        sets.iter().map(|s| scenario::Override::parse(s).expect("override")).collect();
+    let fine = scenario::load(&path, &overrides).expect("loads");
+    let default = scenario::load(&path, &overrides[1..]).expect("loads");
+    let plan = |sc: &rpl::scenario::Scenario| {
+        let planner = rpl::plan::by_name("optimal").expect("planner");
+        let out = planner.plan(&Problem::new(sc), &rpl::plan::PlanOptions::default());
+        out.expect("optimal").summary
+    };
+    let (f, d) = (plan(&fine), plan(&default));
+    assert_eq!((f.status.as_str(), d.status.as_str()), ("converged", "converged"), "{f:?}");
+    let (jf, jd) = (f.objective.unwrap(), d.objective.unwrap());
+    assert!((jf - jd).abs() <= 2e-5 * jd, "J {jf} on 60 intervals, {jd} on 30");
+    assert!(f.max_base_rate.unwrap() <= 1e-12 && f.capture_pos_err.unwrap() <= 1e-9, "{f:?}");
+}
+
 fn rpl(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_rpl")).args(args).output().unwrap()
 }

@@ -8,7 +8,9 @@
 //! ρ is first a tenth of the last ρ that worked, then once [`RHO_MAX`], while clarabel rejects
 //! the QP or returns a step along which the model curves downwards (a sign that it was
 //! nonconvex). When neither works, the reduced Hessian is indefinite, which no ρ mends, and B
-//! is replaced by its block-wise PSD part; so is a step beyond [`STEP_CAP`].
+//! is replaced by its block-wise PSD part; so is a step beyond [`STEP_CAP`]. The PSD part is
+//! solved with ρ = 0 first; when its clipped (zero) curvature leaves the KKT system singular,
+//! so that the solve cannot be refined to round-off, again with the iteration's first ρ.
 
 use super::augment::Augment;
 use super::driver::Sqp;
@@ -225,7 +227,14 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
                 let p = self.qp_hessian(model, 0.0, true);
                 Step { sol, rho: 0.0, p, elastic: false }
             }
-            (None, None) => self.convex_solve(model, 0.0, b_eq, b_in),
+            (None, None) => {
+                let step = self.convex_solve(model, 0.0, b_eq, b_in);
+                if matches!(step.sol.status, QpStatus::Solved | QpStatus::AlmostSolved) {
+                    step
+                } else {
+                    self.convex_solve(model, rho_first, b_eq, b_in)
+                }
+            }
         }
     }
 }
