@@ -166,6 +166,19 @@ pub trait RobotModel: Sync {
         self.update_law(data, attitude, &seeded(theta), hands);
     }
 
+    /// [`RobotModel::joint_ke_from_rates`] in second-order numbers, `data` and `arms` as
+    /// [`RobotModel::update_law_second`] filled them at this configuration. By default from
+    /// `data` alone.
+    fn joint_ke_second<const N: usize, const H: usize>(
+        &self,
+        data: &Self::Data<Dual2Sym<N, H>>,
+        arms: &Self::Data<ArmDual>,
+        theta_dot: &[Dual2Sym<N, H>],
+    ) -> Dual2Sym<N, H> {
+        let _ = arms;
+        self.joint_ke_from_rates(data, theta_dot)
+    }
+
     /// m, arm `k`'s grasp point relative to the base's reference point (the planar base's
     /// CoM), inertial axes (z = 0 for a planar robot).
     fn grasp_point<D: Scalar>(&self, data: &Self::Data<D>, k: usize) -> [D; 3];
@@ -555,6 +568,23 @@ impl RobotModel for Robot {
             }
             (Robot::Spatial(m), RobotData::Spatial(d), RobotData::Spatial(a)) => {
                 m.update_law_second(d, a, attitude, theta, hands)
+            }
+            _ => foreign(),
+        }
+    }
+
+    fn joint_ke_second<const N: usize, const H: usize>(
+        &self,
+        data: &RobotData<Dual2Sym<N, H>>,
+        arms: &RobotData<ArmDual>,
+        theta_dot: &[Dual2Sym<N, H>],
+    ) -> Dual2Sym<N, H> {
+        match (self, data, arms) {
+            (Robot::Planar(m), RobotData::Planar(d), RobotData::Planar(a)) => {
+                m.joint_ke_second(d, a, theta_dot)
+            }
+            (Robot::Spatial(m), RobotData::Spatial(d), RobotData::Spatial(a)) => {
+                m.joint_ke_second(d, a, theta_dot)
             }
             _ => foreign(),
         }

@@ -247,7 +247,7 @@ impl<'p> Problem<'p> {
 
         // Λ(s + s_θδ, θ + δ) = c·½FᵀHF + μᵀF + pᵀR, pᵀR = Σ_r (J_r·p_F)(J_r·F − ζ̇_r)
         //   + Σ_a s_a [(C_a·p_F) λ_a + p_λ,a (C_a·F − b_a)]
-        let mut out = robot.joint_ke_from_rates(second, f) * c;
+        let mut out = robot.joint_ke_second(second, arms, f) * c;
         for (&fi, &m) in f.iter().zip(mu) {
             out += fi * m;
         }

@@ -25,15 +25,21 @@
 //! its arm's lanes of the whole robot, where ρ_c and Ĩ_bm are formed. A quantity of a 7-joint
 //! arm costs 36 numbers instead of 120 per operation on the 14-joint dual arm.
 //!
+//! The joint kinetic energy ½uᵀHu of rates u goes arm by arm too ([`joint_ke`]): for joints j ≤ l
+//! of one arm H_jl = z_j·L_l − (z_j × q_j)·P_l − P_j·P_l / M with q_j = p_j − ρ_c
+//! (`momentum.rs`), and with L_l = L_l^o − ρ_c × P_l the ρ_c terms cancel, so
+//! H_jl = A_jl − P_j·P_l / M with A_jl = z_j·L_l^o − (z_j × p_j)·P_l of one arm's joints alone, and
+//! across arms H_jl = −P_j·P_l / M. So ½uᵀHu = ½ Σ_arms Σ_jl A_jl u_j u_l − |Σ_j P_j u_j|² / (2M).
+//!
 //! The data filled is what the law reads: the kinematics' origins, CoMs, axes, grasp points and
 //! ρ_c, the inertia's I_i^W, J_c and Ĩ_bm, and J_v. The attitudes, joint positions, Ĩ_b, the spin
 //! Ĩ_b⁻¹Ĩ_bm, H and J_g are left empty.
 
 use super::SpatialModel;
-use super::algebra::{add, cross, scale_f, sub, zero3};
+use super::algebra::{add, cross, dot, scale_f, sub, zero3};
 use super::jacobian::linear_jacobian_into;
 use super::robot::SpatialData;
-use crate::model::dual2::Dual2Sym;
+use crate::model::dual2::{Dual2Sym, packed_index};
 use crate::model::robot::Attitude;
 
 /// The lanes of the per-arm pass: the longest arm it serves.
@@ -134,6 +140,111 @@ pub fn update_law<const N: usize, const H: usize>(
     }
 }
 
+/// ½uᵀHu at the configuration whose per-arm pass `arms` holds ([`update_law`] at the same θ),
+/// for rates u = F + Sδ over N lanes with no second-order part (module docs), else None.
+///
+/// A_jl(θ + δ) is second order in its arm's lanes, and u_j u_l is F_jF_l plus
+/// (F_jS_l + F_lS_j)·δ plus (S_j·δ)(S_l·δ). So Σ_jl A_jl u_j u_l (A symmetric) to second order
+/// is Σ A_jl F_jF_l (its arm's lanes), plus 2 Σ_l b_l S_l·δ with b_l = Σ_j A_lj F_j (b_l's value
+/// in the gradient, its gradient in the Hessian as b_l,g S_lᵀ + S_l b_l,gᵀ), plus
+/// 2 Σ_jl A_jl S_j S_lᵀ in the Hessian: f64 work beside one pass over 7 lanes. J_c u likewise.
+pub fn joint_ke<const N: usize, const H: usize>(
+    model: &SpatialModel,
+    arms: &SpatialData<ArmDual>,
+    u: &[Dual2Sym<N, H>],
+) -> Option<Dual2Sym<N, H>> {
+    if u.iter().any(|x| x.h.iter().any(|&v| v != 0.0)) {
+        return None;
+    }
+    let n = model.n_joints();
+    let SpatialData { kin, inertia, .. } = arms;
+    let m_total = model.total_mass();
+    let zero = Dual2Sym::<N, H>::from_re(0.0);
+    let mut twice_local = zero;
+    let mut jc_u = [zero; 3];
+    for arm in &model.arms {
+        let (offset, len) = (arm.offset, arm.len);
+        let joints = offset..offset + len;
+        let (f, s): (Vec<f64>, Vec<[f64; N]>) = joints.clone().map(|j| (u[j].re, u[j].g)).unzip();
+        // per joint of the arm: z_j × p_j, P_j and L_j^o; then A_jl = A_lj
+        let w: Vec<[ArmDual; 3]> =
+            joints.clone().map(|j| cross(kin.axis[j], kin.joint[j])).collect();
+        let p: Vec<[ArmDual; 3]> =
+            joints.clone().map(|j| scale_f(inertia.jc[j], m_total)).collect();
+        let lo: Vec<[ArmDual; 3]> =
+            joints.clone().map(|j| [0, 1, 2].map(|r| inertia.ibm[r * n + j])).collect();
+        let mut a = vec![ArmDual::from_re(0.0); len * len];
+        for j in 0..len {
+            for l in j..len {
+                let v = dot(kin.axis[offset + j], lo[l]) - dot(w[j], p[l]);
+                (a[j * len + l], a[l * len + j]) = (v, v);
+            }
+        }
+        // b_l = Σ_j A_lj F_j; Σ_jl A_jl F_j F_l = Σ_l b_l F_l
+        let b: Vec<ArmDual> = (0..len)
+            .map(|l| (0..len).fold(ArmDual::from_re(0.0), |acc, j| acc + a[l * len + j] * f[j]))
+            .collect();
+        let local = b.iter().zip(&f).fold(ArmDual::from_re(0.0), |acc, (&bl, &fl)| acc + bl * fl);
+        let mut part = local.embed::<N, H>(offset, len);
+        let pairs: Vec<([f64; ARM_LANES], f64)> = b.iter().map(|x| (x.g, x.re)).collect();
+        add_first_order(&mut part, offset, &pairs, &s, 2.0);
+        // 2 Σ_jl A_jl S_j S_lᵀ = 2 Σ_j S_j c_jᵀ with c_j = Σ_l A_jl S_l
+        for (j, sj) in s.iter().enumerate() {
+            let mut c = [0.0; N];
+            for (l, sl) in s.iter().enumerate() {
+                let ajl = 2.0 * a[j * len + l].re;
+                c.iter_mut().zip(sl).for_each(|(x, &v)| *x += ajl * v);
+            }
+            // the sum over j is symmetric: its upper triangle row by row
+            for (i, &si) in sj.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+                let row = packed_index(N, i, i);
+                for (h, &ck) in part.h[row..row + N - i].iter_mut().zip(&c[i..]) {
+                    *h += si * ck;
+                }
+            }
+        }
+        twice_local += part;
+        // J_c u: Σ_j jc_j F_j over the arm's lanes, Σ_j jc_j S_j·δ
+        for (r, v) in jc_u.iter_mut().enumerate() {
+            let jc_f = (0..len)
+                .fold(ArmDual::from_re(0.0), |acc, j| acc + inertia.jc[offset + j][r] * f[j]);
+            let mut part = jc_f.embed::<N, H>(offset, len);
+            let pairs: Vec<([f64; ARM_LANES], f64)> = (0..len)
+                .map(|j| (inertia.jc[offset + j][r].g, inertia.jc[offset + j][r].re))
+                .collect();
+            add_first_order(&mut part, offset, &pairs, &s, 1.0);
+            *v += part;
+        }
+    }
+    // |Σ_j P_j u_j|² / (2M) = (M / 2) |J_c u|²
+    Some((twice_local - dot(jc_u, jc_u) * m_total) * 0.5)
+}
+
+/// Adds to `x` (N lanes) k·Σ_j y_j S_j·δ for numbers y_j of one arm's lanes (offset on):
+/// k·Σ_j y_j S_j to the gradient and k·Σ_j (y_j,g S_jᵀ + S_j y_j,gᵀ) to the Hessian, from each
+/// y_j's gradient (arm lanes) and value in `pairs`.
+fn add_first_order<const N: usize, const H: usize>(
+    x: &mut Dual2Sym<N, H>,
+    offset: usize,
+    pairs: &[([f64; ARM_LANES], f64)],
+    s: &[[f64; N]],
+    k: f64,
+) {
+    for ((yg, yre), sj) in pairs.iter().zip(s) {
+        x.g.iter_mut().zip(sj).for_each(|(g, &v)| *g += k * yre * v);
+        for (p, &ygp) in yg.iter().enumerate().filter(|(_, v)| **v != 0.0) {
+            let i = offset + p;
+            let t = k * ygp;
+            // row i of the full matrix gets t·S_j, column i too: (i, q) and (q, i)
+            for (q, &sq) in sj.iter().enumerate() {
+                let (lo, hi) = (i.min(q), i.max(q));
+                let add = if q == i { 2.0 * t * sq } else { t * sq };
+                x.h[packed_index(N, lo, hi)] += add;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,7 +259,7 @@ mod tests {
 
     /// Entry by entry against the generic pass over all 14 lanes (every operation on every
     /// lane): the rows of C, J_ω, the grasp points, ρ_c, and the kinetic energy of a rate whose
-    /// derivatives span both arms, all to 1e-12 of each quantity's largest entry, on the
+    /// derivatives span both arms (from the bodies' velocities and by [`joint_ke`]), all to 1e-12 of each quantity's largest entry, on the
     /// spatial dual arm (arm 2 on lanes 7..14) away from its start.
     #[test]
     fn the_arms_pass_matches_the_generic_pass() {
@@ -186,6 +297,9 @@ mod tests {
             })
             .collect();
         let ke = |d: &SpatialData<D14>| vec![robot.joint_ke_from_rates(d, &rates)];
+        let mut curved = rates.clone();
+        curved[3] = curved[3] * curved[5];
+        assert!(joint_ke(robot, &arms, &curved).is_none(), "rates of second order");
         let flat = |v: &[[D14; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
         for (name, a, b) in [
             ("C", c_g, c_a),
@@ -193,6 +307,11 @@ mod tests {
             ("grasp points", flat(&generic.kin.ee), flat(&by_arms.kin.ee)),
             ("rho_c", generic.kin.rho_c.to_vec(), by_arms.kin.rho_c.to_vec()),
             ("kinetic energy", ke(&generic), ke(&by_arms)),
+            (
+                "kinetic energy by arms",
+                ke(&generic),
+                vec![joint_ke(robot, &arms, &rates).expect("first order")],
+            ),
         ] {
             assert_eq!(a.len(), b.len(), "{name}");
             let big = |f: &dyn Fn(&D14) -> f64| a.iter().map(f).fold(0.0, f64::max);
