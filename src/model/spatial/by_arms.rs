@@ -37,7 +37,7 @@
 
 use super::SpatialModel;
 use super::algebra::{add, cross, dot, scale_f, sub, zero3};
-use super::jacobian::linear_jacobian_into;
+use super::jacobian::{axis_rows_into, linear_jacobian_into};
 use super::robot::SpatialData;
 use crate::model::dual2::{Dual2Sym, packed_index};
 use crate::model::robot::Attitude;
@@ -129,15 +129,7 @@ pub fn update_law<const N: usize, const H: usize>(
     jv.clear();
     jv.extend(ajv.iter().enumerate().map(|(e, x)| one(x, lanes(e % n))));
     jg.clear();
-    hands.clear();
-    hands.resize(3 * model.n_arms() * n, Dual2Sym::from_re(0.0));
-    for (arm, rows) in model.arms.iter().zip(hands.chunks_exact_mut(3 * n)) {
-        for j in arm.offset..arm.offset + arm.len {
-            for r in 0..3 {
-                rows[r * n + j] = kin.axis[j][r];
-            }
-        }
-    }
+    axis_rows_into(model, kin, hands);
 }
 
 /// ½uᵀHu at the configuration whose per-arm pass `arms` holds ([`update_law`] at the same θ),

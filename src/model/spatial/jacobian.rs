@@ -23,19 +23,23 @@ pub fn task_jacobians_into<D: Scalar>(
     jw: &mut Vec<D>,
 ) {
     linear_jacobian_into(model, kin, inertia, jv);
+    axis_rows_into(model, kin, jw);
+}
+
+/// J_ω at a fixed base attitude alone, 3A × n row-major: in arm k's rows, column j is the axis
+/// z_j for the joints j of arm k and zero elsewhere.
+pub fn axis_rows_into<D: Scalar>(
+    model: &SpatialModel,
+    kin: &SpatialKinematics<D>,
+    jw: &mut Vec<D>,
+) {
     let n = model.n_joints();
-    let zero = D::c(0.0);
-    // every entry is written below
-    jw.resize(3 * model.n_arms() * n, zero);
-    for (arm, w_rows) in model.arms.iter().zip(jw.chunks_exact_mut(3 * n)) {
-        for j in 0..n {
-            let w = if (arm.offset..arm.offset + arm.len).contains(&j) {
-                kin.axis[j]
-            } else {
-                [zero; 3]
-            };
-            for r in 0..3 {
-                w_rows[r * n + j] = w[r];
+    jw.clear();
+    jw.resize(3 * model.n_arms() * n, D::c(0.0));
+    for (arm, rows) in model.arms.iter().zip(jw.chunks_exact_mut(3 * n)) {
+        for j in arm.offset..arm.offset + arm.len {
+            for (r, &z) in kin.axis[j].iter().enumerate() {
+                rows[r * n + j] = z;
             }
         }
     }

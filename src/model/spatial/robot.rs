@@ -8,7 +8,7 @@ use super::SpatialModel;
 use super::algebra::{norm, quaternion_of};
 use super::by_arms::{self, ArmDual};
 use super::dynamics::{inverse_dynamics_from, zero_momentum_twist};
-use super::jacobian::{generalized_jacobian_into, linear_jacobian_into};
+use super::jacobian::{axis_rows_into, generalized_jacobian_into, linear_jacobian_into};
 use super::kinematics::SpatialKinematics;
 use super::momentum::SpatialInertia;
 use crate::model::dual2::Dual2Sym;
@@ -90,16 +90,7 @@ impl RobotModel for SpatialModel {
         inertia.update_momentum(self, kin);
         linear_jacobian_into(self, kin, inertia, jv);
         jg.clear();
-        let n = self.n_joints();
-        hands.clear();
-        hands.resize(3 * self.n_arms() * n, D::c(0.0));
-        for (arm, rows) in self.arms.iter().zip(hands.chunks_exact_mut(3 * n)) {
-            for j in arm.offset..arm.offset + arm.len {
-                for r in 0..3 {
-                    rows[r * n + j] = kin.axis[j][r];
-                }
-            }
-        }
+        axis_rows_into(self, kin, hands);
     }
 
     /// Each arm's own quantities over its own lanes first, then coupled through ρ_c
