@@ -524,8 +524,11 @@ fn verbose_prints_the_sqp_table_then_why_it_did_not_converge() {
         " iter        objective      primal        dual       compl     step            merit"
     );
     for (i, row) in lines[2..5].iter().enumerate() {
-        assert_eq!(row.len(), lines[1].len(), "{row:?}");
-        assert_eq!(row.split_whitespace().next(), Some(i.to_string().as_str()), "{row:?}");
+        let (table, notes) = row.split_at(lines[1].len().min(row.len()));
+        assert_eq!(table.split_whitespace().next(), Some(i.to_string().as_str()), "{row:?}");
+        // the notes on how the step was taken: the paper's first two are restorations
+        // (docs/planners.md, the iteration table)
+        assert_eq!(notes, if i == 0 { "" } else { " restored" }, "{row:?}");
     }
     assert!(
         lines[5].starts_with(

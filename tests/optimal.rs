@@ -559,15 +559,30 @@ fn merit_weight_comes_back_down_after_a_wild_step() {
 }
 
 /// The paper scenario with `sets` applied, planned by the optimal and local planners.
-fn optimal_and_local(sets: &[&str]) -> (rpl::trajectory::Summary, rpl::trajectory::Summary) {
+/// The optimal plan's iteration rows as an observer sees them.
+#[derive(Default)]
+struct Rows(std::sync::Mutex<Vec<rpl::plan::Iteration>>);
+
+impl rpl::plan::Observer for Rows {
+    fn iteration(&self, _planner: rpl::plan::PlannerKind, row: &rpl::plan::Iteration) {
+        self.0.lock().expect("rows").push(*row);
+    }
+}
+
+/// The optimal and local plans of the paper scenario with `sets`, and the optimal plan's rows.
+fn optimal_and_local(
+    sets: &[&str],
+) -> (rpl::trajectory::Summary, rpl::trajectory::Summary, Vec<rpl::plan::Iteration>) {
     let overrides: Vec<_> =
         sets.iter().map(|s| rpl::scenario::Override::parse(s).expect("override")).collect();
     let path = std::path::Path::new("scenarios/paper.toml");
     let sc = rpl::scenario::load(path, &overrides).expect("paper.toml");
     let problem = Problem::new(&sc);
-    let out = Optimal.plan(&problem, &quiet()).expect("optimal plan");
+    let rows = std::sync::Arc::new(Rows::default());
+    let out = Optimal.plan(&problem, &PlanOptions::observed(rows.clone())).expect("optimal plan");
     let local = Local.plan(&problem, &quiet()).expect("local plan");
-    (out.summary, local.summary)
+    let rows = rows.0.lock().expect("rows").clone();
+    (out.summary, local.summary, rows)
 }
 
 /// A crawl of short steps ends with the watchdog's relaxed step (docs/planners.md, Watchdog).
@@ -578,12 +593,26 @@ fn optimal_and_local(sets: &[&str]) -> (rpl::trajectory::Summary, rpl::trajector
 /// max_iterations).
 #[test]
 fn the_watchdog_ends_a_crawl_and_goes_back_when_its_step_fails() {
-    for (sets, most) in [
-        (["plan.horizon=36", "target.tumble_rate=0.04"], 20),
-        (["plan.horizon=38", "target.tumble_rate=0.05"], 20),
-        (["plan.horizon=34", "target.tumble_rate=0.045"], 50),
+    for (sets, most, back) in [
+        (["plan.horizon=36", "target.tumble_rate=0.04"], 20, false),
+        (["plan.horizon=38", "target.tumble_rate=0.05"], 20, false),
+        (["plan.horizon=34", "target.tumble_rate=0.045"], 50, true),
     ] {
-        let (s, local) = optimal_and_local(&sets);
+        let (s, local, rows) = optimal_and_local(&sets);
+        // the rows say so: relaxed steps (one per crawl), and where one fails a return to the
+        // iterate before it, whose row repeats the row before the relaxed step
+        let relaxed: Vec<usize> = rows.iter().filter(|r| r.relaxed).map(|r| r.iter).collect();
+        let returned: Vec<&rpl::plan::Iteration> = rows.iter().filter(|r| r.returned).collect();
+        assert!(!relaxed.is_empty(), "{sets:?}: no relaxed step");
+        assert_eq!(returned.len(), usize::from(back), "{sets:?}: relaxed steps at {relaxed:?}");
+        if let Some(r) = returned.first() {
+            assert!(relaxed.contains(&(r.iter - 1)), "{sets:?}: back at {}, {relaxed:?}", r.iter);
+            let before = &rows[r.iter - 2];
+            assert_eq!(
+                (r.objective, r.merit.to_bits()),
+                (before.objective, before.merit.to_bits())
+            );
+        }
         assert_eq!(s.status, "converged", "{sets:?}");
         assert!(s.iterations <= most, "{sets:?}: {} SQP iterations", s.iterations);
         assert!(s.max_base_rate.unwrap() < 1e-12, "{sets:?}");

@@ -97,7 +97,7 @@ impl Observer for Console {
                 r.complementarity,
                 r.step,
                 r.merit,
-                if r.elastic { " elastic" } else { "" }
+                notes(r)
             ));
         }
         if self.spinners
@@ -137,4 +137,20 @@ impl Observer for Console {
             bar.finish_and_clear();
         }
     }
+}
+
+/// The `--verbose` row's notes on how its step was taken (docs/planners.md, the SQP's
+/// iteration table).
+fn notes(r: &Iteration) -> String {
+    [
+        (r.restored, " restored"),
+        (r.corrected, " corrected"),
+        (r.relaxed, " relaxed"),
+        (r.returned, " back"),
+        (r.elastic, " elastic"),
+    ]
+    .iter()
+    .filter(|(on, _)| *on)
+    .map(|(_, note)| *note)
+    .collect()
 }

@@ -40,6 +40,14 @@ pub struct Iteration {
     pub merit: f64,
     /// the QP was solved in elastic mode
     pub elastic: bool,
+    /// the step re-simulated the states under its control (feasibility restoration)
+    pub restored: bool,
+    /// the step took a second-order correction
+    pub corrected: bool,
+    /// the step was the watchdog's relaxed step, taken without the merit test
+    pub relaxed: bool,
+    /// the watchdog went back to this iterate, the one before a relaxed step that failed
+    pub returned: bool,
     /// the KKT residual the termination test compares with the tolerance
     pub kkt: f64,
 }

@@ -857,6 +857,10 @@ fn iteration(info: &IterInfo) -> Iteration {
         step: info.step,
         merit: info.merit,
         elastic: info.elastic,
+        restored: info.restored,
+        corrected: info.corrected,
+        relaxed: info.relaxed,
+        returned: info.returned,
         kkt: info.kkt.max(),
     }
 }

@@ -87,6 +87,10 @@ struct LastStep {
     alpha: f64,
     restored: bool,
     corrected: bool,
+    /// the watchdog's relaxed step, taken without the merit test
+    relaxed: bool,
+    /// the watchdog went back to the iterate before a relaxed step
+    returned: bool,
 }
 
 /// Runs the SQP from x0. `report` sees every iteration; `beside` runs beside the linearization
@@ -184,6 +188,8 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
                 iter,
                 restored: last.restored,
                 corrected: last.corrected,
+                relaxed: last.relaxed,
+                returned: last.returned,
                 objective: self.lin.values.f,
                 kkt: k,
                 step: last.alpha,
@@ -369,7 +375,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
             let Watchdog { x, y, z, lin, nu, rho, elastic, last: before, .. } = *w;
             (self.x, self.y, self.z, self.lin, self.nu, self.rho) = (x, y, z, lin, nu, rho);
             self.elastic.reset(elastic);
-            *last = before;
+            *last = LastStep { returned: true, ..before };
         }
     }
 
@@ -385,7 +391,8 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         last: &mut LastStep,
         beside: &mut (impl FnMut(&[f64]) + Send),
     ) -> Option<SqpResult> {
-        let Accepted { x, primal: trial_primal, alpha, restored, corrected, .. } = accepted;
+        let Accepted { x, primal: trial_primal, alpha, restored, corrected, relaxed, .. } =
+            accepted;
         self.x = x;
         for (yi, qi) in self.y.iter_mut().zip(&step.sol.y) {
             *yi += alpha * (qi - *yi);
@@ -393,7 +400,7 @@ impl<N: Nlp + Sync> Sqp<'_, N> {
         for (zi, qi) in self.z.iter_mut().zip(&step.sol.z) {
             *zi += alpha * (qi - *zi);
         }
-        *last = LastStep { alpha, restored, corrected };
+        *last = LastStep { alpha, restored, corrected, relaxed, returned: false };
         let likely_solution = !step.elastic && trial_primal <= self.settings.tolerance;
         let Sqp { nlp, ws, x, lin, timers, .. } = &mut *self;
         let ((ok, t_lin), ((), t_beside)) = rayon::join(

@@ -34,6 +34,10 @@ pub struct IterInfo {
     pub restored: bool,
     /// the last step took a second-order correction
     pub corrected: bool,
+    /// the last step was the watchdog's relaxed step (taken without the merit test)
+    pub relaxed: bool,
+    /// the iterate is the one before a relaxed step: the watchdog went back to it
+    pub returned: bool,
     pub objective: f64,
     pub kkt: Kkt,
     /// step length α of the last step (0 before the first)
