@@ -31,9 +31,9 @@
 //! H_jl = A_jl − P_j·P_l / M with A_jl = z_j·L_l^o − (z_j × p_j)·P_l of one arm's joints alone, and
 //! across arms H_jl = −P_j·P_l / M. So ½uᵀHu = ½ Σ_arms Σ_jl A_jl u_j u_l − |Σ_j P_j u_j|² / (2M).
 //!
-//! The data filled is what the law reads: the kinematics' origins, CoMs, axes, grasp points and
-//! ρ_c, the inertia's I_i^W, J_c and Ĩ_bm, and J_v. The attitudes, joint positions, Ĩ_b, the spin
-//! Ĩ_b⁻¹Ĩ_bm, H and J_g are left empty.
+//! The data filled is what the law reads of it: the kinematics' axes, grasp points and ρ_c, the
+//! inertia's J_c and Ĩ_bm, and J_v. The kinetic energy reads the per-arm pass ([`joint_ke`]); the
+//! attitudes, positions, I_i^W, Ĩ_b, the spin Ĩ_b⁻¹Ĩ_bm, H and J_g are left empty.
 
 use super::SpatialModel;
 use super::algebra::{add, cross, dot, scale_f, sub, zero3};
@@ -79,29 +79,30 @@ pub fn update_law<const N: usize, const H: usize>(
     ai.update_momentum(model, ak);
     linear_jacobian_into(model, ak, ai, ajv);
 
-    // joint j's quantities go to its arm's lanes; body 0 (the base) has none
+    // joint j's quantities go to its arm's lanes
     let lanes = |j: usize| (model.arm_start(j), model.arms[model.arm_of(j)].len);
-    let body = |b: usize| if b == 0 { (0, 0) } else { lanes(b - 1) };
     let one = |x: &ArmDual, (offset, len): (usize, usize)| x.embed::<N, H>(offset, len);
     let vec3 = |v: &[ArmDual; 3], at| v.map(|x| one(&x, at));
 
     let SpatialData { kin, inertia, jg, jv } = data;
     let m_total = model.total_mass();
-    kin.rot.clear();
-    kin.joint.clear();
-    kin.ee_rot.clear();
-    kin.origin.clear();
-    kin.origin.extend(ak.origin.iter().enumerate().map(|(b, v)| vec3(v, body(b))));
-    kin.com.clear();
-    kin.com.extend(ak.com.iter().enumerate().map(|(b, v)| vec3(v, body(b))));
+    for v in [&mut kin.rot, &mut kin.ee_rot] {
+        v.clear();
+    }
+    for v in [&mut kin.joint, &mut kin.origin, &mut kin.com] {
+        v.clear();
+    }
     kin.axis.clear();
     kin.axis.extend(ak.axis.iter().enumerate().map(|(j, v)| vec3(v, lanes(j))));
     kin.ee.clear();
     kin.ee.extend(model.arms.iter().zip(&ak.ee).map(|(arm, v)| vec3(v, (arm.offset, arm.len))));
-    // ρ_c = Σ m_b c_b / M, summed in the kinematics' order
-    let mut mc = scale_f(kin.com[0], model.bodies[0].mass);
-    for (c, b) in kin.com.iter().zip(&model.bodies).skip(1) {
-        mc = add(mc, scale_f(*c, b.mass));
+    // ρ_c = Σ m_b c_b / M: each arm's first moment over its own lanes, then the arms together
+    let mut mc = scale_f(ak.com[0].map(|x| Dual2Sym::from_re(x.re)), model.bodies[0].mass);
+    for arm in &model.arms {
+        let bodies = arm.offset + 1..arm.offset + arm.len + 1;
+        let first = bodies
+            .fold(zero3::<ArmDual>(), |acc, b| add(acc, scale_f(ak.com[b], model.bodies[b].mass)));
+        mc = add(mc, vec3(&first, (arm.offset, arm.len)));
     }
     let rho_c = scale_f(mc, 1.0 / m_total);
     kin.rho_c = rho_c;
@@ -111,7 +112,6 @@ pub fn update_law<const N: usize, const H: usize>(
     inertia.spin.clear();
     inertia.h.clear();
     inertia.iw.clear();
-    inertia.iw.extend(ai.iw.iter().enumerate().map(|(b, m)| m.map(|r| vec3(&r, body(b)))));
     inertia.jc.clear();
     inertia.jc.extend(ai.jc.iter().enumerate().map(|(j, v)| vec3(v, lanes(j))));
     // Ĩ_bm's column j about ρ_c: L_j^o − ρ_c × P_j, P_j = M J_c's column j
@@ -133,7 +133,8 @@ pub fn update_law<const N: usize, const H: usize>(
 }
 
 /// ½uᵀHu at the configuration whose per-arm pass `arms` holds ([`update_law`] at the same θ),
-/// for rates u = F + Sδ over N lanes with no second-order part (module docs), else None.
+/// for rates u = F + Sδ over N lanes (module docs). Rates with a second-order part take the
+/// bodies' velocities instead, the pass's origins, CoMs and I_i^W embedded.
 ///
 /// A_jl(θ + δ) is second order in its arm's lanes, and u_j u_l is F_jF_l plus
 /// (F_jS_l + F_lS_j)·δ plus (S_j·δ)(S_l·δ). So Σ_jl A_jl u_j u_l (A symmetric) to second order
@@ -144,9 +145,9 @@ pub fn joint_ke<const N: usize, const H: usize>(
     model: &SpatialModel,
     arms: &SpatialData<ArmDual>,
     u: &[Dual2Sym<N, H>],
-) -> Option<Dual2Sym<N, H>> {
+) -> Dual2Sym<N, H> {
     if u.iter().any(|x| x.h.iter().any(|&v| v != 0.0)) {
-        return None;
+        return bodies_ke(model, arms, u);
     }
     let n = model.n_joints();
     let SpatialData { kin, inertia, .. } = arms;
@@ -209,7 +210,30 @@ pub fn joint_ke<const N: usize, const H: usize>(
         }
     }
     // |Σ_j P_j u_j|² / (2M) = (M / 2) |J_c u|²
-    Some((twice_local - dot(jc_u, jc_u) * m_total) * 0.5)
+    (twice_local - dot(jc_u, jc_u) * m_total) * 0.5
+}
+
+/// ½uᵀHu from the bodies' velocities, the per-arm pass's origins, CoMs, axes and I_i^W embedded
+/// on their arms' lanes.
+fn bodies_ke<const N: usize, const H: usize>(
+    model: &SpatialModel,
+    arms: &SpatialData<ArmDual>,
+    u: &[Dual2Sym<N, H>],
+) -> Dual2Sym<N, H> {
+    let place = |b: usize| match b {
+        0 => (0, 0),
+        _ => (model.arm_start(b - 1), model.arms[model.arm_of(b - 1)].len),
+    };
+    let vec3 = |v: &[ArmDual; 3], (o, l)| v.map(|x| x.embed::<N, H>(o, l));
+    let mut bodies = SpatialData::<Dual2Sym<N, H>>::empty();
+    let (kin, inertia) = (&mut bodies.kin, &mut bodies.inertia);
+    let (from_kin, from_inertia) = (&arms.kin, &arms.inertia);
+    kin.origin.extend(from_kin.origin.iter().enumerate().map(|(b, v)| vec3(v, place(b))));
+    kin.com.extend(from_kin.com.iter().enumerate().map(|(b, v)| vec3(v, place(b))));
+    kin.axis.extend(from_kin.axis.iter().enumerate().map(|(j, v)| vec3(v, place(j + 1))));
+    let iw = from_inertia.iw.iter().enumerate().map(|(b, m)| m.map(|r| vec3(&r, place(b))));
+    inertia.iw.extend(iw);
+    inertia.joint_ke_from_rates(model, kin, u)
 }
 
 /// Adds to `x` (N lanes) k·Σ_j y_j S_j·δ for numbers y_j of one arm's lanes (offset on):
@@ -289,21 +313,18 @@ mod tests {
             })
             .collect();
         let ke = |d: &SpatialData<D14>| vec![robot.joint_ke_from_rates(d, &rates)];
+        // rates with a second-order part take the bodies' velocities
         let mut curved = rates.clone();
         curved[3] = curved[3] * curved[5];
-        assert!(joint_ke(robot, &arms, &curved).is_none(), "rates of second order");
+        let curved_ke = |d: &SpatialData<D14>| vec![robot.joint_ke_from_rates(d, &curved)];
         let flat = |v: &[[D14; 3]]| v.iter().flatten().copied().collect::<Vec<_>>();
         for (name, a, b) in [
             ("C", c_g, c_a),
             ("J_w", hands_g, hands_a),
             ("grasp points", flat(&generic.kin.ee), flat(&by_arms.kin.ee)),
             ("rho_c", generic.kin.rho_c.to_vec(), by_arms.kin.rho_c.to_vec()),
-            ("kinetic energy", ke(&generic), ke(&by_arms)),
-            (
-                "kinetic energy by arms",
-                ke(&generic),
-                vec![joint_ke(robot, &arms, &rates).expect("first order")],
-            ),
+            ("kinetic energy by arms", ke(&generic), vec![joint_ke(robot, &arms, &rates)]),
+            ("by the bodies", curved_ke(&generic), vec![joint_ke(robot, &arms, &curved)]),
         ] {
             assert_eq!(a.len(), b.len(), "{name}");
             let big = |f: &dyn Fn(&D14) -> f64| a.iter().map(f).fold(0.0, f64::max);

@@ -111,19 +111,19 @@ impl RobotModel for SpatialModel {
         }
     }
 
-    /// By arms ([`by_arms::joint_ke`]) where [`RobotModel::update_law_second`] went by arms and
-    /// the rates have no second-order part (the implicit route's), else from the bodies'
-    /// velocities.
+    /// By arms ([`by_arms::joint_ke`]) where [`RobotModel::update_law_second`] went by arms, else
+    /// from the bodies' velocities.
     fn joint_ke_second<const N: usize, const H: usize>(
         &self,
         data: &SpatialData<Dual2Sym<N, H>>,
         arms: &SpatialData<ArmDual>,
         theta_dot: &[Dual2Sym<N, H>],
     ) -> Dual2Sym<N, H> {
-        by_arms::serves(self, N)
-            .then(|| by_arms::joint_ke(self, arms, theta_dot))
-            .flatten()
-            .unwrap_or_else(|| self.joint_ke_from_rates(data, theta_dot))
+        if by_arms::serves(self, N) {
+            by_arms::joint_ke(self, arms, theta_dot)
+        } else {
+            self.joint_ke_from_rates(data, theta_dot)
+        }
     }
 
     fn grasp_point<D: Scalar>(&self, data: &SpatialData<D>, k: usize) -> [D; 3] {
