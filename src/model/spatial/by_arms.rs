@@ -80,9 +80,9 @@ pub fn update_law<const N: usize, const H: usize>(
     linear_jacobian_into(model, ak, ai, ajv);
 
     // joint j's quantities go to its arm's lanes
-    let lanes = |j: usize| (model.arm_start(j), model.arms[model.arm_of(j)].len);
+    let lanes = |j: usize| body_lanes(model, j + 1);
     let one = |x: &ArmDual, (offset, len): (usize, usize)| x.embed::<N, H>(offset, len);
-    let vec3 = |v: &[ArmDual; 3], at| v.map(|x| one(&x, at));
+    let vec3 = embed3::<N, H>;
 
     let SpatialData { kin, inertia, jg, jv } = data;
     let m_total = model.total_mass();
@@ -97,7 +97,7 @@ pub fn update_law<const N: usize, const H: usize>(
     kin.ee.clear();
     kin.ee.extend(model.arms.iter().zip(&ak.ee).map(|(arm, v)| vec3(v, (arm.offset, arm.len))));
     // ρ_c = Σ m_b c_b / M: each arm's first moment over its own lanes, then the arms together
-    let mut mc = scale_f(ak.com[0].map(|x| Dual2Sym::from_re(x.re)), model.bodies[0].mass);
+    let mut mc = scale_f(vec3(&ak.com[0], body_lanes(model, 0)), model.bodies[0].mass);
     for arm in &model.arms {
         let bodies = arm.offset + 1..arm.offset + arm.len + 1;
         let first = bodies
@@ -220,11 +220,8 @@ fn bodies_ke<const N: usize, const H: usize>(
     arms: &SpatialData<ArmDual>,
     u: &[Dual2Sym<N, H>],
 ) -> Dual2Sym<N, H> {
-    let place = |b: usize| match b {
-        0 => (0, 0),
-        _ => (model.arm_start(b - 1), model.arms[model.arm_of(b - 1)].len),
-    };
-    let vec3 = |v: &[ArmDual; 3], (o, l)| v.map(|x| x.embed::<N, H>(o, l));
+    let place = |b: usize| body_lanes(model, b);
+    let vec3 = embed3::<N, H>;
     let mut bodies = SpatialData::<Dual2Sym<N, H>>::empty();
     let (kin, inertia) = (&mut bodies.kin, &mut bodies.inertia);
     let (from_kin, from_inertia) = (&arms.kin, &arms.inertia);
@@ -234,6 +231,23 @@ fn bodies_ke<const N: usize, const H: usize>(
     let iw = from_inertia.iw.iter().enumerate().map(|(b, m)| m.map(|r| vec3(&r, place(b))));
     inertia.iw.extend(iw);
     inertia.joint_ke_from_rates(model, kin, u)
+}
+
+/// The lanes of the whole robot that body `b`'s quantities take: (offset, count) of its arm's
+/// joints, none for the base (body 0).
+fn body_lanes(model: &SpatialModel, b: usize) -> (usize, usize) {
+    match b {
+        0 => (0, 0),
+        _ => (model.arm_start(b - 1), model.arms[model.arm_of(b - 1)].len),
+    }
+}
+
+/// A 3-vector of the per-arm pass embedded on the lanes `at` = (offset, count) of N.
+fn embed3<const N: usize, const H: usize>(
+    v: &[ArmDual; 3],
+    at: (usize, usize),
+) -> [Dual2Sym<N, H>; 3] {
+    v.map(|x| x.embed::<N, H>(at.0, at.1))
 }
 
 /// Adds to `x` (N lanes) k·Σ_j y_j S_j·δ for numbers y_j of one arm's lanes (offset on):
