@@ -2,11 +2,18 @@
 //! sibling and renamed into place, and a group of files is renamed only once all are written.
 //! A large file ([`TempFile`]) streams to its temporary sibling while it is produced and joins
 //! the group as [`Staged`] once complete.
+//!
+//! Every file is synced to disk before it is renamed, so that a machine crash cannot leave a
+//! final name on an empty or partial file. The syncs are kept off the critical path: a streamed
+//! file's data is flushed on a thread of its own as it grows ([`Writeback`]), and the last syncs
+//! of a batch run side by side.
 
 use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, mpsc};
+use std::thread;
 
 use crate::error::{Error, Result};
 
@@ -33,25 +40,49 @@ impl Batch {
         self.staged.push(file);
     }
 
-    /// Writes every queued file to a temporary sibling, then renames them all into place.
-    /// On an error, the temporaries written so far are removed and no final file is touched.
+    /// Writes every queued file to a temporary sibling, syncs them and the staged files (side by
+    /// side), then renames them all into place. On an error, the temporaries are removed and no
+    /// final file is touched.
     pub fn commit(mut self) -> Result<()> {
-        let mut written: Vec<(PathBuf, PathBuf)> = Vec::with_capacity(self.files.len());
-        for mut staged in self.staged.drain(..) {
-            // from here on the temporary is removed below, on failure, like the others
-            written.push((std::mem::take(&mut staged.tmp), staged.path.clone()));
+        let staged: Vec<Staged> = self.staged.drain(..).collect();
+        let mut jobs: Vec<Job<'_>> = Vec::with_capacity(staged.len() + self.files.len());
+        for file in &staged {
+            jobs.push(Box::new(move || file.sync().map(|()| None)));
         }
         for (path, bytes) in &self.files {
-            match write_temp(path, bytes) {
-                Ok(tmp) => written.push((tmp, path.clone())),
+            jobs.push(Box::new(move || write_temp(path, bytes).map(Some)));
+        }
+        let done = side_by_side(jobs);
+        let mut temporaries: Vec<PathBuf> = Vec::with_capacity(self.files.len());
+        let mut first_error = None;
+        let paths = staged.iter().map(|f| &f.path).chain(self.files.iter().map(|(p, _)| p));
+        for (result, path) in done.into_iter().zip(paths) {
+            let lost = || Error::Write {
+                path: path.clone(),
+                source: std::io::Error::other("the thread writing it stopped"),
+            };
+            match result.unwrap_or_else(|| Err(lost())) {
+                Ok(Some(tmp)) => temporaries.push(tmp),
+                Ok(None) => {}
                 Err(e) => {
-                    for (tmp, _) in &written {
-                        let _ = fs::remove_file(tmp);
-                    }
-                    return Err(e);
+                    first_error.get_or_insert(e);
                 }
             }
         }
+        if let Some(e) = first_error {
+            // the staged temporaries are removed when `staged` is dropped
+            for tmp in &temporaries {
+                let _ = fs::remove_file(tmp);
+            }
+            return Err(e);
+        }
+        let mut written: Vec<(PathBuf, PathBuf)> =
+            Vec::with_capacity(staged.len() + self.files.len());
+        for mut file in staged {
+            // from here on the temporary is removed below, on failure, like the others
+            written.push((std::mem::take(&mut file.tmp), file.path.clone()));
+        }
+        written.extend(temporaries.into_iter().zip(self.files.iter().map(|(p, _)| p.clone())));
         for (i, (tmp, path)) in written.iter().enumerate() {
             if let Err(source) = fs::rename(tmp, path) {
                 for (t, _) in &written[i..] {
@@ -62,6 +93,40 @@ impl Batch {
         }
         Ok(())
     }
+}
+
+/// One file's part of [`Batch::commit`] before the renames: the temporary it wrote, if any.
+type Job<'a> = Box<dyn FnOnce() -> Result<Option<PathBuf>> + Send + 'a>;
+
+/// Runs `jobs` each on a thread of its own (where one cannot be started, on this one), and
+/// returns their results in order (None only for a job that panicked, which the panic then
+/// reports). The jobs wait on the disk, not the CPU.
+fn side_by_side<T: Send>(jobs: Vec<Box<dyn FnOnce() -> T + Send + '_>>) -> Vec<Option<T>> {
+    if jobs.len() < 2 {
+        return jobs.into_iter().map(|job| Some(job())).collect();
+    }
+    let slots: Vec<Mutex<Option<_>>> = jobs.into_iter().map(|job| Mutex::new(Some(job))).collect();
+    let results: Vec<Mutex<Option<T>>> = slots.iter().map(|_| Mutex::new(None)).collect();
+    let run = |k: usize| {
+        let job = slots[k].lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
+        if let Some(job) = job {
+            let value = job();
+            *results[k].lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(value);
+        }
+    };
+    thread::scope(|scope| {
+        for k in 1..slots.len() {
+            // a thread that cannot be started leaves its job to the loop below
+            let _ = thread::Builder::new().spawn_scoped(scope, move || run(k));
+        }
+        for k in 0..slots.len() {
+            run(k);
+        }
+    });
+    results
+        .into_iter()
+        .map(|r| r.into_inner().unwrap_or_else(std::sync::PoisonError::into_inner))
+        .collect()
 }
 
 /// Writes one file atomically.
@@ -124,6 +189,10 @@ fn write_temp(path: &Path, bytes: &[u8]) -> Result<PathBuf> {
 /// several candidate plans and keep one).
 static STREAMS: AtomicUsize = AtomicUsize::new(0);
 
+/// Bytes a streamed file grows by between two requests to flush its data to disk in the
+/// background ([`Writeback`]).
+const WRITEBACK_EVERY: usize = 1 << 19;
+
 /// A file written while it is produced, to a temporary sibling `.NAME.tmpPID-K` of its path:
 /// [`TempFile::finish`] makes it [`Staged`] for a [`Batch`]; dropped unfinished (an error
 /// midway, a candidate not kept), the temporary is removed and nothing appears.
@@ -132,6 +201,9 @@ pub struct TempFile {
     path: PathBuf,
     tmp: PathBuf,
     file: BufWriter<fs::File>,
+    /// bytes appended since the last writeback request
+    unsynced: usize,
+    writeback: Writeback,
 }
 
 impl TempFile {
@@ -141,8 +213,9 @@ impl TempFile {
         let tmp = temp_sibling(path, &format!("-{k}"))?;
         let file = fs::File::create(&tmp)
             .map_err(|source| Error::Write { path: path.to_path_buf(), source })?;
+        let writeback = Writeback::start(&file);
         let file = BufWriter::with_capacity(1 << 16, file);
-        Ok(TempFile { path: path.to_path_buf(), tmp, file })
+        Ok(TempFile { path: path.to_path_buf(), tmp, file, unsynced: 0, writeback })
     }
 
     /// The final path.
@@ -154,15 +227,25 @@ impl TempFile {
     pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
         self.file
             .write_all(bytes)
-            .map_err(|source| Error::Write { path: self.path.clone(), source })
+            .map_err(|source| Error::Write { path: self.path.clone(), source })?;
+        self.unsynced += bytes.len();
+        if self.unsynced >= WRITEBACK_EVERY {
+            self.unsynced = 0;
+            self.writeback.request();
+        }
+        Ok(())
     }
 
-    /// Flushes and syncs the temporary: complete, it waits for [`Batch::commit`] to rename it.
+    /// Flushes the temporary and stops its writeback: complete, it waits for [`Batch::commit`]
+    /// to sync and rename it. An error of the background flushes is reported here (the kernel
+    /// reports a write-back error once, to whichever sync sees it first).
     pub fn finish(mut self) -> Result<Staged> {
-        let res = self.file.flush().and_then(|_| self.file.get_ref().sync_all());
-        res.map_err(|source| Error::Write { path: self.path.clone(), source })?;
+        let err = |source| Error::Write { path: self.path.clone(), source };
+        self.file.flush().map_err(err)?;
+        self.writeback.stop().map_err(err)?;
+        let file = self.file.get_ref().try_clone().map_err(err)?;
         let tmp = std::mem::take(&mut self.tmp);
-        Ok(Staged { path: self.path.clone(), tmp })
+        Ok(Staged { path: self.path.clone(), tmp, file })
     }
 }
 
@@ -174,12 +257,77 @@ impl Drop for TempFile {
     }
 }
 
-/// A complete temporary file waiting to be renamed into place by [`Batch::commit`]; dropped
-/// without a commit, it is removed.
+/// Flushes a streamed file's data to disk on a thread of its own while the file is still being
+/// written, so that the sync before its rename has only the last part left: the flushes wait on
+/// the disk beside the computation instead of after it. Without a thread (one could not be
+/// started) the final sync does it all, as it would anyway.
+#[derive(Debug)]
+struct Writeback {
+    wake: Option<mpsc::SyncSender<()>>,
+    /// the flusher, which returns how many flushes it did or its first error
+    thread: Option<thread::JoinHandle<std::io::Result<usize>>>,
+}
+
+impl Writeback {
+    fn start(file: &fs::File) -> Writeback {
+        let idle = || Writeback { wake: None, thread: None };
+        let Ok(file) = file.try_clone() else { return idle() };
+        // one pending request at most: a request while a flush runs is merged into the next
+        let (wake, requests) = mpsc::sync_channel::<()>(1);
+        let flusher = move || {
+            let mut flushes = 0;
+            while requests.recv().is_ok() {
+                file.sync_data()?;
+                flushes += 1;
+            }
+            Ok(flushes)
+        };
+        match thread::Builder::new().name("rpl-writeback".into()).spawn(flusher) {
+            Ok(handle) => Writeback { wake: Some(wake), thread: Some(handle) },
+            Err(_) => idle(),
+        }
+    }
+
+    /// Asks for a flush of what was written so far, unless one is already pending.
+    fn request(&self) {
+        if let Some(wake) = &self.wake {
+            let _ = wake.try_send(());
+        }
+    }
+
+    /// Waits for the flushes asked for, and ends the thread: how many it did, or the first error
+    /// of its flushes.
+    fn stop(&mut self) -> std::io::Result<usize> {
+        self.wake = None;
+        match self.thread.take() {
+            Some(handle) => handle
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("the write-back thread stopped"))),
+            None => Ok(0),
+        }
+    }
+}
+
+impl Drop for Writeback {
+    fn drop(&mut self) {
+        let _ = self.stop();
+    }
+}
+
+/// A complete temporary file waiting to be synced and renamed into place by [`Batch::commit`];
+/// dropped without a commit, it is removed.
 #[derive(Debug)]
 pub struct Staged {
     path: PathBuf,
     tmp: PathBuf,
+    file: fs::File,
+}
+
+impl Staged {
+    /// Syncs the temporary's data and metadata to disk.
+    fn sync(&self) -> Result<()> {
+        self.file.sync_all().map_err(|source| Error::Write { path: self.path.clone(), source })
+    }
 }
 
 impl Drop for Staged {
@@ -193,6 +341,57 @@ impl Drop for Staged {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_growing_file_is_flushed_beside_its_writing() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("big.csv");
+        let file = fs::File::create(&path).unwrap();
+        let mut writeback = Writeback::start(&file);
+        assert_eq!(writeback.stop().unwrap(), 0, "no flush without a request");
+        let mut writeback = Writeback::start(&file);
+        (&file).write_all(&[b'x'; 1000]).unwrap();
+        writeback.request();
+        // a request asked for is done before the thread ends
+        assert!(writeback.stop().unwrap() >= 1);
+
+        // a streamed file larger than the write-back step is whole when committed
+        let bytes: Vec<u8> = (0..3 * WRITEBACK_EVERY + 17).map(|i| (i % 251) as u8).collect();
+        let mut streamed = TempFile::create(&path).unwrap();
+        for chunk in bytes.chunks(4096) {
+            streamed.write(chunk).unwrap();
+        }
+        let mut batch = Batch::new();
+        batch.add_staged(streamed.finish().unwrap());
+        batch.commit().unwrap();
+        assert_eq!(fs::read(&path).unwrap(), bytes);
+    }
+
+    #[test]
+    fn a_batch_with_a_file_it_cannot_write_writes_none() {
+        let dir = tempfile::tempdir().unwrap();
+        let blocker = dir.path().join("blocker");
+        fs::write(&blocker, b"a file where a folder should be").unwrap();
+        let streamed_path = dir.path().join("out").join("trajectory.csv");
+        let mut streamed = TempFile::create(&streamed_path).unwrap();
+        streamed.write(b"t\n0\n").unwrap();
+        let mut batch = Batch::new();
+        batch.add_staged(streamed.finish().unwrap());
+        batch.add(dir.path().join("out").join("summary.csv"), b"s\n".to_vec());
+        batch.add(blocker.join("scenario.toml"), b"x = 1\n".to_vec());
+        batch.add(dir.path().join("out").join("notes.txt"), b"n\n".to_vec());
+        let e = batch.commit().unwrap_err();
+        assert!(
+            matches!(&e, Error::Write { path, .. } if *path == blocker.join("scenario.toml")),
+            "{e}"
+        );
+        // nothing under a final name, and no temporaries left
+        let mut left: Vec<PathBuf> =
+            fs::read_dir(dir.path().join("out")).unwrap().map(|e| e.unwrap().path()).collect();
+        left.sort();
+        assert!(left.is_empty(), "{left:?}");
+        assert_eq!(fs::read(&blocker).unwrap(), b"a file where a folder should be");
+    }
 
     #[test]
     fn a_killed_runs_temporaries_are_removed_and_a_live_ones_kept() {
