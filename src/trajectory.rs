@@ -9,6 +9,7 @@
 
 use std::any::Any;
 use std::fmt;
+use std::sync::Arc;
 
 use crate::error::Result;
 use crate::plan::PlannerKind;
@@ -340,8 +341,28 @@ pub trait SampleSink: Send {
     /// The next row.
     fn push(&mut self, sample: Sample) -> Result<()>;
 
+    /// Work on each row that does not depend on the rows before it, done on the thread that
+    /// sampled the row, beside the integration (a file formats the row's text there). None, the
+    /// default: every row comes through [`SampleSink::push`] alone.
+    fn preparer(&self) -> Option<Arc<dyn RowPreparer>> {
+        None
+    }
+
+    /// The next row, with what [`SampleSink::preparer`]'s preparer made of it.
+    fn push_prepared(&mut self, sample: Sample, prepared: Vec<u8>) -> Result<()> {
+        let _ = prepared;
+        self.push(sample)
+    }
+
     /// The sink itself, for the code that opened it to take it back (a file to commit).
     fn into_any(self: Box<Self>) -> Box<dyn Any + Send>;
+}
+
+/// Prepares a row for its sink before the rows before it are known: everything but the running
+/// actuator energy (summed in time order) and, for a spatial row, the quaternion signs (chosen
+/// for continuity with the row before). None leaves the whole row to [`SampleSink::push`].
+pub trait RowPreparer: Send + Sync {
+    fn prepare(&self, sample: &Sample) -> Option<Vec<u8>>;
 }
 
 /// Opens a sink for each plan a planner produces. A planner that tries several plans (the

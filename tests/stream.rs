@@ -198,13 +198,58 @@ fn a_stream_that_is_not_finished_leaves_no_file() {
 }
 
 #[test]
+fn rows_prepared_beside_the_integration_are_the_rows_formatted_in_order() {
+    let sc = shipped("paper", &["plan.samples=201"]);
+    let whole = plan(&sc, PlannerKind::Nominal, &PlanOptions::default()).trajectory;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("trajectory.csv");
+    let create = |rows: &[Sample]| {
+        let mut file =
+            TrajectoryFile::create(&path, whole.n_joints, whole.n_arms, whole.space).unwrap();
+        let preparer = file.preparer().expect("a planar file prepares its rows");
+        for s in rows {
+            // prepared before the running energy is known: the energy goes in at push
+            let mut early = s.clone();
+            early.energy = f64::NAN;
+            let text = preparer.prepare(&early).expect("a finite row is prepared");
+            file.push_prepared(s.clone(), text).unwrap();
+        }
+        file.finish()
+    };
+    let mut batch = Batch::new();
+    batch.add_staged(create(&whole.samples).unwrap());
+    batch.commit().unwrap();
+    assert_eq!(std::fs::read(&path).unwrap(), trajectory_bytes(&whole).unwrap());
+
+    // an energy that is not finite: the message of the rows formatted in order
+    let mut rows = whole.samples.clone();
+    rows[4].energy = f64::INFINITY;
+    let e = create(&rows).unwrap_err().to_string();
+    let want = format!("trajectory column energy is inf at t = {} (row 5)", rows[4].t);
+    assert_eq!(e, format!("numerical_error: {want}"));
+    // a row with another value that is not finite, or of the wrong size, is left to push
+    let file = TrajectoryFile::create(&path, whole.n_joints, whole.n_arms, whole.space).unwrap();
+    let preparer = file.preparer().unwrap();
+    let mut bad = whole.samples[3].clone();
+    bad.parts_mut().tau[1] = f64::NAN;
+    assert!(preparer.prepare(&bad).is_none());
+    let other = TrajectoryFile::create(&path, whole.n_joints + 1, whole.n_arms, whole.space);
+    assert!(other.unwrap().preparer().unwrap().prepare(&whole.samples[3]).is_none());
+    // spatial rows are formatted in order (their quaternion signs follow the row before)
+    let spatial = TrajectoryFile::create(&path, 14, 2, rpl::trajectory::Space::Spatial).unwrap();
+    assert!(spatial.preparer().is_none());
+    drop((file, spatial));
+    assert!(common::files_under(dir.path()).iter().all(|p| p == &path), "no temporaries");
+}
+
+#[test]
 fn rows_come_in_time_order_and_stop_at_the_first_error() {
     let sc = shipped("paper", &["plan.samples=1001"]);
     let problem = Problem::new(&sc);
     let law = rpl::plan::nominal::Constant(&sc.plan.zeta);
     let whole = plan(&sc, PlannerKind::Nominal, &PlanOptions::default()).trajectory;
     let mut seen = Vec::new();
-    plan_law_into(&problem, &law, &mut |s| {
+    plan_law_into(&problem, &law, None, &mut |s, _| {
         seen.push(s);
         Ok(())
     })
@@ -212,7 +257,7 @@ fn rows_come_in_time_order_and_stop_at_the_first_error() {
     assert_eq!(seen, whole.samples);
     // a sink failing at row 300 (a full disk): its error, and no row after it
     let mut count = 0usize;
-    let e = plan_law_into(&problem, &law, &mut |s| {
+    let e = plan_law_into(&problem, &law, None, &mut |s, _| {
         count += 1;
         if count == 300 {
             return Err(rpl::Error::Failed { status: "x".into(), message: format!("t = {}", s.t) });
@@ -240,11 +285,11 @@ fn the_integration_stops_soon_after_the_sink_fails() {
     let sc = shipped("paper", &["plan.samples=12001"]);
     let problem = Problem::new(&sc);
     let law = Counting(rpl::plan::nominal::Constant(&sc.plan.zeta), Default::default());
-    plan_law_into(&problem, &law, &mut |_| Ok(())).unwrap();
+    plan_law_into(&problem, &law, None, &mut |_, _| Ok(())).unwrap();
     let whole = law.1.swap(0, Relaxed);
     // 12,000 steps of four stages, the rates at the last time, and 12,001 samples
     assert_eq!(whole, 4 * 12_000 + 1 + 12_001);
-    let e = plan_law_into(&problem, &law, &mut |s| {
+    let e = plan_law_into(&problem, &law, None, &mut |s, _| {
         if s.t >= 1.0 {
             Err(rpl::Error::failed(rpl::trajectory::Status::NumericalError, "full"))
         } else {

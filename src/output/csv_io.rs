@@ -13,12 +13,14 @@
 //! the file, the line (the header is line 1) and the column.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use crate::error::{Error, Result};
 use crate::output::atomic::{Staged, TempFile};
 use crate::plan::PlannerKind;
 use crate::trajectory::{
-    Sample, SampleSink, SinkFactory, Space, Status, Summary, Trajectory, trajectory_columns,
+    RowPreparer, Sample, SampleSink, SinkFactory, Space, Status, Summary, Trajectory,
+    trajectory_columns,
 };
 
 /// A CSV file as text: its header and its data rows, every row as long as the header.
@@ -175,12 +177,8 @@ impl RowFormat {
     /// joints and A arms.
     fn row(&mut self, s: &Sample) -> Result<&[u8]> {
         let (n, a, i, space) = (self.n, self.a, self.rows, self.space);
-        let lens = [s.q().len(), s.dq().len(), s.ddq().len(), s.tau().len()];
-        if lens.iter().any(|&l| l != n)
-            || s.zeta().len() != a * space.zeta_per_arm()
-            || s.n_arms() != a
-            || s.base().len() != space.frame_len()
-        {
+        if !fits(n, a, space, s) {
+            let lens = [s.q().len(), s.dq().len(), s.ddq().len(), s.tau().len()];
             return Err(numerical(format!(
                 "trajectory sample {i} (t = {}) has q/dq/ddq/tau lengths {lens:?}, {} zeta and {} end-effectors; \
                  expected {n} joints and {a} arms with frames of {} values",
@@ -190,10 +188,8 @@ impl RowFormat {
                 space.frame_len()
             )));
         }
-        let tail = [s.ke, s.power, s.energy];
-        let values = std::iter::once(&s.t).chain(s.values()).chain(&tail);
         self.line.clear();
-        for (col, &x) in self.columns.iter().zip(values) {
+        for (col, x) in self.columns.iter().zip(row_values(s).chain([s.energy])) {
             if !x.is_finite() {
                 return Err(numerical(format!(
                     "trajectory column {col} is {x} at t = {} (row {})",
@@ -201,14 +197,79 @@ impl RowFormat {
                     i + 1
                 )));
             }
-            push_f64(&mut self.line, &mut self.digits, x);
-            self.line.push(b',');
+            push_field(&mut self.line, &mut self.digits, x);
         }
+        Ok(self.end_line())
+    }
+
+    /// The line of the next sample from `prepared`, the text [`PlanarRows`] made of every
+    /// column but the energy; [`RowFormat::row`] (with its message) when the energy is not finite.
+    fn row_prepared(&mut self, s: &Sample, prepared: &[u8]) -> Result<&[u8]> {
+        if !s.energy.is_finite() {
+            return self.row(s);
+        }
+        self.line.clear();
+        self.line.extend_from_slice(prepared);
+        push_field(&mut self.line, &mut self.digits, s.energy);
+        Ok(self.end_line())
+    }
+
+    /// Ends the line (its last comma becomes the newline) and counts the row.
+    fn end_line(&mut self) -> &[u8] {
         if let Some(last) = self.line.last_mut() {
             *last = b'\n';
         }
         self.rows += 1;
-        Ok(&self.line)
+        &self.line
+    }
+}
+
+/// Whether a sample has the vectors of n joints and A arms in `space`.
+fn fits(n: usize, a: usize, space: Space, s: &Sample) -> bool {
+    let lens = [s.q().len(), s.dq().len(), s.ddq().len(), s.tau().len()];
+    lens.iter().all(|&l| l == n)
+        && s.zeta().len() == a * space.zeta_per_arm()
+        && s.n_arms() == a
+        && s.base().len() == space.frame_len()
+}
+
+/// A row's values in the columns' order but for the last column, the running energy.
+fn row_values(s: &Sample) -> impl Iterator<Item = f64> + '_ {
+    std::iter::once(s.t).chain(s.values().iter().copied()).chain([s.ke, s.power])
+}
+
+/// `x` and a comma.
+fn push_field(line: &mut Vec<u8>, digits: &mut ryu::Buffer, x: f64) {
+    push_f64(line, digits, x);
+    line.push(b',');
+}
+
+/// Formats planar rows on the threads that sample them ([`RowPreparer`]): every column but the
+/// running energy, which is known only in time order. Spatial rows are left to
+/// [`RowFormat::row`], in order: their quaternion signs follow the row before. A row that does
+/// not fit or holds a value that is not finite is left to it too, for its message.
+#[derive(Debug)]
+struct PlanarRows {
+    n: usize,
+    a: usize,
+    /// bytes a row's text takes, about (the buffer's first capacity)
+    width: usize,
+}
+
+impl RowPreparer for PlanarRows {
+    fn prepare(&self, s: &Sample) -> Option<Vec<u8>> {
+        if !fits(self.n, self.a, Space::Planar, s) {
+            return None;
+        }
+        let mut line = Vec::with_capacity(self.width);
+        let mut digits = ryu::Buffer::new();
+        for x in row_values(s) {
+            if !x.is_finite() {
+                return None;
+            }
+            push_field(&mut line, &mut digits, x);
+        }
+        Some(line)
     }
 }
 
@@ -281,6 +342,26 @@ impl SampleSink for TrajectoryFile {
             return Ok(());
         }
         match self.format.row(&sample) {
+            Ok(line) => self.file.write(line),
+            Err(e) => {
+                self.failure = Some(e);
+                Ok(())
+            }
+        }
+    }
+
+    fn preparer(&self) -> Option<Arc<dyn RowPreparer>> {
+        let RowFormat { n, a, space, .. } = self.format;
+        let width = self.format.line.capacity();
+        (space == Space::Planar)
+            .then(|| Arc::new(PlanarRows { n, a, width }) as Arc<dyn RowPreparer>)
+    }
+
+    fn push_prepared(&mut self, sample: Sample, prepared: Vec<u8>) -> Result<()> {
+        if self.failure.is_some() {
+            return Ok(());
+        }
+        match self.format.row_prepared(&sample, &prepared) {
             Ok(line) => self.file.write(line),
             Err(e) => {
                 self.failure = Some(e);

@@ -171,9 +171,13 @@ impl Written {
         let robot = problem.robot;
         let mut sink = sinks.open(robot.n_joints(), robot.n_arms(), problem.space())?;
         let mut figures = Figures::default();
-        plan_law_into(problem, law, &mut |s| {
+        let preparer = sink.preparer();
+        plan_law_into(problem, law, preparer.as_deref(), &mut |s, prepared| {
             figures.add(problem, &s);
-            sink.push(s)
+            match prepared {
+                Some(bytes) => sink.push_prepared(s, bytes),
+                None => sink.push(s),
+            }
         })?;
         Ok(Written { sink, figures })
     }

@@ -18,17 +18,18 @@ use super::{
 use crate::error::Result;
 use crate::model::momentum::dot;
 use crate::model::{Observation, Rates, RobotModel};
-use crate::trajectory::{Sample, Space, Trajectory};
+use crate::trajectory::{RowPreparer, Sample, Space, Trajectory};
 
-/// One block of sampled rows (each with Σ|τ_i θ̇_i|), filled by the thread that samples it.
-type SampledBlock = Mutex<Option<Result<Vec<(Sample, f64)>>>>;
+/// One block of sampled rows (each with Σ|τ_i θ̇_i| and what the sink's preparer made of it),
+/// filled by the thread that samples it.
+type SampledBlock = Mutex<Option<Result<Vec<(Sample, f64, Option<Vec<u8>>)>>>>;
 
 /// Integrates `law` and samples the plan at the output times: the whole planning pipeline
 /// shared by every planner, its rows collected ([`plan_law_into`]).
 pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
     let robot = problem.robot;
     let mut trajectory = Trajectory::empty(robot.n_joints(), robot.n_arms(), problem.space());
-    plan_law_into(problem, law, &mut |s| {
+    plan_law_into(problem, law, None, &mut |s, _| {
         trajectory.samples.push(s);
         Ok(())
     })?;
@@ -46,6 +47,9 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
 /// is bounded whatever the number of samples. The rows are those of integrating first and
 /// sampling afterwards ([`sample_integrated`]), bit for bit.
 ///
+/// Each row is handed on with what `prepare` made of it on the thread that sampled it (the
+/// sink's [`RowPreparer`]: the row's text, formatted beside the integration instead of on it).
+///
 /// The error is the integration's, else the first of the samples' or `emit`'s in time order;
 /// nothing is handed on after an error, and the integration stops at the next output time. Rows
 /// handed on before an error stand: a sink that must appear whole or not at all is committed only
@@ -53,7 +57,8 @@ pub fn plan_law<L: ZetaLaw>(problem: &Problem, law: &L) -> Result<Trajectory> {
 pub fn plan_law_into<L: ZetaLaw>(
     problem: &Problem,
     law: &L,
-    emit: &mut (dyn FnMut(Sample) -> Result<()> + Send),
+    prepare: Option<&dyn RowPreparer>,
+    emit: &mut Emit<'_>,
 ) -> Result<()> {
     let times = problem.sample_times();
     let blocks = times.len().div_ceil(PIPELINE_BLOCK);
@@ -80,7 +85,11 @@ pub fn plan_law_into<L: ZetaLaw>(
                         .zip(rates.chunks(n))
                         .enumerate()
                         .map(|(j, (theta, rates))| {
-                            sample_one(problem, law, theta, rates, times[first + j], &mut scratch)
+                            let t = times[first + j];
+                            let (row, abs_power) =
+                                sample_one(problem, law, theta, rates, t, &mut scratch)?;
+                            let prepared = prepare.and_then(|p| p.prepare(&row));
+                            Ok((row, abs_power, prepared))
                         })
                         .collect()
                 }));
@@ -130,6 +139,10 @@ pub fn plan_law_into<L: ZetaLaw>(
     }
     capture_check(problem, &rows.last_ee)
 }
+
+/// Where [`plan_law_into`] hands each row, in time order, with what the sink's preparer made of
+/// it (if anything).
+pub type Emit<'a> = dyn FnMut(Sample, Option<Vec<u8>>) -> Result<()> + Send + 'a;
 
 fn lost() -> crate::Error {
     crate::Error::Failed {
@@ -191,7 +204,7 @@ impl InOrder {
         ready: &Ready,
         sent: usize,
         ahead: usize,
-        emit: &mut (dyn FnMut(Sample) -> Result<()> + Send),
+        emit: &mut Emit<'_>,
     ) {
         while self.next < sent {
             let slot = &sampled[self.next];
@@ -208,7 +221,7 @@ impl InOrder {
                     self.error.get_or_insert(e);
                 }
                 Ok(rows) if self.error.is_none() => {
-                    for (mut sample, abs_power) in rows {
+                    for (mut sample, abs_power, prepared) in rows {
                         if let Some((tp, pp)) = self.prev_abs_power {
                             self.energy += 0.5 * (sample.t - tp) * (pp + abs_power);
                         }
@@ -217,7 +230,7 @@ impl InOrder {
                         sample.continue_quaternions(self.space, &mut self.quaternions);
                         self.last_ee.clear();
                         self.last_ee.extend_from_slice(sample.ee_values());
-                        if let Err(e) = emit(sample) {
+                        if let Err(e) = emit(sample, prepared) {
                             self.error = Some(e);
                             break;
                         }

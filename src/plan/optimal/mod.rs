@@ -50,7 +50,9 @@ use crate::model::RobotModel;
 use crate::reactionless::{
     Control, NullReference, Problem, Stepping, ZetaLaw, integrate_times, partition_error,
 };
-use crate::trajectory::{Collect, Sample, SampleSink, SinkFactory, Space, Status, Trajectory};
+use crate::trajectory::{
+    Collect, RowPreparer, Sample, SampleSink, SinkFactory, Space, Status, Trajectory,
+};
 use nlp::Nlp;
 use spline::{Spline, SplineLaw};
 use sqp::{IterInfo, Kkt, SqpSettings, SqpStatus, SqpTimings};
@@ -406,15 +408,32 @@ impl SinkFactory for Superseded {
     }
 }
 
-impl SampleSink for UnlessSuperseded {
-    fn push(&mut self, sample: Sample) -> Result<()> {
+impl UnlessSuperseded {
+    /// Refuses more rows once a later written plan was issued.
+    fn check(&self) -> Result<()> {
         if self.issued.load(Ordering::Relaxed) > self.order {
             return Err(Error::failed(
                 Status::NumericalError,
                 "a later written plan superseded this one",
             ));
         }
+        Ok(())
+    }
+}
+
+impl SampleSink for UnlessSuperseded {
+    fn push(&mut self, sample: Sample) -> Result<()> {
+        self.check()?;
         self.sink.push(sample)
+    }
+
+    fn preparer(&self) -> Option<Arc<dyn RowPreparer>> {
+        self.sink.preparer()
+    }
+
+    fn push_prepared(&mut self, sample: Sample, prepared: Vec<u8>) -> Result<()> {
+        self.check()?;
+        self.sink.push_prepared(sample, prepared)
     }
 
     fn into_any(self: Box<Self>) -> Box<dyn Any + Send> {
