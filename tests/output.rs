@@ -152,7 +152,7 @@ proptest! {
     }
 
     /// Values with few fractional bits, from integers to 1e22: where the exact value can lie
-    /// halfway between the two closest short decimals, ryu and `Display` round such a tie
+    /// halfway between the two closest short decimals, zmij and `Display` round such a tie
     /// differently, and the text must be `Display`'s.
     #[test]
     fn short_binary_values_are_spelled_as_display_spells_them(
@@ -174,16 +174,16 @@ fn display(x: f64) -> String {
 #[test]
 fn ties_are_spelled_as_display_spells_them() {
     // (2^52 + 1 + i)·2^-12 ≈ 1.1e12 has 12 fractional bits; many such values lie exactly halfway
-    // between their two closest 17-digit decimals (1099511627776.03125), where ryu alone
+    // between their two closest 17-digit decimals (1099511627776.03125), where zmij alone
     // rounds to even (…6.0312) and `Display` up (…6.0313)
     let ties: Vec<f64> = (0..20_000u64)
         .map(|i| ((1u64 << 52) + 1 + i) as f64 * 2f64.powi(-12))
         .filter(|&x| {
-            let mut b = ryu::Buffer::new();
+            let mut b = zmij::Buffer::new();
             b.format_finite(x).trim_end_matches(".0") != display(x)
         })
         .collect();
-    assert!(ties.len() >= 20, "only {} values where ryu and Display differ", ties.len());
+    assert!(ties.len() >= 20, "only {} values where zmij and Display differ", ties.len());
     for x in ties {
         assert_eq!(format_f64(x), display(x), "{x}");
     }

@@ -32,7 +32,7 @@ fn display_spelling(x: f64) -> String {
 
 #[test]
 fn numbers_are_spelled_as_display_spells_them_and_read_back_exactly() {
-    // exactly halfway between two 17-digit decimals (…412.2 and …412.3): ryu rounds to even,
+    // exactly halfway between two 17-digit decimals (…412.2 and …412.3): zmij rounds to even,
     // Display up
     let tie = 1147037793880412.0 + 0.25;
     let mut cases = vec![
@@ -83,7 +83,7 @@ fn numbers_are_spelled_as_display_spells_them_and_read_back_exactly() {
         cases.push((m - 0.5) * 10f64.powi(e));
         cases.push(((next() % 2_000_001) as f64 - 1e6) / 1e3);
     }
-    let (mut line, mut digits) = (Vec::new(), ryu::Buffer::new());
+    let (mut line, mut digits) = (Vec::new(), zmij::Buffer::new());
     for &x in &cases {
         let want = display_spelling(x);
         assert_eq!(format_f64(x), want, "{x:?}");
@@ -96,7 +96,7 @@ fn numbers_are_spelled_as_display_spells_them_and_read_back_exactly() {
     assert_eq!(format_f64(f64::NEG_INFINITY), "-inf");
     assert_eq!([format_f64(1.0), format_f64(-0.0), format_f64(1e-7)], ["1", "-0", "1e-7"]);
     assert_eq!(format_f64(-tie), "-1147037793880412.3");
-    assert_eq!(ryu::Buffer::new().format(-tie), "-1147037793880412.2");
+    assert_eq!(zmij::Buffer::new().format(-tie), "-1147037793880412.2");
 }
 
 /// `planner` on `sc` with its rows going where `options` says.

@@ -45,24 +45,33 @@ pub fn format_f64(x: f64) -> String {
         return format!("{x}");
     }
     let mut out = Vec::with_capacity(24);
-    push_f64(&mut out, &mut ryu::Buffer::new(), x);
+    push_f64(&mut out, &mut zmij::Buffer::new(), x);
     String::from_utf8(out).unwrap_or_default()
 }
 
 /// Appends the text of [`format_f64`] of a finite `x` to `out`, through `digits` (reused from
-/// call to call: no allocation). ryu's shortest round-trip digits are those of Rust's `Display`
+/// call to call: no allocation). zmij's shortest round-trip digits are those of Rust's `Display`
 /// and its notation switches at the same bounds (plain decimal for 1e-5 ≤ |x| < 1e16, `1.5e-13`
 /// outside); an integral value differs, `1.0` where `Display` writes `1`, so a trailing `.0` is
-/// dropped. The two differ also when x lies exactly halfway between the two closest candidates
-/// (ryu rounds to even, `Display` up): such an x, which has a short exact decimal expansion and
-/// never arises in a plan's figures but at |x| ≳ 1e15, is written by `Display` itself.
-pub fn push_f64(out: &mut Vec<u8>, digits: &mut ryu::Buffer, x: f64) {
+/// dropped, and so does a positive exponent, `1e+16` where `Display` writes `1e16`, so its `+`
+/// is dropped. The two differ also when x lies exactly halfway between the two closest
+/// candidates (zmij rounds to even, `Display` up): such an x, which has a short exact decimal
+/// expansion and never arises in a plan's figures but at |x| ≳ 1e15, is written by `Display`
+/// itself.
+pub fn push_f64(out: &mut Vec<u8>, digits: &mut zmij::Buffer, x: f64) {
     let text = digits.format_finite(x).as_bytes();
     if halfway(x, || significant_digits(text)) {
         use std::io::Write;
         let a = x.abs();
         // writing to a Vec cannot fail
         let _ = if (1e-5..1e16).contains(&a) { write!(out, "{x}") } else { write!(out, "{x:e}") };
+        return;
+    }
+    if x.abs() >= 1e16
+        && let Some(plus) = text.iter().position(|&b| b == b'+')
+    {
+        out.extend_from_slice(&text[..plus]);
+        out.extend_from_slice(&text[plus + 1..]);
         return;
     }
     out.extend_from_slice(text.strip_suffix(b".0").unwrap_or(text));
@@ -152,7 +161,7 @@ struct RowFormat {
     space: Space,
     columns: Vec<String>,
     line: Vec<u8>,
-    digits: ryu::Buffer,
+    digits: zmij::Buffer,
     /// data rows formatted so far
     rows: usize,
 }
@@ -161,7 +170,7 @@ impl RowFormat {
     fn new(n: usize, a: usize, space: Space) -> RowFormat {
         let columns = trajectory_columns(n, a, space);
         let line = Vec::with_capacity(columns.len() * 24);
-        RowFormat { n, a, space, columns, line, digits: ryu::Buffer::new(), rows: 0 }
+        RowFormat { n, a, space, columns, line, digits: zmij::Buffer::new(), rows: 0 }
     }
 
     /// The header line.
@@ -239,7 +248,7 @@ fn row_values(s: &Sample) -> impl Iterator<Item = f64> + '_ {
 }
 
 /// `x` and a comma.
-fn push_field(line: &mut Vec<u8>, digits: &mut ryu::Buffer, x: f64) {
+fn push_field(line: &mut Vec<u8>, digits: &mut zmij::Buffer, x: f64) {
     push_f64(line, digits, x);
     line.push(b',');
 }
@@ -262,7 +271,7 @@ impl RowPreparer for PlanarRows {
             return None;
         }
         let mut line = Vec::with_capacity(self.width);
-        let mut digits = ryu::Buffer::new();
+        let mut digits = zmij::Buffer::new();
         for x in row_values(s) {
             if !x.is_finite() {
                 return None;
