@@ -336,6 +336,37 @@ pub fn with_f64_scratch<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
 /// the same floating-point operations in the same order, so their results are bit for bit equal.
 pub trait Size: Copy {
     fn get(self) -> usize;
+
+    /// f(0), f(1), …, f(K − 1), stopping at the first error: a loop, written out in full when
+    /// the size is known at compile time, so that the loops inside `f` have known trip counts
+    /// too (`f` should then be `#[inline(always)]`).
+    #[inline(always)]
+    fn try_each<E>(self, mut f: impl FnMut(usize) -> Result<(), E>) -> Result<(), E> {
+        for j in 0..self.get() {
+            f(j)?;
+        }
+        Ok(())
+    }
+
+    /// f(0), f(1), …, f(K − 1) ([`Size::try_each`] without errors).
+    #[inline(always)]
+    fn each(self, mut f: impl FnMut(usize)) {
+        let _ = self.try_each(
+            #[inline(always)]
+            |j| {
+                f(j);
+                Ok::<(), ()>(())
+            },
+        );
+    }
+
+    /// f(K − 1), …, f(1), f(0), written out in full when the size is known at compile time.
+    #[inline(always)]
+    fn each_rev(self, mut f: impl FnMut(usize)) {
+        for j in (0..self.get()).rev() {
+            f(j);
+        }
+    }
 }
 
 impl Size for usize {
@@ -345,6 +376,9 @@ impl Size for usize {
     }
 }
 
+/// The largest [`Fixed`] size whose loops [`Size::try_each`] writes out in full.
+const WRITTEN_OUT: usize = 8;
+
 /// The dimension K, known at compile time.
 #[derive(Debug, Clone, Copy)]
 pub struct Fixed<const K: usize>;
@@ -353,6 +387,36 @@ impl<const K: usize> Size for Fixed<K> {
     #[inline(always)]
     fn get(self) -> usize {
         K
+    }
+
+    #[inline(always)]
+    fn try_each<E>(self, mut f: impl FnMut(usize) -> Result<(), E>) -> Result<(), E> {
+        if K > WRITTEN_OUT {
+            for j in 0..K {
+                f(j)?;
+            }
+            return Ok(());
+        }
+        // each `j < K` is decided at compile time
+        macro_rules! calls {
+            ($($j:literal)*) => { $( if $j < K { f($j)?; } )* };
+        }
+        calls!(0 1 2 3 4 5 6 7);
+        Ok(())
+    }
+
+    #[inline(always)]
+    fn each_rev(self, mut f: impl FnMut(usize)) {
+        if K > WRITTEN_OUT {
+            for j in (0..K).rev() {
+                f(j);
+            }
+            return;
+        }
+        macro_rules! calls {
+            ($($j:literal)*) => { $( if $j < K { f($j); } )* };
+        }
+        calls!(7 6 5 4 3 2 1 0);
     }
 }
 
@@ -390,6 +454,34 @@ pub fn with_scratch<T: Copy, R>(len: usize, fill: T, f: impl FnOnce(&mut [T]) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The indices [`Size::try_each`] and [`Size::each_rev`] visit, and where `try_each` stops.
+    fn visits(size: impl Size) -> (Vec<usize>, Vec<usize>, Vec<usize>) {
+        let (mut up, mut down, mut until) = (Vec::new(), Vec::new(), Vec::new());
+        size.each(|j| up.push(j));
+        size.each_rev(|j| down.push(j));
+        let stopped = size.try_each(|j| {
+            until.push(j);
+            if j == 2 { Err(j) } else { Ok(()) }
+        });
+        assert_eq!(stopped, if size.get() > 2 { Err(2) } else { Ok(()) });
+        (up, down, until)
+    }
+
+    #[test]
+    fn fixed_sizes_visit_the_indices_run_time_sizes_visit() {
+        for (fixed, run_time) in [
+            (visits(Fixed::<0>), visits(0)),
+            (visits(Fixed::<1>), visits(1)),
+            (visits(Fixed::<5>), visits(5)),
+            (visits(Fixed::<8>), visits(8)),
+            (visits(Fixed::<11>), visits(11)),
+        ] {
+            assert_eq!(fixed, run_time);
+        }
+        let (up, down, until) = visits(Fixed::<5>);
+        assert_eq!((up, down, until), (vec![0, 1, 2, 3, 4], vec![4, 3, 2, 1, 0], vec![0, 1, 2]));
+    }
 
     /// A 5×5 matrix that needs row swaps (zero leading pivot), with det computed by cofactors.
     fn matrix() -> Vec<f64> {

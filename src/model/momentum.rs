@@ -185,8 +185,13 @@ impl<D: Scalar> Inertia<D> {
 /// Sets `v` to `len` copies of `value`, keeping its allocation.
 #[inline]
 pub(crate) fn refill<T: Copy>(v: &mut Vec<T>, len: usize, value: T) {
-    v.clear();
-    v.resize(len, value);
+    if v.len() == len {
+        // the usual case, storage reused at the same size: no call into Vec's resizing
+        v.fill(value);
+    } else {
+        v.clear();
+        v.resize(len, value);
+    }
 }
 
 /// Σ_j J[j][axis] v_j

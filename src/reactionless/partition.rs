@@ -261,7 +261,7 @@ impl<D: Scalar> Partition<D> {
         self.factor(n, m)?;
         self.particular(n, m);
         self.null_basis(n, m);
-        self.hand_rows(n, rows);
+        self.hand_rows(n, m, rows);
         self.control_gain(n, m, rows.zeta_len(), basis);
         Ok(())
     }
@@ -290,7 +290,7 @@ impl<D: Scalar> Partition<D> {
             }
             ti.truncate(rows.task_len());
         }
-        for (row, s) in qr.chunks_exact_mut(n).zip(scale.iter_mut()) {
+        for (row, s) in qr[..m * n].chunks_exact_mut(n).zip(&mut scale[..m]) {
             let norm2 = dot(row, row);
             *s = if norm2.val() > 0.0 { norm2.sqrt().recip() } else { D::c(1.0) };
             row.iter_mut().for_each(|x| *x *= *s);
@@ -300,52 +300,52 @@ impl<D: Scalar> Partition<D> {
     /// Householder QR of C_sᵀ (its columns are the rows of `qr`): R into `r`, the reflectors into
     /// `qr`'s rows. An exactly zero pivot is an exactly rank-deficient C.
     #[inline(always)]
-    fn factor(&mut self, n: impl Size, m: impl Size) -> Result<(), PartitionFailure> {
-        let (n, m) = (n.get(), m.get());
+    fn factor(&mut self, n_size: impl Size, m_size: impl Size) -> Result<(), PartitionFailure> {
+        let (n, m) = (n_size.get(), m_size.get());
         let zero = D::c(0.0);
         // R's strict lower triangle stays zero: only the upper one is written below
         if self.r.len() != m * m {
             refill(&mut self.r, m * m, zero);
         }
         self.beta.resize(m, zero);
-        for j in 0..m {
-            let (done, rest) = self.qr.split_at_mut((j + 1) * n);
-            let v = &mut done[j * n..];
-            let norm2 = v[j..].iter().fold(zero, |acc, &x| acc + x * x);
-            if !(norm2.val() > 0.0) {
-                return Err(self.rank_failure(j));
-            }
-            let norm = norm2.sqrt();
-            // α = −sign(x₀)‖x‖ avoids cancellation in v₀ = x₀ − α
-            let alpha = if v[j].val() >= 0.0 { -norm } else { norm };
-            let v0 = v[j] - alpha;
-            v[j] = v0;
-            // vᵀv = ‖x‖² − 2αx₀ + α² = 2(‖x‖² − αx₀)
-            let beta = (norm2 - alpha * (v0 + alpha)).recip();
-            self.beta[j] = beta;
-            self.r[j * m + j] = alpha;
-            let v = &v[j..];
-            for (k, col) in rest.chunks_exact_mut(n).enumerate() {
-                let col = &mut col[j..];
-                let s = dot(v, col) * beta;
-                col.iter_mut().zip(v).for_each(|(c, &vi)| *c -= s * vi);
-                self.r[j * m + j + 1 + k] = col[0];
-            }
-        }
-        Ok(())
-    }
-
-    /// The failure for a zero pivot at column `j` of C_sᵀ: a stretched arm when that column is
-    /// one of an arm's linear rows, which are then parallel; C otherwise.
-    fn rank_failure(&self, j: usize) -> PartitionFailure {
-        if j < self.task_len() { PartitionFailure::Jacobian } else { PartitionFailure::Dependent }
+        let task = self.task_len();
+        let Partition { qr, r, beta, .. } = self;
+        let (qr, r, beta) = (&mut qr[..m * n], &mut r[..m * m], &mut beta[..m]);
+        m_size.try_each(
+            #[inline(always)]
+            |j| {
+                let (done, rest) = qr.split_at_mut((j + 1) * n);
+                let v = &mut done[j * n..];
+                let norm2 = v[j..].iter().fold(zero, |acc, &x| acc + x * x);
+                if !(norm2.val() > 0.0) {
+                    return Err(rank_failure(j, task));
+                }
+                let norm = norm2.sqrt();
+                // α = −sign(x₀)‖x‖ avoids cancellation in v₀ = x₀ − α
+                let alpha = if v[j].val() >= 0.0 { -norm } else { norm };
+                let v0 = v[j] - alpha;
+                v[j] = v0;
+                // vᵀv = ‖x‖² − 2αx₀ + α² = 2(‖x‖² − αx₀)
+                let b = (norm2 - alpha * (v0 + alpha)).recip();
+                beta[j] = b;
+                r[j * m + j] = alpha;
+                let v = &v[j..];
+                for (k, col) in rest.chunks_exact_mut(n).enumerate() {
+                    let col = &mut col[j..];
+                    let s = dot(v, col) * b;
+                    col.iter_mut().zip(v).for_each(|(c, &vi)| *c -= s * vi);
+                    r[j * m + j + 1 + k] = col[0];
+                }
+                Ok(())
+            },
+        )
     }
 
     /// x ← H_j x for the reflector j.
     #[inline(always)]
     fn reflect(&self, j: usize, x: &mut [D], n: impl Size) {
         let n = n.get();
-        let (v, x) = (&self.qr[j * n + j..(j + 1) * n], &mut x[j..]);
+        let (v, x) = (&self.qr[j * n + j..(j + 1) * n], &mut x[j..n]);
         let s = dot(v, x) * self.beta[j];
         x.iter_mut().zip(v).for_each(|(xi, &vi)| *xi -= s * vi);
     }
@@ -353,9 +353,10 @@ impl<D: Scalar> Partition<D> {
     /// x ← Q x.
     #[inline(always)]
     fn apply_q(&self, x: &mut [D], n: impl Size, m: impl Size) {
-        for j in (0..m.get()).rev() {
-            self.reflect(j, x, n);
-        }
+        m.each_rev(
+            #[inline(always)]
+            |j| self.reflect(j, x, n),
+        );
     }
 
     /// θ_p = Q [u; 0] with Rᵀu = the scaled right-hand side [ṫ^i; 0] (zero on the momentum
@@ -367,12 +368,15 @@ impl<D: Scalar> Partition<D> {
         let mut tp = std::mem::take(&mut self.tp);
         refill(&mut tp, n, zero);
         let task = self.task_len();
-        for j in 0..m {
-            let rhs = if j < task { self.ti[j] * self.scale[j] } else { zero };
-            let col = self.r[j..].iter().step_by(m);
-            let s = col.zip(&tp[..j]).fold(rhs, |acc, (&r, &x)| acc - r * x);
-            tp[j] = s / self.r[j * m + j];
-        }
+        m_size.each(
+            #[inline(always)]
+            |j| {
+                let rhs = if j < task { self.ti[j] * self.scale[j] } else { zero };
+                let col = self.r[j..].iter().step_by(m);
+                let s = col.zip(&tp[..j]).fold(rhs, |acc, (&r, &x)| acc - r * x);
+                tp[j] = s / self.r[j * m + j];
+            },
+        );
         self.apply_q(&mut tp, n_size, m_size);
         self.tp = tp;
     }
@@ -400,10 +404,9 @@ impl<D: Scalar> Partition<D> {
 
     /// W = J_ω N and J_ω θ_p, J_ω the kept angular rows of J_g.
     #[inline(always)]
-    fn hand_rows(&mut self, n: impl Size, rows: &Rows) {
-        let n = n.get();
+    fn hand_rows(&mut self, n: impl Size, m: impl Size, rows: &Rows) {
+        let (n, d) = (n.get(), n.get() - m.get());
         let zero = D::c(0.0);
-        let d = self.nullity();
         let z = rows.zeta_len();
         let dims = self.dims;
         let Partition { data, null, tp, w, wtp, .. } = self;
@@ -414,6 +417,7 @@ impl<D: Scalar> Partition<D> {
             let at = hand_row(dims, h) * n;
             &jg[at..at + n]
         });
+        let (null, tp) = (&null[..n * d], &tp[..n]);
         for (k, row) in hand_rows.enumerate() {
             for c in 0..d {
                 let col = null[c..].iter().step_by(d);
@@ -515,6 +519,13 @@ impl<D: Scalar> Partition<D> {
             nhp[c] = dot(hcol, tp);
         }
     }
+}
+
+/// The failure for a zero pivot at column `j` of C_sᵀ, the first `task` columns the arms'
+/// linear rows: a stretched arm when that column is one of them (they are then parallel); C
+/// otherwise.
+fn rank_failure(j: usize, task: usize) -> PartitionFailure {
+    if j < task { PartitionFailure::Jacobian } else { PartitionFailure::Dependent }
 }
 
 /// The row of J_g (per arm `lin` linear then `ang` angular rows) of component `z` of the full ζ̇.
