@@ -53,16 +53,19 @@ impl<D: Scalar> Inertia<D> {
     /// Recomputes the inertial quantities of `kin` in place, reusing the storage (the values are
     /// those of [`Inertia::new`], bit for bit).
     pub fn update(&mut self, model: &Model, kin: &Kinematics<D>) {
-        self.fill(model, kin, true);
+        self.fill::<true>(model, kin);
     }
 
     /// [`Inertia::update`] without H (left empty): Ĩ_b, Ĩ_bm and J_c, all that the generalized
     /// Jacobian and the joint rates need. About a third of the work.
     pub fn update_coupling(&mut self, model: &Model, kin: &Kinematics<D>) {
-        self.fill(model, kin, false);
+        self.fill::<false>(model, kin);
     }
 
-    fn fill(&mut self, model: &Model, kin: &Kinematics<D>, with_h: bool) {
+    /// The body of [`Inertia::update`] (with H) and [`Inertia::update_coupling`] (without),
+    /// compiled apart for each.
+    fn fill<const WITH_H: bool>(&mut self, model: &Model, kin: &Kinematics<D>) {
+        let with_h = WITH_H;
         let n = model.n_joints();
         let zero = D::c(0.0);
         let m_total = model.total_mass();
@@ -112,8 +115,8 @@ impl<D: Scalar> Inertia<D> {
                 b += 1;
             }
         }
-        spin.clear();
-        spin.extend(ibm.iter().map(|&x| x / *ib));
+        refill(spin, n, zero);
+        spin.iter_mut().zip(ibm.iter()).for_each(|(w, &x)| *w = x / *ib);
         for row in (0..n).filter(|_| with_h) {
             let jr = jc[row];
             for (col, jcc) in jc.iter().enumerate().skip(row) {
