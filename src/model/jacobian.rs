@@ -36,13 +36,13 @@ pub fn generalized_jacobian_into<D: Scalar>(
         let se = perp([e[0] - kin.rho_c[0], e[1] - kin.rho_c[1]]);
         let (r0, rest) = rows.split_at_mut(n);
         let (r1, r2) = rest.split_at_mut(n);
-        let per_joint = inertia.spin.iter().zip(&inertia.jc);
-        for (((x, y), z), (&w, jc)) in
-            r0.iter_mut().zip(r1.iter_mut()).zip(r2.iter_mut()).zip(per_joint)
-        {
-            *x = -jc[0] - se[0] * w;
-            *y = -jc[1] - se[1] * w;
-            *z = -w;
+        // every slice n long: one loop without bounds checks
+        let (spin, jc) = (&inertia.spin[..n], &inertia.jc[..n]);
+        for j in 0..n {
+            let w = spin[j];
+            r0[j] = -jc[j][0] - se[0] * w;
+            r1[j] = -jc[j][1] - se[1] * w;
+            r2[j] = -w;
         }
         let first = model.offset(k);
         for m in first..first + arm.links.len() {

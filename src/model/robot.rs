@@ -295,10 +295,11 @@ impl RobotModel for Model {
             // ẑ × s_e = (−s_y, s_x)
             let se = [kin.rho_c[1] - e[1], e[0] - kin.rho_c[0]];
             let (x, y) = out.split_at_mut(n);
-            let per_joint = rows[..n].iter().zip(&rows[n..2 * n]).zip(&inertia.spin);
-            for ((xc, yc), ((&jx, &jy), &w)) in x.iter_mut().zip(y.iter_mut()).zip(per_joint) {
-                *xc = jx + se[0] * w;
-                *yc = jy + se[1] * w;
+            // every slice n long: one loop without bounds checks
+            let (jx, jy, spin) = (&rows[..n], &rows[n..2 * n], &inertia.spin[..n]);
+            for j in 0..n {
+                x[j] = jx[j] + se[0] * spin[j];
+                y[j] = jy[j] + se[1] * spin[j];
             }
         }
         out[2 * a * n..(2 * a + 1) * n].copy_from_slice(&inertia.ibm);
