@@ -12,7 +12,7 @@ use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::{Mutex, mpsc};
+use std::sync::{Arc, Mutex, mpsc};
 use std::thread;
 
 use crate::error::{Error, Result};
@@ -45,6 +45,19 @@ impl Batch {
     /// final file is touched.
     pub fn commit(mut self) -> Result<()> {
         let staged: Vec<Staged> = self.staged.drain(..).collect();
+        // two files of one path would write the same temporary side by side
+        debug_assert!(
+            {
+                let mut paths: Vec<&PathBuf> = staged
+                    .iter()
+                    .map(|f| &f.path)
+                    .chain(self.files.iter().map(|(p, _)| p))
+                    .collect();
+                paths.sort();
+                paths.windows(2).all(|w| w[0] != w[1])
+            },
+            "a batch holds two files of the same path"
+        );
         let mut jobs: Vec<Job<'_>> = Vec::with_capacity(staged.len() + self.files.len());
         for file in &staged {
             jobs.push(Box::new(move || file.sync().map(|()| None)));
@@ -59,7 +72,7 @@ impl Batch {
         for (result, path) in done.into_iter().zip(paths) {
             let lost = || Error::Write {
                 path: path.clone(),
-                source: std::io::Error::other("the thread writing it stopped"),
+                source: std::io::Error::other("writing it stopped with a panic"),
             };
             match result.unwrap_or_else(|| Err(lost())) {
                 Ok(Some(tmp)) => temporaries.push(tmp),
@@ -98,30 +111,37 @@ impl Batch {
 /// One file's part of [`Batch::commit`] before the renames: the temporary it wrote, if any.
 type Job<'a> = Box<dyn FnOnce() -> Result<Option<PathBuf>> + Send + 'a>;
 
-/// Runs `jobs` each on a thread of its own (where one cannot be started, on this one), and
-/// returns their results in order (None only for a job that panicked, which the panic then
-/// reports). The jobs wait on the disk, not the CPU.
+/// Threads [`side_by_side`] runs its jobs on, at most (the caller's among them).
+const SIDE_BY_SIDE: usize = 8;
+
+/// Runs `jobs` on up to [`SIDE_BY_SIDE`] threads (the caller's and helpers; where a helper
+/// cannot be started, the others do its share) and returns their results in order: None for a
+/// job that panicked. The jobs wait on the disk, not the CPU.
 fn side_by_side<T: Send>(jobs: Vec<Box<dyn FnOnce() -> T + Send + '_>>) -> Vec<Option<T>> {
-    if jobs.len() < 2 {
-        return jobs.into_iter().map(|job| Some(job())).collect();
+    fn lock<U>(m: &Mutex<U>) -> std::sync::MutexGuard<'_, U> {
+        m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
     }
     let slots: Vec<Mutex<Option<_>>> = jobs.into_iter().map(|job| Mutex::new(Some(job))).collect();
     let results: Vec<Mutex<Option<T>>> = slots.iter().map(|_| Mutex::new(None)).collect();
-    let run = |k: usize| {
-        let job = slots[k].lock().unwrap_or_else(std::sync::PoisonError::into_inner).take();
-        if let Some(job) = job {
-            let value = job();
-            *results[k].lock().unwrap_or_else(std::sync::PoisonError::into_inner) = Some(value);
+    let next = AtomicUsize::new(0);
+    // each index is claimed once; the slot's lock only moves the job out of a shared vector
+    let work = || {
+        loop {
+            let k = next.fetch_add(1, Ordering::Relaxed);
+            let (Some(slot), Some(result)) = (slots.get(k), results.get(k)) else { return };
+            let Some(job) = lock(slot).take() else { continue };
+            if let Ok(value) = std::panic::catch_unwind(std::panic::AssertUnwindSafe(job)) {
+                *lock(result) = Some(value);
+            }
         }
     };
+    let helpers = slots.len().min(SIDE_BY_SIDE).saturating_sub(1);
     thread::scope(|scope| {
-        for k in 1..slots.len() {
-            // a thread that cannot be started leaves its job to the loop below
-            let _ = thread::Builder::new().spawn_scoped(scope, move || run(k));
+        for _ in 0..helpers {
+            // a helper that cannot be started leaves its share to the others
+            let _ = thread::Builder::new().spawn_scoped(scope, work);
         }
-        for k in 0..slots.len() {
-            run(k);
-        }
+        work();
     });
     results
         .into_iter()
@@ -200,7 +220,9 @@ const WRITEBACK_EVERY: usize = 1 << 19;
 pub struct TempFile {
     path: PathBuf,
     tmp: PathBuf,
-    file: BufWriter<fs::File>,
+    /// the one open file description the writer, the flusher and the final sync share (so no
+    /// close can consume a write-back error before the sync before the rename sees it)
+    file: BufWriter<Arc<fs::File>>,
     /// bytes appended since the last writeback request
     unsynced: usize,
     writeback: Writeback,
@@ -213,6 +235,7 @@ impl TempFile {
         let tmp = temp_sibling(path, &format!("-{k}"))?;
         let file = fs::File::create(&tmp)
             .map_err(|source| Error::Write { path: path.to_path_buf(), source })?;
+        let file = Arc::new(file);
         let writeback = Writeback::start(&file);
         let file = BufWriter::with_capacity(1 << 16, file);
         Ok(TempFile { path: path.to_path_buf(), tmp, file, unsynced: 0, writeback })
@@ -243,7 +266,7 @@ impl TempFile {
         let err = |source| Error::Write { path: self.path.clone(), source };
         self.file.flush().map_err(err)?;
         self.writeback.stop().map_err(err)?;
-        let file = self.file.get_ref().try_clone().map_err(err)?;
+        let file = Arc::clone(self.file.get_ref());
         let tmp = std::mem::take(&mut self.tmp);
         Ok(Staged { path: self.path.clone(), tmp, file })
     }
@@ -269,9 +292,9 @@ struct Writeback {
 }
 
 impl Writeback {
-    fn start(file: &fs::File) -> Writeback {
+    fn start(file: &Arc<fs::File>) -> Writeback {
         let idle = || Writeback { wake: None, thread: None };
-        let Ok(file) = file.try_clone() else { return idle() };
+        let file = Arc::clone(file);
         // one pending request at most: a request while a flush runs is merged into the next
         let (wake, requests) = mpsc::sync_channel::<()>(1);
         let flusher = move || {
@@ -309,8 +332,10 @@ impl Writeback {
 }
 
 impl Drop for Writeback {
+    /// Unfinished (an error midway, a candidate plan not kept): the thread is told to stop and
+    /// left to end on its own, so nobody waits for a flush of a file that is being removed.
     fn drop(&mut self) {
-        let _ = self.stop();
+        self.wake = None;
     }
 }
 
@@ -320,7 +345,7 @@ impl Drop for Writeback {
 pub struct Staged {
     path: PathBuf,
     tmp: PathBuf,
-    file: fs::File,
+    file: Arc<fs::File>,
 }
 
 impl Staged {
@@ -346,11 +371,11 @@ mod tests {
     fn a_growing_file_is_flushed_beside_its_writing() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("big.csv");
-        let file = fs::File::create(&path).unwrap();
+        let file = Arc::new(fs::File::create(&path).unwrap());
         let mut writeback = Writeback::start(&file);
         assert_eq!(writeback.stop().unwrap(), 0, "no flush without a request");
         let mut writeback = Writeback::start(&file);
-        (&file).write_all(&[b'x'; 1000]).unwrap();
+        (&*file).write_all(&[b'x'; 1000]).unwrap();
         writeback.request();
         // a request asked for is done before the thread ends
         assert!(writeback.stop().unwrap() >= 1);
@@ -365,6 +390,24 @@ mod tests {
         batch.add_staged(streamed.finish().unwrap());
         batch.commit().unwrap();
         assert_eq!(fs::read(&path).unwrap(), bytes);
+    }
+
+    #[test]
+    fn jobs_side_by_side_return_in_order_and_a_panic_loses_only_its_own() {
+        let jobs: Vec<Box<dyn FnOnce() -> usize + Send>> = (0..50usize)
+            .map(|k| {
+                Box::new(move || {
+                    if k == 17 {
+                        panic!("job 17");
+                    }
+                    k * k
+                }) as Box<dyn FnOnce() -> usize + Send>
+            })
+            .collect();
+        let done = side_by_side(jobs);
+        let want: Vec<Option<usize>> = (0..50usize).map(|k| (k != 17).then_some(k * k)).collect();
+        assert_eq!(done, want);
+        assert!(side_by_side::<usize>(Vec::new()).is_empty());
     }
 
     #[test]
