@@ -11,6 +11,7 @@
 use super::Model;
 use super::kinematics::Kinematics;
 use super::scalar::{Scalar, cross, perp};
+use crate::linalg::{Size, with_sizes};
 
 /// Inertial quantities at one configuration.
 #[derive(Debug, Clone)]
@@ -65,8 +66,20 @@ impl<D: Scalar> Inertia<D> {
     /// The body of [`Inertia::update`] (with H) and [`Inertia::update_coupling`] (without),
     /// compiled apart for each.
     fn fill<const WITH_H: bool>(&mut self, model: &Model, kin: &Kinematics<D>) {
-        let with_h = WITH_H;
         let n = model.n_joints();
+        // the rows of a planar robot's task constraint C: two per arm and the momentum row
+        let m = 2 * model.n_arms() + 1;
+        with_sizes!(n, m, {
+            let _ = m;
+            self.fill_sized::<WITH_H>(model, kin, n)
+        })
+    }
+
+    /// [`Inertia::fill`] with the joint count as a [`Size`].
+    #[inline(always)]
+    fn fill_sized<const WITH_H: bool>(&mut self, model: &Model, kin: &Kinematics<D>, n: impl Size) {
+        let with_h = WITH_H;
+        let n = n.get();
         let zero = D::c(0.0);
         let m_total = model.total_mass();
         let rc = kin.rho_c;

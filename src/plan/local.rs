@@ -25,7 +25,7 @@ use std::time::Instant;
 use super::metrics::Objective;
 use super::{PlanOptions, PlanOutput, Planner, PlannerKind, Written};
 use crate::error::Result;
-use crate::linalg::{Lu, dot};
+use crate::linalg::{Lu, Size, dot, with_sizes};
 use crate::model::Scalar;
 use crate::qp::{Qp, QpStatus};
 use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw};
@@ -122,10 +122,31 @@ impl<D: Scalar> Coordinates<D> {
                 z0.extend_from_slice(wtp);
             }
         }
-        let nv = g.len() / n.max(1);
         b.clear();
         b.extend_from_slice(part.particular_rates());
-        let h = part.joint_inertia();
+        let rows = n - d;
+        with_sizes!(n, rows, {
+            let _ = rows;
+            Self::inertia_coordinates(part.joint_inertia(), g, b, n, m, c, hg)
+        });
+    }
+
+    /// M = GᵀHG and c = GᵀHb (the kinetic energy in the coordinates of G's columns) into `m`
+    /// and `c`, `hg` scratch; n, the joint count, as a [`Size`].
+    #[inline(always)]
+    fn inertia_coordinates(
+        h: &[D],
+        g: &[D],
+        b: &[D],
+        n: impl Size,
+        m: &mut Vec<D>,
+        c: &mut Vec<D>,
+        hg: &mut Vec<D>,
+    ) {
+        let n = n.get();
+        let zero = D::c(0.0);
+        let nv = g.len() / n.max(1);
+        let (h, b) = (&h[..n * n], &b[..n]);
         m.clear();
         m.resize(nv * nv, zero);
         c.clear();
@@ -134,8 +155,8 @@ impl<D: Scalar> Coordinates<D> {
         for k in 0..nv {
             // H G's column k
             let gk = &g[k * n..(k + 1) * n];
-            for (r, x) in hg.iter_mut().enumerate() {
-                *x = dot(&h[r * n..(r + 1) * n], gk);
+            for (x, hr) in hg.iter_mut().zip(h.chunks_exact(n)) {
+                *x = dot(hr, gk);
             }
             for (r, gr) in g.chunks_exact(n).enumerate() {
                 m[r * nv + k] = dot(gr, hg);
