@@ -9,6 +9,7 @@ use super::Model;
 use super::kinematics::Kinematics;
 use super::momentum::Inertia;
 use super::scalar::{Scalar, perp};
+use crate::linalg::{Size, with_sizes};
 
 /// J_g, 3A × n row-major; rows per arm: v_x, v_y, ω.
 pub fn generalized_jacobian<D: Scalar>(
@@ -29,6 +30,24 @@ pub fn generalized_jacobian_into<D: Scalar>(
     jg: &mut Vec<D>,
 ) {
     let n = model.n_joints();
+    // the rows of a planar robot's task constraint C: two per arm and the momentum row
+    let m = 2 * model.n_arms() + 1;
+    with_sizes!(n, m, {
+        let _ = m;
+        jacobian_sized(model, kin, inertia, jg, n)
+    })
+}
+
+/// [`generalized_jacobian_into`] with the joint count as a [`Size`].
+#[inline(always)]
+fn jacobian_sized<D: Scalar>(
+    model: &Model,
+    kin: &Kinematics<D>,
+    inertia: &Inertia<D>,
+    jg: &mut Vec<D>,
+    n: impl Size,
+) {
+    let n = n.get();
     // every entry is written before it is read
     jg.resize(3 * model.n_arms() * n, D::c(0.0));
     for ((k, arm), rows) in model.arms.iter().enumerate().zip(jg.chunks_exact_mut(3 * n)) {
@@ -52,4 +71,45 @@ pub fn generalized_jacobian_into<D: Scalar>(
             r2[m] += D::c(1.0);
         }
     }
+}
+
+/// C = [J_v; Ĩ_bm] of the planar robot into `out` ((2A + 1) × n row-major): each arm's
+/// attitude-fixed linear rows, J_g's linear rows (`jg`) with the base-rate term −ẑ×s_e Ĩ_bm/Ĩ_b
+/// taken back out, then Ĩ_bm.
+pub fn constraint_rows_into<D: Scalar>(
+    model: &Model,
+    kin: &Kinematics<D>,
+    inertia: &Inertia<D>,
+    jg: &[D],
+    out: &mut [D],
+) {
+    let n = model.n_joints();
+    let m = 2 * model.n_arms() + 1;
+    with_sizes!(n, m, constraint_sized(kin, inertia, jg, out, n, m))
+}
+
+/// [`constraint_rows_into`] with n and the 2A + 1 rows as [`Size`]s.
+#[inline(always)]
+fn constraint_sized<D: Scalar>(
+    kin: &Kinematics<D>,
+    inertia: &Inertia<D>,
+    jg: &[D],
+    out: &mut [D],
+    n: impl Size,
+    m: impl Size,
+) {
+    let (n, a) = (n.get(), m.get() / 2);
+    for (k, (rows, out)) in jg.chunks_exact(3 * n).zip(out.chunks_exact_mut(2 * n)).enumerate() {
+        let e = kin.ee[k];
+        // ẑ × s_e = (−s_y, s_x)
+        let se = [kin.rho_c[1] - e[1], e[0] - kin.rho_c[0]];
+        let (x, y) = out.split_at_mut(n);
+        // every slice n long: one loop without bounds checks
+        let (jx, jy, spin) = (&rows[..n], &rows[n..2 * n], &inertia.spin[..n]);
+        for j in 0..n {
+            x[j] = jx[j] + se[0] * spin[j];
+            y[j] = jy[j] + se[1] * spin[j];
+        }
+    }
+    out[2 * a * n..(2 * a + 1) * n].copy_from_slice(&inertia.ibm[..n]);
 }

@@ -130,6 +130,7 @@ impl<D: Scalar> Inertia<D> {
         }
         refill(spin, n, zero);
         spin.iter_mut().zip(ibm.iter()).for_each(|(w, &x)| *w = x / *ib);
+        let (jc, h) = (&jc[..n], &mut h[..if with_h { n * n } else { 0 }]);
         for row in (0..n).filter(|_| with_h) {
             let jr = jc[row];
             for (col, jcc) in jc.iter().enumerate().skip(row) {

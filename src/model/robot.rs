@@ -15,7 +15,7 @@ use num_dual::Dual64;
 use super::Model;
 use super::dual2::Dual2Sym;
 use super::dynamics::inverse_dynamics_into;
-use super::jacobian::generalized_jacobian_into;
+use super::jacobian::{constraint_rows_into, generalized_jacobian_into};
 use super::kinematics::Kinematics;
 use super::momentum::Inertia;
 use super::scalar::Scalar;
@@ -286,23 +286,7 @@ impl RobotModel for Model {
     /// The attitude-fixed linear rows are J_g's linear rows with the base-rate term
     /// −ẑ×s_e Ĩ_bm/Ĩ_b taken back out.
     fn constraint_into<D: Scalar>(&self, data: &PlanarData<D>, out: &mut [D]) {
-        let n = Model::n_joints(self);
-        let a = Model::n_arms(self);
-        let PlanarData { kin, inertia, jg } = data;
-        for (k, (rows, out)) in jg.chunks_exact(3 * n).zip(out.chunks_exact_mut(2 * n)).enumerate()
-        {
-            let e = kin.ee[k];
-            // ẑ × s_e = (−s_y, s_x)
-            let se = [kin.rho_c[1] - e[1], e[0] - kin.rho_c[0]];
-            let (x, y) = out.split_at_mut(n);
-            // every slice n long: one loop without bounds checks
-            let (jx, jy, spin) = (&rows[..n], &rows[n..2 * n], &inertia.spin[..n]);
-            for j in 0..n {
-                x[j] = jx[j] + se[0] * spin[j];
-                y[j] = jy[j] + se[1] * spin[j];
-            }
-        }
-        out[2 * a * n..(2 * a + 1) * n].copy_from_slice(&inertia.ibm);
+        constraint_rows_into(self, &data.kin, &data.inertia, &data.jg, out);
     }
 
     fn joint_inertia<'a, D: Scalar>(&self, data: &'a PlanarData<D>) -> &'a [D] {
