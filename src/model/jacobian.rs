@@ -5,10 +5,10 @@
 //! ω_e = ω0 + a_e θ̇; substituting ω0 = −Ĩ_bm θ̇ / Ĩ_b gives the rows
 //! `[(J_e − J_c) − ẑ×s_e Ĩ_bm/Ĩ_b ; a_e − Ĩ_bm/Ĩ_b]`.
 
-use super::Model;
 use super::kinematics::Kinematics;
 use super::momentum::Inertia;
 use super::scalar::{Scalar, perp};
+use super::{Dims, Model};
 use crate::linalg::{Size, with_sizes};
 
 /// J_g, 3A × n row-major; rows per arm: v_x, v_y, ω.
@@ -30,8 +30,7 @@ pub fn generalized_jacobian_into<D: Scalar>(
     jg: &mut Vec<D>,
 ) {
     let n = model.n_joints();
-    // the rows of a planar robot's task constraint C: two per arm and the momentum row
-    let m = 2 * model.n_arms() + 1;
+    let m = Dims::PLANAR.constraint_rows(model.n_arms());
     with_sizes!(n, m, {
         let _ = m;
         jacobian_sized(model, kin, inertia, jg, n)
@@ -73,7 +72,7 @@ fn jacobian_sized<D: Scalar>(
     }
 }
 
-/// C = [J_v; Ĩ_bm] of the planar robot into `out` ((2A + 1) × n row-major): each arm's
+/// C = [J_v; Ĩ_bm] of the planar robot into `out` (2A + 1 rows of n, row-major): each arm's
 /// attitude-fixed linear rows, J_g's linear rows (`jg`) with the base-rate term −ẑ×s_e Ĩ_bm/Ĩ_b
 /// taken back out, then Ĩ_bm.
 pub fn constraint_rows_into<D: Scalar>(
@@ -84,11 +83,11 @@ pub fn constraint_rows_into<D: Scalar>(
     out: &mut [D],
 ) {
     let n = model.n_joints();
-    let m = 2 * model.n_arms() + 1;
+    let m = Dims::PLANAR.constraint_rows(model.n_arms());
     with_sizes!(n, m, constraint_sized(kin, inertia, jg, out, n, m))
 }
 
-/// [`constraint_rows_into`] with n and the 2A + 1 rows as [`Size`]s.
+/// [`constraint_rows_into`] with n and C's rows as [`Size`]s.
 #[inline(always)]
 fn constraint_sized<D: Scalar>(
     kin: &Kinematics<D>,
@@ -98,7 +97,7 @@ fn constraint_sized<D: Scalar>(
     n: impl Size,
     m: impl Size,
 ) {
-    let (n, a) = (n.get(), m.get() / 2);
+    let (n, m) = (n.get(), m.get());
     for (k, (rows, out)) in jg.chunks_exact(3 * n).zip(out.chunks_exact_mut(2 * n)).enumerate() {
         let e = kin.ee[k];
         // ẑ × s_e = (−s_y, s_x)
@@ -111,5 +110,6 @@ fn constraint_sized<D: Scalar>(
             y[j] = jy[j] + se[1] * spin[j];
         }
     }
-    out[2 * a * n..(2 * a + 1) * n].copy_from_slice(&inertia.ibm[..n]);
+    // Ĩ_bm, the last row
+    out[(m - 1) * n..m * n].copy_from_slice(&inertia.ibm[..n]);
 }

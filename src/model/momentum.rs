@@ -8,9 +8,9 @@
 //! and KE = ½ [ω0 θ̇ᵀ] [[Ĩ_b, Ĩ_bm], [Ĩ_bmᵀ, H]] [ω0; θ̇] with
 //! H = Σ m_i J_iᵀ J_i + I_i a_iᵀ a_i − M J_cᵀ J_c.
 
-use super::Model;
 use super::kinematics::Kinematics;
 use super::scalar::{Scalar, cross, perp};
+use super::{Dims, Model};
 use crate::linalg::{Size, with_sizes};
 
 /// Inertial quantities at one configuration.
@@ -67,8 +67,7 @@ impl<D: Scalar> Inertia<D> {
     /// compiled apart for each.
     fn fill<const WITH_H: bool>(&mut self, model: &Model, kin: &Kinematics<D>) {
         let n = model.n_joints();
-        // the rows of a planar robot's task constraint C: two per arm and the momentum row
-        let m = 2 * model.n_arms() + 1;
+        let m = Dims::PLANAR.constraint_rows(model.n_arms());
         with_sizes!(n, m, {
             let _ = m;
             self.fill_sized::<WITH_H>(model, kin, n)

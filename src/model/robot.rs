@@ -44,6 +44,11 @@ impl Dims {
     pub fn per_arm(&self) -> usize {
         self.lin + self.ang
     }
+
+    /// Rows of the task constraint C = [J_v; Ĩ_bm] of a robot with `arms` arms: lin·A + mom.
+    pub fn constraint_rows(&self, arms: usize) -> usize {
+        self.lin * arms + self.mom
+    }
 }
 
 /// The fixed base attitude a configuration is evaluated at (constant along a reactionless

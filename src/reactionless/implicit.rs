@@ -132,7 +132,7 @@ impl<'p> Problem<'p> {
     {
         let n = self.robot.n_joints();
         let dims = self.robot.dims();
-        rows.full.resize((dims.lin * self.robot.n_arms() + dims.mom) * n, D::c(0.0));
+        rows.full.resize(dims.constraint_rows(self.robot.n_arms()) * n, D::c(0.0));
         self.robot.constraint_into(data, &mut rows.full);
         self.independent(data, t, &mut rows.ti);
         Law { n, problem: self, rows }

@@ -280,7 +280,7 @@ impl<D: Scalar> Partition<D> {
             robot.constraint_into(data, qr);
         } else {
             let dims = robot.dims();
-            full.resize((dims.lin * robot.n_arms() + dims.mom) * n, zero);
+            full.resize(dims.constraint_rows(robot.n_arms()) * n, zero);
             robot.constraint_into(data, full);
             for (out, &i) in qr.chunks_exact_mut(n).zip(rows.constraint()) {
                 out.copy_from_slice(&full[i * n..(i + 1) * n]);

@@ -69,7 +69,7 @@ impl Rows {
     pub fn all(robot: &Robot) -> Rows {
         let (dims, a) = (robot.dims(), robot.n_arms());
         let (constraint, hand) =
-            ((0..dims.lin * a + dims.mom).collect(), (0..dims.ang * a).collect());
+            ((0..dims.constraint_rows(a)).collect(), (0..dims.ang * a).collect());
         Rows::from_kept((dims, a, robot.n_joints()), constraint, hand, Vec::new())
     }
 
@@ -94,7 +94,7 @@ impl Rows {
     /// The selection for `robot` starting at θ0 (see the module docs).
     pub fn select(robot: &Robot, attitude: &Attitude, theta0: &[f64]) -> Rows {
         let (n, a, dims) = (robot.n_joints(), robot.n_arms(), robot.dims());
-        let (task_total, m) = (dims.lin * a, dims.lin * a + dims.mom);
+        let (task_total, m) = (dims.lin * a, dims.constraint_rows(a));
         let mut configurations = vec![theta0.to_vec()];
         let mut rng = SplitMix64(0x005e_ed0f_c075);
         for _ in 0..RANDOM_CONFIGURATIONS {
@@ -173,7 +173,7 @@ impl Rows {
 
     /// True when no row is dropped.
     pub fn is_all(&self) -> bool {
-        self.constraint.len() == self.dims.lin * self.arms + self.dims.mom
+        self.constraint.len() == self.dims.constraint_rows(self.arms)
             && self.hand.len() == self.dims.ang * self.arms
     }
 
