@@ -335,6 +335,22 @@ impl TrajectoryFile {
         self.file.path()
     }
 
+    /// Writes the line `row` formats, or keeps its error as the file's failure (the file stops
+    /// there; [`TrajectoryFile::finish`] reports it).
+    fn write_line(&mut self, row: impl FnOnce(&mut RowFormat) -> Result<&[u8]>) -> Result<()> {
+        let TrajectoryFile { file, format, failure } = self;
+        if failure.is_some() {
+            return Ok(());
+        }
+        match row(format) {
+            Ok(line) => file.write(line),
+            Err(e) => {
+                *failure = Some(e);
+                Ok(())
+            }
+        }
+    }
+
     /// The complete file, staged for renaming into place; the first unwritable row's error if
     /// there was one (the temporary is then removed).
     pub fn finish(self) -> Result<Staged> {
@@ -347,16 +363,7 @@ impl TrajectoryFile {
 
 impl SampleSink for TrajectoryFile {
     fn push(&mut self, sample: Sample) -> Result<()> {
-        if self.failure.is_some() {
-            return Ok(());
-        }
-        match self.format.row(&sample) {
-            Ok(line) => self.file.write(line),
-            Err(e) => {
-                self.failure = Some(e);
-                Ok(())
-            }
-        }
+        self.write_line(|format| format.row(&sample))
     }
 
     fn preparer(&self) -> Option<Arc<dyn RowPreparer>> {
@@ -367,16 +374,7 @@ impl SampleSink for TrajectoryFile {
     }
 
     fn push_prepared(&mut self, sample: Sample, prepared: Vec<u8>) -> Result<()> {
-        if self.failure.is_some() {
-            return Ok(());
-        }
-        match self.format.row_prepared(&sample, &prepared) {
-            Ok(line) => self.file.write(line),
-            Err(e) => {
-                self.failure = Some(e);
-                Ok(())
-            }
-        }
+        self.write_line(|format| format.row_prepared(&sample, &prepared))
     }
 
     fn into_any(self: Box<Self>) -> Box<dyn std::any::Any + Send> {
