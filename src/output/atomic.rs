@@ -45,16 +45,15 @@ impl Batch {
     /// final file is touched.
     pub fn commit(mut self) -> Result<()> {
         let staged: Vec<Staged> = self.staged.drain(..).collect();
+        // every file's final path, in the order of the jobs below
+        let paths: Vec<&PathBuf> =
+            staged.iter().map(|f| &f.path).chain(self.files.iter().map(|(p, _)| p)).collect();
         // two files of one path would write the same temporary side by side
         debug_assert!(
             {
-                let mut paths: Vec<&PathBuf> = staged
-                    .iter()
-                    .map(|f| &f.path)
-                    .chain(self.files.iter().map(|(p, _)| p))
-                    .collect();
-                paths.sort();
-                paths.windows(2).all(|w| w[0] != w[1])
+                let mut sorted = paths.clone();
+                sorted.sort();
+                sorted.windows(2).all(|w| w[0] != w[1])
             },
             "a batch holds two files of the same path"
         );
@@ -68,7 +67,6 @@ impl Batch {
         let done = side_by_side(jobs);
         let mut temporaries: Vec<PathBuf> = Vec::with_capacity(self.files.len());
         let mut first_error = None;
-        let paths = staged.iter().map(|f| &f.path).chain(self.files.iter().map(|(p, _)| p));
         for (result, path) in done.into_iter().zip(paths) {
             let lost = || Error::Write {
                 path: path.clone(),
