@@ -406,6 +406,23 @@ fn resume_refuses_the_journal_of_another_sweep_and_a_fresh_run_replaces_it() {
         ),
         "{stderr}"
     );
+    // so are a figure that is not a finite number and a whole line that is not a row
+    let text = String::from_utf8(journal.clone()).expect("utf-8");
+    let row = text.lines().find(|l| l.starts_with("2,0.02,paper,nominal,ok,")).expect("row 2");
+    let mut fields: Vec<&str> = row.split(',').collect();
+    fields[6] = "NaN";
+    let line = 1 + text.lines().position(|l| l == row).expect("its line");
+    for (tampered, message) in [
+        (
+            text.replace(row, &fields.join(",")),
+            format!("line {line}: column objective: `NaN` is not a finite number"),
+        ),
+        (format!("{text}garbage\n"), format!("line {}: 1 fields, not 18", line + 1)),
+    ] {
+        std::fs::write(journal_path(&d.join("r")), tampered).expect("writes");
+        let (_, stderr) = sweep(d, &with(&[&nominal[..], &rates[..], &["--resume"]].concat()), 2);
+        assert!(stderr.contains(&message), "{stderr:?} should contain {message:?}");
+    }
     std::fs::write(journal_path(&d.join("r")), "plan.horizon,scenario\n").expect("writes");
     let (_, stderr) = sweep(d, &with(&[&nominal[..], &rates[..], &["--resume"]].concat()), 2);
     assert!(stderr.contains("not an rpl sweep journal"), "{stderr}");
@@ -489,4 +506,30 @@ fn planner_all_has_a_row_per_point_and_planner_in_grid_then_planner_order() {
         "{stdout}"
     );
     assert_eq!(untimed(&summary(&d.join("merged"))), swept);
+    // merged again into the same folder: the earlier merge is replaced, with a note
+    let (_, stderr) = merge(d, &["all1", "all2", "--out", "merged"], 0);
+    assert!(
+        stderr.contains(
+            "note: replacing the journal of an earlier sweep, merged/summary.csv.journal"
+        ),
+        "{stderr}"
+    );
+
+    // the shell loop of scripts/sweep_loop.sh, one `rpl plan` per point: the same table
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts").join("sweep_loop.sh");
+    let out = Command::new("bash")
+        .arg(&script)
+        .current_dir(d)
+        .env("RPL", env!("CARGO_BIN_EXE_rpl"))
+        .env("SCENARIO", &scenario)
+        .env("PLANNER", "all")
+        .env("OUT", "loop")
+        .env("VALUES1", "20 30")
+        .env("VALUES2", "0.01 0.02")
+        .env("SETS", "plan.samples=101")
+        .output()
+        .expect("bash runs");
+    assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+    assert_eq!(text(&out.stdout), "4 points, 0 failed; wrote loop/summary.csv\n");
+    assert_eq!(untimed(&summary(&d.join("loop"))), swept);
 }

@@ -122,9 +122,10 @@ pub fn run(config: &SweepConfig) -> Result<()> {
             line.push_str(&format!(" ({ran} planned now, {from_journal} from the journal)"));
         }
         println!(
-            "{line}, {} wall on {} threads; wrote {}",
+            "{line}, {} wall on {} thread{}; wrote {}",
             seconds(started.elapsed()),
             pool.current_num_threads(),
+            if pool.current_num_threads() == 1 { "" } else { "s" },
             path.display()
         );
     }
@@ -217,6 +218,12 @@ pub fn merge(config: &MergeConfig) -> Result<()> {
             dir.display(),
             input.display()
         )));
+    }
+    if journal::path(&dir).exists() && config.verbosity != Verbosity::Quiet {
+        eprintln!(
+            "note: replacing the journal of an earlier sweep, {}, and its summary.csv",
+            journal::path(&dir).display()
+        );
     }
     let mut info = vec!["merged".to_string()];
     info.extend(config.dirs.iter().map(|d| d.display().to_string()));

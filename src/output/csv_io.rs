@@ -510,12 +510,15 @@ fn count_numbered(headers: &[String], prefix: &str) -> usize {
 
 /// Parses one numeric field of `path` (line `line`, column `col`); it must be a finite number.
 fn parse_field(path: &Path, line: usize, col: &str, text: &str) -> Result<f64> {
+    finite_number(col, text).map_err(|m| syntax(path, format!("line {line}, {m}")))
+}
+
+/// The finite number `text` of column `col`, or why it is not one.
+fn finite_number(col: &str, text: &str) -> std::result::Result<f64, String> {
     match text.trim().parse::<f64>() {
         Ok(x) if x.is_finite() => Ok(x),
-        Ok(_) => {
-            Err(syntax(path, format!("line {line}, column {col}: `{text}` is not a finite number")))
-        }
-        Err(_) => Err(syntax(path, format!("line {line}, column {col}: `{text}` is not a number"))),
+        Ok(_) => Err(format!("column {col}: `{text}` is not a finite number")),
+        Err(_) => Err(format!("column {col}: `{text}` is not a number")),
     }
 }
 
@@ -573,57 +576,65 @@ pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
 
 /// Reads a `summary.csv` (or a sweep's, whose leading varied-key columns are skipped) into
 /// [`Summary`] rows. Every column of [`Summary::COLUMNS`] must be present; other columns are
-/// ignored. Empty optional fields are `None`. `planner` must name a planner of this build and
-/// `status` be a status word.
+/// ignored. Each row is read by [`summary_from_fields`].
 pub fn read_summary(path: &Path) -> Result<Vec<Summary>> {
     let table = read_table(path)?;
-    let mut idx = [0usize; 15];
+    let mut idx = [0usize; Summary::COLUMNS.len()];
     for (slot, name) in idx.iter_mut().zip(Summary::COLUMNS) {
         *slot =
             table.column(name).ok_or_else(|| syntax(path, format!("column {name} is missing")))?;
     }
-    let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
-    let words = Status::ALL.map(Status::as_str);
     let mut out = Vec::with_capacity(table.rows.len());
     for (i, row) in table.rows.iter().enumerate() {
-        let line = i + 2;
-        let field = |k: usize| row[idx[k]].as_str();
-        let num = |k: usize| parse_field(path, line, Summary::COLUMNS[k], field(k));
-        let opt = |k: usize| -> Result<Option<f64>> {
-            if field(k).trim().is_empty() { Ok(None) } else { num(k).map(Some) }
-        };
-        let iterations = field(14).trim().parse::<usize>().map_err(|_| {
-            syntax(
-                path,
-                format!(
-                    "line {line}, column iterations: `{}` is not a non-negative integer",
-                    field(14)
-                ),
-            )
-        })?;
-        let unknown = |k: usize, list: &[&str]| {
-            let (col, list) = (Summary::COLUMNS[k], list.join(", "));
-            syntax(path, format!("line {line}, column {col}: `{}` is not one of {list}", field(k)))
-        };
-        let planner = PlannerKind::parse(field(1)).ok_or_else(|| unknown(1, &names))?;
-        let status = Status::parse(field(2)).ok_or_else(|| unknown(2, &words))?;
-        out.push(Summary {
-            scenario: field(0).to_string(),
-            planner,
-            status,
-            horizon: num(3)?,
-            objective: opt(4)?,
-            ke_integral: opt(5)?,
-            actuator_energy: opt(6)?,
-            peak_power: opt(7)?,
-            final_ke: opt(8)?,
-            max_base_rate: opt(9)?,
-            capture_pos_err: opt(10)?,
-            capture_vel_err: opt(11)?,
-            peak_joint_rate: opt(12)?,
-            solve_seconds: num(13)?,
-            iterations,
-        });
+        let fields = idx.map(|k| row[k].as_str());
+        let summary = summary_from_fields(&fields)
+            .map_err(|m| syntax(path, format!("line {}, {m}", i + 2)))?;
+        out.push(summary);
     }
     Ok(out)
+}
+
+/// One summary row from its text fields in [`Summary::COLUMNS`] order, as [`summary_record`]
+/// writes them: `planner` a planner of this build, `status` a status word, `horizon` and
+/// `solve_seconds` finite numbers, the figures between them finite numbers or empty (`None`),
+/// `iterations` a non-negative integer. A refusal names the column and its text.
+pub fn summary_from_fields(fields: &[&str]) -> std::result::Result<Summary, String> {
+    if fields.len() != Summary::COLUMNS.len() {
+        let n = Summary::COLUMNS.len();
+        return Err(format!("{} summary fields, not {n}", fields.len()));
+    }
+    let field = |k: usize| fields[k];
+    let num = |k: usize| finite_number(Summary::COLUMNS[k], field(k));
+    let opt = |k: usize| -> std::result::Result<Option<f64>, String> {
+        if field(k).trim().is_empty() { Ok(None) } else { num(k).map(Some) }
+    };
+    let iterations = field(14)
+        .trim()
+        .parse::<usize>()
+        .map_err(|_| format!("column iterations: `{}` is not a non-negative integer", field(14)))?;
+    let unknown = |k: usize, list: &[&str]| {
+        let (col, list) = (Summary::COLUMNS[k], list.join(", "));
+        format!("column {col}: `{}` is not one of {list}", field(k))
+    };
+    let names: Vec<&str> = PlannerKind::ALL.iter().map(|k| k.as_str()).collect();
+    let words = Status::ALL.map(Status::as_str);
+    let planner = PlannerKind::parse(field(1)).ok_or_else(|| unknown(1, &names))?;
+    let status = Status::parse(field(2)).ok_or_else(|| unknown(2, &words))?;
+    Ok(Summary {
+        scenario: field(0).to_string(),
+        planner,
+        status,
+        horizon: num(3)?,
+        objective: opt(4)?,
+        ke_integral: opt(5)?,
+        actuator_energy: opt(6)?,
+        peak_power: opt(7)?,
+        final_ke: opt(8)?,
+        max_base_rate: opt(9)?,
+        capture_pos_err: opt(10)?,
+        capture_vel_err: opt(11)?,
+        peak_joint_rate: opt(12)?,
+        solve_seconds: num(13)?,
+        iterations,
+    })
 }

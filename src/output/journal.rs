@@ -10,7 +10,8 @@
 //!   the bytes reach the operating system before it returns (they survive the process being
 //!   killed; they are not fsynced, so a machine crash may lose the last records).
 //! * [`read`] returns the records of the newline-terminated part of the file, each with its line
-//!   and byte offset, and the line of an unterminated tail (a record whose write was cut short).
+//!   and byte offset, the line of an unterminated tail (a record whose write was cut short), and
+//!   whether that part ends inside a quoted field (a write cut just after a newline in a field).
 //!
 //! Fields are quoted as in every CSV rpl writes (the csv crate's defaults).
 
@@ -40,6 +41,9 @@ pub struct Contents {
     pub end: u64,
     /// the line of the bytes after the last newline, when there are any (a torn write)
     pub unterminated: Option<u64>,
+    /// whether the newline-terminated part ends inside a quoted field: its last record was cut
+    /// short just after a newline within a field (a torn write too)
+    pub open_quote: bool,
 }
 
 fn write_error(path: &Path, source: std::io::Error) -> Error {
@@ -98,7 +102,9 @@ pub fn read(path: &Path) -> Result<Option<Contents>> {
     }
     let unterminated =
         (end < all.len()).then(|| 1 + complete.iter().filter(|&&b| b == b'\n').count() as u64);
-    Ok(Some(Contents { records, end: end as u64, unterminated }))
+    // every complete record has an even number of quotes (`""` escapes one)
+    let open_quote = complete.iter().filter(|&&b| b == b'"').count() % 2 == 1;
+    Ok(Some(Contents { records, end: end as u64, unterminated, open_quote }))
 }
 
 /// A journal open for appending.

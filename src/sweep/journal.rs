@@ -27,13 +27,16 @@
 //! changes anything a point sees, and not for comments, layout or a `--set` of a varied key.
 //!
 //! # Reading
-//! [`Journal::read`] checks every record. Only the last line may be incomplete (the process was
-//! killed while writing it: it does not end with a newline, or it has too few fields); it is
-//! reported as torn, and its task is run again. Anything else that does not fit (a point outside
-//! the grid or the shard, values that are not the grid's, a task twice, a planner this build does
-//! not have or the journal does not run, a status that is not a [`Status`] word, a failed status
-//! without its failure or a failure with a successful status) is an [`Error::Syntax`] naming the
-//! line: a journal is never half trusted.
+//! [`Journal::read`] checks every record. Only the last record may be incomplete (the process was
+//! killed while writing it: it does not end with a newline, or it ends inside a quoted field, cut
+//! just after a newline within it); it is reported as torn, and its task is run again. A record
+//! is written with one `write`, so a kill cannot leave a short line that ends with its newline.
+//! Anything else that does not fit (too few or too many fields, a point outside the grid or the
+//! shard, values that are not the grid's, a task twice, a planner this build does not have or
+//! the journal does not run, a status that is not a [`Status`] word, a failed status without its
+//! failure or a failure with a successful status, another scenario's name, a figure that is not
+//! a finite number or empty, an iteration count that is not a whole number) is an
+//! [`Error::Syntax`] naming the line: a journal is never half trusted.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -396,6 +399,7 @@ impl Journal {
         let Some(contents) = file::read(path)? else {
             return Ok(None);
         };
+        let open_quote = contents.open_quote;
         let mut records = contents.records.into_iter().peekable();
         let magic = records.next();
         match magic.as_ref().map(|r| r.fields.as_slice()) {
@@ -490,13 +494,13 @@ impl Journal {
         let width = journal.identity.journal_columns().len();
         let mut seen: HashMap<(usize, PlannerKind), u64> = HashMap::new();
         while let Some(record) = records.next() {
+            // a write cut just after a newline within a quoted field (a failure's text)
+            if open_quote && records.peek().is_none() {
+                journal.torn = Some(record.line);
+                journal.keep = record.start;
+                break;
+            }
             if record.fields.len() != width {
-                let last = records.peek().is_none() && journal.torn.is_none();
-                if last && record.fields.len() < width {
-                    journal.torn = Some(record.line);
-                    journal.keep = record.start;
-                    break;
-                }
                 return Err(syntax(
                     path,
                     format!("line {}: {} fields, not {width}", record.line, record.fields.len()),
@@ -563,6 +567,15 @@ impl Journal {
             (true, Some(_)) => return Err(format!("status {word} has a failure")),
             _ => {}
         }
+        // the rest as summary.csv holds it: the scenario's name (each point's own when `name`
+        // is varied), finite figures or empty ones, a whole iteration count
+        let summary: Vec<&str> =
+            fields[n + 1..fields.len() - 1].iter().map(String::as_str).collect();
+        csv_io::summary_from_fields(&summary)?;
+        let scenario = &fields[n + 1];
+        if *scenario != id.name && !id.axes.iter().any(|a| a.key == "name") {
+            return Err(format!("scenario `{scenario}` is not the journal's, `{}`", id.name));
+        }
         Ok(Row { point, planner, status, fields: fields[1..fields.len() - 1].to_vec(), failure })
     }
 }
@@ -602,8 +615,13 @@ mod tests {
     }
 
     /// `record` with its status field replaced.
-    fn with_status(mut r: Vec<String>, status: &str) -> Vec<String> {
-        r[4] = status.into();
+    fn with_status(r: Vec<String>, status: &str) -> Vec<String> {
+        with_field(r, 4, status)
+    }
+
+    /// `record` with field `k` replaced.
+    fn with_field(mut r: Vec<String>, k: usize, text: &str) -> Vec<String> {
+        r[k] = text.into();
         r
     }
 
@@ -642,12 +660,28 @@ mod tests {
         assert_eq!(sorted, j.rows);
         let whole = std::fs::metadata(&path).expect("exists").len();
 
-        // cut short without a newline, or with one but too few fields: dropped, and the
-        // file is to be cut where that line starts
-        for tail in ["4,35,paper,lo", "4,35,paper,local\n"] {
+        // cut short without a newline, or just after a newline inside a quoted field (a
+        // failure's text): dropped, and the file is to be cut where that record starts
+        let quoted = file::bytes(&[record(4, "35", "local", "why\nand more")]).expect("bytes");
+        let quoted = String::from_utf8(quoted).expect("text");
+        let cut = &quoted[..quoted.find("why\n").expect("the failure") + 4];
+        for tail in ["4,35,paper,lo", cut, &quoted[..quoted.len() - 4]] {
             write(&path, &rows, tail);
             let j = Journal::read(&path).expect("valid").expect("exists");
             assert_eq!((j.torn, j.rows.len(), j.keep), (Some(10), 2, whole), "{tail:?}");
+        }
+        // a whole record with a newline in its failure is a record like any other
+        write(&path, &rows, &quoted);
+        let j = Journal::read(&path).expect("valid").expect("exists");
+        assert_eq!((j.torn, j.rows.len()), (None, 3));
+        assert_eq!(j.rows[2].failure.as_deref(), Some("why\nand more"));
+        // a line that ends with its newline was written whole: too few fields is damage
+        for (tail, expected) in [
+            ("4,35,paper,local\n", "line 10: 4 fields, not 18"),
+            ("garbage\n", "line 10: 1 fields, not 18"),
+        ] {
+            write(&path, &rows, tail);
+            assert_eq!(message(&path), expected);
         }
     }
 
@@ -685,6 +719,26 @@ mod tests {
                 "line 8: status converged has a failure",
             ),
             (record(2, "25", "local", ""), "line 9: point 2 (local) is already on line 8"),
+            (
+                with_field(record(2, "25", "local", ""), 2, "other"),
+                "line 8: scenario `other` is not the journal's, `paper`",
+            ),
+            (
+                with_field(record(2, "25", "local", ""), 5, "bogus"),
+                "line 8: column horizon: `bogus` is not a number",
+            ),
+            (
+                with_field(record(2, "25", "local", ""), 6, "NaN"),
+                "line 8: column objective: `NaN` is not a finite number",
+            ),
+            (
+                with_field(record(2, "25", "local", ""), 15, "inf"),
+                "line 8: column solve_seconds: `inf` is not a finite number",
+            ),
+            (
+                with_field(record(2, "25", "local", ""), 16, "-5"),
+                "line 8: column iterations: `-5` is not a non-negative integer",
+            ),
         ];
         for (row, expected) in cases {
             let mut rows = vec![row, record(2, "25", "local", "")];

@@ -106,7 +106,12 @@ pub fn merge(journals: &[Journal]) -> Result<Merged> {
                 id.shard,
                 journal.rows.len(),
                 id.rows(),
-                if lacking.len() == 1 { "point" } else { "points" },
+                match (id.planners.len() > 1, lacking.len() == 1) {
+                    (false, true) => "point",
+                    (false, false) => "points",
+                    (true, true) => "plan",
+                    (true, false) => "plans",
+                },
                 listed(&lacking),
                 id.shard
             )));
