@@ -10,7 +10,7 @@
 # Settings (environment variables, with the defaults of the 15-point example sweep):
 #   RPL       the rpl binary                          (rpl; e.g. RPL=target/release/rpl)
 #   SCENARIO  the scenario file                       (scenarios/paper.toml)
-#   PLANNER   nominal, local, optimal or all (all: shard scripts only)    (nominal)
+#   PLANNER   nominal, local, optimal or all (all: a row per planner)     (nominal)
 #   OUT       the output folder                       (out/<scenario file stem>/sweep_sh)
 #   KEY1, VALUES1  the outer axis: a key and its values separated by spaces
 #                                                     (plan.horizon, "20 25 30 35 40")
@@ -94,8 +94,10 @@ merge() {
         printf '%s,%s,%s\n' "$(csv_field "$KEY1")" "$(csv_field "$KEY2")" "$(head -n 1 "$OUT/points/0/summary.csv")"
         for ((i = 0; i < N_POINTS; i++)); do
             point_values "$i"
-            # the plan's one data row, after the point's values
-            printf '%s,%s,%s\n' "$(csv_field "$P1")" "$(csv_field "$P2")" "$(sed -n 2p "$OUT/points/$i/summary.csv")"
+            # the plan's data rows (one per planner, in rpl's order), each after the point's values
+            tail -n +2 "$OUT/points/$i/summary.csv" | while IFS= read -r row; do
+                printf '%s,%s,%s\n' "$(csv_field "$P1")" "$(csv_field "$P2")" "$row"
+            done
         done
     } >"$tmp"
     mv "$tmp" "$OUT/summary.csv"

@@ -14,7 +14,7 @@ set -euo pipefail
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 # shellcheck source=scripts/sweep_common.sh
 source "$HERE/sweep_common.sh"
-JOBS=${JOBS:-0} # 0: parallel's "one per core"
+JOBS=${JOBS:-100%} # 100%: parallel's "one per core" (0 would be "as many as possible")
 
 if ! command -v parallel >/dev/null; then
     echo "GNU parallel is not installed (e.g. apt-get install parallel)" >&2

@@ -27,11 +27,16 @@ if [ "${1:-}" = merge ]; then
     # the merge step: exit 1 when a point failed, 2 when a shard is missing or unfinished
     merge_shards
 elif [ "${1:-}" = shard ]; then
-    run_shard "${2:?usage: sweep_slurm.sh shard I}"
+    if [ -z "${2:-}" ]; then
+        echo "usage: sweep_slurm.sh shard I (I = 1 … $SHARDS)" >&2
+        exit 2
+    fi
+    run_shard "$2"
 elif [ -n "${SLURM_ARRAY_TASK_ID:-}" ]; then
     # one array task: one shard
-    if [ "$SLURM_ARRAY_TASK_ID" -lt 1 ] || [ "$SLURM_ARRAY_TASK_ID" -gt "$SHARDS" ]; then
-        echo "task $SLURM_ARRAY_TASK_ID is not a shard of 1 … $SHARDS" >&2
+    if ! [[ $SLURM_ARRAY_TASK_ID =~ ^[0-9]+$ ]] ||
+        [ "$SLURM_ARRAY_TASK_ID" -lt 1 ] || [ "$SLURM_ARRAY_TASK_ID" -gt "$SHARDS" ]; then
+        echo "SLURM_ARRAY_TASK_ID=$SLURM_ARRAY_TASK_ID is not a shard of 1 … $SHARDS" >&2
         exit 2
     fi
     THREADS=${SLURM_CPUS_PER_TASK:-$THREADS}
@@ -39,6 +44,11 @@ elif [ -n "${SLURM_ARRAY_TASK_ID:-}" ]; then
 else
     # on the login node: submit the array, then the merge once every task has ended (afterany:
     # a shard with a failed point still has its rows; a missing shard is the merge's message)
+    if ! command -v sbatch >/dev/null; then
+        echo "sbatch is not installed: submit from a Slurm login node, or run the shards here with" \
+            "sweep_slurm.sh shard I (I = 1 … $SHARDS) and then sweep_slurm.sh merge" >&2
+        exit 2
+    fi
     mkdir -p "$OUT"
     export RPL SCENARIO PLANNER OUT KEY1 KEY2 VALUES1 VALUES2 SETS SHARDS THREADS
     export SWEEP_SCRIPTS="$HERE"
