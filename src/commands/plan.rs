@@ -43,6 +43,14 @@ pub fn run(config: &PlanConfig) -> Result<()> {
 
     let single = config.planner != PlannerChoice::All;
     let folder = |kind: PlannerKind| if single { dir.clone() } else { dir.join(kind.as_str()) };
+    let mut outputs = vec![dir.join("summary.csv"), dir.join("scenario.toml")];
+    for &kind in &kinds {
+        outputs.push(folder(kind).join("trajectory.csv"));
+        if !single {
+            outputs.push(folder(kind).join("summary.csv"));
+        }
+    }
+    check_outputs(&outputs)?;
     // each plan's rows stream to a temporary trajectory.csv as they are produced; the batch
     // below renames them into place with the summaries once every planner is done
     let mut runs = Vec::with_capacity(kinds.len());
@@ -53,12 +61,12 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     }
 
     let mut batch = Batch::new();
-    let mut stale = Vec::new();
     for run in &mut runs {
         let sub = folder(run.summary.planner);
         match &mut run.output {
             Some(out) => batch.add_staged(staged(out)?),
-            None => stale.push(sub.join("trajectory.csv")),
+            // a failed planner must not leave an earlier run's plan looking current
+            None => batch.remove(sub.join("trajectory.csv")),
         }
         if !single {
             batch.add(
@@ -71,13 +79,6 @@ pub fn run(config: &PlanConfig) -> Result<()> {
     batch.add(dir.join("summary.csv"), csv_io::summary_bytes(&rows)?);
     batch.add(dir.join("scenario.toml"), scenario.source.clone().into_bytes());
     batch.commit()?;
-    for path in stale {
-        // a failed planner must not leave an earlier run's plan looking current
-        if path.exists() {
-            std::fs::remove_file(&path)
-                .map_err(|source| Error::Write { path: path.clone(), source })?;
-        }
-    }
 
     if config.verbosity != Verbosity::Quiet {
         print_summary(&scenario, &rows, &dir);
@@ -99,6 +100,28 @@ pub fn run(config: &PlanConfig) -> Result<()> {
         }
     }
     if failures.is_empty() { Ok(()) } else { Err(Error::Runs(failures)) }
+}
+
+/// Bad `--out` before anything is planned (exit 2): a file where a folder of the outputs goes,
+/// or a folder where one of them is written.
+fn check_outputs(outputs: &[PathBuf]) -> Result<()> {
+    for path in outputs {
+        if path.is_dir() {
+            return Err(Error::Argument(format!(
+                "--out: {} is a folder, where rpl writes a file (remove it or choose another --out)",
+                path.display()
+            )));
+        }
+        for folder in path.ancestors().skip(1) {
+            if std::fs::metadata(folder).is_ok_and(|m| !m.is_dir()) {
+                return Err(Error::Argument(format!(
+                    "--out: {} is a file, where rpl needs a folder (choose another --out)",
+                    folder.display()
+                )));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The streamed trajectory.csv of a plan, complete and waiting to be renamed into place.

@@ -23,6 +23,8 @@ use crate::error::{Error, Result};
 pub struct Batch {
     files: Vec<(PathBuf, Vec<u8>)>,
     staged: Vec<Staged>,
+    /// files to remove with the renames (a failed planner's earlier plan)
+    removals: Vec<PathBuf>,
 }
 
 impl Batch {
@@ -40,9 +42,17 @@ impl Batch {
         self.staged.push(file);
     }
 
+    /// Removes the file at `path`, if there is one, with the renames (and puts it back if they
+    /// fail).
+    pub fn remove(&mut self, path: impl Into<PathBuf>) {
+        self.removals.push(path.into());
+    }
+
     /// Writes every queued file to a temporary sibling, syncs them and the staged files (side by
-    /// side), then renames them all into place. On an error, the temporaries are removed and no
-    /// final file is touched.
+    /// side), then renames them all into place and removes the files to remove. On an error, the
+    /// temporaries are removed and the final files are as they were: a file replaced or removed
+    /// before a rename failed is put back from the hard link it was kept under (where the file
+    /// system has none, it cannot be).
     pub fn commit(mut self) -> Result<()> {
         let staged: Vec<Staged> = self.staged.drain(..).collect();
         // every file's final path, in the order of the jobs below
@@ -94,16 +104,69 @@ impl Batch {
             written.push((std::mem::take(&mut file.tmp), file.path.clone()));
         }
         written.extend(temporaries.into_iter().zip(self.files.iter().map(|(p, _)| p.clone())));
-        for (i, (tmp, path)) in written.iter().enumerate() {
-            if let Err(source) = fs::rename(tmp, path) {
-                for (t, _) in &written[i..] {
-                    let _ = fs::remove_file(t);
+        rename_all(&written, &self.removals)
+    }
+}
+
+/// Renames each temporary onto its path, then removes `removals`, keeping every file they
+/// replace or remove under a hard link `.NAME.tmpPID-old` until all have succeeded: on a
+/// failure the earlier ones are undone (the old files linked back, the new ones removed) and
+/// the temporaries left are removed. The links of a run killed midway are removed by the next
+/// run that writes the same path ([`remove_stale_temporaries`]).
+fn rename_all(written: &[(PathBuf, PathBuf)], removals: &[PathBuf]) -> Result<()> {
+    // (the path, the link to its old file if it had one)
+    let mut done: Vec<(&Path, Option<PathBuf>)> = Vec::with_capacity(written.len());
+    let keep_old = |path: &Path| -> Option<PathBuf> {
+        let is_file = fs::symlink_metadata(path).is_ok_and(|m| m.is_file());
+        let name = path.file_name()?.to_string_lossy().into_owned();
+        let link = path.with_file_name(format!(".{name}.tmp{}-old", std::process::id()));
+        let _ = fs::remove_file(&link);
+        (is_file && fs::hard_link(path, &link).is_ok()).then_some(link)
+    };
+    let undo = |done: &[(&Path, Option<PathBuf>)]| {
+        for (path, old) in done.iter().rev() {
+            match old {
+                Some(link) => {
+                    let _ = fs::rename(link, path);
                 }
-                return Err(Error::Write { path: path.clone(), source });
+                None => {
+                    let _ = fs::remove_file(path);
+                }
             }
         }
-        Ok(())
+    };
+    for (i, (tmp, path)) in written.iter().enumerate() {
+        let old = keep_old(path);
+        if let Err(source) = fs::rename(tmp, path) {
+            if let Some(link) = old {
+                let _ = fs::remove_file(link);
+            }
+            undo(&done);
+            for (t, _) in &written[i..] {
+                let _ = fs::remove_file(t);
+            }
+            return Err(Error::Write { path: path.clone(), source });
+        }
+        done.push((path, old));
     }
+    for path in removals.iter().filter(|p| fs::symlink_metadata(p).is_ok()) {
+        let old = keep_old(path);
+        if let Err(source) = fs::remove_file(path) {
+            if let Some(link) = old {
+                let _ = fs::remove_file(link);
+            }
+            undo(&done);
+            return Err(Error::Write { path: path.clone(), source });
+        }
+        // undone by linking the old file back (a removal without a link stays undone)
+        done.push((path, old));
+    }
+    for (_, old) in done {
+        if let Some(link) = old {
+            let _ = fs::remove_file(link);
+        }
+    }
+    Ok(())
 }
 
 /// One file's part of [`Batch::commit`] before the renames: the temporary it wrote, if any.
@@ -432,6 +495,50 @@ mod tests {
         left.sort();
         assert!(left.is_empty(), "{left:?}");
         assert_eq!(fs::read(&blocker).unwrap(), b"a file where a folder should be");
+    }
+
+    #[test]
+    fn a_failed_rename_puts_back_the_files_renamed_and_removed_before_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        fs::write(d.join("summary.csv"), b"old summary\n").unwrap();
+        fs::write(d.join("stale.csv"), b"old plan\n").unwrap();
+        // a folder where the batch's last file goes: its rename fails after the others
+        fs::create_dir(d.join("scenario.toml")).unwrap();
+        let streamed_path = d.join("trajectory.csv");
+        let mut streamed = TempFile::create(&streamed_path).unwrap();
+        streamed.write(b"t\n0\n").unwrap();
+        let mut batch = Batch::new();
+        batch.add_staged(streamed.finish().unwrap());
+        batch.add(d.join("summary.csv"), b"new summary\n".to_vec());
+        batch.add(d.join("scenario.toml"), b"x = 1\n".to_vec());
+        batch.remove(d.join("stale.csv"));
+        let e = batch.commit().unwrap_err();
+        assert!(matches!(&e, Error::Write { path, .. } if *path == d.join("scenario.toml")), "{e}");
+        // as before the batch: the old files, no new one, no temporary or link left
+        let mut left: Vec<String> = fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["scenario.toml", "stale.csv", "summary.csv"]);
+        assert_eq!(fs::read(d.join("summary.csv")).unwrap(), b"old summary\n");
+        assert_eq!(fs::read(d.join("stale.csv")).unwrap(), b"old plan\n");
+
+        // and once the folder is gone, the batch goes through: the stale file removed
+        fs::remove_dir(d.join("scenario.toml")).unwrap();
+        let mut batch = Batch::new();
+        batch.add(d.join("summary.csv"), b"new summary\n".to_vec());
+        batch.remove(d.join("stale.csv"));
+        batch.remove(d.join("never-there.csv"));
+        batch.commit().unwrap();
+        let mut left: Vec<String> = fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["summary.csv"]);
+        assert_eq!(fs::read(d.join("summary.csv")).unwrap(), b"new summary\n");
     }
 
     #[test]
