@@ -66,10 +66,13 @@ pub enum Command {
         /// output folder (default: the trajectory's folder)
         #[arg(long)]
         out: Option<PathBuf>,
+        /// override one scenario value before validation, e.g. --set plan.horizon=25
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// no report on stdout
         #[arg(long, conflicts_with = "verbose")]
         quiet: bool,
+        /// accepted as by the other commands; the report is the same
         #[arg(long)]
         verbose: bool,
     },
@@ -86,8 +89,10 @@ pub enum Command {
         /// compare only these columns (comma separated)
         #[arg(long, value_delimiter = ',')]
         columns: Option<Vec<String>>,
+        /// no note when every value passes (a table of differences is always printed)
         #[arg(long, conflicts_with = "verbose")]
         quiet: bool,
+        /// accepted as by the other commands; the report is the same
         #[arg(long)]
         verbose: bool,
     },
@@ -102,6 +107,7 @@ pub enum Command {
         /// KEY=START:STOP:STEP or KEY=V1,V2,… (repeatable; the first is the outermost loop)
         #[arg(long, value_name = "KEY=RANGE", required_unless_present = "merge")]
         vary: Vec<String>,
+        /// override one scenario value of every point, e.g. --set plan.samples=301
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
         /// output folder (default out/<scenario name>/sweep, …/sweep/shard-I-of-N for a shard)
@@ -124,8 +130,10 @@ pub enum Command {
             conflicts_with_all = ["scenario", "planner", "vary", "set", "jobs", "resume", "shard"]
         )]
         merge: Vec<PathBuf>,
+        /// no progress bar, no notes and no report on stdout
         #[arg(long, conflicts_with = "verbose")]
         quiet: bool,
+        /// print the planners' iterations of every point
         #[arg(long)]
         verbose: bool,
     },

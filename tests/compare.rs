@@ -353,6 +353,23 @@ fn folders_compare_file_by_file() {
 }
 
 #[test]
+fn a_column_name_twice_is_bad_input() {
+    let d = tempfile::tempdir().unwrap();
+    let g = write(&d.path().join("g.csv"), b"t,x,x\n0,1,2\n");
+    let n = write(&d.path().join("n.csv"), b"t,x,y\n0,1,9\n");
+    let e =
+        compare_paths(&g, &n, &CompareOptions { rtol: 0.0, atol: 0.0, columns: None }).unwrap_err();
+    assert!(e.is_bad_input(), "{e}");
+    assert!(
+        e.to_string().contains("x is the name of two columns of GOLDEN")
+            && e.to_string().contains("g.csv (column 3 again)"),
+        "{e}"
+    );
+    let e = compare_paths(&n, &g, &opts()).unwrap_err();
+    assert!(e.to_string().contains("x is the name of two columns of NEW"), "{e}");
+}
+
+#[test]
 fn bad_tolerances_are_bad_input() {
     let d = tempfile::tempdir().unwrap();
     let g = write(&d.path().join("g.csv"), traj_text().as_bytes());

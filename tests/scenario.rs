@@ -319,6 +319,11 @@ fn set_errors_name_the_key() {
             "target.grapple.2.0 index 2 is past the end of the array (length 2)",
         ),
         ("arms.5.mount=[0, 0]", "arms.5.mount index 5 is past the end of the array (length 2)"),
+        (
+            "plan.samples=99999999999999999999",
+            "plan.samples = 99999999999999999999 is an integer beyond 64 bits (at most \
+             9223372036854775807)",
+        ),
         ("arms.0.links.3=1", "arms.0.links.3 index 3 is past the end of the array (length 3)"),
         (
             "arms.first.mount=[0, 0]",

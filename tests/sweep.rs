@@ -242,6 +242,10 @@ fn range_semantics() {
         ("k=05:10:1", "START \"05\" is not a number"),
         ("k=1.:2:1", "START \"1.\" is not a number"),
         ("k=0:x:1", "STOP \"x\" is not a number"),
+        (
+            "k=1:99999999999999999999999:1",
+            "STOP \"99999999999999999999999\" is an integer beyond 64 bits (write it as a float, e.g. 1e23)",
+        ),
         ("k=0:inf:1", "STOP \"inf\" is not finite"),
         ("k=0:1:nan", "STEP \"nan\" is not finite"),
         ("k=0:1:[1]", "STEP \"[1]\" is not a number"),

@@ -401,6 +401,22 @@ fn compare_tables(
     n: &Table,
     opts: &CompareOptions,
 ) -> Result<(FileComparison, Vec<String>)> {
+    // a column is found by its name: two of one name would compare the first twice
+    for (path, t, which) in [(gpath, g, "GOLDEN"), (npath, n, "NEW")] {
+        if let Some((i, h)) =
+            t.headers.iter().enumerate().find(|(i, h)| t.headers[..*i].contains(h))
+        {
+            return Err(Error::invalid(
+                h.as_str(),
+                format!(
+                    "is the name of two columns of {which} {} (column {} again): columns are \
+                     compared by name",
+                    path.display(),
+                    i + 1
+                ),
+            ));
+        }
+    }
     let alignment = alignment_of(&g.headers);
     // The columns to compare, in GOLDEN's order.
     let present: Vec<String> = match &opts.columns {

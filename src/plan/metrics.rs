@@ -2,6 +2,7 @@
 //! peaks over the samples, capture errors at T, and the bound checks of docs/model.md §6.
 
 use super::PlannerKind;
+use crate::output::csv_io::format_f64;
 use crate::reactionless::Problem;
 use crate::trajectory::{Sample, Status, Summary, Trajectory};
 
@@ -300,8 +301,9 @@ fn sample_violation(problem: &Problem, s: &Sample) -> Option<String> {
         for (k, z) in s.zeta().iter().enumerate() {
             if z.abs() > b + bound_slack(b) {
                 return Some(format!(
-                    "zeta{} = {z:.9} breaks optimal.zeta_bound = {b} at t = {:.4} s",
+                    "zeta{} = {z:.9} breaks optimal.zeta_bound = {} at t = {:.4} s",
                     k + 1,
+                    format_f64(b),
                     s.t
                 ));
             }
@@ -311,8 +313,9 @@ fn sample_violation(problem: &Problem, s: &Sample) -> Option<String> {
         for (j, v) in s.dq().iter().enumerate() {
             if v.abs() > b + bound_slack(b) {
                 return Some(format!(
-                    "dq{} = {v:.9} rad/s breaks optimal.joint_rate_limit = {b} at t = {:.4} s",
+                    "dq{} = {v:.9} rad/s breaks optimal.joint_rate_limit = {} at t = {:.4} s",
                     j + 1,
+                    format_f64(b),
                     s.t
                 ));
             }

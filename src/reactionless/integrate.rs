@@ -137,10 +137,11 @@ pub fn integrate_each<L: ZetaLaw>(
                     return Err(Error::Failed {
                         status: "numerical_error".into(),
                         message: format!(
-                            "joint q{} moves {:.3} rad in one {h:.4} s step at t = {t:.4} s (more than {max_joint_step} rad): \
+                            "joint q{} moves {:.3} rad in one {} s step at t = {t:.4} s (more than {max_joint_step} rad): \
                              the path passes through or near a singular configuration between steps",
                             j + 1,
-                            step.abs()
+                            step.abs(),
+                            crate::output::csv_io::format_f64(h)
                         ),
                     });
                 }

@@ -377,9 +377,9 @@ impl SingularityMonitor {
             if let Some(ratio) = part.arm_ratio_below_sized(k, m, plan.jacobian_threshold) {
                 let detail = format!(
                     "arm {}: sigma_min/sigma_max of its attitude-fixed linear rows = {ratio:.3e} is below \
-                     plan.jacobian_threshold = {:.1e} (the arm is stretched or folded)",
+                     plan.jacobian_threshold = {} (the arm is stretched or folded)",
                     k + 1,
-                    plan.jacobian_threshold
+                    threshold_text(plan.jacobian_threshold)
                 );
                 return Err(Error::Singular { kind: Jacobian, t, detail });
             }
@@ -387,8 +387,8 @@ impl SingularityMonitor {
         if let Some(ratio) = constraint_ratio_below_sized(part, m, plan.dependent_threshold) {
             let detail = format!(
                 "sigma_min/sigma_max of the row-scaled C = [J_v; I_bm] = {ratio:.3e} is below \
-                 plan.dependent_threshold = {:.1e} (no joint motion that moves the end-effectors as asked is reactionless)",
-                plan.dependent_threshold
+                 plan.dependent_threshold = {} (no joint motion that moves the end-effectors as asked is reactionless)",
+                threshold_text(plan.dependent_threshold)
             );
             return Err(Error::Singular { kind: Dependent, t, detail });
         }
@@ -397,10 +397,10 @@ impl SingularityMonitor {
             && let Some(ratio) = hand_ratio_below_sized(part, n, plan.zeta_law_threshold)
         {
             let detail = format!(
-                "sigma_min(J_w N)/sigma_max(J_w) = {ratio:.3e} is below plan.zeta_law_threshold = {:.1e}: \
+                "sigma_min(J_w N)/sigma_max(J_w) = {ratio:.3e} is below plan.zeta_law_threshold = {}: \
                      the null-space motion barely turns the hands, so zeta no longer fixes the motion \
                      (this stops the planners that set the motion through zeta; the local planner is unaffected)",
-                plan.zeta_law_threshold
+                threshold_text(plan.zeta_law_threshold)
             );
             return Err(Error::Singular { kind: ZetaLaw, t, detail });
         }
@@ -568,6 +568,13 @@ pub(crate) fn hand_ratio_below_sized<D: Scalar>(
 /// ([`least_eigen_floor`]; the margin covers the floor's own rounding), 0 when `hi` is not positive.
 pub(crate) fn ratio_floor(g: &[f64], k: usize, hi: f64) -> f64 {
     if hi > 0.0 { (0.999 * least_eigen_floor(g, k) / hi).sqrt() } else { 0.0 }
+}
+
+/// A threshold as the singularity messages print it: `2.0e-3`, or with all its digits where one
+/// decimal would round it (`9.99e-1`, not `1.0e0`).
+fn threshold_text(x: f64) -> String {
+    let short = format!("{x:.1e}");
+    if short.parse::<f64>() == Ok(x) { short } else { format!("{x:e}") }
 }
 
 /// The extreme eigenvalues (min, max) of a symmetric k × k matrix (row-major): closed form for

@@ -66,6 +66,15 @@ pub(crate) fn parse_number(text: &str) -> Option<Number> {
     }
 }
 
+/// Whether `text` is spelled as a TOML integer (an optional sign, then digits without a leading
+/// zero): one that is still not a number is one too large to read.
+pub(crate) fn is_integer_text(text: &str) -> bool {
+    let digits = text.trim().trim_start_matches(['+', '-']);
+    !digits.is_empty()
+        && digits.chars().all(|c| c.is_ascii_digit())
+        && !(digits.len() > 1 && digits.starts_with('0'))
+}
+
 /// A short description of a TOML value's type, for messages (`a string`, `an array`, …).
 pub(super) fn type_name(value: &Value) -> &'static str {
     match value {
@@ -90,6 +99,15 @@ pub(super) fn apply(root: &mut Table, ov: &Override) -> Result<()> {
         return Err(Error::Argument("--set: empty KEY".to_string()));
     };
     let value = parse_value(&ov.value);
+    if matches!(value, Value::String(_)) && is_integer_text(&ov.value) {
+        return Err(Error::invalid(
+            key,
+            format!(
+                "= {} is an integer beyond 64 bits (at most 9223372036854775807)",
+                ov.value.trim()
+            ),
+        ));
+    }
 
     // `node` is the container reached so far; `walked` is its dotted key.
     let mut node = Node::Table(root);

@@ -282,7 +282,8 @@ pub(super) fn plan(raw: &RawPlan, n_arms: usize, per_arm: usize) -> Result<PlanS
         return Err(Error::invalid(
             "plan.horizon",
             format!(
-                "= {horizon} s is longer than {MAX_HORIZON} s (10^7 integration steps of 0.01 s)"
+                "= {} s is longer than {MAX_HORIZON} s (10^7 integration steps of 0.01 s)",
+                crate::output::csv_io::format_f64(horizon)
             ),
         ));
     }

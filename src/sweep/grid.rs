@@ -73,8 +73,12 @@ impl Shard {
             return Err(bad_shard(text, "no '/'"));
         };
         let number = |part: &str, name: &str| {
-            part.trim().parse::<usize>().map_err(|_| {
-                bad_shard(text, format!("{name} {:?} is not a whole number", part.trim()))
+            part.trim().parse::<usize>().map_err(|e| {
+                let why = match e.kind() {
+                    std::num::IntErrorKind::PosOverflow => "is too large",
+                    _ => "is not a whole number",
+                };
+                bad_shard(text, format!("{name} {:?} {why}", part.trim()))
             })
         };
         let (i, n) = (number(i, "I")?, number(n, "N")?);
@@ -174,6 +178,7 @@ mod tests {
             ("a/3", "I \"a\" is not a whole number"),
             ("1/x", "N \"x\" is not a whole number"),
             ("-1/3", "I \"-1\" is not a whole number"),
+            ("1/100000000000000000000", "N \"100000000000000000000\" is too large"),
             ("1/0", "N must be at least 1"),
             ("0/3", "I must be between 1 and N = 3"),
             ("4/3", "I must be between 1 and N = 3"),
