@@ -353,6 +353,22 @@ fn folders_compare_file_by_file() {
 }
 
 #[test]
+fn a_text_mismatch_reports_text_as_its_difference() {
+    let d = tempfile::tempdir().unwrap();
+    let text = traj_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let n = write(&d.path().join("n.csv"), edit(&text, 5, "q1", |_| "abc".into()).as_bytes());
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    let d = c.diff(None, "q1").expect("q1 differs");
+    assert_eq!((d.count, d.worst.new.as_str()), (1, "abc"));
+    // the numeric pairs all match, so no number measures the difference
+    let line = c.report().lines().find(|l| l.contains(" q1 ")).expect("a line for q1").to_string();
+    let cells: Vec<&str> = line.split_whitespace().collect();
+    assert_eq!(&cells[1..5], ["q1", "1/101", "text", "text"], "{line}");
+    assert!(line.ends_with(" abc"), "{line}");
+}
+
+#[test]
 fn a_column_name_twice_is_bad_input() {
     let d = tempfile::tempdir().unwrap();
     let g = write(&d.path().join("g.csv"), b"t,x,x\n0,1,2\n");

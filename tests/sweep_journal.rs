@@ -417,7 +417,10 @@ fn resume_refuses_the_journal_of_another_sweep_and_a_fresh_run_replaces_it() {
             text.replace(row, &fields.join(",")),
             format!("line {line}: column objective: `NaN` is not a finite number"),
         ),
-        (format!("{text}garbage\n"), format!("line {}: 1 fields, not 18", line + 1)),
+        (
+            format!("{text}garbage\n"),
+            format!("line {}: 1 fields, not 18", text.lines().count() + 1),
+        ),
     ] {
         std::fs::write(journal_path(&d.join("r")), tampered).expect("writes");
         let (_, stderr) = sweep(d, &with(&[&nominal[..], &rates[..], &["--resume"]].concat()), 2);

@@ -173,8 +173,8 @@ impl Comparison {
                     f.golden.display().to_string(),
                     d.column.clone(),
                     format!("{}/{}", d.count, f.rows),
-                    fmt_diff(d.max_abs),
-                    fmt_diff(d.max_rel),
+                    fmt_diff(d.max_abs, &d.worst),
+                    fmt_diff(d.max_rel, &d.worst),
                     d.worst.row.clone(),
                     show(&d.worst.golden),
                     show(&d.worst.new),
@@ -224,8 +224,16 @@ fn show(field: &str) -> String {
     if field.is_empty() { "(empty)".into() } else { field.to_string() }
 }
 
-fn fmt_diff(x: f64) -> String {
-    if x.is_nan() { "-".into() } else { format!("{x:.3e}") }
+/// A column's max difference for the table: `text` when its worst mismatch is one of text (no
+/// number measures it), `-` when no pair of its values is numeric.
+fn fmt_diff(x: f64, worst: &Mismatch) -> String {
+    if worst.abs_diff.is_nan() {
+        "text".into()
+    } else if x.is_nan() {
+        "-".into()
+    } else {
+        format!("{x:.3e}")
+    }
 }
 
 /// Compares GOLDEN with NEW: two files, or two folders (every `summary.csv` / `trajectory.csv`
