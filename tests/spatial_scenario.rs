@@ -559,7 +559,7 @@ fn planar_keys_name_the_key_and_what_holds_that_fact() {
 #[test]
 fn shapes_counts_and_values_name_the_key() {
     let case = Case::new(None, None);
-    let cases: [(&[&str], &str); 13] = [
+    let cases: [(&[&str], &str); 14] = [
         (
             &["base.orientation=[1, 0, 0, 0.01]"],
             "base.orientation = [1, 0, 0, 0.01] has norm 1.0000499987500624; a rotation \
@@ -605,6 +605,11 @@ fn shapes_counts_and_values_name_the_key() {
             "arms.0.foo is not a known key (expected one of: tip, tip_offset, joint_angles_deg)",
         ),
         (&["robot.mesh=\"x\""], "robot.mesh is not a known key (expected one of: urdf)"),
+        (
+            &["arms.1.tip_offset=[0, 120, 0]"],
+            "arms.1.tip_offset puts the grasp point 120 m from its tip link 'arm2_link3', more \
+             than 100 m (the grasp point is on the hand)",
+        ),
         (&["arms=[]"], "arms must hold at least one arm"),
     ];
     for (sets, message) in cases {

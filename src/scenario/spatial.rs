@@ -20,6 +20,11 @@ use super::urdf::{self, Pose, UrdfRobot};
 use super::validate;
 use super::{OptimalSettings, PlanSettings, Target, plural};
 use crate::error::{Error, Result};
+
+/// m: the farthest a grasp point may be from its tip link's origin (`arms.k.tip_offset`). The
+/// longest arm in orbit (the ISS's Canadarm2) is 17.6 m; a larger offset is a typo or a unit
+/// mix-up, and would otherwise surface later as a reach or task message about another key.
+const MAX_TIP_OFFSET: f64 = 100.0;
 /// The rotation of a unit quaternion [w, x, y, z] (Hamilton, scalar first).
 pub use crate::model::spatial::algebra::rotation_of as quaternion_matrix;
 use crate::model::spatial::algebra::{cross, norm};
@@ -215,7 +220,20 @@ fn validate(raw: RawSpatialScenario, default_name: &str, origin: &Path) -> Resul
             ));
         }
         joint_angles_deg.extend(angles);
-        tip_offsets.push(arm.tip_offset.map_or([0.0; 3], |t| t.0));
+        let offset = arm.tip_offset.map_or([0.0; 3], |t| t.0);
+        let length = norm(offset);
+        if length > MAX_TIP_OFFSET {
+            return Err(Error::invalid(
+                format!("arms.{k}.tip_offset"),
+                format!(
+                    "puts the grasp point {} m from its tip link '{}', more than \
+                     {MAX_TIP_OFFSET} m (the grasp point is on the hand)",
+                    crate::output::csv_io::format_f64(length),
+                    arm.tip
+                ),
+            ));
+        }
+        tip_offsets.push(offset);
     }
     let theta0: Vec<f64> = joint_angles_deg.iter().map(|d| d.to_radians()).collect();
     check_inertia(&robot, &tip_offsets, &theta0, &urdf)?;
