@@ -3,7 +3,8 @@
 # settings, and the two ways to run it:
 # * sweep_loop.sh: one `rpl plan` process per point (run_point) and a shell merge of their
 #   summary.csv files (merge) into a table laid out like `rpl sweep`'s summary.csv (the varied
-#   keys, then the summary columns, one row per point in grid order, KEY1 outermost);
+#   keys, then the summary columns, one row per point (and planner) in grid order, KEY1
+#   outermost);
 # * sweep_parallel.sh and sweep_slurm.sh: SHARDS `rpl sweep --shard I/SHARDS --resume`
 #   processes (run_shard), joined by `rpl sweep --merge` (merge_shards).
 #

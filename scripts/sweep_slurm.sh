@@ -23,6 +23,13 @@ HERE=${SWEEP_SCRIPTS:-"$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"}
 # shellcheck source=scripts/sweep_common.sh
 source "$HERE/sweep_common.sh"
 
+case "${1:-}" in
+"" | merge | shard) ;;
+*)
+    echo "usage: sweep_slurm.sh [merge | shard I] (no argument: submit the array and the merge)" >&2
+    exit 2
+    ;;
+esac
 if [ "${1:-}" = merge ]; then
     # the merge step: exit 1 when a point failed, 2 when a shard is missing or unfinished
     merge_shards

@@ -383,6 +383,9 @@ fn a_column_name_twice_is_bad_input() {
     );
     let e = compare_paths(&n, &g, &opts()).unwrap_err();
     assert!(e.to_string().contains("x is the name of two columns of NEW"), "{e}");
+    // a column not compared may be there twice
+    let only_t = CompareOptions { columns: Some(vec!["t".into()]), ..opts() };
+    assert!(compare_paths(&g, &g, &only_t).unwrap().passed());
 }
 
 #[test]

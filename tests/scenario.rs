@@ -304,6 +304,24 @@ fn set_takes_an_unparsable_value_as_a_bare_string() {
     // a bare string where a number is expected is a type error
     let err = parse(&text, &sets(&["plan.horizon=long"])).expect_err("invalid");
     assert_eq!(err.to_string(), "plan.horizon must be a number, got a string");
+    // an integer too large for TOML is read as a bare string: the message names the overflow
+    for (set, message) in [
+        (
+            "plan.samples=99999999999999999999",
+            "plan.samples must be an integer, got 99999999999999999999: an integer beyond 64 bits",
+        ),
+        (
+            "plan.horizon=-99999999999999999999",
+            "plan.horizon must be a number, got -99999999999999999999: an integer beyond 64 bits",
+        ),
+        ("plan.samples=--5", "plan.samples must be an integer, got a string"),
+    ] {
+        let err = parse(&text, &sets(&[set])).expect_err("invalid");
+        assert_eq!(err.to_string(), message);
+    }
+    // and a string key takes it as its text
+    let s = parse(&text, &sets(&["name=123456789012345678901"])).expect("valid");
+    assert_eq!(s.name, "123456789012345678901");
     // VALUE holding more than one TOML value stays one bare string
     let s = parse(&text, &sets(&["description=1\nplan.horizon = 5"])).expect("valid");
     assert_eq!(s.plan.horizon, 30.0);
@@ -319,11 +337,6 @@ fn set_errors_name_the_key() {
             "target.grapple.2.0 index 2 is past the end of the array (length 2)",
         ),
         ("arms.5.mount=[0, 0]", "arms.5.mount index 5 is past the end of the array (length 2)"),
-        (
-            "plan.samples=99999999999999999999",
-            "plan.samples = 99999999999999999999 is an integer beyond 64 bits (at most \
-             9223372036854775807)",
-        ),
         ("arms.0.links.3=1", "arms.0.links.3 index 3 is past the end of the array (length 3)"),
         (
             "arms.first.mount=[0, 0]",

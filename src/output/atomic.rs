@@ -108,65 +108,90 @@ impl Batch {
     }
 }
 
-/// Renames each temporary onto its path, then removes `removals`, keeping every file they
-/// replace or remove under a hard link `.NAME.tmpPID-old` until all have succeeded: on a
-/// failure the earlier ones are undone (the old files linked back, the new ones removed) and
-/// the temporaries left are removed. The links of a run killed midway are removed by the next
-/// run that writes the same path ([`remove_stale_temporaries`]).
+/// Renames each temporary onto its path, then removes `removals`, keeping every file (or
+/// symlink) they replace or remove under a hard link `.NAME.tmpPID-old` until all have
+/// succeeded: on a failure the earlier ones are undone (the old files linked back, the new ones
+/// of paths that had none removed) and the temporaries left are removed. Where no link can be
+/// made (a file system without hard links), a replaced file cannot be put back and the new one
+/// stays. The links of a run killed midway are removed by the next run that writes the same
+/// path ([`remove_stale_temporaries`]).
 fn rename_all(written: &[(PathBuf, PathBuf)], removals: &[PathBuf]) -> Result<()> {
-    // (the path, the link to its old file if it had one)
-    let mut done: Vec<(&Path, Option<PathBuf>)> = Vec::with_capacity(written.len());
-    let keep_old = |path: &Path| -> Option<PathBuf> {
-        let is_file = fs::symlink_metadata(path).is_ok_and(|m| m.is_file());
-        let name = path.file_name()?.to_string_lossy().into_owned();
-        let link = path.with_file_name(format!(".{name}.tmp{}-old", std::process::id()));
-        let _ = fs::remove_file(&link);
-        (is_file && fs::hard_link(path, &link).is_ok()).then_some(link)
-    };
-    let undo = |done: &[(&Path, Option<PathBuf>)]| {
-        for (path, old) in done.iter().rev() {
-            match old {
-                Some(link) => {
+    let mut done: Vec<(&Path, Before)> = Vec::with_capacity(written.len() + removals.len());
+    let undo = |done: &[(&Path, Before)]| {
+        for (path, before) in done.iter().rev() {
+            match before {
+                Before::Kept(link) => {
                     let _ = fs::rename(link, path);
                 }
-                None => {
+                Before::Absent => {
                     let _ = fs::remove_file(path);
                 }
+                Before::Lost => {}
             }
         }
     };
     for (i, (tmp, path)) in written.iter().enumerate() {
-        let old = keep_old(path);
+        let before = Before::keep(path);
         if let Err(source) = fs::rename(tmp, path) {
-            if let Some(link) = old {
-                let _ = fs::remove_file(link);
-            }
+            before.forget();
             undo(&done);
             for (t, _) in &written[i..] {
                 let _ = fs::remove_file(t);
             }
             return Err(Error::Write { path: path.clone(), source });
         }
-        done.push((path, old));
+        done.push((path, before));
     }
-    for path in removals.iter().filter(|p| fs::symlink_metadata(p).is_ok()) {
-        let old = keep_old(path);
+    for path in removals {
+        let before = Before::keep(path);
+        if matches!(before, Before::Absent) {
+            continue;
+        }
         if let Err(source) = fs::remove_file(path) {
-            if let Some(link) = old {
-                let _ = fs::remove_file(link);
-            }
+            before.forget();
             undo(&done);
             return Err(Error::Write { path: path.clone(), source });
         }
-        // undone by linking the old file back (a removal without a link stays undone)
-        done.push((path, old));
+        done.push((path, before));
     }
-    for (_, old) in done {
-        if let Some(link) = old {
+    for (_, before) in done {
+        before.forget();
+    }
+    Ok(())
+}
+
+/// What was at a path before [`rename_all`] replaced or removed it.
+enum Before {
+    /// nothing
+    Absent,
+    /// a file or symlink, now also at this hard link
+    Kept(PathBuf),
+    /// a file that could not be linked (it cannot be put back)
+    Lost,
+}
+
+impl Before {
+    fn keep(path: &Path) -> Before {
+        let Ok(meta) = fs::symlink_metadata(path) else { return Before::Absent };
+        let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+            return Before::Lost;
+        };
+        let link = path.with_file_name(format!(".{name}.tmp{}-old", std::process::id()));
+        let _ = fs::remove_file(&link);
+        // a hard link to a symlink links the symlink itself
+        if !meta.is_dir() && fs::hard_link(path, &link).is_ok() {
+            Before::Kept(link)
+        } else {
+            Before::Lost
+        }
+    }
+
+    /// Removes the link: the old file is not needed any more.
+    fn forget(self) {
+        if let Before::Kept(link) = self {
             let _ = fs::remove_file(link);
         }
     }
-    Ok(())
 }
 
 /// One file's part of [`Batch::commit`] before the renames: the temporary it wrote, if any.
@@ -524,6 +549,32 @@ mod tests {
         assert_eq!(left, ["scenario.toml", "stale.csv", "summary.csv"]);
         assert_eq!(fs::read(d.join("summary.csv")).unwrap(), b"old summary\n");
         assert_eq!(fs::read(d.join("stale.csv")).unwrap(), b"old plan\n");
+
+        // a removal that fails (a folder where the stale file was) undoes the renames before it
+        fs::remove_dir(d.join("scenario.toml")).unwrap();
+        fs::remove_file(d.join("stale.csv")).unwrap();
+        fs::create_dir(d.join("stale.csv")).unwrap();
+        std::os::unix::fs::symlink("summary.csv", d.join("latest.csv")).unwrap();
+        let mut batch = Batch::new();
+        batch.add(d.join("summary.csv"), b"new summary\n".to_vec());
+        batch.add(d.join("latest.csv"), b"a file now\n".to_vec());
+        batch.add(d.join("scenario.toml"), b"x = 1\n".to_vec());
+        batch.remove(d.join("stale.csv"));
+        let e = batch.commit().unwrap_err();
+        assert!(matches!(&e, Error::Write { path, .. } if *path == d.join("stale.csv")), "{e}");
+        let mut left: Vec<String> = fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["latest.csv", "stale.csv", "summary.csv"]);
+        assert_eq!(fs::read(d.join("summary.csv")).unwrap(), b"old summary\n");
+        // the symlink is put back as a symlink
+        assert_eq!(fs::read_link(d.join("latest.csv")).unwrap(), Path::new("summary.csv"));
+        fs::remove_dir(d.join("stale.csv")).unwrap();
+        fs::remove_file(d.join("latest.csv")).unwrap();
+        fs::write(d.join("stale.csv"), b"old plan\n").unwrap();
+        fs::create_dir(d.join("scenario.toml")).unwrap();
 
         // and once the folder is gone, the batch goes through: the stale file removed
         fs::remove_dir(d.join("scenario.toml")).unwrap();

@@ -409,22 +409,6 @@ fn compare_tables(
     n: &Table,
     opts: &CompareOptions,
 ) -> Result<(FileComparison, Vec<String>)> {
-    // a column is found by its name: two of one name would compare the first twice
-    for (path, t, which) in [(gpath, g, "GOLDEN"), (npath, n, "NEW")] {
-        if let Some((i, h)) =
-            t.headers.iter().enumerate().find(|(i, h)| t.headers[..*i].contains(h))
-        {
-            return Err(Error::invalid(
-                h.as_str(),
-                format!(
-                    "is the name of two columns of {which} {} (column {} again): columns are \
-                     compared by name",
-                    path.display(),
-                    i + 1
-                ),
-            ));
-        }
-    }
     let alignment = alignment_of(&g.headers);
     // The columns to compare, in GOLDEN's order.
     let present: Vec<String> = match &opts.columns {
@@ -441,6 +425,23 @@ fn compare_tables(
         .cloned()
         .collect();
     let keys = if alignment == Alignment::Key { key_columns(&g.headers) } else { Vec::new() };
+    // a column is found by its name: two of one name would compare the first twice
+    for (path, t, which) in [(gpath, g, "GOLDEN"), (npath, n, "NEW")] {
+        let twice = t.headers.iter().enumerate().find(|(i, h)| {
+            t.headers[..*i].contains(h) && (compared.contains(h) || keys.contains(h))
+        });
+        if let Some((i, h)) = twice {
+            return Err(Error::invalid(
+                h.as_str(),
+                format!(
+                    "is the name of two columns of {which} {} (column {} again): columns are \
+                     compared by name",
+                    path.display(),
+                    i + 1
+                ),
+            ));
+        }
+    }
     // Every compared or key column must exist in NEW.
     let mut index = Vec::with_capacity(compared.len());
     for c in compared.iter().chain(&keys) {

@@ -102,9 +102,29 @@ pub fn read(path: &Path) -> Result<Option<Contents>> {
     }
     let unterminated =
         (end < all.len()).then(|| 1 + complete.iter().filter(|&&b| b == b'\n').count() as u64);
-    // every complete record has an even number of quotes (`""` escapes one)
-    let open_quote = complete.iter().filter(|&&b| b == b'"').count() % 2 == 1;
+    let open_quote = records.last().is_some_and(|r| ends_in_quotes(&complete[r.start as usize..]));
     Ok(Some(Contents { records, end: end as u64, unterminated, open_quote }))
+}
+
+/// Whether the bytes of one CSV record end inside a quoted field: a quote opens a field only at
+/// its start, and within one `""` is a quote (the csv crate's rules, as it writes them).
+fn ends_in_quotes(record: &[u8]) -> bool {
+    let (mut quoted, mut at_start) = (false, true);
+    let mut bytes = record.iter().peekable();
+    while let Some(&b) = bytes.next() {
+        if quoted {
+            if b == b'"' && bytes.next_if_eq(&&b'"').is_none() {
+                quoted = false;
+            }
+            continue;
+        }
+        match b {
+            b',' | b'\n' | b'\r' => at_start = true,
+            b'"' if at_start => (quoted, at_start) = (true, false),
+            _ => at_start = false,
+        }
+    }
+    quoted
 }
 
 /// A journal open for appending.
@@ -180,5 +200,27 @@ mod tests {
         let c = read(&path).expect("reads").expect("exists");
         assert_eq!(c.unterminated, None);
         assert_eq!(c.records[3].fields, strings(&["3", "c"]));
+        assert!(!c.open_quote);
+        // a stray quote in an earlier record (an edited line) does not make the last one torn
+        let text = std::fs::read_to_string(&path).expect("reads");
+        std::fs::write(&path, text.replacen("head,1", "head,edited by \"me", 1)).expect("writes");
+        let c = read(&path).expect("reads").expect("exists");
+        assert_eq!((c.records.len(), c.open_quote), (4, false));
+    }
+
+    #[test]
+    fn a_record_ends_in_quotes_only_inside_a_quoted_field() {
+        for (record, open) in [
+            ("1,b\n", false),
+            ("1,\"b\n", true),
+            ("1,\"b\nc\"\n", false),
+            ("1,\"say \"\"hi\"\"\n", true),
+            ("1,\"say \"\"hi\"\"\"\n", false),
+            ("1,x\"y\n", false),
+            ("1,\"\"\n", false),
+            ("\"", true),
+        ] {
+            assert_eq!(ends_in_quotes(record.as_bytes()), open, "{record:?}");
+        }
     }
 }

@@ -20,7 +20,7 @@ use serde::de::{self, DeserializeOwned, DeserializeSeed, Expected, MapAccess, Se
 use serde::de::{Unexpected, Visitor};
 use toml::{Table, Value};
 
-use super::overrides::type_name;
+use super::overrides::{is_integer_beyond_64_bits, type_name};
 use crate::error::Error;
 
 /// Deserializes `T` from the root table; every error names its dotted key.
@@ -149,7 +149,21 @@ struct ValueDe<'de> {
 
 impl ValueDe<'_> {
     fn locate<T>(&self, result: Result<T, DeError>) -> Result<T, DeError> {
-        result.map_err(|e| e.at(&self.key, type_name(self.value)))
+        result.map_err(|mut e| {
+            // a `--set` integer too large for TOML arrives as a bare string: say so
+            let overflow = match (&e.kind, self.value, &e.at) {
+                (Kind::Type { expected }, Value::String(s), None)
+                    if is_integer_beyond_64_bits(s) =>
+                {
+                    Some(format!("must be {expected}, got {}: an integer beyond 64 bits", s.trim()))
+                }
+                _ => None,
+            };
+            if let Some(message) = overflow {
+                e.kind = Kind::Message(message);
+            }
+            e.at(&self.key, type_name(self.value))
+        })
     }
 }
 

@@ -46,6 +46,15 @@ pub(super) fn parse_value(text: &str) -> Value {
     Value::String(text.to_string())
 }
 
+/// The text a `--set` VALUE gives a string key: a TOML string's contents (`"left arm"` is
+/// `left arm`), or the value as written.
+pub(crate) fn string_value(text: &str) -> String {
+    match parse_value(text) {
+        Value::String(s) => s,
+        _ => text.to_string(),
+    }
+}
+
 /// A number as a `--set` VALUE reads it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum Number {
@@ -67,12 +76,14 @@ pub(crate) fn parse_number(text: &str) -> Option<Number> {
 }
 
 /// Whether `text` is spelled as a TOML integer (an optional sign, then digits without a leading
-/// zero): one that is still not a number is one too large to read.
-pub(crate) fn is_integer_text(text: &str) -> bool {
-    let digits = text.trim().trim_start_matches(['+', '-']);
+/// zero) too large for 64 bits: TOML cannot read it, so a `--set` VALUE takes it as a string.
+pub(crate) fn is_integer_beyond_64_bits(text: &str) -> bool {
+    let text = text.trim();
+    let digits = text.strip_prefix(['+', '-']).unwrap_or(text);
     !digits.is_empty()
         && digits.chars().all(|c| c.is_ascii_digit())
         && !(digits.len() > 1 && digits.starts_with('0'))
+        && text.parse::<i64>().is_err()
 }
 
 /// A short description of a TOML value's type, for messages (`a string`, `an array`, …).
@@ -99,15 +110,6 @@ pub(super) fn apply(root: &mut Table, ov: &Override) -> Result<()> {
         return Err(Error::Argument("--set: empty KEY".to_string()));
     };
     let value = parse_value(&ov.value);
-    if matches!(value, Value::String(_)) && is_integer_text(&ov.value) {
-        return Err(Error::invalid(
-            key,
-            format!(
-                "= {} is an integer beyond 64 bits (at most 9223372036854775807)",
-                ov.value.trim()
-            ),
-        ));
-    }
 
     // `node` is the container reached so far; `walked` is its dotted key.
     let mut node = Node::Table(root);

@@ -221,7 +221,9 @@ fn validate(raw: RawSpatialScenario, default_name: &str, origin: &Path) -> Resul
         }
         joint_angles_deg.extend(angles);
         let offset = arm.tip_offset.map_or([0.0; 3], |t| t.0);
-        let length = norm(offset);
+        // scaled, so that no square overflows
+        let big = offset.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+        let length = if big > 0.0 { big * norm(offset.map(|c| c / big)) } else { 0.0 };
         if length > MAX_TIP_OFFSET {
             return Err(Error::invalid(
                 format!("arms.{k}.tip_offset"),

@@ -573,8 +573,12 @@ impl Journal {
             fields[n + 1..fields.len() - 1].iter().map(String::as_str).collect();
         csv_io::summary_from_fields(&summary)?;
         let scenario = &fields[n + 1];
-        if *scenario != id.name && !id.axes.iter().any(|a| a.key == "name") {
-            return Err(format!("scenario `{scenario}` is not the journal's, `{}`", id.name));
+        let name = match id.axes.iter().position(|a| a.key == "name") {
+            Some(k) => crate::scenario::string_value(&values[k]),
+            None => id.name.clone(),
+        };
+        if *scenario != name {
+            return Err(format!("scenario `{scenario}` is not the point's, `{name}`"));
         }
         Ok(Row { point, planner, status, fields: fields[1..fields.len() - 1].to_vec(), failure })
     }
@@ -721,7 +725,7 @@ mod tests {
             (record(2, "25", "local", ""), "line 9: point 2 (local) is already on line 8"),
             (
                 with_field(record(2, "25", "local", ""), 2, "other"),
-                "line 8: scenario `other` is not the journal's, `paper`",
+                "line 8: scenario `other` is not the point's, `paper`",
             ),
             (
                 with_field(record(2, "25", "local", ""), 5, "bogus"),

@@ -99,7 +99,7 @@ fn range_values(spec: &str, parts: &[String]) -> Result<Vec<String>> {
             Some(Number::Float(_)) => {
                 return Err(bad_spec(spec, format!("{name} {part:?} is not finite")));
             }
-            None if scenario::is_integer_text(part) => {
+            None if scenario::is_integer_beyond_64_bits(part) => {
                 let why = "is an integer beyond 64 bits (write it as a float, e.g. 1e23)";
                 return Err(bad_spec(spec, format!("{name} {part:?} {why}")));
             }
