@@ -522,6 +522,16 @@ mod tests {
         assert_eq!(fs::read(&blocker).unwrap(), b"a file where a folder should be");
     }
 
+    /// The names in folder `d`, sorted.
+    fn names(d: &Path) -> Vec<String> {
+        let mut names: Vec<String> = fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        names
+    }
+
     #[test]
     fn a_failed_rename_puts_back_the_files_renamed_and_removed_before_it() {
         let dir = tempfile::tempdir().unwrap();
@@ -541,11 +551,7 @@ mod tests {
         let e = batch.commit().unwrap_err();
         assert!(matches!(&e, Error::Write { path, .. } if *path == d.join("scenario.toml")), "{e}");
         // as before the batch: the old files, no new one, no temporary or link left
-        let mut left: Vec<String> = fs::read_dir(d)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        left.sort();
+        let left = names(d);
         assert_eq!(left, ["scenario.toml", "stale.csv", "summary.csv"]);
         assert_eq!(fs::read(d.join("summary.csv")).unwrap(), b"old summary\n");
         assert_eq!(fs::read(d.join("stale.csv")).unwrap(), b"old plan\n");
@@ -562,11 +568,7 @@ mod tests {
         batch.remove(d.join("stale.csv"));
         let e = batch.commit().unwrap_err();
         assert!(matches!(&e, Error::Write { path, .. } if *path == d.join("stale.csv")), "{e}");
-        let mut left: Vec<String> = fs::read_dir(d)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        left.sort();
+        let left = names(d);
         assert_eq!(left, ["latest.csv", "stale.csv", "summary.csv"]);
         assert_eq!(fs::read(d.join("summary.csv")).unwrap(), b"old summary\n");
         // the symlink is put back as a symlink
@@ -583,11 +585,7 @@ mod tests {
         batch.remove(d.join("stale.csv"));
         batch.remove(d.join("never-there.csv"));
         batch.commit().unwrap();
-        let mut left: Vec<String> = fs::read_dir(d)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        left.sort();
+        let left = names(d);
         assert_eq!(left, ["summary.csv"]);
         assert_eq!(fs::read(d.join("summary.csv")).unwrap(), b"new summary\n");
     }
