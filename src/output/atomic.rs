@@ -173,10 +173,7 @@ enum Before {
 impl Before {
     fn keep(path: &Path) -> Before {
         let Ok(meta) = fs::symlink_metadata(path) else { return Before::Absent };
-        let Some(name) = path.file_name().map(|n| n.to_string_lossy().into_owned()) else {
-            return Before::Lost;
-        };
-        let link = path.with_file_name(format!(".{name}.tmp{}-old", std::process::id()));
+        let link = temp_name(path, "-old");
         let _ = fs::remove_file(&link);
         // a hard link to a symlink links the symlink itself
         if !meta.is_dir() && fs::hard_link(path, &link).is_ok() {
@@ -249,9 +246,19 @@ fn temp_sibling(path: &Path, suffix: &str) -> Result<PathBuf> {
         fs::create_dir_all(dir)
             .map_err(|source| Error::Write { path: path.to_path_buf(), source })?;
     }
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    remove_stale_temporaries(path, &name);
-    Ok(path.with_file_name(format!(".{name}.tmp{}{suffix}", std::process::id())))
+    remove_stale_temporaries(path, &file_name(path));
+    Ok(temp_name(path, suffix))
+}
+
+/// The name of `path`'s last component ("" for none).
+fn file_name(path: &Path) -> String {
+    path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+}
+
+/// `.NAME.tmpPID` + `suffix` beside `path`: the one spelling of this process's temporaries,
+/// which [`remove_stale_temporaries`] recognizes once the process is gone.
+fn temp_name(path: &Path, suffix: &str) -> PathBuf {
+    path.with_file_name(format!(".{}.tmp{}{suffix}", file_name(path), std::process::id()))
 }
 
 /// Removes `.NAME.tmpPID` and `.NAME.tmpPID-K` beside `path` whose process no longer runs (a
