@@ -231,3 +231,141 @@ fn joint_kinetic_energy_from_body_velocities_equals_the_inertia_matrix_form() {
         }
     }
 }
+
+/// The kinetic energy's inner products u_pᵀHu_q from the bodies' velocities (what the local law
+/// reads) against those of the inertia matrix, on f64 and along a motion on dual numbers (the
+/// dual parts are the derivatives the samples' θ̈ carry), on the shipped planar robots.
+#[test]
+fn kinetic_energy_inner_products_from_body_velocities_equal_the_inertia_matrix_form() {
+    use num_dual::Dual64;
+    let mut scenarios = vec![common::paper()];
+    for file in ["three_arms.toml", "four_links.toml", "one_arm.toml"] {
+        scenarios.push(
+            rpl::scenario::load(&std::path::Path::new("scenarios").join(file), &[]).expect(file),
+        );
+    }
+    for sc in &scenarios {
+        let model = &sc.robot.planar().unwrap();
+        let n = model.n_joints();
+        for (c, theta) in configurations().into_iter().enumerate() {
+            let theta: Vec<f64> = (0..n).map(|j| theta[j % theta.len()] + 0.1 * j as f64).collect();
+            let dq: Vec<f64> = (0..n).map(|j| ((j + c) as f64 * 0.9).cos() * 0.3).collect();
+            for k in [1, 2, 3] {
+                let vectors: Vec<f64> =
+                    (0..n * k).map(|i| ((i * 7 + c) as f64 * 0.37).sin()).collect();
+                // f64: against u_p · (H u_q)
+                let kin = Kinematics::<f64>::new(model, 0.2, &theta);
+                let full = Inertia::new(model, &kin);
+                let mut coupling = Inertia::empty();
+                coupling.update_coupling(model, &kin);
+                let (mut scratch, mut out) = (Vec::new(), Vec::new());
+                coupling.products_from_rates(model, &kin, &vectors, k, &mut scratch, &mut out);
+                let hu = |q: usize| -> Vec<f64> {
+                    (0..n)
+                        .map(|r| dot(&full.h[r * n..(r + 1) * n], &vectors[q * n..(q + 1) * n]))
+                        .collect()
+                };
+                for p in 0..k {
+                    for q in 0..k {
+                        let want = dot(&vectors[p * n..(p + 1) * n], &hu(q));
+                        let scale = (dot(&vectors[p * n..(p + 1) * n], &hu(p))
+                            * dot(&vectors[q * n..(q + 1) * n], &hu(q)))
+                        .sqrt();
+                        let got = out[p * k + q];
+                        assert!(
+                            (got - want).abs() <= 1e-13 * scale,
+                            "n = {n}, k = {k}: {got} vs {want}"
+                        );
+                    }
+                }
+                // dual numbers along θ̇: the derivative of u_pᵀH(θ)u_q is u_pᵀḢu_q
+                let th_d: Vec<Dual64> =
+                    theta.iter().zip(&dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
+                let kin_d = Kinematics::new(model, Dual64::from(0.2), &th_d);
+                let full_d = Inertia::new(model, &kin_d);
+                let mut coupling_d = Inertia::empty();
+                coupling_d.update_coupling(model, &kin_d);
+                let vectors_d: Vec<Dual64> = vectors.iter().map(|&x| Dual64::from(x)).collect();
+                let (mut scratch_d, mut out_d) = (Vec::new(), Vec::new());
+                coupling_d.products_from_rates(
+                    model,
+                    &kin_d,
+                    &vectors_d,
+                    k,
+                    &mut scratch_d,
+                    &mut out_d,
+                );
+                let hdot_scale = full_d.h.iter().fold(0.0f64, |m, x| m.max(x.eps.abs()));
+                for p in 0..k {
+                    for q in 0..k {
+                        let (up, uq) = (&vectors[p * n..(p + 1) * n], &vectors[q * n..(q + 1) * n]);
+                        let want: f64 = (0..n)
+                            .map(|r| {
+                                up[r] * (0..n).map(|s| full_d.h[r * n + s].eps * uq[s]).sum::<f64>()
+                            })
+                            .sum();
+                        let got = out_d[p * k + q];
+                        assert_eq!(got.re, out[p * k + q], "real parts are the f64 evaluation's");
+                        let bound =
+                            1e-12 * hdot_scale * dot(up, up).sqrt() * dot(uq, uq).sqrt() * n as f64;
+                        assert!(
+                            (got.eps - want).abs() <= bound,
+                            "n = {n}: d/dt {} vs {want}",
+                            got.eps
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The torques of the inverse dynamics (formed without H) against the Euler–Lagrange equations
+/// differenced from the kinetic energy of the inertia matrix: τ = d/dt ∂T/∂θ̇ − ∂T/∂θ with
+/// ∂T/∂θ̇ = Ĩ_bmᵀω0 + Hθ̇ differenced along the motion and ∂T/∂θ by central differences at fixed
+/// rates; and the returned ω̇0 keeps L constant (its first row).
+#[test]
+fn inverse_dynamics_torques_equal_the_euler_lagrange_equations_of_the_inertia_matrix() {
+    let sc = common::paper();
+    let model = &sc.robot.planar().unwrap();
+    let n = model.n_joints();
+    let ke = |th: &[f64], omega0: f64, dq: &[f64]| {
+        Inertia::new(model, &Kinematics::<f64>::new(model, 0.0, th)).kinetic_energy(omega0, dq)
+    };
+    let momentum = |th: &[f64], omega0: f64, dq: &[f64]| -> Vec<f64> {
+        let i = Inertia::new(model, &Kinematics::<f64>::new(model, 0.0, th));
+        (0..n).map(|r| i.ibm[r] * omega0 + dot(&i.h[r * n..(r + 1) * n], dq)).collect()
+    };
+    for theta in configurations() {
+        for &omega0 in &[0.0, 0.05] {
+            let dq = [0.11, -0.05, 0.2, -0.13, 0.07, 0.02];
+            let ddq = [0.03, 0.01, -0.02, 0.04, -0.05, 0.01];
+            let id = inverse_dynamics(model, 0.0, &theta, omega0, &dq, &ddq);
+            let h = 1e-5;
+            let along = |t: f64| {
+                let th: Vec<f64> =
+                    (0..n).map(|i| theta[i] + dq[i] * t + 0.5 * ddq[i] * t * t).collect();
+                let v: Vec<f64> = (0..n).map(|i| dq[i] + ddq[i] * t).collect();
+                momentum(&th, omega0 + id.base_accel * t, &v)
+            };
+            let (plus, minus) = (along(h), along(-h));
+            let scale = id.tau.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            for j in 0..n {
+                let d_momentum = (plus[j] - minus[j]) / (2.0 * h);
+                let shifted = |s: f64| {
+                    let mut th = theta.clone();
+                    th[j] += s;
+                    ke(&th, omega0, &dq)
+                };
+                let grad = (shifted(h) - shifted(-h)) / (2.0 * h);
+                let want = d_momentum - grad;
+                assert!(
+                    (id.tau[j] - want).abs() <= 1e-7 * scale,
+                    "ω0 = {omega0}, τ{}: {} vs {want}",
+                    j + 1,
+                    id.tau[j]
+                );
+            }
+        }
+    }
+}

@@ -11,7 +11,7 @@ use num_dual::Dual64;
 
 use super::Model;
 use super::kinematics::Kinematics;
-use super::momentum::Inertia;
+use super::momentum::{Inertia, body_velocity};
 
 /// Torques and base acceleration of one instant.
 #[derive(Debug, Clone)]
@@ -37,60 +37,76 @@ pub fn inverse_dynamics(
     theta_ddot: &[f64],
 ) -> InverseDynamics {
     let th: Vec<Dual64> = theta.iter().zip(theta_dot).map(|(&q, &v)| Dual64::new(q, v)).collect();
+    let rates: Vec<Dual64> =
+        theta_dot.iter().zip(theta_ddot).map(|(&v, &a)| Dual64::new(v, a)).collect();
     let kin = Kinematics::new(model, Dual64::new(phi0, omega0), &th);
-    let dm = Inertia::new(model, &kin);
+    let mut dm = Inertia::empty();
+    dm.update_coupling(model, &kin);
     let mut tau = vec![0.0; model.n_joints()];
-    let base_accel =
-        inverse_dynamics_into(model, &kin, &dm, omega0, theta_dot, theta_ddot, &mut tau);
+    let (base_accel, _) = inverse_dynamics_into(model, &kin, &dm, omega0, &rates, &mut tau);
     InverseDynamics { tau, base_accel }
 }
 
 /// The torques of [`inverse_dynamics`] from kinematics and inertia already evaluated on dual
 /// numbers along the motion, i.e. at (φ0 + ε ω0, θ + ε θ̇) (a planner that computed θ̈ that way
-/// reuses them), written into `tau` (n long); returns ω̇0.
+/// reuses them), for the dual rates `rates` = θ̇ + ε θ̈, written into `tau` (n long). Returns
+/// ω̇0 and the joint kinetic energy ½ θ̇ᵀHθ̇ (J).
+///
+/// H is not formed (`dm` may come from [`Inertia::update_coupling`]): the terms H θ̈ + Ḣ θ̇ are
+/// the ε part of the generalized momentum H u, u = θ̇ + ε θ̈, taken from the bodies' velocities
+/// J_i u as Σ_i m_i J_iᵀ(J_i u) + I_i a_iᵀ(a_i u) − M J_cᵀ(J_c u); its real part gives the KE.
 pub fn inverse_dynamics_into(
     model: &Model,
     kin: &Kinematics<Dual64>,
     dm: &Inertia<Dual64>,
     omega0: f64,
-    theta_dot: &[f64],
-    theta_ddot: &[f64],
+    rates: &[Dual64],
     tau: &mut [f64],
-) -> f64 {
+) -> (f64, f64) {
     let n = model.n_joints();
     let (ib, dib) = (dm.ib.re, dm.ib.eps);
-
-    // ∂T/∂θ_j, gathered in `tau` until the torques replace it
-    let grad_t = &mut *tau;
-    grad_t.fill(0.0);
+    let zero = Dual64::from(0.0);
+    // ε(H u) − ∂T/∂θ, gathered in `tau` until the torques replace it
+    tau.fill(0.0);
     let vc = [kin.rho_c[0].eps, kin.rho_c[1].eps];
-    let mut body = 1;
+    let mut ke = 0.0;
     let mut joint = 0;
     for arm in &model.arms {
         let first = joint;
+        let mut omega = zero;
         for link in &arm.links {
-            let r = kin.rho[body];
-            let v = [r[0].eps - vc[0], r[1].eps - vc[1]];
-            for (j, g) in grad_t.iter_mut().enumerate().take(joint + 1).skip(first) {
+            let r = kin.rho[joint + 1];
+            // ṡ_i, the body's velocity relative to the system CoM
+            let s_dot = [r[0].eps - vc[0], r[1].eps - vc[1]];
+            omega += rates[joint];
+            let v = body_velocity(model, kin, joint, rates);
+            ke += (v[0].re * v[0].re + v[1].re * v[1].re) * link.mass
+                + omega.re * omega.re * link.inertia;
+            for (j, t) in tau.iter_mut().enumerate().take(joint + 1).skip(first) {
                 let col = kin.column(r, j);
-                *g += link.mass * (v[0] * col[0].eps + v[1] * col[1].eps);
+                let momentum = (col[0] * v[0] + col[1] * v[1]) * link.mass + omega * link.inertia;
+                // ∂T/∂θ_j = Σ_i m_i ṡ_i · d/dt(∂s_i/∂θ_j)
+                *t += momentum.eps - link.mass * (s_dot[0] * col[0].eps + s_dot[1] * col[1].eps);
             }
-            body += 1;
             joint += 1;
         }
     }
-    // Ṁ q̇ (dual parts of Ĩ_b, Ĩ_bm and H), then ω̇0 and τ from the real parts
-    let dot_with = |part: fn(&Dual64) -> f64, v: &[f64]| {
-        dm.ibm.iter().zip(v).fold(0.0, |acc, (x, y)| acc + part(x) * y)
-    };
-    let mdot_q0 = dib * omega0 + dot_with(|x| x.eps, theta_dot);
-    let base_accel = -(dot_with(|x| x.re, theta_ddot) + mdot_q0) / ib;
-    for (r, t) in tau.iter_mut().enumerate().take(n) {
-        let row = &dm.h[r * n..(r + 1) * n];
-        let mdot_q =
-            dm.ibm[r].eps * omega0 + row.iter().zip(theta_dot).map(|(h, v)| h.eps * v).sum::<f64>();
-        let h_ddot: f64 = row.iter().zip(theta_ddot).map(|(h, a)| h.re * a).sum();
-        *t = dm.ibm[r].re * base_accel + h_ddot + mdot_q - *t;
+    let m_total = model.total_mass();
+    let jc = &dm.jc[..n];
+    let vcu = jc
+        .iter()
+        .zip(rates)
+        .fold([zero, zero], |acc, (c, &u)| [acc[0] + c[0] * u, acc[1] + c[1] * u]);
+    ke = (ke - (vcu[0].re * vcu[0].re + vcu[1].re * vcu[1].re) * m_total) * 0.5;
+    for (t, c) in tau.iter_mut().zip(jc) {
+        *t -= ((c[0] * vcu[0] + c[1] * vcu[1]) * m_total).eps;
     }
-    base_accel
+    // Ṁ q̇'s base row (dual parts of Ĩ_b and Ĩ_bm), then ω̇0 and τ
+    let mdot_q0 = dib * omega0 + dm.ibm.iter().zip(rates).fold(0.0, |a, (x, u)| a + x.eps * u.re);
+    let base_accel =
+        -(dm.ibm.iter().zip(rates).fold(0.0, |a, (x, u)| a + x.re * u.eps) + mdot_q0) / ib;
+    for (t, x) in tau.iter_mut().zip(&dm.ibm) {
+        *t += x.re * base_accel + x.eps * omega0;
+    }
+    (base_accel, ke)
 }

@@ -11,7 +11,7 @@
 use super::kinematics::Kinematics;
 use super::scalar::{Scalar, cross, perp};
 use super::{Dims, Model};
-use crate::linalg::{Size, with_sizes};
+use crate::linalg::{Fixed, Size, with_sizes};
 
 /// Inertial quantities at one configuration.
 #[derive(Debug, Clone)]
@@ -177,18 +177,107 @@ impl<D: Scalar> Inertia<D> {
             let mut omega = zero;
             for link in &arm.links {
                 omega += theta_dot[b];
-                let mut v = [zero, zero];
-                for j in model.arm_start(b)..=b {
-                    let col = kin.column(kin.rho[b + 1], j);
-                    v[0] += col[0] * theta_dot[j];
-                    v[1] += col[1] * theta_dot[j];
-                }
+                let v = body_velocity(model, kin, b, theta_dot);
                 e += (v[0] * v[0] + v[1] * v[1]) * link.mass + omega * omega * link.inertia;
                 b += 1;
             }
         }
         let vc = [dot_col(&self.jc, 0, theta_dot), dot_col(&self.jc, 1, theta_dot)];
         (e - (vc[0] * vc[0] + vc[1] * vc[1]) * model.total_mass()) * 0.5
+    }
+
+    /// u_pᵀ H u_q for the `k` rate vectors of `vectors` (n each, one after another) into `out`
+    /// (k × k row-major, symmetric), without H: from the bodies' velocities under each vector,
+    /// Σ_links m_i (J_i u_p)·(J_i u_q) + I_i (a_i u_p)(a_i u_q) − M (J_c u_p)·(J_c u_q).
+    /// Needs only J_c, like [`Inertia::joint_ke_from_rates`]. Along an arm the velocities go by
+    /// a recursion on vectors of link length: J_i u = ẑ × ((ρ_i − p_i) Ω_i + Q_i) with
+    /// Ω_i = Σ_{j ≤ i} u_j and Q_i = Σ_{j ≤ i} (p_i − p_j) u_j = Q_{i−1} + (p_i − p_{i−1}) Ω_{i−1}
+    /// (p_j the joint positions), O(n) per vector. `rates` is storage.
+    pub fn products_from_rates(
+        &self,
+        model: &Model,
+        kin: &Kinematics<D>,
+        vectors: &[D],
+        k: usize,
+        rates: &mut Vec<D>,
+        out: &mut Vec<D>,
+    ) {
+        match (self.n, k) {
+            // the paper robot's local law: N's one column and θ_p
+            (6, 2) => self.products_sized(model, kin, vectors, Fixed::<6>, Fixed::<2>, rates, out),
+            (n, k) => self.products_sized(model, kin, vectors, n, k, rates, out),
+        }
+    }
+
+    /// [`Inertia::products_from_rates`] with the joint and vector counts as [`Size`]s.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn products_sized(
+        &self,
+        model: &Model,
+        kin: &Kinematics<D>,
+        vectors: &[D],
+        n: impl Size,
+        k: impl Size,
+        rates: &mut Vec<D>,
+        out: &mut Vec<D>,
+    ) {
+        let (n, k) = (n.get(), k.get());
+        let zero = D::c(0.0);
+        let vectors = &vectors[..n * k];
+        refill(out, k * k, zero);
+        let out = &mut out[..k * k];
+        // per vector: Ω and Q along the current arm, then the link's v_x, v_y
+        refill(rates, 5 * k, zero);
+        let rates = &mut rates[..5 * k];
+        let (rho, joint) = (&kin.rho[..n + 1], &kin.joint[..n]);
+        let mut b = 0;
+        for arm in &model.arms {
+            rates.iter_mut().for_each(|x| *x = zero);
+            let first = b;
+            for link in &arm.links {
+                let (r, pj) = (rho[b + 1], joint[b]);
+                // the step from the last joint, and the CoM from this one
+                let step = if b == first {
+                    [zero, zero]
+                } else {
+                    [pj[0] - joint[b - 1][0], pj[1] - joint[b - 1][1]]
+                };
+                let arm_to_com = [r[0] - pj[0], r[1] - pj[1]];
+                for (x, u) in rates.chunks_exact_mut(5).zip(vectors.chunks_exact(n)) {
+                    x[1] += step[0] * x[0];
+                    x[2] += step[1] * x[0];
+                    x[0] += u[b];
+                    let w = [arm_to_com[0] * x[0] + x[1], arm_to_com[1] * x[0] + x[2]];
+                    x[3] = -w[1];
+                    x[4] = w[0];
+                }
+                for p in 0..k {
+                    let xp = &rates[5 * p..5 * p + 5];
+                    for q in p..k {
+                        let xq = &rates[5 * q..5 * q + 5];
+                        out[p * k + q] += (xp[3] * xq[3] + xp[4] * xq[4]) * link.mass
+                            + xp[0] * xq[0] * link.inertia;
+                    }
+                }
+                b += 1;
+            }
+        }
+        // the system CoM's velocity under each vector
+        for (x, u) in rates.chunks_exact_mut(5).zip(vectors.chunks_exact(n)) {
+            x[3] = dot_col(&self.jc[..n], 0, u);
+            x[4] = dot_col(&self.jc[..n], 1, u);
+        }
+        let m_total = model.total_mass();
+        for p in 0..k {
+            let (px, py) = (rates[5 * p + 3], rates[5 * p + 4]);
+            for q in p..k {
+                let (qx, qy) = (rates[5 * q + 3], rates[5 * q + 4]);
+                let v = out[p * k + q] - (px * qx + py * qy) * m_total;
+                out[p * k + q] = v;
+                out[q * k + p] = v;
+            }
+        }
     }
 
     /// System kinetic energy with base rate ω0: ½(Ĩ_b ω0² + 2 ω0 Ĩ_bm θ̇ + θ̇ᵀHθ̇).
@@ -208,6 +297,25 @@ pub(crate) fn refill<T: Copy>(v: &mut Vec<T>, len: usize, value: T) {
         v.clear();
         v.resize(len, value);
     }
+}
+
+/// J_i u for link body `b + 1` (the joint of column `b` is its own): the velocity of its CoM
+/// relative to the base CoM under the joint rates `u`, the attitude held.
+#[inline(always)]
+pub(crate) fn body_velocity<D: Scalar>(
+    model: &Model,
+    kin: &Kinematics<D>,
+    b: usize,
+    u: &[D],
+) -> [D; 2] {
+    let zero = D::c(0.0);
+    let mut v = [zero, zero];
+    for j in model.arm_start(b)..b + 1 {
+        let col = kin.column(kin.rho[b + 1], j);
+        v[0] += col[0] * u[j];
+        v[1] += col[1] * u[j];
+    }
+    v
 }
 
 /// Σ_j J[j][axis] v_j

@@ -17,7 +17,7 @@ use super::dual2::Dual2Sym;
 use super::dynamics::inverse_dynamics_into;
 use super::jacobian::{constraint_rows_into, generalized_jacobian_into};
 use super::kinematics::Kinematics;
-use super::momentum::Inertia;
+use super::momentum::{Inertia, dot, refill};
 use super::scalar::Scalar;
 use super::spatial::algebra::Mat3;
 use super::spatial::by_arms::ArmDual;
@@ -206,6 +206,39 @@ pub trait RobotModel: Sync {
     /// ½ θ̇ᵀ H θ̇ from the bodies' velocities, without H (needs no `with_h`).
     fn joint_ke_from_rates<D: Scalar>(&self, data: &Self::Data<D>, theta_dot: &[D]) -> D;
 
+    /// Whether [`RobotModel::inertia_products`] and [`RobotModel::observe`] read H, so that the
+    /// data they are given must come from an update with `with_h`. By default they do.
+    fn reads_joint_inertia(&self) -> bool {
+        true
+    }
+
+    /// u_pᵀ H u_q for the `k` rate vectors of `vectors` (n each, one after another) into `out`
+    /// (k × k row-major): the kinetic energy's inner products, twice the KE on the diagonal.
+    /// `scratch` is storage. By default from H (data updated with `with_h`): out[p·k + q] =
+    /// u_p · (H u_q).
+    fn inertia_products<D: Scalar>(
+        &self,
+        data: &Self::Data<D>,
+        vectors: &[D],
+        k: usize,
+        scratch: &mut Vec<D>,
+        out: &mut Vec<D>,
+    ) {
+        let n = self.n_joints();
+        let h = self.joint_inertia(data);
+        let zero = D::c(0.0);
+        refill(out, k * k, zero);
+        refill(scratch, n, zero);
+        for (q, uq) in vectors.chunks_exact(n).enumerate() {
+            for (x, hr) in scratch.iter_mut().zip(h.chunks_exact(n)) {
+                *x = dot(hr, uq);
+            }
+            for (p, up) in vectors.chunks_exact(n).enumerate() {
+                out[p * k + q] = dot(up, scratch);
+            }
+        }
+    }
+
     /// The torques, base and end-effector motion and kinetic energy of the planned instant
     /// whose data was updated along the motion, at (θ + ε θ̇): `rates` are its dual rates
     /// (real part θ̇, dual part θ̈), `dq` and `ddq` the same apart; `r_c` the fixed system CoM.
@@ -302,6 +335,22 @@ impl RobotModel for Model {
         data.inertia.joint_ke_from_rates(self, &data.kin, theta_dot)
     }
 
+    /// The inner products and the torques come from the bodies' velocities.
+    fn reads_joint_inertia(&self) -> bool {
+        false
+    }
+
+    fn inertia_products<D: Scalar>(
+        &self,
+        data: &PlanarData<D>,
+        vectors: &[D],
+        k: usize,
+        scratch: &mut Vec<D>,
+        out: &mut Vec<D>,
+    ) {
+        data.inertia.products_from_rates(self, &data.kin, vectors, k, scratch, out)
+    }
+
     /// The torques are those of the planned, reactionless motion (ω0 = 0); the reported base
     /// rate is ω0 = −Ĩ_bm θ̇/Ĩ_b, at round-off. Base: r0 = r_c − ρ_c, ṙ0 = −ẑ×ρ_c ω0 − J_c θ̇;
     /// end-effector velocities ṫ_e = J_g θ̇, angular rates ω0 + a_e θ̇.
@@ -315,10 +364,10 @@ impl RobotModel for Model {
     ) -> f64 {
         let n = Model::n_joints(self);
         let PlanarData { kin, inertia, jg } = data;
-        let Rates { dual: theta_dot, dq, ddq, .. } = rates;
+        let Rates { dual: theta_dot, dq, .. } = rates;
         let omega0_d = inertia.base_rate(theta_dot);
         let omega0 = omega0_d.re;
-        inverse_dynamics_into(self, kin, inertia, 0.0, dq, ddq, out.tau);
+        let (_, joint_ke) = inverse_dynamics_into(self, kin, inertia, 0.0, theta_dot, out.tau);
         let rho_c = [kin.rho_c[0].re, kin.rho_c[1].re];
         let jc_dq = [
             inertia.jc.iter().zip(dq).map(|(c, v)| c[0].re * v).sum::<f64>(),
@@ -348,7 +397,8 @@ impl RobotModel for Model {
                 rate,
             ]);
         }
-        inertia.kinetic_energy(omega0_d, theta_dot).re
+        let coupling = inertia.ibm.iter().zip(dq).fold(0.0, |acc, (x, v)| acc + x.re * v);
+        joint_ke + omega0 * (inertia.ib.re * omega0 * 0.5 + coupling)
     }
 
     /// Along a reactionless motion with the system CoM fixed and ω0 = 0,
@@ -602,6 +652,24 @@ impl RobotModel for Robot {
 
     fn joint_ke_from_rates<D: Scalar>(&self, data: &RobotData<D>, theta_dot: &[D]) -> D {
         dispatch!(self, data, |m, d| m.joint_ke_from_rates(d, theta_dot))
+    }
+
+    fn reads_joint_inertia(&self) -> bool {
+        match self {
+            Robot::Planar(m) => m.reads_joint_inertia(),
+            Robot::Spatial(m) => m.reads_joint_inertia(),
+        }
+    }
+
+    fn inertia_products<D: Scalar>(
+        &self,
+        data: &RobotData<D>,
+        vectors: &[D],
+        k: usize,
+        scratch: &mut Vec<D>,
+        out: &mut Vec<D>,
+    ) {
+        dispatch!(self, data, |m, d| m.inertia_products(d, vectors, k, scratch, out))
     }
 
     fn observe(

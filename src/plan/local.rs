@@ -25,8 +25,8 @@ use std::time::Instant;
 use super::metrics::Objective;
 use super::{PlanOptions, PlanOutput, Planner, PlannerKind, Written};
 use crate::error::Result;
-use crate::linalg::{Lu, Size, dot, with_sizes};
-use crate::model::Scalar;
+use crate::linalg::Lu;
+use crate::model::{Robot, RobotModel, Scalar};
 use crate::qp::{Qp, QpStatus};
 use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw};
 use crate::trajectory::Status;
@@ -60,16 +60,17 @@ impl<D: Scalar> Coordinates<D> {
         Coordinates { b: v(), g: v(), z0: v(), z: v(), kernel: None, m: v(), c: v() }
     }
 
-    /// The coordinates of the configuration of `part` (formed to the full extent).
-    pub fn new(part: &Partition<D>) -> Coordinates<D> {
+    /// The coordinates of the configuration of `part` (formed with H where `robot` reads it:
+    /// [`crate::model::RobotModel::reads_joint_inertia`]).
+    pub fn new(robot: &Robot, part: &Partition<D>) -> Coordinates<D> {
         let mut ws = Workspace::empty();
-        ws.coords.refill(part, &mut ws.scratch);
+        ws.coords.refill(robot, part, &mut ws.scratch);
         ws.coords
     }
 
     /// [`Coordinates::new`] in place, reusing the storage and `scratch`'s.
-    fn refill(&mut self, part: &Partition<D>, scratch: &mut Scratch<D>) {
-        let Scratch { hg, minor, lu } = scratch;
+    fn refill(&mut self, robot: &Robot, part: &Partition<D>, scratch: &mut Scratch<D>) {
+        let Scratch { inner, minor, lu } = scratch;
         let zero = D::c(0.0);
         let (n, a, d) = (part.n_joints(), part.zeta_len(), part.nullity());
         let w = part.hand_null();
@@ -124,44 +125,40 @@ impl<D: Scalar> Coordinates<D> {
         }
         b.clear();
         b.extend_from_slice(part.particular_rates());
-        let rows = n - d;
-        with_sizes!(n, rows, {
-            let _ = rows;
-            Self::inertia_coordinates(part.joint_inertia(), g, b, n, m, c, hg)
-        });
+        Self::inertia_coordinates(robot, part, g, b, d, m, c, inner);
     }
 
     /// M = GᵀHG and c = GᵀHb (the kinetic energy in the coordinates of G's columns) into `m`
-    /// and `c`, `hg` scratch; n, the joint count, as a [`Size`].
-    #[inline(always)]
+    /// and `c`, from the robot's inner products u_pᵀHu_q of N's d columns and b (the columns of
+    /// G beyond the first d, κ's, are zero); `inner` is scratch.
+    #[allow(clippy::too_many_arguments)]
     fn inertia_coordinates(
-        h: &[D],
+        robot: &Robot,
+        part: &Partition<D>,
         g: &[D],
         b: &[D],
-        n: impl Size,
+        d: usize,
         m: &mut Vec<D>,
         c: &mut Vec<D>,
-        hg: &mut Vec<D>,
+        inner: &mut Inner<D>,
     ) {
-        let n = n.get();
         let zero = D::c(0.0);
+        let n = b.len();
         let nv = g.len() / n.max(1);
-        let (h, b) = (&h[..n * n], &b[..n]);
+        let Inner { vectors, products, scratch } = inner;
+        vectors.clear();
+        vectors.extend_from_slice(&g[..d * n]);
+        vectors.extend_from_slice(b);
+        robot.inertia_products(&part.data, vectors, d + 1, scratch, products);
         m.clear();
         m.resize(nv * nv, zero);
         c.clear();
-        hg.clear();
-        hg.resize(n, zero);
-        for k in 0..nv {
-            // H G's column k
-            let gk = &g[k * n..(k + 1) * n];
-            for (x, hr) in hg.iter_mut().zip(h.chunks_exact(n)) {
-                *x = dot(hr, gk);
+        c.resize(nv, zero);
+        for k in 0..d {
+            for r in 0..d {
+                m[r * nv + k] = products[r * (d + 1) + k];
             }
-            for (r, gr) in g.chunks_exact(n).enumerate() {
-                m[r * nv + k] = dot(gr, hg);
-            }
-            c.push(dot(hg, b));
+            c[k] = products[d * (d + 1) + k];
         }
     }
 
@@ -314,17 +311,26 @@ struct Workspace<D> {
     v: Vec<D>,
 }
 
-/// A column of H G, a minor of W (the kernel vector's cofactors), and an LU (of a minor, then of
-/// the regularized M).
+/// The inner products' storage, a minor of W (the kernel vector's cofactors), and an LU (of a
+/// minor, then of the regularized M).
 struct Scratch<D> {
-    hg: Vec<D>,
+    inner: Inner<D>,
     minor: Vec<D>,
     lu: Lu<D>,
 }
 
+/// N's columns and b one after the other, their inner products under H, and the robot's
+/// scratch for forming them.
+struct Inner<D> {
+    vectors: Vec<D>,
+    products: Vec<D>,
+    scratch: Vec<D>,
+}
+
 impl<D: Scalar> Workspace<D> {
     fn empty() -> Workspace<D> {
-        let scratch = Scratch { hg: Vec::new(), minor: Vec::new(), lu: Lu::empty() };
+        let inner = Inner { vectors: Vec::new(), products: Vec::new(), scratch: Vec::new() };
+        let scratch = Scratch { inner, minor: Vec::new(), lu: Lu::empty() };
         Workspace { coords: Coordinates::empty(), scratch, reg: Vec::new(), v: Vec::new() }
     }
 }
@@ -372,7 +378,7 @@ pub struct LocalMin;
 impl ZetaLaw for LocalMin {
     fn feedback<D: Scalar>(
         &self,
-        _: &Problem,
+        problem: &Problem,
         part: &Partition<D>,
         _: D,
         zeta: &mut Vec<D>,
@@ -380,7 +386,7 @@ impl ZetaLaw for LocalMin {
     ) -> std::result::Result<(), PartitionFailure> {
         with_workspace(|ws: &mut Workspace<D>| {
             let Workspace { coords, scratch, reg, v } = ws;
-            coords.refill(part, scratch);
+            coords.refill(problem.robot, part, scratch);
             coords.minimizer_into(reg, &mut scratch.lu, v);
             coords.write(v, zeta, dq);
         });
@@ -480,14 +486,14 @@ impl LocalBounded {
 impl ZetaLaw for LocalBounded {
     fn feedback<D: Scalar>(
         &self,
-        _: &Problem,
+        problem: &Problem,
         part: &Partition<D>,
         _: D,
         zeta: &mut Vec<D>,
         dq: &mut Vec<D>,
     ) -> std::result::Result<(), PartitionFailure> {
         with_workspace(|ws: &mut Workspace<D>| {
-            ws.coords.refill(part, &mut ws.scratch);
+            ws.coords.refill(problem.robot, part, &mut ws.scratch);
             let v = self.exact(&ws.coords);
             ws.coords.write(&v, zeta, dq);
         });
@@ -645,8 +651,8 @@ mod tests {
             let theta: Vec<f64> = problem.scenario.initial.joint_angles.clone();
             let dq: Vec<f64> = (0..theta.len()).map(|i| 0.01 * (i as f64 - 1.5)).collect();
             let part = problem.partition(&theta, 3.0).expect("regular start");
-            let fresh = Coordinates::new(&part);
-            ws.coords.refill(&part, &mut ws.scratch);
+            let fresh = Coordinates::new(problem.robot, &part);
+            ws.coords.refill(problem.robot, &part, &mut ws.scratch);
             same(&ws.coords, &fresh, file);
             ws.coords.minimizer_into(&mut ws.reg, &mut ws.scratch.lu, &mut ws.v);
             assert_eq!(bits(&ws.v), bits(&fresh.minimizer()), "{file}: minimizer");
@@ -655,8 +661,8 @@ mod tests {
             let theta_d: Vec<Dual64> =
                 theta.iter().zip(&dq).map(|(&q, &v)| Dual64::new(q, v)).collect();
             let part_d = problem.partition(&theta_d, Dual64::new(3.0, 1.0)).expect("regular");
-            let fresh_d = Coordinates::new(&part_d);
-            ws_d.coords.refill(&part_d, &mut ws_d.scratch);
+            let fresh_d = Coordinates::new(problem.robot, &part_d);
+            ws_d.coords.refill(problem.robot, &part_d, &mut ws_d.scratch);
             same(&ws_d.coords, &fresh_d, file);
             let eps = |v: &[Dual64]| v.iter().map(|x| x.eps.to_bits()).collect::<Vec<_>>();
             assert_eq!(eps(&ws_d.coords.m), eps(&fresh_d.m), "{file}: M's dual parts");

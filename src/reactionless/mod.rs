@@ -41,7 +41,9 @@ pub trait ZetaLaw: Sync {
         false
     }
 
-    /// A feedback law's ζ̇ and θ̇ at the configuration of `part` (formed to [`Extent::Full`]).
+    /// A feedback law's ζ̇ and θ̇ at the configuration of `part` (formed to the caller's extent,
+    /// and with H where the model's inner products read it:
+    /// [`crate::model::RobotModel::reads_joint_inertia`]).
     /// The default serves open-loop laws: their ζ̇ through the partition's law.
     fn feedback<D: Scalar>(
         &self,
@@ -283,8 +285,8 @@ impl<'a> Problem<'a> {
     }
 
     /// [`Problem::rates`] in place of `part`, `dq` and `zeta` (their storage reused). With
-    /// [`Extent::Rates`] an open-loop law's partition is formed for the rates only (an
-    /// integration stage); a feedback law, which needs the inertia, always gets the whole one.
+    /// [`Extent::Rates`] the partition is formed for the rates only (an integration stage),
+    /// but for a feedback law on a model whose kinetic-energy inner products read H.
     // the workspace and the two output buffers are separate arguments so that callers keep
     // each where it lives (an RK4 stage's rates, a sample's dual buffers)
     #[allow(clippy::too_many_arguments)]
@@ -302,7 +304,10 @@ impl<'a> Problem<'a> {
             self.partition_into(part, theta, t, extent)?;
             return part.rates_into(zeta, dq);
         }
-        self.partition_into(part, theta, t, Extent::Full)?;
+        // a feedback law (the local minimum) reads the KE's inner products, formed from H where
+        // the model reads it
+        let extent = if self.robot.reads_joint_inertia() { Extent::Full } else { extent };
+        self.partition_into(part, theta, t, extent)?;
         law.feedback(self, part, t, zeta, dq)
     }
 }

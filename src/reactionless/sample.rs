@@ -378,10 +378,12 @@ fn sample_one<L: ZetaLaw>(
     let Scratch { part: affine, theta: th_d, rates: dq_d, zeta: zeta_d } = scratch;
     th_d.clear();
     th_d.extend(theta.iter().zip(dq).map(|(&q, &v)| Dual64::new(q, v)));
-    problem
-        .rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, zeta_d, Extent::Full)
-        .map_err(|f| partition_error(f, t))?;
     let robot = problem.robot;
+    // the torques and the KE read H only where the model forms them from it
+    let extent = if robot.reads_joint_inertia() { Extent::Full } else { Extent::Rates };
+    problem
+        .rates_into(law, th_d, Dual64::new(t, 1.0), affine, dq_d, zeta_d, extent)
+        .map_err(|f| partition_error(f, t))?;
     let mut sample = Sample::zeroed(t, robot.n_joints(), robot.n_arms(), problem.space());
     let row = sample.parts_mut();
     row.q.copy_from_slice(theta);
