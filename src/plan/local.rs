@@ -26,9 +26,11 @@ use super::metrics::Objective;
 use super::{PlanOptions, PlanOutput, Planner, PlannerKind, Written};
 use crate::error::Result;
 use crate::linalg::Lu;
-use crate::model::{Robot, RobotModel, Scalar};
+use crate::model::{Robot, Scalar};
 use crate::qp::{Qp, QpStatus};
-use crate::reactionless::{ControlKind, Partition, PartitionFailure, Problem, ZetaLaw};
+use crate::reactionless::{
+    ControlKind, InertiaScratch, Partition, PartitionFailure, Problem, ZetaLaw,
+};
 use crate::trajectory::Status;
 
 /// Instantaneous KE minimum.
@@ -125,40 +127,17 @@ impl<D: Scalar> Coordinates<D> {
         }
         b.clear();
         b.extend_from_slice(part.particular_rates());
-        Self::inertia_coordinates(robot, part, g, b, d, m, c, inner);
-    }
-
-    /// M = GᵀHG and c = GᵀHb (the kinetic energy in the coordinates of G's columns) into `m`
-    /// and `c`, from the robot's inner products u_pᵀHu_q of N's d columns and b (the columns of
-    /// G beyond the first d, κ's, are zero); `inner` is scratch.
-    #[allow(clippy::too_many_arguments)]
-    fn inertia_coordinates(
-        robot: &Robot,
-        part: &Partition<D>,
-        g: &[D],
-        b: &[D],
-        d: usize,
-        m: &mut Vec<D>,
-        c: &mut Vec<D>,
-        inner: &mut Inner<D>,
-    ) {
-        let zero = D::c(0.0);
-        let n = b.len();
+        // M = GᵀHG and c = GᵀHb: NᵀHN and NᵀHθ_p, zero on κ's row and column
+        let Inner { nhn, nhp, storage } = inner;
+        part.null_inertia_into(robot, nhn, nhp, storage);
         let nv = g.len() / n.max(1);
-        let Inner { vectors, products, scratch } = inner;
-        vectors.clear();
-        vectors.extend_from_slice(&g[..d * n]);
-        vectors.extend_from_slice(b);
-        robot.inertia_products(&part.data, vectors, d + 1, scratch, products);
         m.clear();
         m.resize(nv * nv, zero);
         c.clear();
         c.resize(nv, zero);
-        for k in 0..d {
-            for r in 0..d {
-                m[r * nv + k] = products[r * (d + 1) + k];
-            }
-            c[k] = products[d * (d + 1) + k];
+        for r in 0..d {
+            m[r * nv..r * nv + d].copy_from_slice(&nhn[r * d..(r + 1) * d]);
+            c[r] = nhp[r];
         }
     }
 
@@ -319,17 +298,16 @@ struct Scratch<D> {
     lu: Lu<D>,
 }
 
-/// N's columns and b one after the other, their inner products under H, and the robot's
-/// scratch for forming them.
+/// NᵀHN and NᵀHθ_p, and the storage for forming them.
 struct Inner<D> {
-    vectors: Vec<D>,
-    products: Vec<D>,
-    scratch: Vec<D>,
+    nhn: Vec<D>,
+    nhp: Vec<D>,
+    storage: InertiaScratch<D>,
 }
 
 impl<D: Scalar> Workspace<D> {
     fn empty() -> Workspace<D> {
-        let inner = Inner { vectors: Vec::new(), products: Vec::new(), scratch: Vec::new() };
+        let inner = Inner { nhn: Vec::new(), nhp: Vec::new(), storage: InertiaScratch::default() };
         let scratch = Scratch { inner, minor: Vec::new(), lu: Lu::empty() };
         Workspace { coords: Coordinates::empty(), scratch, reg: Vec::new(), v: Vec::new() }
     }

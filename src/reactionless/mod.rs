@@ -20,7 +20,7 @@ pub use integrate::{
     Integrated, MAX_JOINT_STEP, MAX_STEP, Stepping, integrate, integrate_each, integrate_times,
 };
 pub use null_basis::NullReference;
-pub use partition::{Affine, ControlKind, Extent, Partition, PartitionFailure};
+pub use partition::{Affine, ControlKind, Extent, InertiaScratch, Partition, PartitionFailure};
 pub use reference::Quintic;
 pub use rows::Rows;
 pub use sample::{
@@ -235,9 +235,11 @@ impl<'a> Problem<'a> {
         match &self.control {
             Control::Zeta => self.partition_into_for(part, theta, t, extent, None),
             Control::Reference(reference) => {
-                // the offset of this control is the motion of least kinetic energy, which needs H
+                // the offset of this control is the motion of least kinetic energy, whose inner
+                // products need H where the model reads them from it
                 let basis = reference.at(t);
-                self.partition_into_for(part, theta, t, Extent::Full, Some(&basis))
+                let extent = if self.robot.reads_joint_inertia() { Extent::Full } else { extent };
+                self.partition_into_for(part, theta, t, extent, Some(&basis))
             }
         }
     }

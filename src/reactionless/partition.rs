@@ -87,9 +87,25 @@ pub struct Partition<D> {
     work: Vec<D>,
     /// the full C when rows are dropped
     full: Vec<D>,
-    /// the square matrix the control factors (W's Gram matrix, or NᵀHN), and a column of H N
+    /// the square matrix the control factors (W's Gram matrix, or NᵀHN), and the storage of
+    /// the kinetic energy's inner products
     gram: Vec<D>,
-    hcol: Vec<D>,
+    inertia: InertiaScratch<D>,
+}
+
+/// Storage for [`Partition::null_inertia_into`]: N's columns and θ_p one after the other,
+/// their inner products under H, and the robot's scratch for forming them.
+#[derive(Debug, Clone)]
+pub struct InertiaScratch<D> {
+    vectors: Vec<D>,
+    products: Vec<D>,
+    scratch: Vec<D>,
+}
+
+impl<D> Default for InertiaScratch<D> {
+    fn default() -> Self {
+        InertiaScratch { vectors: Vec::new(), products: Vec::new(), scratch: Vec::new() }
+    }
 }
 
 /// The affine joint-rate map θ̇ = b + G ζ̇ at one configuration, and the partitioning it was
@@ -164,7 +180,7 @@ impl<D: Scalar> Partition<D> {
             work: Vec::new(),
             full: Vec::new(),
             gram: Vec::new(),
-            hcol: Vec::new(),
+            inertia: InertiaScratch::default(),
         }
     }
 
@@ -262,7 +278,7 @@ impl<D: Scalar> Partition<D> {
         self.particular(n, m);
         self.null_basis(n, m);
         self.hand_rows(n, m, rows);
-        self.control_gain(n, m, rows.zeta_len(), basis);
+        self.control_gain(robot, n, m, rows.zeta_len(), basis);
         Ok(())
     }
 
@@ -430,7 +446,14 @@ impl<D: Scalar> Partition<D> {
     /// The gain and offset of y = offset + gain ζ̇: Nᵀ B and 0 on a reference basis; for the ζ̇
     /// law S = (WᵀW)⁻¹Wᵀ (d ≤ Z) or Wᵀ(WWᵀ)⁻¹ (d > Z) and −S J_ω θ_p.
     #[inline(always)]
-    fn control_gain(&mut self, n: impl Size, m: impl Size, a: usize, basis: Option<&[D]>) {
+    fn control_gain(
+        &mut self,
+        robot: &Robot,
+        n: impl Size,
+        m: impl Size,
+        a: usize,
+        basis: Option<&[D]>,
+    ) {
         let zero = D::c(0.0);
         let (n, d) = (n.get(), n.get() - m.get());
         refill(&mut self.gain, d * a, zero);
@@ -445,7 +468,9 @@ impl<D: Scalar> Partition<D> {
             // the offset: the motion of least kinetic energy, y* = −(NᵀHN)⁻¹NᵀHθ_p
             let (mut nhn, mut nhp) =
                 (std::mem::take(&mut self.gram), std::mem::take(&mut self.work));
-            self.null_inertia_into(&mut nhn, &mut nhp);
+            let mut inertia = std::mem::take(&mut self.inertia);
+            self.null_inertia_into(robot, &mut nhn, &mut nhp, &mut inertia);
+            self.inertia = inertia;
             self.zeta_regular = self.wlu.refactor(&nhn, d);
             if self.zeta_regular {
                 self.offset.iter_mut().zip(&nhp).for_each(|(o, &x)| *o = -x);
@@ -498,25 +523,30 @@ impl<D: Scalar> Partition<D> {
     }
 
     /// NᵀHN (d × d, row-major) into `nhn` and NᵀHθ_p into `nhp`: the kinetic energy
-    /// ½yᵀ(NᵀHN)y + yᵀNᵀHθ_p + const of the motions θ_p + N y (needs H: [`Extent::Full`]).
-    fn null_inertia_into(&mut self, nhn: &mut Vec<D>, nhp: &mut Vec<D>) {
+    /// ½yᵀ(NᵀHN)y + yᵀNᵀHθ_p + const of the motions θ_p + N y, from the robot's inner products
+    /// of N's columns and θ_p ([`RobotModel::inertia_products`]: formed to [`Extent::Full`]
+    /// where the robot reads them from H, [`RobotModel::reads_joint_inertia`]).
+    pub fn null_inertia_into(
+        &self,
+        robot: &Robot,
+        nhn: &mut Vec<D>,
+        nhp: &mut Vec<D>,
+        storage: &mut InertiaScratch<D>,
+    ) {
         let (n, d) = (self.n, self.nullity());
         let zero = D::c(0.0);
+        let InertiaScratch { vectors, products, scratch } = storage;
+        vectors.clear();
+        for c in 0..d {
+            vectors.extend(self.null[c..].iter().step_by(d).copied());
+        }
+        vectors.extend_from_slice(&self.tp[..n]);
+        robot.inertia_products(&self.data, vectors, d + 1, scratch, products);
         refill(nhn, d * d, zero);
         refill(nhp, d, zero);
-        let Partition { data, null, tp, hcol, .. } = self;
-        let hmat = data.joint_inertia();
-        refill(hcol, n, zero);
-        for c in 0..d {
-            // (H N)'s column c
-            for (r, h) in hcol.iter_mut().enumerate() {
-                let row = &hmat[r * n..(r + 1) * n];
-                *h = row.iter().enumerate().fold(zero, |acc, (i, &x)| acc + x * null[i * d + c]);
-            }
-            for r in 0..d {
-                nhn[r * d + c] = (0..n).fold(zero, |acc, i| acc + null[i * d + r] * hcol[i]);
-            }
-            nhp[c] = dot(hcol, tp);
+        for r in 0..d {
+            nhn[r * d..(r + 1) * d].copy_from_slice(&products[r * (d + 1)..r * (d + 1) + d]);
+            nhp[r] = products[d * (d + 1) + r];
         }
     }
 }
