@@ -444,3 +444,149 @@ fn the_binary_exits_0_1_2() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(!String::from_utf8_lossy(&bad.stderr).contains("panicked"));
 }
+
+// Trajectory-like and index-aligned files are read in lockstep, record by record: what that
+// could break is the end of a file (counts, the last row), a ragged row, and which of two errors
+// is reported.
+
+#[test]
+fn a_longer_golden_or_a_longer_new_is_reported_with_both_full_counts() {
+    let d = tempfile::tempdir().unwrap();
+    let long = write(&d.path().join("long.csv"), traj_text().as_bytes());
+    let short =
+        write(&d.path().join("short.csv"), trajectory_bytes(&trajectory(37)).unwrap().as_slice());
+    for (g, n, n_rows, g_rows) in [(&long, &short, 37, 101), (&short, &long, 101, 37)] {
+        let e = compare_paths(g, n, &opts()).unwrap_err();
+        assert!(e.is_bad_input(), "{e}");
+        assert_eq!(
+            e.to_string(),
+            format!("{}: has {n_rows} data rows, GOLDEN {} has {g_rows}", n.display(), g.display())
+        );
+    }
+    // an index-aligned file (no `t`, no `planner`) too, one data row against none
+    let one = write(&d.path().join("one.csv"), b"a,b\n1,2\n");
+    let none = write(&d.path().join("none.csv"), b"a,b\n");
+    let e = compare_paths(&none, &one, &opts()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!("{}: has 1 data rows, GOLDEN {} has 0", one.display(), none.display())
+    );
+    let e = compare_paths(&one, &none, &opts()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!("{}: has 0 data rows, GOLDEN {} has 1", none.display(), one.display())
+    );
+}
+
+#[test]
+fn a_short_row_in_either_file_is_reported_with_its_line() {
+    let d = tempfile::tempdir().unwrap();
+    let text = traj_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    // line 31 (data row 30) loses its last field
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let cut = lines[30].rfind(',').unwrap();
+    lines[30].truncate(cut);
+    let ragged = write(&d.path().join("ragged.csv"), (lines.join("\n") + "\n").as_bytes());
+    let fields = lines[0].split(',').count();
+    let message = |p: &Path| {
+        format!("{}: line 31: {} fields, but the header has {fields}", p.display(), fields - 1)
+    };
+    for (a, b) in [(&g, &ragged), (&ragged, &g)] {
+        let e = compare_paths(a, b, &opts()).unwrap_err();
+        assert!(e.is_bad_input(), "{e}");
+        assert_eq!(e.to_string(), message(&ragged));
+    }
+    // GOLDEN's error is reported before NEW's, wherever each is: NEW's at line 3, GOLDEN's at 31
+    let mut early: Vec<String> = text.lines().map(String::from).collect();
+    early[2].push_str(",9");
+    let early = write(&d.path().join("early.csv"), (early.join("\n") + "\n").as_bytes());
+    let e = compare_paths(&ragged, &early, &opts()).unwrap_err();
+    assert_eq!(e.to_string(), message(&ragged));
+    let e = compare_paths(&early, &ragged, &opts()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!("{}: line 3: {} fields, but the header has {fields}", early.display(), fields + 1)
+    );
+    // and an unreadable file's error comes before a row count that differs
+    let short = trajectory_bytes(&trajectory(20)).unwrap();
+    let short = write(&d.path().join("short.csv"), &short);
+    let e = compare_paths(&short, &ragged, &opts()).unwrap_err();
+    assert_eq!(e.to_string(), message(&ragged));
+    // and before a column missing in NEW
+    let renamed = write(&d.path().join("renamed.csv"), text.replacen(",ke,", ",kE,", 1).as_bytes());
+    let e = compare_paths(&ragged, &renamed, &opts()).unwrap_err();
+    assert_eq!(e.to_string(), message(&ragged));
+    let e = compare_paths(&renamed, &ragged, &opts()).unwrap_err();
+    assert_eq!(e.to_string(), message(&ragged));
+    // a NEW that does not exist: GOLDEN's error first
+    let e = compare_paths(&ragged, &d.path().join("nope.csv"), &opts()).unwrap_err();
+    assert_eq!(e.to_string(), message(&ragged));
+}
+
+#[test]
+fn a_difference_in_the_very_last_row_is_found_and_labelled() {
+    let d = tempfile::tempdir().unwrap();
+    let text = traj_text();
+    let g = write(&d.path().join("g.csv"), text.as_bytes());
+    let last = text.lines().count() - 1; // data row 100, t = 30
+    let changed = edit(&text, last, "ke", |_| "7".into());
+    let n = write(&d.path().join("n.csv"), changed.as_bytes());
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert_eq!(c.files[0].rows, 101);
+    let diff = c.diff(None, "ke").unwrap();
+    assert_eq!((diff.count, diff.first.row.as_str()), (1, "t=30"));
+    assert_eq!(diff.first, diff.worst);
+    assert_eq!(diff.first.new, "7");
+    assert_eq!(c.differing_values(), 1);
+    // as the last row of an index-aligned file
+    let g = write(&d.path().join("gi.csv"), b"a,b\n1,2\n3,4\n5,6\n");
+    let n = write(&d.path().join("ni.csv"), b"a,b\n1,2\n3,4\n5,6.5\n");
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert_eq!(c.files[0].alignment, Alignment::Index);
+    let diff = c.diff(None, "b").unwrap();
+    assert_eq!((diff.count, diff.first.row.as_str(), diff.max_abs), (1, "row 3", 0.5));
+    assert_eq!(
+        c.failure_message().unwrap(),
+        format!(
+            "1 values in 1 columns differ beyond rtol=1e-9, atol=1e-12: first {}: column b, \
+             row 3: golden 6, new 6.5",
+            n.display()
+        )
+    );
+}
+
+#[test]
+fn the_worst_and_first_mismatches_of_a_streamed_column() {
+    let d = tempfile::tempdir().unwrap();
+    let g = write(&d.path().join("g.csv"), b"t,x\n0,1\n1,1\n2,1\n3,1\n");
+    let n = write(&d.path().join("n.csv"), b"t,x\n0,1.5\n1,word\n2,4\n3,1\n");
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    let diff = c.diff(None, "x").unwrap();
+    assert_eq!(diff.count, 3);
+    assert_eq!((diff.first.row.as_str(), diff.first.new.as_str()), ("t=0", "1.5"));
+    // text ranks first
+    assert_eq!((diff.worst.row.as_str(), diff.worst.new.as_str()), ("t=1", "word"));
+    assert_eq!((diff.max_abs, diff.max_rel), (3.0, 3.0));
+    assert_eq!(c.files[0].values(), 8);
+}
+
+#[test]
+fn empty_data_sections_compare_as_zero_values() {
+    let d = tempfile::tempdir().unwrap();
+    let header = traj_text().lines().next().unwrap().to_string() + "\n";
+    let g = write(&d.path().join("g/trajectory.csv"), header.as_bytes());
+    let n = write(&d.path().join("n/trajectory.csv"), header.as_bytes());
+    let c = compare_paths(&g, &n, &opts()).unwrap();
+    assert!(c.passed());
+    assert_eq!((c.files[0].rows, c.files[0].values()), (0, 0));
+    assert_eq!(c.report(), "1 file(s), 0 values compared: all within rtol=1e-9, atol=1e-12\n");
+    // a missing column is still found from the header alone
+    let n =
+        write(&d.path().join("m/trajectory.csv"), header.replacen(",ke,", ",kE,", 1).as_bytes());
+    let e = compare_paths(&g, &n, &opts()).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        format!("ke is a column of GOLDEN {} but missing in NEW {}", g.display(), n.display())
+    );
+}

@@ -32,7 +32,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::output::csv_io::{Table, format_f64, read_table};
+use crate::output::csv_io::{Records, Table, format_f64, read_table};
 
 /// Columns ignored unless named in `--columns`.
 pub const TIMING_COLUMNS: [&str; 1] = ["solve_seconds"];
@@ -332,14 +332,22 @@ fn walk(dir: &Path, out: &mut Vec<PathBuf>) -> Result<()> {
 }
 
 /// Compares one GOLDEN file with one NEW file. Also returns which `--columns` names GOLDEN has.
+///
+/// Trajectory-like and index-aligned files are read in lockstep, record by record
+/// ([`compare_streams`]); summary-like files, which are aligned by key, are read whole.
 pub fn compare_files(
     golden: &Path,
     new: &Path,
     opts: &CompareOptions,
 ) -> Result<(FileComparison, Vec<String>)> {
-    let g = read_table(golden)?;
-    let n = read_table(new)?;
-    compare_tables(golden, &g, new, &n, opts)
+    let g = Records::open(golden)?;
+    if alignment_of(g.headers()) == Alignment::Key {
+        drop(g);
+        let g = read_table(golden)?;
+        let n = read_table(new)?;
+        return compare_tables(golden, &g, new, &n, opts);
+    }
+    compare_streams(g, new, opts)
 }
 
 /// The alignment a GOLDEN header calls for (module docs).
@@ -358,12 +366,19 @@ fn number(s: &str) -> Option<f64> {
     s.trim().parse::<f64>().ok()
 }
 
-/// Compares two fields; `None` when they pass, else (abs diff, rel diff) (NaN for text).
-fn field_diff(g: &str, n: &str, opts: &CompareOptions) -> Option<(f64, f64)> {
+/// Compares two fields, `x` and `y` their values when they are numbers; `None` when they pass,
+/// else (abs diff, rel diff) (NaN for text).
+fn field_diff(
+    g: &str,
+    n: &str,
+    x: Option<f64>,
+    y: Option<f64>,
+    opts: &CompareOptions,
+) -> Option<(f64, f64)> {
     if g == n {
         return None;
     }
-    match (number(g), number(n)) {
+    match (x, y) {
         (Some(x), Some(y)) => {
             if (x.is_nan() && y.is_nan()) || x == y {
                 return None;
@@ -380,6 +395,89 @@ fn field_diff(g: &str, n: &str, opts: &CompareOptions) -> Option<(f64, f64)> {
             Some((abs, rel))
         }
         _ => Some((f64::NAN, f64::NAN)),
+    }
+}
+
+/// The running result of one compared column, value pair by value pair in GOLDEN's row order:
+/// what [`ColumnDiff`] reports, and nothing more (a [`Mismatch`] is built only when it becomes
+/// the first or the worst).
+#[derive(Debug, Clone)]
+struct ColumnAcc {
+    count: usize,
+    max_abs: f64,
+    max_rel: f64,
+    first: Option<Mismatch>,
+    worst: Option<Mismatch>,
+}
+
+impl ColumnAcc {
+    fn new() -> ColumnAcc {
+        ColumnAcc { count: 0, max_abs: f64::NAN, max_rel: f64::NAN, first: None, worst: None }
+    }
+
+    /// Adds the pair (`gv`, `nv`) of the row labelled `label()`.
+    fn add(&mut self, gv: &str, nv: &str, label: impl FnOnce() -> String, opts: &CompareOptions) {
+        let (x, y) = (number(gv), number(nv));
+        // Column-wide maxima over every numeric pair.
+        if let (Some(x), Some(y)) = (x, y)
+            && x.is_finite()
+            && y.is_finite()
+        {
+            let a = (y - x).abs();
+            let r = if a == 0.0 {
+                0.0
+            } else if x == 0.0 {
+                f64::INFINITY
+            } else {
+                a / x.abs()
+            };
+            self.max_abs = if self.max_abs.is_nan() { a } else { self.max_abs.max(a) };
+            self.max_rel = if self.max_rel.is_nan() { r } else { self.max_rel.max(r) };
+        }
+        let Some((abs_diff, rel_diff)) = field_diff(gv, nv, x, y, opts) else {
+            return;
+        };
+        if !abs_diff.is_nan() {
+            self.max_abs =
+                if self.max_abs.is_nan() { abs_diff } else { self.max_abs.max(abs_diff) };
+            self.max_rel =
+                if self.max_rel.is_nan() { rel_diff } else { self.max_rel.max(rel_diff) };
+        }
+        self.count += 1;
+        let rank = |x: f64| if x.is_nan() { f64::INFINITY } else { x };
+        let is_worst = self.worst.as_ref().is_none_or(|w| rank(abs_diff) > rank(w.abs_diff));
+        let is_first = self.first.is_none();
+        if !(is_worst || is_first) {
+            return;
+        }
+        let m = Mismatch {
+            row: label(),
+            golden: gv.to_string(),
+            new: nv.to_string(),
+            abs_diff,
+            rel_diff,
+        };
+        match (is_first, is_worst) {
+            (true, true) => {
+                self.worst = Some(m.clone());
+                self.first = Some(m);
+            }
+            (true, false) => self.first = Some(m),
+            _ => self.worst = Some(m),
+        }
+    }
+
+    /// The column's diff, when a value differs.
+    fn finish(self, column: &str) -> Option<ColumnDiff> {
+        let ColumnAcc { count, max_abs, max_rel, first, worst } = self;
+        Some(ColumnDiff {
+            column: column.to_string(),
+            count,
+            max_abs,
+            max_rel,
+            first: first?,
+            worst: worst?,
+        })
     }
 }
 
@@ -402,21 +500,39 @@ fn key_part(s: &str) -> String {
     }
 }
 
-fn compare_tables(
+/// The columns a comparison reads, from the two headers: which are compared and which form the
+/// key, with their indices in GOLDEN and NEW.
+struct Columns {
+    alignment: Alignment,
+    /// the `--columns` names GOLDEN has
+    present: Vec<String>,
+    /// the compared columns, in GOLDEN's order
+    compared: Vec<String>,
+    /// (GOLDEN, NEW) index of each compared column
+    cmp_index: Vec<(usize, usize)>,
+    /// the key columns (summary-like files)
+    keys: Vec<String>,
+    /// (GOLDEN, NEW) index of each key column
+    key_index: Vec<(usize, usize)>,
+}
+
+/// The [`Columns`] of GOLDEN `g` (the header of `gpath`) against NEW `n`; bad input when a
+/// compared or key column is named twice in either file, or missing in NEW.
+fn columns(
     gpath: &Path,
-    g: &Table,
+    g: &[String],
     npath: &Path,
-    n: &Table,
+    n: &[String],
     opts: &CompareOptions,
-) -> Result<(FileComparison, Vec<String>)> {
-    let alignment = alignment_of(&g.headers);
+) -> Result<Columns> {
+    let position = |headers: &[String], name: &str| headers.iter().position(|h| h == name);
+    let alignment = alignment_of(g);
     // The columns to compare, in GOLDEN's order.
     let present: Vec<String> = match &opts.columns {
-        Some(cols) => cols.iter().filter(|c| g.column(c).is_some()).cloned().collect(),
+        Some(cols) => cols.iter().filter(|c| position(g, c).is_some()).cloned().collect(),
         None => Vec::new(),
     };
     let compared: Vec<String> = g
-        .headers
         .iter()
         .filter(|h| match &opts.columns {
             Some(cols) => cols.contains(h) || (alignment == Alignment::Time && *h == "t"),
@@ -424,12 +540,13 @@ fn compare_tables(
         })
         .cloned()
         .collect();
-    let keys = if alignment == Alignment::Key { key_columns(&g.headers) } else { Vec::new() };
+    let keys = if alignment == Alignment::Key { key_columns(g) } else { Vec::new() };
     // a column is found by its name: two of one name would compare the first twice
-    for (path, t, which) in [(gpath, g, "GOLDEN"), (npath, n, "NEW")] {
-        let twice = t.headers.iter().enumerate().find(|(i, h)| {
-            t.headers[..*i].contains(h) && (compared.contains(h) || keys.contains(h))
-        });
+    for (path, headers, which) in [(gpath, g, "GOLDEN"), (npath, n, "NEW")] {
+        let twice = headers
+            .iter()
+            .enumerate()
+            .find(|(i, h)| headers[..*i].contains(h) && (compared.contains(h) || keys.contains(h)));
         if let Some((i, h)) = twice {
             return Err(Error::invalid(
                 h.as_str(),
@@ -443,10 +560,10 @@ fn compare_tables(
         }
     }
     // Every compared or key column must exist in NEW.
-    let mut index = Vec::with_capacity(compared.len());
+    let mut index = Vec::with_capacity(compared.len() + keys.len());
     for c in compared.iter().chain(&keys) {
-        let gi = g.column(c).unwrap_or(0);
-        let ni = n.column(c).ok_or_else(|| {
+        let gi = position(g, c).unwrap_or(0);
+        let ni = position(n, c).ok_or_else(|| {
             Error::invalid(
                 c.as_str(),
                 format!(
@@ -458,35 +575,129 @@ fn compare_tables(
         })?;
         index.push((gi, ni));
     }
-    let (cmp_index, key_index) = index.split_at(compared.len());
+    let key_index = index.split_off(compared.len());
+    Ok(Columns { alignment, present, compared, cmp_index: index, keys, key_index })
+}
+
+/// The error of two files of different lengths.
+fn row_counts_differ(gpath: &Path, g_rows: usize, npath: &Path, n_rows: usize) -> Error {
+    Error::Syntax {
+        path: npath.to_path_buf(),
+        message: format!("has {n_rows} data rows, GOLDEN {} has {g_rows}", gpath.display()),
+    }
+}
+
+/// The comparison of `gpath` with `npath` once every row went through `accs`.
+fn file_comparison(
+    gpath: &Path,
+    npath: &Path,
+    rows: usize,
+    cols: Columns,
+    accs: Vec<ColumnAcc>,
+) -> (FileComparison, Vec<String>) {
+    let diffs = cols.compared.iter().zip(accs).filter_map(|(c, acc)| acc.finish(c)).collect();
+    let comparison = FileComparison {
+        golden: gpath.to_path_buf(),
+        new: npath.to_path_buf(),
+        alignment: cols.alignment,
+        rows,
+        compared: cols.compared,
+        diffs,
+    };
+    (comparison, cols.present)
+}
+
+/// Compares a trajectory-like or index-aligned GOLDEN (`g`, its header read) with the file
+/// `npath`, reading both in lockstep: memory holds one record of each and the running
+/// [`ColumnAcc`] of each column, whatever the number of rows.
+///
+/// The errors, and their precedence, are those of reading both files whole and then comparing:
+/// an error of GOLDEN (anywhere in it) first, then one of NEW, then a column named twice or
+/// missing in NEW, then different row counts (the longer file is read to its end for its
+/// count). When an error is met, the files are read on as far as needed to find one that ranks
+/// before it.
+fn compare_streams(
+    mut g: Records,
+    npath: &Path,
+    opts: &CompareOptions,
+) -> Result<(FileComparison, Vec<String>)> {
+    let gpath = g.path().to_path_buf();
+    let mut n = match Records::open(npath) {
+        Ok(n) => n,
+        Err(e) => {
+            g.drain()?;
+            return Err(e);
+        }
+    };
+    let cols = match columns(&gpath, g.headers(), npath, n.headers(), opts) {
+        Ok(cols) => cols,
+        Err(e) => {
+            g.drain()?;
+            n.drain()?;
+            return Err(e);
+        }
+    };
+    let ti = position_of(g.headers(), "t");
+    let mut accs = vec![ColumnAcc::new(); cols.compared.len()];
+    let mut rows = 0;
+    loop {
+        let more_g = g.advance()?;
+        let more_n = match n.advance() {
+            Ok(more) => more,
+            Err(e) => {
+                g.drain()?;
+                return Err(e);
+            }
+        };
+        match (more_g, more_n) {
+            (true, true) => {}
+            (false, false) => break,
+            (true, false) => {
+                let g_rows = rows + 1 + g.drain()?;
+                return Err(row_counts_differ(&gpath, g_rows, npath, rows));
+            }
+            (false, true) => {
+                let n_rows = rows + 1 + n.drain()?;
+                return Err(row_counts_differ(&gpath, rows, npath, n_rows));
+            }
+        }
+        rows += 1;
+        let label = || match cols.alignment {
+            Alignment::Time => format!("t={}", g.field(ti)),
+            _ => format!("row {rows}"),
+        };
+        for (acc, &(gi, ni)) in accs.iter_mut().zip(&cols.cmp_index) {
+            acc.add(g.field(gi), n.field(ni), label, opts);
+        }
+    }
+    Ok(file_comparison(&gpath, npath, rows, cols, accs))
+}
+
+/// Index of the column `name` of `headers` (the first column when there is none).
+fn position_of(headers: &[String], name: &str) -> usize {
+    headers.iter().position(|h| h == name).unwrap_or(0)
+}
+
+/// Compares two tables read whole: summary-like files, aligned by key (other files are compared
+/// by [`compare_streams`]; here they would be aligned by row index).
+fn compare_tables(
+    gpath: &Path,
+    g: &Table,
+    npath: &Path,
+    n: &Table,
+    opts: &CompareOptions,
+) -> Result<(FileComparison, Vec<String>)> {
+    let cols = columns(gpath, &g.headers, npath, &n.headers, opts)?;
     if g.rows.len() != n.rows.len() {
-        return Err(Error::Syntax {
-            path: npath.to_path_buf(),
-            message: format!(
-                "has {} data rows, GOLDEN {} has {}",
-                n.rows.len(),
-                gpath.display(),
-                g.rows.len()
-            ),
-        });
+        return Err(row_counts_differ(gpath, g.rows.len(), npath, n.rows.len()));
     }
     // Row alignment: for each GOLDEN row, its NEW row and its label.
-    let mut matched: Vec<(usize, String)> = Vec::with_capacity(g.rows.len());
-    match alignment {
-        Alignment::Time => {
-            let ti = g.column("t").unwrap_or(0);
-            for (i, r) in g.rows.iter().enumerate() {
-                matched.push((i, format!("t={}", r[ti])));
-            }
-        }
-        Alignment::Index => {
-            for i in 0..g.rows.len() {
-                matched.push((i, format!("row {}", i + 1)));
-            }
-        }
+    let by_index = || (0..g.rows.len()).map(|i| (i, format!("row {}", i + 1))).collect();
+    let matched: Vec<(usize, String)> = match cols.alignment {
+        Alignment::Time | Alignment::Index => by_index(),
         Alignment::Key => {
             let key_of = |row: &[String], side: usize| -> Vec<String> {
-                key_index
+                cols.key_index
                     .iter()
                     .map(|&(gi, ni)| key_part(&row[if side == 0 { gi } else { ni }]))
                     .collect()
@@ -497,9 +708,10 @@ fn compare_tables(
             }
             let mut by_key = Vec::with_capacity(g.rows.len());
             for (i, r) in g.rows.iter().enumerate() {
-                let label = keys
+                let label = cols
+                    .keys
                     .iter()
-                    .zip(key_index)
+                    .zip(&cols.key_index)
                     .map(|(k, &(gi, _))| format!("{k}={}", r[gi]))
                     .collect::<Vec<_>>()
                     .join(",");
@@ -510,75 +722,20 @@ fn compare_tables(
                 }
             }
             if by_key.len() == g.rows.len() {
-                matched = by_key;
+                by_key
             } else {
                 // a key (planner, a sweep value) has no partner: the row counts agree (checked
                 // above), so align by position and let the key columns differ as text (exit 1)
-                matched = (0..g.rows.len()).map(|i| (i, format!("row {}", i + 1))).collect();
+                by_index()
             }
         }
-    }
+    };
     // Value comparison, column by column.
-    let mut diffs = Vec::new();
-    for (c, &(gi, ni)) in compared.iter().zip(cmp_index) {
-        let mut count = 0;
-        let (mut max_abs, mut max_rel) = (f64::NAN, f64::NAN);
-        let mut first: Option<Mismatch> = None;
-        let mut worst: Option<Mismatch> = None;
+    let mut accs = vec![ColumnAcc::new(); cols.compared.len()];
+    for (acc, &(gi, ni)) in accs.iter_mut().zip(&cols.cmp_index) {
         for (grow, (j, label)) in g.rows.iter().zip(&matched) {
-            let (gv, nv) = (&grow[gi], &n.rows[*j][ni]);
-            // Column-wide maxima over every numeric pair.
-            if let (Some(x), Some(y)) = (number(gv), number(nv))
-                && x.is_finite()
-                && y.is_finite()
-            {
-                let a = (y - x).abs();
-                let r = if a == 0.0 {
-                    0.0
-                } else if x == 0.0 {
-                    f64::INFINITY
-                } else {
-                    a / x.abs()
-                };
-                max_abs = if max_abs.is_nan() { a } else { max_abs.max(a) };
-                max_rel = if max_rel.is_nan() { r } else { max_rel.max(r) };
-            }
-            let Some((abs_diff, rel_diff)) = field_diff(gv, nv, opts) else {
-                continue;
-            };
-            if !abs_diff.is_nan() {
-                max_abs = if max_abs.is_nan() { abs_diff } else { max_abs.max(abs_diff) };
-                max_rel = if max_rel.is_nan() { rel_diff } else { max_rel.max(rel_diff) };
-            }
-            count += 1;
-            let m = Mismatch {
-                row: label.clone(),
-                golden: gv.clone(),
-                new: nv.clone(),
-                abs_diff,
-                rel_diff,
-            };
-            let rank = |x: f64| if x.is_nan() { f64::INFINITY } else { x };
-            if worst.as_ref().is_none_or(|w| rank(abs_diff) > rank(w.abs_diff)) {
-                worst = Some(m.clone());
-            }
-            if first.is_none() {
-                first = Some(m);
-            }
-        }
-        if let (Some(first), Some(worst)) = (first, worst) {
-            diffs.push(ColumnDiff { column: c.clone(), count, max_abs, max_rel, first, worst });
+            acc.add(&grow[gi], &n.rows[*j][ni], || label.clone(), opts);
         }
     }
-    Ok((
-        FileComparison {
-            golden: gpath.to_path_buf(),
-            new: npath.to_path_buf(),
-            alignment,
-            rows: g.rows.len(),
-            compared,
-            diffs,
-        },
-        present,
-    ))
+    Ok(file_comparison(gpath, npath, g.rows.len(), cols, accs))
 }

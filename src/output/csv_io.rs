@@ -480,23 +480,76 @@ fn read_error(path: &Path, e: csv::Error) -> Error {
     }
 }
 
+/// A CSV file with a header row, read record by record into one reused record: memory stays that
+/// of one row, whatever the file's length. The rules and messages are those of [`read_table`],
+/// which reads through it.
+#[derive(Debug)]
+pub struct Records {
+    path: PathBuf,
+    reader: csv::Reader<std::fs::File>,
+    headers: Vec<String>,
+    record: csv::StringRecord,
+}
+
+impl Records {
+    /// Opens `path` and reads its header, which must not be empty.
+    pub fn open(path: &Path) -> Result<Records> {
+        let file = std::fs::File::open(path)
+            .map_err(|source| Error::Read { path: path.to_path_buf(), source })?;
+        let mut reader = csv::ReaderBuilder::new().has_headers(true).from_reader(file);
+        let headers: Vec<String> =
+            reader.headers().map_err(|e| read_error(path, e))?.iter().map(String::from).collect();
+        if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
+            return Err(syntax(path, "has no header row".into()));
+        }
+        Ok(Records { path: path.to_path_buf(), reader, headers, record: csv::StringRecord::new() })
+    }
+
+    /// The file read.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// The header's fields.
+    pub fn headers(&self) -> &[String] {
+        &self.headers
+    }
+
+    /// Reads the next data row into the current record; false at the end of the file. A row
+    /// with another number of fields than the header is an error naming its line.
+    pub fn advance(&mut self) -> Result<bool> {
+        self.reader.read_record(&mut self.record).map_err(|e| read_error(&self.path, e))
+    }
+
+    /// Field `i` of the current record (empty beyond its end).
+    pub fn field(&self, i: usize) -> &str {
+        self.record.get(i).unwrap_or_default()
+    }
+
+    /// The fields of the current record.
+    pub fn fields(&self) -> impl Iterator<Item = &str> {
+        self.record.iter()
+    }
+
+    /// Reads the rest of the file, returning how many data rows it had, or its first error.
+    pub fn drain(&mut self) -> Result<usize> {
+        let mut rows = 0;
+        while self.advance()? {
+            rows += 1;
+        }
+        Ok(rows)
+    }
+}
+
 /// Reads any CSV file with a header row as text. Every row must have as many fields as the header;
 /// the header must not be empty. Surrounding whitespace is kept (compare sees fields as written).
 pub fn read_table(path: &Path) -> Result<Table> {
-    let file = std::fs::File::open(path)
-        .map_err(|source| Error::Read { path: path.to_path_buf(), source })?;
-    let mut r = csv::ReaderBuilder::new().has_headers(true).from_reader(file);
-    let headers: Vec<String> =
-        r.headers().map_err(|e| read_error(path, e))?.iter().map(String::from).collect();
-    if headers.is_empty() || headers.iter().all(|h| h.is_empty()) {
-        return Err(syntax(path, "has no header row".into()));
-    }
+    let mut records = Records::open(path)?;
     let mut rows = Vec::new();
-    for rec in r.records() {
-        let rec = rec.map_err(|e| read_error(path, e))?;
-        rows.push(rec.iter().map(String::from).collect());
+    while records.advance()? {
+        rows.push(records.fields().map(String::from).collect());
     }
-    Ok(Table { headers, rows })
+    Ok(Table { headers: records.headers, rows })
 }
 
 /// Counts the columns `prefix1`, `prefix2`, … (consecutive from 1) in `headers`.
@@ -522,56 +575,137 @@ fn finite_number(col: &str, text: &str) -> std::result::Result<f64, String> {
     }
 }
 
+/// The layout of a `trajectory.csv` header: the robot kind, n and A inferred from it (a
+/// `base_qw` column is spatial; the `q1…` and `zeta1…` columns count), and its columns, which
+/// must then be exactly [`trajectory_columns`]`(n, A, kind)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryLayout {
+    pub n_joints: usize,
+    pub n_arms: usize,
+    pub space: Space,
+    columns: Vec<String>,
+}
+
+impl TrajectoryLayout {
+    /// The layout of `headers`, the header of `path`, or why it is not a trajectory.csv header.
+    pub fn of(path: &Path, headers: &[String]) -> Result<TrajectoryLayout> {
+        let has = |name: &str| headers.iter().any(|h| h == name);
+        let space = if has("base_qw") { Space::Spatial } else { Space::Planar };
+        let n = count_numbered(headers, "q");
+        let a = count_numbered(headers, "zeta") / space.zeta_per_arm();
+        let expected = trajectory_columns(n, a, space);
+        if headers != expected {
+            let at = headers
+                .iter()
+                .zip(&expected)
+                .position(|(h, e)| h != e)
+                .unwrap_or(headers.len().min(expected.len()));
+            let found = headers.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
+            let wanted =
+                expected.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
+            return Err(syntax(
+                path,
+                format!(
+                    "not a trajectory.csv header for {n} joints and {a} arms: column {} is {found}, expected {wanted}",
+                    at + 1
+                ),
+            ));
+        }
+        Ok(TrajectoryLayout { n_joints: n, n_arms: a, space, columns: expected })
+    }
+
+    /// The sample of one data row of `path` (line `line`, the header being line 1): every value
+    /// a finite number.
+    fn sample<'a>(
+        &self,
+        path: &Path,
+        line: usize,
+        fields: impl Iterator<Item = &'a str>,
+    ) -> Result<Sample> {
+        let mut v = Vec::with_capacity(self.columns.len());
+        for (col, text) in self.columns.iter().zip(fields) {
+            v.push(parse_field(path, line, col, text)?);
+        }
+        // t, the vectors in the columns' order, then KE, power and energy (the CSV reader
+        // refuses a row whose length differs from the header's)
+        let missing = || syntax(path, format!("line {line} does not have the header's columns"));
+        if v.len() < 4 {
+            return Err(missing());
+        }
+        let tail = v.split_off(v.len() - 3);
+        let t = v.remove(0);
+        let shape =
+            [self.n_joints, self.n_arms * self.space.zeta_per_arm(), self.space.frame_len()];
+        Sample::from_columns(t, v, shape, [tail[0], tail[1], tail[2]]).ok_or_else(missing)
+    }
+}
+
 /// Reads a `trajectory.csv` back into a [`Trajectory`]. The robot kind, n and A are inferred
-/// from the header (a `base_qw` column is spatial; the `q1…` and `zeta1…` columns count), which
-/// must then be exactly [`trajectory_columns`]`(n, A, kind)`. Every value must be a finite
-/// number, and there must be at least one data row.
+/// from the header ([`TrajectoryLayout`]). Every value must be a finite number, and there must
+/// be at least one data row.
 pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
     let table = read_table(path)?;
-    let space = if table.column("base_qw").is_some() { Space::Spatial } else { Space::Planar };
-    let n = count_numbered(&table.headers, "q");
-    let a = count_numbered(&table.headers, "zeta") / space.zeta_per_arm();
-    let expected = trajectory_columns(n, a, space);
-    if table.headers != expected {
-        let at = table
-            .headers
-            .iter()
-            .zip(&expected)
-            .position(|(h, e)| h != e)
-            .unwrap_or(table.headers.len().min(expected.len()));
-        let found =
-            table.headers.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
-        let wanted = expected.get(at).map_or("(end of header)".to_string(), |h| format!("`{h}`"));
-        return Err(syntax(
-            path,
-            format!(
-                "not a trajectory.csv header for {n} joints and {a} arms: column {} is {found}, expected {wanted}",
-                at + 1
-            ),
-        ));
-    }
+    let layout = TrajectoryLayout::of(path, &table.headers)?;
     if table.rows.is_empty() {
         return Err(syntax(path, "has no data rows".into()));
     }
     let mut samples = Vec::with_capacity(table.rows.len());
     for (i, row) in table.rows.iter().enumerate() {
-        let line = i + 2;
-        let mut v = Vec::with_capacity(row.len());
-        for (col, text) in expected.iter().zip(row) {
-            v.push(parse_field(path, line, col, text)?);
-        }
-        // t, the vectors in the columns' order, then KE, power and energy (the CSV reader
-        // refuses a row whose length differs from the header's)
-        let tail = v.split_off(v.len() - 3);
-        let t = v.remove(0);
-        let shape = [n, a * space.zeta_per_arm(), space.frame_len()];
-        let sample =
-            Sample::from_columns(t, v, shape, [tail[0], tail[1], tail[2]]).ok_or_else(|| {
-                syntax(path, format!("line {line} does not have the header's columns"))
-            })?;
-        samples.push(sample);
+        samples.push(layout.sample(path, i + 2, row.iter().map(String::as_str))?);
     }
-    Ok(Trajectory { n_joints: n, n_arms: a, space, samples })
+    let TrajectoryLayout { n_joints, n_arms, space, .. } = layout;
+    Ok(Trajectory { n_joints, n_arms, space, samples })
+}
+
+/// A `trajectory.csv` read sample by sample ([`Records`]): memory stays that of one row. Its
+/// errors are those of [`read_trajectory`], and so is their precedence: a row that the CSV reader
+/// refuses (a field count that is not the header's, text that is not UTF-8) is reported before
+/// a header that is not a trajectory's, and before a field that is not a finite number, wherever
+/// in the file it is (the rest of the file is read for it before such an error is returned).
+#[derive(Debug)]
+pub struct TrajectoryRows {
+    records: Records,
+    layout: TrajectoryLayout,
+    /// data rows read so far
+    rows: usize,
+}
+
+impl TrajectoryRows {
+    /// Opens `path` and checks its header.
+    pub fn open(path: &Path) -> Result<TrajectoryRows> {
+        let mut records = Records::open(path)?;
+        match TrajectoryLayout::of(path, records.headers()) {
+            Ok(layout) => Ok(TrajectoryRows { records, layout, rows: 0 }),
+            Err(e) => {
+                records.drain()?;
+                Err(e)
+            }
+        }
+    }
+
+    /// The header's layout: robot kind, joints and arms.
+    pub fn layout(&self) -> &TrajectoryLayout {
+        &self.layout
+    }
+
+    /// The next sample, `None` at the end of the file. A file without data rows is an error.
+    pub fn next_sample(&mut self) -> Result<Option<Sample>> {
+        if !self.records.advance()? {
+            if self.rows == 0 {
+                return Err(syntax(self.records.path(), "has no data rows".into()));
+            }
+            return Ok(None);
+        }
+        self.rows += 1;
+        let Self { records, layout, rows } = self;
+        match layout.sample(records.path(), *rows + 1, records.fields()) {
+            Ok(s) => Ok(Some(s)),
+            Err(e) => {
+                records.drain()?;
+                Err(e)
+            }
+        }
+    }
 }
 
 /// Reads a `summary.csv` (or a sweep's, whose leading varied-key columns are skipped) into
