@@ -12,16 +12,22 @@ use rpl::config::{PlotConfig, PlotFormat, Verbosity};
 use rpl::model::Robot;
 use rpl::model::spatial::algebra::rotation_of;
 use rpl::model::spatial::{SpatialKinematics, SpatialModel};
-use rpl::output::csv_io::trajectory_bytes;
+use rpl::output::csv_io::{read_trajectory, trajectory_bytes};
 use rpl::output::plot::{
-    inertia_box, joint_positions, plot_dir, robot_figure, spatial_pose, trajectory_panels,
+    BUCKETS, FULL_SAMPLES, inertia_box, joint_positions, plot_dir, robot_figure, spatial_pose,
+    trajectory_figures, trajectory_panels,
 };
 use rpl::scenario::Scenario;
 use rpl::trajectory::{Sample, SampleParts, Trajectory};
 
 /// 2 arms, 3 joints each, 101 samples over 30 s of smooth sines; `phase` tells planners apart.
 fn synthetic(phase: f64) -> Trajectory {
-    let (n, a, rows, horizon) = (6, 2, 101, 30.0);
+    synthetic_rows(phase, 101)
+}
+
+/// [`synthetic`] with `rows` samples.
+fn synthetic_rows(phase: f64, rows: usize) -> Trajectory {
+    let (n, a, horizon) = (6, 2, 30.0);
     let samples = (0..rows)
         .map(|i| {
             let t = horizon * i as f64 / (rows - 1) as f64;
@@ -563,4 +569,96 @@ fn plots_a_spatial_plan_in_three_projections() {
     let e = robot_figure(&scenario(), &t, &d.join("bad.svg"), PlotFormat::Svg).unwrap_err();
     assert!(e.to_string().contains("describes a planar robot"), "{e}");
     assert!(!d.join("bad.svg").exists());
+}
+
+/// The (x, y) pixels of the polylines stroked in `colour` (e.g. `#1F77B4`), the longest first.
+fn polyline_points(svg: &str, colour: &str) -> Vec<Vec<(i64, i64)>> {
+    let mut out: Vec<Vec<(i64, i64)>> = svg
+        .split("<polyline")
+        .skip(1)
+        .filter(|p| p[..p.find('>').unwrap_or(p.len())].contains(&format!("stroke=\"{colour}\"")))
+        .map(|p| {
+            let at = p.find("points=\"").unwrap() + 8;
+            let pts = &p[at..at + p[at..].find('"').unwrap()];
+            pts.split_whitespace()
+                .map(|xy| {
+                    let (x, y) = xy.split_once(',').unwrap();
+                    (x.parse().unwrap(), y.parse().unwrap())
+                })
+                .collect()
+        })
+        .collect();
+    out.sort_by_key(|p| std::cmp::Reverse(p.len()));
+    out
+}
+
+#[test]
+fn up_to_full_samples_the_figures_are_those_of_the_whole_trajectory() {
+    let d = fresh("full-samples");
+    let t = synthetic_rows(0.3, FULL_SAMPLES);
+    write_traj(&d, &t);
+    plot_dir(&d, PlotFormat::Svg).unwrap();
+    let whole = trajectory_figures(
+        &read_trajectory(&d.join("trajectory.csv")).unwrap(),
+        &d,
+        PlotFormat::Svg,
+    )
+    .unwrap();
+    assert_eq!(whole.len(), 6);
+    for f in whole {
+        assert!(std::fs::read(&f.path).unwrap() == f.bytes, "{} differs", f.path.display());
+    }
+}
+
+#[test]
+fn a_long_plan_is_drawn_as_envelopes_that_keep_a_one_sample_peak() {
+    let d = fresh("long-plan");
+    let rows = 3 * FULL_SAMPLES + 1;
+    let mut spiky = synthetic_rows(0.0, rows);
+    spiky.samples[7777].ke = 5.0;
+    write_traj(&d.join("nominal"), &spiky);
+    write_traj(&d.join("local"), &synthetic_rows(0.5, rows));
+    plot_dir(&d, PlotFormat::Svg).unwrap();
+    for dir in [d.join("nominal"), d.join("local")] {
+        expect_trajectory_figures(&dir);
+    }
+    // the ke curve (the first colour) of the spiky plan, and the nominal curve of compare_ke
+    for (file, colour) in [("nominal/energy.svg", "#1F77B4"), ("compare_ke.svg", "#1F77B4")] {
+        let svg = read(&d.join(file));
+        let curve = &polyline_points(&svg, colour)[0];
+        assert!(curve.len() > BUCKETS / 2 && curve.len() <= 4 * BUCKETS, "{file}: {}", curve.len());
+        let top = curve.iter().map(|p| p.1).min().unwrap();
+        let mut ys: Vec<i64> = curve.iter().map(|p| p.1).collect();
+        ys.sort();
+        let median = ys[ys.len() / 2];
+        // the peak is drawn, by its own point only: one sample of 12289 reaches it
+        assert!(median - top > 300, "{file}: top {top}, median {median}");
+        assert_eq!(curve.iter().filter(|p| p.1 < median - 300).count(), 1, "{file}");
+        // t runs over the whole plan: the curve starts and ends where the time axis does
+        let (x0, x1) = (curve[0].0, curve[curve.len() - 1].0);
+        assert!(curve.iter().all(|p| p.0 >= x0 && p.0 <= x1) && x1 - x0 > 800, "{file}");
+    }
+    // the other plan has no peak, and both are in compare_ke
+    let svg = read(&d.join("compare_ke.svg"));
+    assert!(svg_texts(&svg).iter().any(|t| t == "local"));
+}
+
+#[test]
+fn a_long_plans_bad_field_is_reported_as_when_read_whole() {
+    let d = fresh("long-bad");
+    let t = synthetic_rows(0.0, 2 * FULL_SAMPLES);
+    let text = String::from_utf8(trajectory_bytes(&t).unwrap()).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let last = lines.len() - 1;
+    lines[last] = lines[last].replacen(',', ",x", 1);
+    std::fs::write(d.join("trajectory.csv"), lines.join("\n") + "\n").unwrap();
+    let whole = read_trajectory(&d.join("trajectory.csv")).unwrap_err().to_string();
+    assert!(whole.contains(&format!("line {}, column q1", last + 1)), "{whole}");
+    assert_eq!(plot_dir(&d, PlotFormat::Svg).unwrap_err().to_string(), whole);
+    // a ragged row after it is reported first, by both
+    lines.push("1,2".into());
+    std::fs::write(d.join("trajectory.csv"), lines.join("\n") + "\n").unwrap();
+    let whole = read_trajectory(&d.join("trajectory.csv")).unwrap_err().to_string();
+    assert!(whole.contains("fields, but the header has"), "{whole}");
+    assert_eq!(plot_dir(&d, PlotFormat::Svg).unwrap_err().to_string(), whole);
 }

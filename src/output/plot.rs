@@ -34,7 +34,7 @@ use crate::model::spatial::algebra::{IDENTITY, Mat3, add, mat_vec};
 use crate::model::spatial::{SpatialBody, SpatialKinematics, SpatialModel};
 use crate::model::{Kinematics, Model, Robot as RobotKind};
 use crate::output::atomic::{Batch, write};
-use crate::output::csv_io::read_trajectory;
+use crate::output::csv_io::TrajectoryRows;
 use crate::plan::PlannerKind;
 use crate::scenario::Scenario;
 use crate::trajectory::{Sample, Space, Trajectory};
@@ -316,85 +316,121 @@ fn panel(caption: &str, y_label: &str, series: Vec<Series>) -> Panel {
     Panel { caption: caption.into(), x_label: "t (s)".into(), y_label: y_label.into(), series }
 }
 
-/// The panels of the per-trajectory figures, by file stem, in the order they are written.
-pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
-    let (n, a) = (t.n_joints, t.n_arms);
-    let columns = t.space.frame_columns();
+/// A plotted quantity of a sample: a column, or a value derived from the sample.
+type Value = Box<dyn Fn(&Sample) -> f64>;
+
+/// One panel of a per-trajectory figure before it has points: caption, y label, and the legend
+/// name and value of each curve.
+struct PanelSpec {
+    caption: &'static str,
+    y_label: &'static str,
+    curves: Vec<(String, Value)>,
+}
+
+/// The per-trajectory figures of a plan of n joints and A arms in `space`, by file stem, in the
+/// order they are written: what each panel plots, as a function of one sample.
+fn panel_specs(n: usize, a: usize, space: Space) -> Vec<(&'static str, Vec<PanelSpec>)> {
+    let columns = space.frame_columns();
     // the frame columns named `names` (those of the layout), with their indices
     let pick = |names: &[&'static str]| -> Vec<(usize, &'static str)> {
         names.iter().filter_map(|&c| columns.iter().position(|&x| x == c).map(|j| (j, c))).collect()
     };
     let (linear, angular) = (pick(&["vx", "vy", "vz"]), pick(&["rate", "wx", "wy", "wz"]));
-    let ee = |k: usize, j: usize, name: String| {
-        series(t, name, move |s| s.ees().nth(k).map_or(f64::NAN, |e| e[j]))
+    let ee = |k: usize, j: usize, name: String| -> (String, Value) {
+        (name, Box::new(move |s: &Sample| s.ees().nth(k).map_or(f64::NAN, |e| e[j])))
     };
     let mut vel = Vec::new();
     for k in 0..a {
         vel.extend(linear.iter().map(|&(j, c)| ee(k, j, format!("ee{}_{c}", k + 1))));
     }
-    let mut zeta: Vec<Series> = (0..a * t.space.zeta_per_arm())
-        .map(|k| {
-            series(t, format!("zeta{}", k + 1), move |s| {
-                s.zeta().get(k).copied().unwrap_or(f64::NAN)
-            })
+    let mut zeta: Vec<(String, Value)> = (0..a * space.zeta_per_arm())
+        .map(|k| -> (String, Value) {
+            (
+                format!("zeta{}", k + 1),
+                Box::new(move |s: &Sample| s.zeta().get(k).copied().unwrap_or(f64::NAN)),
+            )
         })
         .collect();
     for k in 0..a {
         zeta.extend(angular.iter().map(|&(j, c)| ee(k, j, format!("ee{}_{c}", k + 1))));
     }
-    let base_rate: Vec<Series> = angular
+    let base_rate: Vec<(String, Value)> = angular
         .iter()
-        .map(|&(j, c)| {
-            series(t, format!("base_{c}"), move |s| s.base().get(j).copied().unwrap_or(f64::NAN))
+        .map(|&(j, c)| -> (String, Value) {
+            (
+                format!("base_{c}"),
+                Box::new(move |s: &Sample| s.base().get(j).copied().unwrap_or(f64::NAN)),
+            )
         })
         .collect();
-    let joint = |prefix: &str, f: fn(&Sample) -> &[f64]| -> Vec<Series> {
+    let joint = |prefix: &str, f: fn(&Sample) -> &[f64]| -> Vec<(String, Value)> {
         (0..n)
-            .map(|i| {
-                series(t, format!("{prefix}{}", i + 1), move |s| {
-                    f(s).get(i).copied().unwrap_or(f64::NAN)
-                })
+            .map(|i| -> (String, Value) {
+                (
+                    format!("{prefix}{}", i + 1),
+                    Box::new(move |s: &Sample| f(s).get(i).copied().unwrap_or(f64::NAN)),
+                )
             })
             .collect()
     };
+    let spec = |caption, y_label, curves| PanelSpec { caption, y_label, curves };
+    let column =
+        |name: &str, f: fn(&Sample) -> f64| -> (String, Value) { (name.into(), Box::new(f)) };
     vec![
         (
             "velocities",
-            vec![panel("End-effector linear velocities (independent)", "velocity (m/s)", vel)],
+            vec![spec("End-effector linear velocities (independent)", "velocity (m/s)", vel)],
         ),
         (
             "zeta",
-            vec![panel(
+            vec![spec(
                 "dζ/dt and end-effector angular velocities (dependent)",
                 "rate (rad/s)",
                 zeta,
             )],
         ),
-        ("base_rate", vec![panel("Base angular velocity ω0", "base rate (rad/s)", base_rate)]),
+        ("base_rate", vec![spec("Base angular velocity ω0", "base rate (rad/s)", base_rate)]),
         (
             "energy",
-            vec![panel(
+            vec![spec(
                 "Kinetic energy and cumulative actuator energy",
                 "energy (J)",
-                vec![series(t, "ke".into(), |s| s.ke), series(t, "energy".into(), |s| s.energy)],
+                vec![column("ke", |s| s.ke), column("energy", |s| s.energy)],
             )],
         ),
         (
             "power",
-            vec![panel(
+            vec![spec(
                 "Joint power P = Σ τ_i·dθ_i/dt",
                 "power (W)",
-                vec![series(t, "power".into(), |s| s.power)],
+                vec![column("power", |s| s.power)],
             )],
         ),
         (
             "joints",
             vec![
-                panel("Joint angles", "joint angle (rad)", joint("q", |s| s.q())),
-                panel("Joint rates", "joint rate (rad/s)", joint("dq", |s| s.dq())),
+                spec("Joint angles", "joint angle (rad)", joint("q", |s| s.q())),
+                spec("Joint rates", "joint rate (rad/s)", joint("dq", |s| s.dq())),
             ],
         ),
     ]
+}
+
+/// The panels of the per-trajectory figures, by file stem, in the order they are written.
+pub fn trajectory_panels(t: &Trajectory) -> Vec<(&'static str, Vec<Panel>)> {
+    panel_specs(t.n_joints, t.n_arms, t.space)
+        .into_iter()
+        .map(|(stem, specs)| {
+            let panels = specs
+                .into_iter()
+                .map(|p| {
+                    let curves = p.curves.into_iter().map(|(name, f)| series(t, name, f));
+                    panel(p.caption, p.y_label, curves.collect())
+                })
+                .collect();
+            (stem, panels)
+        })
+        .collect()
 }
 
 /// The per-trajectory figures of `t`, to be written in `dir`.
@@ -407,23 +443,45 @@ pub fn trajectory_figures(t: &Trajectory, dir: &Path, fmt: PlotFormat) -> Result
         .collect()
 }
 
+/// The comparison figures: file stem, caption, y label, and the value plotted.
+type ComparisonSpec = (&'static str, &'static str, &'static str, fn(&Sample) -> f64);
+
+const COMPARISONS: [ComparisonSpec; 3] = [
+    ("compare_ke", "Kinetic energy by planner", "kinetic energy (J)", |s| s.ke),
+    ("compare_power", "Joint power by planner", "power (W)", |s| s.power),
+    ("compare_energy", "Cumulative actuator energy by planner", "actuator energy (J)", |s| {
+        s.energy
+    }),
+];
+
 /// `compare_ke`, `compare_power` and `compare_energy` in `dir`, one curve per named run.
 pub fn comparison_figures(
     runs: &[(String, &Trajectory)],
     dir: &Path,
     fmt: PlotFormat,
 ) -> Result<Vec<Figure>> {
-    type Spec = (&'static str, &'static str, &'static str, fn(&Sample) -> f64);
-    let figs: [Spec; 3] = [
-        ("compare_ke", "Kinetic energy by planner", "kinetic energy (J)", |s| s.ke),
-        ("compare_power", "Joint power by planner", "power (W)", |s| s.power),
-        ("compare_energy", "Cumulative actuator energy by planner", "actuator energy (J)", |s| {
-            s.energy
-        }),
-    ];
-    figs.iter()
-        .map(|(stem, caption, y, f)| {
-            let series = runs.iter().map(|(name, t)| series(t, name.clone(), f)).collect();
+    let runs: Vec<(String, View)> =
+        runs.iter().map(|(name, t)| (name.clone(), View::Full(t))).collect();
+    drawn_comparison_figures(&runs, dir, fmt)
+}
+
+/// [`comparison_figures`] of plans as drawn.
+fn drawn_comparison_figures(
+    runs: &[(String, View)],
+    dir: &Path,
+    fmt: PlotFormat,
+) -> Result<Vec<Figure>> {
+    COMPARISONS
+        .iter()
+        .enumerate()
+        .map(|(i, (stem, caption, y, f))| {
+            let series = runs
+                .iter()
+                .map(|(name, d)| match d {
+                    View::Full(t) => series(t, name.clone(), f),
+                    View::Reduced(r) => Series { name: name.clone(), points: r.compare[i].clone() },
+                })
+                .collect();
             chart_figure(
                 dir.join(format!("{stem}.{}", fmt.extension())),
                 vec![panel(caption, y, series)],
@@ -484,23 +542,24 @@ struct RobotDrawing {
 }
 
 /// A scenario's robot of `n_joints` joints on `n_arms` arms must be the trajectory's.
-fn check_dims(n_joints: usize, n_arms: usize, traj: &Trajectory) -> Result<()> {
-    if traj.n_joints != n_joints || traj.n_arms != n_arms {
+fn check_dims(n_joints: usize, n_arms: usize, traj: View) -> Result<()> {
+    let (traj_joints, traj_arms, _) = traj.dims();
+    if traj_joints != n_joints || traj_arms != n_arms {
         return Err(Error::invalid(
             "scenario.toml",
             format!(
                 "describes {n_joints} joints on {n_arms} arms, but the trajectory has {} joints \
                  and {} arms",
-                traj.n_joints, traj.n_arms
+                traj_joints, traj_arms
             ),
         ));
     }
     Ok(())
 }
 
-fn robot_drawing(model: &Model, scenario: &Scenario, traj: &Trajectory) -> Result<RobotDrawing> {
+fn robot_drawing(model: &Model, scenario: &Scenario, traj: View) -> Result<RobotDrawing> {
     check_dims(model.n_joints(), model.n_arms(), traj)?;
-    let (Some(first), Some(last)) = (traj.samples.first(), traj.samples.last()) else {
+    let Some((first, last)) = traj.ends() else {
         return Err(Error::invalid("trajectory", "has no samples"));
     };
     let tuples = |v: Vec<[f64; 2]>| v.into_iter().map(|p| (p[0], p[1])).collect::<Vec<_>>();
@@ -518,8 +577,8 @@ fn robot_drawing(model: &Model, scenario: &Scenario, traj: &Trajectory) -> Resul
         lines.push((format!("{name} t=0"), a, light(c), 3));
         lines.push((format!("{name} t={}", last.t), b, c, 3));
     }
-    for k in 0..traj.n_arms {
-        let path = traj.samples.iter().map(|s| (s.ee(k)[0], s.ee(k)[1])).collect();
+    for (k, path) in traj.paths().into_iter().enumerate() {
+        let path = path.into_iter().map(|p| (p[0], p[1])).collect();
         lines.push((format!("ee{} path", k + 1), path, color(k + 2), 1));
     }
     let target = &scenario.target;
@@ -623,7 +682,17 @@ pub fn robot_figure_bytes(
     path: PathBuf,
     fmt: PlotFormat,
 ) -> Result<Figure> {
-    let model = match (&scenario.robot, traj.space) {
+    view_robot_figure(scenario, View::Full(traj), path, fmt)
+}
+
+/// [`robot_figure_bytes`] of a plan as drawn.
+fn view_robot_figure(
+    scenario: &Scenario,
+    traj: View,
+    path: PathBuf,
+    fmt: PlotFormat,
+) -> Result<Figure> {
+    let model = match (&scenario.robot, traj.dims().2) {
         (RobotKind::Planar(model), Space::Planar) => model,
         (RobotKind::Spatial(model), Space::Spatial) => {
             return spatial_robot_figure(scenario, model, traj, path, fmt);
@@ -783,10 +852,10 @@ fn light(c: RGBColor) -> RGBColor {
 fn spatial_drawing(
     scenario: &Scenario,
     model: &SpatialModel,
-    traj: &Trajectory,
+    traj: View,
 ) -> Result<SpatialDrawing> {
     check_dims(model.n_joints(), model.n_arms(), traj)?;
-    let (Some(first), Some(last)) = (traj.samples.first(), traj.samples.last()) else {
+    let Some((first, last)) = traj.ends() else {
         return Err(Error::invalid("trajectory", "has no samples"));
     };
     let (start, end) = (spatial_pose(model, first), spatial_pose(model, last));
@@ -818,17 +887,10 @@ fn spatial_drawing(
         lines.push((format!("{name} t=0"), vec![a], light(c), 3));
         lines.push((format!("{name} t={}", last.t), vec![b], c, 3));
     }
-    for k in 0..traj.n_arms {
-        let path = traj
-            .samples
-            .iter()
-            .map(|s| {
-                let p =
-                    |i: usize| s.ees().nth(k).and_then(|e| e.get(i)).copied().unwrap_or(f64::NAN);
-                [p(0), p(1), p(2)]
-            })
-            .collect();
-        lines.push((format!("ee{} path", k + 1), vec![path], color(traj.n_arms + k), 1));
+    let paths = traj.paths();
+    let n_arms = paths.len();
+    for (k, path) in paths.into_iter().enumerate() {
+        lines.push((format!("ee{} path", k + 1), vec![path], color(n_arms + k), 1));
     }
     let target = &scenario.target;
     markers.push(("target centre".into(), vec![target.center], RGBColor(0, 0, 0), true));
@@ -1047,7 +1109,7 @@ fn polyline_pieces(points: impl Iterator<Item = (f64, f64)>, gap: f64) -> Vec<Ve
 fn spatial_robot_figure(
     scenario: &Scenario,
     model: &SpatialModel,
-    traj: &Trajectory,
+    traj: View,
     path: PathBuf,
     fmt: PlotFormat,
 ) -> Result<Figure> {
@@ -1128,17 +1190,27 @@ pub fn plot_dir(dir: &Path, fmt: PlotFormat) -> Result<PlotReport> {
     }
     let mut runs = Vec::with_capacity(csvs.len());
     for p in &csvs {
-        runs.push((p.parent().unwrap_or(dir).to_path_buf(), read_trajectory(p)?));
+        runs.push((p.parent().unwrap_or(dir).to_path_buf(), read_drawn(p)?));
     }
     let mut report = PlotReport::default();
     let mut figures = Vec::new();
-    for (folder, t) in &runs {
-        figures.extend(trajectory_figures(t, folder, fmt)?);
+    for (folder, d) in &runs {
+        figures.extend(match d {
+            Drawn::Full(t) => trajectory_figures(t, folder, fmt)?,
+            Drawn::Reduced(r) => r
+                .panels
+                .iter()
+                .map(|(stem, panels)| {
+                    let path = folder.join(format!("{stem}.{}", fmt.extension()));
+                    chart_figure(path, panels.clone(), fmt)
+                })
+                .collect::<Result<Vec<_>>>()?,
+        });
         match find_scenario(folder, dir) {
             Some(sp) => {
                 let sc = load_scenario(&sp)?;
                 let path = folder.join(format!("robot.{}", fmt.extension()));
-                figures.push(robot_figure_bytes(&sc, t, path, fmt)?);
+                figures.push(view_robot_figure(&sc, d.view(), path, fmt)?);
             }
             None => report.notes.push(format!(
                 "no scenario.toml in {} or above it: robot.{} skipped",
@@ -1156,16 +1228,17 @@ pub fn plot_dir(dir: &Path, fmt: PlotFormat) -> Result<PlotReport> {
         if !parent.starts_with(dir) {
             continue;
         }
-        let mut group: Vec<(String, &Trajectory)> = runs
+        let mut group: Vec<(String, View)> = runs
             .iter()
             .filter(|(f, _)| f.parent() == Some(parent.as_path()))
-            .map(|(f, t)| {
-                (f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), t)
+            .map(|(f, d)| {
+                let name = f.file_name().map(|n| n.to_string_lossy().into_owned());
+                (name.unwrap_or_default(), d.view())
             })
             .collect();
         if group.len() >= 2 {
             group.sort_by_key(|(name, _)| planner_rank(name));
-            figures.extend(comparison_figures(&group, &parent, fmt)?);
+            figures.extend(drawn_comparison_figures(&group, &parent, fmt)?);
         }
     }
     let mut batch = Batch::new();
@@ -1175,4 +1248,333 @@ pub fn plot_dir(dir: &Path, fmt: PlotFormat) -> Result<PlotReport> {
     }
     batch.commit()?;
     Ok(report)
+}
+
+/// Plans with up to this many samples are drawn from every sample; longer ones are reduced to
+/// an [`Envelope`] per curve (docs/outputs.md#figures-rpl-plot-dir---format-svgpng).
+pub const FULL_SAMPLES: usize = 4096;
+
+/// At most this many buckets per curve: a reduced curve ends with more than half as many, at
+/// least one per pixel of a chart's plotting area (1000 px wide less margins and labels, about
+/// 890 px).
+pub const BUCKETS: usize = 2048;
+
+/// A plan as `rpl plot` holds it: every sample, or the reduction of a long one.
+enum Drawn {
+    Full(Trajectory),
+    Reduced(Box<Reduced>),
+}
+
+impl Drawn {
+    fn view(&self) -> View<'_> {
+        match self {
+            Drawn::Full(t) => View::Full(t),
+            Drawn::Reduced(r) => View::Reduced(r),
+        }
+    }
+}
+
+/// A plan to draw, by reference.
+#[derive(Clone, Copy)]
+enum View<'a> {
+    Full(&'a Trajectory),
+    Reduced(&'a Reduced),
+}
+
+impl<'a> View<'a> {
+    /// Joints, arms and robot kind.
+    fn dims(self) -> (usize, usize, Space) {
+        match self {
+            View::Full(t) => (t.n_joints, t.n_arms, t.space),
+            View::Reduced(r) => (r.n_joints, r.n_arms, r.space),
+        }
+    }
+
+    /// The first and the last sample.
+    fn ends(self) -> Option<(&'a Sample, &'a Sample)> {
+        match self {
+            View::Full(t) => t.samples.first().zip(t.samples.last()),
+            View::Reduced(r) => Some((&r.first, &r.last)),
+        }
+    }
+
+    /// Each arm's end-effector path ([`ee_point`]): every sample, or the reduced path.
+    fn paths(self) -> Vec<Vec<[f64; 3]>> {
+        match self {
+            View::Full(t) => {
+                (0..t.n_arms).map(|k| t.samples.iter().map(|s| ee_point(s, k)).collect()).collect()
+            }
+            View::Reduced(r) => r.paths.clone(),
+        }
+    }
+}
+
+/// Arm k's end-effector position at `s`: x, y and, for a spatial plan, z (NaN where missing; a
+/// planar frame's third value is its angle, which the planar figure does not draw).
+fn ee_point(s: &Sample, k: usize) -> [f64; 3] {
+    let p = |i: usize| s.ees().nth(k).and_then(|e| e.get(i)).copied().unwrap_or(f64::NAN);
+    [p(0), p(1), p(2)]
+}
+
+/// A long plan reduced for drawing: the panels' curves and the comparison curves as envelopes
+/// ([`Envelope`]), the first and the last sample (the robot at t = 0 and t = T) and each
+/// end-effector path as an envelope of its coordinates.
+struct Reduced {
+    n_joints: usize,
+    n_arms: usize,
+    space: Space,
+    first: Sample,
+    last: Sample,
+    panels: Vec<(&'static str, Vec<Panel>)>,
+    /// the points of [`COMPARISONS`]' curves
+    compare: Vec<Vec<(f64, f64)>>,
+    paths: Vec<Vec<[f64; 3]>>,
+}
+
+/// Reads the plan at `path` for drawing: the whole [`Trajectory`] when it has at most
+/// [`FULL_SAMPLES`] samples, else, reading on sample by sample, its [`Reduced`] form (memory
+/// then does not grow with the number of samples). The errors are those of
+/// [`read_trajectory`](crate::output::csv_io::read_trajectory) ([`TrajectoryRows`]).
+fn read_drawn(path: &Path) -> Result<Drawn> {
+    let mut rows = TrajectoryRows::open(path)?;
+    let (n, a, space) = {
+        let l = rows.layout();
+        (l.n_joints, l.n_arms, l.space)
+    };
+    let mut samples = Vec::new();
+    while samples.len() <= FULL_SAMPLES {
+        match rows.next_sample()? {
+            Some(s) => samples.push(s),
+            None => {
+                return Ok(Drawn::Full(Trajectory { n_joints: n, n_arms: a, space, samples }));
+            }
+        }
+    }
+    let specs = panel_specs(n, a, space);
+    let mut curves: Vec<Vec<Vec<Envelope<2>>>> = specs
+        .iter()
+        .map(|(_, panels)| {
+            panels.iter().map(|p| p.curves.iter().map(|_| Envelope::new()).collect()).collect()
+        })
+        .collect();
+    let mut compare: Vec<Envelope<2>> = COMPARISONS.iter().map(|_| Envelope::new()).collect();
+    let mut paths: Vec<Envelope<3>> = (0..a).map(|_| Envelope::new()).collect();
+    let mut add = |s: &Sample| {
+        for ((_, panels), envs) in specs.iter().zip(&mut curves) {
+            for (p, envs) in panels.iter().zip(envs) {
+                for ((_, f), env) in p.curves.iter().zip(envs) {
+                    env.push([s.t, f(s)]);
+                }
+            }
+        }
+        for ((_, _, _, f), env) in COMPARISONS.iter().zip(&mut compare) {
+            env.push([s.t, f(s)]);
+        }
+        for (k, env) in paths.iter_mut().enumerate() {
+            env.push(ee_point(s, k));
+        }
+    };
+    samples.iter().for_each(&mut add);
+    let (Some(first), Some(mut last)) = (samples.first().cloned(), samples.last().cloned()) else {
+        return Err(Error::invalid("trajectory", "has no samples"));
+    };
+    drop(samples);
+    while let Some(s) = rows.next_sample()? {
+        add(&s);
+        last = s;
+    }
+    let pairs = |env: &Envelope<2>| env.points().into_iter().map(|[t, y]| (t, y)).collect();
+    let panels = specs
+        .into_iter()
+        .zip(&curves)
+        .map(|((stem, specs), envs)| {
+            let panels = specs
+                .into_iter()
+                .zip(envs)
+                .map(|(p, envs)| {
+                    let series = p
+                        .curves
+                        .into_iter()
+                        .zip(envs)
+                        .map(|((name, _), env)| Series { name, points: pairs(env) })
+                        .collect();
+                    panel(p.caption, p.y_label, series)
+                })
+                .collect();
+            (stem, panels)
+        })
+        .collect();
+    Ok(Drawn::Reduced(Box::new(Reduced {
+        n_joints: n,
+        n_arms: a,
+        space,
+        first,
+        last,
+        panels,
+        compare: compare.iter().map(pairs).collect(),
+        paths: paths.iter().map(Envelope::points).collect(),
+    })))
+}
+
+/// One point of a curve and its sample's index in the file.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct At<const D: usize> {
+    row: u64,
+    point: [f64; D],
+}
+
+/// What a bucket of consecutive samples keeps of a curve: its first and last point, and for each
+/// coordinate the points where it is least and greatest (the earliest on a tie).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Bucket<const D: usize> {
+    first: At<D>,
+    last: At<D>,
+    lo: [At<D>; D],
+    hi: [At<D>; D],
+}
+
+impl<const D: usize> Bucket<D> {
+    fn new(at: At<D>) -> Bucket<D> {
+        Bucket { first: at, last: at, lo: [at; D], hi: [at; D] }
+    }
+
+    /// `later`'s points after this bucket's.
+    fn merge(mut self, later: &Bucket<D>) -> Bucket<D> {
+        self.last = later.last;
+        for c in 0..D {
+            if later.lo[c].point[c] < self.lo[c].point[c] {
+                self.lo[c] = later.lo[c];
+            }
+            if later.hi[c].point[c] > self.hi[c].point[c] {
+                self.hi[c] = later.hi[c];
+            }
+        }
+        self
+    }
+}
+
+/// A curve of points with D coordinates (t and a value; or an end-effector's x, y, z) reduced
+/// in bounded memory as its points arrive: the points, in order, are cut into buckets of
+/// consecutive points, at most [`BUCKETS`] of them, each [`Bucket`] keeping its first and last
+/// point and the extremes of every coordinate. A bucket starts as one point; when the next point
+/// would need bucket [`BUCKETS`], neighbouring buckets are merged two by two, so buckets hold
+/// 1, 2, 4, … points and end between half of [`BUCKETS`] and [`BUCKETS`]. The curve drawn
+/// through the kept points, in their order, reaches every bucket's least and greatest value of
+/// every coordinate and never goes beyond them: a narrow peak stays as high as it is. A point
+/// with a coordinate that is not finite is left out (the charts do not draw it either).
+#[derive(Debug, Clone)]
+struct Envelope<const D: usize> {
+    /// points per bucket
+    span: u64,
+    /// points pushed so far
+    rows: u64,
+    buckets: Vec<Option<Bucket<D>>>,
+}
+
+impl<const D: usize> Envelope<D> {
+    fn new() -> Envelope<D> {
+        Envelope { span: 1, rows: 0, buckets: Vec::new() }
+    }
+
+    fn push(&mut self, point: [f64; D]) {
+        let row = self.rows;
+        self.rows += 1;
+        if !point.iter().all(|x| x.is_finite()) {
+            return;
+        }
+        let at = At { row, point };
+        while row / self.span >= BUCKETS as u64 {
+            self.buckets = self
+                .buckets
+                .chunks(2)
+                .map(|pair| match pair {
+                    [Some(a), Some(b)] => Some(a.merge(b)),
+                    [a, b] => a.or(*b),
+                    [a] => *a,
+                    _ => None,
+                })
+                .collect();
+            self.span *= 2;
+        }
+        let i = (row / self.span) as usize;
+        if self.buckets.len() <= i {
+            self.buckets.resize(i + 1, None);
+        }
+        match &mut self.buckets[i] {
+            Some(b) => {
+                b.last = at;
+                for c in 0..D {
+                    if point[c] < b.lo[c].point[c] {
+                        b.lo[c] = at;
+                    }
+                    if point[c] > b.hi[c].point[c] {
+                        b.hi[c] = at;
+                    }
+                }
+            }
+            slot => *slot = Some(Bucket::new(at)),
+        }
+    }
+
+    /// The kept points in their order, each once.
+    fn points(&self) -> Vec<[f64; D]> {
+        let mut out = Vec::new();
+        let mut kept: Vec<At<D>> = Vec::with_capacity(2 * D + 2);
+        for b in self.buckets.iter().flatten() {
+            kept.clear();
+            kept.push(b.first);
+            kept.extend(b.lo.iter().chain(&b.hi).copied());
+            kept.push(b.last);
+            kept.sort_by_key(|at| at.row);
+            kept.dedup_by_key(|at| at.row);
+            out.extend(kept.iter().map(|at| at.point));
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_envelope_keeps_every_buckets_extremes_in_order() {
+        let mut e = Envelope::<2>::new();
+        let n = 10 * BUCKETS as u64 + 3;
+        // a flat curve with one narrow spike up and one down
+        for i in 0..n {
+            let y = match i {
+                5000 => 7.0,
+                12345 => -3.0,
+                _ => 1.0,
+            };
+            e.push([i as f64, y]);
+        }
+        // 10·BUCKETS points need buckets of 8: ⌈n / 8⌉ of them
+        assert_eq!(e.span, 8);
+        assert_eq!(e.buckets.len(), n.div_ceil(8) as usize);
+        let p = e.points();
+        assert_eq!(p.first(), Some(&[0.0, 1.0]));
+        assert_eq!(p.last(), Some(&[(n - 1) as f64, 1.0]));
+        assert!(p.contains(&[5000.0, 7.0]) && p.contains(&[12345.0, -3.0]));
+        assert!(p.windows(2).all(|w| w[0][0] < w[1][0]), "in order, each once");
+        // a flat bucket keeps its first and last point; the spikes' buckets one more each
+        assert_eq!(p.len(), 2 * e.buckets.len() + 2);
+    }
+
+    #[test]
+    fn an_envelope_keeps_a_paths_extremes_of_every_coordinate() {
+        let mut e = Envelope::<3>::new();
+        for i in 0..(4 * BUCKETS) {
+            let a = i as f64 * 0.001;
+            e.push([a.cos(), a.sin(), if i == 777 { 9.0 } else { 0.0 }]);
+        }
+        e.push([f64::NAN, 0.0, 0.0]);
+        let p = e.points();
+        assert!(p.contains(&[(0.777f64).cos(), (0.777f64).sin(), 9.0]));
+        assert!(p.iter().all(|q| q.iter().all(|x| x.is_finite())));
+        let max_x = p.iter().map(|q| q[0]).fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(max_x, 1.0);
+        assert!(p.len() <= 8 * BUCKETS);
+    }
 }
