@@ -26,6 +26,9 @@
 //!
 //! Folder mode compares every `summary.csv` and `trajectory.csv` found recursively under GOLDEN
 //! with the file at the same relative path under NEW.
+//!
+//! Trajectory-like and index-aligned files are read in lockstep, record by record, keeping only
+//! each column's running result; summary-like files are read whole (docs/outputs.md#rpl-compare).
 
 use std::collections::HashMap;
 use std::fmt::Write as _;

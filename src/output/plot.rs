@@ -17,8 +17,13 @@
 //! In every folder with two or more subfolders holding a `trajectory.csv` (the planners of a
 //! `plan --planner all` run): `compare_ke`, `compare_power`, `compare_energy`, one curve per planner.
 //!
-//! Files are `.svg` or `.png` (`--format`). Everything is read and drawn in memory first and then
-//! written as one atomic batch. Rendering is pure Rust: plotters' SVG and bitmap backends, text
+//! Each `trajectory.csv` is read once, sample by sample ([`TrajectoryRows`]): a plan of up to
+//! [`FULL_SAMPLES`] samples is kept and drawn from every sample, a longer one is reduced as it is
+//! read to an [`Envelope`] per curve and per end-effector path, plus its first and last sample
+//! (docs/outputs.md, "Long plans"), so memory does not grow with the sample count.
+//!
+//! Files are `.svg` or `.png` (`--format`). Everything is drawn in memory first and then written
+//! as one atomic batch. Rendering is pure Rust: plotters' SVG and bitmap backends, text
 //! through ab_glyph with the DejaVu Sans font compiled in (no fontconfig / freetype), PNG encoded by
 //! the `png` crate.
 
@@ -1550,9 +1555,9 @@ mod tests {
             };
             e.push([i as f64, y]);
         }
-        // 10·BUCKETS points need buckets of 8: ⌈n / 8⌉ of them
-        assert_eq!(e.span, 8);
-        assert_eq!(e.buckets.len(), n.div_ceil(8) as usize);
+        // 10·BUCKETS points need buckets of 16 (8 would make more than BUCKETS): ⌈n / 16⌉
+        assert_eq!(e.span, 16);
+        assert_eq!(e.buckets.len(), n.div_ceil(16) as usize);
         let p = e.points();
         assert_eq!(p.first(), Some(&[0.0, 1.0]));
         assert_eq!(p.last(), Some(&[(n - 1) as f64, 1.0]));
