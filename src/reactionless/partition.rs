@@ -526,6 +526,7 @@ impl<D: Scalar> Partition<D> {
     /// ½yᵀ(NᵀHN)y + yᵀNᵀHθ_p + const of the motions θ_p + N y, from the robot's inner products
     /// of N's columns and θ_p ([`RobotModel::inertia_products`]: formed to [`Extent::Full`]
     /// where the robot reads them from H, [`RobotModel::reads_joint_inertia`]).
+    #[inline]
     pub fn null_inertia_into(
         &self,
         robot: &Robot,
