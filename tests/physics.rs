@@ -14,6 +14,17 @@ fn configurations() -> Vec<Vec<f64>> {
     ]
 }
 
+/// The shipped planar robots' scenarios: the paper's, three_arms, four_links and one_arm.
+fn planar_scenarios() -> Vec<rpl::scenario::Scenario> {
+    let mut scenarios = vec![common::paper()];
+    for file in ["three_arms.toml", "four_links.toml", "one_arm.toml"] {
+        scenarios.push(
+            rpl::scenario::load(&std::path::Path::new("scenarios").join(file), &[]).expect(file),
+        );
+    }
+    scenarios
+}
+
 fn ee_inertial(model: &Model, phi0: f64, theta: &[f64], r_c: [f64; 2]) -> Vec<f64> {
     let kin = Kinematics::<f64>::new(model, phi0, theta);
     let mut out = Vec::new();
@@ -206,13 +217,7 @@ fn inverse_dynamics_power_equals_rate_of_kinetic_energy() {
 fn joint_kinetic_energy_from_body_velocities_equals_the_inertia_matrix_form() {
     // ½θ̇ᵀHθ̇ two ways: from H, and from the link velocities and J_c of a partition formed
     // without H (the Hessian's hyper-dual passes use the second); on the shipped robots
-    let mut scenarios = vec![common::paper()];
-    for file in ["three_arms.toml", "four_links.toml", "one_arm.toml"] {
-        scenarios.push(
-            rpl::scenario::load(&std::path::Path::new("scenarios").join(file), &[]).expect(file),
-        );
-    }
-    for sc in &scenarios {
+    for sc in &planar_scenarios() {
         let model = &sc.robot.planar().unwrap();
         let n = model.n_joints();
         for (k, theta) in configurations().into_iter().enumerate() {
@@ -238,13 +243,7 @@ fn joint_kinetic_energy_from_body_velocities_equals_the_inertia_matrix_form() {
 #[test]
 fn kinetic_energy_inner_products_from_body_velocities_equal_the_inertia_matrix_form() {
     use num_dual::Dual64;
-    let mut scenarios = vec![common::paper()];
-    for file in ["three_arms.toml", "four_links.toml", "one_arm.toml"] {
-        scenarios.push(
-            rpl::scenario::load(&std::path::Path::new("scenarios").join(file), &[]).expect(file),
-        );
-    }
-    for sc in &scenarios {
+    for sc in &planar_scenarios() {
         let model = &sc.robot.planar().unwrap();
         let n = model.n_joints();
         for (c, theta) in configurations().into_iter().enumerate() {
