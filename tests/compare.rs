@@ -590,3 +590,42 @@ fn empty_data_sections_compare_as_zero_values() {
         format!("ke is a column of GOLDEN {} but missing in NEW {}", g.display(), n.display())
     );
 }
+
+/// A GOLDEN that can be read only once (a pipe: `rpl compare <(git show main:summary.csv) …`)
+/// compares as its file does, summary-like (its rows matched by key) and trajectory-like.
+#[test]
+fn a_golden_read_from_a_pipe_compares_as_its_file() {
+    use std::io::Write as _;
+    use std::process::Stdio;
+    let bin = env!("CARGO_BIN_EXE_rpl");
+    let d = tempfile::tempdir().unwrap();
+    let summary = summary_text();
+    let trajectory = traj_text();
+    // a summary longer than a reader's buffer, so a second open would start mid-file
+    let mut long = String::from("planner,a,b\n");
+    for i in 0..2000 {
+        long.push_str(&format!("p{i},{i}.1,{i}.2\n"));
+    }
+    for (name, text, changed) in [
+        ("summary.csv", &summary, edit(&summary, 1, "ke_integral", |_| "9".into())),
+        ("long.csv", &long, long.replace("p1999,1999.1", "p1999,1999.5")),
+        ("trajectory.csv", &trajectory, edit(&trajectory, 7, "ke", |_| "1".into())),
+    ] {
+        let same = write(&d.path().join(format!("same-{name}")), text.as_bytes());
+        let other = write(&d.path().join(format!("other-{name}")), changed.as_bytes());
+        for (new, code) in [(&same, 0), (&other, 1)] {
+            let mut child = Command::new(bin)
+                .args(["compare", "/dev/stdin"])
+                .arg(new)
+                .stdin(Stdio::piped())
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap();
+            child.stdin.take().unwrap().write_all(text.as_bytes()).unwrap();
+            let out = child.wait_with_output().unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(code), "{name} against {}: {err}", new.display());
+        }
+    }
+}

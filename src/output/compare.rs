@@ -345,8 +345,8 @@ pub fn compare_files(
 ) -> Result<(FileComparison, Vec<String>)> {
     let g = Records::open(golden)?;
     if alignment_of(g.headers()) == Alignment::Key {
-        drop(g);
-        let g = read_table(golden)?;
+        // GOLDEN is opened once (it may be a pipe): the table goes on from its header
+        let g = g.into_table()?;
         let n = read_table(new)?;
         return compare_tables(golden, &g, new, &n, opts);
     }

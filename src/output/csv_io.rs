@@ -531,6 +531,15 @@ impl Records {
         self.record.iter()
     }
 
+    /// The rest of the file as a [`Table`] (the header already read, so a pipe is read once).
+    pub fn into_table(mut self) -> Result<Table> {
+        let mut rows = Vec::new();
+        while self.advance()? {
+            rows.push(self.fields().map(String::from).collect());
+        }
+        Ok(Table { headers: self.headers, rows })
+    }
+
     /// Reads the rest of the file, returning how many data rows it had, or its first error.
     pub fn drain(&mut self) -> Result<usize> {
         let mut rows = 0;
@@ -544,12 +553,7 @@ impl Records {
 /// Reads any CSV file with a header row as text. Every row must have as many fields as the header;
 /// the header must not be empty. Surrounding whitespace is kept (compare sees fields as written).
 pub fn read_table(path: &Path) -> Result<Table> {
-    let mut records = Records::open(path)?;
-    let mut rows = Vec::new();
-    while records.advance()? {
-        rows.push(records.fields().map(String::from).collect());
-    }
-    Ok(Table { headers: records.headers, rows })
+    Records::open(path)?.into_table()
 }
 
 /// Counts the columns `prefix1`, `prefix2`, … (consecutive from 1) in `headers`.

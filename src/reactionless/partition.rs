@@ -38,7 +38,8 @@ pub enum ControlKind {
     /// ζ̇ = u are coordinates, on a reference basis B(t), of the null-space motion away from the
     /// motion of least kinetic energy y*: θ̇ = θ_p + N (y* + NᵀB(t) u). Regular wherever C has
     /// full rank and NᵀB stays regular (the optimal planner's control when d = A, where det W
-    /// changes sign on ordinary paths). Needs H: formed to [`Extent::Full`].
+    /// changes sign on ordinary paths). y* needs the kinetic energy's inner products: formed to
+    /// [`Extent::Full`] where the robot reads them from H ([`RobotModel::reads_joint_inertia`]).
     Basis,
 }
 
