@@ -25,7 +25,8 @@ pub struct InverseDynamics {
 /// Joint torques for joint accelerations `theta_ddot` at (θ, θ̇) and base rate `omega0`.
 ///
 /// One dual evaluation along the motion q̇ = (ω0, θ̇) yields every time derivative needed:
-/// Ṁ (the dual part of M), the body velocities ṡ_i and the rates of the Jacobian columns
+/// Ṁ (the dual parts of Ĩ_b and Ĩ_bm, and Ḣθ̇ within the dual part of H u, see
+/// [`inverse_dynamics_into`]), the body velocities ṡ_i and the rates of the Jacobian columns
 /// d/dt ∂s_i/∂θ_j, whence ∂T/∂θ_j = Σ_i m_i ṡ_i · d/dt(∂s_i/∂θ_j) (the J_c terms cancel since
 /// Σ m_i ṡ_i = 0, and φ̇_i does not depend on θ).
 pub fn inverse_dynamics(
