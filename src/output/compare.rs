@@ -528,7 +528,6 @@ fn columns(
     n: &[String],
     opts: &CompareOptions,
 ) -> Result<Columns> {
-    let position = |headers: &[String], name: &str| headers.iter().position(|h| h == name);
     let alignment = alignment_of(g);
     // The columns to compare, in GOLDEN's order.
     let present: Vec<String> = match &opts.columns {
@@ -640,7 +639,7 @@ fn compare_streams(
             return Err(e);
         }
     };
-    let ti = position_of(g.headers(), "t");
+    let ti = position(g.headers(), "t").unwrap_or(0);
     let mut accs = vec![ColumnAcc::new(); cols.compared.len()];
     let mut rows = 0;
     loop {
@@ -676,9 +675,9 @@ fn compare_streams(
     Ok(file_comparison(&gpath, npath, rows, cols, accs))
 }
 
-/// Index of the column `name` of `headers` (the first column when there is none).
-fn position_of(headers: &[String], name: &str) -> usize {
-    headers.iter().position(|h| h == name).unwrap_or(0)
+/// Index of the column `name` of `headers`, if any.
+fn position(headers: &[String], name: &str) -> Option<usize> {
+    headers.iter().position(|h| h == name)
 }
 
 /// Compares two tables read whole: summary-like files, aligned by key (other files are compared

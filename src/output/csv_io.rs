@@ -648,24 +648,21 @@ impl TrajectoryLayout {
 /// from the header ([`TrajectoryLayout`]). Every value must be a finite number, and there must
 /// be at least one data row.
 pub fn read_trajectory(path: &Path) -> Result<Trajectory> {
-    let table = read_table(path)?;
-    let layout = TrajectoryLayout::of(path, &table.headers)?;
-    if table.rows.is_empty() {
-        return Err(syntax(path, "has no data rows".into()));
+    let mut rows = TrajectoryRows::open(path)?;
+    let mut samples = Vec::new();
+    while let Some(sample) = rows.next_sample()? {
+        samples.push(sample);
     }
-    let mut samples = Vec::with_capacity(table.rows.len());
-    for (i, row) in table.rows.iter().enumerate() {
-        samples.push(layout.sample(path, i + 2, row.iter().map(String::as_str))?);
-    }
-    let TrajectoryLayout { n_joints, n_arms, space, .. } = layout;
+    let TrajectoryLayout { n_joints, n_arms, space, .. } = rows.layout;
     Ok(Trajectory { n_joints, n_arms, space, samples })
 }
 
-/// A `trajectory.csv` read sample by sample ([`Records`]): memory stays that of one row. Its
-/// errors are those of [`read_trajectory`], and so is their precedence: a row that the CSV reader
-/// refuses (a field count that is not the header's, text that is not UTF-8) is reported before
-/// a header that is not a trajectory's, and before a field that is not a finite number, wherever
-/// in the file it is (the rest of the file is read for it before such an error is returned).
+/// A `trajectory.csv` read sample by sample ([`Records`]): memory stays that of one row
+/// ([`read_trajectory`] collects its samples). The precedence of its errors is that of reading
+/// the file whole first: a row that the CSV reader refuses (a field count that is not the
+/// header's, text that is not UTF-8) is reported before a header that is not a trajectory's, and
+/// before a field that is not a finite number, wherever in the file it is (the rest of the file
+/// is read for it before such an error is returned).
 #[derive(Debug)]
 pub struct TrajectoryRows {
     records: Records,
