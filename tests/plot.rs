@@ -139,7 +139,7 @@ fn expect_trajectory_figures(dir: &Path) {
     check_svg(
         &dir.join("base_rate.svg"),
         1,
-        &["t (s)", "base rate (rad/s)", "base_rate", "1.00e-13", "0"],
+        &["t (s)", "base rate (1e-13 rad/s)", "base_rate", "1", "0"],
     );
     check_svg(&dir.join("energy.svg"), 2, &["t (s)", "energy (J)", "ke", "energy"]);
     check_svg(&dir.join("power.svg"), 1, &["t (s)", "power (W)", "power"]);
@@ -350,7 +350,11 @@ fn plots_the_paper_scenario_planned_by_rpl() {
             4,
             &["t (s)", "rate (rad/s)", "zeta1", "zeta2", "ee1_rate", "ee2_rate"],
         );
-        check_svg(&dir.join("base_rate.svg"), 1, &["t (s)", "base rate (rad/s)", "base_rate"]);
+        // ω0 at round-off: drawn in units of its power of ten
+        check_svg(&dir.join("base_rate.svg"), 1, &["t (s)", "base_rate"]);
+        let texts = svg_texts(&read(&dir.join("base_rate.svg")));
+        let scaled = |t: &&String| t.starts_with("base rate (1e-1") && t.ends_with(" rad/s)");
+        assert!(texts.iter().any(|t| scaled(&t)), "{p}: {texts:?}");
         check_svg(&dir.join("energy.svg"), 2, &["t (s)", "energy (J)", "ke", "energy"]);
         check_svg(&dir.join("power.svg"), 1, &["t (s)", "power (W)", "power"]);
         check_svg(
@@ -661,4 +665,81 @@ fn a_long_plans_bad_field_is_reported_as_when_read_whole() {
     let whole = read_trajectory(&d.join("trajectory.csv")).unwrap_err().to_string();
     assert!(whole.contains("fields, but the header has"), "{whole}");
     assert_eq!(plot_dir(&d, PlotFormat::Svg).unwrap_err().to_string(), whole);
+}
+
+/// [`synthetic_rows`] with 3,001 samples whose base rate is round-off noise of about 1e-17 rad/s,
+/// alternating in sign from sample to sample, as a planned reactionless base rate is.
+fn roundoff_base_rate() -> Trajectory {
+    let mut t = synthetic_rows(0.0, 3001);
+    for (i, s) in t.samples.iter_mut().enumerate() {
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        s.parts_mut().base[5] = sign * 3e-17 * (1.0 + (0.37 * i as f64).sin());
+    }
+    t
+}
+
+/// The y-axis tick labels of a one-panel figure: the right-aligned texts left of the plotting area.
+fn y_ticks(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter(|t| t[..t.find('>').unwrap_or(0)].contains("text-anchor=\"end\""))
+        .filter_map(|t| {
+            let x: f64 = t.split("x=\"").nth(1)?.split('"').next()?.parse().ok()?;
+            let body = &t[t.find('>')? + 1..];
+            let text = body[..body.find("</text>")?].trim().to_string();
+            (x < 100.0).then_some(text)
+        })
+        .collect()
+}
+
+#[test]
+fn a_base_rate_at_round_off_is_drawn_in_units_of_its_power_of_ten() {
+    let d = fresh("roundoff-svg");
+    write_traj(&d.join("nominal"), &roundoff_base_rate());
+    plot_dir(&d, PlotFormat::Svg).unwrap();
+    let svg = read(&d.join("nominal/base_rate.svg"));
+    // plotters gives an axis spanning less than f64::EPSILON a single tick; in units of 1e-17
+    // the axis has its ticks again, at whole numbers
+    assert!(svg_texts(&svg).iter().any(|t| t == "base rate (1e-17 rad/s)"));
+    let ticks = y_ticks(&svg);
+    assert!(ticks.len() >= 5, "y ticks {ticks:?}");
+    assert!(ticks.iter().any(|t| t == "0"), "y ticks {ticks:?}");
+    for t in &ticks {
+        assert!(t.parse::<i64>().is_ok(), "y tick {t:?} of {ticks:?}");
+    }
+    // values that are not tiny keep their unit
+    let power = read(&d.join("nominal/power.svg"));
+    assert!(svg_texts(&power).iter().any(|t| t == "power (W)"));
+    assert!(y_ticks(&power).len() >= 3);
+}
+
+#[test]
+fn a_png_curve_that_zigzags_at_round_off_stays_inside_its_chart() {
+    let d = fresh("roundoff-png");
+    write_traj(&d.join("nominal"), &roundoff_base_rate());
+    plot_dir(&d, PlotFormat::Png).unwrap();
+    let bytes = std::fs::read(d.join("nominal/base_rate.png")).unwrap();
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes)).read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height, info.color_type), (1000, 520, png::ColorType::Rgb));
+    // the curve's colour (the first of tab10) outside the plotting area: above it is the caption
+    // band, below it the x axis's ticks and label, left of it the y axis's. The plotting area of a
+    // 1000 × 520 panel (margin 12, caption 22 px, label areas 48 and 90 px) is x 102..988,
+    // y 39..460.
+    let blue = |x: usize, y: usize| {
+        let p = &buf[(y * 1000 + x) * 3..][..3];
+        p == [31, 119, 180]
+    };
+    let mut inside = 0;
+    for y in 0..520 {
+        for x in 0..1000 {
+            if blue(x, y) {
+                let within = (100..=990).contains(&x) && (37..=462).contains(&y);
+                assert!(within, "a curve pixel at ({x}, {y}), outside the plotting area");
+                inside += 1;
+            }
+        }
+    }
+    assert!(inside > 10_000, "the curve is drawn ({inside} pixels)");
 }

@@ -3,7 +3,8 @@
 //! Next to every `trajectory.csv`:
 //! * `velocities` — the independent end-effector linear velocities `ee{k}_vx`, `ee{k}_vy` (Fig. 2);
 //! * `zeta` — the ζ̇ (dζ/dt) columns and the dependent end-effector angular velocities `ee{k}_rate`;
-//! * `base_rate` — ω0 (scientific tick labels: it is at round-off, ~1e-13 rad/s);
+//! * `base_rate` — ω0 (at round-off, ~1e-17 rad/s: drawn in units of a power of ten, which its
+//!   axis label names);
 //! * `energy` — `ke` and the cumulative actuator `energy`;
 //! * `power` — Σ τ_i θ̇_i;
 //! * `joints` — two panels, q and dq;
@@ -131,15 +132,35 @@ trait Painter {
         DB::ErrorType: 'static;
 }
 
-/// Stacked chart panels.
-struct Panels<'a>(&'a [Panel]);
+/// Stacked chart panels, and how their curves are stroked.
+struct Panels<'a>(&'a [Panel], Stroke);
 
 impl Painter for Panels<'_> {
     fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
     where
         DB::ErrorType: 'static,
     {
-        draw_panels(root, self.0)
+        draw_panels(root, self.0, self.1)
+    }
+}
+
+/// How a chart's curves are stroked.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Stroke {
+    /// one polyline per curve, the joins left to the renderer (SVG: a viewer bevels sharp ones)
+    Polyline,
+    /// each segment on its own (PNG): plotters' bitmap backend fills a wide polyline as one
+    /// polygon with unlimited inner mitres, so a curve that zigzags at round-off (`base_rate`)
+    /// would throw spikes across the chart
+    Segments,
+}
+
+impl Stroke {
+    fn of(fmt: PlotFormat) -> Stroke {
+        match fmt {
+            PlotFormat::Svg => Stroke::Polyline,
+            PlotFormat::Png => Stroke::Segments,
+        }
     }
 }
 
@@ -222,6 +243,27 @@ fn tight(values: impl Iterator<Item = f64>) -> (f64, f64) {
     if lo < hi { (lo, hi) } else { extent([lo, hi].into_iter()) }
 }
 
+/// Values whose extent (`lo..hi`, padded) is smaller than this are drawn in units of a power of
+/// ten: plotters places the ticks of an f64 axis with absolute round-off tests, so an axis
+/// spanning ~1e-16 (a base rate at round-off) would get a single tick.
+const TINY_MAGNITUDE: f64 = 1e-6;
+
+/// The power of ten `k` a chart draws values spanning `lo..hi` in (values / 10^k), none for
+/// values that are not tiny ([`TINY_MAGNITUDE`]) or are all zero.
+fn tiny_exponent(lo: f64, hi: f64) -> Option<i32> {
+    let mag = lo.abs().max(hi.abs());
+    (mag > 0.0 && mag < TINY_MAGNITUDE).then(|| mag.log10().floor() as i32)
+}
+
+/// `label` with its unit in units of 10^k: `base rate (rad/s)` → `base rate (1e-17 rad/s)`; a label
+/// without a `(unit)` gets `(1e-17)`.
+fn scaled_label(label: &str, k: i32) -> String {
+    match label.strip_suffix(')').and_then(|l| l.rsplit_once(" (")) {
+        Some((name, unit)) => format!("{name} (1e{k} {unit})"),
+        None => format!("{label} (1e{k})"),
+    }
+}
+
 /// A tick formatter for an axis spanning `lo..hi`: scientific when the values are tiny or huge,
 /// otherwise as many decimals as the span needs.
 fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
@@ -245,14 +287,25 @@ fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
     }
 }
 
-/// Draws one panel (caption, labelled axes, curves, legend) on `area`.
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Panel) -> Result<()>
+/// Draws one panel (caption, labelled axes, curves, legend) on `area`, its curves stroked as
+/// `stroke` says. Tiny values are drawn in units of a power of ten ([`tiny_exponent`]), which the
+/// y label names.
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Panel,
+    stroke: Stroke,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     // Time axes run exactly over the samples; values get a 5 % margin.
     let (x0, x1) = tight(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0)));
     let (y0, y1) = extent(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1)));
+    let (unit, y_label) = match tiny_exponent(y0, y1) {
+        Some(k) => (10f64.powi(k), scaled_label(&p.y_label, k)),
+        None => (1.0, p.y_label.clone()),
+    };
+    let (y0, y1) = (y0 / unit, y1 / unit);
     let (fx, fy) = (ticks(x0, x1), ticks(y0, y1));
     let mut chart = ChartBuilder::on(area)
         .caption(&p.caption, (FONT, 22))
@@ -264,7 +317,7 @@ where
     chart
         .configure_mesh()
         .x_desc(p.x_label.as_str())
-        .y_desc(p.y_label.as_str())
+        .y_desc(y_label.as_str())
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
         .label_style((FONT, 14))
@@ -274,11 +327,20 @@ where
         .map_err(draw_err)?;
     for (i, s) in p.series.iter().enumerate() {
         let style = color(i).stroke_width(2);
-        chart
-            .draw_series(LineSeries::new(
-                s.points.iter().copied().filter(|q| q.0.is_finite() && q.1.is_finite()),
-                style,
-            ))
+        let points = s
+            .points
+            .iter()
+            .filter(|q| q.0.is_finite() && q.1.is_finite())
+            .map(|&(t, v)| (t, v / unit));
+        let drawn = match stroke {
+            Stroke::Polyline => chart.draw_series(LineSeries::new(points, style)),
+            Stroke::Segments => {
+                let points: Vec<(f64, f64)> = points.collect();
+                let segments = points.windows(2).map(|w| PathElement::new(vec![w[0], w[1]], style));
+                chart.draw_series(segments)
+            }
+        };
+        drawn
             .map_err(draw_err)?
             .label(s.name.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], style));
@@ -294,13 +356,17 @@ where
     Ok(())
 }
 
-fn draw_panels<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, panels: &[Panel]) -> Result<()>
+fn draw_panels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    panels: &[Panel],
+    stroke: Stroke,
+) -> Result<()>
 where
     DB::ErrorType: 'static,
 {
     let areas = root.split_evenly((panels.len().max(1), 1));
     for (area, p) in areas.iter().zip(panels) {
-        draw_panel(area, p)?;
+        draw_panel(area, p, stroke)?;
     }
     Ok(())
 }
@@ -308,7 +374,7 @@ where
 /// Renders `panels` stacked vertically as one figure at `path`.
 pub fn chart_figure(path: PathBuf, panels: Vec<Panel>, fmt: PlotFormat) -> Result<Figure> {
     let size = (1000, 520 * panels.len().max(1) as u32);
-    let bytes = render(fmt, size, &Panels(&panels))?;
+    let bytes = render(fmt, size, &Panels(&panels, Stroke::of(fmt)))?;
     let series = panels.iter().flat_map(|p| p.series.iter().map(|s| s.name.clone())).collect();
     Ok(Figure { path, series, bytes })
 }
