@@ -17,7 +17,9 @@ fn run(config: Config) -> rpl::Result<()> {
         Config::Merge(c) => rpl::commands::sweep::merge(&c),
         Config::Plot(c) => rpl::commands::plot::run(&c),
         Config::Completions(shell) => {
-            cli::completions(shell, &mut std::io::stdout());
+            let mut script = Vec::new();
+            cli::completions(shell, &mut script);
+            rpl::commands::print_out(format_args!("{}", String::from_utf8_lossy(&script)));
             Ok(())
         }
     }
@@ -39,7 +41,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let e = anyhow::Error::from(e);
-            eprintln!("error: {e}");
+            rpl::commands::print_err(format_args!("error: {e}\n"));
             let code = e.downcast_ref::<rpl::Error>().map_or(1, rpl::Error::exit_code);
             ExitCode::from(code as u8)
         }

@@ -599,3 +599,33 @@ fn a_sweep_warns_once_for_all_its_points() {
     assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
     assert_eq!(text(&res.stderr), ZETA_WARNING);
 }
+
+// --- a reader that stopped reading ---------------------------------------------------------------
+
+/// `rpl ARGS` with stdout and stderr a pipe whose reading end is already closed (as after
+/// `rpl … | head -1` once head has exited): every write to either fails with a broken pipe.
+fn with_closed_pipes(args: &[&str]) -> std::process::ExitStatus {
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let err = writer.try_clone().unwrap();
+    rpl().args(args).stdout(writer).stderr(err).status().unwrap()
+}
+
+#[test]
+fn a_closed_stdout_drops_the_report_but_not_the_work() {
+    let dir = TempDir::new().unwrap();
+    let out = dir.path().join("plan");
+    let out_s = out.to_str().unwrap();
+    // the summary table goes to a closed stdout; the plan is still written, exit 0 (a panic
+    // would exit 101)
+    let args = ["plan", "scenarios/paper.toml", "--planner", "nominal", "--out", out_s];
+    let status = with_closed_pipes(&[&args[..], &["--set", "plan.samples=101"]].concat());
+    assert_eq!(status.code(), Some(0));
+    assert!(out.join("trajectory.csv").is_file() && out.join("summary.csv").is_file());
+    // the error line goes to a closed stderr: still exit 2
+    let status = with_closed_pipes(&["plan", "scenarios/paper.toml", "--set", "plan.samples=0"]);
+    assert_eq!(status.code(), Some(2));
+    for shell in ["bash", "fish", "zsh", "elvish", "powershell"] {
+        assert_eq!(with_closed_pipes(&["completions", shell]).code(), Some(0), "{shell}");
+    }
+}

@@ -15,12 +15,12 @@ pub fn run(config: &CompareConfig) -> Result<()> {
     match cmp.failure_message() {
         None => {
             if config.verbosity != Verbosity::Quiet {
-                print!("{}", cmp.report());
+                crate::commands::print_out(format_args!("{}", cmp.report()));
             }
             Ok(())
         }
         Some(message) => {
-            print!("{}", cmp.report());
+            crate::commands::print_out(format_args!("{}", cmp.report()));
             Err(Error::Failed { status: "differ".into(), message })
         }
     }

@@ -144,13 +144,13 @@ fn fmt_e(x: Option<f64>) -> String {
 }
 
 fn print_summary(scenario: &Scenario, rows: &[Summary], dir: &Path) {
-    println!(
+    say!(
         "scenario {} (T = {} s, {} samples)",
         scenario.name,
         csv_io::format_f64(scenario.plan.horizon),
         scenario.plan.samples
     );
-    println!(
+    say!(
         "{:<8} {:<18} {:>10} {:>12} {:>10} {:>10} {:>9} {:>9} {:>8}",
         "planner",
         "status",
@@ -163,7 +163,7 @@ fn print_summary(scenario: &Scenario, rows: &[Summary], dir: &Path) {
         "time_s"
     );
     for r in rows {
-        println!(
+        say!(
             "{:<8} {:<18} {:>10} {:>12} {:>10} {:>10} {:>9} {:>9} {:>8.3}",
             r.planner,
             r.status,
@@ -176,5 +176,5 @@ fn print_summary(scenario: &Scenario, rows: &[Summary], dir: &Path) {
             r.solve_seconds
         );
     }
-    println!("wrote {}", dir.display());
+    say!("wrote {}", dir.display());
 }

@@ -11,11 +11,11 @@ use crate::output::plot::plot_dir;
 pub fn run(config: &PlotConfig) -> Result<()> {
     let report = plot_dir(&config.dir, config.format)?;
     for note in &report.notes {
-        eprintln!("note: {note}");
+        note!("note: {note}");
     }
     if config.verbosity != Verbosity::Quiet {
         for p in &report.written {
-            println!("wrote {}", p.display());
+            say!("wrote {}", p.display());
         }
     }
     Ok(())

@@ -47,8 +47,8 @@ impl Console {
     /// Prints `line` on stderr, above the bar when one is drawn.
     fn print(&self, line: &str) {
         match lock(&self.bar).as_ref() {
-            Some(bar) => bar.suspend(|| eprintln!("{line}")),
-            None => eprintln!("{line}"),
+            Some(bar) => bar.suspend(|| note!("{line}")),
+            None => note!("{line}"),
         }
     }
 }

@@ -37,7 +37,7 @@ pub fn verify(
     simulation::write_simulation(dir, &report)?;
     if verbosity != Verbosity::Quiet {
         let st = report.simulation.stats;
-        println!(
+        say!(
             "simulate {}: {} samples in {seconds:.3} s ({} steps, {} rejected, {} evaluations)",
             match scenario {
                 AnyScenario::Planar(s) => &s.name,
@@ -49,9 +49,9 @@ pub fn verify(
             st.evaluations
         );
         for c in &report.checks {
-            println!("  {} {c}", if c.passed { "ok  " } else { "FAIL" });
+            say!("  {} {c}", if c.passed { "ok  " } else { "FAIL" });
         }
-        println!("  {}: {}", if report.passed { "passed" } else { "failed" }, dir.display());
+        say!("  {}: {}", if report.passed { "passed" } else { "failed" }, dir.display());
     }
     report.to_result()
 }

@@ -121,7 +121,7 @@ pub fn run(config: &SweepConfig) -> Result<()> {
         if config.resume {
             line.push_str(&format!(" ({ran} planned now, {from_journal} from the journal)"));
         }
-        println!(
+        say!(
             "{line}, {} wall on {} thread{}; wrote {}",
             seconds(started.elapsed()),
             pool.current_num_threads(),
@@ -161,7 +161,7 @@ fn open_journal(
             if let Some(line) = journal.torn
                 && !quiet
             {
-                eprintln!(
+                note!(
                     "note: {} line {line} was cut short (the sweep stopped while writing it); \
                      its point runs again",
                     path.display()
@@ -171,13 +171,10 @@ fn open_journal(
             return Ok((journal.rows, appender));
         }
         if !quiet {
-            eprintln!(
-                "note: --resume: there is no journal {}; running every point",
-                path.display()
-            );
+            note!("note: --resume: there is no journal {}; running every point", path.display());
         }
     } else if path.exists() && !quiet {
-        eprintln!(
+        note!(
             "note: replacing the journal of an earlier sweep, {} (--resume continues it instead)",
             path.display()
         );
@@ -220,7 +217,7 @@ pub fn merge(config: &MergeConfig) -> Result<()> {
         )));
     }
     if journal::path(&dir).exists() && config.verbosity != Verbosity::Quiet {
-        eprintln!(
+        note!(
             "note: replacing the journal of an earlier sweep, {}, and its summary.csv",
             journal::path(&dir).display()
         );
@@ -249,11 +246,7 @@ pub fn merge(config: &MergeConfig) -> Result<()> {
         if identity.planners.len() > 1 {
             line.push_str(&format!(", {} plans", merged.rows.len()));
         }
-        println!(
-            "{line}, {failed} failed, {}; wrote {}",
-            seconds(started.elapsed()),
-            path.display()
-        );
+        say!("{line}, {failed} failed, {}; wrote {}", seconds(started.elapsed()), path.display());
     }
     failures(identity, &merged.rows, &path)
 }
