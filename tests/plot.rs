@@ -139,7 +139,7 @@ fn expect_trajectory_figures(dir: &Path) {
     check_svg(
         &dir.join("base_rate.svg"),
         1,
-        &["t (s)", "base rate (1e-13 rad/s)", "base_rate", "1", "0"],
+        &["t (s)", "base rate (1e-14 rad/s)", "base_rate", "10", "0"],
     );
     check_svg(&dir.join("energy.svg"), 2, &["t (s)", "energy (J)", "ke", "energy"]);
     check_svg(&dir.join("power.svg"), 1, &["t (s)", "power (W)", "power"]);
@@ -742,4 +742,32 @@ fn a_png_curve_that_zigzags_at_round_off_stays_inside_its_chart() {
         }
     }
     assert!(inside > 10_000, "the curve is drawn ({inside} pixels)");
+}
+
+#[test]
+fn values_beyond_any_span_are_drawn_in_units_and_far_positions_are_bad_input() {
+    // q1 alternating ±9e307 rad: the span overflows f64 (plotters' tick layout would never end)
+    let mut t = synthetic(0.0);
+    for (i, s) in t.samples.iter_mut().enumerate() {
+        s.parts_mut().q[0] = if i % 2 == 0 { 9e307 } else { -9e307 };
+    }
+    let d = fresh("huge");
+    write_traj(&d.join("nominal"), &t);
+    plot_dir(&d, PlotFormat::Svg).unwrap();
+    let joints = read(&d.join("nominal/joints.svg"));
+    assert!(svg_texts(&joints).iter().any(|t| t == "joint angle (1e307 rad)"));
+    // an end-effector 9e307 m away: the robot figure cannot be drawn at one scale; exit 2
+    let mut t = synthetic(0.0);
+    t.samples[7].parts_mut().ee[0] = 9e307;
+    let d = fresh("far");
+    write_traj(&d, &t);
+    std::fs::write(d.join("scenario.toml"), read(Path::new("scenarios/paper.toml"))).unwrap();
+    let e = plot_dir(&d, PlotFormat::Png).unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+    let want = format!(
+        "{}: the robot figure would draw a point 9.0e307 m from the origin (more than 1e15 m): \
+         its positions are not a robot's",
+        d.join("trajectory.csv").display()
+    );
+    assert_eq!(e.to_string(), want);
 }

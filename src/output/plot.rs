@@ -243,16 +243,25 @@ fn tight(values: impl Iterator<Item = f64>) -> (f64, f64) {
     if lo < hi { (lo, hi) } else { extent([lo, hi].into_iter()) }
 }
 
-/// Values whose extent (`lo..hi`, padded) is smaller than this are drawn in units of a power of
-/// ten: plotters places the ticks of an f64 axis with absolute round-off tests, so an axis
-/// spanning ~1e-16 (a base rate at round-off) would get a single tick.
-const TINY_MAGNITUDE: f64 = 1e-6;
+/// A chart draws values whose largest magnitude is below the first or at least the second of
+/// these in units of a power of ten ([`unit_exponent`]): plotters places the ticks of an f64 axis
+/// with absolute round-off tests, so an axis spanning ~1e-16 (a base rate at round-off) would get a
+/// single tick, and one spanning more than f64::MAX none at all.
+const UNIT_RANGE: (f64, f64) = (1e-6, 1e9);
 
-/// The power of ten `k` a chart draws values spanning `lo..hi` in (values / 10^k), none for
-/// values that are not tiny ([`TINY_MAGNITUDE`]) or are all zero.
-fn tiny_exponent(lo: f64, hi: f64) -> Option<i32> {
-    let mag = lo.abs().max(hi.abs());
-    (mag > 0.0 && mag < TINY_MAGNITUDE).then(|| mag.log10().floor() as i32)
+/// The power of ten `k` a chart draws `values` in (values / 10^k): none for values within
+/// [`UNIT_RANGE`], all zero, or none finite.
+fn unit_exponent(values: impl Iterator<Item = f64>) -> Option<i32> {
+    let mag = values.filter(|v| v.is_finite()).fold(0.0f64, |m, v| m.max(v.abs()));
+    (mag > 0.0 && !(UNIT_RANGE.0..UNIT_RANGE.1).contains(&mag)).then(|| mag.log10().floor() as i32)
+}
+
+/// The factor values are divided by, and the axis label, of an axis drawn in units of 10^k.
+fn unit(k: Option<i32>, label: &str) -> (f64, String) {
+    match k {
+        Some(k) => (10f64.powi(k), scaled_label(label, k)),
+        None => (1.0, label.to_string()),
+    }
 }
 
 /// `label` with its unit in units of 10^k: `base rate (rad/s)` → `base rate (1e-17 rad/s)`; a label
@@ -288,8 +297,8 @@ fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
 }
 
 /// Draws one panel (caption, labelled axes, curves, legend) on `area`, its curves stroked as
-/// `stroke` says. Tiny values are drawn in units of a power of ten ([`tiny_exponent`]), which the
-/// y label names.
+/// `stroke` says. Tiny or huge values are drawn in units of a power of ten ([`unit_exponent`]),
+/// which the axis label names.
 fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: &Panel,
@@ -298,14 +307,13 @@ fn draw_panel<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
+    let xs = || p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0));
+    let ys = || p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1));
+    let (x_unit, x_label) = unit(unit_exponent(xs()), &p.x_label);
+    let (y_unit, y_label) = unit(unit_exponent(ys()), &p.y_label);
     // Time axes run exactly over the samples; values get a 5 % margin.
-    let (x0, x1) = tight(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0)));
-    let (y0, y1) = extent(p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1)));
-    let (unit, y_label) = match tiny_exponent(y0, y1) {
-        Some(k) => (10f64.powi(k), scaled_label(&p.y_label, k)),
-        None => (1.0, p.y_label.clone()),
-    };
-    let (y0, y1) = (y0 / unit, y1 / unit);
+    let (x0, x1) = tight(xs().map(|x| x / x_unit));
+    let (y0, y1) = extent(ys().map(|y| y / y_unit));
     let (fx, fy) = (ticks(x0, x1), ticks(y0, y1));
     let mut chart = ChartBuilder::on(area)
         .caption(&p.caption, (FONT, 22))
@@ -316,7 +324,7 @@ where
         .map_err(draw_err)?;
     chart
         .configure_mesh()
-        .x_desc(p.x_label.as_str())
+        .x_desc(x_label.as_str())
         .y_desc(y_label.as_str())
         .x_label_formatter(&fx)
         .y_label_formatter(&fy)
@@ -331,7 +339,7 @@ where
             .points
             .iter()
             .filter(|q| q.0.is_finite() && q.1.is_finite())
-            .map(|&(t, v)| (t, v / unit));
+            .map(|&(t, v)| (t / x_unit, v / y_unit));
         let drawn = match stroke {
             Stroke::Polyline => chart.draw_series(LineSeries::new(points, style)),
             Stroke::Segments => {
@@ -781,11 +789,36 @@ fn view_robot_figure(
         }
     };
     let d = robot_drawing(model, scenario, traj)?;
+    let all =
+        d.lines.iter().flat_map(|l| l.1.iter()).chain(d.markers.iter().flat_map(|m| m.1.iter()));
+    within_reach(&path, all.flat_map(|p| [p.0, p.1]))?;
     let title = format!("Robot and target: {}", scenario.name);
     let bytes = render(fmt, (900, 900), &Robot(&title, &d))?;
     let series =
         d.lines.iter().map(|l| l.0.clone()).chain(d.markers.iter().map(|m| m.0.clone())).collect();
     Ok(Figure { path, series, bytes })
+}
+
+/// m, the farthest from the origin a robot figure draws anything: beyond it the positions are not
+/// a robot's, and the figure's one scale for both axes would overflow.
+const ROBOT_REACH: f64 = 1e15;
+
+/// Bad input (the trajectory.csv beside the robot figure at `figure`) when a coordinate drawn is
+/// not finite or farther than [`ROBOT_REACH`] from the origin.
+fn within_reach(figure: &Path, coords: impl Iterator<Item = f64>) -> Result<()> {
+    let far =
+        coords.fold(0.0f64, |m, v| if v.is_finite() { m.max(v.abs()) } else { f64::INFINITY });
+    if far <= ROBOT_REACH {
+        return Ok(());
+    }
+    let csv = figure.with_file_name("trajectory.csv");
+    Err(Error::Syntax {
+        path: csv,
+        message: format!(
+            "the robot figure would draw a point {far:.1e} m from the origin (more than {ROBOT_REACH:.0e} m): \
+             its positions are not a robot's"
+        ),
+    })
 }
 
 /// Draws the robot figure (Fig. 1) at `path`. Planar: the base square (1 m side, centred on
@@ -1185,6 +1218,8 @@ fn spatial_robot_figure(
     fmt: PlotFormat,
 ) -> Result<Figure> {
     let d = spatial_drawing(scenario, model, traj)?;
+    let lines = d.lines.iter().flat_map(|l| l.1.iter().flatten());
+    within_reach(&path, lines.chain(d.markers.iter().flat_map(|m| m.1.iter())).flatten().copied())?;
     let title = format!("Robot and target: {}", scenario.name);
     let entries = legend_entries(&d);
     let height = SPATIAL_PANEL_HEIGHT + legend_height(&entries)?;
