@@ -629,3 +629,59 @@ fn a_closed_stdout_drops_the_report_but_not_the_work() {
         assert_eq!(with_closed_pipes(&["completions", shell]).code(), Some(0), "{shell}");
     }
 }
+
+// --- what a new plan leaves in its folder -------------------------------------------------------
+
+#[test]
+fn a_new_plan_takes_the_old_plans_verification_with_it() {
+    let tmp = TempDir::new().unwrap();
+    let out = tmp.path().join("sv");
+    let out_s = out.to_str().unwrap();
+    let plan = |extra: &[&str]| {
+        let args = ["plan", "scenarios/paper.toml", "--planner", "nominal", "--out", out_s];
+        rpl()
+            .args(args)
+            .args(["--set", "plan.samples=301", "--quiet"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    assert_eq!(plan(&["--verify"]).status.code(), Some(0));
+    assert!(out.join("verification.csv").is_file() && out.join("simulation.csv").is_file());
+    // a new plan without --verify: the old plan's verification is gone with it
+    let res = plan(&["--set", "plan.horizon=25"]);
+    assert_eq!(res.status.code(), Some(0), "{}", text(&res.stderr));
+    assert!(out.join("trajectory.csv").is_file());
+    assert!(!out.join("verification.csv").exists() && !out.join("simulation.csv").exists());
+    // and a failed one (a grapple point out of reach) leaves neither plan nor verification
+    assert_eq!(plan(&["--verify"]).status.code(), Some(0));
+    let res = plan(&["--set", "target.grapple.0=[3.4999,0.5]", "--set", "target.tumble_rate=0"]);
+    assert_eq!(res.status.code(), Some(1), "{}", text(&res.stderr));
+    for f in ["trajectory.csv", "verification.csv", "simulation.csv"] {
+        assert!(!out.join(f).exists(), "{f} outlived its plan");
+    }
+}
+
+#[test]
+fn an_out_folder_holding_the_scenario_being_planned_is_bad_input() {
+    let tmp = TempDir::new().unwrap();
+    let input = tmp.path().join("scenario.toml");
+    let original = std::fs::read_to_string("scenarios/paper.toml").unwrap();
+    std::fs::write(&input, &original).unwrap();
+    for out in [tmp.path().to_path_buf(), tmp.path().join(".")] {
+        let res = rpl()
+            .args(["plan", input.to_str().unwrap(), "--set", "plan.horizon=25", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_eq!(res.status.code(), Some(2));
+        let want = format!(
+            "error: --out: {} is the scenario being planned, which rpl would replace with the \
+             scenario as planned (choose another --out)\n",
+            out.join("scenario.toml").display()
+        );
+        assert_eq!(text(&res.stderr), want);
+        assert_eq!(std::fs::read_to_string(&input).unwrap(), original, "the input is untouched");
+        assert!(!tmp.path().join("summary.csv").exists());
+    }
+}

@@ -51,6 +51,7 @@ pub fn run(config: &PlanConfig) -> Result<()> {
         }
     }
     check_outputs(&outputs)?;
+    check_not_input(&config.scenario, &dir.join("scenario.toml"))?;
     // each plan's rows stream to a temporary trajectory.csv as they are produced; the batch
     // below renames them into place with the summaries once every planner is done
     let mut runs = Vec::with_capacity(kinds.len());
@@ -68,6 +69,9 @@ pub fn run(config: &PlanConfig) -> Result<()> {
             // a failed planner must not leave an earlier run's plan looking current
             None => batch.remove(sub.join("trajectory.csv")),
         }
+        // nor an earlier plan's verification beside a new plan (--verify writes this one's)
+        batch.remove(sub.join("simulation.csv"));
+        batch.remove(sub.join("verification.csv"));
         if !single {
             batch.add(
                 sub.join("summary.csv"),
@@ -120,6 +124,24 @@ fn check_outputs(outputs: &[PathBuf]) -> Result<()> {
                 )));
             }
         }
+    }
+    Ok(())
+}
+
+/// Bad input when `written` (the scenario.toml of --out) is the scenario file being planned:
+/// rpl writes the scenario as planned there (its `--set`s applied, its comments gone), which
+/// would replace the user's file.
+fn check_not_input(scenario: &Path, written: &Path) -> Result<()> {
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if same(scenario, written) {
+        return Err(Error::Argument(format!(
+            "--out: {} is the scenario being planned, which rpl would replace with the scenario as planned \
+             (choose another --out)",
+            written.display()
+        )));
     }
     Ok(())
 }
