@@ -2,7 +2,12 @@
 //! the run counts as failed (if it does). `rpl plan` and `rpl sweep` both go through
 //! [`run_planner`].
 
-use super::{PlanOptions, PlanOutput, PlannerKind, metrics};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use super::{
+    Iteration, Message, Observer, PlanOptions, PlanOutput, PlannerKind, SolveSetup, metrics,
+};
 use crate::error::Result;
 use crate::reactionless::Problem;
 use crate::scenario::Scenario;
@@ -31,12 +36,50 @@ pub fn run_planner(
     run
 }
 
+/// Passes every event on to the run's observer, counting the SQP iterations it reports (all
+/// rounds), so that a run that ends in an error still reports how many it took.
+struct Counting {
+    inner: Arc<dyn Observer>,
+    iterations: AtomicUsize,
+}
+
+impl Observer for Counting {
+    fn started(&self, planner: PlannerKind) {
+        self.inner.started(planner);
+    }
+
+    fn solve_started(&self, planner: PlannerKind, setup: &SolveSetup) {
+        self.inner.solve_started(planner, setup);
+    }
+
+    fn iteration(&self, planner: PlannerKind, row: &Iteration) {
+        // row 0 of each solve is its starting point
+        if row.iter > 0 {
+            self.iterations.fetch_add(1, Ordering::Relaxed);
+        }
+        self.inner.iteration(planner, row);
+    }
+
+    fn message(&self, planner: PlannerKind, message: &Message<'_>) {
+        self.inner.message(planner, message);
+    }
+
+    fn finished(&self, planner: PlannerKind) {
+        self.inner.finished(planner);
+    }
+}
+
 fn run_observed(
     scenario: &Scenario,
     kind: PlannerKind,
     options: &PlanOptions,
     accept_unconverged: bool,
 ) -> Result<Run> {
+    let counting = Arc::new(Counting {
+        inner: Arc::clone(&options.observer),
+        iterations: AtomicUsize::new(0),
+    });
+    let options = &PlanOptions { observer: counting.clone(), sinks: Arc::clone(&options.sinks) };
     let problem = Problem::new(scenario);
     problem.check_rows()?;
     let start = std::time::Instant::now();
@@ -67,7 +110,8 @@ fn run_observed(
         Err(e) => match e.plan_status() {
             Some(status) => {
                 let seconds = start.elapsed().as_secs_f64();
-                let summary = metrics::failed(&problem, kind, status, 0, seconds);
+                let iterations = counting.iterations.load(Ordering::Relaxed);
+                let summary = metrics::failed(&problem, kind, status, iterations, seconds);
                 Ok(Run { summary, output: None, failure: Some(format!("{kind}: {e}")) })
             }
             None => Err(e),
@@ -165,6 +209,24 @@ mod tests {
         let failure = run.failure.expect("a failure");
         let want = "optimal: max_iterations: the plan did not converge";
         assert!(failure.starts_with(want), "{failure}");
+    }
+
+    #[test]
+    fn a_run_without_a_plan_still_counts_its_sqp_iterations() {
+        // arm 1 at full reach: 3 iterations, then the iterate's plan cannot be integrated
+        let sets =
+            ["target.grapple.0=[3.4999,0.5]", "target.tumble_rate=0", "optimal.max_iterations=3"];
+        let (run, events) = observed(&scenario("paper", &sets), PlannerKind::Optimal, true);
+        assert!(run.output.is_none(), "no plan");
+        assert_eq!(run.summary.status, Status::MaxIterations);
+        assert_eq!(run.summary.iterations, 3);
+        assert_eq!(events.iter().filter(|e| e.contains(": iteration ")).count(), 4, "0 to 3");
+        let failure = run.failure.expect("a failure");
+        assert!(failure.contains("its plan cannot be integrated"), "{failure}");
+        // a run with a plan: the observer's count is the planner's own
+        let (run, events) = observed(&scenario("paper", &[]), PlannerKind::Optimal, false);
+        let reported = events.iter().filter(|e| e.contains(": iteration ") && !e.ends_with(" 0"));
+        assert_eq!(run.summary.iterations, reported.count());
     }
 
     #[test]

@@ -141,7 +141,7 @@ pub fn integrate_each<L: ZetaLaw>(
                              the path passes through or near a singular configuration between steps",
                             j + 1,
                             step.abs(),
-                            crate::output::csv_io::format_f64(h)
+                            step_text(h)
                         ),
                     });
                 }
@@ -150,6 +150,17 @@ pub fn integrate_each<L: ZetaLaw>(
         }
     }
     Ok(())
+}
+
+/// s, a step as messages print it: to the microsecond, trailing zeros dropped (`0.01`, where
+/// the step is 0.00999999999999801 after the division of the output interval); below 1 ms to four
+/// significant digits (`2.500e-4`).
+fn step_text(h: f64) -> String {
+    if h < 1e-3 {
+        return format!("{h:.3e}");
+    }
+    let text = format!("{h:.6}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// Pieces a step is cut into when looking for a singularity inside it, and how many times a
@@ -200,4 +211,15 @@ fn locate_singularity<L: ZetaLaw>(
         theta.iter_mut().zip(&inc).for_each(|(a, b)| *a += b);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_step_is_printed_to_the_microsecond_or_four_digits() {
+        let cases = [(0.00999999999999801, "0.01"), (0.02, "0.02"), (1.0 / 3.0, "0.333333")];
+        for (h, want) in cases.into_iter().chain([(2.5e-4, "2.500e-4"), (1.0, "1")]) {
+            assert_eq!(super::step_text(h), want, "{h}");
+        }
+    }
 }
