@@ -320,7 +320,7 @@ fn library_sweep_matches_run_planner_in_grid_order() {
     let options = PlanOptions::default();
     let counter = std::sync::atomic::AtomicUsize::new(0);
     for jobs in [1, 2] {
-        let pool = sweep::thread_pool(Some(jobs)).expect("pool");
+        let pool = sweep::thread_pool(Some(jobs), sweep.len).expect("pool");
         let outcomes = sweep
             .run(PlannerKind::Nominal, &options, &pool, &|| {
                 counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -367,4 +367,47 @@ fn report_on_stdout_and_no_progress_bar_off_a_terminal() {
     assert!(stdout.contains("2 points, 0 failed"), "{stdout}");
     let t = read_table(&tmp.path().join("s/summary.csv")).expect("summary.csv");
     assert!(t.rows.iter().all(|r| r[t.column("planner").expect("planner")] == "local"));
+}
+
+#[test]
+fn the_pool_has_no_more_threads_than_tasks_or_cores() {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let threads = |n: usize| format!("{n} thread{}", if n == 1 { "" } else { "s" });
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    let scenario = paper();
+    let run = |planner: &str, vary: &str, jobs: Option<&str>, env: Option<&str>| {
+        let mut args = vec!["sweep", scenario.to_str().expect("utf-8"), "--planner", planner];
+        args.extend(["--set", "plan.samples=101", "--vary", vary, "--out", "o"]);
+        if let Some(jobs) = jobs {
+            args.extend(["--jobs", jobs]);
+        }
+        let mut command = Command::new(env!("CARGO_BIN_EXE_rpl"));
+        command.current_dir(d).args(&args).env_remove("RAYON_NUM_THREADS");
+        if let Some(env) = env {
+            command.env("RAYON_NUM_THREADS", env);
+        }
+        let out = command.output().expect("rpl runs");
+        assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+        text(&out.stdout)
+    };
+    // 2 points: 2 tasks at once (validation of the grid, then the plans)
+    let two = format!(" wall on {}; wrote o/summary.csv\n", threads(cores.max(2)));
+    let stdout = run("nominal", "plan.horizon=20,30", Some("100000"), None);
+    assert!(stdout.starts_with("sweep paper (nominal): 2 points, 0 failed, "), "{stdout}");
+    assert!(stdout.ends_with(&two), "{stdout:?} should end with {two:?}");
+    // RAYON_NUM_THREADS is capped alike
+    let stdout = run("nominal", "plan.horizon=20,30", None, Some("100000"));
+    assert!(stdout.ends_with(&two), "{stdout:?} should end with {two:?}");
+    // --planner all: 3 plans of 1 point at once
+    let three = format!(" wall on {}; wrote o/summary.csv\n", threads(cores.max(3)));
+    let stdout = run("all", "plan.horizon=20", Some("100000"), None);
+    assert!(stdout.starts_with("sweep paper (all): 1 point, 3 plans, 0 failed, "), "{stdout}");
+    assert!(stdout.ends_with(&three), "{stdout:?} should end with {three:?}");
+    // fewer jobs than tasks: as asked
+    let stdout = run("nominal", "plan.horizon=20,25,30", Some("1"), None);
+    assert!(stdout.ends_with(" wall on 1 thread; wrote o/summary.csv\n"), "{stdout:?}");
+
+    let pool = sweep::thread_pool(Some(100_000), 5).expect("pool");
+    assert_eq!(pool.current_num_threads(), cores.max(5));
 }

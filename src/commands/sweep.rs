@@ -9,7 +9,8 @@
 //! * `--planner all` runs every planner of the registry ([`PlannerKind::ALL`]: nominal, local,
 //!   optimal) on every point: one row per point and planner, in that order within a point.
 //! * `--jobs N` threads (default: all cores; `RAYON_NUM_THREADS` is honoured when `--jobs` is not
-//!   given); `--jobs 0` exits 2. The output does not depend on N.
+//!   given), at most the sweep's points or tasks, or the cores, whichever is most
+//!   ([`sweep::thread_pool`]); `--jobs 0` exits 2. The output does not depend on N.
 //! * The journal `DIR/summary.csv.journal` is created (replacing an earlier one) before the
 //!   first task runs, and gets each task's row as soon as it finishes. It is kept after the run:
 //!   it is what `--resume` continues and what `--merge` joins (a finished journal resumes to
@@ -66,7 +67,10 @@ pub fn run(config: &SweepConfig) -> Result<()> {
     let planners = sweep::planners(config.planner);
     let label = config.planner.as_str();
     let shard = config.shard.unwrap_or(Shard::WHOLE);
-    let pool = sweep::thread_pool(config.jobs)?;
+    // the pool validates every point of the grid, then runs this shard's tasks: a thread more
+    // than both could never run (docs/outputs.md, "rpl sweep")
+    let len = sweep::grid_len(&sweep::parse_axes(&config.vary)?)?;
+    let pool = sweep::thread_pool(config.jobs, len.max(shard.len(len) * planners.len()))?;
     let sweep = pool.install(|| Sweep::load(&config.scenario, &config.overrides, &config.vary))?;
     let dir = config.out.clone().unwrap_or_else(|| default_out(&sweep.name, shard));
     let identity = Identity::new(&sweep, config.planner, shard);

@@ -49,7 +49,8 @@
 //!
 //! # Running
 //! A task is one planner on one point; `--planner all` gives each point one task per planner
-//! ([`planners`]). [`Sweep::run_tasks`] runs tasks on a rayon pool of `jobs` threads and hands
+//! ([`planners`]). [`Sweep::run_tasks`] runs tasks on a rayon pool of `jobs` threads (at most the
+//! number of tasks or of cores, whichever is larger: [`thread_pool`]) and hands
 //! each outcome over as it completes; the rows are put in grid order (planners in
 //! [`planners`]' order within a point) at the end, so the output does not depend on `--jobs` or
 //! on the scheduling (except the `solve_seconds` timings).
@@ -75,16 +76,23 @@ pub fn planners(choice: PlannerChoice) -> Vec<PlannerKind> {
     choice.kinds()
 }
 
-/// A rayon pool of `jobs` threads (None: rayon's default, one per core). `Some(0)` is an
-/// [`Error::Argument`].
-pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool> {
+/// A rayon pool of `jobs` threads (None: `RAYON_NUM_THREADS`, else rayon's default, one per
+/// core) for a sweep that can run `tasks` tasks at once. `Some(0)` is an [`Error::Argument`].
+///
+/// The pool is capped at `tasks` or the number of cores, whichever is larger (docs/outputs.md,
+/// "rpl sweep"): a thread beyond both could never run, since a task's own parallel work (its
+/// samples) needs no more threads than there are cores.
+pub fn thread_pool(jobs: Option<usize>, tasks: usize) -> Result<rayon::ThreadPool> {
     if jobs == Some(0) {
         return Err(Error::Argument("--jobs must be at least 1".into()));
     }
-    rayon::ThreadPoolBuilder::new().num_threads(jobs.unwrap_or(0)).build().map_err(|e| {
-        Error::Failed {
-            status: "failed".into(),
-            message: format!("cannot start the sweep's threads: {e}"),
-        }
+    let from_env =
+        || std::env::var("RAYON_NUM_THREADS").ok()?.trim().parse::<usize>().ok().filter(|&n| n > 0);
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    // 0: rayon's default, one thread per core, within the cap
+    let threads = jobs.or_else(from_env).map_or(0, |n| n.min(tasks.max(cores)));
+    rayon::ThreadPoolBuilder::new().num_threads(threads).build().map_err(|e| Error::Failed {
+        status: "failed".into(),
+        message: format!("cannot start the sweep's threads: {e}"),
     })
 }
