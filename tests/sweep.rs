@@ -411,3 +411,44 @@ fn the_pool_has_no_more_threads_than_tasks_or_cores() {
     let pool = sweep::thread_pool(Some(100_000), 5).expect("pool");
     assert_eq!(pool.current_num_threads(), cores.max(5));
 }
+
+#[test]
+fn two_axes_on_one_value_exit_2_naming_both() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    let links = "arms.0.links=[{mass=10,length=1,inertia=1.05},{mass=10,length=1,inertia=1.05},\
+                 {mass=10,length=1,inertia=1.05}]";
+    let cases: &[(&[&str], String)] = &[
+        (
+            &["arms.1.mount_angle_deg=0,1", "arms.01.mount_angle_deg=2"],
+            "--vary \"arms.01.mount_angle_deg=2\": key arms.01.mount_angle_deg is already varied \
+             by --vary \"arms.1.mount_angle_deg=0,1\" (two axes cannot set one value)"
+                .into(),
+        ),
+        (
+            &["arms.0.links.0.mass=10,20", links],
+            format!(
+                "--vary {links:?}: key arms.0.links contains arms.0.links.0.mass, which is varied \
+                 by --vary \"arms.0.links.0.mass=10,20\" (two axes cannot set one value)"
+            ),
+        ),
+        (
+            &[links, "arms.0.links. 00 .mass=10,20"],
+            format!(
+                "--vary \"arms.0.links. 00 .mass=10,20\": key arms.0.links. 00 .mass lies inside \
+                 arms.0.links, which is varied by --vary {links:?} (two axes cannot set one value)"
+            ),
+        ),
+    ];
+    for (specs, message) in cases {
+        let mut args = Vec::new();
+        for spec in *specs {
+            args.extend(["--vary", spec]);
+        }
+        args.extend(["--out", "o"]);
+        let out = sweep_cmd(d, &args);
+        assert_eq!(code(&out), 2, "{specs:?}: {}", text(&out.stderr));
+        assert_eq!(text(&out.stderr), format!("error: {message}\n"), "{specs:?}");
+    }
+    assert!(!d.join("o").exists(), "bad input writes nothing");
+}

@@ -41,7 +41,9 @@ use toml::Table;
 
 use crate::error::{Error, Result};
 use crate::model::{Attitude, Robot};
-pub(crate) use overrides::{Number, is_integer_beyond_64_bits, parse_number, string_value};
+pub(crate) use overrides::{
+    Number, is_integer_beyond_64_bits, key_segments, parse_number, string_value,
+};
 pub use spatial::SpatialScenario;
 
 /// Default of `plan.jacobian_threshold`, on the row-scaled σ_min/σ_max of each arm's

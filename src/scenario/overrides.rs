@@ -175,8 +175,26 @@ impl<'a> Node<'a> {
     }
 }
 
+/// A segment read as a 0-based array index (`1`, and `01` too).
+fn as_index(segment: &str) -> Option<usize> {
+    segment.parse::<usize>().ok()
+}
+
+/// The segments of a KEY as [`apply`] reads them: trimmed, and a segment that reads as an array
+/// index written as that index (`arms.01.mass` → `arms`, `1`, `mass`), so that two spellings of
+/// one value compare equal (`rpl sweep` refuses two axes on one value, docs/outputs.md).
+pub(crate) fn key_segments(key: &str) -> Vec<String> {
+    key.trim()
+        .split('.')
+        .map(|segment| {
+            let segment = segment.trim();
+            as_index(segment).map_or_else(|| segment.to_string(), |i| i.to_string())
+        })
+        .collect()
+}
+
 fn index(segment: &str, key: &str, walked: &str) -> Result<usize> {
-    segment.parse::<usize>().map_err(|_| {
+    as_index(segment).ok_or_else(|| {
         Error::invalid(
             key,
             format!("cannot be set: {walked} is an array and `{segment}` is not a 0-based index"),

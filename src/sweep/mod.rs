@@ -28,7 +28,9 @@
 //!   is a one-point axis. An empty list or an empty item is rejected.
 //! * A value with a `:` outside quotes and brackets is read as a range; quote a string that
 //!   contains one (`name="a:b"`). A list whose items contain such a `:` is rejected as ambiguous.
-//! * The same KEY twice (after trimming its dotted segments) is rejected.
+//! * Two axes on one value are rejected: the same KEY twice, as `--set` reads it (its dotted
+//!   segments trimmed, an index as its number: `arms.01` is `arms.1`), or a KEY inside another
+//!   (`arms.0.links.0.mass` and `arms.0.links`), whose values would overwrite each other's.
 //!
 //! All of these are [`Error::Argument`]s naming the spec (exit 2). The grid is capped at
 //! [`MAX_POINTS`] points so no input can ask for an absurd allocation.

@@ -186,13 +186,9 @@ pub fn parse_vary(spec: &str) -> Result<Axis> {
     Ok(Axis { key: key.to_string(), values })
 }
 
-/// The key with its dotted segments trimmed, for detecting the same key spelled twice.
-fn normalized(key: &str) -> String {
-    key.split('.').map(str::trim).collect::<Vec<_>>().join(".")
-}
-
-/// Parses every `--vary` spec, in order, and checks the grid: at least one axis, no key twice, at
-/// most [`MAX_POINTS`] points.
+/// Parses every `--vary` spec, in order, and checks the grid: at least one axis, no two axes on
+/// one value (the same key, also spelled differently, or a key inside another), at most
+/// [`MAX_POINTS`] points.
 pub fn parse_axes(specs: &[VarySpec]) -> Result<Vec<Axis>> {
     if specs.is_empty() {
         return Err(Error::Argument(
@@ -200,15 +196,30 @@ pub fn parse_axes(specs: &[VarySpec]) -> Result<Vec<Axis>> {
         ));
     }
     let mut axes: Vec<Axis> = Vec::with_capacity(specs.len());
+    // each axis's key as `--set` reads it: a point's later value would overwrite an earlier
+    // axis's on the same value (or inside it), and its column would show a value not planned
+    let mut paths: Vec<Vec<String>> = Vec::with_capacity(specs.len());
     for spec in specs {
         let axis = parse_vary(&spec.text)?;
-        if let Some(first) = axes.iter().position(|a| normalized(&a.key) == normalized(&axis.key)) {
+        let path = scenario::key_segments(&axis.key);
+        for (first, earlier) in paths.iter().enumerate() {
+            let (key, other) = (&axis.key, &axes[first].key);
+            let why = if *earlier == path {
+                format!("key {key} is already varied by")
+            } else if path.starts_with(earlier) {
+                format!("key {key} lies inside {other}, which is varied by")
+            } else if earlier.starts_with(&path) {
+                format!("key {key} contains {other}, which is varied by")
+            } else {
+                continue;
+            };
             return Err(Error::Argument(format!(
-                "--vary {:?}: key {} is already varied by --vary {:?}",
-                spec.text, axis.key, specs[first].text
+                "--vary {:?}: {why} --vary {:?} (two axes cannot set one value)",
+                spec.text, specs[first].text
             )));
         }
         axes.push(axis);
+        paths.push(path);
     }
     grid_len(&axes)?;
     Ok(axes)
@@ -271,6 +282,10 @@ mod tests {
         let specs =
             |s: &[&str]| s.iter().map(|t| VarySpec { text: t.to_string() }).collect::<Vec<_>>();
         assert!(parse_axes(&specs(&["a.b=1,2", "a. b=3"])).is_err());
+        assert!(parse_axes(&specs(&["a.1.b=1,2", "a.01.b=3"])).is_err());
+        assert!(parse_axes(&specs(&["a.1.b=1,2", "a.1=3"])).is_err());
+        assert!(parse_axes(&specs(&["a.1=3", "a.+1.b=1,2"])).is_err());
+        assert!(parse_axes(&specs(&["a.1.b=1,2", "a.1.bc=3", "a.10=4", "ab=5"])).is_ok());
         assert!(parse_axes(&specs(&[])).is_err());
         assert!(parse_axes(&specs(&["a=0:999:1", "b=0:999:1"])).is_err());
     }
