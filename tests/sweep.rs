@@ -452,3 +452,40 @@ fn two_axes_on_one_value_exit_2_naming_both() {
     }
     assert!(!d.join("o").exists(), "bad input writes nothing");
 }
+
+#[test]
+fn a_bad_out_exits_2_before_any_point_runs() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    std::fs::write(d.join("afile"), "not a folder").expect("file");
+    std::fs::create_dir_all(d.join("swd/summary.csv")).expect("folder");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(d.join("nowhere"), d.join("dangle")).expect("symlink");
+    let file = "error: --out: afile is a file, where rpl needs a folder (choose another --out)\n";
+    let folder = "error: --out: swd/summary.csv is a folder, where rpl writes a file (remove it or \
+                  choose another --out)\n";
+    let dangle = "error: --out: dangle is a symbolic link to nothing, where rpl needs a folder \
+                  (choose another --out)\n";
+    let mut cases = vec![("afile", file), ("swd", folder)];
+    if cfg!(unix) {
+        cases.push(("dangle", dangle));
+    }
+    for &(out, message) in &cases {
+        let run = sweep_cmd(d, &["--vary", "plan.horizon=20,30", "--out", out]);
+        assert_eq!(code(&run), 2, "{out}: {}", text(&run.stderr));
+        assert_eq!(text(&run.stderr), message, "{out}");
+    }
+    assert!(!d.join("swd/summary.csv.journal").exists(), "nothing ran, no journal");
+    assert!(!d.join("nowhere").exists());
+
+    // --merge's output folder alike
+    let shard =
+        sweep_cmd(d, &["--set", "plan.samples=101", "--vary", "plan.horizon=20", "--out", "s"]);
+    assert_eq!(code(&shard), 0, "{}", text(&shard.stderr));
+    for &(out, message) in &cases {
+        let run = rpl(d, &["sweep", "--merge", "s", "--out", out, "--quiet"]);
+        assert_eq!(code(&run), 2, "{out}: {}", text(&run.stderr));
+        assert_eq!(text(&run.stderr), message, "{out}");
+    }
+    assert!(!d.join("swd/summary.csv.journal").exists() && !d.join("nowhere").exists());
+}

@@ -160,3 +160,56 @@ fn plan_verify_simulates_each_written_plan() {
         assert!(tmp.path().join(p).join("simulation.csv").exists());
     }
 }
+
+#[test]
+fn simulate_and_plan_refuse_a_bad_out_before_any_work() {
+    let tmp = TempDir::new().unwrap();
+    let d = tmp.path();
+    let scenario = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/paper.toml");
+    let planned = rpl()
+        .current_dir(d)
+        .arg("plan")
+        .arg(&scenario)
+        .args(["--planner", "nominal", "--quiet", "--set", "plan.samples=101", "--out", "p"])
+        .status()
+        .unwrap();
+    assert_eq!(planned.code(), Some(0));
+    std::fs::write(d.join("afile"), "not a folder").unwrap();
+    std::fs::create_dir_all(d.join("sim/simulation.csv")).unwrap();
+    std::os::unix::fs::symlink(d.join("nowhere"), d.join("dangle")).unwrap();
+    let cases = [
+        ("afile", "--out: afile is a file, where rpl needs a folder (choose another --out)"),
+        (
+            "sim",
+            "--out: sim/simulation.csv is a folder, where rpl writes a file (remove it or choose \
+             another --out)",
+        ),
+        (
+            "dangle",
+            "--out: dangle is a symbolic link to nothing, where rpl needs a folder (choose \
+             another --out)",
+        ),
+    ];
+    for (out, message) in cases {
+        let simulated = rpl()
+            .current_dir(d)
+            .arg("simulate")
+            .arg(&scenario)
+            .args(["--trajectory", "p/trajectory.csv", "--quiet", "--out", out])
+            .output()
+            .unwrap();
+        assert_eq!(simulated.status.code(), Some(2), "{out}");
+        assert_eq!(String::from_utf8_lossy(&simulated.stderr), format!("error: {message}\n"));
+    }
+    assert!(!d.join("sim/verification.csv").exists() && !d.join("nowhere").exists());
+    // `rpl plan` checks its outputs the same way
+    let plan = rpl()
+        .current_dir(d)
+        .arg("plan")
+        .arg(&scenario)
+        .args(["--planner", "nominal", "--quiet", "--out", "dangle"])
+        .output()
+        .unwrap();
+    assert_eq!(plan.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&plan.stderr), format!("error: {}\n", cases[2].1));
+}

@@ -22,6 +22,42 @@ pub mod progress;
 pub mod simulate;
 pub mod sweep;
 
+use std::path::PathBuf;
+
+use crate::error::{Error, Result};
+
+/// Bad `--out` before anything is run or written (exit 2, docs/outputs.md): a file, or a
+/// symbolic link to nothing, where a folder of the `outputs` goes, or a folder where one of them
+/// is written. `rpl plan`, `rpl simulate` and `rpl sweep` (with `--merge`) check their outputs
+/// with it.
+pub(crate) fn check_outputs(outputs: &[PathBuf]) -> Result<()> {
+    for path in outputs {
+        if path.is_dir() {
+            return Err(Error::Argument(format!(
+                "--out: {} is a folder, where rpl writes a file (remove it or choose another --out)",
+                path.display()
+            )));
+        }
+        for folder in path.ancestors().skip(1) {
+            let found = std::fs::metadata(folder);
+            if found.as_ref().is_ok_and(|m| !m.is_dir()) {
+                return Err(Error::Argument(format!(
+                    "--out: {} is a file, where rpl needs a folder (choose another --out)",
+                    folder.display()
+                )));
+            }
+            if found.is_err() && std::fs::symlink_metadata(folder).is_ok() {
+                return Err(Error::Argument(format!(
+                    "--out: {} is a symbolic link to nothing, where rpl needs a folder \
+                     (choose another --out)",
+                    folder.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Writes a report to stdout. One that cannot be written (its reader stopped reading:
 /// `rpl plan … | head -1`) is dropped: the work goes on, its files are written and the exit code
 /// is the work's (docs/scripting.md, "Exit codes"), where `print!` would panic.

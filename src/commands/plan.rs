@@ -16,6 +16,7 @@ use crate::config::{PlanConfig, PlannerChoice, Verbosity};
 use crate::error::{Error, Result};
 use crate::output::atomic::{Batch, Staged};
 use crate::output::csv_io::{self, TrajectoryFile, TrajectoryFiles};
+use crate::output::simulation;
 pub use crate::plan::run::{Run, run_planner};
 use crate::plan::{PlanOptions, PlanOutput, PlannerKind};
 use crate::scenario::{self, Scenario};
@@ -49,8 +50,11 @@ pub fn run(config: &PlanConfig) -> Result<()> {
         if !single {
             outputs.push(folder(kind).join("summary.csv"));
         }
+        if config.verify {
+            outputs.extend(simulation::paths(&folder(kind)));
+        }
     }
-    check_outputs(&outputs)?;
+    super::check_outputs(&outputs)?;
     // each plan's rows stream to a temporary trajectory.csv as they are produced; the batch
     // below renames them into place with the summaries once every planner is done
     let mut runs = Vec::with_capacity(kinds.len());
@@ -100,28 +104,6 @@ pub fn run(config: &PlanConfig) -> Result<()> {
         }
     }
     if failures.is_empty() { Ok(()) } else { Err(Error::Runs(failures)) }
-}
-
-/// Bad `--out` before anything is planned (exit 2): a file where a folder of the outputs goes,
-/// or a folder where one of them is written.
-fn check_outputs(outputs: &[PathBuf]) -> Result<()> {
-    for path in outputs {
-        if path.is_dir() {
-            return Err(Error::Argument(format!(
-                "--out: {} is a folder, where rpl writes a file (remove it or choose another --out)",
-                path.display()
-            )));
-        }
-        for folder in path.ancestors().skip(1) {
-            if std::fs::metadata(folder).is_ok_and(|m| !m.is_dir()) {
-                return Err(Error::Argument(format!(
-                    "--out: {} is a file, where rpl needs a folder (choose another --out)",
-                    folder.display()
-                )));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// The streamed trajectory.csv of a plan, complete and waiting to be renamed into place.

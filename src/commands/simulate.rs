@@ -19,6 +19,7 @@ pub fn run(config: &SimulateConfig) -> Result<()> {
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => PathBuf::from("."),
     });
+    super::check_outputs(&simulation::paths(&dir))?;
     verify(&scenario, &plan, &dir, config.verbosity)
 }
 

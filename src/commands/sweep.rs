@@ -74,6 +74,7 @@ pub fn run(config: &SweepConfig) -> Result<()> {
     let sweep = pool.install(|| Sweep::load(&config.scenario, &config.overrides, &config.vary))?;
     let dir = config.out.clone().unwrap_or_else(|| default_out(&sweep.name, shard));
     let identity = Identity::new(&sweep, config.planner, shard);
+    super::check_outputs(&[dir.join("summary.csv"), journal::path(&dir)])?;
 
     let (resumed, appender) = open_journal(config, &sweep, &identity, &dir)?;
     let done: HashSet<(usize, PlannerKind)> =
@@ -220,6 +221,7 @@ pub fn merge(config: &MergeConfig) -> Result<()> {
             input.display()
         )));
     }
+    super::check_outputs(&[dir.join("summary.csv"), journal::path(&dir)])?;
     if journal::path(&dir).exists() && config.verbosity != Verbosity::Quiet {
         note!(
             "note: replacing the journal of an earlier sweep, {}, and its summary.csv",

@@ -13,7 +13,7 @@
 //! linear_momentum_drift, energy_balance_err, capture_pos_err, max_joint_deviation, passed`
 //! (`passed` is `true` or `false`). Numbers round-trip f64.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::Result;
 use crate::output::atomic::Batch;
@@ -92,9 +92,14 @@ pub fn verification_csv(report: &SimulationReport) -> Result<Vec<u8>> {
     table_bytes(&header, &[row])
 }
 
+/// `dir/simulation.csv` and `dir/verification.csv`, the files [`write_simulation`] writes.
+pub fn paths(dir: &Path) -> [PathBuf; 2] {
+    [dir.join("simulation.csv"), dir.join("verification.csv")]
+}
+
 /// Writes `dir/simulation.csv` and `dir/verification.csv` together: both appear, or neither.
 pub fn write_simulation(dir: &Path, report: &SimulationReport) -> Result<()> {
-    let (sim, ver) = (dir.join("simulation.csv"), dir.join("verification.csv"));
+    let [sim, ver] = paths(dir);
     let mut batch = Batch::new();
     batch.add(&sim, simulation_csv(report)?);
     batch.add(&ver, verification_csv(report)?);
