@@ -298,16 +298,67 @@ fn summary_rows_align_by_sweep_keys_and_planner() {
     );
     let c = compare_paths(&g, &n, &opts()).unwrap();
     assert_eq!(c.diff(None, "objective").unwrap().first.row, "plan.horizon=30,planner=local");
-    // a key with no partner (same row count): rows align by position and the key column
-    // differs like any other value (exit 1, docs/outputs.md#rpl-compare), it is not bad input
+    // a key with no partner (same row count): the rows cannot be aligned (exit 2), whatever
+    // row is at its position (docs/outputs.md#rpl-compare)
     let n = write(
         &d.path().join("n3.csv"),
         b"plan.horizon,scenario,planner,status,objective\n35,paper,local,ok,2.5\n25,paper,local,ok,1.5\n",
     );
-    let c = compare_paths(&g, &n, &opts()).unwrap();
-    assert!(!c.passed());
-    let key = c.diff(None, "plan.horizon").unwrap();
-    assert_eq!((key.first.golden.as_str(), key.first.new.as_str()), ("25", "35"));
+    let e = compare_paths(&g, &n, &opts()).unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}: has no row with the key plan.horizon=30,planner=local (row 2 of GOLDEN {}): \
+             summary rows are matched by their key",
+            n.display(),
+            g.display()
+        )
+    );
+    // a key on two rows, in NEW or in GOLDEN (25 and 25.0 are one key): not matched by position
+    let twice = write(
+        &d.path().join("n4.csv"),
+        b"plan.horizon,scenario,planner,status,objective\n25,paper,local,ok,1.5\n25.0,paper,local,ok,2.5\n",
+    );
+    for (golden, new) in [(&g, &twice), (&twice, &g)] {
+        let e = compare_paths(golden, new, &opts()).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: rows 1 and 2 have the same key plan.horizon=25,planner=local: summary rows \
+                 are matched by their key",
+                twice.display()
+            )
+        );
+    }
+}
+
+#[test]
+fn the_binary_exits_2_on_a_sweep_key_without_partner() {
+    let d = tempfile::tempdir().unwrap();
+    let header = "plan.horizon,target.tumble_rate,scenario,planner,status,objective\n";
+    let g = write(
+        &d.path().join("g.csv"),
+        format!("{header}20,0.01,paper,nominal,ok,4.2\n25,0.01,paper,nominal,ok,3.4\n").as_bytes(),
+    );
+    let n = write(
+        &d.path().join("n.csv"),
+        format!("{header}21,0.01,paper,nominal,ok,4.2\n25,0.01,paper,nominal,ok,3.4\n").as_bytes(),
+    );
+    let out =
+        Command::new(env!("CARGO_BIN_EXE_rpl")).arg("compare").args([&g, &n]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&out.stdout), "");
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        format!(
+            "error: {}: has no row with the key plan.horizon=20,target.tumble_rate=0.01,\
+             planner=nominal (row 1 of GOLDEN {}): summary rows are matched by their key\n",
+            n.display(),
+            g.display()
+        )
+    );
 }
 
 fn plan_folder(root: &Path) {

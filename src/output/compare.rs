@@ -10,8 +10,9 @@
 //!   `--columns` only the named columns are compared (timing columns too, when named). Extra
 //!   columns in NEW are ignored.
 //! * Bad input (exit 2): an unreadable or unparsable file, a column of GOLDEN (or a `--columns`
-//!   name) missing in NEW, a different number of rows, rows that cannot be aligned, a file of a
-//!   GOLDEN folder missing in NEW, a `--columns` name that no GOLDEN file has.
+//!   name) missing in NEW, a different number of rows, rows that cannot be aligned (a repeated
+//!   or an unmatched key), a file of a GOLDEN folder missing in NEW, a `--columns` name that no
+//!   GOLDEN file has.
 //!
 //! # Row alignment
 //! * **trajectory-like** files (first column `t`): row i of GOLDEN against row i of NEW. The `t`
@@ -19,9 +20,9 @@
 //!   as a difference in `t`. A row is reported as `t=<golden t>`.
 //! * **summary-like** files (a `planner` column): rows are matched by their key: the leading
 //!   columns before `scenario` (a sweep's varied keys, spelled as given) plus `planner`. Key fields
-//!   that are numbers match by value (`25` = `25.0`), others textually. A key that repeats is
-//!   matched by order of occurrence. A GOLDEN key with no match in NEW is bad input (the rows
-//!   cannot be aligned). A row is reported by its key, e.g. `plan.horizon=25,planner=local`.
+//!   that are numbers match by value (`25` = `25.0`), others textually. A key on two rows of
+//!   either file, or a GOLDEN key with no match in NEW, is bad input (the rows cannot be
+//!   aligned), named. A row is reported by its key, e.g. `plan.horizon=25,planner=local`.
 //! * any other CSV: row i against row i, reported as `row <i>` (1-based data row).
 //!
 //! Folder mode compares every `summary.csv` and `trajectory.csv` found recursively under GOLDEN
@@ -693,10 +694,12 @@ fn compare_tables(
     if g.rows.len() != n.rows.len() {
         return Err(row_counts_differ(gpath, g.rows.len(), npath, n.rows.len()));
     }
-    // Row alignment: for each GOLDEN row, its NEW row and its label.
-    let by_index = || (0..g.rows.len()).map(|i| (i, format!("row {}", i + 1))).collect();
+    // Row alignment: for each GOLDEN row, its NEW row and its label. The rows are as many
+    // (checked above) and their keys unique, so every key matched is a one-to-one alignment.
     let matched: Vec<(usize, String)> = match cols.alignment {
-        Alignment::Time | Alignment::Index => by_index(),
+        Alignment::Time | Alignment::Index => {
+            (0..g.rows.len()).map(|i| (i, format!("row {}", i + 1))).collect()
+        }
         Alignment::Key => {
             let key_of = |row: &[String], side: usize| -> Vec<String> {
                 cols.key_index
@@ -704,32 +707,51 @@ fn compare_tables(
                     .map(|&(gi, ni)| key_part(&row[if side == 0 { gi } else { ni }]))
                     .collect()
             };
-            let mut new_rows: HashMap<Vec<String>, Vec<usize>> = HashMap::new();
-            for (j, r) in n.rows.iter().enumerate().rev() {
-                new_rows.entry(key_of(r, 1)).or_default().push(j);
-            }
-            let mut by_key = Vec::with_capacity(g.rows.len());
-            for (i, r) in g.rows.iter().enumerate() {
-                let label = cols
-                    .keys
+            let label = |row: &[String], side: usize| -> String {
+                cols.keys
                     .iter()
                     .zip(&cols.key_index)
-                    .map(|(k, &(gi, _))| format!("{k}={}", r[gi]))
+                    .map(|(k, &(gi, ni))| format!("{k}={}", row[if side == 0 { gi } else { ni }]))
                     .collect::<Vec<_>>()
-                    .join(",");
-                let label = if label.is_empty() { format!("row {}", i + 1) } else { label };
-                match new_rows.get_mut(&key_of(r, 0)).and_then(Vec::pop) {
-                    Some(j) => by_key.push((j, label)),
-                    None => break,
+                    .join(",")
+            };
+            // each file's rows by key: a key names one row, or the rows cannot be aligned
+            let mut by_key: Vec<HashMap<Vec<String>, usize>> = Vec::with_capacity(2);
+            for (side, (path, table)) in [(gpath, g), (npath, n)].into_iter().enumerate() {
+                let mut rows = HashMap::with_capacity(table.rows.len());
+                for (j, r) in table.rows.iter().enumerate() {
+                    if let Some(first) = rows.insert(key_of(r, side), j) {
+                        return Err(Error::Syntax {
+                            path: path.to_path_buf(),
+                            message: format!(
+                                "rows {} and {} have the same key {}: summary rows are matched by \
+                                 their key",
+                                first + 1,
+                                j + 1,
+                                label(&table.rows[first], side)
+                            ),
+                        });
+                    }
                 }
+                by_key.push(rows);
             }
-            if by_key.len() == g.rows.len() {
-                by_key
-            } else {
-                // a key (planner, a sweep value) has no partner: the row counts agree (checked
-                // above), so align by position and let the key columns differ as text (exit 1)
-                by_index()
+            let mut matched = Vec::with_capacity(g.rows.len());
+            for (i, r) in g.rows.iter().enumerate() {
+                let Some(&j) = by_key[1].get(&key_of(r, 0)) else {
+                    return Err(Error::Syntax {
+                        path: npath.to_path_buf(),
+                        message: format!(
+                            "has no row with the key {} (row {} of GOLDEN {}): summary rows are \
+                             matched by their key",
+                            label(r, 0),
+                            i + 1,
+                            gpath.display()
+                        ),
+                    });
+                };
+                matched.push((j, label(r, 0)));
             }
+            matched
         }
     };
     // Value comparison, column by column.
