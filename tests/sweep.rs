@@ -320,7 +320,7 @@ fn library_sweep_matches_run_planner_in_grid_order() {
     let options = PlanOptions::default();
     let counter = std::sync::atomic::AtomicUsize::new(0);
     for jobs in [1, 2] {
-        let pool = sweep::thread_pool(Some(jobs)).expect("pool");
+        let pool = sweep::thread_pool(Some(jobs), sweep.len).expect("pool");
         let outcomes = sweep
             .run(PlannerKind::Nominal, &options, &pool, &|| {
                 counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -367,4 +367,125 @@ fn report_on_stdout_and_no_progress_bar_off_a_terminal() {
     assert!(stdout.contains("2 points, 0 failed"), "{stdout}");
     let t = read_table(&tmp.path().join("s/summary.csv")).expect("summary.csv");
     assert!(t.rows.iter().all(|r| r[t.column("planner").expect("planner")] == "local"));
+}
+
+#[test]
+fn the_pool_has_no_more_threads_than_tasks_or_cores() {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let threads = |n: usize| format!("{n} thread{}", if n == 1 { "" } else { "s" });
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    let scenario = paper();
+    let run = |planner: &str, vary: &str, jobs: Option<&str>, env: Option<&str>| {
+        let mut args = vec!["sweep", scenario.to_str().expect("utf-8"), "--planner", planner];
+        args.extend(["--set", "plan.samples=101", "--vary", vary, "--out", "o"]);
+        if let Some(jobs) = jobs {
+            args.extend(["--jobs", jobs]);
+        }
+        let mut command = Command::new(env!("CARGO_BIN_EXE_rpl"));
+        command.current_dir(d).args(&args).env_remove("RAYON_NUM_THREADS");
+        if let Some(env) = env {
+            command.env("RAYON_NUM_THREADS", env);
+        }
+        let out = command.output().expect("rpl runs");
+        assert_eq!(code(&out), 0, "{}", text(&out.stderr));
+        text(&out.stdout)
+    };
+    // 2 points: 2 tasks at once (validation of the grid, then the plans)
+    let two = format!(" wall on {}; wrote o/summary.csv\n", threads(cores.max(2)));
+    let stdout = run("nominal", "plan.horizon=20,30", Some("100000"), None);
+    assert!(stdout.starts_with("sweep paper (nominal): 2 points, 0 failed, "), "{stdout}");
+    assert!(stdout.ends_with(&two), "{stdout:?} should end with {two:?}");
+    // RAYON_NUM_THREADS is capped alike
+    let stdout = run("nominal", "plan.horizon=20,30", None, Some("100000"));
+    assert!(stdout.ends_with(&two), "{stdout:?} should end with {two:?}");
+    // --planner all: 3 plans of 1 point at once
+    let three = format!(" wall on {}; wrote o/summary.csv\n", threads(cores.max(3)));
+    let stdout = run("all", "plan.horizon=20", Some("100000"), None);
+    assert!(stdout.starts_with("sweep paper (all): 1 point, 3 plans, 0 failed, "), "{stdout}");
+    assert!(stdout.ends_with(&three), "{stdout:?} should end with {three:?}");
+    // fewer jobs than tasks: as asked
+    let stdout = run("nominal", "plan.horizon=20,25,30", Some("1"), None);
+    assert!(stdout.ends_with(" wall on 1 thread; wrote o/summary.csv\n"), "{stdout:?}");
+
+    let pool = sweep::thread_pool(Some(100_000), 5).expect("pool");
+    assert_eq!(pool.current_num_threads(), cores.max(5));
+}
+
+#[test]
+fn two_axes_on_one_value_exit_2_naming_both() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    let links = "arms.0.links=[{mass=10,length=1,inertia=1.05},{mass=10,length=1,inertia=1.05},\
+                 {mass=10,length=1,inertia=1.05}]";
+    let cases: &[(&[&str], String)] = &[
+        (
+            &["arms.1.mount_angle_deg=0,1", "arms.01.mount_angle_deg=2"],
+            "--vary \"arms.01.mount_angle_deg=2\": key arms.01.mount_angle_deg is already varied \
+             by --vary \"arms.1.mount_angle_deg=0,1\" (two axes cannot set one value)"
+                .into(),
+        ),
+        (
+            &["arms.0.links.0.mass=10,20", links],
+            format!(
+                "--vary {links:?}: key arms.0.links contains arms.0.links.0.mass, which is varied \
+                 by --vary \"arms.0.links.0.mass=10,20\" (two axes cannot set one value)"
+            ),
+        ),
+        (
+            &[links, "arms.0.links. 00 .mass=10,20"],
+            format!(
+                "--vary \"arms.0.links. 00 .mass=10,20\": key arms.0.links. 00 .mass lies inside \
+                 arms.0.links, which is varied by --vary {links:?} (two axes cannot set one value)"
+            ),
+        ),
+    ];
+    for (specs, message) in cases {
+        let mut args = Vec::new();
+        for spec in *specs {
+            args.extend(["--vary", spec]);
+        }
+        args.extend(["--out", "o"]);
+        let out = sweep_cmd(d, &args);
+        assert_eq!(code(&out), 2, "{specs:?}: {}", text(&out.stderr));
+        assert_eq!(text(&out.stderr), format!("error: {message}\n"), "{specs:?}");
+    }
+    assert!(!d.join("o").exists(), "bad input writes nothing");
+}
+
+#[test]
+fn a_bad_out_exits_2_before_any_point_runs() {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let d = tmp.path();
+    std::fs::write(d.join("afile"), "not a folder").expect("file");
+    std::fs::create_dir_all(d.join("swd/summary.csv")).expect("folder");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(d.join("nowhere"), d.join("dangle")).expect("symlink");
+    let file = "error: --out: afile is a file, where rpl needs a folder (choose another --out)\n";
+    let folder = "error: --out: swd/summary.csv is a folder, where rpl writes a file (remove it or \
+                  choose another --out)\n";
+    let dangle = "error: --out: dangle is a symbolic link to nothing, where rpl needs a folder \
+                  (choose another --out)\n";
+    let mut cases = vec![("afile", file), ("swd", folder)];
+    if cfg!(unix) {
+        cases.push(("dangle", dangle));
+    }
+    for &(out, message) in &cases {
+        let run = sweep_cmd(d, &["--vary", "plan.horizon=20,30", "--out", out]);
+        assert_eq!(code(&run), 2, "{out}: {}", text(&run.stderr));
+        assert_eq!(text(&run.stderr), message, "{out}");
+    }
+    assert!(!d.join("swd/summary.csv.journal").exists(), "nothing ran, no journal");
+    assert!(!d.join("nowhere").exists());
+
+    // --merge's output folder alike
+    let shard =
+        sweep_cmd(d, &["--set", "plan.samples=101", "--vary", "plan.horizon=20", "--out", "s"]);
+    assert_eq!(code(&shard), 0, "{}", text(&shard.stderr));
+    for &(out, message) in &cases {
+        let run = rpl(d, &["sweep", "--merge", "s", "--out", out, "--quiet"]);
+        assert_eq!(code(&run), 2, "{out}: {}", text(&run.stderr));
+        assert_eq!(text(&run.stderr), message, "{out}");
+    }
+    assert!(!d.join("swd/summary.csv.journal").exists() && !d.join("nowhere").exists());
 }
