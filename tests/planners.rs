@@ -172,6 +172,48 @@ fn paper_figures_match_the_reference_table() {
     assert_eq!((nominal.iterations, local.iterations), (0, 0));
 }
 
+/// The reference table's actuator energy and peak power (docs/model.md §8) are those of torques
+/// from a θ̈ differenced from the sampled θ̇ (central differences inside, one-sided at the ends:
+/// numpy's `gradient`). With that θ̈ in place of the exact one, rpl's inverse dynamics gives the
+/// reference's digits for both plans; the exact θ̈ gives rpl's figures, a few 1e-6 away
+/// (docs/reproduce.md §4).
+#[test]
+fn the_reference_torque_figures_are_those_of_a_differenced_acceleration() {
+    use rpl::model::inverse_dynamics;
+    let sc = scenario("paper.toml", &[]);
+    let model = sc.robot.planar().unwrap();
+    for (planner, energy, peak) in
+        [("nominal", 0.933035, 0.0453533), ("local", 1.108908, 0.0530890)]
+    {
+        let out = plan(&sc, planner);
+        let samples = &out.trajectory.samples;
+        let last = samples.len() - 1;
+        let (mut fd_energy, mut fd_peak, mut prev): (f64, f64, Option<(f64, f64)>) =
+            (0.0, 0.0, None);
+        for (i, s) in samples.iter().enumerate() {
+            let (a, b) = (i.saturating_sub(1), (i + 1).min(last));
+            let h = samples[b].t - samples[a].t;
+            let ddq: Vec<f64> =
+                (0..s.dq().len()).map(|j| (samples[b].dq()[j] - samples[a].dq()[j]) / h).collect();
+            let tau = inverse_dynamics(model, s.base()[2], s.q(), 0.0, s.dq(), &ddq).tau;
+            let power: f64 = tau.iter().zip(s.dq()).map(|(t, v)| t * v).sum();
+            let abs_power: f64 = tau.iter().zip(s.dq()).map(|(t, v)| (t * v).abs()).sum();
+            if let Some((t0, p0)) = prev {
+                fd_energy += 0.5 * (s.t - t0) * (p0 + abs_power);
+            }
+            prev = Some((s.t, abs_power));
+            fd_peak = fd_peak.max(power.abs());
+        }
+        // the reference's figures, to the half unit of their last digit
+        assert!((fd_energy - energy).abs() <= 5e-7, "{planner}: {fd_energy} vs {energy}");
+        assert!((fd_peak - peak).abs() <= 5e-8, "{planner}: {fd_peak} vs {peak}");
+        // rpl's own, from the exact θ̈, are not: the difference is the differencing's
+        let exact = &out.summary;
+        assert!((exact.actuator_energy.unwrap() - energy).abs() > 2e-6, "{planner} energy");
+        assert!((exact.peak_power.unwrap() - peak).abs() > 1e-7, "{planner} peak power");
+    }
+}
+
 #[test]
 fn local_minimizes_kinetic_energy_at_every_instant() {
     // at sampled states of the local plan, no other ζ̇ gives a lower KE
