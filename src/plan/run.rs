@@ -37,10 +37,12 @@ pub fn run_planner(
 }
 
 /// Passes every event on to the run's observer, counting the SQP iterations it reports (all
-/// rounds), so that a run that ends in an error still reports how many it took.
+/// rounds), so that a run that ends in an error still reports how many it took, and keeping why
+/// a solve did not converge, for the run's failure (which `--quiet` still prints).
 struct Counting {
     inner: Arc<dyn Observer>,
     iterations: AtomicUsize,
+    unconverged: std::sync::Mutex<Option<String>>,
 }
 
 impl Observer for Counting {
@@ -61,6 +63,11 @@ impl Observer for Counting {
     }
 
     fn message(&self, planner: PlannerKind, message: &Message<'_>) {
+        if let Message::Unconverged { reason, .. } = message {
+            let mut kept =
+                self.unconverged.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+            *kept = Some(reason.to_string());
+        }
         self.inner.message(planner, message);
     }
 
@@ -78,6 +85,7 @@ fn run_observed(
     let counting = Arc::new(Counting {
         inner: Arc::clone(&options.observer),
         iterations: AtomicUsize::new(0),
+        unconverged: std::sync::Mutex::new(None),
     });
     let options = &PlanOptions { observer: counting.clone(), sinks: Arc::clone(&options.sinks) };
     let problem = Problem::new(scenario);
@@ -100,9 +108,13 @@ fn run_observed(
                     out.figures.bound_violation().unwrap_or_default()
                 )),
                 _ if accept_unconverged => None,
-                s => Some(format!(
-                    "{kind}: {s}: the plan did not converge (use --accept-unconverged to write it anyway)"
-                )),
+                s => {
+                    let kept = counting.unconverged.lock().map(|r| r.clone()).unwrap_or_default();
+                    let why = kept.map(|r| format!("{r}; ")).unwrap_or_default();
+                    Some(format!(
+                        "{kind}: {s}: the plan did not converge ({why}use --accept-unconverged to write it anyway)"
+                    ))
+                }
             };
             let keep = failure.is_none() || status == Status::LimitViolated;
             Ok(Run { summary: out.summary.clone(), output: keep.then_some(out), failure })
@@ -207,8 +219,10 @@ mod tests {
         let (run, again) = observed(&sc, PlannerKind::Optimal, false);
         assert_eq!(again, events);
         let failure = run.failure.expect("a failure");
-        let want = "optimal: max_iterations: the plan did not converge";
+        let want = "optimal: max_iterations: the plan did not converge (no convergence in 2 SQP \
+                    iterations (KKT residual ";
         assert!(failure.starts_with(want), "{failure}");
+        assert!(failure.ends_with("; use --accept-unconverged to write it anyway)"), "{failure}");
     }
 
     #[test]
