@@ -1,4 +1,4 @@
-//! The robot-model interface (docs/architecture.md "The model layer"): what the reactionless
+//! The robot-model interface (docs/architecture.md "Layers", model): what the reactionless
 //! core, the planners, the sampling and the metrics read of a robot at one configuration,
 //! whatever kind of robot it is.
 //!
@@ -254,7 +254,7 @@ pub trait RobotModel: Sync {
     ) -> f64;
 
     /// An upper bound, over all configurations, of arm `k`'s grasp-point speed (m/s) per rad/s
-    /// of a bound on every joint rate (docs/planners.md "Bounds").
+    /// of a bound on every joint rate (docs/planners.md "SQP", the infeasibility certificate).
     fn speed_per_rate(&self, k: usize) -> f64;
 }
 

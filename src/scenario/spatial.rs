@@ -396,11 +396,11 @@ fn urdf_limits(robot: &UrdfRobot, angles_deg: &[f64]) -> Result<Vec<Option<(f64,
 /// The scale-free bound below which a pivot of H(θ0) scaled to a unit diagonal counts as zero.
 pub const INERTIA_PIVOT_TOLERANCE: f64 = 1e-12;
 
-/// H(θ0) must be positive definite (docs/spatial.md "Massless links"): every joint's motion,
-/// beyond the motions of the joints before it in θ, must move some inertia. Tested scale-free
-/// by the Cholesky pivots of D^-1/2 H D^-1/2 (D = diag H), each against
-/// [`INERTIA_PIVOT_TOLERANCE`]; a diagonal entry at most that times the largest one is a joint
-/// that moves no mass at all. The error names the joint.
+/// H(θ0) must be positive definite (docs/spatial.md "The robot: URDF conventions", massless
+/// links): every joint's motion, beyond the motions of the joints before it in θ, must move some
+/// inertia. Tested scale-free by the Cholesky pivots of D^-1/2 H D^-1/2 (D = diag H), each
+/// against [`INERTIA_PIVOT_TOLERANCE`]; a diagonal entry at most that times the largest one is a
+/// joint that moves no mass at all. The error names the joint.
 fn check_inertia(robot: &UrdfRobot, tips: &[[f64; 3]], theta0: &[f64], urdf: &Path) -> Result<()> {
     use crate::model::{Attitude, Robot, RobotModel};
     let model = Robot::Spatial(crate::model::spatial::SpatialModel::new(robot, tips));

@@ -1,5 +1,5 @@
 //! The spatial model behind the robot-model interface ([`RobotModel`], docs/architecture.md
-//! "The model layer"): three linear rows per arm (the grasp point's x, y, z), three angular rows
+//! "Layers", model): three linear rows per arm (the grasp point's x, y, z), three angular rows
 //! per arm (the tip's ω_x, ω_y, ω_z: three ζ̇ components each) and three momentum rows.
 
 use num_dual::Dual64;
