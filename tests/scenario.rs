@@ -710,3 +710,15 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         assert_eq!(err.to_string(), expected, "{description}");
     }
 }
+
+#[test]
+fn a_zeta_bound_beyond_any_motion_is_refused_naming_the_way_to_have_none() {
+    let s = parse(MINIMAL, &sets(&["optimal.zeta_bound=1e6"])).expect("the largest bound");
+    assert_eq!(s.optimal.zeta_bound, Some(1e6));
+    let e = parse(MINIMAL, &sets(&["optimal.zeta_bound=1e15"])).unwrap_err();
+    assert_eq!(e.exit_code(), 2);
+    assert_eq!(
+        e.to_string(),
+        "optimal.zeta_bound must be at most 1e6 rad/s, got 1e15 (leave the key out for no bound)"
+    );
+}

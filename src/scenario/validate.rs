@@ -366,13 +366,28 @@ fn default_samples(horizon: f64) -> Result<usize> {
     Ok((samples as usize).max(2))
 }
 
+/// rad/s, the largest `optimal.zeta_bound`. No plan comes near it (a hand turning at 1e6 rad/s),
+/// and the SQP's QP rows of a bound far beyond every ζ̇ (1e10 rad/s) no longer let it converge:
+/// a user after no bound leaves the key out.
+pub const MAX_ZETA_BOUND: f64 = 1e6;
+
 /// `[optimal]`: the optimal planner's problem and solver settings (`use_urdf_limits` is the
 /// caller's).
 pub(super) fn optimal(raw: &RawOptimal) -> Result<OptimalSettings> {
     let optional = |x: Option<Number>, key: &str| x.map(|x| positive(x, key)).transpose();
     Ok(OptimalSettings {
         smoothing: optional(raw.smoothing, "optimal.smoothing")?,
-        zeta_bound: optional(raw.zeta_bound, "optimal.zeta_bound")?,
+        zeta_bound: match optional(raw.zeta_bound, "optimal.zeta_bound")? {
+            Some(b) if b > MAX_ZETA_BOUND => {
+                return Err(Error::invalid(
+                    "optimal.zeta_bound",
+                    format!(
+                        "must be at most {MAX_ZETA_BOUND:e} rad/s, got {b:e} (leave the key out for no bound)"
+                    ),
+                ));
+            }
+            b => b,
+        },
         joint_rate_limit: optional(raw.joint_rate_limit, "optimal.joint_rate_limit")?,
         intervals: match &raw.intervals {
             Some(n) => integer(n, "optimal.intervals", 1, MAX_INTERVALS)?,
