@@ -181,6 +181,17 @@ pub fn parse_vary(spec: &str) -> Result<Axis> {
         if let Some(k) = items.iter().position(String::is_empty) {
             return Err(bad_spec(spec, format!("value {} of the list is empty", k + 1)));
         }
+        // a point is keyed by its values' text in summary.csv (and matched by it in rpl compare)
+        for (k, item) in items.iter().enumerate() {
+            if let Some(j) = items[..k].iter().position(|earlier| earlier == item) {
+                let why = format!(
+                    "value {} ({item}) repeats value {} (list each value once)",
+                    k + 1,
+                    j + 1
+                );
+                return Err(bad_spec(spec, why));
+            }
+        }
         items
     };
     Ok(Axis { key: key.to_string(), values })
@@ -228,6 +239,16 @@ pub fn parse_axes(specs: &[VarySpec]) -> Result<Vec<Axis>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_list_value_given_twice_is_refused() {
+        let e = parse_vary("plan.horizon=20, 25,20").unwrap_err();
+        let want = "--vary \"plan.horizon=20, 25,20\": value 3 (20) repeats value 1 (list each value \
+                    once) (expected KEY=START:STOP:STEP or KEY=V1,V2,…)";
+        assert_eq!(e.to_string(), want);
+        // spelled apart, the same number is two points with two keys
+        assert_eq!(values("plan.horizon=20,20.0"), ["20", "20.0"]);
+    }
 
     fn values(spec: &str) -> Vec<String> {
         match parse_vary(spec) {
