@@ -710,3 +710,40 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
         assert_eq!(err.to_string(), expected, "{description}");
     }
 }
+
+/// An angle or a link length too large to compute with is refused naming its key, not later as
+/// a row of C dependent by construction (docs/scenario.md, "Validation").
+#[test]
+fn angles_and_lengths_beyond_what_the_model_computes_with_are_refused() {
+    let text = paper_text();
+    for (set, message) in [
+        (
+            "base.attitude_deg=1e300",
+            "base.attitude_deg = 1e300° is beyond ±1000000°, the largest angle the model computes \
+             with (the joint angles added to it would round away)",
+        ),
+        (
+            "arms.1.mount_angle_deg=-2e6",
+            "arms.1.mount_angle_deg = -2000000° is beyond ±1000000°, the largest angle the model \
+             computes with (the joint angles added to it would round away)",
+        ),
+        (
+            "arms.0.joint_angles_deg.2=1e300",
+            "arms.0.joint_angles_deg.2 = 1e300° is beyond ±1000000°, the largest angle the model \
+             computes with (the joint angles added to it would round away)",
+        ),
+        (
+            "arms.0.links.0.length=1e300",
+            "arms.0.links.0.length = 1e300 m is longer than 1000000 m, the longest link the model \
+             computes with (its squares would overflow or drown the other links in round-off)",
+        ),
+    ] {
+        let err = parse(&text, &sets(&[set])).expect_err(set);
+        assert!(matches!(err, Error::Invalid { .. }), "{set}: {err:?}");
+        assert_eq!(err.to_string(), message, "{set}");
+    }
+    // at the bounds, the scenario is valid
+    for set in ["base.attitude_deg=-1e6", "arms.0.links.0.length=1e6"] {
+        parse(&text, &sets(&[set])).expect(set);
+    }
+}

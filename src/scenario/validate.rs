@@ -15,6 +15,7 @@ use super::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD, DEFAULT_ZET
 use super::{Initial, OptimalSettings, PlanSettings, Scenario, Target, plural};
 use crate::error::{Error, Result};
 use crate::model::{Arm, Attitude, Base, Link, Model, Robot};
+use crate::output::csv_io::format_f64;
 
 /// The fewest links an arm may have (docs/scenario.md, `arms.k.links`).
 const MIN_LINKS: usize = 3;
@@ -27,6 +28,14 @@ pub(super) const MAX_HORIZON: f64 = 1e5;
 pub(super) const MAX_INTERVALS: usize = 100_000;
 /// Upper bound on `optimal.max_iterations`.
 pub(super) const MAX_ITERATIONS: usize = 1_000_000;
+/// The largest |angle| of a planar `_deg` key (docs/scenario.md, "Validation"): a link's absolute
+/// angle is the f64 sum φ0 + β_k + θ_1 + … + θ_j (docs/scenario.md, `arms.k.mount_angle_deg`),
+/// and beside a far larger term the joint angles round away (at 1e300° all of them do).
+const MAX_ANGLE_DEG: f64 = 1e6;
+/// m, the longest link (docs/scenario.md, "Validation"): the model squares lengths (inertias,
+/// the momentum rows of C), and beyond this they overflow or bury the other links' rows in
+/// round-off.
+const MAX_LENGTH: f64 = 1e6;
 
 /// Validates the raw scenario into a [`Scenario`]; `source` is left empty for the caller to fill.
 pub(super) fn scenario(raw: RawScenario, default_name: &str) -> Result<Scenario> {
@@ -79,7 +88,7 @@ fn base(raw: &RawBase) -> Result<(Base, [f64; 2], f64)> {
         inertia: positive(raw.inertia, "base.inertia")?,
     };
     let position = raw.position.map_or([0.0, 0.0], |p| p.0);
-    let attitude = raw.attitude_deg.map_or(0.0, |a| a.0.to_radians());
+    let attitude = raw.attitude_deg.map_or(Ok(0.0), |a| angle(a, "base.attitude_deg"))?;
     Ok((body, position, attitude))
 }
 
@@ -131,15 +140,22 @@ fn arm(raw: RawArm, k: usize) -> Result<ParsedArm> {
             ),
         ));
     }
+    for (j, &a) in raw.joint_angles_deg.0.iter().enumerate() {
+        angle(a, &format!("{angles_key}.{j}"))?;
+    }
     let limits = match &raw.joint_limits_deg {
         None => vec![None; links.len()],
         Some(limits) => joint_limits(&vectors(limits), &angles_deg, &key)?,
+    };
+    let mount_angle = match raw.mount_angle_deg {
+        Some(a) => angle(a, &format!("{key}.mount_angle_deg"))?,
+        None => 0.0,
     };
     Ok(ParsedArm {
         arm: Arm {
             name: raw.name.unwrap_or_else(|| format!("arm{}", k + 1)),
             mount: raw.mount.0,
-            mount_angle: raw.mount_angle_deg.map_or(0.0, |a| a.0.to_radians()),
+            mount_angle,
             links,
         },
         angles: angles_deg.iter().map(|a| a.to_radians()).collect(),
@@ -151,6 +167,17 @@ fn arm(raw: RawArm, k: usize) -> Result<ParsedArm> {
 fn link(raw: &RawLink, key: &str) -> Result<Link> {
     let mass = positive(raw.mass, &format!("{key}.mass"))?;
     let length = positive(raw.length, &format!("{key}.length"))?;
+    if length > MAX_LENGTH {
+        return Err(Error::invalid(
+            format!("{key}.length"),
+            format!(
+                "= {} m is longer than {} m, the longest link the model computes with (its \
+                 squares would overflow or drown the other links in round-off)",
+                format_f64(length),
+                format_f64(MAX_LENGTH)
+            ),
+        ));
+    }
     let inertia = positive(raw.inertia, &format!("{key}.inertia"))?;
     let com = match raw.com {
         Some(Number(com)) if !(0.0..=length).contains(&com) => {
@@ -388,6 +415,22 @@ pub(super) fn optimal(raw: &RawOptimal) -> Result<OptimalSettings> {
         },
         tolerance: optional(raw.tolerance, "optimal.tolerance")?.unwrap_or(1e-8),
     })
+}
+
+/// An angle in degrees of at most [`MAX_ANGLE_DEG`] in size, in radians.
+fn angle(Number(deg): Number, key: &str) -> Result<f64> {
+    if deg.abs() > MAX_ANGLE_DEG {
+        return Err(Error::invalid(
+            key,
+            format!(
+                "= {}° is beyond ±{}°, the largest angle the model computes with (the joint \
+                 angles added to it would round away)",
+                format_f64(deg),
+                format_f64(MAX_ANGLE_DEG)
+            ),
+        ));
+    }
+    Ok(deg.to_radians())
 }
 
 /// A number > 0.
