@@ -321,6 +321,21 @@ fn impossible_rate_limit_is_infeasible() {
     }
 }
 
+/// The certificate's message prints the limit compactly, as every message prints a number
+/// (1e-300, not 300 zeros).
+#[test]
+fn impossible_rate_limit_message_prints_the_limit_compactly() {
+    let mut sc = common::paper();
+    sc.optimal.joint_rate_limit = Some(1e-300);
+    let e = Optimal.plan(&Problem::new(&sc), &quiet()).expect_err("infeasible");
+    assert_eq!(
+        e.to_string(),
+        "infeasible: optimal.joint_rate_limit = 1e-300 rad/s cannot be met: end-effector 1 must \
+         move at 6.9291e-2 m/s at t = 15.075 s (eqs. 10-11), but joint rates within the limit \
+         move it at most 6.2500e-300 m/s in any configuration"
+    );
+}
+
 /// 0.12 rad/s on the paper scenario: the direct solve from the rate-free optimum (peak 0.1366)
 /// finds its linearizations infeasible, and a continuation on the limit meets it only down to
 /// about 0.124 rad/s (J rises steeply below 0.125: 2.2816 there, 2.331 at 0.124 on a 60-interval

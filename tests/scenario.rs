@@ -613,6 +613,11 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             "target.grapple.0 = [2, 1.5] is 3.1623 m from joint 1 of arms.0 at t = 0, farther than the arm's total length 3 m",
         ),
         (
+            "a grapple point far out of reach: compact numbers",
+            Set(&["base.position=[1e308, 0]"]),
+            "target.grapple.0 = [2, 1.5] is 1e308 m from joint 1 of arms.0 at t = 0, farther than the arm's total length 3 m",
+        ),
+        (
             "a point that is not a pair",
             Set(&["target.grapple.0=[2, 1.5, 0]"]),
             "target.grapple.0 must be a pair [x, y], got 3 values",

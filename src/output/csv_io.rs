@@ -49,6 +49,13 @@ pub fn format_f64(x: f64) -> String {
     String::from_utf8(out).unwrap_or_default()
 }
 
+/// `x` with `decimals` decimals, as `{x:.N}` writes it, for a message; at |x| ≥ 1e16, where
+/// [`format_f64`] switches to its exponent form and `{x:.N}` would spell out every integer digit
+/// (309 of them for 1e308), and for a non-finite x, [`format_f64`]'s `1e308`, `inf`.
+pub fn format_fixed(x: f64, decimals: usize) -> String {
+    if x.abs() < 1e16 { format!("{x:.decimals$}") } else { format_f64(x) }
+}
+
 /// Appends the text of [`format_f64`] of a finite `x` to `out`, through `digits` (reused from
 /// call to call: no allocation). zmij's shortest round-trip digits are those of Rust's `Display`
 /// and its notation switches at the same bounds (plain decimal for 1e-5 ≤ |x| < 1e16, `1.5e-13`

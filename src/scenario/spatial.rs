@@ -28,6 +28,7 @@ const MAX_TIP_OFFSET: f64 = 100.0;
 /// The rotation of a unit quaternion [w, x, y, z] (Hamilton, scalar first).
 pub use crate::model::spatial::algebra::rotation_of as quaternion_matrix;
 use crate::model::spatial::algebra::{cross, norm};
+use crate::output::csv_io::{format_f64, format_fixed};
 
 /// How far the norm of `base.orientation` may be from 1 before it is refused rather than
 /// normalized (docs/scenario.md).
@@ -221,16 +222,14 @@ fn validate(raw: RawSpatialScenario, default_name: &str, origin: &Path) -> Resul
         }
         joint_angles_deg.extend(angles);
         let offset = arm.tip_offset.map_or([0.0; 3], |t| t.0);
-        // scaled, so that no square overflows
-        let big = offset.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-        let length = if big > 0.0 { big * norm(offset.map(|c| c / big)) } else { 0.0 };
+        let length = scaled_norm(offset);
         if length > MAX_TIP_OFFSET {
             return Err(Error::invalid(
                 format!("arms.{k}.tip_offset"),
                 format!(
                     "puts the grasp point {} m from its tip link '{}', more than \
                      {MAX_TIP_OFFSET} m (the grasp point is on the hand)",
-                    crate::output::csv_io::format_f64(length),
+                    format_f64(length),
                     arm.tip
                 ),
             ));
@@ -348,20 +347,31 @@ fn check_reach(
             norm(in_body(joint.parent, joint.origin.translation))
         });
         let reach: f64 = segments.sum::<f64>() + norm(in_body(arm.tip, *offset));
-        let distance = norm([g[0] - joint1[0], g[1] - joint1[1], g[2] - joint1[2]]);
+        let distance = scaled_norm([g[0] - joint1[0], g[1] - joint1[1], g[2] - joint1[2]]);
         if distance > reach {
             return Err(Error::invalid(
                 format!("target.grapple.{k}"),
                 format!(
-                    "= [{}, {}, {}] is {distance:.4} m from joint 1 ('{}') of arms.{k} at t = 0, \
-                     farther than the arm's reach {reach:.4} m (its joint-to-joint segments and \
-                     the grasp point's distance from its last joint, summed)",
-                    g[0], g[1], g[2], first.name
+                    "= [{}, {}, {}] is {} m from joint 1 ('{}') of arms.{k} at t = 0, farther \
+                     than the arm's reach {} m (its joint-to-joint segments and the grasp \
+                     point's distance from its last joint, summed)",
+                    format_f64(g[0]),
+                    format_f64(g[1]),
+                    format_f64(g[2]),
+                    format_fixed(distance, 4),
+                    first.name,
+                    format_fixed(reach, 4)
                 ),
             ));
         }
     }
     Ok(())
+}
+
+/// |v|, scaled by its largest component so that no square overflows (a `--set` of 1e300).
+fn scaled_norm(v: [f64; 3]) -> f64 {
+    let big = v.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    if big > 0.0 && big.is_finite() { big * norm(v.map(|c| c / big)) } else { big }
 }
 
 /// The URDF `<limit>` of each joint in θ order (`optimal.use_urdf_limits = true`); each must

@@ -15,7 +15,7 @@ use super::{DEFAULT_DEPENDENT_THRESHOLD, DEFAULT_JACOBIAN_THRESHOLD, DEFAULT_ZET
 use super::{Initial, OptimalSettings, PlanSettings, Scenario, Target, plural};
 use crate::error::{Error, Result};
 use crate::model::{Arm, Attitude, Base, Link, Model, Robot};
-use crate::output::csv_io::format_f64;
+use crate::output::csv_io::{format_f64, format_fixed};
 
 /// The fewest links an arm may have (docs/scenario.md, `arms.k.links`).
 const MIN_LINKS: usize = 3;
@@ -183,7 +183,11 @@ fn link(raw: &RawLink, key: &str) -> Result<Link> {
         Some(Number(com)) if !(0.0..=length).contains(&com) => {
             return Err(Error::invalid(
                 format!("{key}.com"),
-                format!("= {com} is outside [0, length] = [0, {length}]"),
+                format!(
+                    "= {} is outside [0, length] = [0, {}]",
+                    format_f64(com),
+                    format_f64(length)
+                ),
             ));
         }
         Some(Number(com)) => com,
@@ -214,7 +218,11 @@ fn joint_limits(
         if lower >= upper {
             return Err(Error::invalid(
                 format!("{limits_key}.{j}"),
-                format!("lower limit {lower}° must be below the upper limit {upper}°"),
+                format!(
+                    "lower limit {}° must be below the upper limit {}°",
+                    format_f64(lower),
+                    format_f64(upper)
+                ),
             ));
         }
     }
@@ -222,7 +230,12 @@ fn joint_limits(
         if angle < lower || angle > upper {
             return Err(Error::invalid(
                 format!("{arm_key}.joint_angles_deg.{j}"),
-                format!("= {angle}° is outside joint_limits_deg.{j} [{lower}°, {upper}°]"),
+                format!(
+                    "= {}° is outside joint_limits_deg.{j} [{}°, {}°]",
+                    format_f64(angle),
+                    format_f64(lower),
+                    format_f64(upper)
+                ),
             ));
         }
     }
@@ -291,9 +304,12 @@ fn check_reach(
             return Err(Error::invalid(
                 format!("target.grapple.{k}"),
                 format!(
-                    "= [{}, {}] is {distance:.4} m from joint 1 of arms.{k} at t = 0, \
-                     farther than the arm's total length {reach} m",
-                    g[0], g[1]
+                    "= [{}, {}] is {} m from joint 1 of arms.{k} at t = 0, farther than the \
+                     arm's total length {} m",
+                    format_f64(g[0]),
+                    format_f64(g[1]),
+                    format_fixed(distance, 4),
+                    format_f64(reach)
                 ),
             ));
         }
@@ -310,7 +326,7 @@ pub(super) fn plan(raw: &RawPlan, n_arms: usize, per_arm: usize) -> Result<PlanS
             "plan.horizon",
             format!(
                 "= {} s is longer than {MAX_HORIZON} s (10^7 integration steps of 0.01 s)",
-                crate::output::csv_io::format_f64(horizon)
+                format_f64(horizon)
             ),
         ));
     }

@@ -34,9 +34,10 @@ pub fn rate_limit_infeasible(problem: &Problem) -> Option<String> {
         let reach = limit * problem.robot.speed_per_rate(k);
         if best > reach * (1.0 + 1e-9) {
             return Some(format!(
-                "optimal.joint_rate_limit = {limit} rad/s cannot be met: end-effector {} must move at {best:.4e} m/s at \
+                "optimal.joint_rate_limit = {} rad/s cannot be met: end-effector {} must move at {best:.4e} m/s at \
                  t = {at:.3} s (eqs. 10-11), but joint rates within the limit move it at most {reach:.4e} m/s in any \
                  configuration",
+                crate::output::csv_io::format_f64(limit),
                 k + 1
             ));
         }
