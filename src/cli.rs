@@ -81,10 +81,10 @@ pub enum Command {
         golden: PathBuf,
         new: PathBuf,
         /// relative tolerance
-        #[arg(long, default_value_t = 1e-9)]
+        #[arg(long, default_value_t = 1e-9, value_parser = float)]
         rtol: f64,
         /// absolute tolerance
-        #[arg(long, default_value_t = 1e-12)]
+        #[arg(long, default_value_t = 1e-12, value_parser = float)]
         atol: f64,
         /// compare only these columns (comma separated)
         #[arg(long, value_delimiter = ',')]
@@ -151,6 +151,15 @@ pub enum Command {
         #[arg(value_enum)]
         shell: Shell,
     },
+}
+
+/// A float argument; a number beyond the range of a 64-bit float (`1e400`, which f64 parsing
+/// turns into inf) is refused as such.
+fn float(text: &str) -> Result<f64, String> {
+    if rpl::scenario::is_float_beyond_64_bits(text) {
+        return Err(format!("{text} is a number beyond the range of a 64-bit float"));
+    }
+    text.parse::<f64>().map_err(|e| e.to_string())
 }
 
 fn verbosity(quiet: bool, verbose: bool) -> Verbosity {

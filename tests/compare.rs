@@ -447,6 +447,20 @@ fn bad_tolerances_are_bad_input() {
         let e = compare_paths(&g, &g, &CompareOptions { rtol, atol, columns: None }).unwrap_err();
         assert!(matches!(e, Error::Argument(_)), "{e}");
     }
+    // a tolerance beyond the range of a 64-bit float is named as such, not as inf (exit 2)
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_rpl"))
+        .args(["compare", "--rtol", "1e400"])
+        .args([&g, &g])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr).lines().next(),
+        Some(
+            "error: invalid value '1e400' for '--rtol <RTOL>': 1e400 is a number beyond the \
+             range of a 64-bit float"
+        )
+    );
 }
 
 #[test]

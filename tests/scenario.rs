@@ -314,6 +314,15 @@ fn set_takes_an_unparsable_value_as_a_bare_string() {
             "plan.horizon=-99999999999999999999",
             "plan.horizon must be a number, got -99999999999999999999: an integer beyond 64 bits",
         ),
+        (
+            "base.mass=1e400",
+            "base.mass must be a number, got 1e400: a number beyond the range of a 64-bit float",
+        ),
+        (
+            "plan.horizon=-1_0.5e400",
+            "plan.horizon must be a number, got -1_0.5e400: a number beyond the range of a 64-bit \
+             float",
+        ),
         ("plan.samples=--5", "plan.samples must be an integer, got a string"),
     ] {
         let err = parse(&text, &sets(&[set])).expect_err("invalid");

@@ -246,6 +246,7 @@ fn range_semantics() {
             "k=1:99999999999999999999999:1",
             "STOP \"99999999999999999999999\" is an integer beyond 64 bits (write it as a float, e.g. 1e23)",
         ),
+        ("k=0:1e400:1", "STOP \"1e400\" is a number beyond the range of a 64-bit float"),
         ("k=0:inf:1", "STOP \"inf\" is not finite"),
         ("k=0:1:nan", "STEP \"nan\" is not finite"),
         ("k=0:1:[1]", "STEP \"[1]\" is not a number"),

@@ -20,7 +20,7 @@ use serde::de::{self, DeserializeOwned, DeserializeSeed, Expected, MapAccess, Se
 use serde::de::{Unexpected, Visitor};
 use toml::{Table, Value};
 
-use super::overrides::{is_integer_beyond_64_bits, type_name};
+use super::overrides::{is_float_beyond_64_bits, is_integer_beyond_64_bits, type_name};
 use crate::error::Error;
 
 /// Deserializes `T` from the root table; every error names its dotted key.
@@ -150,12 +150,17 @@ struct ValueDe<'de> {
 impl ValueDe<'_> {
     fn locate<T>(&self, result: Result<T, DeError>) -> Result<T, DeError> {
         result.map_err(|mut e| {
-            // a `--set` integer too large for TOML arrives as a bare string: say so
+            // a `--set` number too large for TOML arrives as a bare string: say so
             let overflow = match (&e.kind, self.value, &e.at) {
-                (Kind::Type { expected }, Value::String(s), None)
-                    if is_integer_beyond_64_bits(s) =>
-                {
-                    Some(format!("must be {expected}, got {}: an integer beyond 64 bits", s.trim()))
+                (Kind::Type { expected }, Value::String(s), None) => {
+                    let why = if is_integer_beyond_64_bits(s) {
+                        Some("an integer beyond 64 bits")
+                    } else if is_float_beyond_64_bits(s) {
+                        Some("a number beyond the range of a 64-bit float")
+                    } else {
+                        None
+                    };
+                    why.map(|why| format!("must be {expected}, got {}: {why}", s.trim()))
                 }
                 _ => None,
             };

@@ -41,6 +41,7 @@ use toml::Table;
 
 use crate::error::{Error, Result};
 use crate::model::{Attitude, Robot};
+pub use overrides::is_float_beyond_64_bits;
 pub(crate) use overrides::{
     Number, is_integer_beyond_64_bits, key_segments, parse_number, string_value,
 };

@@ -86,6 +86,15 @@ pub(crate) fn is_integer_beyond_64_bits(text: &str) -> bool {
         && text.parse::<i64>().is_err()
 }
 
+/// Whether `text` is spelled as a finite TOML float (digits, sign, `.`, exponent, `_`) too large
+/// for a 64-bit float (beyond ±1.8e308, `1e400`): TOML cannot read it, so a `--set` VALUE takes
+/// it as a string, and Rust's own parsing would make it inf.
+pub fn is_float_beyond_64_bits(text: &str) -> bool {
+    let text = text.trim();
+    text.chars().all(|c| c.is_ascii_digit() || "+-._eE".contains(c))
+        && text.replace('_', "").parse::<f64>().is_ok_and(f64::is_infinite)
+}
+
 /// A short description of a TOML value's type, for messages (`a string`, `an array`, …).
 pub(super) fn type_name(value: &Value) -> &'static str {
     match value {

@@ -103,6 +103,10 @@ fn range_values(spec: &str, parts: &[String]) -> Result<Vec<String>> {
                 let why = "is an integer beyond 64 bits (write it as a float, e.g. 1e23)";
                 return Err(bad_spec(spec, format!("{name} {part:?} {why}")));
             }
+            None if scenario::is_float_beyond_64_bits(part) => {
+                let why = "is a number beyond the range of a 64-bit float";
+                return Err(bad_spec(spec, format!("{name} {part:?} {why}")));
+            }
             None => return Err(bad_spec(spec, format!("{name} {part:?} is not a number"))),
         };
     }
