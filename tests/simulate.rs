@@ -592,17 +592,17 @@ fn a_plan_that_does_not_fit_the_robot_is_bad_input() {
             .map(|i| sample(i as f64, vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], vec![0.0; 6], 2))
             .collect(),
     };
+    // rows are named by their line of trajectory.csv (the header is line 1), as the CSV reader
+    // names them
     plan6.samples[2].t = 1.0;
-    assert_eq!(
-        simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected").exit_code(),
-        2
-    );
+    let err = simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected");
+    assert_eq!(err.exit_code(), 2);
+    assert_eq!(err.to_string(), "trajectory line 4: times must increase strictly (t = 1)");
     plan6.samples[2].t = 2.0;
     plan6.samples[1].parts_mut().tau[3] = f64::NAN;
-    assert_eq!(
-        simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected").exit_code(),
-        2
-    );
+    let err = simulate(&sc, &plan6, &SimulationSettings::default()).expect_err("rejected");
+    assert_eq!(err.exit_code(), 2);
+    assert_eq!(err.to_string(), "trajectory line 3: t, q and tau must be finite");
 }
 
 // ---------------------------------------------------------------- files

@@ -191,14 +191,20 @@ pub fn check_plan_for(space: Space, n: usize, arms: usize, plan: &Trajectory) ->
         return Err(bad_plan(format!("has {} samples; at least 2 are needed", plan.samples.len())));
     }
     for (r, s) in plan.samples.iter().enumerate() {
+        // sample r is on line r + 2 of trajectory.csv, its header being line 1, as the CSV
+        // reader numbers lines (docs/outputs.md, trajectory.csv)
+        let line = r + 2;
         if s.q().len() != n || s.tau().len() != n {
-            return Err(bad_plan(format!("row {r}: expected {n} joint angles and torques")));
+            return Err(bad_plan(format!("line {line}: expected {n} joint angles and torques")));
         }
         if !s.t.is_finite() || s.q().iter().chain(s.tau()).any(|x| !x.is_finite()) {
-            return Err(bad_plan(format!("row {r}: t, q and tau must be finite")));
+            return Err(bad_plan(format!("line {line}: t, q and tau must be finite")));
         }
         if r > 0 && s.t <= plan.samples[r - 1].t {
-            return Err(bad_plan(format!("row {r}: times must increase strictly (t = {})", s.t)));
+            return Err(bad_plan(format!(
+                "line {line}: times must increase strictly (t = {})",
+                crate::output::csv_io::format_f64(s.t)
+            )));
         }
     }
     Ok(())
