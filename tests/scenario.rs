@@ -449,6 +449,11 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             "arms.0.linkz is not a known key (expected one of: name, mount, mount_angle_deg, joint_angles_deg, joint_limits_deg, links)",
         ),
         (
+            "unknown key in [optimal]: the URDF-only use_urdf_limits is not listed",
+            Set(&["optimal.foo=1"]),
+            "optimal.foo is not a known key (expected one of: smoothing, zeta_bound, joint_rate_limit, intervals, degree, max_iterations, tolerance)",
+        ),
+        (
             "unknown key in a link",
             Set(&["arms.1.links.0.colour=\"red\""]),
             "arms.1.links.0.colour is not a known key (expected one of: mass, length, inertia, com)",

@@ -559,7 +559,7 @@ fn planar_keys_name_the_key_and_what_holds_that_fact() {
 #[test]
 fn shapes_counts_and_values_name_the_key() {
     let case = Case::new(None, None);
-    let cases: [(&[&str], &str); 15] = [
+    let cases: [(&[&str], &str); 16] = [
         (
             &["base.orientation=[1, 0, 0, 0.01]"],
             "base.orientation = [1, 0, 0, 0.01] has norm 1.0000499987500624; a rotation \
@@ -592,6 +592,11 @@ fn shapes_counts_and_values_name_the_key() {
             "target.grapple.0 = [2, 1.5, 1e300] is 1e300 m from joint 1 ('arm1_joint1') of \
              arms.0 at t = 0, farther than the arm's reach 3.0000 m (its joint-to-joint segments \
              and the grasp point's distance from its last joint, summed)",
+        ),
+        (
+            &["optimal.foo=1"],
+            "optimal.foo is not a known key (expected one of: smoothing, zeta_bound, \
+             joint_rate_limit, intervals, degree, max_iterations, tolerance, use_urdf_limits)",
         ),
         (&["plan.zeta=[0, 0]"], "plan.zeta has 2 values but needs 6: 3 per arm for 2 arms"),
         (&["target.grapple=[[2, 1.5, 0]]"], "target.grapple has 1 point but there are 2 arms"),

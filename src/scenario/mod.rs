@@ -295,6 +295,16 @@ fn table_of(text: &str, origin: &Path, overrides: &[Override]) -> Result<Table> 
 
 /// Validates the (overridden) table of a planar scenario.
 fn planar(table: Table, default_name: &str, origin: &Path) -> Result<Scenario> {
+    // a key of URDF scenarios only, which the planar tables do not list among their keys
+    if let Some(toml::Value::Table(optimal)) = table.get("optimal")
+        && optimal.contains_key("use_urdf_limits")
+    {
+        return Err(Error::invalid(
+            "optimal.use_urdf_limits",
+            "is a key of URDF scenarios (robot.urdf) only; a planar scenario's joint limits are \
+             arms.k.joint_limits_deg",
+        ));
+    }
     let mut scenario = validate::scenario(raw::read(&table)?, default_name)?;
     scenario.source = effective_source(table, &scenario.name, origin)?;
     Ok(scenario)

@@ -124,7 +124,8 @@ pub(super) struct RawPlan {
     pub zeta_law_threshold: Option<Number>,
 }
 
-/// `[optimal]`, all absent when the table is.
+/// `[optimal]`, all absent when the table is. A URDF scenario's (`spatial.rs`) has these keys and
+/// `use_urdf_limits`, which a planar scenario refuses before it is read (`super::planar`).
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(super) struct RawOptimal {
@@ -135,8 +136,6 @@ pub(super) struct RawOptimal {
     pub degree: Option<Count>,
     pub max_iterations: Option<Count>,
     pub tolerance: Option<Number>,
-    /// URDF scenarios only; a planar scenario refuses it in validation.
-    pub use_urdf_limits: Option<bool>,
 }
 
 /// A finite number. A TOML integer is read as the float it names (`mass = 500`).

@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::{Table, Value};
 
-use super::raw::{self, Element, List, Number, Quaternion, RawOptimal, RawPlan, RawTarget, Triple};
+use super::raw::{self, Count, Element, List, Number, Quaternion, RawOptimal, RawPlan};
+use super::raw::{RawTarget, Triple};
 use super::urdf::{self, Pose, UrdfRobot};
 use super::validate;
 use super::{OptimalSettings, PlanSettings, Target, plural};
@@ -115,7 +116,48 @@ struct RawSpatialScenario {
     target: RawTarget<Triple, Triple>,
     plan: RawPlan,
     #[serde(default)]
-    optimal: RawOptimal,
+    optimal: RawSpatialOptimal,
+}
+
+/// `[optimal]` of a URDF scenario, all absent when the table is: the keys of [`RawOptimal`],
+/// in its order, then `use_urdf_limits`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpatialOptimal {
+    smoothing: Option<Number>,
+    zeta_bound: Option<Number>,
+    joint_rate_limit: Option<Number>,
+    intervals: Option<Count>,
+    degree: Option<Count>,
+    max_iterations: Option<Count>,
+    tolerance: Option<Number>,
+    use_urdf_limits: Option<bool>,
+}
+
+impl RawSpatialOptimal {
+    /// The keys a planar scenario shares, and `use_urdf_limits` (default false).
+    fn split(self) -> (RawOptimal, bool) {
+        let RawSpatialOptimal {
+            smoothing,
+            zeta_bound,
+            joint_rate_limit,
+            intervals,
+            degree,
+            max_iterations,
+            tolerance,
+            use_urdf_limits,
+        } = self;
+        let shared = RawOptimal {
+            smoothing,
+            zeta_bound,
+            joint_rate_limit,
+            intervals,
+            degree,
+            max_iterations,
+            tolerance,
+        };
+        (shared, use_urdf_limits.unwrap_or(false))
+    }
 }
 
 /// `[robot]`
@@ -243,8 +285,8 @@ fn validate(raw: RawSpatialScenario, default_name: &str, origin: &Path) -> Resul
     let base = Pose { rotation: quaternion_matrix(base_orientation), translation: base_position };
     check_reach(&robot, &tip_offsets, &target.grapple, &base)?;
     let plan = validate::plan(&raw.plan, arms.len(), 3)?;
-    let optimal = validate::optimal(&raw.optimal)?;
-    let use_urdf_limits = raw.optimal.use_urdf_limits.unwrap_or(false);
+    let (raw_optimal, use_urdf_limits) = raw.optimal.split();
+    let optimal = validate::optimal(&raw_optimal)?;
     let joint_limits = if use_urdf_limits {
         urdf_limits(&robot, &joint_angles_deg)?
     } else {

@@ -57,13 +57,6 @@ pub(super) fn scenario(raw: RawScenario, default_name: &str) -> Result<Scenario>
     check_reach(&model_arms, &target.grapple, base_position, base_attitude)?;
     let plan = plan(&raw.plan, model_arms.len(), 1)?;
     let optimal = optimal(&raw.optimal)?;
-    if raw.optimal.use_urdf_limits.is_some() {
-        return Err(Error::invalid(
-            "optimal.use_urdf_limits",
-            "is a key of URDF scenarios (robot.urdf) only; a planar scenario's joint limits are \
-             arms.k.joint_limits_deg",
-        ));
-    }
     Ok(Scenario {
         name,
         description: raw.description,
