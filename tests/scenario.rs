@@ -352,6 +352,17 @@ fn set_errors_name_the_key() {
             "arms.first.mount cannot be set: arms is an array and `first` is not a 0-based index",
         ),
         (
+            "target.capture_velocity.0=[0, 0]",
+            "target.capture_velocity.0 cannot be set: target.capture_velocity does not exist, and \
+             only an existing array can be indexed (set the whole array: --set \
+             'target.capture_velocity=[…]')",
+        ),
+        (
+            "optimal.limits.0.1=2",
+            "optimal.limits.0.1 cannot be set: optimal.limits does not exist, and only an \
+             existing array can be indexed (set the whole array: --set 'optimal.limits=[…]')",
+        ),
+        (
             "plan.horizon.value=3",
             "plan.horizon.value cannot be set: plan.horizon is a float, not a table or an array",
         ),

@@ -109,8 +109,8 @@ pub(super) fn type_name(value: &Value) -> &'static str {
 }
 
 /// Applies one override to the value tree. The path walks table keys and 0-based array indices;
-/// a missing table on the path is created, an index past the end of an array is an
-/// [`Error::Invalid`] naming the override's key.
+/// a missing table on the path is created, an index into a key that does not exist or past the
+/// end of an array is an [`Error::Invalid`] naming the override's key.
 pub(super) fn apply(root: &mut Table, ov: &Override) -> Result<()> {
     let key = ov.key.trim();
     check_key(key)?;
@@ -123,8 +123,8 @@ pub(super) fn apply(root: &mut Table, ov: &Override) -> Result<()> {
     // `node` is the container reached so far; `walked` is its dotted key.
     let mut node = Node::Table(root);
     let mut walked = String::new();
-    for segment in path {
-        node = node.child(segment, key, &walked)?;
+    for (i, segment) in path.iter().enumerate() {
+        node = node.child(segment, segments[i + 1], key, &walked)?;
         if !walked.is_empty() {
             walked.push('.');
         }
@@ -140,10 +140,21 @@ enum Node<'a> {
 }
 
 impl<'a> Node<'a> {
-    /// Steps into `segment`, creating a missing table.
-    fn child(self, segment: &str, key: &str, walked: &str) -> Result<Node<'a>> {
+    /// Steps into `segment`, creating a missing table; a missing key followed by an index
+    /// (`after`) is refused, as only an array that exists can be indexed.
+    fn child(self, segment: &str, after: &str, key: &str, walked: &str) -> Result<Node<'a>> {
         let next: &'a mut Value = match self {
             Node::Table(table) => {
+                if !table.contains_key(segment) && as_index(after).is_some() {
+                    let missing = join(walked, segment);
+                    return Err(Error::invalid(
+                        key,
+                        format!(
+                            "cannot be set: {missing} does not exist, and only an existing array \
+                             can be indexed (set the whole array: --set '{missing}=[…]')"
+                        ),
+                    ));
+                }
                 table.entry(segment.to_string()).or_insert_with(|| Value::Table(Table::new()))
             }
             Node::Array(array) => {
