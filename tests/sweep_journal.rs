@@ -409,13 +409,23 @@ fn resume_refuses_the_journal_of_another_sweep_and_a_fresh_run_replaces_it() {
     // so are a figure that is not a finite number and a whole line that is not a row
     let text = String::from_utf8(journal.clone()).expect("utf-8");
     let row = text.lines().find(|l| l.starts_with("2,0.02,paper,nominal,ok,")).expect("row 2");
-    let mut fields: Vec<&str> = row.split(',').collect();
-    fields[6] = "NaN";
+    let fields: Vec<&str> = row.split(',').collect();
+    let edit = |k: usize, to: &str| {
+        let mut fields = fields.clone();
+        fields[k] = to;
+        text.replace(row, &fields.join(","))
+    };
     let line = 1 + text.lines().position(|l| l == row).expect("its line");
     for (tampered, message) in [
+        (edit(6, "NaN"), format!("line {line}: column objective: `NaN` is not a finite number")),
+        // and a row that is not this planner's, or not this point's
         (
-            text.replace(row, &fields.join(",")),
-            format!("line {line}: column objective: `NaN` is not a finite number"),
+            edit(4, "converged"),
+            format!("line {line}: column status: the nominal planner does not write `converged`"),
+        ),
+        (
+            edit(5, "25"),
+            format!("line {line}: column horizon: `25` is not point 2's plan.horizon, 10"),
         ),
         (
             format!("{text}garbage\n"),

@@ -149,13 +149,14 @@ fn open_journal(
     let path = journal::path(dir);
     let quiet = config.verbosity == Verbosity::Quiet;
     if config.resume {
-        let found = Journal::read(&path).map_err(|e| match e {
+        let start_over = |e| match e {
             Error::Syntax { path, message } => Error::Syntax {
                 path,
                 message: format!("{message} (run without --resume to start over)"),
             },
             other => other,
-        })?;
+        };
+        let found = Journal::read(&path).map_err(start_over)?;
         if let Some(journal) = found {
             if let Some(why) = identity.resume_mismatch(&journal.identity) {
                 return Err(Error::Argument(format!(
@@ -163,6 +164,7 @@ fn open_journal(
                     path.display()
                 )));
             }
+            journal.check_horizons(&sweep.horizons).map_err(start_over)?;
             if let Some(line) = journal.torn
                 && !quiet
             {

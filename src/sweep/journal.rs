@@ -35,8 +35,11 @@
 //! shard, values that are not the grid's, a task twice, a planner this build does not have or
 //! the journal does not run, a status that is not a [`Status`] word, a failed status without its
 //! failure or a failure with a successful status, another scenario's name, a figure that is not
-//! a finite number or empty, an iteration count that is not a whole number) is an
-//! [`Error::Syntax`] naming the line: a journal is never half trusted.
+//! a finite number or empty, an iteration count that is not a whole number, a row its planner
+//! does not write: another planner's status, SQP iterations for nominal or local, an empty
+//! figure in a successful row or a figure in a failed one) is an [`Error::Syntax`] naming the
+//! line; on `--resume`, so is a horizon that is not the point's ([`Journal::check_horizons`]).
+//! A journal is never half trusted.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -383,6 +386,8 @@ pub struct Journal {
     pub identity: Identity,
     /// the finished tasks, in file order
     pub rows: Vec<Row>,
+    /// the line of each of `rows`
+    pub lines: Vec<u64>,
     /// the line of a torn last record (dropped; its task has to run again)
     pub torn: Option<u64>,
     /// the length of the file without the torn record (where appending continues)
@@ -488,6 +493,7 @@ impl Journal {
             path: path.to_path_buf(),
             identity,
             rows: Vec::new(),
+            lines: Vec::new(),
             torn: contents.unterminated,
             keep: contents.end,
         };
@@ -521,8 +527,31 @@ impl Journal {
                 ));
             }
             journal.rows.push(row);
+            journal.lines.push(record.line);
         }
         Ok(Some(journal))
+    }
+
+    /// Refuses a row whose horizon is not its point's `plan.horizon`, `horizons` being every
+    /// point's in grid order: the row was not planned on that point's scenario.
+    pub fn check_horizons(&self, horizons: &[f64]) -> Result<()> {
+        // a row's fields: the varied values, then scenario, planner, status, horizon, …
+        let at = self.identity.axes.len() + 3;
+        for (row, line) in self.rows.iter().zip(&self.lines) {
+            let text = &row.fields[at];
+            let expected = horizons[row.point];
+            if text.trim().parse::<f64>().ok() != Some(expected) {
+                return Err(syntax(
+                    &self.path,
+                    format!(
+                        "line {line}: column horizon: `{text}` is not point {}'s plan.horizon, {}",
+                        row.point + 1,
+                        csv_io::format_f64(expected)
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The row of one journal record of the right width, checked against the identity.
@@ -571,7 +600,8 @@ impl Journal {
         // is varied), finite figures or empty ones, a whole iteration count
         let summary: Vec<&str> =
             fields[n + 1..fields.len() - 1].iter().map(String::as_str).collect();
-        csv_io::summary_from_fields(&summary)?;
+        let summary = csv_io::summary_from_fields(&summary)?;
+        written_by(&summary, word)?;
         let scenario = &fields[n + 1];
         let name = match id.axes.iter().position(|a| a.key == "name") {
             Some(k) => crate::scenario::string_value(&values[k]),
@@ -582,6 +612,53 @@ impl Journal {
         }
         Ok(Row { point, planner, status, fields: fields[1..fields.len() - 1].to_vec(), failure })
     }
+}
+
+/// Refuses a summary row its planner does not write (docs/outputs.md, "Status words and exit
+/// codes" and the `iterations` column): `ok` is nominal's and local's success, `converged`,
+/// `max_iterations` and `infeasible` are optimal's statuses; nominal and local count no SQP
+/// iterations; a successful row has every figure, a failed one none (its row is blanked).
+fn written_by(summary: &Summary, word: &str) -> std::result::Result<(), String> {
+    let optimal = summary.planner == PlannerKind::Optimal;
+    let its_own = match summary.status {
+        Status::Ok => !optimal,
+        Status::Converged | Status::MaxIterations | Status::Infeasible => optimal,
+        _ => true,
+    };
+    if !its_own {
+        return Err(format!(
+            "column status: the {} planner does not write `{word}`",
+            summary.planner
+        ));
+    }
+    if !optimal && summary.iterations != 0 {
+        return Err(format!(
+            "column iterations: `{}` for the {} planner, which counts no SQP iterations (0)",
+            summary.iterations, summary.planner
+        ));
+    }
+    let figures = [
+        summary.objective,
+        summary.ke_integral,
+        summary.actuator_energy,
+        summary.peak_power,
+        summary.final_ke,
+        summary.max_base_rate,
+        summary.capture_pos_err,
+        summary.capture_vel_err,
+        summary.peak_joint_rate,
+    ];
+    // the figures are the summary columns 4 … 12, objective … peak_joint_rate
+    let success = summary.status.is_success();
+    if let Some(k) = figures.iter().position(|x| x.is_some() != success) {
+        let column = Summary::COLUMNS[4 + k];
+        return Err(if success {
+            format!("column {column}: empty, but a row of status {word} has every figure")
+        } else {
+            format!("column {column}: a figure, but a row of status {word} has none")
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -602,18 +679,22 @@ mod tests {
         }
     }
 
-    /// A journal record of `point` (1-based) and `planner` with made-up summary fields: status
-    /// `ok` without a failure, `singular_jacobian` with one.
+    /// A journal record of `point` (1-based) and `planner` (nominal or local) with made-up
+    /// summary fields: status `ok` without a failure and every figure 1, `singular_jacobian`
+    /// with one and no figures; horizon and solve_seconds 1, no iterations.
     fn record(point: usize, value: &str, planner: &str, failure: &str) -> Vec<String> {
-        let status = if failure.is_empty() { "ok" } else { "singular_jacobian" };
+        let (status, figure) =
+            if failure.is_empty() { ("ok", "1") } else { ("singular_jacobian", "") };
         let mut r = vec![
             point.to_string(),
             value.to_string(),
             "paper".into(),
             planner.into(),
             status.into(),
+            "1".into(),
         ];
-        r.extend(std::iter::repeat_n("1".to_string(), Summary::COLUMNS.len() - 3));
+        r.extend(std::iter::repeat_n(figure.to_string(), Summary::COLUMNS.len() - 6));
+        r.extend(["1".to_string(), "0".to_string()]);
         r.push(failure.to_string());
         r
     }
@@ -742,6 +823,29 @@ mod tests {
             (
                 with_field(record(2, "25", "local", ""), 16, "-5"),
                 "line 8: column iterations: `-5` is not a non-negative integer",
+            ),
+            // rows the planner does not write (docs/outputs.md, "Status words and exit codes")
+            (
+                with_status(record(2, "25", "nominal", ""), "converged"),
+                "line 8: column status: the nominal planner does not write `converged`",
+            ),
+            (
+                with_status(record(2, "25", "local", "why"), "infeasible"),
+                "line 8: column status: the local planner does not write `infeasible`",
+            ),
+            (
+                with_field(record(2, "25", "nominal", ""), 16, "7"),
+                "line 8: column iterations: `7` for the nominal planner, which counts no SQP \
+                 iterations (0)",
+            ),
+            (
+                with_field(record(2, "25", "local", ""), 6, ""),
+                "line 8: column objective: empty, but a row of status ok has every figure",
+            ),
+            (
+                with_field(record(2, "25", "local", "why"), 14, "0.1"),
+                "line 8: column peak_joint_rate: a figure, but a row of status singular_jacobian \
+                 has none",
             ),
         ];
         for (row, expected) in cases {

@@ -53,6 +53,8 @@ pub struct Sweep {
     /// FNV-1a (64 bits) of the effective scenarios of all points in grid order
     /// ([`super::journal`]): what identifies the scenario and `--set`s of a journal
     pub scenario_hash: u64,
+    /// s, each point's `plan.horizon`, in grid order (a journal row must have its point's)
+    pub horizons: Vec<f64>,
 }
 
 impl Sweep {
@@ -84,8 +86,9 @@ impl Sweep {
             len,
             name: String::new(),
             scenario_hash: 0,
+            horizons: Vec::with_capacity(len),
         };
-        let checked: Vec<Result<(String, u64)>> = (0..len)
+        let checked: Vec<Result<(String, u64, f64)>> = (0..len)
             .into_par_iter()
             .map(|i| {
                 sweep.scenario(i).map(|s| {
@@ -96,17 +99,18 @@ impl Sweep {
                     if let crate::model::Robot::Spatial(model) = &s.robot {
                         h.write(format!("{model:?}").as_bytes());
                     }
-                    (s.name, h.finish())
+                    (s.name, h.finish(), s.plan.horizon)
                 })
             })
             .collect();
         let mut hash = Fnv1a64::new();
         for (i, result) in checked.into_iter().enumerate() {
-            let (name, point_hash) = result?;
+            let (name, point_hash, horizon) = result?;
             if i == 0 {
                 sweep.name = name;
             }
             hash.write(&point_hash.to_le_bytes());
+            sweep.horizons.push(horizon);
         }
         sweep.scenario_hash = hash.finish();
         Ok(sweep)
