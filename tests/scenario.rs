@@ -314,6 +314,15 @@ fn set_takes_an_unparsable_value_as_a_bare_string() {
             "plan.horizon=-99999999999999999999",
             "plan.horizon must be a number, got -99999999999999999999: an integer beyond 64 bits",
         ),
+        (
+            "base.mass=1e400",
+            "base.mass must be a number, got 1e400: a number beyond the range of a 64-bit float",
+        ),
+        (
+            "plan.horizon=-1_0.5e400",
+            "plan.horizon must be a number, got -1_0.5e400: a number beyond the range of a 64-bit \
+             float",
+        ),
         ("plan.samples=--5", "plan.samples must be an integer, got a string"),
     ] {
         let err = parse(&text, &sets(&[set])).expect_err("invalid");
@@ -341,6 +350,17 @@ fn set_errors_name_the_key() {
         (
             "arms.first.mount=[0, 0]",
             "arms.first.mount cannot be set: arms is an array and `first` is not a 0-based index",
+        ),
+        (
+            "target.capture_velocity.0=[0, 0]",
+            "target.capture_velocity.0 cannot be set: target.capture_velocity does not exist, and \
+             only an existing array can be indexed (set the whole array: --set \
+             'target.capture_velocity=[…]')",
+        ),
+        (
+            "optimal.limits.0.1=2",
+            "optimal.limits.0.1 cannot be set: optimal.limits does not exist, and only an \
+             existing array can be indexed (set the whole array: --set 'optimal.limits=[…]')",
         ),
         (
             "plan.horizon.value=3",
@@ -438,6 +458,11 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             "unknown nested key",
             Text(|t| replace(t, "joint_angles_deg = [80.0", "linkz = 1\njoint_angles_deg = [80.0")),
             "arms.0.linkz is not a known key (expected one of: name, mount, mount_angle_deg, joint_angles_deg, joint_limits_deg, links)",
+        ),
+        (
+            "unknown key in [optimal]: the URDF-only use_urdf_limits is not listed",
+            Set(&["optimal.foo=1"]),
+            "optimal.foo is not a known key (expected one of: smoothing, zeta_bound, joint_rate_limit, intervals, degree, max_iterations, tolerance)",
         ),
         (
             "unknown key in a link",
@@ -613,6 +638,11 @@ fn malformed_scenarios_are_rejected_with_exact_messages() {
             "target.grapple.0 = [2, 1.5] is 3.1623 m from joint 1 of arms.0 at t = 0, farther than the arm's total length 3 m",
         ),
         (
+            "a grapple point far out of reach: compact numbers",
+            Set(&["base.position=[1e308, 0]"]),
+            "target.grapple.0 = [2, 1.5] is 1e308 m from joint 1 of arms.0 at t = 0, farther than the arm's total length 3 m",
+        ),
+        (
             "a point that is not a pair",
             Set(&["target.grapple.0=[2, 1.5, 0]"]),
             "target.grapple.0 must be a pair [x, y], got 3 values",
@@ -721,4 +751,41 @@ fn a_zeta_bound_beyond_any_motion_is_refused_naming_the_way_to_have_none() {
         e.to_string(),
         "optimal.zeta_bound must be at most 1e6 rad/s, got 1e15 (leave the key out for no bound)"
     );
+}
+
+/// An angle or a link length too large to compute with is refused naming its key, not later as
+/// a row of C dependent by construction (docs/scenario.md, "Validation").
+#[test]
+fn angles_and_lengths_beyond_what_the_model_computes_with_are_refused() {
+    let text = paper_text();
+    for (set, message) in [
+        (
+            "base.attitude_deg=1e300",
+            "base.attitude_deg = 1e300° is beyond ±1000000°, the largest angle the model computes \
+             with (the joint angles added to it would round away)",
+        ),
+        (
+            "arms.1.mount_angle_deg=-2e6",
+            "arms.1.mount_angle_deg = -2000000° is beyond ±1000000°, the largest angle the model \
+             computes with (the joint angles added to it would round away)",
+        ),
+        (
+            "arms.0.joint_angles_deg.2=1e300",
+            "arms.0.joint_angles_deg.2 = 1e300° is beyond ±1000000°, the largest angle the model \
+             computes with (the joint angles added to it would round away)",
+        ),
+        (
+            "arms.0.links.0.length=1e300",
+            "arms.0.links.0.length = 1e300 m is longer than 1000000 m, the longest link the model \
+             computes with (its squares would overflow or drown the other links in round-off)",
+        ),
+    ] {
+        let err = parse(&text, &sets(&[set])).expect_err(set);
+        assert!(matches!(err, Error::Invalid { .. }), "{set}: {err:?}");
+        assert_eq!(err.to_string(), message, "{set}");
+    }
+    // at the bounds, the scenario is valid
+    for set in ["base.attitude_deg=-1e6", "arms.0.links.0.length=1e6"] {
+        parse(&text, &sets(&[set])).expect(set);
+    }
 }

@@ -15,7 +15,8 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 use toml::{Table, Value};
 
-use super::raw::{self, Element, List, Number, Quaternion, RawOptimal, RawPlan, RawTarget, Triple};
+use super::raw::{self, Count, Element, List, Number, Quaternion, RawOptimal, RawPlan};
+use super::raw::{RawTarget, Triple};
 use super::urdf::{self, Pose, UrdfRobot};
 use super::validate;
 use super::{OptimalSettings, PlanSettings, Target, plural};
@@ -28,6 +29,7 @@ const MAX_TIP_OFFSET: f64 = 100.0;
 /// The rotation of a unit quaternion [w, x, y, z] (Hamilton, scalar first).
 pub use crate::model::spatial::algebra::rotation_of as quaternion_matrix;
 use crate::model::spatial::algebra::{cross, norm};
+use crate::output::csv_io::{format_f64, format_fixed};
 
 /// How far the norm of `base.orientation` may be from 1 before it is refused rather than
 /// normalized (docs/scenario.md).
@@ -114,7 +116,48 @@ struct RawSpatialScenario {
     target: RawTarget<Triple, Triple>,
     plan: RawPlan,
     #[serde(default)]
-    optimal: RawOptimal,
+    optimal: RawSpatialOptimal,
+}
+
+/// `[optimal]` of a URDF scenario, all absent when the table is: the keys of [`RawOptimal`],
+/// in its order, then `use_urdf_limits`.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpatialOptimal {
+    smoothing: Option<Number>,
+    zeta_bound: Option<Number>,
+    joint_rate_limit: Option<Number>,
+    intervals: Option<Count>,
+    degree: Option<Count>,
+    max_iterations: Option<Count>,
+    tolerance: Option<Number>,
+    use_urdf_limits: Option<bool>,
+}
+
+impl RawSpatialOptimal {
+    /// The keys a planar scenario shares, and `use_urdf_limits` (default false).
+    fn split(self) -> (RawOptimal, bool) {
+        let RawSpatialOptimal {
+            smoothing,
+            zeta_bound,
+            joint_rate_limit,
+            intervals,
+            degree,
+            max_iterations,
+            tolerance,
+            use_urdf_limits,
+        } = self;
+        let shared = RawOptimal {
+            smoothing,
+            zeta_bound,
+            joint_rate_limit,
+            intervals,
+            degree,
+            max_iterations,
+            tolerance,
+        };
+        (shared, use_urdf_limits.unwrap_or(false))
+    }
 }
 
 /// `[robot]`
@@ -221,16 +264,14 @@ fn validate(raw: RawSpatialScenario, default_name: &str, origin: &Path) -> Resul
         }
         joint_angles_deg.extend(angles);
         let offset = arm.tip_offset.map_or([0.0; 3], |t| t.0);
-        // scaled, so that no square overflows
-        let big = offset.iter().fold(0.0f64, |m, c| m.max(c.abs()));
-        let length = if big > 0.0 { big * norm(offset.map(|c| c / big)) } else { 0.0 };
+        let length = scaled_norm(offset);
         if length > MAX_TIP_OFFSET {
             return Err(Error::invalid(
                 format!("arms.{k}.tip_offset"),
                 format!(
                     "puts the grasp point {} m from its tip link '{}', more than \
                      {MAX_TIP_OFFSET} m (the grasp point is on the hand)",
-                    crate::output::csv_io::format_f64(length),
+                    format_f64(length),
                     arm.tip
                 ),
             ));
@@ -244,8 +285,8 @@ fn validate(raw: RawSpatialScenario, default_name: &str, origin: &Path) -> Resul
     let base = Pose { rotation: quaternion_matrix(base_orientation), translation: base_position };
     check_reach(&robot, &tip_offsets, &target.grapple, &base)?;
     let plan = validate::plan(&raw.plan, arms.len(), 3)?;
-    let optimal = validate::optimal(&raw.optimal)?;
-    let use_urdf_limits = raw.optimal.use_urdf_limits.unwrap_or(false);
+    let (raw_optimal, use_urdf_limits) = raw.optimal.split();
+    let optimal = validate::optimal(&raw_optimal)?;
     let joint_limits = if use_urdf_limits {
         urdf_limits(&robot, &joint_angles_deg)?
     } else {
@@ -348,20 +389,31 @@ fn check_reach(
             norm(in_body(joint.parent, joint.origin.translation))
         });
         let reach: f64 = segments.sum::<f64>() + norm(in_body(arm.tip, *offset));
-        let distance = norm([g[0] - joint1[0], g[1] - joint1[1], g[2] - joint1[2]]);
+        let distance = scaled_norm([g[0] - joint1[0], g[1] - joint1[1], g[2] - joint1[2]]);
         if distance > reach {
             return Err(Error::invalid(
                 format!("target.grapple.{k}"),
                 format!(
-                    "= [{}, {}, {}] is {distance:.4} m from joint 1 ('{}') of arms.{k} at t = 0, \
-                     farther than the arm's reach {reach:.4} m (its joint-to-joint segments and \
-                     the grasp point's distance from its last joint, summed)",
-                    g[0], g[1], g[2], first.name
+                    "= [{}, {}, {}] is {} m from joint 1 ('{}') of arms.{k} at t = 0, farther \
+                     than the arm's reach {} m (its joint-to-joint segments and the grasp \
+                     point's distance from its last joint, summed)",
+                    format_f64(g[0]),
+                    format_f64(g[1]),
+                    format_f64(g[2]),
+                    format_fixed(distance, 4),
+                    first.name,
+                    format_fixed(reach, 4)
                 ),
             ));
         }
     }
     Ok(())
+}
+
+/// |v|, scaled by its largest component so that no square overflows (a `--set` of 1e300).
+fn scaled_norm(v: [f64; 3]) -> f64 {
+    let big = v.iter().fold(0.0f64, |m, c| m.max(c.abs()));
+    if big > 0.0 && big.is_finite() { big * norm(v.map(|c| c / big)) } else { big }
 }
 
 /// The URDF `<limit>` of each joint in θ order (`optimal.use_urdf_limits = true`); each must
