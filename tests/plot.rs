@@ -771,3 +771,21 @@ fn values_beyond_any_span_are_drawn_in_units_and_far_positions_are_bad_input() {
     );
     assert_eq!(e.to_string(), want);
 }
+
+#[test]
+fn a_time_that_goes_back_is_bad_input_naming_its_line() {
+    for rows in [101, FULL_SAMPLES + 10] {
+        let mut t = synthetic_rows(0.0, rows);
+        // sample 4 (line 6 of trajectory.csv) at the time of sample 2
+        t.samples[4].t = t.samples[2].t;
+        let d = fresh(&format!("backwards-{rows}"));
+        write_traj(&d.join("nominal"), &t);
+        let e = plot_dir(&d, PlotFormat::Svg).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        let path = d.join("nominal/trajectory.csv");
+        let t2 = rpl::output::csv_io::format_f64(t.samples[2].t);
+        let want = format!("{}: line 6: times must increase strictly (t = {t2})", path.display());
+        assert_eq!(e.to_string(), want);
+        assert!(!d.join("nominal/energy.svg").exists(), "nothing written");
+    }
+}

@@ -1437,14 +1437,41 @@ struct Reduced {
     paths: Vec<Vec<[f64; 3]>>,
 }
 
+/// The samples of a trajectory.csv in order, refusing a time that does not increase (a chart's
+/// time axis, and the reduction of a long plan into consecutive buckets, assume it), the line
+/// named as the CSV reader names lines.
+struct Increasing<'a> {
+    rows: &'a mut TrajectoryRows,
+    path: &'a Path,
+    last: Option<f64>,
+    line: usize,
+}
+
+impl Increasing<'_> {
+    fn next_sample(&mut self) -> Result<Option<Sample>> {
+        let Some(s) = self.rows.next_sample()? else { return Ok(None) };
+        self.line += 1;
+        if self.last.is_some_and(|t| !(s.t > t)) {
+            let t = crate::output::csv_io::format_f64(s.t);
+            return Err(Error::Syntax {
+                path: self.path.to_path_buf(),
+                message: format!("line {}: times must increase strictly (t = {t})", self.line),
+            });
+        }
+        self.last = Some(s.t);
+        Ok(Some(s))
+    }
+}
+
 /// Reads the plan at `path` for drawing: the whole [`Trajectory`] when it has at most
 /// [`FULL_SAMPLES`] samples, else, reading on sample by sample, its [`Reduced`] form (memory
 /// then does not grow with the number of samples). The errors are those of
 /// [`read_trajectory`](crate::output::csv_io::read_trajectory) ([`TrajectoryRows`]).
 fn read_drawn(path: &Path) -> Result<Drawn> {
-    let mut rows = TrajectoryRows::open(path)?;
+    let mut reader = TrajectoryRows::open(path)?;
+    let mut rows = Increasing { rows: &mut reader, path, last: None, line: 1 };
     let (n, a, space) = {
-        let l = rows.layout();
+        let l = rows.rows.layout();
         (l.n_joints, l.n_arms, l.space)
     };
     let mut samples = Vec::new();
