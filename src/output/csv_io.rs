@@ -56,6 +56,13 @@ pub fn format_fixed(x: f64, decimals: usize) -> String {
     if x.abs() < 1e16 { format!("{x:.decimals$}") } else { format_f64(x) }
 }
 
+/// `x` with at most `decimals` decimals: `{x:.N}` without its trailing zeros (`0.01`, `2`), for
+/// tick labels and messages.
+pub fn format_trimmed(x: f64, decimals: usize) -> String {
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+}
+
 /// Appends the text of [`format_f64`] of a finite `x` to `out`, through `digits` (reused from
 /// call to call: no allocation). zmij's shortest round-trip digits are those of Rust's `Display`
 /// and its notation switches at the same bounds (plain decimal for 1e-5 ≤ |x| < 1e16, `1.5e-13`

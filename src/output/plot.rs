@@ -286,12 +286,7 @@ fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
         } else if sci {
             format!("{v:.2e}")
         } else {
-            let s = format!("{v:.decimals$}");
-            if s.contains('.') {
-                s.trim_end_matches('0').trim_end_matches('.').to_string()
-            } else {
-                s
-            }
+            crate::output::csv_io::format_trimmed(*v, decimals)
         }
     }
 }
@@ -620,6 +615,14 @@ struct RobotDrawing {
     markers: Vec<Markers>,
 }
 
+impl RobotDrawing {
+    /// Every point drawn: the lines', then the markers'.
+    fn points(&self) -> impl Iterator<Item = &(f64, f64)> {
+        let lines = self.lines.iter().flat_map(|l| l.1.iter());
+        lines.chain(self.markers.iter().flat_map(|m| m.1.iter()))
+    }
+}
+
 /// A scenario's robot of `n_joints` joints on `n_arms` arms must be the trajectory's.
 fn check_dims(n_joints: usize, n_arms: usize, traj: View) -> Result<()> {
     let (traj_joints, traj_arms, _) = traj.dims();
@@ -685,10 +688,8 @@ where
     DB::ErrorType: 'static,
 {
     let area = root.titled(title, (FONT, 22)).map_err(draw_err)?;
-    let all =
-        || d.lines.iter().flat_map(|l| l.1.iter()).chain(d.markers.iter().flat_map(|m| m.1.iter()));
-    let (x0, x1) = extent(all().map(|p| p.0));
-    let (y0, y1) = extent(all().map(|p| p.1));
+    let (x0, x1) = extent(d.points().map(|p| p.0));
+    let (y0, y1) = extent(d.points().map(|p| p.1));
     let build = |xr: std::ops::Range<f64>, yr: std::ops::Range<f64>| {
         ChartBuilder::on(&area)
             .margin(16)
@@ -789,9 +790,7 @@ fn view_robot_figure(
         }
     };
     let d = robot_drawing(model, scenario, traj)?;
-    let all =
-        d.lines.iter().flat_map(|l| l.1.iter()).chain(d.markers.iter().flat_map(|m| m.1.iter()));
-    within_reach(&path, all.flat_map(|p| [p.0, p.1]))?;
+    within_reach(&path, d.points().flat_map(|p| [p.0, p.1]))?;
     let title = format!("Robot and target: {}", scenario.name);
     let bytes = render(fmt, (900, 900), &Robot(&title, &d))?;
     let series =
@@ -940,6 +939,14 @@ type Markers3 = (String, Vec<[f64; 3]>, RGBColor, bool);
 struct SpatialDrawing {
     lines: Vec<Line3>,
     markers: Vec<Markers3>,
+}
+
+impl SpatialDrawing {
+    /// Every point drawn: the lines', then the markers'.
+    fn points(&self) -> impl Iterator<Item = &[f64; 3]> {
+        let lines = self.lines.iter().flat_map(|l| l.1.iter().flatten());
+        lines.chain(self.markers.iter().flat_map(|m| m.1.iter()))
+    }
 }
 
 /// The three projections: caption, the two coordinates drawn (horizontal, vertical), their labels.
@@ -1115,13 +1122,11 @@ where
             .map_err(draw_err)
     };
     // the finite extent of coordinate i over everything drawn
-    let all = || {
-        let lines = d.lines.iter().flat_map(|l| l.1.iter().flatten());
-        lines.chain(d.markers.iter().flat_map(|m| m.1.iter()))
-    };
     let extents: Vec<[(f64, f64); 2]> = PROJECTIONS
         .iter()
-        .map(|(_, [i, j], _)| [extent(all().map(|p| p[*i])), extent(all().map(|p| p[*j]))])
+        .map(|(_, [i, j], _)| {
+            [extent(d.points().map(|p| p[*i])), extent(d.points().map(|p| p[*j]))]
+        })
         .collect();
     // One scale (m per pixel) for both axes of every panel: the largest any panel needs.
     let mut scale = 0.0f64;
@@ -1218,8 +1223,7 @@ fn spatial_robot_figure(
     fmt: PlotFormat,
 ) -> Result<Figure> {
     let d = spatial_drawing(scenario, model, traj)?;
-    let lines = d.lines.iter().flat_map(|l| l.1.iter().flatten());
-    within_reach(&path, lines.chain(d.markers.iter().flat_map(|m| m.1.iter())).flatten().copied())?;
+    within_reach(&path, d.points().flatten().copied())?;
     let title = format!("Robot and target: {}", scenario.name);
     let entries = legend_entries(&d);
     let height = SPATIAL_PANEL_HEIGHT + legend_height(&entries)?;

@@ -159,8 +159,7 @@ fn step_text(h: f64) -> String {
     if h < 1e-3 {
         return format!("{h:.3e}");
     }
-    let text = format!("{h:.6}");
-    text.trim_end_matches('0').trim_end_matches('.').to_string()
+    crate::output::csv_io::format_trimmed(h, 6)
 }
 
 /// Pieces a step is cut into when looking for a singularity inside it, and how many times a
